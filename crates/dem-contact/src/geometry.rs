@@ -1,0 +1,188 @@
+//! Narrow phase: contact geometry of a sphere with a sphere, a plane or the
+//! inside of a vertical cylinder, and the relative motion at the contact.
+
+use crate::math::{tangential_part, Vec3};
+
+/// Where and how deep two bodies touch.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactGeometry {
+    /// Unit normal pointing from body 1 to body 2.
+    pub normal: Vec3,
+    /// Overlap (interpenetration depth), m; negative is a gap.
+    pub overlap_m: f64,
+    /// Contact point (middle of the overlap zone), m.
+    pub point: Vec3,
+}
+
+/// Sphere–sphere geometry; `None` if the centres coincide.
+/// The overlap is r1 + r2 − |x2 − x1| and may be negative (a gap).
+#[inline]
+pub fn sphere_sphere(x1: &Vec3, r1: f64, x2: &Vec3, r2: f64) -> Option<ContactGeometry> {
+    let d = x2 - x1;
+    let dist = d.norm();
+    if !(dist > 0.0) {
+        return None;
+    }
+    let normal = d / dist;
+    let overlap_m = r1 + r2 - dist;
+    let point = x1 + normal * (r1 - 0.5 * overlap_m);
+    Some(ContactGeometry { normal, overlap_m, point })
+}
+
+/// Sphere (body 1) against a plane through `plane_point` with unit normal
+/// `plane_normal` pointing to the side where particles are (body 2 is the wall).
+/// `None` when the centre lies behind the plane (one-sided wall).
+#[inline]
+pub fn sphere_plane(x: &Vec3, r: f64, plane_point: &Vec3, plane_normal: &Vec3) -> Option<ContactGeometry> {
+    let distance = (x - plane_point).dot(plane_normal);
+    if distance < 0.0 {
+        return None;
+    }
+    Some(ContactGeometry {
+        normal: -plane_normal,
+        overlap_m: r - distance,
+        point: x - plane_normal * distance,
+    })
+}
+
+/// Sphere (body 1) inside a vertical cylinder of axis through (`axis_x`, `axis_y`)
+/// and radius `cylinder_radius_m` (body 2 is the wall). `None` on the axis itself
+/// (no defined normal) or outside the cylinder.
+#[inline]
+pub fn sphere_cylinder_inside(x: &Vec3, r: f64, axis_x: f64, axis_y: f64, cylinder_radius_m: f64) -> Option<ContactGeometry> {
+    let radial = Vec3::new(x.x - axis_x, x.y - axis_y, 0.0);
+    let rho = radial.norm();
+    if !(rho > 0.0) || rho > cylinder_radius_m {
+        return None;
+    }
+    let normal = radial / rho;
+    Some(ContactGeometry {
+        normal,
+        overlap_m: r - (cylinder_radius_m - rho),
+        point: Vec3::new(axis_x, axis_y, x.z) + normal * cylinder_radius_m,
+    })
+}
+
+/// Motion of one rigid body at a contact point.
+#[derive(Clone, Copy, Debug)]
+pub struct BodyMotion {
+    /// Centre of the body (the sphere's centre, not a clump's centroid), m.
+    pub center: Vec3,
+    /// Velocity of the body's material point at `center`, m/s.
+    pub velocity: Vec3,
+    /// Angular velocity, rad/s.
+    pub angular_velocity: Vec3,
+}
+
+impl BodyMotion {
+    /// A body at rest at `center` (or a wall point).
+    pub fn at_rest(center: Vec3) -> Self {
+        BodyMotion { center, velocity: Vec3::zeros(), angular_velocity: Vec3::zeros() }
+    }
+    /// Velocity of the material point of this body at `point`, m/s.
+    #[inline]
+    pub fn velocity_at(&self, point: &Vec3) -> Vec3 {
+        self.velocity + self.angular_velocity.cross(&(point - self.center))
+    }
+}
+
+/// Everything a contact law needs to know about the pair's motion this step.
+#[derive(Clone, Copy, Debug)]
+pub struct ContactKinematics {
+    /// Geometry of the contact.
+    pub geometry: ContactGeometry,
+    /// Velocity of body 1 relative to body 2 at the contact point, m/s.
+    pub relative_velocity: Vec3,
+    /// ω1 − ω2, rad/s.
+    pub relative_angular_velocity: Vec3,
+    /// Mean spin of the pair about the normal, ½(ω1 + ω2)·n, rad/s: the rate at
+    /// which the contact plane turns about its normal.
+    pub mean_normal_spin: f64,
+}
+
+impl ContactKinematics {
+    /// Kinematics of the pair from the motion of its two bodies.
+    #[inline]
+    pub fn new(geometry: ContactGeometry, body_1: &BodyMotion, body_2: &BodyMotion) -> Self {
+        let p = geometry.point;
+        ContactKinematics {
+            geometry,
+            relative_velocity: body_1.velocity_at(&p) - body_2.velocity_at(&p),
+            relative_angular_velocity: body_1.angular_velocity - body_2.angular_velocity,
+            mean_normal_spin: 0.5 * (body_1.angular_velocity + body_2.angular_velocity).dot(&geometry.normal),
+        }
+    }
+
+    /// Rate of change of the overlap, m/s (positive when approaching).
+    #[inline]
+    pub fn normal_velocity(&self) -> f64 {
+        self.relative_velocity.dot(&self.geometry.normal)
+    }
+
+    /// Tangential part of the relative velocity, m/s.
+    #[inline]
+    pub fn tangential_velocity(&self) -> Vec3 {
+        tangential_part(&self.relative_velocity, &self.geometry.normal)
+    }
+}
+
+/// Carries a vector that lives in the contact plane (a shear force, a rolling
+/// moment) from the old contact frame into the new one: removes the part along
+/// the new normal, keeping the length, then turns it about the normal by the
+/// pair's mean spin over the step.
+#[inline]
+pub fn rotate_into_contact_plane(v: &Vec3, new_normal: &Vec3, normal_spin_angle_rad: f64) -> Vec3 {
+    let len = v.norm();
+    if len == 0.0 {
+        return *v;
+    }
+    let projected = tangential_part(v, new_normal);
+    let plen = projected.norm();
+    if plen == 0.0 {
+        return Vec3::zeros();
+    }
+    let kept = projected * (len / plen);
+    // Small rotation about the normal: v + θ n × v, renormalised to keep the length.
+    let turned = kept + new_normal.cross(&kept) * normal_spin_angle_rad;
+    turned * (len / turned.norm())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sphere_sphere_overlap_and_point() {
+        let g = sphere_sphere(&Vec3::zeros(), 1.0, &Vec3::new(1.5, 0.0, 0.0), 1.0).unwrap();
+        assert!((g.overlap_m - 0.5).abs() < 1e-15);
+        assert_eq!(g.normal, Vec3::x());
+        assert!((g.point.x - 0.75).abs() < 1e-15);
+        assert!(sphere_sphere(&Vec3::zeros(), 1.0, &Vec3::zeros(), 1.0).is_none());
+    }
+
+    #[test]
+    fn sphere_plane_normal_points_into_wall() {
+        let g = sphere_plane(&Vec3::new(0.0, 0.0, 0.9), 1.0, &Vec3::zeros(), &Vec3::z()).unwrap();
+        assert!((g.overlap_m - 0.1).abs() < 1e-15);
+        assert_eq!(g.normal, -Vec3::z());
+        assert_eq!(g.point, Vec3::zeros());
+        assert!(sphere_plane(&Vec3::new(0.0, 0.0, -0.1), 1.0, &Vec3::zeros(), &Vec3::z()).is_none());
+    }
+
+    #[test]
+    fn sphere_inside_cylinder() {
+        let g = sphere_cylinder_inside(&Vec3::new(0.0, 1.8, 5.0), 0.3, 0.0, 0.0, 2.0).unwrap();
+        assert!((g.overlap_m - 0.1).abs() < 1e-12);
+        assert_eq!(g.normal, Vec3::y());
+        assert!((g.point - Vec3::new(0.0, 2.0, 5.0)).norm() < 1e-15);
+    }
+
+    #[test]
+    fn rotation_keeps_length_and_tangency() {
+        let v = Vec3::new(1.0, 0.0, 0.0);
+        let n = Vec3::new(0.1, 0.0, 1.0).normalize();
+        let r = rotate_into_contact_plane(&v, &n, 0.01);
+        assert!((r.norm() - 1.0).abs() < 1e-14);
+        assert!(r.dot(&n).abs() < 1e-3);
+    }
+}

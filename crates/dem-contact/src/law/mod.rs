@@ -1,0 +1,117 @@
+//! Contact laws and the trait through which a new one plugs in.
+//!
+//! A law sees one contact at a time: the two materials and radii
+//! ([`PairInfo`]), the geometry and relative motion ([`ContactKinematics`]),
+//! and its own persistent state (`ContactLaw::State`: springs, bond). It
+//! returns the force and couple on body 1 ([`LawOutput`]); the engine applies
+//! the opposite to body 2, sums forces on bodies, and records bond breaks.
+//! Nothing else in the engine depends on which law is used.
+
+pub mod cohesive_frictional;
+pub mod parallel_bond;
+
+pub use cohesive_frictional::{CohesiveFrictional, CohesiveState};
+pub use parallel_bond::{ParallelBond, ParallelBondParameters, ParallelBondState};
+
+use crate::geometry::ContactKinematics;
+use crate::material::Material;
+use crate::math::Vec3;
+use serde::{de::DeserializeOwned, Deserialize, Serialize};
+
+/// The two bodies of a contact, as the law needs them.
+#[derive(Clone, Copy, Debug)]
+pub struct PairInfo<'a> {
+    /// Material of body 1 (always a sphere).
+    pub material_1: &'a Material,
+    /// Material of body 2 (a sphere or a wall).
+    pub material_2: &'a Material,
+    /// Radius of sphere 1, m.
+    pub radius_1_m: f64,
+    /// Radius of sphere 2, m; for a wall, equal to `radius_1_m` (YADE's convention).
+    pub radius_2_m: f64,
+    /// Reduced mass m1·m2/(m1+m2) of the two bodies, kg (m1 against a wall);
+    /// used only to set dashpots from a restitution coefficient.
+    pub reduced_mass_kg: f64,
+    /// Body 2 is a wall.
+    pub with_wall: bool,
+}
+
+impl PairInfo<'_> {
+    /// min(R1, R2), m.
+    #[inline]
+    pub fn min_radius_m(&self) -> f64 {
+        self.radius_1_m.min(self.radius_2_m)
+    }
+}
+
+/// How a bond failed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum BreakMode {
+    /// The normal (tensile) strength was exceeded.
+    Tensile,
+    /// The shear strength was exceeded.
+    Shear,
+}
+
+impl BreakMode {
+    /// Lower-case name used in output files ("tensile", "shear").
+    pub fn as_str(self) -> &'static str {
+        match self {
+            BreakMode::Tensile => "tensile",
+            BreakMode::Shear => "shear",
+        }
+    }
+}
+
+/// What a law returns for one contact and one step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LawOutput {
+    /// Force on body 1, N (body 2 gets the opposite).
+    pub force_on_1: Vec3,
+    /// Pure couple on body 1 (rolling and twisting moments), N·m (body 2 gets the opposite).
+    pub moment_on_1: Vec3,
+    /// Normal force, N, positive in compression, negative in (bond) tension.
+    pub normal_force_n: f64,
+    /// Magnitude of the shear force, N.
+    pub shear_force_n: f64,
+    /// Set in the step the bond failed.
+    pub broke: Option<BreakMode>,
+    /// False when the contact has ended (separated and not bonded): the engine drops its state.
+    pub alive: bool,
+}
+
+impl LawOutput {
+    /// The output of a contact that has just ended.
+    pub fn ended(broke: Option<BreakMode>) -> Self {
+        LawOutput { broke, alive: false, ..Default::default() }
+    }
+}
+
+/// A contact law with persistent per-contact state.
+///
+/// Implement this to add a bond law: the engine creates a state with
+/// [`ContactLaw::new_contact`] when two bodies first overlap, turns it into a
+/// bond with [`ContactLaw::bond`] at cementation, advances it every step with
+/// [`ContactLaw::compute`], and drops it when `compute` says the contact is no
+/// longer alive. Bonded contacts stay alive across gaps for as long as the law
+/// says so. The state is saved in checkpoints, hence the serde bounds.
+pub trait ContactLaw: Send + Sync {
+    /// Persistent state of one contact (springs, bond).
+    type State: Clone + Send + Sync + std::fmt::Debug + Serialize + DeserializeOwned;
+
+    /// Short name, as written in scene files.
+    fn name(&self) -> &'static str;
+
+    /// State of a contact that has just formed.
+    fn new_contact(&self, pair: &PairInfo, kinematics: &ContactKinematics) -> Self::State;
+
+    /// Cement the contact. `stress_free`: the bond's rest state is the current
+    /// geometry (otherwise it keeps the force the contact carries now).
+    fn bond(&self, pair: &PairInfo, kinematics: &ContactKinematics, state: &mut Self::State, stress_free: bool);
+
+    /// True while the contact holds an intact bond.
+    fn is_bonded(&self, state: &Self::State) -> bool;
+
+    /// Advance the contact by one time step `dt_s` and return the forces.
+    fn compute(&self, pair: &PairInfo, kinematics: &ContactKinematics, state: &mut Self::State, dt_s: f64) -> LawOutput;
+}

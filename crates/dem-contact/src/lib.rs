@@ -1,0 +1,33 @@
+//! # dem-contact
+//!
+//! Contact detection and contact laws for spherical particles, usable on its
+//! own: every function here takes plain slices of positions and radii, and
+//! no type from `dem-core` appears in its API.
+//!
+//! * [`broad_phase`]: candidate pairs within a skin distance (a uniform cell
+//!   grid, or parry3d's BVH), rebuilt only when a particle has moved more
+//!   than half the skin.
+//! * [`geometry`]: sphere–sphere, sphere–plane and sphere–cylinder (inside)
+//!   overlap, normal and contact point, and the relative motion at the
+//!   contact.
+//! * [`law`]: the [`law::ContactLaw`] trait, the cohesive-frictional law of
+//!   YADE's `CohFrictMat` ([`law::CohesiveFrictional`]) and the Potyondy &
+//!   Cundall (2004) parallel bond ([`law::ParallelBond`]), which is built on
+//!   the trait alone.
+//!
+//! All quantities are SI (m, kg, s, N, Pa). The contact normal of a pair
+//! (1, 2) points from body 1 to body 2; a positive overlap means the bodies
+//! interpenetrate; the force a law returns acts on body 1, and body 2 gets
+//! its opposite.
+
+pub mod broad_phase;
+pub mod geometry;
+pub mod law;
+pub mod material;
+pub mod math;
+mod parry_bridge;
+
+pub use geometry::{ContactGeometry, ContactKinematics};
+pub use law::{BreakMode, ContactLaw, LawOutput, PairInfo};
+pub use material::Material;
+pub use math::Vec3;

@@ -1,0 +1,71 @@
+//! Cementation: bonding every pair of spheres in contact (or closer than a
+//! detection factor times the sum of their radii) at a moment the user
+//! chooses. Contacts formed later are frictional only.
+
+use crate::world::World;
+use dem_contact::ContactLaw;
+
+impl<L: ContactLaw> World<L> {
+    /// Bonds every pair of spheres whose centre distance is below
+    /// `detection_factor`·(R1 + R2) (members of one clump excepted) and
+    /// returns the number of bonds made. `stress_free`: the bonds start
+    /// without force; otherwise they keep the force their contact carries.
+    pub fn cement(&mut self, detection_factor: f64, stress_free: bool) -> usize {
+        let factor = detection_factor.max(1.0);
+        self.rebuild_pairs();
+        let reach = (factor - 1.0) * 2.0 * self.max_radius_m();
+        if reach > 0.0 {
+            let mut far = Vec::new();
+            self.find_sphere_pairs(reach + self.skin.skin_m(), &mut far);
+            let merged = merge_sorted(&self.sphere_pairs.pairs, &far);
+            let alive = &self.spheres.alive;
+            self.sphere_pairs.rebuild(merged, |p| alive[p[0] as usize] && alive[p[1] as usize]);
+            self.adjacency = crate::contacts::Adjacency::build(self.spheres.len(), &self.sphere_pairs.pairs);
+        }
+        let mut bonds = 0;
+        for k in 0..self.sphere_pairs.pairs.len() {
+            let [i, j] = self.sphere_pairs.pairs[k].map(|v| v as usize);
+            let s = &self.spheres;
+            let limit = factor * (s.radius[i] + s.radius[j]);
+            if (s.position[j] - s.position[i]).norm() >= limit {
+                continue;
+            }
+            let Some(kin) = self.sphere_pair_kinematics(i, j) else { continue };
+            let existing = self.sphere_pairs.states[k].take();
+            let info = self.sphere_pair_info(i, j);
+            let mut state = existing.unwrap_or_else(|| self.law.new_contact(&info, &kin));
+            self.law.bond(&info, &kin, &mut state, stress_free);
+            if self.law.is_bonded(&state) {
+                bonds += 1;
+            }
+            self.sphere_pairs.states[k] = Some(state);
+        }
+        bonds
+    }
+}
+
+/// Union of two sorted, duplicate-free pair lists.
+fn merge_sorted(a: &[[u32; 2]], b: &[[u32; 2]]) -> Vec<[u32; 2]> {
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() && j < b.len() {
+        match a[i].cmp(&b[j]) {
+            std::cmp::Ordering::Less => {
+                out.push(a[i]);
+                i += 1;
+            }
+            std::cmp::Ordering::Greater => {
+                out.push(b[j]);
+                j += 1;
+            }
+            std::cmp::Ordering::Equal => {
+                out.push(a[i]);
+                i += 1;
+                j += 1;
+            }
+        }
+    }
+    out.extend_from_slice(&a[i..]);
+    out.extend_from_slice(&b[j..]);
+    out
+}

@@ -1,0 +1,175 @@
+//! Persistent contact state, stored in arrays that follow the candidate-pair
+//! list (no hash map in the hot loop).
+//!
+//! Between two broad-phase rebuilds the pair list is fixed: slot k holds the
+//! pair, the law's state (`None` while the pair does not touch) and the last
+//! step's result. A rebuild merges the new sorted list with the old one, so
+//! state survives it, and pairs still alive (a bond across a gap) are kept
+//! even if the broad phase did not report them.
+
+use dem_contact::{LawOutput, Vec3};
+use serde::{Deserialize, Serialize};
+
+/// The result of one contact in the last step, in world terms.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactResult {
+    /// The law's output (force and couple on body 1).
+    pub law: LawOutput,
+    /// Contact point, m.
+    pub point: Vec3,
+    /// Contact normal (body 1 → body 2).
+    pub normal: Vec3,
+    /// Overlap, m (negative: gap of a bond).
+    pub overlap_m: f64,
+    /// Torque on body 1 about its centre, N·m.
+    pub torque_on_1: Vec3,
+    /// Torque on body 2 about its centre, N·m (spheres only).
+    pub torque_on_2: Vec3,
+}
+
+impl ContactResult {
+    /// True when the contact carried state this step.
+    pub fn is_active(&self) -> bool {
+        self.law.alive || self.law.broke.is_some()
+    }
+}
+
+/// Candidate pairs with their contact states, sorted by (first, second).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct PairList<S> {
+    /// Pair k: [sphere, sphere] or [sphere, wall].
+    pub pairs: Vec<[u32; 2]>,
+    /// Law state of pair k while in contact.
+    pub states: Vec<Option<S>>,
+    /// Result of pair k in the last step (not saved: recomputed every step).
+    #[serde(skip)]
+    pub results: Vec<ContactResult>,
+}
+
+impl<S> Default for PairList<S> {
+    fn default() -> Self {
+        PairList { pairs: Vec::new(), states: Vec::new(), results: Vec::new() }
+    }
+}
+
+impl<S> PairList<S> {
+    /// Number of candidate pairs.
+    pub fn len(&self) -> usize {
+        self.pairs.len()
+    }
+
+    /// True when there are no candidate pairs.
+    pub fn is_empty(&self) -> bool {
+        self.pairs.is_empty()
+    }
+
+    /// Number of pairs holding a contact state.
+    pub fn active_count(&self) -> usize {
+        self.states.iter().filter(|s| s.is_some()).count()
+    }
+
+    /// Replaces the candidates by `new_pairs` (sorted, unique), carrying over
+    /// the state of every pair in both lists, and keeping old pairs that
+    /// still hold state. `keep(pair)` may veto an old pair (e.g. a deleted sphere).
+    pub fn rebuild(&mut self, new_pairs: Vec<[u32; 2]>, keep: impl Fn(&[u32; 2]) -> bool) {
+        let old_pairs = std::mem::take(&mut self.pairs);
+        let old_states = std::mem::take(&mut self.states);
+        let mut pairs = Vec::with_capacity(new_pairs.len());
+        let mut states = Vec::with_capacity(new_pairs.len());
+        let mut old = old_pairs.into_iter().zip(old_states).peekable();
+        for pair in new_pairs {
+            while let Some((p, _)) = old.peek() {
+                if *p >= pair {
+                    break;
+                }
+                let (p, s) = old.next().expect("peeked");
+                if s.is_some() && keep(&p) {
+                    pairs.push(p);
+                    states.push(s);
+                }
+            }
+            let state = match old.peek() {
+                Some((p, _)) if *p == pair => old.next().and_then(|(_, s)| s),
+                _ => None,
+            };
+            pairs.push(pair);
+            states.push(state);
+        }
+        for (p, s) in old {
+            if s.is_some() && keep(&p) {
+                pairs.push(p);
+                states.push(s);
+            }
+        }
+        self.results = vec![ContactResult::default(); pairs.len()];
+        self.pairs = pairs;
+        self.states = states;
+    }
+}
+
+/// For each sphere, the pairs it belongs to (compressed rows), in pair order,
+/// so that forces are summed per sphere in a fixed order, in parallel.
+#[derive(Clone, Debug, Default)]
+pub struct Adjacency {
+    /// Entries of sphere i are `entries[offsets[i]..offsets[i + 1]]`.
+    pub offsets: Vec<u32>,
+    /// (pair index, true if the sphere is the pair's first body).
+    pub entries: Vec<(u32, bool)>,
+}
+
+impl Adjacency {
+    /// Builds the rows of `sphere_count` spheres from sphere–sphere pairs.
+    pub fn build(sphere_count: usize, pairs: &[[u32; 2]]) -> Self {
+        let mut counts = vec![0u32; sphere_count + 1];
+        for p in pairs {
+            counts[p[0] as usize + 1] += 1;
+            counts[p[1] as usize + 1] += 1;
+        }
+        for i in 0..sphere_count {
+            counts[i + 1] += counts[i];
+        }
+        let mut fill = counts.clone();
+        let mut entries = vec![(0u32, false); 2 * pairs.len()];
+        for (k, p) in pairs.iter().enumerate() {
+            for (side, &s) in p.iter().enumerate() {
+                let slot = &mut fill[s as usize];
+                entries[*slot as usize] = (k as u32, side == 0);
+                *slot += 1;
+            }
+        }
+        Adjacency { offsets: counts, entries }
+    }
+
+    /// Entries of sphere `i`.
+    #[inline]
+    pub fn of(&self, i: usize) -> &[(u32, bool)] {
+        &self.entries[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rebuild_keeps_state_of_surviving_and_bonded_pairs() {
+        let mut list: PairList<u8> = PairList::default();
+        list.rebuild(vec![[0, 1], [0, 2], [1, 3]], |_| true);
+        list.states[0] = Some(7); // [0,1] touching
+        list.states[2] = Some(9); // [1,3] bonded across a gap
+        list.rebuild(vec![[0, 1], [2, 3]], |_| true);
+        assert_eq!(list.pairs, vec![[0, 1], [1, 3], [2, 3]]);
+        assert_eq!(list.states, vec![Some(7), Some(9), None]);
+        list.rebuild(vec![[2, 3]], |p| p[1] != 3);
+        assert_eq!(list.pairs, vec![[0, 1], [2, 3]]);
+        assert_eq!(list.states, vec![Some(7), None]);
+    }
+
+    #[test]
+    fn adjacency_lists_each_pair_twice() {
+        let a = Adjacency::build(4, &[[0, 1], [0, 3], [1, 2]]);
+        assert_eq!(a.of(0), &[(0, true), (1, true)]);
+        assert_eq!(a.of(1), &[(0, false), (2, true)]);
+        assert_eq!(a.of(3), &[(1, false)]);
+    }
+}

@@ -1,0 +1,299 @@
+//! The world: materials, spheres, clumps, walls, contacts and the clock, and
+//! the builder methods that fill it.
+
+use crate::clump::mass_properties::clump_mass_properties;
+use crate::clump::Clump;
+use crate::contacts::{Adjacency, PairList};
+use crate::error::CoreError;
+use crate::events::BreakEvent;
+use crate::spheres::{Motion, Spheres, NO_CLUMP};
+use crate::timing::StageTimings;
+use crate::wall::Wall;
+use dem_contact::broad_phase::{BroadPhase, SkinTracker};
+use dem_contact::{ContactLaw, Material, Vec3};
+use serde::{de::DeserializeOwned, Deserialize, Serialize};
+
+/// Global settings of a simulation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Settings {
+    /// Gravitational acceleration, m/s².
+    pub gravity: Vec3,
+    /// Cundall local damping λ ∈ [0, 1).
+    pub damping: f64,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Verlet skin of the broad phase, m (0: 0.1 × the smallest radius).
+    pub skin_m: f64,
+    /// Spheres whose centre leaves this box [min, max] are deleted.
+    pub domain: Option<[Vec3; 2]>,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings { gravity: Vec3::new(0.0, 0.0, -9.81), damping: 0.0, dt_s: 0.0, skin_m: 0.0, domain: None }
+    }
+}
+
+/// A simulation: everything that is stepped, saved and measured.
+#[derive(Serialize, Deserialize)]
+#[serde(bound = "L: Serialize + DeserializeOwned")]
+pub struct World<L: ContactLaw> {
+    /// The contact law.
+    pub law: L,
+    /// Materials, referred to by index.
+    pub materials: Vec<Material>,
+    /// All spheres, clump members included.
+    pub spheres: Spheres,
+    /// Rigid clumps of spheres.
+    pub clumps: Vec<Clump>,
+    /// Walls.
+    pub walls: Vec<Wall>,
+    /// Gravity, damping, time step, skin, domain.
+    pub settings: Settings,
+    /// Simulated time, s.
+    pub time_s: f64,
+    /// Steps done.
+    pub step_count: u64,
+    /// Candidate sphere–sphere pairs and their contacts.
+    pub sphere_pairs: PairList<L::State>,
+    /// Candidate sphere–wall pairs ([sphere, wall]) and their contacts.
+    pub wall_pairs: PairList<L::State>,
+    /// Bond breaks not yet taken by [`World::take_break_events`].
+    pub pending_breaks: Vec<BreakEvent>,
+    pub(crate) skin: SkinTracker,
+    pub(crate) topology_changed: bool,
+    #[serde(skip)]
+    pub(crate) adjacency: Adjacency,
+    #[serde(skip)]
+    pub(crate) broad_phase: Option<Box<dyn BroadPhase>>,
+    /// Wall-clock time spent in each stage of the step.
+    #[serde(skip)]
+    pub timings: StageTimings,
+}
+
+impl<L: ContactLaw> World<L> {
+    /// An empty world with this law and these settings.
+    pub fn new(law: L, settings: Settings) -> Self {
+        World {
+            law,
+            materials: Vec::new(),
+            spheres: Spheres::default(),
+            clumps: Vec::new(),
+            walls: Vec::new(),
+            settings,
+            time_s: 0.0,
+            step_count: 0,
+            sphere_pairs: PairList::default(),
+            wall_pairs: PairList::default(),
+            pending_breaks: Vec::new(),
+            skin: SkinTracker::new(0.0),
+            topology_changed: true,
+            adjacency: Adjacency::default(),
+            broad_phase: None,
+            timings: StageTimings::default(),
+        }
+    }
+
+    /// Replaces the broad phase (the default is `default_broad_phase()`).
+    pub fn set_broad_phase(&mut self, broad_phase: Box<dyn BroadPhase>) {
+        self.broad_phase = Some(broad_phase);
+        self.topology_changed = true;
+    }
+
+    /// Adds a material and returns its index.
+    pub fn add_material(&mut self, material: Material) -> Result<u32, CoreError> {
+        let field = |f: &str| format!("material `{}` {f}", material.name);
+        for (name, v, min_exclusive) in [
+            ("density", material.density_kg_m3, true),
+            ("young", material.young_pa, true),
+            ("poisson (ks/kn)", material.stiffness_ratio, false),
+            ("friction", material.friction, false),
+            ("rolling_friction", material.rolling_friction, false),
+            ("rolling_stiffness", material.rolling_stiffness, false),
+            ("twisting_friction", material.twisting_friction, false),
+            ("twisting_stiffness", material.twisting_stiffness, false),
+            ("normal_cohesion", material.normal_cohesion_pa, false),
+            ("shear_cohesion", material.shear_cohesion_pa, false),
+        ] {
+            if !v.is_finite() || v < 0.0 || (min_exclusive && v == 0.0) {
+                let reason = if min_exclusive { "must be a positive number" } else { "must be a non-negative number" };
+                return Err(CoreError::invalid(field(name), v, reason));
+            }
+        }
+        if let Some(e) = material.restitution {
+            if !(e > 0.0 && e <= 1.0) {
+                return Err(CoreError::invalid(field("restitution"), e, "must be in (0, 1]"));
+            }
+        }
+        self.materials.push(material);
+        Ok(self.materials.len() as u32 - 1)
+    }
+
+    fn check_material(&self, material: u32, what: &str) -> Result<(), CoreError> {
+        if (material as usize) < self.materials.len() {
+            Ok(())
+        } else {
+            Err(CoreError::invalid(format!("{what} material"), material, "no material with this index"))
+        }
+    }
+
+    /// Adds a sphere and returns its index. Its id is its index unless set with [`World::set_sphere_id`].
+    pub fn add_sphere(
+        &mut self,
+        position: Vec3,
+        radius_m: f64,
+        material: u32,
+        velocity: Vec3,
+        angular_velocity: Vec3,
+        motion: Motion,
+    ) -> Result<usize, CoreError> {
+        let what = format!("sphere {}", self.spheres.len());
+        self.check_material(material, &what)?;
+        if !(radius_m > 0.0 && radius_m.is_finite()) {
+            return Err(CoreError::invalid(format!("{what} radius"), radius_m, "must be a positive number"));
+        }
+        for (name, v) in [("position", position), ("velocity", velocity), ("angular velocity", angular_velocity)] {
+            if !v.iter().all(|c| c.is_finite()) {
+                return Err(CoreError::invalid(format!("{what} {name}"), format!("{v:?}"), "must be finite"));
+            }
+        }
+        let density = self.materials[material as usize].density_kg_m3;
+        let id = self.spheres.len() as u64;
+        self.topology_changed = true;
+        Ok(self.spheres.push(id, position, radius_m, density, material, velocity, angular_velocity, motion))
+    }
+
+    /// Sets the user-facing id of sphere `index`.
+    pub fn set_sphere_id(&mut self, index: usize, id: u64) {
+        self.spheres.id[index] = id;
+    }
+
+    /// Adds a rigid clump of spheres at the given world positions and returns
+    /// its index; members never interact with each other.
+    pub fn add_clump(
+        &mut self,
+        centers_m: &[Vec3],
+        radii_m: &[f64],
+        material: u32,
+        velocity: Vec3,
+        angular_velocity: Vec3,
+    ) -> Result<usize, CoreError> {
+        let index = self.clumps.len();
+        self.check_material(material, &format!("clump {index}"))?;
+        let density = self.materials[material as usize].density_kg_m3;
+        let props = clump_mass_properties(centers_m, radii_m, density).map_err(|source| CoreError::Clump { index, source })?;
+        let mut members = Vec::with_capacity(centers_m.len());
+        let mut offsets = Vec::with_capacity(centers_m.len());
+        for (c, &r) in centers_m.iter().zip(radii_m) {
+            let i = self.add_sphere(*c, r, material, Vec3::zeros(), Vec3::zeros(), Motion::Free)?;
+            self.spheres.clump[i] = index as u32;
+            self.spheres.body_mass[i] = props.mass_kg;
+            members.push(i as u32);
+            offsets.push(props.principal_axes.inverse_transform_vector(&(c - props.centroid_m)));
+        }
+        let momentum = props.inertia_kg_m2 * angular_velocity;
+        let clump = Clump {
+            members,
+            member_offsets_m: offsets,
+            mass_kg: props.mass_kg,
+            principal_inertia_kg_m2: props.principal_moments_kg_m2,
+            position: props.centroid_m,
+            velocity,
+            orientation: props.principal_axes,
+            angular_momentum: momentum,
+            angular_velocity,
+            force: Vec3::zeros(),
+            torque: Vec3::zeros(),
+            alive: true,
+        };
+        self.clumps.push(clump);
+        self.sync_clump_members(index);
+        Ok(index)
+    }
+
+    /// Adds a wall and returns its index.
+    pub fn add_wall(&mut self, wall: Wall) -> Result<usize, CoreError> {
+        self.check_material(wall.material, &format!("wall `{}`", wall.name))?;
+        self.walls.push(wall);
+        self.topology_changed = true;
+        Ok(self.walls.len() - 1)
+    }
+
+    /// Removes wall `index` now (its contacts end).
+    pub fn remove_wall(&mut self, index: usize) {
+        if let Some(w) = self.walls.get_mut(index) {
+            w.active = false;
+            w.force = Vec3::zeros();
+            self.topology_changed = true;
+        }
+    }
+
+    /// Deletes sphere `index` (its whole clump if it is a member).
+    pub fn delete_sphere(&mut self, index: usize) {
+        let c = self.spheres.clump[index];
+        if c == NO_CLUMP {
+            self.spheres.alive[index] = false;
+        } else {
+            let clump = &mut self.clumps[c as usize];
+            clump.alive = false;
+            for &m in &clump.members {
+                self.spheres.alive[m as usize] = false;
+            }
+        }
+        self.topology_changed = true;
+    }
+
+    /// Puts the members of clump `index` where the clump says and gives them its motion.
+    pub(crate) fn sync_clump_members(&mut self, index: usize) {
+        let clump = &self.clumps[index];
+        for (k, &m) in clump.members.iter().enumerate() {
+            let m = m as usize;
+            let x = clump.member_position(k);
+            self.spheres.position[m] = x;
+            self.spheres.velocity[m] = clump.velocity + clump.angular_velocity.cross(&(x - clump.position));
+            self.spheres.angular_velocity[m] = clump.angular_velocity;
+        }
+    }
+
+    /// The P-wave time-step estimate min_i R_i·sqrt(ρ_i/E_i), s (∞ with no spheres).
+    pub fn p_wave_time_step_s(&self) -> f64 {
+        (0..self.spheres.len())
+            .filter(|&i| self.spheres.alive[i])
+            .map(|i| self.materials[self.spheres.material[i] as usize].p_wave_time_s(self.spheres.radius[i]))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Smallest radius of the spheres alive, m.
+    pub fn min_radius_m(&self) -> f64 {
+        self.alive_radii().fold(f64::INFINITY, f64::min)
+    }
+
+    /// Largest radius of the spheres alive, m.
+    pub fn max_radius_m(&self) -> f64 {
+        self.alive_radii().fold(0.0, f64::max)
+    }
+
+    fn alive_radii(&self) -> impl Iterator<Item = f64> + '_ {
+        self.spheres.radius.iter().zip(&self.spheres.alive).filter(|(_, a)| **a).map(|(r, _)| *r)
+    }
+
+    /// Checks the settings before the first step.
+    pub fn validate_settings(&self) -> Result<(), CoreError> {
+        let s = &self.settings;
+        if !(s.dt_s > 0.0 && s.dt_s.is_finite()) {
+            return Err(CoreError::invalid("simulation.dt", s.dt_s, "must be a positive number"));
+        }
+        if !(0.0..1.0).contains(&s.damping) {
+            return Err(CoreError::invalid("simulation.damping", s.damping, "must be in [0, 1)"));
+        }
+        if !s.gravity.iter().all(|g| g.is_finite()) {
+            return Err(CoreError::invalid("simulation.gravity", format!("{:?}", s.gravity), "must be finite"));
+        }
+        Ok(())
+    }
+
+    /// Takes the bond breaks recorded since the last call.
+    pub fn take_break_events(&mut self) -> Vec<BreakEvent> {
+        std::mem::take(&mut self.pending_breaks)
+    }
+}
