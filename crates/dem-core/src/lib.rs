@@ -27,6 +27,7 @@ pub mod events;
 pub mod integrate;
 pub mod measures;
 pub mod output;
+pub mod record;
 pub mod spheres;
 pub mod step;
 pub mod stop;

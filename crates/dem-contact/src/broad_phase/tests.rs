@@ -84,7 +84,7 @@ fn check(cloud: &Cloud, margin: f64) -> Vec<[u32; 2]> {
 fn monodisperse_clouds() {
     for (seed, n) in [(1, 50), (2, 500), (3, 3000)] {
         // Box chosen so that a sphere has a few neighbours within reach.
-        let box_m = 2e-3 * (n as f64).cbrt() * 1.6;
+        let box_m = 2e-3 * (n as f64).cbrt() * 1.2;
         let c = random_cloud(seed, n, 1e-3, 1e-3, box_m, 0.1);
         let pairs = check(&c, 1e-4);
         assert!(
@@ -192,9 +192,14 @@ fn invalid_input_is_skipped() {
     c.radii[7] = -1.0;
     c.radii[8] = f64::INFINITY;
     let pairs = check(&c, 1e-4);
+    let invalid = [3, 4, 6, 7, 8];
     assert!(pairs
         .iter()
-        .all(|p| !(3..=8).contains(&p[0]) && !(3..=8).contains(&p[1]) || p.contains(&5)));
+        .all(|p| !invalid.contains(&p[0]) && !invalid.contains(&p[1])));
+    assert!(
+        pairs.iter().all(|p| !p.contains(&5)),
+        "sphere 5 is far from all"
+    );
     check(&c, f64::NAN);
     check(&c, -1.0);
     // Slices of different lengths: the shortest decides.
