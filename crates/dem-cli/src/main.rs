@@ -1,3 +1,59 @@
+//! The `dem` command. See `dem --help` and the README.
+
+mod build;
+mod cli;
+mod error;
+mod progress;
+mod runner;
 mod scene;
 
-fn main() {}
+use clap::Parser;
+use cli::{Cli, Command, RunArgs};
+use error::CliError;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(args) => run_scene(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// Runs `f` on a pool of `threads` workers (all cores when `None`).
+fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T, CliError> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        if n == 0 {
+            return Err(CliError::Message("--threads = 0: must be at least 1".into()));
+        }
+        builder = builder.num_threads(n);
+    }
+    let pool = builder.build().map_err(|e| CliError::Message(format!("cannot start worker threads: {e}")))?;
+    Ok(pool.install(f))
+}
+
+fn run_scene(args: &RunArgs) -> Result<(), CliError> {
+    let scene = scene::load_scene(&args.scene)?;
+    let threads = args.threads.or(scene.simulation.threads);
+    let summary = with_threads(threads, || build::run(&scene, args))??;
+    if !args.quiet {
+        eprintln!(
+            "{}: {} steps, t = {:.6e} s, stopped on {}, {} particles, {} bonds broken, wall time {:.2} s",
+            args.out.display(),
+            summary.steps,
+            summary.simulated_time_s,
+            summary.stop_reason,
+            summary.particles,
+            summary.bonds_broken,
+            summary.wall_time_s
+        );
+    }
+    Ok(())
+}

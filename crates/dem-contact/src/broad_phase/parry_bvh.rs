@@ -19,8 +19,6 @@ use rayon::prelude::*;
 const BOX_SAFETY: f64 = 1.0 + 1e-6;
 /// Absolute inflation of the boxes per metre of the largest coordinate.
 const BOX_ABS_SLACK: f64 = 1e-12;
-/// Spheres per parallel task of the pair search.
-const CHUNK: usize = 1024;
 /// Boxes reaching further than this (m) from the origin could overflow the
 /// tree's volume computations; such inputs go to the brute force.
 const MAX_BOX_REACH_M: f64 = 1e100;
@@ -44,8 +42,9 @@ impl ParryBvh {
     }
 }
 
-/// Sequential self-traversal of the tree, then a parallel sort.
-#[allow(dead_code)]
+/// Sequential self-traversal of the tree (parry 0.31 is built without its
+/// `parallel` feature here), exact test of each overlapping pair, then a
+/// parallel sort. (One parallel box query per sphere measured 2-3x slower.)
 fn pairs_by_traversal(
     bvh: &Bvh,
     workspace: &mut BvhWorkspace,
@@ -67,49 +66,6 @@ fn pairs_by_traversal(
     });
     pairs.par_sort_unstable();
     pairs.dedup();
-}
-
-/// One box query per sphere, in parallel over chunks of indices.
-#[allow(dead_code, clippy::too_many_arguments)]
-fn pairs_by_queries(
-    bvh: &Bvh,
-    positions: &[Vec3],
-    radii: &[f64],
-    active: &[bool],
-    n: usize,
-    margin: f64,
-    slack: f64,
-    pairs: &mut Vec<[u32; 2]>,
-) {
-    let chunks: Vec<Vec<[u32; 2]>> = (0..n.div_ceil(CHUNK))
-        .into_par_iter()
-        .map(|chunk| {
-            let mut out = Vec::new();
-            let mut partners = Vec::new();
-            for i in chunk * CHUNK..((chunk + 1) * CHUNK).min(n) {
-                let Some((pi, ri)) = sphere(positions, radii, active, i) else {
-                    continue;
-                };
-                let query = parry_bridge::cube_aabb(pi, (ri + margin / 2.0) * BOX_SAFETY + slack);
-                partners.clear();
-                for j in bvh.intersect_aabb(&query) {
-                    if j as usize > i {
-                        let p = &positions[j as usize];
-                        if within_reach(pi, ri, [p.x, p.y, p.z], radii[j as usize], margin) {
-                            partners.push(j);
-                        }
-                    }
-                }
-                partners.sort_unstable();
-                out.extend(partners.iter().map(|&j| [i as u32, j]));
-            }
-            out
-        })
-        .collect();
-    pairs.reserve(chunks.iter().map(Vec::len).sum());
-    for chunk in &chunks {
-        pairs.extend_from_slice(chunk);
-    }
 }
 
 impl BroadPhase for ParryBvh {
@@ -148,10 +104,6 @@ impl BroadPhase for ParryBvh {
             sphere(positions, radii, active, i)
                 .map(|(p, r)| (i as u32, p, (r + margin / 2.0) * BOX_SAFETY + slack))
         }));
-        if std::env::var_os("BVH_QUERIES").is_some() {
-            pairs_by_queries(&bvh, positions, radii, active, n, margin, slack, pairs);
-        } else {
-            pairs_by_traversal(&bvh, &mut self.workspace, positions, radii, margin, pairs);
-        }
+        pairs_by_traversal(&bvh, &mut self.workspace, positions, radii, margin, pairs);
     }
 }

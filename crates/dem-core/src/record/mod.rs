@@ -49,7 +49,7 @@ pub struct Recorder {
 
 impl Recorder {
     /// Starts recording `world` into `dir` (created if missing) and records its initial state.
-    pub fn start<L: ContactLaw>(dir: &Path, settings: RecorderSettings, world: &World<L>) -> Result<Self, OutputError> {
+    pub fn start<L: ContactLaw>(dir: &Path, settings: RecorderSettings, world: &mut World<L>) -> Result<Self, OutputError> {
         std::fs::create_dir_all(dir.join("vtk")).map_err(|e| OutputError::io(dir, e))?;
         let header = series::header(world);
         let header_refs: Vec<&str> = header.iter().map(String::as_str).collect();
@@ -89,8 +89,8 @@ impl Recorder {
 
     /// Records what is due after a step: bond breaks always, a series row
     /// and a VTK frame when their time has come.
-    pub fn record<L: ContactLaw>(&mut self, world: &World<L>) -> Result<(), OutputError> {
-        self.breaks.extend_from_slice(&world.pending_breaks);
+    pub fn record<L: ContactLaw>(&mut self, world: &mut World<L>) -> Result<(), OutputError> {
+        self.breaks.extend(world.take_break_events());
         let tolerance = 0.5 * world.settings.dt_s;
         if world.time_s + tolerance >= self.next_series_s {
             if let Some(series) = self.series.as_mut() {

@@ -1,0 +1,200 @@
+//! Runs a built world to the end of its stop criteria, with cementation at a
+//! chosen time, recorders, progress, and checkpoints that resume to the same
+//! result as an uninterrupted run.
+
+use crate::error::CliError;
+use crate::progress::Progress;
+use dem_contact::ContactLaw;
+use dem_core::checkpoint;
+use dem_core::record::{Recorder, RecorderSettings};
+use dem_core::stop::PhaseStart;
+use dem_core::{StopCriteria, StopReason, World};
+use serde::{de::DeserializeOwned, Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// When and how to cement.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CementationPlan {
+    /// Simulated time of cementation, s.
+    pub time_s: f64,
+    /// Bond pairs closer than this × (R1 + R2).
+    pub detection_factor: f64,
+    /// Bonds start without force.
+    pub stress_free: bool,
+}
+
+/// Everything about a run except the world itself.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunPlan {
+    /// When to stop.
+    pub stop: StopCriteria,
+    /// Optional cementation.
+    pub cementation: Option<CementationPlan>,
+    /// What to record.
+    pub recorder: RecorderSettings,
+    /// Simulated seconds between checkpoints.
+    pub checkpoint_every_s: Option<f64>,
+    /// Fingerprint of the input, checked on resume.
+    pub input_digest: u64,
+}
+
+/// How the run ended.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunSummary {
+    /// Why it stopped.
+    pub stop_reason: &'static str,
+    /// Steps done.
+    pub steps: u64,
+    /// Simulated time reached, s.
+    pub simulated_time_s: f64,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Spheres alive at the end.
+    pub particles: usize,
+    /// Clumps.
+    pub clumps: usize,
+    /// Bonds made at cementation.
+    pub bonds_initial: usize,
+    /// Bond breaks.
+    pub bonds_broken: usize,
+    /// Wall time of this invocation, s.
+    pub wall_time_s: f64,
+    /// Share of time per stage (broad phase, contacts, integration, other).
+    pub stage_shares: [f64; 4],
+    /// False when the run stopped on its time cap.
+    pub settled_or_finished: bool,
+    /// True when this invocation stopped early on request (a checkpoint is left).
+    pub interrupted: bool,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(bound = "L: Serialize + DeserializeOwned")]
+struct Checkpoint<L: ContactLaw> {
+    plan: RunPlan,
+    world: World<L>,
+    recorder: Recorder,
+    cemented: bool,
+    bonds_initial: usize,
+    next_checkpoint_s: f64,
+}
+
+/// Options of one invocation.
+pub struct Invocation<'a> {
+    /// Output directory.
+    pub out: &'a Path,
+    /// Continue from `out/checkpoint.bin`.
+    pub resume: bool,
+    /// Stop (leaving a checkpoint) after this many steps.
+    pub stop_after_steps: Option<u64>,
+    /// No progress bar.
+    pub quiet: bool,
+}
+
+fn checkpoint_path(out: &Path) -> PathBuf {
+    out.join("checkpoint.bin")
+}
+
+/// Runs `world` under `plan` (or the run saved in the output directory).
+pub fn execute<L>(world: World<L>, plan: RunPlan, inv: &Invocation) -> Result<RunSummary, CliError>
+where
+    L: ContactLaw + Serialize + DeserializeOwned,
+{
+    let started = Instant::now();
+    let mut state = if inv.resume {
+        let path = checkpoint_path(inv.out);
+        let mut saved: Checkpoint<L> = checkpoint::load(&path)?;
+        if saved.plan.input_digest != plan.input_digest {
+            return Err(CliError::Message(format!(
+                "{}: this checkpoint was made from a different scene or configuration; run without --resume to start over",
+                path.display()
+            )));
+        }
+        saved.recorder.resume(&saved.world)?;
+        saved.plan = plan;
+        saved
+    } else {
+        world.validate_settings()?;
+        let mut world = world;
+        let recorder = Recorder::start(inv.out, plan.recorder.clone(), &mut world)?;
+        let next_checkpoint_s = plan.checkpoint_every_s.unwrap_or(f64::INFINITY);
+        Checkpoint { plan, world, recorder, cemented: false, bonds_initial: 0, next_checkpoint_s }
+    };
+
+    let horizon = state.plan.stop.duration_s.or(state.plan.stop.max_time_s).unwrap_or(f64::INFINITY);
+    let progress = Progress::new("run", horizon, inv.quiet);
+    let start = PhaseStart { time_s: 0.0, step: 0 };
+    let mut steps_here = 0u64;
+    let reason = loop {
+        let half_dt = 0.5 * state.world.settings.dt_s;
+        if let Some(c) = state.plan.cementation.as_ref().filter(|_| !state.cemented) {
+            if state.world.time_s + half_dt >= c.time_s {
+                state.bonds_initial = state.world.cement(c.detection_factor, c.stress_free);
+                state.cemented = true;
+            }
+        }
+        if let Some(reason) = state.plan.stop.check(&state.world, &start) {
+            break Some(reason);
+        }
+        if inv.stop_after_steps.is_some_and(|n| steps_here >= n) {
+            save(&mut state, inv.out)?;
+            break None;
+        }
+        state.world.step();
+        steps_here += 1;
+        state.recorder.record(&mut state.world)?;
+        if state.world.time_s + half_dt >= state.next_checkpoint_s {
+            save(&mut state, inv.out)?;
+            state.next_checkpoint_s += state.plan.checkpoint_every_s.unwrap_or(f64::INFINITY);
+        }
+        if steps_here % 500 == 0 {
+            let w = &state.world;
+            progress.update(
+                w.time_s,
+                format!("t = {:.4e} s, KE = {:.3e} J, unbalanced = {:.3e}", w.time_s, w.kinetic_energy_j(), w.unbalanced_force_ratio()),
+            );
+        }
+    };
+    progress.finish();
+
+    let world = &state.world;
+    let summary = RunSummary {
+        stop_reason: reason.map_or("interrupted", StopReason::as_str),
+        steps: world.step_count,
+        simulated_time_s: world.time_s,
+        dt_s: world.settings.dt_s,
+        particles: world.spheres.alive_count(),
+        clumps: world.clumps.iter().filter(|c| c.alive).count(),
+        bonds_initial: state.bonds_initial,
+        bonds_broken: state.recorder.breaks().len(),
+        wall_time_s: started.elapsed().as_secs_f64(),
+        stage_shares: world.timings.shares(),
+        settled_or_finished: reason.is_some_and(|r| r != StopReason::TimeCap),
+        interrupted: reason.is_none(),
+    };
+    if reason.is_some() {
+        let Checkpoint { world, recorder, .. } = state;
+        recorder.finish(&world)?;
+        write_summary(inv.out, &summary)?;
+        let _ = std::fs::remove_file(checkpoint_path(inv.out));
+    }
+    Ok(summary)
+}
+
+fn save<L: ContactLaw + Serialize + DeserializeOwned>(state: &mut Checkpoint<L>, out: &Path) -> Result<(), CliError> {
+    state.recorder.flush()?;
+    checkpoint::save(state, &checkpoint_path(out))?;
+    Ok(())
+}
+
+fn write_summary(out: &Path, summary: &RunSummary) -> Result<(), CliError> {
+    let path = out.join("summary.json");
+    let text = serde_json::to_string_pretty(summary).map_err(|e| CliError::Message(e.to_string()))?;
+    dem_core::output::write_atomically(&path, |w| std::io::Write::write_all(w, text.as_bytes()))?;
+    Ok(())
+}
+
+/// FNV-1a fingerprint of some bytes (to tie a checkpoint to its input).
+pub fn digest(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf29ce484222325u64, |h, b| (h ^ *b as u64).wrapping_mul(0x100000001b3))
+}
