@@ -6,7 +6,7 @@ use crate::world::World;
 use dem_contact::ContactLaw;
 
 impl<L: ContactLaw> World<L> {
-    /// Bonds every pair of spheres whose centre distance is below
+    /// Bonds every pair of spheres whose centre distance is at most
     /// `detection_factor`·(R1 + R2) (members of one clump excepted) and
     /// returns the number of bonds made. `stress_free`: the bonds start
     /// without force; otherwise they keep the force their contact carries.
@@ -27,7 +27,8 @@ impl<L: ContactLaw> World<L> {
             let [i, j] = self.sphere_pairs.pairs[k].map(|v| v as usize);
             let s = &self.spheres;
             let limit = factor * (s.radius[i] + s.radius[j]);
-            if (s.position[j] - s.position[i]).norm() >= limit {
+            // Touching pairs (distance exactly R1 + R2) count as in contact.
+            if (s.position[j] - s.position[i]).norm() > limit {
                 continue;
             }
             let Some(kin) = self.sphere_pair_kinematics(i, j) else { continue };
