@@ -1,15 +1,9 @@
 //! The `dem` command. See `dem --help` and the README.
 
-mod build;
-mod cli;
-mod error;
-mod progress;
-mod runner;
-mod scene;
-
 use clap::Parser;
-use cli::{Cli, Command, RunArgs};
-use error::CliError;
+use dem_cli::cli::{Cli, Command, RunArgs};
+use dem_cli::error::CliError;
+use dem_cli::{build, scene};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {

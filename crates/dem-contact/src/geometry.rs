@@ -20,7 +20,7 @@ pub struct ContactGeometry {
 pub fn sphere_sphere(x1: &Vec3, r1: f64, x2: &Vec3, r2: f64) -> Option<ContactGeometry> {
     let d = x2 - x1;
     let dist = d.norm();
-    if !(dist > 0.0) {
+    if dist.is_nan() || dist <= 0.0 {
         return None;
     }
     let normal = d / dist;
@@ -52,7 +52,7 @@ pub fn sphere_plane(x: &Vec3, r: f64, plane_point: &Vec3, plane_normal: &Vec3) -
 pub fn sphere_cylinder_inside(x: &Vec3, r: f64, axis_x: f64, axis_y: f64, cylinder_radius_m: f64) -> Option<ContactGeometry> {
     let radial = Vec3::new(x.x - axis_x, x.y - axis_y, 0.0);
     let rho = radial.norm();
-    if !(rho > 0.0) || rho > cylinder_radius_m {
+    if rho.is_nan() || rho <= 0.0 || rho > cylinder_radius_m {
         return None;
     }
     let normal = radial / rho;

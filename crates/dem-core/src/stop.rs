@@ -100,7 +100,7 @@ impl StopCriteria {
         if self.max_steps.is_some_and(|n| steps >= n) {
             return Some(StopReason::Steps);
         }
-        if steps > 0 && steps % self.check_every.max(1) == 0 {
+        if steps > 0 && steps.is_multiple_of(self.check_every.max(1)) {
             if self.unbalanced_force.is_some_and(|t| world.unbalanced_force_ratio() < t) {
                 return Some(StopReason::UnbalancedForce);
             }

@@ -31,6 +31,8 @@ pub struct RecorderSettings {
     pub series_every_s: f64,
     /// Also write contacts and bonds as lines in the VTK frames.
     pub contacts_in_vtk: bool,
+    /// Write `final_state.csv` at the end.
+    pub final_state: bool,
 }
 
 /// Writes the outputs of one run into one directory.
@@ -135,7 +137,9 @@ impl Recorder {
         if self.settings.vtk_every_s.is_some() && self.pvd.entries().last().is_none_or(|e| e.time < world.time_s) {
             self.write_frame(world)?;
         }
-        tables::write_final_state(&self.dir.join("final_state.csv"), world)?;
+        if self.settings.final_state {
+            tables::write_final_state(&self.dir.join("final_state.csv"), world)?;
+        }
         tables::write_break_events(&self.dir.join("break_events.csv"), &self.breaks)?;
         if let Some(series) = self.series.take() {
             series.finish()?;

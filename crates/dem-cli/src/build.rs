@@ -1,0 +1,200 @@
+//! Turns a validated [`Scene`] into an engine world and a run plan, and runs it.
+
+use crate::cli::RunArgs;
+use crate::error::CliError;
+use crate::runner::{digest, execute, CementationPlan, Invocation, RunPlan, RunSummary};
+use crate::scene::{LawKind, LawSwitches, Scene, WallGeometry, WallSpec};
+use dem_contact::law::{CohesiveFrictional, ParallelBond, ParallelBondParameters};
+use dem_contact::{ContactLaw, Material, Vec3};
+use dem_core::record::RecorderSettings;
+use dem_core::spheres::Motion;
+use dem_core::wall::Rectangle;
+use dem_core::{Settings, StopCriteria, Wall, WallShape, World};
+use serde::{de::DeserializeOwned, Serialize};
+
+/// Builds the scene's world with its law and runs it as `args` say.
+pub fn run(scene: &Scene, args: &RunArgs) -> Result<RunSummary, CliError> {
+    let switches = &scene.law.switches;
+    match scene.law.kind {
+        LawKind::CohesiveFrictional => run_with(cohesive_frictional(switches), scene, args),
+        LawKind::ParallelBond => {
+            let spec = scene.law.parallel_bond.as_ref().ok_or_else(|| {
+                CliError::Message(format!("{}: law.kind = \"parallel_bond\" needs its parameters", scene.file))
+            })?;
+            let parameters = ParallelBondParameters {
+                radius_multiplier: spec.radius_multiplier,
+                normal_stiffness_per_area_pa_m: spec.normal_stiffness_per_area,
+                shear_stiffness_per_area_pa_m: spec.shear_stiffness_per_area,
+                tensile_strength_pa: spec.tensile_strength,
+                shear_strength_pa: spec.shear_strength,
+            };
+            run_with(ParallelBond { parameters, contact: cohesive_frictional(switches) }, scene, args)
+        }
+    }
+}
+
+fn cohesive_frictional(s: &LawSwitches) -> CohesiveFrictional {
+    CohesiveFrictional {
+        friction: s.friction,
+        rolling: s.rolling,
+        twisting: s.twisting,
+        cohesion: s.cohesion,
+        viscous: s.viscous,
+    }
+}
+
+fn run_with<L>(law: L, scene: &Scene, args: &RunArgs) -> Result<RunSummary, CliError>
+where
+    L: ContactLaw + Serialize + DeserializeOwned,
+{
+    let world = build_world(law, scene)?;
+    let plan = run_plan(scene, args)?;
+    let invocation = Invocation { out: &args.out, resume: args.resume, stop_after_steps: args.stop_after_steps, quiet: args.quiet };
+    execute(world, plan, &invocation)
+}
+
+fn vec3(a: &[f64; 3]) -> Vec3 {
+    Vec3::new(a[0], a[1], a[2])
+}
+
+/// The world of `scene`: materials, spheres, clumps and walls.
+///
+/// Ids: spheres from the CSV file keep their `id`; every other sphere
+/// (listed particles, then clump members) is numbered on from the largest
+/// CSV id + 1 (from 0 without CSV ids), so ids are unique.
+pub fn build_world<L: ContactLaw>(law: L, scene: &Scene) -> Result<World<L>, CliError> {
+    let s = &scene.simulation;
+    let dt = scene.time_step().ok_or_else(|| {
+        CliError::Message(format!("{}: simulation.dt is missing and there is no sphere to estimate it from", scene.file))
+    })?;
+    let settings = Settings {
+        gravity: vec3(&s.gravity),
+        damping: s.damping,
+        dt_s: dt,
+        skin_m: s.skin,
+        domain: s.domain.as_ref().map(|d| [vec3(&d.min), vec3(&d.max)]),
+    };
+    let mut world = World::new(law, settings);
+    for m in &scene.materials {
+        world.add_material(Material {
+            name: m.name.clone(),
+            density_kg_m3: m.density,
+            young_pa: m.young,
+            stiffness_ratio: m.poisson,
+            friction: m.friction,
+            rolling_friction: m.rolling_friction,
+            rolling_stiffness: m.rolling_stiffness,
+            twisting_friction: m.twisting_friction,
+            twisting_stiffness: m.twisting_stiffness,
+            normal_cohesion_pa: m.normal_cohesion,
+            shear_cohesion_pa: m.shear_cohesion,
+            restitution: m.restitution,
+        })?;
+    }
+    let mut next_id = scene.particles.iter().filter_map(|p| p.id).max().map_or(0, |m| m + 1);
+    let mut fresh_id = || {
+        next_id += 1;
+        next_id - 1
+    };
+    for p in &scene.particles {
+        let motion = if p.fixed { Motion::Prescribed } else { Motion::Free };
+        let i = world.add_sphere(
+            vec3(&p.position),
+            p.radius,
+            p.material_index as u32,
+            vec3(&p.velocity),
+            vec3(&p.angular_velocity),
+            motion,
+        )?;
+        let id = p.id.unwrap_or_else(&mut fresh_id);
+        world.set_sphere_id(i, id);
+    }
+    for c in &scene.clumps {
+        let centers: Vec<Vec3> = c.members.iter().map(|m| vec3(&m.position)).collect();
+        let radii: Vec<f64> = c.members.iter().map(|m| m.radius).collect();
+        let k = world
+            .add_clump(&centers, &radii, c.material_index as u32, vec3(&c.velocity), vec3(&c.angular_velocity))
+            .map_err(|e| CliError::Message(format!("{}: {}: {e}", scene.file, c.source)))?;
+        for m in world.clumps[k].members.clone() {
+            let id = fresh_id();
+            world.set_sphere_id(m as usize, id);
+        }
+    }
+    for spec in &scene.walls {
+        for face in expand(spec) {
+            let mut wall = Wall::new(&face.name, wall_shape(&face.geometry), face.material_index as u32);
+            wall.velocity = vec3(&face.velocity);
+            wall.remove_at_s = face.remove_at;
+            world.add_wall(wall)?;
+        }
+    }
+    Ok(world)
+}
+
+fn expand(spec: &WallSpec) -> Vec<WallSpec> {
+    match spec.geometry {
+        WallGeometry::Box { .. } => spec.expand_box(),
+        _ => vec![spec.clone()],
+    }
+}
+
+fn wall_shape(g: &WallGeometry) -> WallShape {
+    match g {
+        WallGeometry::Plane { point, normal, bounds } => WallShape::Plane {
+            point: vec3(point),
+            normal: vec3(normal),
+            bounds: bounds.as_ref().map(|b| Rectangle {
+                axis_u: vec3(&b.axis_u),
+                axis_v: vec3(&b.axis_v),
+                half_size_m: b.half_size,
+            }),
+        },
+        WallGeometry::Cylinder { center, radius, z_min, z_max } => WallShape::Cylinder {
+            axis_point: Vec3::new(center[0], center[1], 0.0),
+            radius_m: *radius,
+            z_min_m: *z_min,
+            z_max_m: *z_max,
+        },
+        // Boxes are expanded into planes by `expand` before this is called.
+        WallGeometry::Box { min, max } => WallShape::Plane {
+            point: vec3(min),
+            normal: (vec3(max) - vec3(min)).normalize(),
+            bounds: None,
+        },
+    }
+}
+
+/// Stop criteria, cementation, outputs and checkpoints of `scene` and `args`.
+fn run_plan(scene: &Scene, args: &RunArgs) -> Result<RunPlan, CliError> {
+    let stop = StopCriteria {
+        duration_s: scene.simulation.duration,
+        max_steps: scene.stop.max_steps,
+        max_time_s: scene.stop.max_time,
+        unbalanced_force: scene.stop.unbalanced_force,
+        mean_contact_force_n: scene.stop.mean_contact_force,
+        kinetic_energy_j: scene.stop.kinetic_energy,
+        check_every: scene.stop.check_every,
+    };
+    if let Some(every) = args.checkpoint_every {
+        if !(every > 0.0 && every.is_finite()) {
+            return Err(CliError::Message(format!("--checkpoint-every = {every}: must be a positive number of simulated seconds")));
+        }
+    }
+    let fingerprint = serde_json::to_vec(scene).map_err(|e| CliError::Message(e.to_string()))?;
+    Ok(RunPlan {
+        stop,
+        cementation: scene.cementation.as_ref().map(|c| CementationPlan {
+            time_s: c.time,
+            detection_factor: c.detection_factor,
+            stress_free: c.stress_free,
+        }),
+        recorder: RecorderSettings {
+            vtk_every_s: scene.output.vtk_every,
+            series_every_s: scene.output.series_every,
+            contacts_in_vtk: scene.output.contacts_in_vtk,
+            final_state: scene.output.final_state,
+        },
+        checkpoint_every_s: args.checkpoint_every,
+        input_digest: digest(&fingerprint),
+    })
+}

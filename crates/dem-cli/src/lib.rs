@@ -1,0 +1,9 @@
+//! The `dem` command as a library: the scene-file runner and the pieces the
+//! validation cases share (CLI definitions, progress, checkpointed runner).
+
+pub mod build;
+pub mod cli;
+pub mod error;
+pub mod progress;
+pub mod runner;
+pub mod scene;

@@ -1,0 +1,221 @@
+//! The particle CSV file: a header line naming the columns, then one sphere
+//! per line. Required columns `id,x,y,z,r`; optional `vx,vy,vz` (m/s),
+//! `wx,wy,wz` (rad/s), `material` (name) and `fixed` (true/false/1/0), in
+//! any order. Fields are comma separated and trimmed; empty lines and lines
+//! starting with `#` are skipped.
+
+use super::error::SceneError;
+use super::schema::{Material, ParticleSpec};
+use std::collections::HashMap;
+
+const COLUMNS: [&str; 13] = [
+    "id", "x", "y", "z", "r", "vx", "vy", "vz", "wx", "wy", "wz", "material", "fixed",
+];
+const REQUIRED: [&str; 5] = ["id", "x", "y", "z", "r"];
+
+fn expected_columns() -> String {
+    COLUMNS.join(", ")
+}
+
+/// Parse the CSV `text` of file `file` (the name used in messages and in
+/// each particle's `source`, e.g. `cloud.csv line 7`) into particles whose
+/// material names are resolved against `materials`.
+pub(crate) fn parse_particles_csv(
+    text: &str,
+    file: &str,
+    materials: &[Material],
+) -> Result<Vec<ParticleSpec>, SceneError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim()))
+        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+
+    let Some((header_line, header)) = lines.next() else {
+        return Err(SceneError::csv(
+            file,
+            None,
+            None,
+            None,
+            format!("no header line (expected columns {})", expected_columns()),
+        ));
+    };
+    // Column index in the file of each known column name.
+    let mut index: HashMap<&'static str, usize> = HashMap::new();
+    let names: Vec<String> = header
+        .split(',')
+        .map(|s| s.trim().to_ascii_lowercase())
+        .collect();
+    for (i, name) in names.iter().enumerate() {
+        let Some(known) = COLUMNS.iter().find(|c| **c == name.as_str()) else {
+            let reason = if name.is_empty() {
+                format!("empty column name in the header (column {})", i + 1)
+            } else {
+                format!(
+                    "unknown column `{name}` in the header (expected {})",
+                    expected_columns()
+                )
+            };
+            return Err(SceneError::csv(file, Some(header_line), None, None, reason));
+        };
+        if index.insert(known, i).is_some() {
+            return Err(SceneError::csv(
+                file,
+                Some(header_line),
+                None,
+                None,
+                format!("column `{name}` appears twice in the header"),
+            ));
+        }
+    }
+    for req in REQUIRED {
+        if !index.contains_key(req) {
+            return Err(SceneError::csv(
+                file,
+                Some(header_line),
+                None,
+                None,
+                format!("missing required column `{req}` in the header (required: id, x, y, z, r)"),
+            ));
+        }
+    }
+
+    let known_materials = || {
+        materials
+            .iter()
+            .map(|m| m.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let mut first_line_of_id: HashMap<u64, usize> = HashMap::new();
+    let mut out = Vec::new();
+    for (line, row) in lines {
+        let cells: Vec<&str> = row.split(',').map(str::trim).collect();
+        if cells.len() != names.len() {
+            return Err(SceneError::csv(
+                file,
+                Some(line),
+                None,
+                None,
+                format!(
+                    "{} fields, but the header has {} columns",
+                    cells.len(),
+                    names.len()
+                ),
+            ));
+        }
+        let cell = |col: &str| index.get(col).map(|&i| cells[i]);
+        let number = |col: &str| -> Result<f64, SceneError> {
+            let Some(text) = cell(col) else {
+                return Ok(0.0);
+            };
+            let v: f64 = text.parse().map_err(|_| {
+                SceneError::csv(file, Some(line), Some(col), Some(text), "not a number")
+            })?;
+            if !v.is_finite() {
+                return Err(SceneError::csv(
+                    file,
+                    Some(line),
+                    Some(col),
+                    Some(text),
+                    "must be a finite number",
+                ));
+            }
+            Ok(v)
+        };
+
+        let id_text = cell("id").unwrap_or_default();
+        let id: u64 = id_text.parse().map_err(|_| {
+            SceneError::csv(
+                file,
+                Some(line),
+                Some("id"),
+                Some(id_text),
+                "not a non-negative integer",
+            )
+        })?;
+        if let Some(first) = first_line_of_id.insert(id, line) {
+            return Err(SceneError::csv(
+                file,
+                Some(line),
+                Some("id"),
+                Some(id_text),
+                format!("duplicate id (first used on line {first})"),
+            ));
+        }
+        let position = [number("x")?, number("y")?, number("z")?];
+        let radius = number("r")?;
+        if radius <= 0.0 {
+            return Err(SceneError::csv(
+                file,
+                Some(line),
+                Some("r"),
+                cell("r"),
+                "must be positive",
+            ));
+        }
+        let velocity = [number("vx")?, number("vy")?, number("vz")?];
+        let angular_velocity = [number("wx")?, number("wy")?, number("wz")?];
+        let fixed = match cell("fixed") {
+            None | Some("") => false,
+            Some(t) => match t.to_ascii_lowercase().as_str() {
+                "true" | "1" | "yes" => true,
+                "false" | "0" | "no" => false,
+                _ => {
+                    return Err(SceneError::csv(
+                        file,
+                        Some(line),
+                        Some("fixed"),
+                        Some(t),
+                        "not a boolean (true/false/1/0)",
+                    ))
+                }
+            },
+        };
+        if fixed && angular_velocity != [0.0; 3] {
+            return Err(SceneError::csv(
+                file,
+                Some(line),
+                Some("wx"),
+                cell("wx"),
+                "a fixed particle does not rotate: its angular velocity must be 0",
+            ));
+        }
+        let material_index = match cell("material") {
+            Some(name) if !name.is_empty() => materials.iter().position(|m| m.name == name).ok_or_else(|| {
+                SceneError::csv(
+                    file,
+                    Some(line),
+                    Some("material"),
+                    Some(&format!("{name:?}")),
+                    format!("no material of that name (known: {})", known_materials()),
+                )
+            })?,
+            _ if materials.len() == 1 => 0,
+            _ => {
+                return Err(SceneError::csv(
+                    file,
+                    Some(line),
+                    None,
+                    None,
+                    format!(
+                        "no material given, and there is more than one material (known: {}): add a `material` column",
+                        known_materials()
+                    ),
+                ))
+            }
+        };
+        out.push(ParticleSpec {
+            source: format!("{file} line {line}"),
+            id: Some(id),
+            position,
+            radius,
+            material_index,
+            velocity,
+            angular_velocity,
+            fixed,
+        });
+    }
+    Ok(out)
+}

@@ -1,0 +1,568 @@
+//! Checks on a resolved [`Scene`], usable on scenes built in code.
+
+use super::error::SceneError;
+use super::schema::*;
+use std::collections::HashMap;
+
+/// `[x, y, z]` as written in messages.
+pub(crate) fn fmt3(v: &[f64; 3]) -> String {
+    format!("{v:?}")
+}
+
+/// Error builder for one file.
+struct Check<'a> {
+    file: &'a str,
+}
+
+impl Check<'_> {
+    fn err(
+        &self,
+        field: impl Into<String>,
+        value: Option<String>,
+        reason: impl Into<String>,
+    ) -> SceneError {
+        SceneError::invalid(self.file, field, value, reason)
+    }
+
+    /// The (file, field) of `field` of the item defined at `source`: a TOML
+    /// path (`particles[3]`) gives `particles[3].field` in the scene file, a
+    /// CSV row (`cloud.csv line 7`) gives `field` in that row.
+    fn at(&self, source: &str, field: &str) -> (String, String) {
+        if source.ends_with(']') || source.is_empty() {
+            let sep = if source.is_empty() { "" } else { "." };
+            (self.file.to_string(), format!("{source}{sep}{field}"))
+        } else {
+            (source.to_string(), field.to_string())
+        }
+    }
+
+    fn err_at(
+        &self,
+        source: &str,
+        field: &str,
+        value: Option<String>,
+        reason: impl Into<String>,
+    ) -> SceneError {
+        let (file, field) = self.at(source, field);
+        SceneError::invalid(&file, field, value, reason)
+    }
+
+    fn finite(&self, field: &str, v: f64) -> Result<(), SceneError> {
+        if v.is_finite() {
+            Ok(())
+        } else {
+            Err(self.err(field, Some(format!("{v:?}")), "must be a finite number"))
+        }
+    }
+
+    fn positive(&self, field: &str, v: f64) -> Result<(), SceneError> {
+        self.finite(field, v)?;
+        if v > 0.0 {
+            Ok(())
+        } else {
+            Err(self.err(field, Some(format!("{v:?}")), "must be positive"))
+        }
+    }
+
+    fn non_negative(&self, field: &str, v: f64) -> Result<(), SceneError> {
+        self.finite(field, v)?;
+        if v >= 0.0 {
+            Ok(())
+        } else {
+            Err(self.err(field, Some(format!("{v:?}")), "must be zero or positive"))
+        }
+    }
+
+    fn finite3(&self, field: &str, v: &[f64; 3]) -> Result<(), SceneError> {
+        if v.iter().all(|x| x.is_finite()) {
+            Ok(())
+        } else {
+            Err(self.err(field, Some(fmt3(v)), "must be finite numbers"))
+        }
+    }
+
+    fn min_max(&self, prefix: &str, min: &[f64; 3], max: &[f64; 3]) -> Result<(), SceneError> {
+        self.finite3(&format!("{prefix}min"), min)?;
+        self.finite3(&format!("{prefix}max"), max)?;
+        if (0..3).all(|k| min[k] < max[k]) {
+            Ok(())
+        } else {
+            Err(self.err(
+                format!("{prefix}max"),
+                Some(fmt3(max)),
+                format!(
+                    "must be greater than {prefix}min = {} in every component",
+                    fmt3(min)
+                ),
+            ))
+        }
+    }
+
+    fn unit(&self, field: &str, v: &[f64; 3]) -> Result<(), SceneError> {
+        self.finite3(field, v)?;
+        let n = norm(*v);
+        if n == 0.0 {
+            return Err(self.err(field, Some(fmt3(v)), "must be a nonzero vector"));
+        }
+        if (n - 1.0).abs() > 1e-9 {
+            return Err(self.err(
+                field,
+                Some(fmt3(v)),
+                format!("must be a unit vector (its length is {n:?})"),
+            ));
+        }
+        Ok(())
+    }
+
+    fn material_index(&self, source: &str, index: usize, n: usize) -> Result<(), SceneError> {
+        if index < n {
+            Ok(())
+        } else {
+            Err(self.err_at(
+                source,
+                "material",
+                Some(format!("index {index}")),
+                format!("material index out of range ({n} materials)"),
+            ))
+        }
+    }
+}
+
+/// Checks of the materials alone (also used by the loader before it looks names up).
+pub(crate) fn check_materials(file: &str, materials: &[Material]) -> Result<(), SceneError> {
+    let c = Check { file };
+    if materials.is_empty() {
+        return Err(c.err(
+            "materials",
+            None,
+            "at least one [[materials]] entry is required",
+        ));
+    }
+    let mut first: HashMap<&str, usize> = HashMap::new();
+    for (i, m) in materials.iter().enumerate() {
+        let at = |k: &str| format!("materials[{i}].{k}");
+        if m.name.trim().is_empty() {
+            return Err(c.err(
+                at("name"),
+                Some(format!("{:?}", m.name)),
+                "must not be empty",
+            ));
+        }
+        if let Some(j) = first.insert(&m.name, i) {
+            return Err(c.err(
+                at("name"),
+                Some(format!("{:?}", m.name)),
+                format!("duplicate material name (also materials[{j}].name)"),
+            ));
+        }
+        c.positive(&at("density"), m.density)?;
+        c.positive(&at("young"), m.young)?;
+        c.non_negative(&at("poisson"), m.poisson)?;
+        c.non_negative(&at("friction"), m.friction)?;
+        c.non_negative(&at("rolling_friction"), m.rolling_friction)?;
+        c.non_negative(&at("rolling_stiffness"), m.rolling_stiffness)?;
+        c.non_negative(&at("twisting_friction"), m.twisting_friction)?;
+        c.non_negative(&at("twisting_stiffness"), m.twisting_stiffness)?;
+        c.non_negative(&at("normal_cohesion"), m.normal_cohesion)?;
+        c.non_negative(&at("shear_cohesion"), m.shear_cohesion)?;
+        if let Some(e) = m.restitution {
+            c.finite(&at("restitution"), e)?;
+            if !(e > 0.0 && e <= 1.0) {
+                return Err(c.err(
+                    at("restitution"),
+                    Some(format!("{e:?}")),
+                    "must be in (0, 1]",
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+impl Scene {
+    /// Check every value of the scene; the error names the file, the field
+    /// path and the value. Also refuses overlapping particles (other than
+    /// members of one clump) when there is no `[cementation]`.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        let c = Check { file: &self.file };
+        let n_mat = self.materials.len();
+        check_materials(&self.file, &self.materials)?;
+
+        // Spheres.
+        if self.particles.is_empty() && self.clumps.is_empty() {
+            return Err(c.err(
+                "particles",
+                None,
+                "the scene has no particles: give [[particles]], [[clumps]] or particles_csv",
+            ));
+        }
+        for p in &self.particles {
+            let s = p.source.as_str();
+            let check3 = |field: &str, v: &[f64; 3]| {
+                if v.iter().all(|x| x.is_finite()) {
+                    Ok(())
+                } else {
+                    Err(c.err_at(s, field, Some(fmt3(v)), "must be finite numbers"))
+                }
+            };
+            check3("position", &p.position)?;
+            if !p.radius.is_finite() {
+                return Err(c.err_at(
+                    s,
+                    "radius",
+                    Some(format!("{:?}", p.radius)),
+                    "must be a finite number",
+                ));
+            }
+            if p.radius <= 0.0 {
+                return Err(c.err_at(
+                    s,
+                    "radius",
+                    Some(format!("{:?}", p.radius)),
+                    "must be positive",
+                ));
+            }
+            c.material_index(s, p.material_index, n_mat)?;
+            check3("velocity", &p.velocity)?;
+            check3("angular_velocity", &p.angular_velocity)?;
+            if p.fixed && p.angular_velocity != [0.0; 3] {
+                return Err(c.err_at(
+                    s,
+                    "angular_velocity",
+                    Some(fmt3(&p.angular_velocity)),
+                    "a fixed particle does not rotate: leave it out or set it to [0, 0, 0]",
+                ));
+            }
+        }
+        for cl in &self.clumps {
+            let s = cl.source.as_str();
+            if cl.members.is_empty() {
+                return Err(c.err_at(
+                    s,
+                    "members",
+                    Some("[]".into()),
+                    "a clump needs at least one member",
+                ));
+            }
+            for (k, m) in cl.members.iter().enumerate() {
+                let at = |f: &str| c.at(s, &format!("members[{k}].{f}")).1;
+                if !m.radius.is_finite() {
+                    return Err(c.err(
+                        at("radius"),
+                        Some(format!("{:?}", m.radius)),
+                        "must be a finite number",
+                    ));
+                }
+                if m.radius <= 0.0 {
+                    return Err(c.err(
+                        at("radius"),
+                        Some(format!("{:?}", m.radius)),
+                        "must be positive",
+                    ));
+                }
+                c.finite3(&at("position"), &m.position)?;
+            }
+            c.material_index(s, cl.material_index, n_mat)?;
+            c.finite3(&c.at(s, "velocity").1, &cl.velocity)?;
+            c.finite3(&c.at(s, "angular_velocity").1, &cl.angular_velocity)?;
+        }
+
+        // Walls.
+        let mut names: HashMap<String, &str> = HashMap::new();
+        for w in &self.walls {
+            let s = w.source.as_str();
+            let at = |f: &str| c.at(s, f).1;
+            if w.name.trim().is_empty() {
+                return Err(c.err(
+                    at("name"),
+                    Some(format!("{:?}", w.name)),
+                    "must not be empty",
+                ));
+            }
+            for name in w.names() {
+                if let Some(other) = names.insert(name.clone(), s) {
+                    return Err(c.err(
+                        at("name"),
+                        Some(format!("{:?}", w.name)),
+                        format!("duplicate wall name {name:?} (also {other})"),
+                    ));
+                }
+            }
+            c.material_index(s, w.material_index, n_mat)?;
+            c.finite3(&at("velocity"), &w.velocity)?;
+            if let Some(t) = w.remove_at {
+                c.non_negative(&at("remove_at"), t)?;
+            }
+            match &w.geometry {
+                WallGeometry::Plane {
+                    point,
+                    normal,
+                    bounds,
+                } => {
+                    c.finite3(&at("point"), point)?;
+                    c.unit(&at("normal"), normal)?;
+                    if let Some(b) = bounds {
+                        for (k, h) in b.half_size.iter().enumerate() {
+                            if !(h.is_finite() && *h > 0.0) {
+                                return Err(c.err(
+                                    at("bounds.half_size"),
+                                    Some(format!("{:?}", b.half_size)),
+                                    format!("component {k} must be a positive number"),
+                                ));
+                            }
+                        }
+                        c.unit(&at("bounds.axis_u"), &b.axis_u)?;
+                        if dot(b.axis_u, *normal).abs() > 1e-9 {
+                            return Err(c.err(
+                                at("bounds.axis_u"),
+                                Some(fmt3(&b.axis_u)),
+                                "must be perpendicular to the normal",
+                            ));
+                        }
+                        let v = cross(*normal, b.axis_u);
+                        if (0..3).any(|k| (v[k] - b.axis_v[k]).abs() > 1e-9) {
+                            return Err(c.err(
+                                at("bounds.axis_v"),
+                                Some(fmt3(&b.axis_v)),
+                                format!("must be normal × axis_u = {}", fmt3(&v)),
+                            ));
+                        }
+                    }
+                }
+                WallGeometry::Box { min, max } => c.min_max(&c.at(s, "").1, min, max)?,
+                WallGeometry::Cylinder {
+                    center,
+                    radius,
+                    z_min,
+                    z_max,
+                } => {
+                    if !center.iter().all(|x| x.is_finite()) {
+                        return Err(c.err(
+                            at("center"),
+                            Some(format!("{center:?}")),
+                            "must be finite numbers",
+                        ));
+                    }
+                    c.positive(&at("radius"), *radius)?;
+                    c.finite(&at("z_min"), *z_min)?;
+                    c.finite(&at("z_max"), *z_max)?;
+                    if z_min >= z_max {
+                        return Err(c.err(
+                            at("z_max"),
+                            Some(format!("{z_max:?}")),
+                            format!("must be greater than z_min = {z_min:?}"),
+                        ));
+                    }
+                }
+            }
+        }
+
+        // Simulation.
+        let sim = &self.simulation;
+        c.finite3("simulation.gravity", &sim.gravity)?;
+        c.finite("simulation.damping", sim.damping)?;
+        if !(0.0..1.0).contains(&sim.damping) {
+            return Err(c.err(
+                "simulation.damping",
+                Some(format!("{:?}", sim.damping)),
+                "must be in [0, 1)",
+            ));
+        }
+        if let Some(dt) = sim.dt {
+            c.positive("simulation.dt", dt)?;
+        }
+        c.finite("simulation.dt_safety", sim.dt_safety)?;
+        if !(sim.dt_safety > 0.0 && sim.dt_safety <= 1.0) {
+            return Err(c.err(
+                "simulation.dt_safety",
+                Some(format!("{:?}", sim.dt_safety)),
+                "must be in (0, 1]",
+            ));
+        }
+        if let Some(d) = sim.duration {
+            c.positive("simulation.duration", d)?;
+        }
+        if sim.threads == Some(0) {
+            return Err(c.err("simulation.threads", Some("0".into()), "must be at least 1"));
+        }
+        c.non_negative("simulation.skin", sim.skin)?;
+        if let Some(d) = &sim.domain {
+            c.min_max("simulation.domain.", &d.min, &d.max)?;
+        }
+
+        // Stop.
+        let st = &self.stop;
+        if sim.duration.is_none() && st.max_time.is_none() && st.max_steps.is_none() {
+            return Err(c.err(
+                "simulation.duration",
+                None,
+                "missing: give simulation.duration, stop.max_time or stop.max_steps so the run has an end",
+            ));
+        }
+        if let Some(t) = st.max_time {
+            c.positive("stop.max_time", t)?;
+        }
+        if st.max_steps == Some(0) {
+            return Err(c.err("stop.max_steps", Some("0".into()), "must be at least 1"));
+        }
+        if let Some(v) = st.unbalanced_force {
+            c.positive("stop.unbalanced_force", v)?;
+        }
+        if let Some(v) = st.mean_contact_force {
+            c.non_negative("stop.mean_contact_force", v)?;
+        }
+        if let Some(v) = st.kinetic_energy {
+            c.non_negative("stop.kinetic_energy", v)?;
+        }
+        if st.check_every == 0 {
+            return Err(c.err("stop.check_every", Some("0".into()), "must be at least 1"));
+        }
+
+        // Cementation.
+        if let Some(cem) = &self.cementation {
+            c.non_negative("cementation.time", cem.time)?;
+            c.finite("cementation.detection_factor", cem.detection_factor)?;
+            if cem.detection_factor < 1.0 {
+                return Err(c.err(
+                    "cementation.detection_factor",
+                    Some(format!("{:?}", cem.detection_factor)),
+                    "must be at least 1.0",
+                ));
+            }
+        }
+
+        // Law.
+        match (self.law.kind, &self.law.parallel_bond) {
+            (LawKind::CohesiveFrictional, None) => {}
+            (LawKind::CohesiveFrictional, Some(_)) => return Err(c.err(
+                "law.kind",
+                Some("\"cohesive_frictional\"".into()),
+                "parallel-bond parameters are given: set kind = \"parallel_bond\" or remove them",
+            )),
+            (LawKind::ParallelBond, None) => {
+                return Err(c.err(
+                    "law.normal_stiffness_per_area",
+                    None,
+                    "missing: required when kind = \"parallel_bond\"",
+                ))
+            }
+            (LawKind::ParallelBond, Some(pb)) => {
+                c.positive("law.radius_multiplier", pb.radius_multiplier)?;
+                c.positive(
+                    "law.normal_stiffness_per_area",
+                    pb.normal_stiffness_per_area,
+                )?;
+                c.positive("law.shear_stiffness_per_area", pb.shear_stiffness_per_area)?;
+                c.positive("law.tensile_strength", pb.tensile_strength)?;
+                c.positive("law.shear_strength", pb.shear_strength)?;
+            }
+        }
+
+        // Output.
+        if let Some(v) = self.output.vtk_every {
+            c.positive("output.vtk_every", v)?;
+        }
+        c.positive("output.series_every", self.output.series_every)?;
+
+        if self.cementation.is_none() {
+            self.check_overlaps()?;
+        }
+        Ok(())
+    }
+
+    /// Refuse the first pair of spheres that overlap (centre distance <
+    /// (r1 + r2)(1 − 1e-9)), members of one clump excepted. Cell grid of
+    /// size 2·r_max: O(N) for reasonable size distributions.
+    fn check_overlaps(&self) -> Result<(), SceneError> {
+        struct Sphere {
+            x: [f64; 3],
+            r: f64,
+            group: usize,
+        }
+        let np = self.particles.len();
+        let mut spheres: Vec<Sphere> = self
+            .particles
+            .iter()
+            .enumerate()
+            .map(|(i, p)| Sphere {
+                x: p.position,
+                r: p.radius,
+                group: i,
+            })
+            .collect();
+        let mut member_of: Vec<(usize, usize)> = Vec::new();
+        for (ci, cl) in self.clumps.iter().enumerate() {
+            for (k, m) in cl.members.iter().enumerate() {
+                spheres.push(Sphere {
+                    x: m.position,
+                    r: m.radius,
+                    group: np + ci,
+                });
+                member_of.push((ci, k));
+            }
+        }
+        let label = |i: usize| -> String {
+            if i < np {
+                self.particles[i].source.clone()
+            } else {
+                let (ci, k) = member_of[i - np];
+                format!("{}.members[{k}]", self.clumps[ci].source)
+            }
+        };
+        if spheres.len() < 2 {
+            return Ok(());
+        }
+        let r_max = spheres.iter().map(|s| s.r).fold(0.0, f64::max);
+        let lo = [0, 1, 2].map(|k| spheres.iter().map(|s| s.x[k]).fold(f64::INFINITY, f64::min));
+        let h = 2.0 * r_max;
+        let cell =
+            |x: &[f64; 3]| -> [i64; 3] { [0, 1, 2].map(|k| ((x[k] - lo[k]) / h).floor() as i64) };
+        let mut order: Vec<([i64; 3], u32)> = spheres
+            .iter()
+            .enumerate()
+            .map(|(i, s)| (cell(&s.x), i as u32))
+            .collect();
+        order.sort_unstable();
+        let range_of = |key: [i64; 3]| -> &[([i64; 3], u32)] {
+            let a = order.partition_point(|(k, _)| *k < key);
+            let b = a + order[a..].partition_point(|(k, _)| *k <= key);
+            &order[a..b]
+        };
+
+        let tol = 1.0 - 1e-9;
+        for (i, si) in spheres.iter().enumerate() {
+            let ci = cell(&si.x);
+            let mut best: Option<(usize, f64)> = None;
+            for dx in -1..=1 {
+                for dy in -1..=1 {
+                    for dz in -1..=1 {
+                        for &(_, j) in range_of([ci[0] + dx, ci[1] + dy, ci[2] + dz]) {
+                            let j = j as usize;
+                            if j <= i || spheres[j].group == si.group {
+                                continue;
+                            }
+                            let sj = &spheres[j];
+                            let d2: f64 = (0..3).map(|k| (sj.x[k] - si.x[k]).powi(2)).sum();
+                            let sum = (si.r + sj.r) * tol;
+                            if d2 < sum * sum && best.is_none_or(|(b, _)| j < b) {
+                                best = Some((j, d2.sqrt()));
+                            }
+                        }
+                    }
+                }
+            }
+            if let Some((j, distance)) = best {
+                let radii_sum = si.r + spheres[j].r;
+                return Err(SceneError::Overlap {
+                    file: self.file.clone(),
+                    first: label(i),
+                    second: label(j),
+                    distance,
+                    radii_sum,
+                    overlap: radii_sum - distance,
+                });
+            }
+        }
+        Ok(())
+    }
+}
