@@ -11,7 +11,7 @@ use dem_contact::{LawOutput, Vec3};
 use serde::{Deserialize, Serialize};
 
 /// The result of one contact in the last step, in world terms.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ContactResult {
     /// The law's output (force and couple on body 1).
     pub law: LawOutput,
@@ -41,8 +41,8 @@ pub struct PairList<S> {
     pub pairs: Vec<[u32; 2]>,
     /// Law state of pair k while in contact.
     pub states: Vec<Option<S>>,
-    /// Result of pair k in the last step (not saved: recomputed every step).
-    #[serde(skip)]
+    /// Result of pair k in the last step (saved, so measures taken right
+    /// after a resume match those of an uninterrupted run).
     pub results: Vec<ContactResult>,
 }
 

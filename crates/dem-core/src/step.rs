@@ -35,9 +35,8 @@ impl<L: ContactLaw> World<L> {
             self.rebuild_pairs();
             timings.rebuilds += 1;
             lap(&mut mark, &mut timings.broad_phase);
-        } else if self.adjacency.offsets.len() != self.spheres.len() + 1 {
-            // Loaded from a checkpoint: the rows are derived data.
-            self.adjacency = Adjacency::build(self.spheres.len(), &self.sphere_pairs.pairs);
+        } else {
+            self.restore_derived_data();
         }
         lap(&mut mark, &mut timings.other);
         self.compute_sphere_contacts();
@@ -69,6 +68,15 @@ impl<L: ContactLaw> World<L> {
         }
     }
 
+    /// After loading a checkpoint, rebuilds the per-sphere rows (not saved)
+    /// from the saved pair list, without a broad-phase rebuild, so the run
+    /// continues exactly as it would have.
+    fn restore_derived_data(&mut self) {
+        if self.adjacency.offsets.len() != self.spheres.len() + 1 {
+            self.adjacency = Adjacency::build(self.spheres.len(), &self.sphere_pairs.pairs);
+        }
+    }
+
     fn skin_m(&self) -> f64 {
         if self.settings.skin_m > 0.0 {
             self.settings.skin_m
@@ -80,7 +88,6 @@ impl<L: ContactLaw> World<L> {
     fn needs_rebuild(&self) -> bool {
         let half_skin = 0.5 * self.skin.skin_m();
         self.topology_changed
-            || self.sphere_pairs.results.len() != self.sphere_pairs.pairs.len()
             || self.skin.needs_rebuild(&self.spheres.position, &self.spheres.alive)
             || self.walls.iter().any(|w| w.active && w.moved_since_rebuild_m > half_skin)
     }

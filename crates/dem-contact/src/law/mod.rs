@@ -64,7 +64,7 @@ impl BreakMode {
 }
 
 /// What a law returns for one contact and one step.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct LawOutput {
     /// Force on body 1, N (body 2 gets the opposite).
     pub force_on_1: Vec3,
