@@ -4,7 +4,28 @@
 
 use dem_contact::law::CohesiveFrictional;
 use dem_contact::Vec3;
+use dem_core::World;
 use dem_tests::*;
+
+type W = World<CohesiveFrictional>;
+
+/// Overlap of the impact, from the positions alone, m.
+fn overlap(w: &W, against_wall: bool) -> f64 {
+    if against_wall {
+        RADIUS - w.spheres.position[0].z
+    } else {
+        2.0 * RADIUS - (w.spheres.position[1] - w.spheres.position[0]).norm()
+    }
+}
+
+/// Approach velocity, m/s.
+fn approach(w: &W, against_wall: bool) -> f64 {
+    if against_wall {
+        -w.spheres.velocity[0].z
+    } else {
+        w.spheres.velocity[0].x - w.spheres.velocity[1].x
+    }
+}
 
 /// Measured (contact duration, restitution) and the analytic duration of one impact.
 struct Impact {
@@ -29,37 +50,57 @@ fn impact(e: f64, against_wall: bool) -> Impact {
     let (mut world, mat) = cf_world(free_space(dt), mat);
     // Start a non-integer number of steps before touching.
     let gap = 7.37 * V0 * dt;
-    let overlap: Box<dyn Fn(&dem_core::World<CohesiveFrictional>) -> f64> = if against_wall {
+    if against_wall {
         add_floor(&mut world, 0.0, mat);
-        add_free(&mut world, Vec3::new(0.0, 0.0, RADIUS + gap), RADIUS, mat, Vec3::new(0.0, 0.0, -V0), Vec3::zeros());
-        Box::new(|w| RADIUS - w.spheres.position[0].z)
+        add_free(
+            &mut world,
+            Vec3::new(0.0, 0.0, RADIUS + gap),
+            RADIUS,
+            mat,
+            Vec3::new(0.0, 0.0, -V0),
+            Vec3::zeros(),
+        );
     } else {
-        add_free(&mut world, Vec3::new(-RADIUS - gap, 0.0, 0.0), RADIUS, mat, Vec3::new(V0, 0.0, 0.0), Vec3::zeros());
-        add_free(&mut world, Vec3::new(RADIUS + gap, 0.0, 0.0), RADIUS, mat, Vec3::new(-V0, 0.0, 0.0), Vec3::zeros());
-        Box::new(|w| 2.0 * RADIUS - (w.spheres.position[1] - w.spheres.position[0]).norm())
-    };
-    let approach = |w: &dem_core::World<CohesiveFrictional>| {
-        if against_wall {
-            -w.spheres.velocity[0].z
-        } else {
-            w.spheres.velocity[0].x - w.spheres.velocity[1].x
-        }
-    };
-    let v_in = approach(&world);
-    let mut samples = vec![(world.time_s, overlap(&world))];
+        add_free(
+            &mut world,
+            Vec3::new(-RADIUS - gap, 0.0, 0.0),
+            RADIUS,
+            mat,
+            Vec3::new(V0, 0.0, 0.0),
+            Vec3::zeros(),
+        );
+        add_free(
+            &mut world,
+            Vec3::new(RADIUS + gap, 0.0, 0.0),
+            RADIUS,
+            mat,
+            Vec3::new(-V0, 0.0, 0.0),
+            Vec3::zeros(),
+        );
+    }
+    let v_in = approach(&world, against_wall);
+    let mut samples = vec![(world.time_s, overlap(&world, against_wall))];
     let total = (3.0 * STEPS_PER_CONTACT) as usize;
     for _ in 0..total {
         world.step();
-        samples.push((world.time_s, overlap(&world)));
+        samples.push((world.time_s, overlap(&world, against_wall)));
     }
     assert!(samples.last().unwrap().1 < 0.0, "still in contact");
     let (start, end) = contact_window(&samples).expect("an impact");
-    let v_out = -approach(&world);
-    Impact { duration_s: end - start, restitution: v_out / v_in, analytic_duration_s: tc }
+    let v_out = -approach(&world, against_wall);
+    Impact {
+        duration_s: end - start,
+        restitution: v_out / v_in,
+        analytic_duration_s: tc,
+    }
 }
 
 fn check(against_wall: bool) {
-    let what = if against_wall { "sphere-wall" } else { "sphere-sphere" };
+    let what = if against_wall {
+        "sphere-wall"
+    } else {
+        "sphere-sphere"
+    };
     for e in [0.5, 0.8, 1.0] {
         let r = impact(e, against_wall);
         let t_err = rel_err(r.duration_s, r.analytic_duration_s);
@@ -69,7 +110,10 @@ fn check(against_wall: bool) {
              restitution measured {:.6} (rel. err. {e_err:.2e})",
             r.duration_s, r.analytic_duration_s, r.restitution
         );
-        assert!(t_err < 0.01, "{what} e = {e}: contact duration off by {t_err}");
+        assert!(
+            t_err < 0.01,
+            "{what} e = {e}: contact duration off by {t_err}"
+        );
         assert!(e_err < 0.01, "{what} e = {e}: restitution off by {e_err}");
     }
 }

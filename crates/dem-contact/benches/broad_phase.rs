@@ -46,6 +46,11 @@ fn bench(c: &mut Criterion) {
         let positions = lattice(n, 42);
         let radii = vec![RADIUS_M; n];
         let active = vec![true; n];
+        let mut pairs = Vec::new();
+        BroadPhaseKind::default()
+            .build()
+            .find_pairs(&positions, &radii, &active, MARGIN_M, &mut pairs);
+        eprintln!("{n} spheres: {} pairs within reach", pairs.len());
         let mut group = c.benchmark_group(format!("find_pairs/{n}"));
         group.sample_size(10);
         group.warm_up_time(Duration::from_millis(500));

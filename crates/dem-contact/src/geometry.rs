@@ -38,10 +38,12 @@ pub fn sphere_plane(x: &Vec3, r: f64, plane_point: &Vec3, plane_normal: &Vec3) -
     if distance < 0.0 {
         return None;
     }
+    // The contact point is the middle of the overlap zone, as for two spheres:
+    // halfway between the plane and the sphere's deepest point.
     Some(ContactGeometry {
         normal: -plane_normal,
         overlap_m: r - distance,
-        point: x - plane_normal * distance,
+        point: x - plane_normal * (0.5 * (r + distance)),
     })
 }
 
@@ -56,11 +58,8 @@ pub fn sphere_cylinder_inside(x: &Vec3, r: f64, axis_x: f64, axis_y: f64, cylind
         return None;
     }
     let normal = radial / rho;
-    Some(ContactGeometry {
-        normal,
-        overlap_m: r - (cylinder_radius_m - rho),
-        point: Vec3::new(axis_x, axis_y, x.z) + normal * cylinder_radius_m,
-    })
+    let gap = cylinder_radius_m - rho;
+    Some(ContactGeometry { normal, overlap_m: r - gap, point: x + normal * (0.5 * (r + gap)) })
 }
 
 /// Motion of one rigid body at a contact point.
@@ -165,7 +164,8 @@ mod tests {
         let g = sphere_plane(&Vec3::new(0.0, 0.0, 0.9), 1.0, &Vec3::zeros(), &Vec3::z()).unwrap();
         assert!((g.overlap_m - 0.1).abs() < 1e-15);
         assert_eq!(g.normal, -Vec3::z());
-        assert_eq!(g.point, Vec3::zeros());
+        // Middle of the overlap zone: between the plane (z = 0) and the sphere's bottom (z = -0.1).
+        assert!((g.point - Vec3::new(0.0, 0.0, -0.05)).norm() < 1e-15);
         assert!(sphere_plane(&Vec3::new(0.0, 0.0, -0.1), 1.0, &Vec3::zeros(), &Vec3::z()).is_none());
     }
 
@@ -174,7 +174,7 @@ mod tests {
         let g = sphere_cylinder_inside(&Vec3::new(0.0, 1.8, 5.0), 0.3, 0.0, 0.0, 2.0).unwrap();
         assert!((g.overlap_m - 0.1).abs() < 1e-12);
         assert_eq!(g.normal, Vec3::y());
-        assert!((g.point - Vec3::new(0.0, 2.0, 5.0)).norm() < 1e-15);
+        assert!((g.point - Vec3::new(0.0, 2.05, 5.0)).norm() < 1e-15);
     }
 
     #[test]

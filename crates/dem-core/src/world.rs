@@ -219,6 +219,15 @@ impl<L: ContactLaw> World<L> {
         Ok(self.walls.len() - 1)
     }
 
+    /// Puts wall `index` at `shape` now (a jump, not a motion: its contacts
+    /// are re-detected at the next step).
+    pub fn place_wall(&mut self, index: usize, shape: crate::wall::WallShape) {
+        if let Some(w) = self.walls.get_mut(index) {
+            w.shape = shape;
+            self.topology_changed = true;
+        }
+    }
+
     /// Removes wall `index` now (its contacts end).
     pub fn remove_wall(&mut self, index: usize) {
         if let Some(w) = self.walls.get_mut(index) {

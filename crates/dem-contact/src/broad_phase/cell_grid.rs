@@ -1,17 +1,4 @@
 //! Uniform cell grid broad phase.
-//!
-//! Cells are cubes at least one cut-off wide (largest diameter plus margin),
-//! so the partners of a sphere lie in the 3×3×3 block of cells around its
-//! own, whatever the spread of radii. Spheres are sorted by cell key; when
-//! the grid is compact ([`GridLayout::is_dense`]) this is a counting sort
-//! and a row of cells is found by direct indexing, otherwise the sort is a
-//! comparison sort and rows are found by binary search. Memory is O(N) plus,
-//! for a dense grid, at most 8 words per sphere.
-//!
-//! The pair search runs in parallel over chunks of sphere indices; each
-//! chunk lists the partners `j > i` of its spheres in ascending order, and
-//! the chunks are concatenated in order, so the output never depends on the
-//! thread count.
 
 use super::grid_layout::GridLayout;
 use super::reach::{sanitize_margin, sphere, sphere_count, within_reach};
@@ -25,7 +12,22 @@ const CHUNK: usize = 1024;
 /// Marks a sphere that takes no part (inactive or invalid).
 const NO_CELL: [u32; 3] = [u32::MAX; 3];
 
-/// Uniform-grid broad phase (see the [module documentation](self)).
+/// Uniform-grid broad phase.
+///
+/// Cells are cubes at least one cut-off wide (largest diameter plus margin),
+/// so the partners of a sphere lie in the 3×3×3 block of cells around its
+/// own, whatever the spread of radii (many small spheres then share a cell).
+/// The grid covers the bounding box of the valid spheres with at most 2^20
+/// cells per axis: in a wider domain the cells grow. Spheres are sorted by
+/// cell; while the grid has at most 8 cells per sphere it is stored densely
+/// (counting sort, a row of cells found by indexing), otherwise only the
+/// occupied cells exist, as a sorted key array searched by bisection. Memory
+/// is O(N) either way, however large or empty the domain.
+///
+/// The pair search runs in parallel over chunks of sphere indices; each
+/// chunk lists the partners `j > i` of its spheres in ascending order, and
+/// the chunks are concatenated in order, so the output never depends on the
+/// thread count.
 ///
 /// Keeps its work buffers between calls; create one per simulation and
 /// reuse it.
@@ -147,8 +149,9 @@ impl BroadPhase for CellGrid {
             }
         }
         let cutoff = 2.0 * r_max + margin;
-        // With a cut-off of 0 no distance can be below it.
-        if count < 2 || !(cutoff > 0.0) {
+        // Never NaN (finite radii, sanitized margin); with a cut-off of 0 no
+        // distance can be below it.
+        if count < 2 || cutoff <= 0.0 {
             return;
         }
         let layout = GridLayout::new(lo, hi, cutoff, count);

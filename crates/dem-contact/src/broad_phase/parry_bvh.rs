@@ -1,12 +1,4 @@
 //! Broad phase on parry3d's bounding volume hierarchy.
-//!
-//! Each valid sphere becomes a leaf whose box is its bounding cube inflated
-//! by half the margin (plus a tiny relative slack against rounding), so that
-//! two boxes overlap whenever the spheres are within reach; the exact
-//! criterion is then applied to every overlapping pair. The tree is rebuilt
-//! on each call (binned SAH build). Inputs with coordinates or a margin
-//! beyond 1e100 m, which the tree cannot bound safely, fall back to the
-//! brute force.
 
 use super::reach::{sanitize_margin, sphere, sphere_count, within_reach};
 use super::{brute_force, BroadPhase};
@@ -23,7 +15,15 @@ const BOX_ABS_SLACK: f64 = 1e-12;
 /// tree's volume computations; such inputs go to the brute force.
 const MAX_BOX_REACH_M: f64 = 1e100;
 
-/// Broad phase on parry3d's BVH (see the [module documentation](self)).
+/// Broad phase on parry3d's bounding volume hierarchy.
+///
+/// Each valid sphere becomes a leaf whose box is its bounding cube inflated
+/// by half the margin (plus a tiny relative slack against rounding), so that
+/// two boxes overlap whenever the spheres are within reach; the exact
+/// criterion is then applied to every overlapping pair. The tree is rebuilt
+/// on each call (binned SAH build). Inputs with coordinates or a margin
+/// beyond 1e100 m, which the tree cannot bound safely, fall back to the
+/// brute force.
 #[derive(Clone, Default)]
 pub struct ParryBvh {
     workspace: BvhWorkspace,
@@ -96,7 +96,8 @@ impl BroadPhase for ParryBvh {
             return;
         }
         let slack = BOX_ABS_SLACK * max_abs;
-        if !(max_abs + (r_max + margin / 2.0) * BOX_SAFETY + slack <= MAX_BOX_REACH_M) {
+        // Never NaN: finite coordinates and radii, sanitized margin.
+        if max_abs + (r_max + margin / 2.0) * BOX_SAFETY + slack > MAX_BOX_REACH_M {
             brute_force::find_pairs(positions, radii, active, margin, pairs);
             return;
         }

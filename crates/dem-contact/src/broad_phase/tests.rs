@@ -213,3 +213,26 @@ fn infinite_margin_pairs_everything() {
     let c = random_cloud(11, 40, 1e-3, 1e-3, 1.0, 0.0);
     assert_eq!(check(&c, f64::INFINITY).len(), 40 * 39 / 2);
 }
+
+#[test]
+fn jittered_lattice_like_the_benchmark() {
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    let side = 16;
+    let mut jitter = || rng.random_range(-2e-5..=2e-5);
+    let positions: Vec<Vec3> = (0..side * side * side)
+        .map(|k| {
+            let (x, y, z) = (k % side, (k / side) % side, k / (side * side));
+            Vec3::new(x as f64, y as f64, z as f64) * 2.05e-3
+                + Vec3::new(jitter(), jitter(), jitter())
+        })
+        .collect();
+    let n = positions.len();
+    let c = Cloud {
+        positions,
+        radii: vec![1e-3; n],
+        active: vec![true; n],
+    };
+    let pairs = check(&c, 1e-4);
+    // Exactly the 3 (side - 1) side² lattice bonds: diagonals are 2.9 mm apart.
+    assert_eq!(pairs.len(), 3 * (side - 1) * side * side);
+}

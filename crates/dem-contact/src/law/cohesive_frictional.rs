@@ -236,8 +236,13 @@ impl ContactLaw for CohesiveFrictional {
             sliding = true;
         }
         state.shear_force = shear;
-        let viscous_shear = if self.viscous && !sliding { -tangential_velocity * p.shear_damping_n_s_m } else { Vec3::zeros() };
-        let total_shear = shear + viscous_shear;
+        // The dashpot acts only while the contact sticks, and spring plus
+        // dashpot never exceed the Coulomb (or bond) limit.
+        let total_shear = if self.viscous && !sliding {
+            cap_length(shear - tangential_velocity * p.shear_damping_n_s_m, shear_limit)
+        } else {
+            shear
+        };
 
         // Rolling and twisting moments (on every contact, bonded or not).
         let mut moment = Vec3::zeros();
