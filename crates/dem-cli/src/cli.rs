@@ -17,6 +17,33 @@ pub struct Cli {
 pub enum Command {
     /// Run a scene file (see docs/scene.md).
     Run(RunArgs),
+    /// Make a packing: sizes, a cloud, densification or deposition (docs/packing.md).
+    Pack(crate::pack::PackArgs),
+    /// Case 1: angle of repose of 2000 glass beads (paper section 4.1).
+    Repose(crate::cases::CaseArgs),
+    /// Case 2: heap of 5000 spheres, a fraction of them clumped as triads (paper section 4.2).
+    Heap {
+        /// Fraction of the spheres in triads, in [0, 1] (default: the config's, 1).
+        #[arg(long)]
+        triad_fraction: Option<f64>,
+        /// Common case options.
+        #[command(flatten)]
+        common: crate::cases::CaseArgs,
+    },
+    /// Case 3: unconfined compression of a cemented cylinder (paper section 4.3).
+    Ucs {
+        /// Which sample: jawad (Table 2), porter (Table 3 as printed) or porter-swapped.
+        #[arg(long, value_enum, default_value = "jawad")]
+        case: crate::cases::ucs::UcsPreset,
+        /// Common case options.
+        #[command(flatten)]
+        common: crate::cases::CaseArgs,
+    },
+    /// Print the full default config of a case as TOML.
+    Config {
+        /// One of: repose, heap, ucs-jawad, ucs-porter, ucs-porter-swapped.
+        case: String,
+    },
 }
 
 /// Arguments of `dem run`.

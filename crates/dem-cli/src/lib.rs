@@ -2,8 +2,10 @@
 //! validation cases share (CLI definitions, progress, checkpointed runner).
 
 pub mod build;
+pub mod cases;
 pub mod cli;
 pub mod error;
+pub mod pack;
 pub mod progress;
 pub mod runner;
 pub mod scene;

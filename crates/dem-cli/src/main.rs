@@ -3,6 +3,8 @@
 use clap::Parser;
 use dem_cli::cli::{Cli, Command, RunArgs};
 use dem_cli::error::CliError;
+use dem_cli::cases::ucs::{UcsConfig, UcsPreset};
+use dem_cli::cases::{self, CaseArgs};
 use dem_cli::{build, scene};
 use std::process::ExitCode;
 
@@ -10,6 +12,11 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => run_scene(&args),
+        Command::Pack(args) => dem_cli::pack::run(&args).map_err(CliError::Message),
+        Command::Repose(args) => run_case(&args, cases::repose::run),
+        Command::Heap { triad_fraction, common } => run_case(&common, |a| cases::heap::run(a, triad_fraction)),
+        Command::Ucs { case, common } => run_case(&common, |a| cases::ucs::run(a, case)),
+        Command::Config { case } => print_config(&case),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -49,5 +56,34 @@ fn run_scene(args: &RunArgs) -> Result<(), CliError> {
             summary.wall_time_s
         );
     }
+    Ok(())
+}
+
+fn run_case<S: serde::Serialize + Send>(
+    args: &CaseArgs,
+    case: impl FnOnce(&CaseArgs) -> Result<S, CliError> + Send,
+) -> Result<(), CliError> {
+    let summary = with_threads(args.threads, || case(args))??;
+    let text = serde_json::to_string_pretty(&summary).map_err(|e| CliError::Message(e.to_string()))?;
+    if !args.quiet {
+        eprintln!("{text}");
+    }
+    Ok(())
+}
+
+fn print_config(case: &str) -> Result<(), CliError> {
+    let text = match case {
+        "repose" => cases::config::to_toml(&cases::repose::ReposeConfig::default())?,
+        "heap" => cases::config::to_toml(&cases::heap::HeapConfig::default())?,
+        "ucs-jawad" => cases::config::to_toml(&UcsConfig::preset(UcsPreset::Jawad))?,
+        "ucs-porter" => cases::config::to_toml(&UcsConfig::preset(UcsPreset::Porter))?,
+        "ucs-porter-swapped" => cases::config::to_toml(&UcsConfig::preset(UcsPreset::PorterSwapped))?,
+        other => {
+            return Err(CliError::Message(format!(
+                "dem config {other}: unknown case (known: repose, heap, ucs-jawad, ucs-porter, ucs-porter-swapped)"
+            )))
+        }
+    };
+    print!("{text}");
     Ok(())
 }

@@ -1,0 +1,195 @@
+//! Case 2, `dem heap`: 5000 spheres of 2 mm, a fraction of them clumped as
+//! triads, fill a 40 × 40 mm pan 60 mm high; the four walls are removed at
+//! once and the grains slump into a heap whose axisymmetric profile h(r) is
+//! measured (paper section 4.2; `cases.md` case 2).
+
+use super::config::{load, positive, within};
+use super::phase::PhaseLog;
+use super::setup::{add_packing, settle_then_release, MaterialConfig, RunConfig};
+use super::CaseArgs;
+use crate::error::CliError;
+use dem_contact::law::CohesiveFrictional;
+use dem_contact::Vec3;
+use dem_core::wall::Rectangle;
+use dem_core::{Settings, Wall, WallShape, World};
+use dem_packing::cloud::{cloud, CloudOptions};
+use dem_packing::triad::split_into_bodies;
+use dem_packing::Container;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// The whole config of the heap case; every key has the default of `cases.md`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct HeapConfig {
+    /// Random seed of the cloud and of the choice of triads.
+    pub seed: u64,
+    /// Number of spheres (triad members counted one by one).
+    pub particles: usize,
+    /// Sphere diameter, m.
+    pub diameter_m: f64,
+    /// Fraction of the spheres that belong to triads, in [0, 1].
+    pub triad_fraction: f64,
+    /// Grain material (as case 1).
+    pub material: MaterialConfig,
+    /// Grain–wall and grain–floor friction angle, degrees (as case 1).
+    pub wall_friction_angle_deg: f64,
+    /// Side of the square pan, m.
+    pub pan_side_m: f64,
+    /// Height of the pan, m (the cloud fills it).
+    pub pan_height_m: f64,
+    /// Time stepping and stop criteria.
+    pub run: RunConfig,
+    /// Radial bin width of the profile, in diameters.
+    pub bin_width_diameters: f64,
+}
+
+impl Default for HeapConfig {
+    fn default() -> Self {
+        HeapConfig {
+            seed: 1,
+            particles: 5000,
+            diameter_m: 0.002,
+            triad_fraction: 1.0,
+            material: MaterialConfig::glass_beads(),
+            wall_friction_angle_deg: 22.0,
+            pan_side_m: 0.04,
+            pan_height_m: 0.06,
+            run: RunConfig::default(),
+            bin_width_diameters: 1.0,
+        }
+    }
+}
+
+impl HeapConfig {
+    /// Applies the command-line overrides; a different number of spheres
+    /// scales the pan by (N/N0)^(1/3).
+    pub fn apply(&mut self, args: &CaseArgs, triad_fraction: Option<f64>) {
+        if let Some(seed) = args.seed {
+            self.seed = seed;
+        }
+        if let Some(f) = triad_fraction {
+            self.triad_fraction = f;
+        }
+        if let Some(n) = args.particles.or(args.quick.then_some(900)) {
+            let scale = (n as f64 / self.particles as f64).cbrt();
+            self.pan_side_m *= scale;
+            self.pan_height_m *= scale;
+            self.particles = n;
+        }
+        if args.quick {
+            self.run.settle_max_time_s = self.run.settle_max_time_s.min(1.0);
+            self.run.flow_max_time_s = self.run.flow_max_time_s.min(2.0);
+            self.run.vtk_every_s = self.run.vtk_every_s.max(0.25);
+        }
+    }
+
+    fn validate(&self) -> Result<(), CliError> {
+        positive("diameter_m", self.diameter_m)?;
+        positive("pan_side_m", self.pan_side_m)?;
+        positive("pan_height_m", self.pan_height_m)?;
+        positive("bin_width_diameters", self.bin_width_diameters)?;
+        self.run.validate()?;
+        within("triad_fraction", self.triad_fraction, 0.0, 1.0)?;
+        within("wall_friction_angle_deg", self.wall_friction_angle_deg, 0.0, 89.0)
+    }
+}
+
+/// `summary.json` of the heap case.
+#[derive(Debug, Serialize)]
+pub struct HeapSummary {
+    /// Fraction of spheres in triads.
+    pub triad_fraction: f64,
+    /// Height H of the heap, m.
+    pub heap_height_m: f64,
+    /// Base radius R_b (where h falls below one diameter), m.
+    pub base_radius_m: f64,
+    /// Cone slope angle (line fit between 15% and 85% of H), degrees.
+    pub slope_angle_deg: f64,
+    /// Exponent n of h(r) = H(1 − (r/R)^n) (n = 1: a cone).
+    pub profile_exponent: f64,
+    /// R² of that fit.
+    pub profile_r2: f64,
+    /// Spheres.
+    pub particles: usize,
+    /// Triads.
+    pub clumps: usize,
+    /// Steps of the whole run.
+    pub steps: u64,
+    /// Simulated time, s.
+    pub simulated_time_s: f64,
+    /// Wall time, s.
+    pub wall_time_s: f64,
+    /// False if a phase hit its time cap.
+    pub settled: bool,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// The phases.
+    pub phases: Vec<PhaseLog>,
+    /// The profile fit.
+    pub fit: super::measure::HeapFit,
+    /// The config used.
+    pub config: HeapConfig,
+}
+
+/// Runs the case.
+pub fn run(args: &CaseArgs, triad_fraction: Option<f64>) -> Result<HeapSummary, CliError> {
+    let started = Instant::now();
+    let mut cfg: HeapConfig = load(args.config.as_deref())?;
+    cfg.apply(args, triad_fraction);
+    cfg.validate()?;
+    let out = args.out_dir("heap");
+    let (side, height) = (cfg.pan_side_m, cfg.pan_height_m);
+
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+    let diameters = vec![cfg.diameter_m; cfg.particles];
+    let bodies = split_into_bodies(&diameters, cfg.triad_fraction, &mut rng).map_err(|e| CliError::Message(format!("heap: {e}")))?;
+    let pan = Container::Box { min: [0.0; 3], max: [side, side, height] };
+    let packing = cloud(&pan, &bodies, &mut rng, &CloudOptions::default())
+        .map_err(|e| CliError::Message(format!("heap: cannot place the grains in the pan: {e}")))?;
+
+    let mut world = World::new(CohesiveFrictional::default(), Settings { damping: cfg.run.damping, ..Settings::default() });
+    let grain = world.add_material(cfg.material.material("grain", cfg.material.friction))?;
+    let wall_mu = cfg.wall_friction_angle_deg.to_radians().tan();
+    let wall_material = world.add_material(cfg.material.material("wall", wall_mu))?;
+    add_packing(&mut world, &packing, grain)?;
+    let floor = WallShape::Plane { point: Vec3::new(0.5 * side, 0.5 * side, 0.0), normal: Vec3::z(), bounds: None };
+    world.add_wall(Wall::new("floor", floor, wall_material))?;
+    let mut sides = Vec::new();
+    for (name, axis, at, sign) in [("x0", 0, 0.0, 1.0), ("x1", 0, side, -1.0), ("y0", 1, 0.0, 1.0), ("y1", 1, side, -1.0)] {
+        let mut point = Vec3::new(0.5 * side, 0.5 * side, 0.5 * height);
+        point[axis] = at;
+        let along = Vec3::ith(1 - axis, 1.0);
+        let bounds = Some(Rectangle { axis_u: along, axis_v: Vec3::z(), half_size_m: [0.5 * side, 0.5 * height] });
+        let shape = WallShape::Plane { point, normal: Vec3::ith(axis, sign), bounds };
+        sides.push(world.add_wall(Wall::new(&format!("side_{name}"), shape, wall_material))?);
+    }
+    world.settings.dt_s = cfg.run.dt_safety * world.p_wave_time_step_s();
+
+    let (recorder, phases) = settle_then_release(&mut world, &cfg.run, &sides, "slump", &out, args.quiet)?;
+
+    let fit = super::measure::heap(&world, cfg.bin_width_diameters * cfg.diameter_m, cfg.diameter_m, cfg.triad_fraction, &out)?;
+    let summary = HeapSummary {
+        triad_fraction: cfg.triad_fraction,
+        heap_height_m: fit.height_m,
+        base_radius_m: fit.base_radius_m,
+        slope_angle_deg: fit.slope_angle_deg,
+        profile_exponent: fit.exponent,
+        profile_r2: fit.r2,
+        particles: world.spheres.alive_count(),
+        clumps: world.clumps.len(),
+        steps: world.step_count,
+        simulated_time_s: world.time_s,
+        wall_time_s: started.elapsed().as_secs_f64(),
+        settled: phases.iter().all(|p| p.settled),
+        dt_s: world.settings.dt_s,
+        phases,
+        fit,
+        config: cfg,
+    };
+    recorder.finish(&world)?;
+    super::repose::write_json(&out.join("summary.json"), &summary)?;
+    Ok(summary)
+}

@@ -1,0 +1,323 @@
+//! The cases' measurements: world data handed to `dem-analysis`, results
+//! written as CSV and PNG next to the run's other outputs.
+
+use crate::error::CliError;
+use dem_analysis::profile::{pile_profile, PileProfile, PileProfileOptions};
+use dem_contact::ContactLaw;
+use dem_core::World;
+use serde::Serialize;
+use std::path::Path;
+
+fn analysis_error(what: &str, e: impl std::fmt::Display) -> CliError {
+    CliError::Message(format!("{what}: {e}"))
+}
+
+/// Positions (as arrays) and radii of the spheres alive.
+fn alive_spheres<L: ContactLaw>(world: &World<L>) -> (Vec<[f64; 3]>, Vec<f64>) {
+    let s = &world.spheres;
+    (0..s.len()).filter(|&i| s.alive[i]).map(|i| ([s.position[i].x, s.position[i].y, s.position[i].z], s.radius[i])).unzip()
+}
+
+/// The repose measurement: both flank angles of the pile.
+#[derive(Debug, Clone, Serialize)]
+pub struct PileFit {
+    /// Left flank angle, degrees (NaN if the flank could not be fitted).
+    pub left_deg: f64,
+    /// Right flank angle, degrees.
+    pub right_deg: f64,
+    /// Mean of the two, degrees.
+    pub mean_deg: f64,
+    /// Pile height above the floor, m.
+    pub height_m: f64,
+    /// Slopes and R² of the two fitted lines.
+    pub left_slope: f64,
+    /// See `left_slope`.
+    pub right_slope: f64,
+    /// R² of the left line.
+    pub left_r2: f64,
+    /// R² of the right line.
+    pub right_r2: f64,
+}
+
+/// Measures the pile (cases.md case 1), writes `profile.csv` and `pile.png`.
+pub fn pile<L: ContactLaw>(world: &World<L>, bin_width_m: f64, low: f64, high: f64, out: &Path) -> Result<PileFit, CliError> {
+    let (positions, radii) = alive_spheres(world);
+    let mut opts = PileProfileOptions::new(bin_width_m);
+    opts.floor_z = Some(0.0);
+    opts.lower_fraction = low;
+    opts.upper_fraction = high;
+    let profile = pile_profile(&positions, &radii, &opts).map_err(|e| analysis_error("repose: surface profile", e))?;
+    write_profile_csv(&out.join("profile.csv"), &profile)?;
+    dem_analysis::plot::plot_pile(out.join("pile.png"), &positions, &radii, &profile, &dem_analysis::plot::PlotOptions::default())
+        .map_err(|e| analysis_error("repose: pile.png", e))?;
+    let (left, right) = (profile.left.as_ref(), profile.right.as_ref());
+    let fit = PileFit {
+        left_deg: left.map_or(f64::NAN, |f| f.angle_deg),
+        right_deg: right.map_or(f64::NAN, |f| f.angle_deg),
+        mean_deg: profile.mean_angle_deg.unwrap_or(f64::NAN),
+        height_m: profile.height,
+        left_slope: left.map_or(f64::NAN, |f| f.line.slope),
+        right_slope: right.map_or(f64::NAN, |f| f.line.slope),
+        left_r2: left.map_or(f64::NAN, |f| f.line.r_squared),
+        right_r2: right.map_or(f64::NAN, |f| f.line.r_squared),
+    };
+    Ok(fit)
+}
+
+/// profile.csv: x_m, surface_z_m, then the two fitted lines evaluated at x (empty outside their flank).
+fn write_profile_csv(path: &Path, p: &PileProfile) -> Result<(), CliError> {
+    let line_at = |f: Option<&dem_analysis::profile::FlankFit>, x: f64, left: bool| match f {
+        Some(f) if (x <= p.peak_x) == left => f.line.slope * x + f.line.intercept,
+        _ => f64::NAN,
+    };
+    let rows = p.surface.iter().map(|s| [s.x, s.z, line_at(p.left.as_ref(), s.x, true), line_at(p.right.as_ref(), s.x, false)]);
+    dem_core::output::write_csv(path, &["x_m", "surface_z_m", "left_fit_z_m", "right_fit_z_m"], rows)?;
+    Ok(())
+}
+
+/// The heap measurement (cases.md case 2).
+#[derive(Debug, Clone, Serialize)]
+pub struct HeapFit {
+    /// Heap height H above the floor, m.
+    pub height_m: f64,
+    /// Base radius R_b, m.
+    pub base_radius_m: f64,
+    /// False if the profile never fell below one diameter.
+    pub base_reached: bool,
+    /// Cone slope angle, degrees (NaN if not fitted).
+    pub slope_angle_deg: f64,
+    /// Exponent n of H(1 − (r/R)^n) (NaN if the fit failed).
+    pub exponent: f64,
+    /// R of that fit, m.
+    pub fit_radius_m: f64,
+    /// R² of that fit.
+    pub r2: f64,
+    /// Why the curve fit failed, if it did.
+    pub fit_error: Option<String>,
+    /// (x, y) of the axis, m.
+    pub axis_xy: [f64; 2],
+}
+
+/// The saved profile of one heap run, for plots that overlay several runs.
+#[derive(Serialize, serde::Deserialize)]
+struct SavedHeapProfile {
+    triad_fraction: f64,
+    profile: dem_analysis::HeapProfile,
+}
+
+/// File name of the saved heap profile in a heap run's output directory.
+const HEAP_PROFILE_JSON: &str = "heap_profile.json";
+
+/// Measures the heap, writes `profile.csv`, `heap_profile.json`, `profile.png`
+/// (this run) and `profiles.png` (every heap run found beside this one, e.g.
+/// loose and triads together).
+pub fn heap<L: ContactLaw>(
+    world: &World<L>,
+    bin_width_m: f64,
+    diameter_m: f64,
+    triad_fraction: f64,
+    out: &Path,
+) -> Result<HeapFit, CliError> {
+    let (positions, radii) = alive_spheres(world);
+    let mut opts = dem_analysis::HeapProfileOptions::new(diameter_m);
+    opts.bin_width = bin_width_m;
+    opts.floor_z = Some(0.0);
+    let profile = dem_analysis::heap_profile(&positions, &radii, &opts).map_err(|e| analysis_error("heap: profile", e))?;
+    let fit_at = |r: f64| profile.power_law.as_ref().map_or(f64::NAN, |f| f.eval(r));
+    let rows = profile.bins.iter().map(|b| [b.r, b.h, b.count as f64, fit_at(b.r)]);
+    dem_core::output::write_csv(&out.join("profile.csv"), &["r_m", "h_m", "grains", "fit_h_m"], rows)?;
+    let saved = SavedHeapProfile { triad_fraction, profile };
+    super::repose::write_json(&out.join(HEAP_PROFILE_JSON), &saved)?;
+    let label = format!("triad fraction {triad_fraction:.2}");
+    let plot_opts = dem_analysis::plot::PlotOptions::default();
+    dem_analysis::plot::plot_heap_profiles(out.join("profile.png"), &[(&label, &saved.profile)], &plot_opts)
+        .map_err(|e| analysis_error("heap: profile.png", e))?;
+    plot_sibling_heaps(out, &saved, &plot_opts)?;
+    let p = &saved.profile;
+    Ok(HeapFit {
+        height_m: p.height,
+        base_radius_m: p.base_radius,
+        base_reached: p.base_reached,
+        slope_angle_deg: p.cone.as_ref().map_or(f64::NAN, |c| c.angle_deg),
+        exponent: p.power_law.as_ref().map_or(f64::NAN, |f| f.exponent),
+        fit_radius_m: p.power_law.as_ref().map_or(f64::NAN, |f| f.radius),
+        r2: p.power_law.as_ref().map_or(f64::NAN, |f| f.r_squared),
+        fit_error: p.fit_error.clone(),
+        axis_xy: p.axis_xy,
+    })
+}
+
+/// `profiles.png`: this heap with every other heap run in sibling directories.
+fn plot_sibling_heaps(out: &Path, this: &SavedHeapProfile, opts: &dem_analysis::plot::PlotOptions) -> Result<(), CliError> {
+    let mut all = vec![(this.triad_fraction, this.profile.clone())];
+    let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    if let Ok(entries) = std::fs::read_dir(parent) {
+        let mut dirs: Vec<_> = entries.flatten().map(|e| e.path()).filter(|p| p.is_dir() && p.as_path() != out).collect();
+        dirs.sort();
+        for dir in dirs {
+            let Ok(text) = std::fs::read_to_string(dir.join(HEAP_PROFILE_JSON)) else { continue };
+            if let Ok(other) = serde_json::from_str::<SavedHeapProfile>(&text) {
+                if (other.triad_fraction - this.triad_fraction).abs() > 1e-9 {
+                    all.push((other.triad_fraction, other.profile));
+                }
+            }
+        }
+    }
+    all.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let labels: Vec<String> = all.iter().map(|(f, _)| format!("triad fraction {f:.2}")).collect();
+    let curves: Vec<(&str, &dem_analysis::HeapProfile)> = labels.iter().map(String::as_str).zip(all.iter().map(|(_, p)| p)).collect();
+    dem_analysis::plot::plot_heap_profiles(out.join("profiles.png"), &curves, opts).map_err(|e| analysis_error("heap: profiles.png", e))
+}
+
+/// Everything the compression case hands to the analysis.
+pub struct UcsInputs<'a> {
+    /// The stress–strain samples.
+    pub samples: &'a [super::ucs::Sample],
+    /// Positions at regular strains.
+    pub snapshots: &'a [super::ucs::Snapshot],
+    /// Pairs bonded at cementation.
+    pub bonded_pairs: &'a [[u32; 2]],
+    /// Positions at cementation, m.
+    pub initial_positions: &'a [dem_contact::Vec3],
+    /// Radii, m.
+    pub radii: &'a [f64],
+    /// Every bond break.
+    pub breaks: &'a [dem_core::BreakEvent],
+    /// Radius of the sample (its axis is the z axis), m.
+    pub sample_radius_m: f64,
+    /// Positions at the end, m.
+    pub final_positions: &'a [dem_contact::Vec3],
+}
+
+/// One crack map written.
+#[derive(Debug, Clone, Serialize)]
+pub struct CrackMapInfo {
+    /// Which stage: before_peak, at_peak, after_peak.
+    pub stage: &'static str,
+    /// Axial strain of the snapshot.
+    pub strain: f64,
+    /// PNG file, relative to the output directory.
+    pub file: String,
+    /// Pairs drawn.
+    pub pairs: usize,
+    /// Pairs beyond the separation threshold.
+    pub separated: usize,
+    /// The separation threshold (initial mean centre distance), m.
+    pub threshold_m: f64,
+}
+
+/// What the compression case measured.
+#[derive(Debug, Clone, Serialize)]
+pub struct UcsAnalysis {
+    /// Peak stress, Pa.
+    pub peak_stress_pa: f64,
+    /// Strain at the peak.
+    pub strain_at_peak: f64,
+    /// Initial tangent modulus, Pa (NaN if not found).
+    pub initial_modulus_pa: f64,
+    /// The stress–strain analysis in full.
+    pub stress_strain: Option<dem_analysis::StressStrainSummary>,
+    /// Failure mode label (axial_split, shear_band, horizontal_crack, diffuse, undetermined).
+    pub failure_mode: String,
+    /// The numbers behind the label.
+    pub failure: Option<dem_analysis::FailureModeReport>,
+    /// The crack maps (paper Fig. 10).
+    pub crack_maps: Vec<CrackMapInfo>,
+}
+
+fn arrays(v: &[dem_contact::Vec3]) -> Vec<[f64; 3]> {
+    v.iter().map(|p| [p.x, p.y, p.z]).collect()
+}
+
+/// Analyses a compression test: the curve (stress_strain.png), crack maps at
+/// three strains (crack_map_*.png), the failure mode and the failed sample
+/// (failed_sample.png).
+pub fn ucs(inputs: &UcsInputs, out: &Path) -> Result<UcsAnalysis, CliError> {
+    let strain: Vec<f64> = inputs.samples.iter().map(|s| s.strain).collect();
+    let stress: Vec<f64> = inputs.samples.iter().map(|s| s.stress_pa).collect();
+    let plot_opts = dem_analysis::plot::PlotOptions::default();
+    let curve = if strain.len() >= 2 {
+        Some(dem_analysis::analyse_stress_strain(&strain, &stress, &Default::default()).map_err(|e| analysis_error("ucs: stress-strain", e))?)
+    } else {
+        None
+    };
+    let curves = [dem_analysis::plot::StressStrainCurve { label: "DEM", strain: &strain, stress: &stress, summary: curve.as_ref() }];
+    if strain.len() >= 2 {
+        dem_analysis::plot::plot_stress_strain(out.join("stress_strain.png"), &curves, &plot_opts)
+            .map_err(|e| analysis_error("ucs: stress_strain.png", e))?;
+    }
+    let (peak, strain_at_peak) = curve.as_ref().map_or((f64::NAN, f64::NAN), |c| (c.peak_stress, c.strain_at_peak));
+    let modulus = curve.as_ref().and_then(|c| c.modulus.as_ref()).map_or(f64::NAN, |m| m.tangent_modulus);
+
+    // Crack maps before, at and after the peak.
+    let pairs: Vec<[usize; 2]> = inputs.bonded_pairs.iter().map(|p| [p[0] as usize, p[1] as usize]).collect();
+    let initial = arrays(inputs.initial_positions);
+    let cylinder = dem_analysis::Cylinder::vertical(0.0, 0.0, 0.0, inputs.sample_radius_m);
+    let mut crack_maps = Vec::new();
+    if let (Some(last), true) = (inputs.snapshots.last(), strain_at_peak.is_finite()) {
+        let targets = [("before_peak", 0.5 * strain_at_peak), ("at_peak", strain_at_peak), ("after_peak", last.strain)];
+        for (stage, target) in targets {
+            let Some(snap) = inputs.snapshots.iter().min_by(|a, b| (a.strain - target).abs().total_cmp(&(b.strain - target).abs())) else {
+                continue;
+            };
+            let map = dem_analysis::crack_map(&pairs, &initial, &arrays(&snap.positions), inputs.radii, &cylinder, &Default::default())
+                .map_err(|e| analysis_error("ucs: crack map", e))?;
+            let file = format!("crack_map_{stage}.png");
+            let title = format!("Inter-grain distance on the unrolled surface, strain {:.2}% ({})", 100.0 * snap.strain, stage.replace('_', " "));
+            let opts = dem_analysis::plot::PlotOptions { title: Some(title), ..plot_opts.clone() };
+            dem_analysis::plot::plot_crack_map(out.join(&file), &map, &opts).map_err(|e| analysis_error("ucs: crack map png", e))?;
+            crack_maps.push(CrackMapInfo {
+                stage,
+                strain: snap.strain,
+                file,
+                pairs: map.segments.len(),
+                separated: map.n_separated,
+                threshold_m: map.threshold,
+            });
+        }
+    }
+
+    // Failure mode from the breaks.
+    let break_points: Vec<[f64; 3]> = inputs.breaks.iter().map(|e| [e.position.x, e.position.y, e.position.z]).collect();
+    let break_normals: Vec<[f64; 3]> = inputs.breaks.iter().map(|e| [e.normal.x, e.normal.y, e.normal.z]).collect();
+    let failure = dem_analysis::classify_failure(&break_points, Some(&break_normals), &Default::default())
+        .map_err(|e| analysis_error("ucs: failure mode", e))?;
+    let failure_mode = failure_label(failure.mode).to_string();
+
+    // The failed sample, grains coloured by their number of broken bonds.
+    let final_positions = arrays(inputs.final_positions);
+    let broken: Vec<[usize; 2]> = broken_pairs(inputs);
+    let counts = dem_analysis::plot::broken_bond_counts(final_positions.len(), &broken).map_err(|e| analysis_error("ucs: broken bonds", e))?;
+    let view = dem_analysis::plot::SampleView { value_scale: 1.0, value_label: "broken bonds per grain".into(), ..Default::default() };
+    dem_analysis::plot::plot_failed_sample(out.join("failed_sample.png"), &final_positions, inputs.radii, &counts, &view, &plot_opts)
+        .map_err(|e| analysis_error("ucs: failed_sample.png", e))?;
+
+    Ok(UcsAnalysis {
+        peak_stress_pa: peak,
+        strain_at_peak,
+        initial_modulus_pa: modulus,
+        stress_strain: curve,
+        failure_mode,
+        failure: Some(failure),
+        crack_maps,
+    })
+}
+
+/// Snake-case name of a failure mode.
+pub fn failure_label(mode: dem_analysis::FailureMode) -> &'static str {
+    use dem_analysis::FailureMode::*;
+    match mode {
+        AxialSplit => "axial_split",
+        ShearBand => "shear_band",
+        HorizontalCrack => "horizontal_crack",
+        Diffuse => "diffuse",
+        Undetermined => "undetermined",
+    }
+}
+
+/// The pairs (sphere indices) whose bonds broke, matched by the spheres' ids
+/// (ids equal indices in the cases, which build worlds from packings).
+fn broken_pairs(inputs: &UcsInputs) -> Vec<[usize; 2]> {
+    let n = inputs.radii.len() as u64;
+    inputs.breaks.iter().filter(|e| e.ids[0] < n && e.ids[1] < n).map(|e| [e.ids[0] as usize, e.ids[1] as usize]).collect()
+}

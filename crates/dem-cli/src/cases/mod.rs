@@ -1,0 +1,46 @@
+//! The paper's three validation cases (`../shared/cases.md`): `dem repose`,
+//! `dem heap`, `dem ucs`, and `dem config` to print their default configs.
+
+pub mod config;
+pub mod heap;
+pub mod measure;
+pub mod phase;
+pub mod repose;
+pub mod setup;
+pub mod ucs;
+
+use clap::Args;
+use std::path::PathBuf;
+
+/// Options common to every case command.
+#[derive(Debug, Args, Clone)]
+pub struct CaseArgs {
+    /// Config file (TOML); print the defaults with `dem config <case>`.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Random seed (overrides the config's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Number of spheres (overrides the config's; the geometry is scaled to keep the case's shape).
+    #[arg(long)]
+    pub particles: Option<usize>,
+    /// Output directory (default `out/<case>`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// A small version for smoke tests (a few hundred grains, short caps).
+    #[arg(long)]
+    pub quick: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+impl CaseArgs {
+    /// The output directory: `--out`, else `out/<case>`.
+    pub fn out_dir(&self, case: &str) -> PathBuf {
+        self.out.clone().unwrap_or_else(|| PathBuf::from("out").join(case))
+    }
+}

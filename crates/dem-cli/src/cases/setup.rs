@@ -1,0 +1,185 @@
+//! Pieces shared by the cases: materials from config, a world from a packing.
+
+use crate::error::CliError;
+use dem_contact::{ContactLaw, Material, Vec3};
+use dem_core::spheres::Motion;
+use dem_core::record::{Recorder, RecorderSettings};
+use dem_core::{StopCriteria, World};
+use std::path::Path;
+use super::phase::{run_phase, settling, PhaseLog};
+use dem_packing::packing::Packing;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// Grain micro-parameters as the cases' configs give them (cases.md, YADE `CohFrictMat`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialConfig {
+    /// Density, kg/m³.
+    pub density_kg_m3: f64,
+    /// Young's modulus of the contact, Pa.
+    pub young_pa: f64,
+    /// ks/kn ratio (YADE's `poisson`).
+    pub poisson: f64,
+    /// Sliding friction coefficient μ.
+    pub friction: f64,
+    /// Rolling friction η (plastic moment limit coefficient).
+    pub rolling_friction: f64,
+    /// Rolling stiffness coefficient β.
+    pub rolling_stiffness: f64,
+    /// Twisting friction η_tw (default: = rolling friction).
+    pub twisting_friction: f64,
+    /// Twisting stiffness coefficient β_tw (default: = rolling stiffness).
+    pub twisting_stiffness: f64,
+    /// Normal cohesion C_n, Pa.
+    pub normal_cohesion_pa: f64,
+    /// Shear cohesion C_s, Pa.
+    pub shear_cohesion_pa: f64,
+}
+
+impl MaterialConfig {
+    /// The glass beads of Table 1 (cases 1 and 2); β and the twisting
+    /// parameters are not in the table (YADE's default β = 2; twisting = rolling).
+    pub fn glass_beads() -> Self {
+        MaterialConfig {
+            density_kg_m3: 2500.0,
+            young_pa: 2.16e6,
+            poisson: 0.3,
+            friction: 0.5,
+            rolling_friction: 0.05,
+            rolling_stiffness: 2.0,
+            twisting_friction: 0.05,
+            twisting_stiffness: 2.0,
+            normal_cohesion_pa: 0.0,
+            shear_cohesion_pa: 0.0,
+        }
+    }
+
+    /// The engine material named `name`, with friction `friction` (walls may differ).
+    pub fn material(&self, name: &str, friction: f64) -> Material {
+        Material {
+            name: name.to_string(),
+            density_kg_m3: self.density_kg_m3,
+            young_pa: self.young_pa,
+            stiffness_ratio: self.poisson,
+            friction,
+            rolling_friction: self.rolling_friction,
+            rolling_stiffness: self.rolling_stiffness,
+            twisting_friction: self.twisting_friction,
+            twisting_stiffness: self.twisting_stiffness,
+            normal_cohesion_pa: self.normal_cohesion_pa,
+            shear_cohesion_pa: self.shear_cohesion_pa,
+            restitution: None,
+        }
+    }
+}
+
+/// Adds the spheres of `packing` (single ones, and clumps by their index) at rest.
+pub fn add_packing<L: ContactLaw>(world: &mut World<L>, packing: &Packing, material: u32) -> Result<(), CliError> {
+    let mut clumps: BTreeMap<i64, (Vec<Vec3>, Vec<f64>)> = BTreeMap::new();
+    for i in 0..packing.len() {
+        let (x, r) = (packing.positions[i], packing.radii[i]);
+        if packing.clump[i] < 0 {
+            world.add_sphere(x, r, material, Vec3::zeros(), Vec3::zeros(), Motion::Free)?;
+        } else {
+            let entry = clumps.entry(packing.clump[i]).or_default();
+            entry.0.push(x);
+            entry.1.push(r);
+        }
+    }
+    for (centers, radii) in clumps.values() {
+        world.add_clump(centers, radii, material, Vec3::zeros(), Vec3::zeros())?;
+    }
+    Ok(())
+}
+
+/// Largest height of a sphere top, m.
+pub fn top_height<L: ContactLaw>(world: &World<L>) -> f64 {
+    let s = &world.spheres;
+    (0..s.len()).filter(|&i| s.alive[i]).map(|i| s.position[i].z + s.radius[i]).fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Time step, damping, stop criteria and outputs of the heap cases (settle, then flow).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RunConfig {
+    /// Cundall local damping.
+    pub damping: f64,
+    /// dt = dt_safety × the P-wave estimate.
+    pub dt_safety: f64,
+    /// Stable when the unbalanced-force ratio falls below this.
+    pub unbalanced_force: f64,
+    /// Steps between checks of the stop criteria.
+    pub check_every: u64,
+    /// Cap on simulated time of the settling in the closed pan, s.
+    pub settle_max_time_s: f64,
+    /// Cap on simulated time of the flow after the walls are removed, s.
+    pub flow_max_time_s: f64,
+    /// Simulated seconds between VTK frames.
+    pub vtk_every_s: f64,
+    /// Simulated seconds between rows of series.csv.
+    pub series_every_s: f64,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        RunConfig {
+            damping: 0.4,
+            dt_safety: 0.5,
+            unbalanced_force: 0.01,
+            check_every: 200,
+            settle_max_time_s: 3.0,
+            flow_max_time_s: 6.0,
+            vtk_every_s: 0.05,
+            series_every_s: 0.005,
+        }
+    }
+}
+
+
+/// The heap cases' procedure: settle in the closed container until stable,
+/// remove `release` walls at once, run until stable again (phase
+/// `flow_name`). Returns the recorder (for the final outputs) and the phases.
+pub fn settle_then_release<L: ContactLaw>(
+    world: &mut World<L>,
+    run: &RunConfig,
+    release: &[usize],
+    flow_name: &str,
+    out: &Path,
+    quiet: bool,
+) -> Result<(Recorder, Vec<PhaseLog>), CliError> {
+    let settings = RecorderSettings {
+        vtk_every_s: Some(run.vtk_every_s),
+        series_every_s: run.series_every_s,
+        contacts_in_vtk: true,
+        final_state: true,
+    };
+    let mut recorder = Recorder::start(out, settings, world)?;
+    let settle = StopCriteria {
+        unbalanced_force: Some(run.unbalanced_force),
+        max_time_s: Some(run.settle_max_time_s),
+        check_every: run.check_every,
+        ..StopCriteria::default()
+    };
+    let mut phases = vec![run_phase(world, &mut recorder, "settle", &settle, quiet, settling)?];
+    for &w in release {
+        world.remove_wall(w);
+    }
+    let flow = StopCriteria { max_time_s: Some(run.flow_max_time_s), ..settle };
+    phases.push(run_phase(world, &mut recorder, flow_name, &flow, quiet, settling)?);
+    Ok((recorder, phases))
+}
+
+impl RunConfig {
+    /// Checks every value, naming the key (`run.…`).
+    pub fn validate(&self) -> Result<(), CliError> {
+        use super::config::{positive, within};
+        positive("run.settle_max_time_s", self.settle_max_time_s)?;
+        positive("run.flow_max_time_s", self.flow_max_time_s)?;
+        positive("run.series_every_s", self.series_every_s)?;
+        positive("run.vtk_every_s", self.vtk_every_s)?;
+        positive("run.unbalanced_force", self.unbalanced_force)?;
+        within("run.damping", self.damping, 0.0, 0.99)?;
+        within("run.dt_safety", self.dt_safety, 1e-6, 1.0)
+    }
+}

@@ -1,0 +1,589 @@
+//! Case 3, `dem ucs --case jawad|porter`: unconfined compression of a
+//! cemented cylinder (paper section 4.3, Tables 2 and 3; `cases.md` case 3).
+//!
+//! Phases: (1) pack N spheres in a cylindrical mould to the target porosity
+//! (dem-packing, no friction, no bonds; sizes scaled so N fills the sample);
+//! (2) cement every pair in contact; (3) remove the mould and let the
+//! column stand under gravity; (4) compress it between two rigid platens,
+//! the bottom fixed, the top moving down at constant speed, until the stress
+//! falls below a fraction of its peak after it, or a strain cap.
+
+use super::config::{load, positive, within};
+use super::phase::{run_phase, settling, PhaseLog};
+use super::setup::{add_packing, top_height, MaterialConfig};
+use super::CaseArgs;
+use crate::error::CliError;
+use dem_contact::law::CohesiveFrictional;
+use dem_contact::{BreakMode, ContactLaw, Vec3};
+use dem_core::record::{Recorder, RecorderSettings};
+use dem_core::{BreakEvent, Settings, StopCriteria, WallShape, World};
+use dem_packing::{Container, PackSpec, Psd};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+use std::time::Instant;
+
+/// The presets of Tables 2 and 3.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum UcsPreset {
+    /// Jawad et al.: one size, D = 37 mm, H = 80 mm (Table 2).
+    Jawad,
+    /// Porter et al.: well graded, D = 30 mm, H = 60 mm (Table 3, as printed).
+    Porter,
+    /// Porter with the normal and shear cohesions of Table 3 swapped (cases.md's second reading).
+    PorterSwapped,
+}
+
+/// The whole config of the compression case.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct UcsConfig {
+    /// Which preset this config started from.
+    pub case: UcsPreset,
+    /// Random seed of the packing.
+    pub seed: u64,
+    /// Number of spheres.
+    pub particles: usize,
+    /// Sample diameter, m.
+    pub diameter_m: f64,
+    /// Sample height, m.
+    pub height_m: f64,
+    /// Grain size distribution with the paper's nominal sizes; they are
+    /// scaled so that `particles` fill the sample at `porosity`.
+    pub psd: Psd,
+    /// Target porosity over the sample volume.
+    pub porosity: f64,
+    /// Grain material (Table 2 or 3).
+    pub material: MaterialConfig,
+    /// Cementation.
+    pub cementation: CementationConfig,
+    /// Time stepping, stop criteria, loading and outputs.
+    pub run: UcsRunConfig,
+}
+
+/// How bonds are made.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CementationConfig {
+    /// Bond pairs closer than this × (R1 + R2).
+    pub detection_factor: f64,
+    /// Bonds start without force (default: they keep the packing's pre-stress, as YADE's setCohesionNow).
+    pub stress_free: bool,
+}
+
+/// Time stepping, stop criteria, loading and outputs of the compression case.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct UcsRunConfig {
+    /// Cundall local damping.
+    pub damping: f64,
+    /// dt = dt_safety × the P-wave estimate.
+    pub dt_safety: f64,
+    /// The standing column is at rest when the unbalanced-force ratio falls below this.
+    pub unbalanced_force: f64,
+    /// Steps between checks of the stop criteria.
+    pub check_every: u64,
+    /// Cap on simulated time of the standing phase, s.
+    pub stand_max_time_s: f64,
+    /// Axial strain rate of the loading, 1/s (platen speed = rate × H0).
+    pub strain_rate_per_s: f64,
+    /// Gap between the column top and the top platen when loading starts, in mean diameters.
+    pub platen_gap_diameters: f64,
+    /// Stop when the stress falls below this fraction of the peak, after the peak.
+    pub stop_fraction_of_peak: f64,
+    /// Stop at this axial strain in any case.
+    pub max_strain: f64,
+    /// Axial strain between rows of stress_strain.csv.
+    pub sample_every_strain: f64,
+    /// Axial strain between the position snapshots used for crack maps.
+    pub snapshot_every_strain: f64,
+    /// Simulated seconds between VTK frames.
+    pub vtk_every_s: f64,
+    /// Simulated seconds between rows of series.csv.
+    pub series_every_s: f64,
+}
+
+impl Default for CementationConfig {
+    fn default() -> Self {
+        CementationConfig { detection_factor: 1.0, stress_free: false }
+    }
+}
+
+impl Default for UcsRunConfig {
+    fn default() -> Self {
+        UcsRunConfig {
+            damping: 0.4,
+            dt_safety: 0.5,
+            unbalanced_force: 0.01,
+            check_every: 200,
+            stand_max_time_s: 0.5,
+            strain_rate_per_s: 0.5,
+            platen_gap_diameters: 0.05,
+            stop_fraction_of_peak: 0.5,
+            max_strain: 0.10,
+            sample_every_strain: 2.0e-4,
+            snapshot_every_strain: 2.5e-3,
+            vtk_every_s: 0.02,
+            series_every_s: 0.001,
+        }
+    }
+}
+
+impl Default for UcsConfig {
+    fn default() -> Self {
+        UcsConfig::preset(UcsPreset::Jawad)
+    }
+}
+
+impl UcsConfig {
+    /// The config of a preset (Tables 2 and 3; `cases.md` case 3).
+    pub fn preset(case: UcsPreset) -> Self {
+        let base = MaterialConfig {
+            density_kg_m3: 2500.0,
+            young_pa: 17e6,
+            poisson: 0.4,
+            friction: 0.4,
+            rolling_friction: 0.15,
+            rolling_stiffness: 0.5,
+            twisting_friction: 0.15,
+            twisting_stiffness: 0.5,
+            normal_cohesion_pa: 30e4,
+            shear_cohesion_pa: 9e6,
+        };
+        let jawad = UcsConfig {
+            case,
+            seed: 1,
+            particles: 10000,
+            diameter_m: 0.037,
+            height_m: 0.08,
+            psd: Psd::Mono { diameter_m: dem_packing::psd::PAPER_DIAMETER_M },
+            porosity: 0.3767,
+            material: base,
+            cementation: CementationConfig::default(),
+            run: UcsRunConfig::default(),
+        };
+        match case {
+            UcsPreset::Jawad => jawad,
+            UcsPreset::Porter | UcsPreset::PorterSwapped => {
+                let (cn, cs) = if case == UcsPreset::Porter { (25e6, 6e3) } else { (6e3, 25e6) };
+                UcsConfig {
+                    diameter_m: 0.030,
+                    height_m: 0.06,
+                    psd: Psd::porter(),
+                    material: MaterialConfig {
+                        normal_cohesion_pa: cn,
+                        shear_cohesion_pa: cs,
+                        rolling_stiffness: 0.15,
+                        twisting_stiffness: 0.15,
+                        ..jawad.material.clone()
+                    },
+                    ..jawad
+                }
+            }
+        }
+    }
+
+    /// Applies the command-line overrides (the sample keeps its size; the
+    /// grains are rescaled to the new count).
+    pub fn apply(&mut self, args: &CaseArgs) {
+        if let Some(seed) = args.seed {
+            self.seed = seed;
+        }
+        if let Some(n) = args.particles.or(args.quick.then_some(800)) {
+            self.particles = n;
+        }
+        if args.quick {
+            self.run.max_strain = self.run.max_strain.min(0.06);
+            self.run.vtk_every_s = self.run.vtk_every_s.max(0.05);
+            self.run.stand_max_time_s = self.run.stand_max_time_s.min(0.3);
+        }
+    }
+
+    fn validate(&self) -> Result<(), CliError> {
+        positive("diameter_m", self.diameter_m)?;
+        positive("height_m", self.height_m)?;
+        within("porosity", self.porosity, 0.2, 0.9)?;
+        within("cementation.detection_factor", self.cementation.detection_factor, 1.0, 2.0)?;
+        within("run.damping", self.run.damping, 0.0, 0.99)?;
+        within("run.dt_safety", self.run.dt_safety, 1e-6, 1.0)?;
+        positive("run.strain_rate_per_s", self.run.strain_rate_per_s)?;
+        within("run.stop_fraction_of_peak", self.run.stop_fraction_of_peak, 0.0, 1.0)?;
+        within("run.max_strain", self.run.max_strain, 1e-4, 0.9)?;
+        positive("run.sample_every_strain", self.run.sample_every_strain)?;
+        positive("run.snapshot_every_strain", self.run.snapshot_every_strain)?;
+        positive("run.stand_max_time_s", self.run.stand_max_time_s)?;
+        positive("run.vtk_every_s", self.run.vtk_every_s)?;
+        positive("run.series_every_s", self.run.series_every_s)?;
+        positive("run.platen_gap_diameters", self.run.platen_gap_diameters)
+    }
+}
+
+/// `summary.json` of the compression case.
+#[derive(Debug, Serialize)]
+pub struct UcsSummary {
+    /// Preset name.
+    pub case: UcsPreset,
+    /// Peak axial stress, Pa.
+    pub peak_stress_pa: f64,
+    /// Axial strain at the peak.
+    pub strain_at_peak: f64,
+    /// Initial tangent modulus, Pa.
+    pub initial_modulus_pa: f64,
+    /// Porosity of the packing over the sample volume.
+    pub porosity: f64,
+    /// Factor applied to the paper's grain sizes so N grains fill the sample.
+    pub scale_factor: f64,
+    /// Spheres.
+    pub particles: usize,
+    /// Bonds made at cementation.
+    pub bonds_initial: usize,
+    /// Bonds broken in tension.
+    pub bonds_broken_tensile: usize,
+    /// Bonds broken in shear.
+    pub bonds_broken_shear: usize,
+    /// The column stood after the mould was removed (height loss < 1%).
+    pub column_stands: bool,
+    /// Relative height loss after the mould was removed.
+    pub height_loss: f64,
+    /// Failure mode classified from the broken bonds.
+    pub failure_mode: String,
+    /// Steps of the whole run (packing excluded).
+    pub steps: u64,
+    /// Wall time, s (packing included).
+    pub wall_time_s: f64,
+    /// Wall time of the packing, s.
+    pub packing_wall_time_s: f64,
+    /// Mean and largest overlap of the packing (relative to R) and the mould pressure, Pa.
+    pub packing: dem_packing::Summary,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Platen speed, m/s.
+    pub platen_speed_m_s: f64,
+    /// Why the loading stopped.
+    pub loading_stop: String,
+    /// The phases.
+    pub phases: Vec<PhaseLog>,
+    /// Measurements from the analysis (crack maps, failure-mode numbers).
+    pub analysis: super::measure::UcsAnalysis,
+    /// The config used.
+    pub config: UcsConfig,
+}
+
+/// One row of stress_strain.csv.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample {
+    /// Axial strain.
+    pub strain: f64,
+    /// Axial stress, Pa.
+    pub stress_pa: f64,
+    /// Bonds broken so far in tension.
+    pub broken_tensile: usize,
+    /// Bonds broken so far in shear.
+    pub broken_shear: usize,
+    /// Mean contact force, N.
+    pub mean_contact_force_n: f64,
+}
+
+/// Positions of every sphere at one strain.
+#[derive(Clone, Debug)]
+pub struct Snapshot {
+    /// Axial strain.
+    pub strain: f64,
+    /// Sphere centres, m.
+    pub positions: Vec<Vec3>,
+}
+
+/// Runs the case for `preset` (the config file, if given, replaces the preset).
+pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
+    let started = Instant::now();
+    let mut cfg: UcsConfig = match args.config.as_deref() {
+        Some(path) => load(Some(path))?,
+        None => UcsConfig::preset(preset),
+    };
+    cfg.apply(args);
+    cfg.validate()?;
+    let out = args.out_dir(&format!("ucs-{}", preset_name(cfg.case)));
+
+    // (1) Packing in the mould.
+    let container = Container::cylinder(cfg.diameter_m, cfg.height_m).map_err(|e| CliError::Message(e.to_string()))?;
+    let mut spec = PackSpec::new(container, cfg.psd.clone(), cfg.particles, cfg.porosity);
+    spec.seed = cfg.seed;
+    spec.densify.young_pa = cfg.material.young_pa;
+    spec.densify.density_kg_m3 = cfg.material.density_kg_m3;
+    let packed = pack(&spec, args.quiet)?;
+    let packing_wall_time_s = started.elapsed().as_secs_f64();
+
+    // The world: grains, the mould's side, the floor (bottom platen) and the top (top platen).
+    let mut world = World::new(CohesiveFrictional::default(), Settings { damping: cfg.run.damping, ..Settings::default() });
+    let grain = world.add_material(cfg.material.material("cemented_sand", cfg.material.friction))?;
+    let platen_material = MaterialConfig { normal_cohesion_pa: 0.0, shear_cohesion_pa: 0.0, ..cfg.material.clone() };
+    let platen_material = world.add_material(platen_material.material("platen", cfg.material.friction))?;
+    add_packing(&mut world, &packed.packing, grain)?;
+    let mut mould = Vec::new();
+    for wall in container.walls("mould", platen_material) {
+        mould.push(world.add_wall(wall)?);
+    }
+    let (side, floor, top) = (mould[0], mould[1], mould[2]);
+    world.walls[floor].name = "bottom_platen".into();
+    world.walls[top].name = "top_platen".into();
+    world.settings.dt_s = cfg.run.dt_safety * world.p_wave_time_step_s();
+    let mean_diameter = packed.summary.sizes.d_mean_m;
+
+    // (2) Cementation.
+    let bonds_initial = world.cement(cfg.cementation.detection_factor, cfg.cementation.stress_free);
+    let bonded_pairs = bonded_pairs(&world);
+    let initial_positions = world.spheres.position.clone();
+    let recorder_settings = RecorderSettings {
+        vtk_every_s: Some(cfg.run.vtk_every_s),
+        series_every_s: cfg.run.series_every_s,
+        contacts_in_vtk: true,
+        final_state: true,
+    };
+    let mut recorder = Recorder::start(&out, recorder_settings, &mut world)?;
+
+    // (3) Remove the mould's side and lift the top away; the column stands under gravity.
+    let height_before = top_height(&world);
+    world.remove_wall(side);
+    world.place_wall(top, horizontal_plane(2.0 * cfg.height_m + height_before, -1.0));
+    let stand = StopCriteria {
+        unbalanced_force: Some(cfg.run.unbalanced_force),
+        max_time_s: Some(cfg.run.stand_max_time_s),
+        check_every: cfg.run.check_every,
+        ..StopCriteria::default()
+    };
+    let mut phases = vec![run_phase(&mut world, &mut recorder, "stand", &stand, args.quiet, settling)?];
+    let height_after = top_height(&world);
+    let height_loss = (height_before - height_after) / height_before;
+
+    // (4) Compression: the top platen comes down at constant speed.
+    let speed = cfg.run.strain_rate_per_s * height_after;
+    let gap = cfg.run.platen_gap_diameters * mean_diameter;
+    world.place_wall(top, horizontal_plane(height_after + gap, -1.0));
+    world.walls[top].velocity = Vec3::new(0.0, 0.0, -speed);
+    let area = PI * cfg.diameter_m * cfg.diameter_m / 4.0;
+    let mut loading = Loading::new(&cfg.run, area, world.walls[floor].shape);
+    let duration = 1.5 * cfg.run.max_strain / cfg.run.strain_rate_per_s + gap / speed;
+    let compress = StopCriteria { max_time_s: Some(duration), check_every: cfg.run.check_every, ..StopCriteria::default() };
+    phases.push(run_phase(&mut world, &mut recorder, "compress", &compress, args.quiet, |w, rec| {
+        let done = loading.observe(w, rec.breaks(), top, floor);
+        Ok((done, loading.figure()))
+    })?);
+
+    // Outputs and measurements.
+    loading.write_csv(&out.join("stress_strain.csv"))?;
+    let analysis = super::measure::ucs(
+        &super::measure::UcsInputs {
+            samples: &loading.samples,
+            snapshots: &loading.snapshots,
+            bonded_pairs: &bonded_pairs,
+            initial_positions: &initial_positions,
+            radii: &world.spheres.radius,
+            breaks: recorder.breaks(),
+            sample_radius_m: 0.5 * cfg.diameter_m,
+            final_positions: &world.spheres.position,
+        },
+        &out,
+    )?;
+    let (tensile, shear) = count_breaks(recorder.breaks());
+    let summary = UcsSummary {
+        case: cfg.case,
+        peak_stress_pa: analysis.peak_stress_pa,
+        strain_at_peak: analysis.strain_at_peak,
+        initial_modulus_pa: analysis.initial_modulus_pa,
+        porosity: packed.summary.porosity,
+        scale_factor: packed.summary.scale_factor,
+        particles: world.spheres.alive_count(),
+        bonds_initial,
+        bonds_broken_tensile: tensile,
+        bonds_broken_shear: shear,
+        column_stands: height_loss < 0.01,
+        height_loss,
+        failure_mode: analysis.failure_mode.clone(),
+        steps: world.step_count,
+        wall_time_s: started.elapsed().as_secs_f64(),
+        packing_wall_time_s,
+        packing: packed.summary.clone(),
+        dt_s: world.settings.dt_s,
+        platen_speed_m_s: speed,
+        loading_stop: loading.stop.unwrap_or("time_cap").to_string(),
+        phases,
+        analysis,
+        config: cfg,
+    };
+    recorder.finish(&world)?;
+    super::repose::write_json(&out.join("summary.json"), &summary)?;
+    Ok(summary)
+}
+
+/// Packs the sample, showing progress.
+fn pack(spec: &PackSpec, quiet: bool) -> Result<dem_packing::PackResult, CliError> {
+    let max_steps = spec.densify.max_steps as f64;
+    let progress = crate::progress::Progress::new("pack", max_steps, quiet);
+    let result = dem_packing::pack(spec, &mut |p| {
+        let message = format!(
+            "{} step {}, radius factor {:.4}, mean overlap {:.2e} R, unbalanced force {:.2e}",
+            p.stage, p.step, p.radius_factor, p.mean_overlap_rel, p.unbalanced_force
+        );
+        progress.update(p.step as f64, message)
+    })
+        .map_err(|e| CliError::Message(format!("ucs: packing failed: {e}")));
+    progress.finish();
+    result
+}
+
+/// A horizontal plane at height `z_m`, its normal pointing up (`sign` = 1) or down (−1).
+fn horizontal_plane(z_m: f64, sign: f64) -> WallShape {
+    WallShape::Plane { point: Vec3::new(0.0, 0.0, z_m), normal: Vec3::z() * sign, bounds: None }
+}
+
+/// The pairs holding an intact bond.
+fn bonded_pairs<L: ContactLaw>(world: &World<L>) -> Vec<[u32; 2]> {
+    let pairs = &world.sphere_pairs;
+    pairs
+        .pairs
+        .iter()
+        .zip(&pairs.states)
+        .filter(|(_, s)| s.as_ref().is_some_and(|s| world.law.is_bonded(s)))
+        .map(|(p, _)| *p)
+        .collect()
+}
+
+/// (tensile, shear) break counts.
+fn count_breaks(events: &[BreakEvent]) -> (usize, usize) {
+    let tensile = events.iter().filter(|e| e.mode == BreakMode::Tensile).count();
+    (tensile, events.len() - tensile)
+}
+
+/// The loading phase's bookkeeping: strain from the first touch, stress
+/// from the platen forces, samples, snapshots and the end condition.
+struct Loading {
+    run: UcsRunConfig,
+    area_m2: f64,
+    floor_z_m: f64,
+    contact_z_m: Option<f64>,
+    height0_m: f64,
+    samples: Vec<Sample>,
+    snapshots: Vec<Snapshot>,
+    next_sample: f64,
+    next_snapshot: f64,
+    recent: std::collections::VecDeque<f64>,
+    peak_smoothed_pa: f64,
+    peak_strain: f64,
+    stop: Option<&'static str>,
+    last_figure: (f64, f64),
+}
+
+/// Samples averaged for the end condition (the raw stress is noisy).
+const SMOOTHING_SAMPLES: usize = 5;
+
+impl Loading {
+    fn new(run: &UcsRunConfig, area_m2: f64, floor: WallShape) -> Self {
+        let floor_z_m = match floor {
+            WallShape::Plane { point, .. } => point.z,
+            WallShape::Cylinder { z_min_m, .. } => z_min_m,
+        };
+        Loading {
+            run: run.clone(),
+            area_m2,
+            floor_z_m,
+            contact_z_m: None,
+            height0_m: 0.0,
+            samples: Vec::new(),
+            snapshots: Vec::new(),
+            next_sample: 0.0,
+            next_snapshot: 0.0,
+            recent: Default::default(),
+            peak_smoothed_pa: 0.0,
+            peak_strain: 0.0,
+            stop: None,
+            last_figure: (0.0, 0.0),
+        }
+    }
+
+    /// Takes the state after a step; true when the loading should end.
+    fn observe<L: ContactLaw>(&mut self, w: &World<L>, breaks: &[BreakEvent], top: usize, floor: usize) -> bool {
+        let top_force = w.walls[top].force.z;
+        let bottom_force = -w.walls[floor].force.z;
+        let platen_z = match w.walls[top].shape {
+            WallShape::Plane { point, .. } => point.z,
+            WallShape::Cylinder { z_max_m, .. } => z_max_m,
+        };
+        let contact_z = match self.contact_z_m {
+            Some(z) => z,
+            None if top_force > 0.0 => {
+                self.contact_z_m = Some(platen_z);
+                self.height0_m = platen_z - self.floor_z_m;
+                platen_z
+            }
+            None => return false,
+        };
+        let strain = (contact_z - platen_z) / self.height0_m;
+        let stress = 0.5 * (top_force + bottom_force) / self.area_m2;
+        self.last_figure = (strain, stress);
+        if strain >= self.next_snapshot {
+            self.snapshots.push(Snapshot { strain, positions: w.spheres.position.clone() });
+            self.next_snapshot += self.run.snapshot_every_strain;
+        }
+        if strain < self.next_sample {
+            return false;
+        }
+        self.next_sample += self.run.sample_every_strain;
+        let (tensile, shear) = count_breaks(breaks);
+        self.samples.push(Sample {
+            strain,
+            stress_pa: stress,
+            broken_tensile: tensile,
+            broken_shear: shear,
+            mean_contact_force_n: w.mean_contact_force_n(),
+        });
+        self.recent.push_back(stress);
+        if self.recent.len() > SMOOTHING_SAMPLES {
+            self.recent.pop_front();
+        }
+        let smoothed = self.recent.iter().sum::<f64>() / self.recent.len() as f64;
+        if smoothed > self.peak_smoothed_pa {
+            self.peak_smoothed_pa = smoothed;
+            self.peak_strain = strain;
+        }
+        let past_peak = strain > self.peak_strain + SMOOTHING_SAMPLES as f64 * self.run.sample_every_strain;
+        if past_peak && smoothed < self.run.stop_fraction_of_peak * self.peak_smoothed_pa {
+            self.stop = Some("post_peak_drop");
+        } else if strain >= self.run.max_strain {
+            self.stop = Some("max_strain");
+        }
+        self.stop.is_some()
+    }
+
+    fn figure(&self) -> String {
+        let (strain, stress) = self.last_figure;
+        if self.contact_z_m.is_none() {
+            return "platen approaching".into();
+        }
+        format!("strain = {:.3}%, stress = {:.1} kPa, peak = {:.1} kPa", 100.0 * strain, stress / 1e3, self.peak_smoothed_pa / 1e3)
+    }
+
+    /// stress_strain.csv: strain, stress_pa, broken_tensile, broken_shear, broken_total, mean_contact_force_n.
+    fn write_csv(&self, path: &std::path::Path) -> Result<(), CliError> {
+        let header = ["strain", "stress_pa", "broken_tensile", "broken_shear", "broken_total", "mean_contact_force_n"];
+        let rows = self.samples.iter().map(|s| {
+            [
+                s.strain,
+                s.stress_pa,
+                s.broken_tensile as f64,
+                s.broken_shear as f64,
+                (s.broken_tensile + s.broken_shear) as f64,
+                s.mean_contact_force_n,
+            ]
+        });
+        dem_core::output::write_csv(path, &header, rows)?;
+        Ok(())
+    }
+}
+
+fn preset_name(p: UcsPreset) -> &'static str {
+    match p {
+        UcsPreset::Jawad => "jawad",
+        UcsPreset::Porter => "porter",
+        UcsPreset::PorterSwapped => "porter-swapped",
+    }
+}
