@@ -1,6 +1,7 @@
-//! Criterion benchmark of the packing chain on a reduced `jawad` sample
-//! (2000 one-size grains at porosity 0.3767 in a cylinder with the jawad
-//! aspect ratio and the same D/d ≈ 17... scaled so that D/d stays near 10).
+//! Criterion benchmark of the packing chain on a reduced `jawad` sample:
+//! 2000 one-size grains at porosity 0.3767 in the jawad cylinder shrunk by
+//! (2000/10000)^(1/3), which keeps the grain size (D/d ≈ 10). Measured:
+//! 2.9 s per packing (docs/packing.md).
 //! The full 10000-grain packing is timed once by
 //! `cargo run --release -p dem-packing --example jawad` (docs/packing.md).
 

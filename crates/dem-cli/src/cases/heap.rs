@@ -38,8 +38,10 @@ pub struct HeapConfig {
     pub wall_friction_angle_deg: f64,
     /// Side of the square pan, m.
     pub pan_side_m: f64,
-    /// Height of the pan, m (the cloud fills it).
+    /// Height of the pan, m.
     pub pan_height_m: f64,
+    /// Height of the region the loose cloud is placed in (the walls reach it), m.
+    pub fill_height_m: f64,
     /// Time stepping and stop criteria.
     pub run: RunConfig,
     /// Radial bin width of the profile, in diameters.
@@ -57,6 +59,7 @@ impl Default for HeapConfig {
             wall_friction_angle_deg: 22.0,
             pan_side_m: 0.04,
             pan_height_m: 0.06,
+            fill_height_m: 0.12,
             run: RunConfig::default(),
             bin_width_diameters: 1.0,
         }
@@ -77,6 +80,7 @@ impl HeapConfig {
             let scale = (n as f64 / self.particles as f64).cbrt();
             self.pan_side_m *= scale;
             self.pan_height_m *= scale;
+            self.fill_height_m *= scale;
             self.particles = n;
         }
         if args.quick {
@@ -90,6 +94,7 @@ impl HeapConfig {
         positive("diameter_m", self.diameter_m)?;
         positive("pan_side_m", self.pan_side_m)?;
         positive("pan_height_m", self.pan_height_m)?;
+        positive("fill_height_m", self.fill_height_m)?;
         positive("bin_width_diameters", self.bin_width_diameters)?;
         self.run.validate()?;
         within("triad_fraction", self.triad_fraction, 0.0, 1.0)?;
@@ -141,7 +146,7 @@ pub fn run(args: &CaseArgs, triad_fraction: Option<f64>) -> Result<HeapSummary, 
     cfg.apply(args, triad_fraction);
     cfg.validate()?;
     let out = args.out_dir("heap");
-    let (side, height) = (cfg.pan_side_m, cfg.pan_height_m);
+    let (side, height) = (cfg.pan_side_m, cfg.fill_height_m.max(cfg.pan_height_m));
 
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
     let diameters = vec![cfg.diameter_m; cfg.particles];

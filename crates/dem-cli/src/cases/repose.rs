@@ -114,7 +114,7 @@ impl ReposeConfig {
         if let Some(seed) = args.seed {
             self.seed = seed;
         }
-        let particles = args.particles.or(args.quick.then_some(400));
+        let particles = args.particles.or(args.quick.then_some(1000));
         if let Some(n) = particles {
             let scale = (n as f64 / self.particles as f64).sqrt();
             let p = &mut self.pan;

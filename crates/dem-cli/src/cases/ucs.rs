@@ -9,7 +9,7 @@
 //! falls below a fraction of its peak after it, or a strain cap.
 
 use super::config::{load, positive, within};
-use super::phase::{run_phase, settling, PhaseLog};
+use super::phase::{run_phase, PhaseLog};
 use super::setup::{add_packing, top_height, MaterialConfig};
 use super::CaseArgs;
 use crate::error::CliError;
@@ -21,6 +21,9 @@ use dem_packing::{Container, PackSpec, Psd};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 use std::time::Instant;
+
+/// Porosity of the `--quick` samples (the full ones use the tables' 0.3767).
+pub const QUICK_POROSITY: f64 = 0.40;
 
 /// The presets of Tables 2 and 3.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -193,6 +196,9 @@ impl UcsConfig {
             self.particles = n;
         }
         if args.quick {
+            // A few hundred grains make a sample of D/d ≈ 8, whose wall
+            // effect keeps it looser than 0.3767 without large overlaps.
+            self.porosity = self.porosity.max(QUICK_POROSITY);
             self.run.max_strain = self.run.max_strain.min(0.06);
             self.run.vtk_every_s = self.run.vtk_every_s.max(0.05);
             self.run.stand_max_time_s = self.run.stand_max_time_s.min(0.3);
@@ -345,13 +351,17 @@ pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
     let height_before = top_height(&world);
     world.remove_wall(side);
     world.place_wall(top, horizontal_plane(2.0 * cfg.height_m + height_before, -1.0));
-    let stand = StopCriteria {
-        unbalanced_force: Some(cfg.run.unbalanced_force),
-        max_time_s: Some(cfg.run.stand_max_time_s),
-        check_every: cfg.run.check_every,
-        ..StopCriteria::default()
-    };
-    let mut phases = vec![run_phase(&mut world, &mut recorder, "stand", &stand, args.quiet, settling)?];
+    // A released pre-stressed column may jump off the floor, and in flight its
+    // unbalanced force is small too: at rest means on the floor with its weight
+    // carried, and balanced.
+    let stand = StopCriteria { max_time_s: Some(cfg.run.stand_max_time_s), ..StopCriteria::default() };
+    let weight = world.spheres.mass.iter().sum::<f64>() * world.settings.gravity.norm();
+    let (check_every, tolerance) = (cfg.run.check_every.max(1), cfg.run.unbalanced_force);
+    let mut phases = vec![run_phase(&mut world, &mut recorder, "stand", &stand, args.quiet, |w, _| {
+        let carried = -w.walls[floor].force.z / weight;
+        let at_rest = w.step_count.is_multiple_of(check_every) && carried > 0.9 && w.unbalanced_force_ratio() < tolerance;
+        Ok((at_rest, format!("floor carries {:.0}% of the weight", 100.0 * carried)))
+    })?];
     let height_after = top_height(&world);
     let height_loss = (height_before - height_after) / height_before;
 
