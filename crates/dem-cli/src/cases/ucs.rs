@@ -22,6 +22,10 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 use std::time::Instant;
 
+/// Consecutive checks (every `check_every` steps) at which the standing
+/// column must be balanced with its weight on the floor.
+const STAND_CHECKS: u32 = 3;
+
 /// Porosity of the `--quick` samples (the full ones use the tables' 0.3767).
 pub const QUICK_POROSITY: f64 = 0.40;
 
@@ -94,6 +98,9 @@ pub struct UcsRunConfig {
     pub platen_gap_diameters: f64,
     /// Stop when the stress falls below this fraction of the peak, after the peak.
     pub stop_fraction_of_peak: f64,
+    /// The post-peak stop is considered only beyond this strain (the first
+    /// contacts of the platen are noisy).
+    pub min_strain_for_stop: f64,
     /// Stop at this axial strain in any case.
     pub max_strain: f64,
     /// Axial strain between rows of stress_strain.csv.
@@ -123,6 +130,7 @@ impl Default for UcsRunConfig {
             strain_rate_per_s: 0.5,
             platen_gap_diameters: 0.05,
             stop_fraction_of_peak: 0.5,
+            min_strain_for_stop: 0.005,
             max_strain: 0.10,
             sample_every_strain: 2.0e-4,
             snapshot_every_strain: 2.5e-3,
@@ -199,7 +207,6 @@ impl UcsConfig {
             // A few hundred grains make a sample of D/d ≈ 8, whose wall
             // effect keeps it looser than 0.3767 without large overlaps.
             self.porosity = self.porosity.max(QUICK_POROSITY);
-            self.run.max_strain = self.run.max_strain.min(0.06);
             self.run.vtk_every_s = self.run.vtk_every_s.max(0.05);
             self.run.stand_max_time_s = self.run.stand_max_time_s.min(0.3);
         }
@@ -215,6 +222,7 @@ impl UcsConfig {
         positive("run.strain_rate_per_s", self.run.strain_rate_per_s)?;
         within("run.stop_fraction_of_peak", self.run.stop_fraction_of_peak, 0.0, 1.0)?;
         within("run.max_strain", self.run.max_strain, 1e-4, 0.9)?;
+        within("run.min_strain_for_stop", self.run.min_strain_for_stop, 0.0, self.run.max_strain)?;
         positive("run.sample_every_strain", self.run.sample_every_strain)?;
         positive("run.snapshot_every_strain", self.run.snapshot_every_strain)?;
         positive("run.stand_max_time_s", self.run.stand_max_time_s)?;
@@ -357,10 +365,14 @@ pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
     let stand = StopCriteria { max_time_s: Some(cfg.run.stand_max_time_s), ..StopCriteria::default() };
     let weight = world.spheres.mass.iter().sum::<f64>() * world.settings.gravity.norm();
     let (check_every, tolerance) = (cfg.run.check_every.max(1), cfg.run.unbalanced_force);
+    let mut checks_at_rest = 0;
     let mut phases = vec![run_phase(&mut world, &mut recorder, "stand", &stand, args.quiet, |w, _| {
         let carried = -w.walls[floor].force.z / weight;
-        let at_rest = w.step_count.is_multiple_of(check_every) && carried > 0.9 && w.unbalanced_force_ratio() < tolerance;
-        Ok((at_rest, format!("floor carries {:.0}% of the weight", 100.0 * carried)))
+        if w.step_count.is_multiple_of(check_every) {
+            let balanced = (0.9..1.1).contains(&carried) && w.unbalanced_force_ratio() < tolerance;
+            checks_at_rest = if balanced { checks_at_rest + 1 } else { 0 };
+        }
+        Ok((checks_at_rest >= STAND_CHECKS, format!("floor carries {:.0}% of the weight", 100.0 * carried)))
     })?];
     let height_after = top_height(&world);
     let height_loss = (height_before - height_after) / height_before;
@@ -555,7 +567,8 @@ impl Loading {
             self.peak_smoothed_pa = smoothed;
             self.peak_strain = strain;
         }
-        let past_peak = strain > self.peak_strain + SMOOTHING_SAMPLES as f64 * self.run.sample_every_strain;
+        let past_peak = strain > self.run.min_strain_for_stop
+            && strain > self.peak_strain + SMOOTHING_SAMPLES as f64 * self.run.sample_every_strain;
         if past_peak && smoothed < self.run.stop_fraction_of_peak * self.peak_smoothed_pa {
             self.stop = Some("post_peak_drop");
         } else if strain >= self.run.max_strain {
@@ -595,5 +608,29 @@ fn preset_name(p: UcsPreset) -> &'static str {
         UcsPreset::Jawad => "jawad",
         UcsPreset::Porter => "porter",
         UcsPreset::PorterSwapped => "porter-swapped",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn printed_presets_read_back_unchanged() {
+        for preset in [UcsPreset::Jawad, UcsPreset::Porter, UcsPreset::PorterSwapped] {
+            let config = UcsConfig::preset(preset);
+            let text = super::super::config::to_toml(&config).unwrap();
+            let back: UcsConfig = toml::from_str(&text).unwrap();
+            assert_eq!(back, config);
+        }
+    }
+
+    #[test]
+    fn swapped_porter_swaps_only_the_cohesions() {
+        let (p, s) = (UcsConfig::preset(UcsPreset::Porter), UcsConfig::preset(UcsPreset::PorterSwapped));
+        assert_eq!(p.material.normal_cohesion_pa, s.material.shear_cohesion_pa);
+        assert_eq!(p.material.shear_cohesion_pa, s.material.normal_cohesion_pa);
+        assert_eq!(p.material.young_pa, s.material.young_pa);
+        assert_eq!((p.material.normal_cohesion_pa, p.material.shear_cohesion_pa), (25e6, 6e3));
     }
 }

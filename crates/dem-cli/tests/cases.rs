@@ -1,0 +1,145 @@
+//! The three validation cases at `--quick` size: physical ranges, the
+//! comparisons the paper makes, and every output file present and parsable.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("dem-case-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// Runs `dem <args> --quick --quiet --out DIR` and returns the parsed summary.json.
+fn run_case(args: &[&str], out: &Path) -> Value {
+    let o = Command::new(env!("CARGO_BIN_EXE_dem"))
+        .args(args)
+        .args(["--quick", "--quiet", "--out", out.to_str().unwrap()])
+        .output()
+        .expect("dem runs");
+    assert!(o.status.success(), "dem {args:?} failed: {}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(out.join("summary.json")).expect("summary.json");
+    serde_json::from_str(&text).expect("summary.json parses")
+}
+
+fn number(v: &Value, key: &str) -> f64 {
+    v[key].as_f64().unwrap_or_else(|| panic!("{key} missing or not a number in {v}"))
+}
+
+/// Every file exists and is non-empty; CSV files have a header and at least one row of numbers.
+fn check_files(out: &Path, files: &[&str]) {
+    for f in files {
+        let path = out.join(f);
+        let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert!(!bytes.is_empty(), "{f} is empty");
+        if f.ends_with(".csv") && *f != "break_events.csv" {
+            let text = String::from_utf8(bytes).expect("utf-8");
+            let mut lines = text.lines();
+            let header = lines.next().expect("header");
+            let row = lines.next().unwrap_or_else(|| panic!("{f} has no rows"));
+            assert_eq!(header.split(',').count(), row.split(',').count(), "{f}: row width");
+            assert!(row.split(',').all(|c| c.parse::<f64>().is_ok()), "{f}: non-numeric row {row}");
+        }
+        if f.ends_with(".png") {
+            assert!(std::fs::read(&path).unwrap().starts_with(b"\x89PNG\r\n\x1a\n"), "{f} is not a PNG");
+        }
+    }
+}
+
+#[test]
+fn repose_angle_is_physical_and_both_flanks_agree() {
+    let out = scratch("repose");
+    let s = run_case(&["repose"], &out);
+    let (left, right, mean) = (number(&s, "angle_left_deg"), number(&s, "angle_right_deg"), number(&s, "angle_of_repose_deg"));
+    assert!((20.0..60.0).contains(&mean), "angle of repose {mean}°");
+    assert!((left - right).abs() < 5.0, "flanks disagree: {left}° vs {right}°");
+    assert!(number(&s, "pile_height_m") > 0.0);
+    for key in ["particles", "steps", "simulated_time_s", "wall_time_s"] {
+        number(&s, key);
+    }
+    assert!(s["settled"].is_boolean());
+    check_files(&out, &["summary.json", "profile.csv", "series.csv", "final_state.csv", "break_events.csv", "pile.png", "frames.pvd"]);
+}
+
+#[test]
+fn triad_heap_is_steeper_than_loose_heap() {
+    let root = scratch("heaps");
+    let loose = run_case(&["heap", "--triad-fraction", "0"], &root.join("heap_f0"));
+    let triads = run_case(&["heap", "--triad-fraction", "1"], &root.join("heap_f1"));
+    assert_eq!(number(&loose, "particles"), number(&triads, "particles"));
+    assert_eq!(number(&loose, "clumps"), 0.0);
+    assert!(number(&triads, "clumps") > 0.0);
+    let (a0, a1) = (number(&loose, "slope_angle_deg"), number(&triads, "slope_angle_deg"));
+    assert!(a1 > a0, "triad heap {a1}° not steeper than loose heap {a0}°");
+    assert!(number(&triads, "heap_height_m") > number(&loose, "heap_height_m"));
+    for s in [&loose, &triads] {
+        for key in ["base_radius_m", "profile_exponent", "profile_r2", "steps", "wall_time_s", "triad_fraction"] {
+            number(s, key);
+        }
+        assert!(s["settled"].is_boolean());
+    }
+    check_files(&root.join("heap_f1"), &["summary.json", "profile.csv", "series.csv", "profile.png", "profiles.png", "frames.pvd"]);
+}
+
+#[test]
+fn cemented_column_stands_peaks_and_fails_with_growing_breaks() {
+    let out = scratch("ucs");
+    let s = run_case(&["ucs", "--case", "jawad"], &out);
+    assert_eq!(s["column_stands"], Value::Bool(true), "height loss {}", s["height_loss"]);
+    let peak = number(&s, "peak_stress_pa");
+    assert!(peak > 0.0);
+    assert!(number(&s, "bonds_initial") > 0.0);
+    assert!(number(&s, "bonds_broken_tensile") + number(&s, "bonds_broken_shear") > 0.0);
+    for key in ["strain_at_peak", "initial_modulus_pa", "porosity", "scale_factor", "particles", "steps", "wall_time_s"] {
+        number(&s, key);
+    }
+    assert!(s["failure_mode"].is_string() && s["case"].is_string());
+
+    // The curve: rises from the first touch, peaks, then falls below half the peak.
+    let text = std::fs::read_to_string(out.join("stress_strain.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = text.lines().skip(1).map(|l| l.split(',').map(|c| c.parse().unwrap()).collect()).collect();
+    let (strain, stress): (Vec<f64>, Vec<f64>) = rows.iter().map(|r| (r[0], r[1])).unzip();
+    let i_peak = (0..stress.len()).max_by(|&a, &b| stress[a].total_cmp(&stress[b])).unwrap();
+    assert!(strain[i_peak] > 0.0 && i_peak + 1 < stress.len(), "the peak is neither at the start nor at the end");
+    assert!(stress[i_peak] > 10.0 * stress[0], "stress rose from {} to {}", stress[0], stress[i_peak]);
+    assert!(stress.last().unwrap() < &(0.5 * stress[i_peak]), "no post-peak drop below half the peak");
+    // Broken bonds never decrease and grow with strain.
+    let broken: Vec<f64> = rows.iter().map(|r| r[4]).collect();
+    assert!(broken.windows(2).all(|w| w[1] >= w[0]));
+    assert!(broken.last().unwrap() > &broken[i_peak / 2]);
+    check_files(
+        &out,
+        &[
+            "summary.json",
+            "stress_strain.csv",
+            "series.csv",
+            "final_state.csv",
+            "break_events.csv",
+            "stress_strain.png",
+            "crack_map_before_peak.png",
+            "crack_map_at_peak.png",
+            "crack_map_after_peak.png",
+            "failed_sample.png",
+            "frames.pvd",
+        ],
+    );
+}
+
+#[test]
+fn config_prints_every_case_and_reads_back() {
+    let dir = scratch("config");
+    std::fs::create_dir_all(&dir).unwrap();
+    for case in ["repose", "heap", "ucs-jawad", "ucs-porter", "ucs-porter-swapped"] {
+        let o = Command::new(env!("CARGO_BIN_EXE_dem")).args(["config", case]).output().unwrap();
+        assert!(o.status.success(), "dem config {case}");
+        let text = String::from_utf8(o.stdout).unwrap();
+        assert!(text.parse::<toml::Table>().is_ok(), "dem config {case} is not TOML");
+    }
+    // A typo in a config file is refused with the file and key named.
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "particlez = 10\n").unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_dem")).args(["repose", "--config", bad.to_str().unwrap(), "--quiet"]).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("bad.toml") && err.contains("particlez"), "{err}");
+}
