@@ -2,9 +2,11 @@
 //!
 //! Velocities live at half steps: v(t + dt/2) = v(t − dt/2) + a(t)·dt, then
 //! x(t + dt) = x(t) + v(t + dt/2)·dt. Damping scales each component of the
-//! net force (gravity included, as in YADE) by 1 − λ·sign(F_i·v_i); for
-//! translations v_i is the estimate at time t, v(t − dt/2) + a_i·dt/2
-//! (YADE's `cundallDamp2nd`), for rotations the current angular velocity.
+//! net force (gravity included, as in YADE) by 1 − λ·sign(F_i·v_i), where
+//! v_i is the estimate at time t, v(t − dt/2) + a_i·dt/2 (YADE's
+//! `cundallDamp2nd`); the same for a sphere's torque and angular velocity.
+//! A clump's torque is damped against its current angular velocity (YADE's
+//! `cundallDamp1st`, as for aspherical bodies).
 //! Spheres rotate with ω̇ = T/I; clumps rotate as rigid bodies
 //! ([`crate::clump::advance_rigid_rotation`]).
 
@@ -34,7 +36,7 @@ fn sign(x: f64) -> f64 {
     }
 }
 
-/// Translational acceleration after damping, m/s².
+/// Acceleration (m/s², or rad/s² with an inertia and no gravity) after damping.
 #[inline]
 fn damped_acceleration(force: &Vec3, mass: f64, velocity: &Vec3, gravity: &Vec3, damping: f64, dt: f64) -> Vec3 {
     let a = force / mass + gravity;
@@ -64,7 +66,7 @@ pub(crate) fn advance_bodies<L: ContactLaw>(world: &mut World<L>) {
             }
             if motion[i] == Motion::Free {
                 *v += damped_acceleration(&force[i], mass[i], v, &g, damping, dt) * dt;
-                *w += cundall_damping(&torque[i], w, damping) * (dt / inertia[i]);
+                *w += damped_acceleration(&torque[i], inertia[i], w, &Vec3::zeros(), damping, dt) * dt;
             }
             *x += *v * dt;
         });
