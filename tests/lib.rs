@@ -16,13 +16,7 @@ pub const RADIUS: f64 = 0.01;
 
 /// Settings with this gravity, Cundall damping and time step (no domain, default skin).
 pub fn settings(gravity: Vec3, damping: f64, dt_s: f64) -> Settings {
-    Settings {
-        gravity,
-        damping,
-        dt_s,
-        skin_m: 0.0,
-        domain: None,
-    }
+    Settings { gravity, damping, dt_s, skin_m: 0.0, domain: None }
 }
 
 /// Settings without gravity or damping.
@@ -36,11 +30,7 @@ pub fn gravity() -> Vec3 {
 }
 
 /// A world with `law`, `settings` and a single material; returns the world and the material index.
-pub fn world_with<L: ContactLaw>(
-    law: L,
-    settings: Settings,
-    material: Material,
-) -> (World<L>, u32) {
+pub fn world_with<L: ContactLaw>(law: L, settings: Settings, material: Material) -> (World<L>, u32) {
     let mut world = World::new(law, settings);
     let m = world.add_material(material).expect("valid material");
     (world, m)
@@ -62,42 +52,19 @@ pub fn sphere_mass(radius_m: f64, density: f64) -> f64 {
 }
 
 /// Adds a free sphere.
-pub fn add_free<L: ContactLaw>(
-    world: &mut World<L>,
-    x: Vec3,
-    r: f64,
-    mat: u32,
-    v: Vec3,
-    w: Vec3,
-) -> usize {
-    world
-        .add_sphere(x, r, mat, v, w, Motion::Free)
-        .expect("valid sphere")
+pub fn add_free<L: ContactLaw>(world: &mut World<L>, x: Vec3, r: f64, mat: u32, v: Vec3, w: Vec3) -> usize {
+    world.add_sphere(x, r, mat, v, w, Motion::Free).expect("valid sphere")
 }
 
 /// Adds a sphere that moves at velocity `v` and ignores forces.
-pub fn add_prescribed<L: ContactLaw>(
-    world: &mut World<L>,
-    x: Vec3,
-    r: f64,
-    mat: u32,
-    v: Vec3,
-) -> usize {
-    world
-        .add_sphere(x, r, mat, v, Vec3::zeros(), Motion::Prescribed)
-        .expect("valid sphere")
+pub fn add_prescribed<L: ContactLaw>(world: &mut World<L>, x: Vec3, r: f64, mat: u32, v: Vec3) -> usize {
+    world.add_sphere(x, r, mat, v, Vec3::zeros(), Motion::Prescribed).expect("valid sphere")
 }
 
 /// Adds the infinite floor plane z = `z` (normal +z) and returns its index.
 pub fn add_floor<L: ContactLaw>(world: &mut World<L>, z: f64, mat: u32) -> usize {
-    let shape = WallShape::Plane {
-        point: Vec3::new(0.0, 0.0, z),
-        normal: Vec3::z(),
-        bounds: None,
-    };
-    world
-        .add_wall(Wall::new("floor", shape, mat))
-        .expect("valid wall")
+    let shape = WallShape::Plane { point: Vec3::new(0.0, 0.0, z), normal: Vec3::z(), bounds: None };
+    world.add_wall(Wall::new("floor", shape, mat)).expect("valid wall")
 }
 
 /// Adds the six faces of the box [min, max] and returns their indices.
@@ -147,15 +114,8 @@ pub fn linear_fit(x: &[f64], y: &[f64]) -> (f64, f64) {
 /// interpolation between the samples: (first rise through 0, last fall through 0).
 pub fn contact_window(samples: &[(f64, f64)]) -> Option<(f64, f64)> {
     let cross = |a: &(f64, f64), b: &(f64, f64)| a.0 + (b.0 - a.0) * (0.0 - a.1) / (b.1 - a.1);
-    let start = samples
-        .windows(2)
-        .find(|w| w[0].1 <= 0.0 && w[1].1 > 0.0)
-        .map(|w| cross(&w[0], &w[1]))?;
-    let end = samples
-        .windows(2)
-        .rev()
-        .find(|w| w[0].1 > 0.0 && w[1].1 <= 0.0)
-        .map(|w| cross(&w[0], &w[1]))?;
+    let start = samples.windows(2).find(|w| w[0].1 <= 0.0 && w[1].1 > 0.0).map(|w| cross(&w[0], &w[1]))?;
+    let end = samples.windows(2).rev().find(|w| w[0].1 > 0.0 && w[1].1 <= 0.0).map(|w| cross(&w[0], &w[1]))?;
     Some((start, end))
 }
 

@@ -31,12 +31,7 @@ fn bonded_pair() -> World<CohesiveFrictional> {
 
 /// The pair's result of the last step, if its contact is alive.
 fn contact<L: ContactLaw>(world: &World<L>) -> Option<dem_core::contacts::ContactResult> {
-    world
-        .sphere_pairs
-        .results
-        .iter()
-        .copied()
-        .find(|r| r.law.alive)
+    world.sphere_pairs.results.iter().copied().find(|r| r.law.alive)
 }
 
 fn has_state<L: ContactLaw>(world: &World<L>) -> bool {
@@ -58,11 +53,7 @@ fn move_radially(
         steps += 1;
         assert!(steps < 100_000, "prescribed motion never finished");
         if let Some(r) = contact(world) {
-            assert!(
-                r.law.normal_force_n >= 0.0,
-                "a broken contact pulls: Fn = {}",
-                r.law.normal_force_n
-            );
+            assert!(r.law.normal_force_n >= 0.0, "a broken contact pulls: Fn = {}", r.law.normal_force_n);
         }
         assert!(world.take_break_events().is_empty());
     }
@@ -103,10 +94,7 @@ fn bond_breaks_in_tension_at_cn_r2() {
         }
         let r = contact(&world).expect("the bond holds across the gap");
         max_tension = max_tension.max(-r.law.normal_force_n);
-        assert!(
-            world.step_count < 2 * STEPS_TO_FAILURE as u64,
-            "never broke"
-        );
+        assert!(world.step_count < 2 * STEPS_TO_FAILURE as u64, "never broke");
     };
     let err = rel_err(max_tension, strength);
     println!(
@@ -135,9 +123,7 @@ fn bond_breaks_in_shear_at_cs_r2_plus_mu_fn() {
     let adhesion = CS * RADIUS * RADIUS;
     let fn_target = adhesion / MU;
     let delta = fn_target / kn;
-    move_radially(&mut world, -delta / (200.0 * dt), |w| {
-        overlap(w) - OVERLAP0 >= delta
-    });
+    move_radially(&mut world, -delta / (200.0 * dt), |w| overlap(w) - OVERLAP0 >= delta);
     // Correct the last step's overshoot exactly.
     let d = world.spheres.position[1] - world.spheres.position[0];
     world.spheres.position[1] = d.normalize() * (2.0 * RADIUS - OVERLAP0 - delta);
@@ -162,10 +148,7 @@ fn bond_breaks_in_shear_at_cs_r2_plus_mu_fn() {
             max_shear = r.law.shear_force_n;
             fn_at_max = r.law.normal_force_n;
         }
-        assert!(
-            world.step_count < 3 * STEPS_TO_FAILURE as u64,
-            "never broke"
-        );
+        assert!(world.step_count < 3 * STEPS_TO_FAILURE as u64, "never broke");
     };
     world.spheres.velocity[1] = Vec3::zeros();
     let at_failure = adhesion + MU * fn_at_max;
@@ -223,10 +206,7 @@ fn parallel_bond_breaks_in_tension_at_sigma_c_area() {
         }
         let r = contact(&world).expect("cement holds");
         max_tension = max_tension.max(-r.law.normal_force_n);
-        assert!(
-            world.step_count < 2 * STEPS_TO_FAILURE as u64,
-            "never broke"
-        );
+        assert!(world.step_count < 2 * STEPS_TO_FAILURE as u64, "never broke");
     };
     let err = rel_err(max_tension, strength);
     println!(
@@ -238,8 +218,5 @@ fn parallel_bond_breaks_in_tension_at_sigma_c_area() {
     assert!(max_tension <= strength && err < 0.01);
     assert_eq!(world.bond_count(), 0);
     world.step();
-    assert!(
-        !has_state(&world),
-        "separated pair without cement is deleted"
-    );
+    assert!(!has_state(&world), "separated pair without cement is deleted");
 }

@@ -34,11 +34,7 @@ fn heap() -> World<CohesiveFrictional> {
     let c = Vec3::new(0.05, 0.05, 0.26);
     world
         .add_clump(
-            &[
-                c,
-                c + Vec3::new(0.012, 0.0, 0.0),
-                c + Vec3::new(0.0, 0.01, 0.004),
-            ],
+            &[c, c + Vec3::new(0.012, 0.0, 0.0), c + Vec3::new(0.0, 0.01, 0.004)],
             &[0.01, 0.008, 0.007],
             mat,
             Vec3::zeros(),
@@ -58,8 +54,7 @@ fn reloaded_world_continues_bit_identically() {
     for _ in 0..500 {
         world.step();
     }
-    let path =
-        std::env::temp_dir().join(format!("dem-tests-checkpoint-{}.bin", std::process::id()));
+    let path = std::env::temp_dir().join(format!("dem-tests-checkpoint-{}.bin", std::process::id()));
     dem_core::checkpoint::save(&world, &path).unwrap();
     let mut loaded: World<CohesiveFrictional> = dem_core::checkpoint::load(&path).unwrap();
     std::fs::remove_file(&path).ok();
@@ -73,10 +68,7 @@ fn reloaded_world_continues_bit_identically() {
         "checkpoint at step 3500 with {bonds} bonds made, {contacts} sphere contacts; {} bonds left after 2000 more steps",
         world.bond_count()
     );
-    assert!(
-        bonds > 20 && contacts > 20,
-        "too little contact state to test"
-    );
+    assert!(bonds > 20 && contacts > 20, "too little contact state to test");
     assert_eq!(loaded.step_count, world.step_count);
     assert_eq!(loaded.time_s.to_bits(), world.time_s.to_bits());
     let (a, b) = (state_bits(&world), state_bits(&loaded));

@@ -17,15 +17,7 @@ fn spinning_clump(dt: f64) -> World<CohesiveFrictional> {
         Vec3::new(0.003, 0.006, 0.022),
     ];
     let radii = [0.01, 0.008, 0.006, 0.005];
-    world
-        .add_clump(
-            &centers,
-            &radii,
-            mat,
-            Vec3::new(0.01, -0.02, 0.005),
-            Vec3::new(3.0, -7.0, 5.0),
-        )
-        .unwrap();
+    world.add_clump(&centers, &radii, mat, Vec3::new(0.01, -0.02, 0.005), Vec3::new(3.0, -7.0, 5.0)).unwrap();
     world
 }
 
@@ -76,11 +68,7 @@ fn energy_drift(dt: f64, duration: f64, check_rigidity: bool) -> f64 {
     assert_eq!(c.velocity, v0, "no force: the velocity is unchanged");
     let dx = (c.position - (x0 + v0 * world.time_s)).norm();
     assert!(dx < 1e-12, "centroid off its straight line by {dx} m");
-    assert_eq!(
-        world.contact_counts(),
-        (0, 0),
-        "members of a clump do not interact"
-    );
+    assert_eq!(world.contact_counts(), (0, 0), "members of a clump do not interact");
     if check_rigidity {
         println!(
             "dt = {dt:.1e} s, {steps} steps: |ΔL|/|L| = {dl:.1e}, largest |ΔE_rot|/E_rot = {max_dev:.3e}, \
@@ -96,16 +84,10 @@ fn free_clump_conserves_angular_momentum_and_energy() {
     let world = spinning_clump(1e-5);
     let c = &world.clumps[0];
     // The initial spin is not along a principal axis: L is not parallel to ω.
-    let cos = c
-        .angular_momentum
-        .normalize()
-        .dot(&c.angular_velocity.normalize());
+    let cos = c.angular_momentum.normalize().dot(&c.angular_velocity.normalize());
     assert!(cos < 0.999, "ω is (nearly) principal: cos = {cos}");
     let i = c.principal_inertia_kg_m2;
-    assert!(
-        i.x < i.y * 0.95 && i.y < i.z * 0.95,
-        "not asymmetric enough: {i:?}"
-    );
+    assert!(i.x < i.y * 0.95 && i.y < i.z * 0.95, "not asymmetric enough: {i:?}");
     let dt = 1e-4;
     let duration = 10.0; // 1e5 steps, ~16 turns
     let drift = energy_drift(dt, duration, true);

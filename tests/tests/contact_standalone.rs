@@ -18,9 +18,7 @@ fn glass() -> Material {
 #[test]
 fn broad_phase_on_plain_vectors_matches_brute_force() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let positions: Vec<Vec3> = (0..2000)
-        .map(|_| Vec3::from_fn(|_, _| rng.random_range(0.0..0.3)))
-        .collect();
+    let positions: Vec<Vec3> = (0..2000).map(|_| Vec3::from_fn(|_, _| rng.random_range(0.0..0.3))).collect();
     let radii: Vec<f64> = (0..2000).map(|_| rng.random_range(0.004..0.01)).collect();
     let active = vec![true; positions.len()];
     let margin = 0.001;
@@ -43,14 +41,7 @@ fn broad_phase_on_plain_vectors_matches_brute_force() {
 }
 
 fn pair<'a>(m: &'a Material, r1: f64, r2: f64, with_wall: bool) -> PairInfo<'a> {
-    PairInfo {
-        material_1: m,
-        material_2: m,
-        radius_1_m: r1,
-        radius_2_m: r2,
-        reduced_mass_kg: 1e-3,
-        with_wall,
-    }
+    PairInfo { material_1: m, material_2: m, radius_1_m: r1, radius_2_m: r2, reduced_mass_kg: 1e-3, with_wall }
 }
 
 #[test]
@@ -69,11 +60,7 @@ fn static_overlap_gives_linear_normal_force() {
         let mut state = law.new_contact(&info, &kin);
         let out = law.compute(&info, &kin, &mut state, 1e-6);
         let kn = 2.0 * E * r1 * E * r2 / (E * r1 + E * r2);
-        println!(
-            "R1 = {r1}, R2 = {r2}: Fn = {:.9e} N, kn δ = {:.9e} N",
-            out.normal_force_n,
-            kn * delta
-        );
+        println!("R1 = {r1}, R2 = {r2}: Fn = {:.9e} N, kn δ = {:.9e} N", out.normal_force_n, kn * delta);
         assert!((out.normal_force_n - kn * delta).abs() < 1e-9 * kn * delta);
         // Repulsive: the force on body 1 points away from body 2.
         assert!((out.force_on_1 + g.normal * kn * delta).norm() < 1e-9 * kn * delta);
@@ -91,11 +78,7 @@ fn static_overlap_gives_linear_normal_force() {
     assert!((out.force_on_1.z - E * r * delta).abs() < 1e-9 * E * r * delta);
     // Separated: the contact ends.
     let far = sphere_sphere(&Vec3::zeros(), r, &Vec3::new(2.1 * r, 0.0, 0.0), r).unwrap();
-    let kin = ContactKinematics::new(
-        far,
-        &BodyMotion::at_rest(Vec3::zeros()),
-        &BodyMotion::at_rest(Vec3::x()),
-    );
+    let kin = ContactKinematics::new(far, &BodyMotion::at_rest(Vec3::zeros()), &BodyMotion::at_rest(Vec3::x()));
     assert!(!law.compute(&info, &kin, &mut state, 1e-6).alive);
 }
 
@@ -113,21 +96,14 @@ fn tangential_spring_and_coulomb_cap_on_a_pair() {
     let info = pair(&m, r, r, false);
     // Body 1 slides along +y at v for n steps of dt: Fs = ks·v·t until μ·Fn.
     let (v, dt) = (0.1, 1e-6);
-    let moving = BodyMotion {
-        center: x1,
-        velocity: Vec3::new(0.0, v, 0.0),
-        angular_velocity: Vec3::zeros(),
-    };
+    let moving = BodyMotion { center: x1, velocity: Vec3::new(0.0, v, 0.0), angular_velocity: Vec3::zeros() };
     let kin = ContactKinematics::new(g, &moving, &BodyMotion::at_rest(x2));
     let mut state = law.new_contact(&info, &kin);
     for step in 1..=200 {
         let out = law.compute(&info, &kin, &mut state, dt);
         let elastic = ks * v * dt * step as f64;
         let expected = elastic.min(0.5 * kn * delta);
-        assert!(
-            (out.shear_force_n - expected).abs() < 1e-9 * expected,
-            "step {step}"
-        );
+        assert!((out.shear_force_n - expected).abs() < 1e-9 * expected, "step {step}");
         assert!(out.force_on_1.y < 0.0, "friction opposes the motion");
     }
 }
@@ -142,34 +118,20 @@ fn tangential_dashpot_respects_coulomb_limit() {
     m.restitution = Some(0.5);
     let r: f64 = 0.01;
     let mass = 2500.0 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
-    let info = PairInfo {
-        reduced_mass_kg: 0.5 * mass,
-        ..pair(&m, r, r, false)
-    };
+    let info = PairInfo { reduced_mass_kg: 0.5 * mass, ..pair(&m, r, r, false) };
     let delta = 1e-7;
     let x1 = Vec3::zeros();
     let x2 = Vec3::new(2.0 * r - delta, 0.0, 0.0);
     let g = sphere_sphere(&x1, r, &x2, r).unwrap();
     for vt in [1e-3, 1e-2, 0.1, 1.0] {
-        let moving = BodyMotion {
-            center: x1,
-            velocity: Vec3::new(0.5, vt, 0.0),
-            angular_velocity: Vec3::zeros(),
-        };
+        let moving = BodyMotion { center: x1, velocity: Vec3::new(0.5, vt, 0.0), angular_velocity: Vec3::zeros() };
         let kin = ContactKinematics::new(g, &moving, &BodyMotion::at_rest(x2));
         let mut state = law.new_contact(&info, &kin);
         let out = law.compute(&info, &kin, &mut state, 1e-6);
         let limit = 0.5 * out.normal_force_n;
-        println!(
-            "v_t = {vt}: Fs = {:.4e} N, μ Fn = {limit:.4e} N",
-            out.shear_force_n
-        );
+        println!("v_t = {vt}: Fs = {:.4e} N, μ Fn = {limit:.4e} N", out.shear_force_n);
         assert!(out.normal_force_n > 0.0);
-        assert!(
-            out.shear_force_n <= limit * (1.0 + 1e-12),
-            "v_t = {vt}: {} > {limit}",
-            out.shear_force_n
-        );
+        assert!(out.shear_force_n <= limit * (1.0 + 1e-12), "v_t = {vt}: {} > {limit}", out.shear_force_n);
         assert!(out.force_on_1.y < 0.0);
     }
 }

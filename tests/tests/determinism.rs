@@ -22,12 +22,7 @@ pub fn falling_into_a_box(n: usize, seed: u64) -> World<CohesiveFrictional> {
     let pitch = side / 5.0;
     let layers = n.div_ceil(per_layer);
     let height = (layers as f64 + 2.0) * pitch;
-    add_box(
-        &mut world,
-        Vec3::zeros(),
-        Vec3::new(side, side, height),
-        mat,
-    );
+    add_box(&mut world, Vec3::zeros(), Vec3::new(side, side, height), mat);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     for k in 0..n {
         let (layer, cell) = (k / per_layer, k % per_layer);
@@ -45,10 +40,7 @@ pub fn falling_into_a_box(n: usize, seed: u64) -> World<CohesiveFrictional> {
 }
 
 fn run(threads: usize, spheres: usize, steps: usize) -> (Vec<u64>, usize) {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     pool.install(|| {
         let mut world = falling_into_a_box(spheres, 42);
         let mut contacts = 0;
@@ -58,12 +50,7 @@ fn run(threads: usize, spheres: usize, steps: usize) -> (Vec<u64>, usize) {
             contacts += s + w;
         }
         let mut bits = state_bits(&world);
-        bits.extend(
-            world
-                .walls
-                .iter()
-                .flat_map(|w| w.force.iter().map(|c| c.to_bits()).collect::<Vec<_>>()),
-        );
+        bits.extend(world.walls.iter().flat_map(|w| w.force.iter().map(|c| c.to_bits()).collect::<Vec<_>>()));
         (bits, contacts)
     })
 }
@@ -74,19 +61,10 @@ fn one_and_two_threads_give_identical_results() {
     for (spheres, steps) in [(300, 3000), (1500, 800)] {
         let (one, contacts) = run(1, spheres, steps);
         let (two, contacts_2) = run(2, spheres, steps);
-        println!(
-            "{spheres} spheres, {steps} steps, {contacts} contact-steps; {} values compared",
-            one.len()
-        );
-        assert!(
-            contacts > 10_000,
-            "too few contacts to test anything: {contacts}"
-        );
+        println!("{spheres} spheres, {steps} steps, {contacts} contact-steps; {} values compared", one.len());
+        assert!(contacts > 10_000, "too few contacts to test anything: {contacts}");
         assert_eq!(contacts, contacts_2);
         let differing = one.iter().zip(&two).filter(|(a, b)| a != b).count();
-        assert_eq!(
-            differing, 0,
-            "{differing} values differ between 1 and 2 threads"
-        );
+        assert_eq!(differing, 0, "{differing} values differ between 1 and 2 threads");
     }
 }

@@ -21,12 +21,7 @@ fn gas_material() -> dem_contact::Material {
 fn elastic_energy(world: &World<CohesiveFrictional>) -> f64 {
     let s = &world.spheres;
     let mut energy = 0.0;
-    for (p, r) in world
-        .sphere_pairs
-        .pairs
-        .iter()
-        .zip(&world.sphere_pairs.results)
-    {
+    for (p, r) in world.sphere_pairs.pairs.iter().zip(&world.sphere_pairs.results) {
         if r.law.alive && r.overlap_m > 0.0 {
             let (i, j) = (p[0] as usize, p[1] as usize);
             let kn = pair_kn(YOUNG, s.radius[i], YOUNG, s.radius[j]);
@@ -45,12 +40,7 @@ fn elastic_energy(world: &World<CohesiveFrictional>) -> f64 {
 /// Checks the stiffness the law actually uses against `pair_kn`.
 fn check_stiffnesses(world: &World<CohesiveFrictional>) {
     let s = &world.spheres;
-    for (p, st) in world
-        .sphere_pairs
-        .pairs
-        .iter()
-        .zip(&world.sphere_pairs.states)
-    {
+    for (p, st) in world.sphere_pairs.pairs.iter().zip(&world.sphere_pairs.states) {
         if let Some(st) = st {
             let (i, j) = (p[0] as usize, p[1] as usize);
             let kn = pair_kn(YOUNG, s.radius[i], YOUNG, s.radius[j]);
@@ -111,12 +101,7 @@ fn boxed_gas_conserves_energy() {
         }
         // Count sphere–sphere collisions (contacts that start) between rebuilds.
         if in_contact.len() != world.sphere_pairs.len() {
-            in_contact = world
-                .sphere_pairs
-                .results
-                .iter()
-                .map(|r| r.law.alive)
-                .collect();
+            in_contact = world.sphere_pairs.results.iter().map(|r| r.law.alive).collect();
         } else {
             for (flag, r) in in_contact.iter_mut().zip(&world.sphere_pairs.results) {
                 if r.law.alive && !*flag {
@@ -138,11 +123,7 @@ fn boxed_gas_conserves_energy() {
     assert!(wall_contacts > 0);
     assert!(max_dev < 0.01, "energy deviation {max_dev}");
     // Nobody escaped through the walls.
-    assert!(world
-        .spheres
-        .position
-        .iter()
-        .all(|x| x.iter().all(|c| *c > 0.0 && *c < side)));
+    assert!(world.spheres.position.iter().all(|x| x.iter().all(|c| *c > 0.0 && *c < side)));
 }
 
 #[test]
@@ -160,9 +141,7 @@ fn free_gas_conserves_linear_momentum() {
         world.spheres.velocity[i] += (centre - x) * 5.0 + drift;
     }
     let p0 = world.linear_momentum();
-    let scale: f64 = (0..N)
-        .map(|i| world.spheres.mass[i] * world.spheres.velocity[i].norm())
-        .sum();
+    let scale: f64 = (0..N).map(|i| world.spheres.mass[i] * world.spheres.velocity[i].norm()).sum();
     let e0 = world.kinetic_energy_j();
     let mut contacts = 0;
     let mut max_dp: f64 = 0.0;

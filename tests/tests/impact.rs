@@ -52,31 +52,10 @@ fn impact(e: f64, against_wall: bool) -> Impact {
     let gap = 7.37 * V0 * dt;
     if against_wall {
         add_floor(&mut world, 0.0, mat);
-        add_free(
-            &mut world,
-            Vec3::new(0.0, 0.0, RADIUS + gap),
-            RADIUS,
-            mat,
-            Vec3::new(0.0, 0.0, -V0),
-            Vec3::zeros(),
-        );
+        add_free(&mut world, Vec3::new(0.0, 0.0, RADIUS + gap), RADIUS, mat, Vec3::new(0.0, 0.0, -V0), Vec3::zeros());
     } else {
-        add_free(
-            &mut world,
-            Vec3::new(-RADIUS - gap, 0.0, 0.0),
-            RADIUS,
-            mat,
-            Vec3::new(V0, 0.0, 0.0),
-            Vec3::zeros(),
-        );
-        add_free(
-            &mut world,
-            Vec3::new(RADIUS + gap, 0.0, 0.0),
-            RADIUS,
-            mat,
-            Vec3::new(-V0, 0.0, 0.0),
-            Vec3::zeros(),
-        );
+        add_free(&mut world, Vec3::new(-RADIUS - gap, 0.0, 0.0), RADIUS, mat, Vec3::new(V0, 0.0, 0.0), Vec3::zeros());
+        add_free(&mut world, Vec3::new(RADIUS + gap, 0.0, 0.0), RADIUS, mat, Vec3::new(-V0, 0.0, 0.0), Vec3::zeros());
     }
     let v_in = approach(&world, against_wall);
     let mut samples = vec![(world.time_s, overlap(&world, against_wall))];
@@ -88,19 +67,11 @@ fn impact(e: f64, against_wall: bool) -> Impact {
     assert!(samples.last().unwrap().1 < 0.0, "still in contact");
     let (start, end) = contact_window(&samples).expect("an impact");
     let v_out = -approach(&world, against_wall);
-    Impact {
-        duration_s: end - start,
-        restitution: v_out / v_in,
-        analytic_duration_s: tc,
-    }
+    Impact { duration_s: end - start, restitution: v_out / v_in, analytic_duration_s: tc }
 }
 
 fn check(against_wall: bool) {
-    let what = if against_wall {
-        "sphere-wall"
-    } else {
-        "sphere-sphere"
-    };
+    let what = if against_wall { "sphere-wall" } else { "sphere-sphere" };
     for e in [0.5, 0.8, 1.0] {
         let r = impact(e, against_wall);
         let t_err = rel_err(r.duration_s, r.analytic_duration_s);
@@ -110,10 +81,7 @@ fn check(against_wall: bool) {
              restitution measured {:.6} (rel. err. {e_err:.2e})",
             r.duration_s, r.analytic_duration_s, r.restitution
         );
-        assert!(
-            t_err < 0.01,
-            "{what} e = {e}: contact duration off by {t_err}"
-        );
+        assert!(t_err < 0.01, "{what} e = {e}: contact duration off by {t_err}");
         assert!(e_err < 0.01, "{what} e = {e}: restitution off by {e_err}");
     }
 }

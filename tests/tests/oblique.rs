@@ -58,14 +58,7 @@ fn oblique(tan_theta: f64, stiffness_ratio: f64, restitution: Option<f64>) -> Re
     let dt = tc / 400.0;
     let (mut world, mat) = cf_world(free_space(dt), mat);
     add_floor(&mut world, 0.0, mat);
-    add_free(
-        &mut world,
-        Vec3::new(0.0, 0.0, RADIUS),
-        RADIUS,
-        mat,
-        Vec3::new(tan_theta * VN, 0.0, -VN),
-        Vec3::zeros(),
-    );
+    add_free(&mut world, Vec3::new(0.0, 0.0, RADIUS), RADIUS, mat, Vec3::new(tan_theta * VN, 0.0, -VN), Vec3::zeros());
     let mut impulse = Vec3::zeros();
     let (mut every, mut some, mut max_mob, mut steps_in_contact) = (true, false, 0.0f64, 0);
     for _ in 0..1200 {
@@ -82,18 +75,9 @@ fn oblique(tan_theta: f64, stiffness_ratio: f64, restitution: Option<f64>) -> Re
         max_mob = max_mob.max(r.law.shear_force_n / limit);
     }
     // Spring and dashpot together never exceed the Coulomb limit.
-    assert!(
-        max_mob <= 1.0 + 1e-9,
-        "friction above the Coulomb limit: |Fs|/(μ Fn) = {max_mob}"
-    );
-    assert!(
-        steps_in_contact > 100,
-        "contact resolved in {steps_in_contact} steps"
-    );
-    assert!(
-        world.wall_pairs.results.iter().all(|r| !r.law.alive),
-        "still in contact"
-    );
+    assert!(max_mob <= 1.0 + 1e-9, "friction above the Coulomb limit: |Fs|/(μ Fn) = {max_mob}");
+    assert!(steps_in_contact > 100, "contact resolved in {steps_in_contact} steps");
+    assert!(world.wall_pairs.results.iter().all(|r| !r.law.alive), "still in contact");
     let s = &world.spheres;
     Rebound {
         vt: s.velocity[0].x,
@@ -129,24 +113,10 @@ fn gross_sliding_matches_impulse_theory() {
             r.impulse_t / (MU * r.impulse_n),
             r.slid_every_step
         );
-        assert!(
-            r.slid_every_step,
-            "gross sliding must slide throughout: {r:?}"
-        );
-        assert!(
-            rel_err(r.vn / VN, e) < 0.01,
-            "normal restitution {}",
-            r.vn / VN
-        );
-        assert!(
-            rel_err(dvt, dvt_theory) < 0.02,
-            "Δv_t {dvt} vs {dvt_theory}"
-        );
-        assert!(
-            rel_err(r.spin, spin_theory) < 0.02,
-            "ω {} vs {spin_theory}",
-            r.spin
-        );
+        assert!(r.slid_every_step, "gross sliding must slide throughout: {r:?}");
+        assert!(rel_err(r.vn / VN, e) < 0.01, "normal restitution {}", r.vn / VN);
+        assert!(rel_err(dvt, dvt_theory) < 0.02, "Δv_t {dvt} vs {dvt_theory}");
+        assert!(rel_err(r.spin, spin_theory) < 0.02, "ω {} vs {spin_theory}", r.spin);
     }
 }
 
@@ -176,22 +146,12 @@ fn sticking_below_the_limit_never_reaches_coulomb() {
     // Fs/Fn = ν tan θ = μ/2 except in the last steps, where the lever arm
     // R − δ of the tangential oscillator puts it slightly out of phase with
     // the normal one while Fn → 0.
-    assert!(
-        r.max_mobilisation < 1.0,
-        "mobilisation {}",
-        r.max_mobilisation
-    );
+    assert!(r.max_mobilisation < 1.0, "mobilisation {}", r.max_mobilisation);
     assert!(rel_err(r.impulse_t / (MU * r.impulse_n), nu * tan_theta / MU) < 0.01);
-    assert!(
-        r.impulse_t < MU * r.impulse_n,
-        "tangential impulse reached the friction limit"
-    );
+    assert!(r.impulse_t < MU * r.impulse_n, "tangential impulse reached the friction limit");
     assert!(rel_err(r.vt / vt0, 3.0 / 7.0) < 0.02);
     assert!(rel_err(r.spin * RADIUS / vt0, 10.0 / 7.0) < 0.02);
-    assert!(
-        rel_err(slip_after / vt0, -1.0) < 0.02,
-        "tangential velocity of the contact point is reversed"
-    );
+    assert!(rel_err(slip_after / vt0, -1.0) < 0.02, "tangential velocity of the contact point is reversed");
     // Not the sliding answer.
     let sliding_vt = vt0 - MU * 2.0 * VN;
     assert!((r.vt - sliding_vt).abs() > 0.5 * vt0);
@@ -200,14 +160,8 @@ fn sticking_below_the_limit_never_reaches_coulomb() {
 /// Smallest tan θ at which the contact slides at every step, by bisection.
 fn sliding_threshold(nu: f64, lo: f64, hi: f64) -> f64 {
     let (mut lo, mut hi) = (lo, hi);
-    assert!(
-        !oblique(lo, nu, None).slid_every_step,
-        "ν = {nu}: slides throughout at tan θ = {lo}"
-    );
-    assert!(
-        oblique(hi, nu, None).slid_every_step,
-        "ν = {nu}: does not slide throughout at tan θ = {hi}"
-    );
+    assert!(!oblique(lo, nu, None).slid_every_step, "ν = {nu}: slides throughout at tan θ = {lo}");
+    assert!(oblique(hi, nu, None).slid_every_step, "ν = {nu}: does not slide throughout at tan θ = {hi}");
     while hi - lo > 1e-4 * hi {
         let mid = 0.5 * (lo + hi);
         if oblique(mid, nu, None).slid_every_step {

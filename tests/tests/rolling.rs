@@ -38,31 +38,19 @@ fn rolling_sphere_decelerates_at_five_sevenths_eta_g() {
     let (mut slips, mut max_mobilised) = (Vec::new(), 0.0f64);
     while world.time_s < 0.8 * stop_time {
         world.step();
-        let r = world
-            .wall_pairs
-            .results
-            .iter()
-            .find(|r| r.law.alive)
-            .expect("in contact");
+        let r = world.wall_pairs.results.iter().find(|r| r.law.alive).expect("in contact");
         let limit = ETA * RADIUS * r.law.normal_force_n.abs();
         let at_limit = r.law.moment_on_1.norm() >= limit * (1.0 - 1e-9);
         if at_limit && plastic_from.is_none() {
             plastic_from = Some(world.time_s);
         }
         if plastic_from.is_some() {
-            assert!(
-                at_limit,
-                "rolling spring left its plastic limit at t = {}",
-                world.time_s
-            );
+            assert!(at_limit, "rolling spring left its plastic limit at t = {}", world.time_s);
             // Velocities are at half steps.
             t.push(world.time_s - 0.5 * dt);
             v.push(world.spheres.velocity[0].x);
             let s = &world.spheres;
-            slips.push(
-                (s.velocity[0].x - s.angular_velocity[0].y * (RADIUS - r.overlap_m))
-                    / s.velocity[0].x,
-            );
+            slips.push((s.velocity[0].x - s.angular_velocity[0].y * (RADIUS - r.overlap_m)) / s.velocity[0].x);
             max_mobilised = max_mobilised.max(r.law.shear_force_n / (0.5 * r.law.normal_force_n));
         }
     }

@@ -17,14 +17,7 @@ fn settled_column(n: usize) -> World<CohesiveFrictional> {
     add_floor(&mut world, 0.0, mat);
     for k in 0..n {
         let z = RADIUS * (1.0 + 2.0 * k as f64);
-        add_free(
-            &mut world,
-            Vec3::new(0.0, 0.0, z),
-            RADIUS,
-            mat,
-            Vec3::zeros(),
-            Vec3::zeros(),
-        );
+        add_free(&mut world, Vec3::new(0.0, 0.0, z), RADIUS, mat, Vec3::zeros(), Vec3::zeros());
     }
     for _ in 0..20_000 {
         world.step();
@@ -37,16 +30,8 @@ fn sphere_resting_on_floor_carries_its_weight() {
     let world = settled_column(1);
     let weight = sphere_mass(RADIUS, DENSITY) * G;
     let wall = world.walls[0].force;
-    let contact = world
-        .wall_pairs
-        .results
-        .iter()
-        .find(|r| r.law.alive)
-        .expect("resting contact");
-    let (e_wall, e_contact) = (
-        rel_err(-wall.z, weight),
-        rel_err(contact.law.normal_force_n, weight),
-    );
+    let contact = world.wall_pairs.results.iter().find(|r| r.law.alive).expect("resting contact");
+    let (e_wall, e_contact) = (rel_err(-wall.z, weight), rel_err(contact.law.normal_force_n, weight));
     println!(
         "one sphere: wall force {:.9e} N, contact Fn {:.9e} N, m g = {weight:.9e} N (rel. err. {e_wall:.1e}, \
          {e_contact:.1e}); sphere force + weight = {:.1e} N; overlap {:.6e} m vs m g/kn = {:.6e} m",

@@ -49,12 +49,7 @@ impl Cylinder {
     /// A vertical cylinder of radius `radius` (m) whose bottom-face centre is
     /// at `(x, y, z_bottom)`.
     pub fn vertical(x: f64, y: f64, z_bottom: f64, radius: f64) -> Self {
-        Self {
-            axis_point: [x, y, z_bottom],
-            axis_dir: [0.0, 0.0, 1.0],
-            radius,
-            reference_dir: None,
-        }
+        Self { axis_point: [x, y, z_bottom], axis_dir: [0.0, 0.0, 1.0], radius, reference_dir: None }
     }
 
     /// Orthonormal frame (e1, e2, axis) with θ measured from e1 towards e2.
@@ -100,13 +95,7 @@ impl Cylinder {
     }
 }
 
-fn cyl(
-    e1: &Vector3<f64>,
-    e2: &Vector3<f64>,
-    a: &Vector3<f64>,
-    c: &Vector3<f64>,
-    p: [f64; 3],
-) -> [f64; 3] {
+fn cyl(e1: &Vector3<f64>, e2: &Vector3<f64>, a: &Vector3<f64>, c: &Vector3<f64>, p: [f64; 3]) -> [f64; 3] {
     let d = Vector3::from(p) - c;
     let z = d.dot(a);
     let x = d.dot(e1);
@@ -268,28 +257,16 @@ pub fn crack_map(
     check_finite3("positions", positions)?;
     check_finite("radii", radii)?;
     if let Some(i) = radii.iter().position(|r| *r < 0.0) {
-        return Err(AnalysisError::InvalidParameter {
-            name: "radii",
-            value: radii[i],
-            reason: "radii must be >= 0",
-        });
+        return Err(AnalysisError::InvalidParameter { name: "radii", value: radii[i], reason: "radii must be >= 0" });
     }
     check_positive("cylinder.radius", cylinder.radius)?;
     if !cylinder.axis_point.iter().all(|v| v.is_finite()) {
-        return Err(AnalysisError::NonFinite {
-            what: "cylinder.axis_point",
-            index: 0,
-        });
+        return Err(AnalysisError::NonFinite { what: "cylinder.axis_point", index: 0 });
     }
     for (k, p) in pairs.iter().enumerate() {
         for &idx in p {
             if idx >= n {
-                return Err(AnalysisError::IndexOutOfRange {
-                    what: "pairs",
-                    entry: k,
-                    index: idx,
-                    len: n,
-                });
+                return Err(AnalysisError::IndexOutOfRange { what: "pairs", entry: k, index: idx, len: n });
             }
         }
     }
@@ -304,9 +281,8 @@ pub fn crack_map(
     let c = Vector3::from(cylinder.axis_point);
     let big_r = cylinder.radius;
     let tau = std::f64::consts::TAU;
-    let near: Vec<bool> = (0..n)
-        .map(|i| cyl(&e1, &e2, &ax, &c, initial_positions[i])[0] + radii[i] >= big_r - band)
-        .collect();
+    let near: Vec<bool> =
+        (0..n).map(|i| cyl(&e1, &e2, &ax, &c, initial_positions[i])[0] + radii[i] >= big_r - band).collect();
     let value = |p: &[[f64; 3]], i: usize, j: usize| -> f64 {
         let d = (Vector3::from(p[i]) - Vector3::from(p[j])).norm();
         match opts.measure {
@@ -378,18 +354,11 @@ pub fn crack_map(
         n_separated += s.separated as usize;
     }
     let (mut cmin, mut cmax) = match opts.color_range {
-        ColorRange::MinToThreshold => (
-            segments
-                .iter()
-                .map(|s| s.initial_value)
-                .fold(f64::INFINITY, f64::min),
-            threshold,
-        ),
+        ColorRange::MinToThreshold => {
+            (segments.iter().map(|s| s.initial_value).fold(f64::INFINITY, f64::min), threshold)
+        }
         ColorRange::MinToMax => (
-            segments
-                .iter()
-                .map(|s| s.value.min(s.initial_value))
-                .fold(f64::INFINITY, f64::min),
+            segments.iter().map(|s| s.value.min(s.initial_value)).fold(f64::INFINITY, f64::min),
             segments.iter().map(|s| s.value).fold(threshold, f64::max),
         ),
         ColorRange::Fixed(a, b) => {

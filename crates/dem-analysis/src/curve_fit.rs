@@ -35,13 +35,7 @@ pub struct PowerLawOptions {
 
 impl Default for PowerLawOptions {
     fn default() -> Self {
-        Self {
-            n_min: 0.1,
-            n_max: 10.0,
-            grid_points: 121,
-            robust: true,
-            max_iterations: 30,
-        }
+        Self { n_min: 0.1, n_max: 10.0, grid_points: 121, robust: true, max_iterations: 30 }
     }
 }
 
@@ -90,18 +84,10 @@ pub fn fit_power_law_profile(r: &[f64], h: &[f64], opts: &PowerLawOptions) -> Re
     check_finite("r", r)?;
     check_finite("h", h)?;
     if r.len() < 4 {
-        return Err(AnalysisError::TooFewPoints {
-            what: "power-law profile fit",
-            needed: 4,
-            got: r.len(),
-        });
+        return Err(AnalysisError::TooFewPoints { what: "power-law profile fit", needed: 4, got: r.len() });
     }
     if let Some(i) = r.iter().position(|v| *v < 0.0) {
-        return Err(AnalysisError::InvalidParameter {
-            name: "r",
-            value: r[i],
-            reason: "radii must be >= 0",
-        });
+        return Err(AnalysisError::InvalidParameter { name: "r", value: r[i], reason: "radii must be >= 0" });
     }
     if !(opts.n_min.is_finite() && opts.n_min > 0.0) {
         return Err(AnalysisError::InvalidParameter {
@@ -133,11 +119,10 @@ pub fn fit_power_law_profile(r: &[f64], h: &[f64], opts: &PowerLawOptions) -> Re
     let grid = opts.grid_points.max(5);
     let (lmin, lmax) = (opts.n_min.ln(), opts.n_max.ln());
 
-    let mut best =
-        search_exponent(&t, h, &w, lmin, lmax, grid).ok_or_else(|| AnalysisError::Degenerate {
-            what: "h",
-            reason: "the profile does not decrease with r for any exponent in range".into(),
-        })?;
+    let mut best = search_exponent(&t, h, &w, lmin, lmax, grid).ok_or_else(|| AnalysisError::Degenerate {
+        what: "h",
+        reason: "the profile does not decrease with r for any exponent in range".into(),
+    })?;
     let mut iterations = 0;
     if opts.robust {
         for it in 0..opts.max_iterations {
@@ -264,27 +249,12 @@ fn solve_fixed(t: &[f64], h: &[f64], w: &[f64], ln_n: f64) -> Option<Sub> {
     if !(ca.is_finite() && cb.is_finite()) || ca <= 0.0 || cb >= 0.0 {
         return None;
     }
-    let sse = idx
-        .iter()
-        .map(|&i| w[i] * (h[i] - ca - cb * t[i].powf(nexp)).powi(2))
-        .sum();
-    Some(Sub {
-        ln_n,
-        a: ca,
-        b: cb,
-        sse,
-    })
+    let sse = idx.iter().map(|&i| w[i] * (h[i] - ca - cb * t[i].powf(nexp)).powi(2)).sum();
+    Some(Sub { ln_n, a: ca, b: cb, sse })
 }
 
 /// Grid over ln n, then golden-section refinement around the best node.
-fn search_exponent(
-    t: &[f64],
-    h: &[f64],
-    w: &[f64],
-    lmin: f64,
-    lmax: f64,
-    grid: usize,
-) -> Option<Sub> {
+fn search_exponent(t: &[f64], h: &[f64], w: &[f64], lmin: f64, lmax: f64, grid: usize) -> Option<Sub> {
     let step = (lmax - lmin) / (grid - 1) as f64;
     let mut best: Option<(usize, Sub)> = None;
     for k in 0..grid {

@@ -93,10 +93,7 @@ pub(crate) fn check_finite(what: &'static str, values: &[f64]) -> Result<()> {
 
 /// Checks that every component of every point is finite.
 pub(crate) fn check_finite3(what: &'static str, values: &[[f64; 3]]) -> Result<()> {
-    match values
-        .iter()
-        .position(|v| !(v[0].is_finite() && v[1].is_finite() && v[2].is_finite()))
-    {
+    match values.iter().position(|v| !(v[0].is_finite() && v[1].is_finite() && v[2].is_finite())) {
         Some(index) => Err(AnalysisError::NonFinite { what, index }),
         None => Ok(()),
     }
@@ -107,11 +104,7 @@ pub(crate) fn check_len(what: &'static str, expected: usize, got: usize) -> Resu
     if expected == got {
         Ok(())
     } else {
-        Err(AnalysisError::LengthMismatch {
-            what,
-            expected,
-            got,
-        })
+        Err(AnalysisError::LengthMismatch { what, expected, got })
     }
 }
 
@@ -120,21 +113,12 @@ pub(crate) fn check_positive(name: &'static str, value: f64) -> Result<()> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(AnalysisError::InvalidParameter {
-            name,
-            value,
-            reason: "must be finite and > 0",
-        })
+        Err(AnalysisError::InvalidParameter { name, value, reason: "must be finite and > 0" })
     }
 }
 
 /// Checks that `lo < hi` are fractions in [0, 1].
-pub(crate) fn check_fraction_range(
-    name_lo: &'static str,
-    lo: f64,
-    name_hi: &'static str,
-    hi: f64,
-) -> Result<()> {
+pub(crate) fn check_fraction_range(name_lo: &'static str, lo: f64, name_hi: &'static str, hi: f64) -> Result<()> {
     if !(lo.is_finite() && (0.0..1.0).contains(&lo)) {
         return Err(AnalysisError::InvalidParameter {
             name: name_lo,

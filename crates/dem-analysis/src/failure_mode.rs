@@ -156,10 +156,7 @@ fn pca(points: &[[f64; 3]], idx: &[usize]) -> Option<Pca> {
         }
     }
     let cov = Mat::<f64>::from_fn(3, 3, |a, b| {
-        idx.iter()
-            .map(|&i| (points[i][a] - c[a]) * (points[i][b] - c[b]))
-            .sum::<f64>()
-            / m
+        idx.iter().map(|&i| (points[i][a] - c[a]) * (points[i][b] - c[b])).sum::<f64>() / m
     });
     let evd = cov.self_adjoint_eigen(Side::Lower).ok()?;
     let s = evd.S();
@@ -175,11 +172,7 @@ fn pca(points: &[[f64; 3]], idx: &[usize]) -> Option<Pca> {
     if values.iter().any(|v| !v.is_finite()) {
         return None;
     }
-    Some(Pca {
-        centroid: c,
-        values,
-        vectors,
-    })
+    Some(Pca { centroid: c, values, vectors })
 }
 
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -223,9 +216,7 @@ fn densest_window(points: &[[f64; 3]], n: [f64; 3], w: f64) -> (usize, f64) {
 /// Refines a slab by PCA of its inliers; returns (inliers, normal, offset).
 fn refine(points: &[[f64; 3]], mut n: [f64; 3], mut c: f64, w: f64) -> (Vec<usize>, [f64; 3], f64) {
     let select = |n: [f64; 3], c: f64| -> Vec<usize> {
-        (0..points.len())
-            .filter(|&i| (dot(points[i], n) - c).abs() <= w)
-            .collect()
+        (0..points.len()).filter(|&i| (dot(points[i], n) - c).abs() <= w).collect()
     };
     let mut inl = select(n, c);
     for _ in 0..30 {
@@ -274,11 +265,7 @@ pub fn classify_failure(
         reason: "must be a finite non-zero vector",
     })?;
     for (name, v, ok) in [
-        (
-            "planar_fraction",
-            opts.planar_fraction,
-            opts.planar_fraction > 0.0 && opts.planar_fraction <= 1.0,
-        ),
+        ("planar_fraction", opts.planar_fraction, opts.planar_fraction > 0.0 && opts.planar_fraction <= 1.0),
         ("max_thinness", opts.max_thinness, opts.max_thinness > 0.0),
         (
             "split_min_tilt_deg",
@@ -334,10 +321,7 @@ pub fn classify_failure(
     };
     report.band_half_width = w;
     if n_events < opts.min_events.max(3) || !(w > 0.0) {
-        report.reason = format!(
-            "{n_events} events, at least {} needed (or all at one point)",
-            opts.min_events.max(3)
-        );
+        report.reason = format!("{n_events} events, at least {} needed (or all at one point)", opts.min_events.max(3));
         return Ok(report);
     }
     // Candidate normals in a frame whose third axis is the vertical.
@@ -391,14 +375,8 @@ pub fn classify_failure(
             let m = units.len() as f64;
             let mean_abs_vertical = units.iter().map(|u| dot(*u, vertical).abs()).sum::<f64>() / m;
             let s20 = 20f64.to_radians().sin();
-            let horizontal_fraction = units
-                .iter()
-                .filter(|u| dot(**u, vertical).abs() < s20)
-                .count() as f64
-                / m;
-            let t = Mat::<f64>::from_fn(3, 3, |a, b| {
-                units.iter().map(|u| u[a] * u[b]).sum::<f64>() / m
-            });
+            let horizontal_fraction = units.iter().filter(|u| dot(**u, vertical).abs() < s20).count() as f64 / m;
+            let t = Mat::<f64>::from_fn(3, 3, |a, b| units.iter().map(|u| u[a] * u[b]).sum::<f64>() / m);
             if let Ok(evd) = t.self_adjoint_eigen(Side::Lower) {
                 let dominant = [evd.U()[(0, 2)], evd.U()[(1, 2)], evd.U()[(2, 2)]];
                 report.normals = Some(NormalStats {
@@ -406,17 +384,12 @@ pub fn classify_failure(
                     horizontal_fraction,
                     dominant,
                     dominant_weight: evd.S()[2],
-                    angle_to_plane_normal_deg: dot(dominant, normal)
-                        .abs()
-                        .min(1.0)
-                        .acos()
-                        .to_degrees(),
+                    angle_to_plane_normal_deg: dot(dominant, normal).abs().min(1.0).acos().to_degrees(),
                 });
             }
         }
     }
-    let planar = report.inlier_fraction >= opts.planar_fraction
-        && report.inlier_thinness <= opts.max_thinness;
+    let planar = report.inlier_fraction >= opts.planar_fraction && report.inlier_thinness <= opts.max_thinness;
     report.mode = if !planar {
         FailureMode::Diffuse
     } else if report.plane_tilt_deg >= opts.split_min_tilt_deg {

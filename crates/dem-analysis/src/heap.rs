@@ -26,8 +26,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::curve_fit::{fit_power_law_profile, PowerLawFit, PowerLawOptions};
 use crate::error::{
-    check_finite, check_finite3, check_fraction_range, check_len, check_positive, AnalysisError,
-    Result,
+    check_finite, check_finite3, check_fraction_range, check_len, check_positive, AnalysisError, Result,
 };
 use crate::line_fit::{fit_line, LineFit};
 
@@ -129,11 +128,7 @@ impl HeapProfile {
     /// The non-empty surface points with r ≤ R_b, as (r, h) in m (the points
     /// of the power-law fit).
     pub fn fit_points(&self) -> Vec<[f64; 2]> {
-        self.bins
-            .iter()
-            .filter(|b| b.count > 0 && b.r <= self.base_radius)
-            .map(|b| [b.r, b.h])
-            .collect()
+        self.bins.iter().filter(|b| b.count > 0 && b.r <= self.base_radius).map(|b| [b.r, b.h]).collect()
     }
 }
 
@@ -141,11 +136,7 @@ impl HeapProfile {
 ///
 /// Errors: empty or mismatched inputs, NaN, non-positive bin width or grain
 /// diameter, invalid fractions, a heap of zero height.
-pub fn heap_profile(
-    positions: &[[f64; 3]],
-    radii: &[f64],
-    opts: &HeapProfileOptions,
-) -> Result<HeapProfile> {
+pub fn heap_profile(positions: &[[f64; 3]], radii: &[f64], opts: &HeapProfileOptions) -> Result<HeapProfile> {
     if positions.is_empty() {
         return Err(AnalysisError::Empty { what: "positions" });
     }
@@ -154,18 +145,9 @@ pub fn heap_profile(
     check_finite("radii", radii)?;
     check_positive("bin_width", opts.bin_width)?;
     check_positive("grain_diameter", opts.grain_diameter)?;
-    check_fraction_range(
-        "lower_fraction",
-        opts.lower_fraction,
-        "upper_fraction",
-        opts.upper_fraction,
-    )?;
+    check_fraction_range("lower_fraction", opts.lower_fraction, "upper_fraction", opts.upper_fraction)?;
     if let Some(i) = radii.iter().position(|r| *r < 0.0) {
-        return Err(AnalysisError::InvalidParameter {
-            name: "radii",
-            value: radii[i],
-            reason: "radii must be >= 0",
-        });
+        return Err(AnalysisError::InvalidParameter { name: "radii", value: radii[i], reason: "radii must be >= 0" });
     }
     let base_threshold = opts.base_threshold.unwrap_or(1.05 * opts.grain_diameter);
     check_positive("base_threshold", base_threshold)?;
@@ -192,32 +174,16 @@ pub fn heap_profile(
                 [sx / sw, sy / sw]
             } else {
                 let n = positions.len() as f64;
-                [
-                    positions.iter().map(|p| p[0]).sum::<f64>() / n,
-                    positions.iter().map(|p| p[1]).sum::<f64>() / n,
-                ]
+                [positions.iter().map(|p| p[0]).sum::<f64>() / n, positions.iter().map(|p| p[1]).sum::<f64>() / n]
             }
         }
     };
     let floor = match opts.floor_z {
         Some(f) if f.is_finite() => f,
-        Some(f) => {
-            return Err(AnalysisError::InvalidParameter {
-                name: "floor_z",
-                value: f,
-                reason: "must be finite",
-            })
-        }
-        None => positions
-            .iter()
-            .zip(radii)
-            .map(|(p, r)| p[2] - r)
-            .fold(f64::INFINITY, f64::min),
+        Some(f) => return Err(AnalysisError::InvalidParameter { name: "floor_z", value: f, reason: "must be finite" }),
+        None => positions.iter().zip(radii).map(|(p, r)| p[2] - r).fold(f64::INFINITY, f64::min),
     };
-    let rs: Vec<f64> = positions
-        .iter()
-        .map(|p| ((p[0] - axis[0]).powi(2) + (p[1] - axis[1]).powi(2)).sqrt())
-        .collect();
+    let rs: Vec<f64> = positions.iter().map(|p| ((p[0] - axis[0]).powi(2) + (p[1] - axis[1]).powi(2)).sqrt()).collect();
     let rmax = rs.iter().copied().fold(0.0, f64::max);
     // One empty annulus beyond the outermost grain: the profile always ends
     // at h = 0.
@@ -300,11 +266,7 @@ pub fn heap_profile(
     let cone = if band.len() >= 3 {
         let x: Vec<f64> = band.iter().map(|p| p[0]).collect();
         let y: Vec<f64> = band.iter().map(|p| p[1]).collect();
-        fit_line(&x, &y).ok().map(|line| ConeFit {
-            angle_deg: line.angle_deg(),
-            line,
-            points: band,
-        })
+        fit_line(&x, &y).ok().map(|line| ConeFit { angle_deg: line.angle_deg(), line, points: band })
     } else {
         None
     };

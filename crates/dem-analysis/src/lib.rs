@@ -33,21 +33,16 @@ pub mod profile;
 pub mod stress_strain;
 
 pub use crack_map::{
-    crack_map, ColorRange, CrackMap, CrackMapOptions, CrackSegment, Cylinder, DistanceMeasure,
-    SeparationThreshold,
+    crack_map, ColorRange, CrackMap, CrackMapOptions, CrackSegment, Cylinder, DistanceMeasure, SeparationThreshold,
 };
 pub use curve_fit::{fit_power_law_profile, PowerLawFit, PowerLawOptions};
 pub use error::{AnalysisError, Result};
-pub use failure_mode::{
-    classify_failure, FailureMode, FailureModeOptions, FailureModeReport, NormalStats,
-};
+pub use failure_mode::{classify_failure, FailureMode, FailureModeOptions, FailureModeReport, NormalStats};
 pub use heap::{heap_profile, ConeFit, HeapProfile, HeapProfileOptions, RadialBin};
 pub use line_fit::{fit_line, fit_polynomial, LineFit, PolyFit};
 pub use profile::{
-    pile_profile, pile_profile_from_points, Flank, FlankFit, PileProfile, PileProfileOptions,
-    SurfacePoint,
+    pile_profile, pile_profile_from_points, Flank, FlankFit, PileProfile, PileProfileOptions, SurfacePoint,
 };
 pub use stress_strain::{
-    analyse_stress_strain, find_peak, ModulusFit, PeakSearch, StressStrainOptions,
-    StressStrainSummary,
+    analyse_stress_strain, find_peak, ModulusFit, PeakSearch, StressStrainOptions, StressStrainSummary,
 };

@@ -47,11 +47,7 @@ impl LineFit {
 pub fn fit_line(x: &[f64], y: &[f64]) -> Result<LineFit> {
     check_len("y", x.len(), y.len())?;
     if x.len() < 2 {
-        return Err(AnalysisError::TooFewPoints {
-            what: "line fit",
-            needed: 2,
-            got: x.len(),
-        });
+        return Err(AnalysisError::TooFewPoints { what: "line fit", needed: 2, got: x.len() });
     }
     check_finite("x", x)?;
     check_finite("y", y)?;
@@ -61,18 +57,8 @@ pub fn fit_line(x: &[f64], y: &[f64]) -> Result<LineFit> {
     let intercept = coeffs.coefficients[0] - slope * xc;
     let n = x.len() as f64;
     let sxx: f64 = x.iter().map(|v| (v - xc) * (v - xc)).sum();
-    let slope_std_error = if x.len() > 2 && sxx > 0.0 {
-        (coeffs.ss_res / (n - 2.0) / sxx).sqrt()
-    } else {
-        0.0
-    };
-    Ok(LineFit {
-        slope,
-        intercept,
-        r_squared: coeffs.r_squared,
-        slope_std_error,
-        n_points: x.len(),
-    })
+    let slope_std_error = if x.len() > 2 && sxx > 0.0 { (coeffs.ss_res / (n - 2.0) / sxx).sqrt() } else { 0.0 };
+    Ok(LineFit { slope, intercept, r_squared: coeffs.r_squared, slope_std_error, n_points: x.len() })
 }
 
 /// A least-squares polynomial in the scaled variable
@@ -95,10 +81,7 @@ impl PolyFit {
     /// Value at `x`.
     pub fn eval(&self, x: f64) -> f64 {
         let t = (x - self.x_centre) / self.x_scale;
-        self.coefficients
-            .iter()
-            .rev()
-            .fold(0.0, |acc, c| acc * t + c)
+        self.coefficients.iter().rev().fold(0.0, |acc, c| acc * t + c)
     }
 
     /// Derivative dy/dx at `x`, in units of y per unit of x.
@@ -122,21 +105,13 @@ impl PolyFit {
 pub fn fit_polynomial(x: &[f64], y: &[f64], degree: usize, centre: Option<f64>) -> Result<PolyFit> {
     check_len("y", x.len(), y.len())?;
     if x.len() < degree + 1 {
-        return Err(AnalysisError::TooFewPoints {
-            what: "polynomial fit",
-            needed: degree + 1,
-            got: x.len(),
-        });
+        return Err(AnalysisError::TooFewPoints { what: "polynomial fit", needed: degree + 1, got: x.len() });
     }
     check_finite("x", x)?;
     check_finite("y", y)?;
     if let Some(c) = centre {
         if !c.is_finite() {
-            return Err(AnalysisError::InvalidParameter {
-                name: "centre",
-                value: c,
-                reason: "must be finite",
-            });
+            return Err(AnalysisError::InvalidParameter { name: "centre", value: c, reason: "must be finite" });
         }
     }
     poly_fit_centred(x, y, degree, centre)
@@ -159,10 +134,7 @@ fn poly_fit_centred(x: &[f64], y: &[f64], degree: usize, centre: Option<f64>) ->
     if xs <= 0.0 || distinct < degree + 1 {
         return Err(AnalysisError::Degenerate {
             what: "x",
-            reason: format!(
-                "{distinct} distinct abscissae, a degree-{degree} fit needs {}",
-                degree + 1
-            ),
+            reason: format!("{distinct} distinct abscissae, a degree-{degree} fit needs {}", degree + 1),
         });
     }
     let a = Mat::<f64>::from_fn(n, degree + 1, |i, k| ((x[i] - xc) / xs).powi(k as i32));
@@ -175,25 +147,11 @@ fn poly_fit_centred(x: &[f64], y: &[f64], degree: usize, centre: Option<f64>) ->
             reason: "the least-squares solve gave non-finite coefficients".into(),
         });
     }
-    let fit = PolyFit {
-        x_centre: xc,
-        x_scale: xs,
-        coefficients,
-        r_squared: 0.0,
-        ss_res: 0.0,
-    };
+    let fit = PolyFit { x_centre: xc, x_scale: xs, coefficients, r_squared: 0.0, ss_res: 0.0 };
     let ymean = y.iter().sum::<f64>() / n as f64;
-    let ss_res: f64 = x
-        .iter()
-        .zip(y)
-        .map(|(xi, yi)| (yi - fit.eval(*xi)).powi(2))
-        .sum();
+    let ss_res: f64 = x.iter().zip(y).map(|(xi, yi)| (yi - fit.eval(*xi)).powi(2)).sum();
     let ss_tot: f64 = y.iter().map(|yi| (yi - ymean).powi(2)).sum();
-    Ok(PolyFit {
-        r_squared: r_squared(ss_res, ss_tot),
-        ss_res,
-        ..fit
-    })
+    Ok(PolyFit { r_squared: r_squared(ss_res, ss_tot), ss_res, ..fit })
 }
 
 /// R² from the residual and total sums of squares; 1 for an exact fit of
@@ -234,20 +192,11 @@ mod tests {
 
     #[test]
     fn degenerate_inputs() {
-        assert!(matches!(
-            fit_line(&[1.0, 1.0], &[0.0, 1.0]),
-            Err(AnalysisError::Degenerate { .. })
-        ));
-        assert!(matches!(
-            fit_line(&[1.0], &[0.0]),
-            Err(AnalysisError::TooFewPoints { .. })
-        ));
+        assert!(matches!(fit_line(&[1.0, 1.0], &[0.0, 1.0]), Err(AnalysisError::Degenerate { .. })));
+        assert!(matches!(fit_line(&[1.0], &[0.0]), Err(AnalysisError::TooFewPoints { .. })));
         assert!(matches!(
             fit_line(&[1.0, f64::NAN], &[0.0, 1.0]),
-            Err(AnalysisError::NonFinite {
-                what: "x",
-                index: 1
-            })
+            Err(AnalysisError::NonFinite { what: "x", index: 1 })
         ));
     }
 }

@@ -15,8 +15,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{
-    check_finite, check_finite3, check_fraction_range, check_len, check_positive, AnalysisError,
-    Result,
+    check_finite, check_finite3, check_fraction_range, check_len, check_positive, AnalysisError, Result,
 };
 use crate::line_fit::{fit_line, LineFit};
 
@@ -42,13 +41,7 @@ pub struct PileProfileOptions {
 impl PileProfileOptions {
     /// Defaults of case 1 with the given bin width (m).
     pub fn new(bin_width: f64) -> Self {
-        Self {
-            bin_width,
-            floor_z: None,
-            lower_fraction: 0.15,
-            upper_fraction: 0.85,
-            min_points: 3,
-        }
+        Self { bin_width, floor_z: None, lower_fraction: 0.15, upper_fraction: 0.85, min_points: 3 }
     }
 }
 
@@ -122,11 +115,7 @@ pub struct PileProfile {
 ///
 /// Errors: empty or mismatched inputs, NaN, non-positive bin width or radii
 /// below zero, invalid fractions, a pile of zero height.
-pub fn pile_profile(
-    positions: &[[f64; 3]],
-    radii: &[f64],
-    opts: &PileProfileOptions,
-) -> Result<PileProfile> {
+pub fn pile_profile(positions: &[[f64; 3]], radii: &[f64], opts: &PileProfileOptions) -> Result<PileProfile> {
     if positions.is_empty() {
         return Err(AnalysisError::Empty { what: "positions" });
     }
@@ -134,19 +123,11 @@ pub fn pile_profile(
     check_finite3("positions", positions)?;
     check_finite("radii", radii)?;
     if let Some(i) = radii.iter().position(|r| *r < 0.0) {
-        return Err(AnalysisError::InvalidParameter {
-            name: "radii",
-            value: radii[i],
-            reason: "radii must be >= 0",
-        });
+        return Err(AnalysisError::InvalidParameter { name: "radii", value: radii[i], reason: "radii must be >= 0" });
     }
     let floor = match opts.floor_z {
         Some(f) => f,
-        None => positions
-            .iter()
-            .zip(radii)
-            .map(|(p, r)| p[2] - r)
-            .fold(f64::INFINITY, f64::min),
+        None => positions.iter().zip(radii).map(|(p, r)| p[2] - r).fold(f64::INFINITY, f64::min),
     };
     let xs: Vec<f64> = positions.iter().map(|p| p[0]).collect();
     let tops: Vec<f64> = positions.iter().zip(radii).map(|(p, r)| p[2] + r).collect();
@@ -156,10 +137,7 @@ pub fn pile_profile(
 /// Same as [`pile_profile`] for surface points given directly as (x, z) in m
 /// (e.g. a measured contour). `floor_z` is the floor height (m); if `None` in
 /// the options, the lowest point is taken as the floor.
-pub fn pile_profile_from_points(
-    points: &[[f64; 2]],
-    opts: &PileProfileOptions,
-) -> Result<PileProfile> {
+pub fn pile_profile_from_points(points: &[[f64; 2]], opts: &PileProfileOptions) -> Result<PileProfile> {
     if points.is_empty() {
         return Err(AnalysisError::Empty { what: "points" });
     }
@@ -167,9 +145,7 @@ pub fn pile_profile_from_points(
     let zs: Vec<f64> = points.iter().map(|p| p[1]).collect();
     check_finite("points.x", &xs)?;
     check_finite("points.z", &zs)?;
-    let floor = opts
-        .floor_z
-        .unwrap_or_else(|| zs.iter().copied().fold(f64::INFINITY, f64::min));
+    let floor = opts.floor_z.unwrap_or_else(|| zs.iter().copied().fold(f64::INFINITY, f64::min));
     profile_from_tops(&xs, &zs, floor, opts)
 }
 
@@ -185,36 +161,17 @@ pub(crate) fn bin_highest(xs: &[f64], tops: &[f64], origin: f64, width: f64) -> 
             Some(s) => t > s.z,
         };
         if replace {
-            best[k] = Some(SurfacePoint {
-                bin: k,
-                x,
-                z: t,
-                index: i,
-            });
+            best[k] = Some(SurfacePoint { bin: k, x, z: t, index: i });
         }
     }
     best.into_iter().flatten().collect()
 }
 
-fn profile_from_tops(
-    xs: &[f64],
-    tops: &[f64],
-    floor: f64,
-    opts: &PileProfileOptions,
-) -> Result<PileProfile> {
+fn profile_from_tops(xs: &[f64], tops: &[f64], floor: f64, opts: &PileProfileOptions) -> Result<PileProfile> {
     check_positive("bin_width", opts.bin_width)?;
-    check_fraction_range(
-        "lower_fraction",
-        opts.lower_fraction,
-        "upper_fraction",
-        opts.upper_fraction,
-    )?;
+    check_fraction_range("lower_fraction", opts.lower_fraction, "upper_fraction", opts.upper_fraction)?;
     if !floor.is_finite() {
-        return Err(AnalysisError::InvalidParameter {
-            name: "floor_z",
-            value: floor,
-            reason: "must be finite",
-        });
+        return Err(AnalysisError::InvalidParameter { name: "floor_z", value: floor, reason: "must be finite" });
     }
     let xmin = xs.iter().copied().fold(f64::INFINITY, f64::min);
     let xmax = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -259,12 +216,7 @@ fn profile_from_tops(
         let x: Vec<f64> = pts.iter().map(|p| p[0]).collect();
         let z: Vec<f64> = pts.iter().map(|p| p[1]).collect();
         let line = fit_line(&x, &z).ok()?;
-        Some(FlankFit {
-            flank,
-            angle_deg: line.angle_deg(),
-            line,
-            points: pts,
-        })
+        Some(FlankFit { flank, angle_deg: line.angle_deg(), line, points: pts })
     };
     let left = fit_side(Flank::Left);
     let right = fit_side(Flank::Right);

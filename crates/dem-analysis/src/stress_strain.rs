@@ -37,10 +37,7 @@ pub struct StressStrainOptions {
 
 impl Default for StressStrainOptions {
     fn default() -> Self {
-        Self {
-            modulus_fraction: 0.3,
-            drop_fraction: 0.5,
-        }
+        Self { modulus_fraction: 0.3, drop_fraction: 0.5 }
     }
 }
 
@@ -110,28 +107,16 @@ pub fn analyse_stress_strain(
     check_len("stress", strain.len(), stress.len())?;
     check_finite("strain", strain)?;
     check_finite("stress", stress)?;
-    for (name, v) in [
-        ("modulus_fraction", opts.modulus_fraction),
-        ("drop_fraction", opts.drop_fraction),
-    ] {
+    for (name, v) in [("modulus_fraction", opts.modulus_fraction), ("drop_fraction", opts.drop_fraction)] {
         if !(v.is_finite() && v > 0.0 && v < 1.0) {
-            return Err(AnalysisError::InvalidParameter {
-                name,
-                value: v,
-                reason: "must be in (0, 1)",
-            });
+            return Err(AnalysisError::InvalidParameter { name, value: v, reason: "must be in (0, 1)" });
         }
     }
     let peak = find_peak(stress, opts.drop_fraction);
     let n = stress.len();
     let global_max_index = (0..n).fold(0, |m, i| if stress[i] > stress[m] { i } else { m });
     let peak_stress = stress[peak.peak_index];
-    let modulus = initial_modulus(
-        strain,
-        stress,
-        peak.peak_index,
-        opts.modulus_fraction * peak_stress,
-    );
+    let modulus = initial_modulus(strain, stress, peak.peak_index, opts.modulus_fraction * peak_stress);
     Ok(StressStrainSummary {
         n_samples: n,
         peak_index: peak.peak_index,
@@ -168,27 +153,14 @@ pub fn find_peak(stress: &[f64], drop_fraction: f64) -> PeakSearch {
             m = i;
         }
         if stress[m] > 0.0 && s < drop_fraction * stress[m] {
-            return PeakSearch {
-                peak_index: m,
-                drop_index: Some(i),
-            };
+            return PeakSearch { peak_index: m, drop_index: Some(i) };
         }
     }
-    PeakSearch {
-        peak_index: m,
-        drop_index: None,
-    }
+    PeakSearch { peak_index: m, drop_index: None }
 }
 
-fn initial_modulus(
-    strain: &[f64],
-    stress: &[f64],
-    peak_index: usize,
-    limit: f64,
-) -> Option<ModulusFit> {
-    let end = (0..=peak_index)
-        .find(|&i| stress[i] > limit)
-        .unwrap_or(peak_index + 1);
+fn initial_modulus(strain: &[f64], stress: &[f64], peak_index: usize, limit: f64) -> Option<ModulusFit> {
+    let end = (0..=peak_index).find(|&i| stress[i] > limit).unwrap_or(peak_index + 1);
     if end < 2 {
         return None;
     }
@@ -196,9 +168,7 @@ fn initial_modulus(
     let y = &stress[..end];
     let line = fit_line(x, y).ok()?;
     let tangent = if end >= 3 {
-        fit_polynomial(x, y, 2, Some(x[0]))
-            .map(|p| p.derivative(x[0]))
-            .unwrap_or(line.slope)
+        fit_polynomial(x, y, 2, Some(x[0])).map(|p| p.derivative(x[0])).unwrap_or(line.slope)
     } else {
         line.slope
     };

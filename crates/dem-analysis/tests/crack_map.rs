@@ -20,20 +20,13 @@ pub fn shell(rng: &mut Rng) -> (Vec<[f64; 3]>, Vec<f64>, Vec<[usize; 2]>, usize)
     let mut pos = Vec::new();
     let mut pairs = Vec::new();
     let nz = (H / D) as usize;
-    for (rho, nth) in [
-        (R - r, (TAU * (R - r) / D) as usize),
-        (8e-3, (TAU * 8e-3 / D) as usize),
-    ] {
+    for (rho, nth) in [(R - r, (TAU * (R - r) / D) as usize), (8e-3, (TAU * 8e-3 / D) as usize)] {
         let base = pos.len();
         for k in 0..nz {
             for j in 0..nth {
                 let th = TAU * j as f64 / nth as f64;
                 let jit = |rng: &mut Rng| 2e-5 * (rng.uniform() - 0.5);
-                pos.push([
-                    rho * th.cos() + jit(rng),
-                    rho * th.sin() + jit(rng),
-                    r + k as f64 * D + jit(rng),
-                ]);
+                pos.push([rho * th.cos() + jit(rng), rho * th.sin() + jit(rng), r + k as f64 * D + jit(rng)]);
                 let id = base + k * nth + j;
                 pairs.push([id, base + k * nth + (j + 1) % nth]);
                 if k + 1 < nz {
@@ -80,20 +73,9 @@ fn vertical_crack_at_known_theta() {
         let th0 = (th0_deg.to_radians() / spacing).round() * spacing - 0.5 * spacing;
         let th0 = th0.rem_euclid(TAU);
         let pos = open_wedge(&pos0, th0, 1e-3);
-        let map = crack_map(
-            &pairs,
-            &pos0,
-            &pos,
-            &radii,
-            &cyl,
-            &CrackMapOptions::default(),
-        )
-        .unwrap();
+        let map = crack_map(&pairs, &pos0, &pos, &radii, &cyl, &CrackMapOptions::default()).unwrap();
         let sep: Vec<_> = map.segments.iter().filter(|s| s.separated).collect();
-        let worst = sep
-            .iter()
-            .map(|s| ang_diff(s.theta, th0).to_degrees())
-            .fold(0.0, f64::max);
+        let worst = sep.iter().map(|s| ang_diff(s.theta, th0).to_degrees()).fold(0.0, f64::max);
         let wraps = map.segments.iter().filter(|s| s.wraps).count();
         println!(
             "crack at θ0 = {:.2}°: {} segments drawn, {} separated (expected {}), worst |θ − θ0| = {:.2}°, initial mean {:.4} mm, separated values {:.3}–{:.3} mm, {} seam-crossing segments",
@@ -108,10 +90,7 @@ fn vertical_crack_at_known_theta() {
             wraps
         );
         // Only the surface shell is drawn (the inner ring is excluded).
-        assert!(map
-            .segments
-            .iter()
-            .all(|s| s.i < nth * (H / D) as usize && s.j < nth * (H / D) as usize));
+        assert!(map.segments.iter().all(|s| s.i < nth * (H / D) as usize && s.j < nth * (H / D) as usize));
         assert_eq!(sep.len(), (H / D) as usize);
         assert!(worst < spacing.to_degrees());
         for s in &sep {
@@ -132,21 +111,10 @@ fn unloaded_sample_has_no_crack_and_gap_measure() {
     let mut rng = Rng::new(6);
     let (pos0, radii, pairs, _) = shell(&mut rng);
     let cyl = Cylinder::vertical(0.0, 0.0, 0.0, R);
-    let map = crack_map(
-        &pairs,
-        &pos0,
-        &pos0,
-        &radii,
-        &cyl,
-        &CrackMapOptions::default(),
-    )
-    .unwrap();
+    let map = crack_map(&pairs, &pos0, &pos0, &radii, &cyl, &CrackMapOptions::default()).unwrap();
     assert_eq!(map.n_separated, 0);
     assert!(map.color_min < map.color_max);
-    let o = CrackMapOptions {
-        measure: DistanceMeasure::Gap,
-        ..Default::default()
-    };
+    let o = CrackMapOptions { measure: DistanceMeasure::Gap, ..Default::default() };
     let g = crack_map(&pairs, &pos0, &pos0, &radii, &cyl, &o).unwrap();
     assert!((g.initial_mean - (map.initial_mean - D)).abs() < 1e-12);
 }
@@ -159,32 +127,18 @@ fn crack_map_bad_inputs() {
     let r = [1e-3, 1e-3];
     assert!(matches!(
         crack_map(&[[0, 2]], &p, &p, &r, &cyl, &o),
-        Err(AnalysisError::IndexOutOfRange {
-            what: "pairs",
-            entry: 0,
-            index: 2,
-            len: 2
-        })
+        Err(AnalysisError::IndexOutOfRange { what: "pairs", entry: 0, index: 2, len: 2 })
     ));
     assert!(matches!(
         crack_map(&[[0, 1]], &p, &p[..1], &r, &cyl, &o),
-        Err(AnalysisError::LengthMismatch {
-            what: "positions",
-            ..
-        })
+        Err(AnalysisError::LengthMismatch { what: "positions", .. })
     ));
-    let bad = Cylinder {
-        axis_dir: [0.0; 3],
-        ..cyl
-    };
+    let bad = Cylinder { axis_dir: [0.0; 3], ..cyl };
     assert!(crack_map(&[[0, 1]], &p, &p, &r, &bad, &o).is_err());
     let nan = [[f64::NAN, 0.0, 0.0], [R, 1e-3, 0.0]];
     assert!(matches!(
         crack_map(&[[0, 1]], &p, &nan, &r, &cyl, &o),
-        Err(AnalysisError::NonFinite {
-            what: "positions",
-            index: 0
-        })
+        Err(AnalysisError::NonFinite { what: "positions", index: 0 })
     ));
     // No pairs: an empty map, not an error.
     let m = crack_map(&[], &p, &p, &r, &cyl, &o).unwrap();

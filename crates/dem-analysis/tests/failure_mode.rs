@@ -20,13 +20,7 @@ fn in_cylinder(rng: &mut Rng) -> [f64; 3] {
 /// `n` events within ±`half` of the plane through (0, 0, H/2) with unit
 /// normal `nrm`, inside the cylinder, plus `n_noise` random events. Normals:
 /// the plane normal with some scatter (plane events), random (noise).
-fn plane_cloud(
-    rng: &mut Rng,
-    n: usize,
-    n_noise: usize,
-    nrm: [f64; 3],
-    half: f64,
-) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+fn plane_cloud(rng: &mut Rng, n: usize, n_noise: usize, nrm: [f64; 3], half: f64) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
     let mut pos = Vec::new();
     let mut nor = Vec::new();
     while pos.len() < n {
@@ -34,19 +28,11 @@ fn plane_cloud(
         let c = [0.0, 0.0, 0.5 * H];
         let d = (p[0] - c[0]) * nrm[0] + (p[1] - c[1]) * nrm[1] + (p[2] - c[2]) * nrm[2];
         let off = rng.range(-half, half);
-        let q = [
-            p[0] - (d - off) * nrm[0],
-            p[1] - (d - off) * nrm[1],
-            p[2] - (d - off) * nrm[2],
-        ];
+        let q = [p[0] - (d - off) * nrm[0], p[1] - (d - off) * nrm[1], p[2] - (d - off) * nrm[2]];
         if q[0] * q[0] + q[1] * q[1] <= R * R && (0.0..=H).contains(&q[2]) {
             pos.push(q);
             let s = 0.2;
-            nor.push([
-                nrm[0] + s * rng.normal(),
-                nrm[1] + s * rng.normal(),
-                nrm[2] + s * rng.normal(),
-            ]);
+            nor.push([nrm[0] + s * rng.normal(), nrm[1] + s * rng.normal(), nrm[2] + s * rng.normal()]);
         }
     }
     for _ in 0..n_noise {
@@ -85,10 +71,7 @@ fn off_centre_split_with_grain_sized_band() {
     for _ in 0..100 {
         pos.push(in_cylinder(&mut rng));
     }
-    let o = FailureModeOptions {
-        band_half_width: Some(3e-3),
-        ..Default::default()
-    };
+    let o = FailureModeOptions { band_half_width: Some(3e-3), ..Default::default() };
     let r = classify_failure(&pos, None, &o).unwrap();
     println!("off-centre split: {:?}: {}", r.mode, r.reason);
     assert_eq!(r.mode, FailureMode::AxialSplit);
@@ -104,11 +87,7 @@ fn inclined_band_is_shear() {
     let r = classify_failure(&pos, Some(&nor), &FailureModeOptions::default()).unwrap();
     println!("inclined band: {:?}: {}", r.mode, r.reason);
     assert_eq!(r.mode, FailureMode::ShearBand);
-    assert!(
-        (r.plane_tilt_deg - 50.0).abs() < 3.0,
-        "{}",
-        r.plane_tilt_deg
-    );
+    assert!((r.plane_tilt_deg - 50.0).abs() < 3.0, "{}", r.plane_tilt_deg);
 }
 
 #[test]
@@ -116,9 +95,7 @@ fn random_breaks_are_diffuse() {
     for seed in [24u64, 25, 26] {
         let mut rng = Rng::new(seed);
         let pos: Vec<[f64; 3]> = (0..800).map(|_| in_cylinder(&mut rng)).collect();
-        let nor: Vec<[f64; 3]> = (0..800)
-            .map(|_| [rng.normal(), rng.normal(), rng.normal()])
-            .collect();
+        let nor: Vec<[f64; 3]> = (0..800).map(|_| [rng.normal(), rng.normal(), rng.normal()]).collect();
         let r = classify_failure(&pos, Some(&nor), &FailureModeOptions::default()).unwrap();
         println!("random (seed {seed}): {:?}: {}", r.mode, r.reason);
         assert_eq!(r.mode, FailureMode::Diffuse);
@@ -134,38 +111,17 @@ fn horizontal_crack_and_edge_cases() {
     assert_eq!(r.mode, FailureMode::HorizontalCrack);
     // Too few events, none, NaN, bad option.
     let o = FailureModeOptions::default();
-    assert_eq!(
-        classify_failure(&pos[..5], None, &o).unwrap().mode,
-        FailureMode::Undetermined
-    );
-    assert_eq!(
-        classify_failure(&[], None, &o).unwrap().mode,
-        FailureMode::Undetermined
-    );
+    assert_eq!(classify_failure(&pos[..5], None, &o).unwrap().mode, FailureMode::Undetermined);
+    assert_eq!(classify_failure(&[], None, &o).unwrap().mode, FailureMode::Undetermined);
     let same = vec![[0.0, 0.0, 0.0]; 50];
-    assert_eq!(
-        classify_failure(&same, None, &o).unwrap().mode,
-        FailureMode::Undetermined
-    );
+    assert_eq!(classify_failure(&same, None, &o).unwrap().mode, FailureMode::Undetermined);
     let mut bad = pos.clone();
     bad[3][1] = f64::NAN;
-    assert!(matches!(
-        classify_failure(&bad, None, &o),
-        Err(AnalysisError::NonFinite {
-            what: "positions",
-            index: 3
-        })
-    ));
+    assert!(matches!(classify_failure(&bad, None, &o), Err(AnalysisError::NonFinite { what: "positions", index: 3 })));
     assert!(matches!(
         classify_failure(&pos, Some(&pos[..3]), &o),
-        Err(AnalysisError::LengthMismatch {
-            what: "normals",
-            ..
-        })
+        Err(AnalysisError::LengthMismatch { what: "normals", .. })
     ));
-    let bo = FailureModeOptions {
-        planar_fraction: 2.0,
-        ..o
-    };
+    let bo = FailureModeOptions { planar_fraction: 2.0, ..o };
     assert!(classify_failure(&pos, None, &bo).is_err());
 }

@@ -5,13 +5,12 @@ mod common;
 
 use common::{check_png, png_dir, Rng};
 use dem_analysis::plot::{
-    broken_bond_counts, displacement_magnitudes, plot_crack_map, plot_failed_sample,
-    plot_heap_profiles, plot_pile, plot_stress_strain, PlotOptions, SampleView, StressStrainCurve,
+    broken_bond_counts, displacement_magnitudes, plot_crack_map, plot_failed_sample, plot_heap_profiles, plot_pile,
+    plot_stress_strain, PlotOptions, SampleView, StressStrainCurve,
 };
 use dem_analysis::{
-    analyse_stress_strain, classify_failure, crack_map, heap_profile, pile_profile,
-    CrackMapOptions, Cylinder, FailureMode, FailureModeOptions, HeapProfileOptions,
-    PileProfileOptions, StressStrainOptions,
+    analyse_stress_strain, classify_failure, crack_map, heap_profile, pile_profile, CrackMapOptions, Cylinder,
+    FailureMode, FailureModeOptions, HeapProfileOptions, PileProfileOptions, StressStrainOptions,
 };
 use std::f64::consts::TAU;
 
@@ -50,19 +49,12 @@ fn heap(rng: &mut Rng, n_target: usize, h0: f64, r0: f64, n: f64) -> (Vec<[f64; 
     let rad = 0.5 * D;
     let mut pos = Vec::new();
     while pos.len() < n_target {
-        let (x, y) = (
-            rng.range(-1.2 * r0, 1.2 * r0),
-            rng.range(-1.2 * r0, 1.2 * r0),
-        );
+        let (x, y) = (rng.range(-1.2 * r0, 1.2 * r0), rng.range(-1.2 * r0, 1.2 * r0));
         let rho = (x * x + y * y).sqrt();
         if rho > 1.2 * r0 {
             continue;
         }
-        let surf = if rho < r0 {
-            h0 * (1.0 - (rho / r0).powf(n))
-        } else {
-            0.0
-        };
+        let surf = if rho < r0 { h0 * (1.0 - (rho / r0).powf(n)) } else { 0.0 };
         let z = if surf < D { rad } else { rng.range(rad, h0) };
         if z + rad <= surf.max(D) + 0.3e-3 * rng.normal() {
             pos.push([x, y, z]);
@@ -83,10 +75,7 @@ fn heap_plot() {
     let f = png_dir().join("heap_profiles.png");
     plot_heap_profiles(
         &f,
-        &[
-            ("loose (synthetic cone)", &a),
-            ("triads (synthetic, n = 1.8)", &b),
-        ],
+        &[("loose (synthetic cone)", &a), ("triads (synthetic, n = 1.8)", &b)],
         &PlotOptions::default(),
     )
     .unwrap();
@@ -101,10 +90,7 @@ fn stress_strain_plot() {
     let mut rng = Rng::new(33);
     let mk = |e_mod: f64, e0: f64, rng: &mut Rng| -> (Vec<f64>, Vec<f64>) {
         let strain: Vec<f64> = (0..=400).map(|i| i as f64 * 1e-4).collect();
-        let stress = strain
-            .iter()
-            .map(|e| e_mod * e * (-e / e0).exp() * (1.0 + 0.01 * rng.normal()))
-            .collect();
+        let stress = strain.iter().map(|e| e_mod * e * (-e / e0).exp() * (1.0 + 0.01 * rng.normal())).collect();
         (strain, stress)
     };
     let (e1, s1) = mk(150e6, 0.008, &mut rng);
@@ -116,18 +102,8 @@ fn stress_strain_plot() {
     plot_stress_strain(
         &f,
         &[
-            StressStrainCurve {
-                label: "jawad (synthetic)",
-                strain: &e1,
-                stress: &s1,
-                summary: Some(&a),
-            },
-            StressStrainCurve {
-                label: "porter (synthetic)",
-                strain: &e2,
-                stress: &s2,
-                summary: Some(&b),
-            },
+            StressStrainCurve { label: "jawad (synthetic)", strain: &e1, stress: &s1, summary: Some(&a) },
+            StressStrainCurve { label: "porter (synthetic)", strain: &e2, stress: &s2, summary: Some(&b) },
         ],
         &PlotOptions::default(),
     )
@@ -183,11 +159,7 @@ fn crack_map_plots_at_three_stages() {
             .map(|p| {
                 let wander = 0.12 * (p[2] / height * 9.0).sin();
                 let nrm = [-(th0 + wander).sin(), (th0 + wander).cos()];
-                let side = if p[0] * nrm[0] + p[1] * nrm[1] > 0.0 {
-                    0.5
-                } else {
-                    -0.5
-                };
+                let side = if p[0] * nrm[0] + p[1] * nrm[1] > 0.0 { 0.5 } else { -0.5 };
                 [
                     p[0] + side * gap * nrm[0] + noise * rng.normal(),
                     p[1] + side * gap * nrm[1] + noise * rng.normal(),
@@ -195,23 +167,11 @@ fn crack_map_plots_at_three_stages() {
                 ]
             })
             .collect();
-        let map = crack_map(
-            &pairs,
-            &pos0,
-            &pos,
-            &radii,
-            &cyl,
-            &CrackMapOptions::default(),
-        )
-        .unwrap();
+        let map = crack_map(&pairs, &pos0, &pos, &radii, &cyl, &CrackMapOptions::default()).unwrap();
         let f = png_dir().join(format!("{name}.png"));
         plot_crack_map(&f, &map, &PlotOptions::default()).unwrap();
         check_png(&f, 1000, 500);
-        println!(
-            "{name}: {} of {} separated",
-            map.n_separated,
-            map.segments.len()
-        );
+        println!("{name}: {} of {} separated", map.n_separated, map.segments.len());
     }
 }
 
@@ -236,10 +196,7 @@ fn failed_sample_plots_and_classification() {
     let mut bonds = Vec::new();
     for a in 0..pos0.len() {
         for b in a + 1..pos0.len() {
-            let dd: f64 = (0..3)
-                .map(|k| (pos0[a][k] - pos0[b][k]).powi(2))
-                .sum::<f64>()
-                .sqrt();
+            let dd: f64 = (0..3).map(|k| (pos0[a][k] - pos0[b][k]).powi(2)).sum::<f64>().sqrt();
             if dd < 1.05 * d {
                 bonds.push([a, b]);
             }
@@ -250,38 +207,21 @@ fn failed_sample_plots_and_classification() {
         .iter()
         .map(|p| {
             let s = if p[0] > xs { 1.0 } else { -1.0 };
-            [
-                p[0] + s * 0.75e-3 + 0.02 * p[0] * p[2] / height,
-                p[1],
-                p[2] * 0.97,
-            ]
+            [p[0] + s * 0.75e-3 + 0.02 * p[0] * p[2] / height, p[1], p[2] * 0.97]
         })
         .collect();
-    let broken: Vec<[usize; 2]> = bonds
-        .iter()
-        .copied()
-        .filter(|&[a, b]| (pos0[a][0] > xs) != (pos0[b][0] > xs))
-        .collect();
+    let broken: Vec<[usize; 2]> =
+        bonds.iter().copied().filter(|&[a, b]| (pos0[a][0] > xs) != (pos0[b][0] > xs)).collect();
     let counts = broken_bond_counts(pos0.len(), &broken).unwrap();
     let mid: Vec<[f64; 3]> = broken
         .iter()
         .map(|&[a, b]| {
-            [
-                0.5 * (pos0[a][0] + pos0[b][0]),
-                0.5 * (pos0[a][1] + pos0[b][1]),
-                0.5 * (pos0[a][2] + pos0[b][2]),
-            ]
+            [0.5 * (pos0[a][0] + pos0[b][0]), 0.5 * (pos0[a][1] + pos0[b][1]), 0.5 * (pos0[a][2] + pos0[b][2])]
         })
         .collect();
     let nor: Vec<[f64; 3]> = broken
         .iter()
-        .map(|&[a, b]| {
-            [
-                pos0[b][0] - pos0[a][0],
-                pos0[b][1] - pos0[a][1],
-                pos0[b][2] - pos0[a][2],
-            ]
-        })
+        .map(|&[a, b]| [pos0[b][0] - pos0[a][0], pos0[b][1] - pos0[a][1], pos0[b][2] - pos0[a][2]])
         .collect();
     let report = classify_failure(&mid, Some(&nor), &FailureModeOptions::default()).unwrap();
     println!(
@@ -293,11 +233,7 @@ fn failed_sample_plots_and_classification() {
         report.reason
     );
     assert_eq!(report.mode, FailureMode::AxialSplit);
-    let title = format!(
-        "Failed sample: {} broken bonds, mode {:?}",
-        broken.len(),
-        report.mode
-    );
+    let title = format!("Failed sample: {} broken bonds, mode {:?}", broken.len(), report.mode);
     let f = png_dir().join("failed_sample_broken_bonds.png");
     plot_failed_sample(
         &f,
@@ -305,63 +241,29 @@ fn failed_sample_plots_and_classification() {
         &radii,
         &counts,
         &SampleView::default(),
-        &PlotOptions {
-            title: Some(title),
-            ..Default::default()
-        },
+        &PlotOptions { title: Some(title), ..Default::default() },
     )
     .unwrap();
     check_png(&f, 400, 700);
     let disp = displacement_magnitudes(&pos0, &pos).unwrap();
     let f = png_dir().join("failed_sample_displacement.png");
-    let view = SampleView {
-        value_scale: 1e3,
-        value_label: "displacement (mm)".into(),
-        ..Default::default()
-    };
+    let view = SampleView { value_scale: 1e3, value_label: "displacement (mm)".into(), ..Default::default() };
     plot_failed_sample(&f, &pos, &radii, &disp, &view, &PlotOptions::default()).unwrap();
     check_png(&f, 400, 700);
     // Degenerate inputs still give a picture.
     let f = png_dir().join("failed_sample_empty.png");
-    plot_failed_sample(
-        &f,
-        &[],
-        &[],
-        &[],
-        &SampleView::default(),
-        &PlotOptions::default(),
-    )
-    .unwrap();
+    plot_failed_sample(&f, &[], &[], &[], &SampleView::default(), &PlotOptions::default()).unwrap();
     check_png(&f, 200, 200);
 }
 
 #[test]
 fn plot_errors_name_the_file() {
-    let p = dem_analysis::pile_profile_from_points(
-        &[[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]],
-        &PileProfileOptions::new(0.5),
-    )
-    .unwrap();
-    let e = plot_pile(
-        "/nonexistent_dir_xyz/pile.png",
-        &[],
-        &[],
-        &p,
-        &PlotOptions::default(),
-    )
-    .unwrap_err();
-    assert!(
-        e.to_string().contains("/nonexistent_dir_xyz/pile.png"),
-        "{e}"
-    );
-    let e = plot_heap_profiles(
-        png_dir().join("x.png"),
-        &[],
-        &PlotOptions {
-            width: 5,
-            ..Default::default()
-        },
-    )
-    .unwrap_err();
+    let p =
+        dem_analysis::pile_profile_from_points(&[[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]], &PileProfileOptions::new(0.5))
+            .unwrap();
+    let e = plot_pile("/nonexistent_dir_xyz/pile.png", &[], &[], &p, &PlotOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("/nonexistent_dir_xyz/pile.png"), "{e}");
+    let e =
+        plot_heap_profiles(png_dir().join("x.png"), &[], &PlotOptions { width: 5, ..Default::default() }).unwrap_err();
     assert!(e.to_string().contains("x.png"), "{e}");
 }

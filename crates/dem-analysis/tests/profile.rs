@@ -31,10 +31,7 @@ fn random_sphere_cone_of_37_degrees() {
     assert!(l.points.len() >= 10 && r.points.len() >= 10);
     // Fitted points lie in the 15%–85% band.
     for q in l.points.iter().chain(&r.points) {
-        assert!(
-            q[1] >= p.floor_z + 0.15 * p.height - 1e-12
-                && q[1] <= p.floor_z + 0.85 * p.height + 1e-12
-        );
+        assert!(q[1] >= p.floor_z + 0.15 * p.height - 1e-12 && q[1] <= p.floor_z + 0.85 * p.height + 1e-12);
     }
 }
 
@@ -79,11 +76,8 @@ fn surface_points_cone_and_asymmetric_flanks() {
     let pts: Vec<[f64; 2]> = (0..=500)
         .map(|i| {
             let x = i as f64 * 2e-4;
-            let z = if x < xp {
-                h - 30f64.to_radians().tan() * (xp - x)
-            } else {
-                h - 42f64.to_radians().tan() * (x - xp)
-            };
+            let z =
+                if x < xp { h - 30f64.to_radians().tan() * (xp - x) } else { h - 42f64.to_radians().tan() * (x - xp) };
             [x, z.max(0.0)]
         })
         .collect();
@@ -91,10 +85,7 @@ fn surface_points_cone_and_asymmetric_flanks() {
     o.floor_z = Some(0.0);
     let p = pile_profile_from_points(&pts, &o).unwrap();
     let (l, r) = (p.left.unwrap(), p.right.unwrap());
-    println!(
-        "surface points 30°/42°: left {:.4}°, right {:.4}°",
-        l.angle_deg, r.angle_deg
-    );
+    println!("surface points 30°/42°: left {:.4}°, right {:.4}°", l.angle_deg, r.angle_deg);
     assert!((l.angle_deg - 30.0).abs() < 0.05);
     assert!((r.angle_deg - 42.0).abs() < 0.05);
     assert!((p.mean_angle_deg.unwrap() - 36.0).abs() < 0.05);
@@ -103,9 +94,7 @@ fn surface_points_cone_and_asymmetric_flanks() {
 #[test]
 fn one_sided_pile_reports_one_flank() {
     // A ramp: highest point at the right end, so there is no right flank.
-    let pts: Vec<[f64; 2]> = (0..=100)
-        .map(|i| [i as f64 * 1e-3, i as f64 * 0.5e-3])
-        .collect();
+    let pts: Vec<[f64; 2]> = (0..=100).map(|i| [i as f64 * 1e-3, i as f64 * 0.5e-3]).collect();
     let mut o = PileProfileOptions::new(D);
     o.floor_z = Some(0.0);
     let p = pile_profile_from_points(&pts, &o).unwrap();
@@ -118,27 +107,18 @@ fn one_sided_pile_reports_one_flank() {
 #[test]
 fn bad_inputs_are_errors_not_panics() {
     let o = PileProfileOptions::new(D);
-    assert!(matches!(
-        pile_profile(&[], &[], &o),
-        Err(AnalysisError::Empty { what: "positions" })
-    ));
+    assert!(matches!(pile_profile(&[], &[], &o), Err(AnalysisError::Empty { what: "positions" })));
     assert!(matches!(
         pile_profile(&[[0.0, 0.0, 0.0]], &[], &o),
         Err(AnalysisError::LengthMismatch { what: "radii", .. })
     ));
     assert!(matches!(
         pile_profile(&[[0.0, f64::NAN, 0.0]], &[1e-3], &o),
-        Err(AnalysisError::NonFinite {
-            what: "positions",
-            index: 0
-        })
+        Err(AnalysisError::NonFinite { what: "positions", index: 0 })
     ));
     assert!(matches!(
         pile_profile(&[[0.0, 0.0, 0.0]], &[1e-3], &PileProfileOptions::new(0.0)),
-        Err(AnalysisError::InvalidParameter {
-            name: "bin_width",
-            ..
-        })
+        Err(AnalysisError::InvalidParameter { name: "bin_width", .. })
     ));
     let mut bad = o;
     bad.lower_fraction = 0.9;

@@ -91,31 +91,19 @@ fn rising_curve_has_peak_at_end() {
 #[test]
 fn bad_inputs() {
     let o = StressStrainOptions::default();
-    assert!(matches!(
-        analyse_stress_strain(&[], &[], &o),
-        Err(AnalysisError::Empty { what: "strain" })
-    ));
+    assert!(matches!(analyse_stress_strain(&[], &[], &o), Err(AnalysisError::Empty { what: "strain" })));
     assert!(matches!(
         analyse_stress_strain(&[0.0, 1.0], &[0.0], &o),
         Err(AnalysisError::LengthMismatch { what: "stress", .. })
     ));
     assert!(matches!(
         analyse_stress_strain(&[0.0, 1.0], &[0.0, f64::NAN], &o),
-        Err(AnalysisError::NonFinite {
-            what: "stress",
-            index: 1
-        })
+        Err(AnalysisError::NonFinite { what: "stress", index: 1 })
     ));
-    let bad = StressStrainOptions {
-        drop_fraction: 1.5,
-        ..o
-    };
+    let bad = StressStrainOptions { drop_fraction: 1.5, ..o };
     assert!(matches!(
         analyse_stress_strain(&[0.0, 1.0], &[0.0, 1.0], &bad),
-        Err(AnalysisError::InvalidParameter {
-            name: "drop_fraction",
-            ..
-        })
+        Err(AnalysisError::InvalidParameter { name: "drop_fraction", .. })
     ));
     // One sample: a peak, no modulus.
     let s = analyse_stress_strain(&[0.0], &[5.0], &o).unwrap();

@@ -49,7 +49,8 @@ where
 {
     let world = build_world(law, scene)?;
     let plan = run_plan(scene, args)?;
-    let invocation = Invocation { out: &args.out, resume: args.resume, stop_after_steps: args.stop_after_steps, quiet: args.quiet };
+    let invocation =
+        Invocation { out: &args.out, resume: args.resume, stop_after_steps: args.stop_after_steps, quiet: args.quiet };
     execute(world, plan, &invocation)
 }
 
@@ -65,7 +66,10 @@ fn vec3(a: &[f64; 3]) -> Vec3 {
 pub fn build_world<L: ContactLaw>(law: L, scene: &Scene) -> Result<World<L>, CliError> {
     let s = &scene.simulation;
     let dt = scene.time_step().ok_or_else(|| {
-        CliError::Message(format!("{}: simulation.dt is missing and there is no sphere to estimate it from", scene.file))
+        CliError::Message(format!(
+            "{}: simulation.dt is missing and there is no sphere to estimate it from",
+            scene.file
+        ))
     })?;
     let settings = Settings {
         gravity: vec3(&s.gravity),
@@ -156,11 +160,9 @@ fn wall_shape(g: &WallGeometry) -> WallShape {
             z_max_m: *z_max,
         },
         // Boxes are expanded into planes by `expand` before this is called.
-        WallGeometry::Box { min, max } => WallShape::Plane {
-            point: vec3(min),
-            normal: (vec3(max) - vec3(min)).normalize(),
-            bounds: None,
-        },
+        WallGeometry::Box { min, max } => {
+            WallShape::Plane { point: vec3(min), normal: (vec3(max) - vec3(min)).normalize(), bounds: None }
+        }
     }
 }
 
@@ -177,7 +179,9 @@ fn run_plan(scene: &Scene, args: &RunArgs) -> Result<RunPlan, CliError> {
     };
     if let Some(every) = args.checkpoint_every {
         if !(every > 0.0 && every.is_finite()) {
-            return Err(CliError::Message(format!("--checkpoint-every = {every}: must be a positive number of simulated seconds")));
+            return Err(CliError::Message(format!(
+                "--checkpoint-every = {every}: must be a positive number of simulated seconds"
+            )));
         }
     }
     let fingerprint = serde_json::to_vec(scene).map_err(|e| CliError::Message(e.to_string()))?;

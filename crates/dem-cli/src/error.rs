@@ -5,9 +5,9 @@ use thiserror::Error;
 /// What can stop a `dem` command.
 #[derive(Debug, Error)]
 pub enum CliError {
-    /// The scene file is invalid.
+    /// The scene file is invalid (boxed: scene errors carry much text).
     #[error("{0}")]
-    Scene(#[from] crate::scene::SceneError),
+    Scene(Box<crate::scene::SceneError>),
     /// The engine refused something.
     #[error("{0}")]
     Core(#[from] dem_core::CoreError),
@@ -17,4 +17,10 @@ pub enum CliError {
     /// Anything else, already worded for the user.
     #[error("{0}")]
     Message(String),
+}
+
+impl From<crate::scene::SceneError> for CliError {
+    fn from(e: crate::scene::SceneError) -> Self {
+        CliError::Scene(Box::new(e))
+    }
 }

@@ -1,10 +1,10 @@
 //! The `dem` command. See `dem --help` and the README.
 
 use clap::Parser;
-use dem_cli::cli::{Cli, Command, RunArgs};
-use dem_cli::error::CliError;
 use dem_cli::cases::ucs::{UcsConfig, UcsPreset};
 use dem_cli::cases::{self, CaseArgs};
+use dem_cli::cli::{Cli, Command, RunArgs};
+use dem_cli::error::CliError;
 use dem_cli::{build, scene};
 use std::process::ExitCode;
 

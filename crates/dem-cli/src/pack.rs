@@ -98,38 +98,22 @@ pub fn spec(args: &PackArgs) -> Result<PackSpec, String> {
     let container = match args.shape {
         Shape::Cylinder => {
             if args.size.is_some() {
-                return Err(
-                    "--size is for --shape box; a cylinder takes --diameter and --height".into(),
-                );
+                return Err("--size is for --shape box; a cylinder takes --diameter and --height".into());
             }
-            Container::cylinder(
-                positive("diameter", args.diameter)?,
-                positive("height", args.height)?,
-            )
+            Container::cylinder(positive("diameter", args.diameter)?, positive("height", args.height)?)
         }
         Shape::Box => {
             if args.diameter.is_some() {
                 return Err("--diameter is for --shape cylinder; a box takes --size X Y Z".into());
             }
-            let s = args
-                .size
-                .as_deref()
-                .ok_or("--size X Y Z is required for --shape box")?;
+            let s = args.size.as_deref().ok_or("--size X Y Z is required for --shape box")?;
             Container::cuboid([s[0], s[1], s[2]])
         }
     }
     .map_err(|e| e.to_string())?;
     let psd = Psd::parse(&args.psd).map_err(|e| e.to_string())?;
-    let method: Method = args
-        .method
-        .parse()
-        .map_err(|e: dem_packing::PackError| e.to_string())?;
-    let mut spec = PackSpec::new(
-        container,
-        psd,
-        args.particles.unwrap_or(0),
-        args.porosity.unwrap_or(f64::NAN),
-    );
+    let method: Method = args.method.parse().map_err(|e: dem_packing::PackError| e.to_string())?;
+    let mut spec = PackSpec::new(container, psd, args.particles.unwrap_or(0), args.porosity.unwrap_or(f64::NAN));
     spec.particles = args.particles;
     spec.porosity = args.porosity;
     spec.scale_sizes = !args.real_sizes;
@@ -160,18 +144,13 @@ pub fn run(args: &PackArgs) -> Result<(), String> {
         }
         builder = builder.num_threads(n);
     }
-    let pool = builder
-        .build()
-        .map_err(|e| format!("cannot start worker threads: {e}"))?;
+    let pool = builder.build().map_err(|e| format!("cannot start worker threads: {e}"))?;
     let start = Instant::now();
     let quiet = args.quiet;
     if !quiet {
         eprintln!(
             "pack: {} in a {}, psd {}, method {}",
-            spec.particles
-                .map_or("as many grains as fit".to_string(), |n| format!(
-                    "{n} spheres"
-                )),
+            spec.particles.map_or("as many grains as fit".to_string(), |n| format!("{n} spheres")),
             spec.container.describe(),
             spec.psd.label(),
             spec.method.as_str()

@@ -147,11 +147,16 @@ where
             save(&mut state, inv.out)?;
             state.next_checkpoint_s += state.plan.checkpoint_every_s.unwrap_or(f64::INFINITY);
         }
-        if steps_here % 500 == 0 {
+        if steps_here.is_multiple_of(500) {
             let w = &state.world;
             progress.update(
                 w.time_s,
-                format!("t = {:.4e} s, KE = {:.3e} J, unbalanced = {:.3e}", w.time_s, w.kinetic_energy_j(), w.unbalanced_force_ratio()),
+                format!(
+                    "t = {:.4e} s, KE = {:.3e} J, unbalanced = {:.3e}",
+                    w.time_s,
+                    w.kinetic_energy_j(),
+                    w.unbalanced_force_ratio()
+                ),
             );
         }
     };

@@ -51,7 +51,8 @@ fn check_files(out: &Path, files: &[&str]) {
 fn repose_angle_is_physical_and_both_flanks_agree() {
     let out = scratch("repose");
     let s = run_case(&["repose"], &out);
-    let (left, right, mean) = (number(&s, "angle_left_deg"), number(&s, "angle_right_deg"), number(&s, "angle_of_repose_deg"));
+    let (left, right, mean) =
+        (number(&s, "angle_left_deg"), number(&s, "angle_right_deg"), number(&s, "angle_of_repose_deg"));
     assert!((20.0..60.0).contains(&mean), "angle of repose {mean}°");
     assert!((left - right).abs() < 5.0, "flanks disagree: {left}° vs {right}°");
     assert!(number(&s, "pile_height_m") > 0.0);
@@ -59,7 +60,10 @@ fn repose_angle_is_physical_and_both_flanks_agree() {
         number(&s, key);
     }
     assert!(s["settled"].is_boolean());
-    check_files(&out, &["summary.json", "profile.csv", "series.csv", "final_state.csv", "break_events.csv", "pile.png", "frames.pvd"]);
+    check_files(
+        &out,
+        &["summary.json", "profile.csv", "series.csv", "final_state.csv", "break_events.csv", "pile.png", "frames.pvd"],
+    );
 }
 
 #[test]
@@ -79,7 +83,10 @@ fn triad_heap_is_steeper_than_loose_heap() {
         }
         assert!(s["settled"].is_boolean());
     }
-    check_files(&root.join("heap_f1"), &["summary.json", "profile.csv", "series.csv", "profile.png", "profiles.png", "frames.pvd"]);
+    check_files(
+        &root.join("heap_f1"),
+        &["summary.json", "profile.csv", "series.csv", "profile.png", "profiles.png", "frames.pvd"],
+    );
 }
 
 #[test]
@@ -91,14 +98,16 @@ fn cemented_column_stands_peaks_and_fails_with_growing_breaks() {
     assert!(peak > 0.0);
     assert!(number(&s, "bonds_initial") > 0.0);
     assert!(number(&s, "bonds_broken_tensile") + number(&s, "bonds_broken_shear") > 0.0);
-    for key in ["strain_at_peak", "initial_modulus_pa", "porosity", "scale_factor", "particles", "steps", "wall_time_s"] {
+    for key in ["strain_at_peak", "initial_modulus_pa", "porosity", "scale_factor", "particles", "steps", "wall_time_s"]
+    {
         number(&s, key);
     }
     assert!(s["failure_mode"].is_string() && s["case"].is_string());
 
     // The curve: rises from the first touch, peaks, then falls below half the peak.
     let text = std::fs::read_to_string(out.join("stress_strain.csv")).unwrap();
-    let rows: Vec<Vec<f64>> = text.lines().skip(1).map(|l| l.split(',').map(|c| c.parse().unwrap()).collect()).collect();
+    let rows: Vec<Vec<f64>> =
+        text.lines().skip(1).map(|l| l.split(',').map(|c| c.parse().unwrap()).collect()).collect();
     let (strain, stress): (Vec<f64>, Vec<f64>) = rows.iter().map(|r| (r[0], r[1])).unzip();
     let i_peak = (0..stress.len()).max_by(|&a, &b| stress[a].total_cmp(&stress[b])).unwrap();
     assert!(strain[i_peak] > 0.0 && i_peak + 1 < stress.len(), "the peak is neither at the start nor at the end");
@@ -139,7 +148,10 @@ fn config_prints_every_case_and_reads_back() {
     // A typo in a config file is refused with the file and key named.
     let bad = dir.join("bad.toml");
     std::fs::write(&bad, "particlez = 10\n").unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_dem")).args(["repose", "--config", bad.to_str().unwrap(), "--quiet"]).output().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_dem"))
+        .args(["repose", "--config", bad.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("bad.toml") && err.contains("particlez"), "{err}");
 }

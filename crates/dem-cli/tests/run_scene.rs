@@ -93,7 +93,10 @@ fn one_and_two_threads_give_identical_final_state() {
     let two = scratch("threads2");
     run_ok(&scene, &one, &["--threads", "1"]);
     run_ok(&scene, &two, &["--threads", "2"]);
-    assert_eq!(std::fs::read(one.join("final_state.csv")).unwrap(), std::fs::read(two.join("final_state.csv")).unwrap());
+    assert_eq!(
+        std::fs::read(one.join("final_state.csv")).unwrap(),
+        std::fs::read(two.join("final_state.csv")).unwrap()
+    );
 }
 
 #[test]

@@ -27,29 +27,20 @@ fn lattice(n: usize, seed: u64) -> Vec<Vec3> {
     (0..n)
         .map(|k| {
             let (x, y, z) = (k % side, (k / side) % side, k / (side * side));
-            Vec3::new(
-                x as f64 * SPACING_M + jitter(),
-                y as f64 * SPACING_M + jitter(),
-                z as f64 * SPACING_M + jitter(),
-            )
+            Vec3::new(x as f64 * SPACING_M + jitter(), y as f64 * SPACING_M + jitter(), z as f64 * SPACING_M + jitter())
         })
         .collect()
 }
 
 fn bench(c: &mut Criterion) {
-    let pools = [
-        rayon::ThreadPoolBuilder::new().num_threads(1).build(),
-        rayon::ThreadPoolBuilder::new().build(),
-    ];
+    let pools = [rayon::ThreadPoolBuilder::new().num_threads(1).build(), rayon::ThreadPoolBuilder::new().build()];
     let pools: Vec<_> = pools.into_iter().filter_map(Result::ok).collect();
     for n in [10_000, 100_000] {
         let positions = lattice(n, 42);
         let radii = vec![RADIUS_M; n];
         let active = vec![true; n];
         let mut pairs = Vec::new();
-        BroadPhaseKind::default()
-            .build()
-            .find_pairs(&positions, &radii, &active, MARGIN_M, &mut pairs);
+        BroadPhaseKind::default().build().find_pairs(&positions, &radii, &active, MARGIN_M, &mut pairs);
         eprintln!("{n} spheres: {} pairs within reach", pairs.len());
         let mut group = c.benchmark_group(format!("find_pairs/{n}"));
         group.sample_size(10);

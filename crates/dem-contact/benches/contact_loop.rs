@@ -19,13 +19,25 @@ fn bench_law(c: &mut Criterion) {
     let law = CohesiveFrictional::default();
     let bodies: Vec<(BodyMotion, BodyMotion)> = (0..n)
         .map(|_| {
-            let dir = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)).normalize();
-            let a = BodyMotion { center: Vec3::zeros(), velocity: Vec3::new(1e-3, 0.0, 0.0), angular_velocity: Vec3::new(0.0, 0.1, 0.0) };
+            let dir = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0))
+                .normalize();
+            let a = BodyMotion {
+                center: Vec3::zeros(),
+                velocity: Vec3::new(1e-3, 0.0, 0.0),
+                angular_velocity: Vec3::new(0.0, 0.1, 0.0),
+            };
             let b = BodyMotion::at_rest(dir * (2.0 * r - 1e-6 * rng.random_range(0.0..1.0)));
             (a, b)
         })
         .collect();
-    let info = PairInfo { material_1: &material, material_2: &material, radius_1_m: r, radius_2_m: r, reduced_mass_kg: 5e-6, with_wall: false };
+    let info = PairInfo {
+        material_1: &material,
+        material_2: &material,
+        radius_1_m: r,
+        radius_2_m: r,
+        reduced_mass_kg: 5e-6,
+        with_wall: false,
+    };
     let mut states: Vec<_> = bodies
         .iter()
         .map(|(a, b)| {

@@ -51,7 +51,13 @@ pub fn sphere_plane(x: &Vec3, r: f64, plane_point: &Vec3, plane_normal: &Vec3) -
 /// and radius `cylinder_radius_m` (body 2 is the wall). `None` on the axis itself
 /// (no defined normal) or outside the cylinder.
 #[inline]
-pub fn sphere_cylinder_inside(x: &Vec3, r: f64, axis_x: f64, axis_y: f64, cylinder_radius_m: f64) -> Option<ContactGeometry> {
+pub fn sphere_cylinder_inside(
+    x: &Vec3,
+    r: f64,
+    axis_x: f64,
+    axis_y: f64,
+    cylinder_radius_m: f64,
+) -> Option<ContactGeometry> {
     let radial = Vec3::new(x.x - axis_x, x.y - axis_y, 0.0);
     let rho = radial.norm();
     if rho.is_nan() || rho <= 0.0 || rho > cylinder_radius_m {

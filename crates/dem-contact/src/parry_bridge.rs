@@ -32,10 +32,7 @@ pub(crate) fn cube_aabb(center: [f64; 3], half_extent: f64) -> Aabb {
 /// BVH (binned SAH build) whose leaf `id` is the cube centred on `center`
 /// (m) with half side `half_extent` (m), for each `(id, center, half_extent)`.
 pub(crate) fn cube_bvh(cubes: impl Iterator<Item = (u32, [f64; 3], f64)>) -> Bvh {
-    Bvh::from_iter(
-        BvhBuildStrategy::Binned,
-        cubes.map(|(id, c, h)| (id as usize, cube_aabb(c, h))),
-    )
+    Bvh::from_iter(BvhBuildStrategy::Binned, cubes.map(|(id, c, h)| (id as usize, cube_aabb(c, h))))
 }
 
 #[cfg(test)]

@@ -25,11 +25,17 @@ fn settled_bed(n: usize) -> World<CohesiveFrictional> {
         let (ix, iy, iz) = (k % per_row, (k / per_row) % per_row, k / (per_row * per_row));
         // A small deterministic jitter breaks the lattice symmetry.
         let jitter = 0.05 * r * (((k * 7919) % 13) as f64 / 13.0 - 0.5);
-        let p = Vec3::new((ix as f64 + 0.5) * 2.2 * r + jitter, (iy as f64 + 0.5) * 2.2 * r - jitter, (iz as f64 + 0.5) * 2.2 * r);
+        let p = Vec3::new(
+            (ix as f64 + 0.5) * 2.2 * r + jitter,
+            (iy as f64 + 0.5) * 2.2 * r - jitter,
+            (iz as f64 + 0.5) * 2.2 * r,
+        );
         world.add_sphere(p, r, mat, Vec3::zeros(), Vec3::zeros(), Motion::Free).expect("valid sphere");
     }
     let height = 2.0 * side.max((n / (per_row * per_row) + 1) as f64 * 2.2 * r);
-    for wall in box_faces("box", &Vec3::zeros(), &Vec3::new(per_row as f64 * 2.2 * r, per_row as f64 * 2.2 * r, height), mat) {
+    for wall in
+        box_faces("box", &Vec3::zeros(), &Vec3::new(per_row as f64 * 2.2 * r, per_row as f64 * 2.2 * r, height), mat)
+    {
         world.add_wall(wall).expect("valid wall");
     }
     world.settings.dt_s = 0.5 * world.p_wave_time_step_s();

@@ -12,7 +12,10 @@ impl<L: ContactLaw> World<L> {
         let s = &self.spheres;
         let spheres: f64 = (0..s.len())
             .filter(|&i| s.is_free_standalone(i))
-            .map(|i| 0.5 * s.mass[i] * s.velocity[i].norm_squared() + 0.5 * s.inertia[i] * s.angular_velocity[i].norm_squared())
+            .map(|i| {
+                0.5 * s.mass[i] * s.velocity[i].norm_squared()
+                    + 0.5 * s.inertia[i] * s.angular_velocity[i].norm_squared()
+            })
             .sum();
         let clumps: f64 = self.clumps.iter().filter(|c| c.alive).map(|c| c.kinetic_energy_j()).sum();
         spheres + clumps

@@ -224,7 +224,8 @@ impl<L: ContactLaw> World<L> {
                     if state.is_none() && geometry.overlap_m <= 0.0 {
                         return;
                     }
-                    let wall_motion = BodyMotion { center: geometry.point, velocity: wall.velocity, angular_velocity: Vec3::zeros() };
+                    let wall_motion =
+                        BodyMotion { center: geometry.point, velocity: wall.velocity, angular_velocity: Vec3::zeros() };
                     let kin = ContactKinematics::new(geometry, &this.body_motion(i), &wall_motion);
                     let info = PairInfo {
                         material_1: &this.materials[s.material[i] as usize],
@@ -251,22 +252,24 @@ impl<L: ContactLaw> World<L> {
     fn sum_forces(&mut self) {
         let results = &self.sphere_pairs.results;
         let adjacency = &self.adjacency;
-        self.spheres.force.par_iter_mut().zip(self.spheres.torque.par_iter_mut()).enumerate().for_each(|(i, (f, t))| {
-            let mut force = Vec3::zeros();
-            let mut torque = Vec3::zeros();
-            for &(k, first) in adjacency.of(i) {
-                let r = &results[k as usize];
-                if first {
-                    force += r.law.force_on_1;
-                    torque += r.torque_on_1;
-                } else {
-                    force -= r.law.force_on_1;
-                    torque += r.torque_on_2;
+        self.spheres.force.par_iter_mut().zip(self.spheres.torque.par_iter_mut()).enumerate().for_each(
+            |(i, (f, t))| {
+                let mut force = Vec3::zeros();
+                let mut torque = Vec3::zeros();
+                for &(k, first) in adjacency.of(i) {
+                    let r = &results[k as usize];
+                    if first {
+                        force += r.law.force_on_1;
+                        torque += r.torque_on_1;
+                    } else {
+                        force -= r.law.force_on_1;
+                        torque += r.torque_on_2;
+                    }
                 }
-            }
-            *f = force;
-            *t = torque;
-        });
+                *f = force;
+                *t = torque;
+            },
+        );
         for w in &mut self.walls {
             w.force = Vec3::zeros();
         }

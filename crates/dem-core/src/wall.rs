@@ -52,7 +52,9 @@ impl WallShape {
             WallShape::Plane { point, normal, bounds } => {
                 if let Some(rect) = bounds {
                     let d = x - point;
-                    if d.dot(&rect.axis_u).abs() > rect.half_size_m[0] || d.dot(&rect.axis_v).abs() > rect.half_size_m[1] {
+                    if d.dot(&rect.axis_u).abs() > rect.half_size_m[0]
+                        || d.dot(&rect.axis_v).abs() > rect.half_size_m[1]
+                    {
                         return None;
                     }
                 }

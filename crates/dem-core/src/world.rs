@@ -181,7 +181,8 @@ impl<L: ContactLaw> World<L> {
         let index = self.clumps.len();
         self.check_material(material, &format!("clump {index}"))?;
         let density = self.materials[material as usize].density_kg_m3;
-        let props = clump_mass_properties(centers_m, radii_m, density).map_err(|source| CoreError::Clump { index, source })?;
+        let props =
+            clump_mass_properties(centers_m, radii_m, density).map_err(|source| CoreError::Clump { index, source })?;
         let mut members = Vec::with_capacity(centers_m.len());
         let mut offsets = Vec::with_capacity(centers_m.len());
         for (c, &r) in centers_m.iter().zip(radii_m) {

@@ -11,20 +11,12 @@ use std::time::Duration;
 
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("pack");
-    group
-        .sample_size(10)
-        .measurement_time(Duration::from_secs(60));
+    group.sample_size(10).measurement_time(Duration::from_secs(60));
     // 2000 grains: jawad's cylinder scaled by (2000/10000)^(1/3) keeps d and D/d ≈ 10.
     let k = 0.2f64.cbrt();
-    let spec = PackSpec::new(
-        Container::cylinder(0.037 * k, 0.08 * k).unwrap(),
-        Psd::Mono { diameter_m: 1e-4 },
-        2000,
-        0.3767,
-    );
-    group.bench_function("jawad_2000", |b| {
-        b.iter(|| pack(&spec, &mut |_| {}).unwrap())
-    });
+    let spec =
+        PackSpec::new(Container::cylinder(0.037 * k, 0.08 * k).unwrap(), Psd::Mono { diameter_m: 1e-4 }, 2000, 0.3767);
+    group.bench_function("jawad_2000", |b| b.iter(|| pack(&spec, &mut |_| {}).unwrap()));
     group.finish();
 }
 

@@ -10,9 +10,7 @@ use std::time::Instant;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let n: usize = args
-        .get(1)
-        .map_or(10000, |s| s.parse().expect("N must be an integer"));
+    let n: usize = args.get(1).map_or(10000, |s| s.parse().expect("N must be an integer"));
     let out = args.get(2).cloned().unwrap_or_else(|| "out/jawad".into());
     let mut spec = PackSpec::jawad();
     let k = (n as f64 / 10000.0).cbrt();
@@ -22,11 +20,7 @@ fn main() {
         spec.porosity = Some(p.parse().expect("porosity"));
     }
     // Tuning knobs for trials (not needed for the benchmark).
-    let env = |k: &str| {
-        std::env::var(k)
-            .ok()
-            .map(|v| v.parse::<f64>().expect("a number"))
-    };
+    let env = |k: &str| std::env::var(k).ok().map(|v| v.parse::<f64>().expect("a number"));
     if let Some(v) = env("PACK_DAMPING") {
         spec.densify.damping = v;
     }
@@ -53,8 +47,7 @@ fn main() {
     });
     match result {
         Ok(r) => {
-            r.write(std::path::Path::new(&out))
-                .expect("cannot write the packing");
+            r.write(std::path::Path::new(&out)).expect("cannot write the packing");
             println!("{}", serde_json::to_string_pretty(&r.summary).unwrap());
             println!("threads: {}", rayon::current_num_threads());
         }

@@ -47,11 +47,7 @@ impl PlacementGrid {
         let mut cell = (2.0 * r_max).max(1e-12);
         // At most about 8 cells per sphere (and at least a few).
         let cap = (8 * expected).max(64) as f64;
-        while (0..3)
-            .map(|k| (size[k] / cell).ceil().max(1.0))
-            .product::<f64>()
-            > cap
-        {
+        while (0..3).map(|k| (size[k] / cell).ceil().max(1.0)).product::<f64>() > cap {
             cell *= 1.25;
         }
         let dims = [0, 1, 2].map(|k| ((size[k] / cell).ceil() as usize).max(1));
@@ -96,8 +92,7 @@ impl PlacementGrid {
 
     /// Adds a sphere.
     pub fn insert(&mut self, x: Vec3, r: f64) {
-        let c = (self.cell_of(x.z, 2) * self.dims[1] + self.cell_of(x.y, 1)) * self.dims[0]
-            + self.cell_of(x.x, 0);
+        let c = (self.cell_of(x.z, 2) * self.dims[1] + self.cell_of(x.y, 1)) * self.dims[0] + self.cell_of(x.x, 0);
         let index = self.positions.len() as u32;
         self.positions.push(x);
         self.radii.push(r);
@@ -110,40 +105,21 @@ impl PlacementGrid {
 /// without overlaps. Triads get random orientations. Spheres come out in
 /// placement order (largest bodies first); clump indices count the triads
 /// in that order.
-pub fn cloud(
-    container: &Container,
-    bodies: &[Body],
-    rng: &mut impl RngExt,
-    options: &CloudOptions,
-) -> Result<Packing> {
+pub fn cloud(container: &Container, bodies: &[Body], rng: &mut impl RngExt, options: &CloudOptions) -> Result<Packing> {
     container.validate()?;
-    if let Some(b) = bodies
-        .iter()
-        .find(|b| !(b.radius_m.is_finite() && b.radius_m > 0.0))
-    {
-        return Err(PackError::invalid(
-            "grain radius",
-            b.radius_m,
-            "must be a positive number",
-        ));
+    if let Some(b) = bodies.iter().find(|b| !(b.radius_m.is_finite() && b.radius_m > 0.0)) {
+        return Err(PackError::invalid("grain radius", b.radius_m, "must be a positive number"));
     }
     let mut order: Vec<usize> = (0..bodies.len()).collect();
-    order.sort_by(|&a, &b| {
-        bodies[b]
-            .bounding_radius_m()
-            .total_cmp(&bodies[a].bounding_radius_m())
-            .then(a.cmp(&b))
-    });
+    order.sort_by(|&a, &b| bodies[b].bounding_radius_m().total_cmp(&bodies[a].bounding_radius_m()).then(a.cmp(&b)));
     let spheres: usize = bodies.iter().map(Body::sphere_count).sum();
     let r_max = bodies.iter().map(|b| b.radius_m).fold(0.0, f64::max);
     let mut grid = PlacementGrid::new(container.bounds(), r_max, spheres);
     let mut packing = Packing::default();
     let mut clumps = 0i64;
     let too_dense = |placed: usize| {
-        let solid: f64 = bodies
-            .iter()
-            .map(|b| b.sphere_count() as f64 * crate::container::sphere_volume(b.radius_m))
-            .sum();
+        let solid: f64 =
+            bodies.iter().map(|b| b.sphere_count() as f64 * crate::container::sphere_volume(b.radius_m)).sum();
         PackError::CloudTooDense {
             placed,
             total: bodies.len(),
@@ -170,10 +146,7 @@ pub fn cloud(
             }
             let q = random_orientation(rng);
             let members: Vec<Vec3> = body.member_offsets(&q).iter().map(|o| center + o).collect();
-            if members
-                .iter()
-                .all(|m| container.contains_sphere(m, r) && grid.is_free(m, r))
-            {
+            if members.iter().all(|m| container.contains_sphere(m, r) && grid.is_free(m, r)) {
                 for m in members {
                     grid.insert(m, r);
                     packing.push(m, r, clumps);

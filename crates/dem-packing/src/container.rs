@@ -75,10 +75,7 @@ impl Container {
 
     /// The box [0, x] × [0, y] × [0, z].
     pub fn cuboid(size_m: [f64; 3]) -> Result<Self> {
-        let c = Container::Box {
-            min: [0.0; 3],
-            max: size_m,
-        };
+        let c = Container::Box { min: [0.0; 3], max: size_m };
         c.validate()?;
         Ok(c)
     }
@@ -96,23 +93,13 @@ impl Container {
             Container::Box { min, max } => {
                 for (k, axis) in ["size x", "size y", "size z"].iter().enumerate() {
                     if !min[k].is_finite() {
-                        return Err(PackError::invalid(
-                            format!("box min {}", &axis[5..]),
-                            min[k],
-                            "must be finite",
-                        ));
+                        return Err(PackError::invalid(format!("box min {}", &axis[5..]), min[k], "must be finite"));
                     }
                     positive(&format!("box {axis}"), max[k] - min[k])?;
                 }
                 Ok(())
             }
-            Container::Cylinder {
-                axis_x,
-                axis_y,
-                radius_m,
-                z_min_m,
-                z_max_m,
-            } => {
+            Container::Cylinder { axis_x, axis_y, radius_m, z_min_m, z_max_m } => {
                 if !(axis_x.is_finite() && axis_y.is_finite() && z_min_m.is_finite()) {
                     return Err(PackError::invalid(
                         "cylinder axis",
@@ -135,17 +122,8 @@ impl Container {
                 (max[1] - min[1]) * 1e3,
                 (max[2] - min[2]) * 1e3
             ),
-            Container::Cylinder {
-                radius_m,
-                z_min_m,
-                z_max_m,
-                ..
-            } => {
-                format!(
-                    "cylinder D = {:.4} mm, H = {:.4} mm",
-                    2e3 * radius_m,
-                    (z_max_m - z_min_m) * 1e3
-                )
+            Container::Cylinder { radius_m, z_min_m, z_max_m, .. } => {
+                format!("cylinder D = {:.4} mm, H = {:.4} mm", 2e3 * radius_m, (z_max_m - z_min_m) * 1e3)
             }
         }
     }
@@ -166,15 +144,8 @@ impl Container {
     /// Area of the side walls, m².
     pub fn lateral_area(&self) -> f64 {
         match *self {
-            Container::Box { min, max } => {
-                2.0 * ((max[0] - min[0]) + (max[1] - min[1])) * (max[2] - min[2])
-            }
-            Container::Cylinder {
-                radius_m,
-                z_min_m,
-                z_max_m,
-                ..
-            } => 2.0 * PI * radius_m * (z_max_m - z_min_m),
+            Container::Box { min, max } => 2.0 * ((max[0] - min[0]) + (max[1] - min[1])) * (max[2] - min[2]),
+            Container::Cylinder { radius_m, z_min_m, z_max_m, .. } => 2.0 * PI * radius_m * (z_max_m - z_min_m),
         }
     }
 
@@ -182,9 +153,7 @@ impl Container {
     pub fn z_range(&self) -> (f64, f64) {
         match *self {
             Container::Box { min, max } => (min[2], max[2]),
-            Container::Cylinder {
-                z_min_m, z_max_m, ..
-            } => (z_min_m, z_max_m),
+            Container::Cylinder { z_min_m, z_max_m, .. } => (z_min_m, z_max_m),
         }
     }
 
@@ -201,19 +170,9 @@ impl Container {
                 max[2] = z_max_m;
                 Container::Box { min, max }
             }
-            Container::Cylinder {
-                axis_x,
-                axis_y,
-                radius_m,
-                z_min_m,
-                ..
-            } => Container::Cylinder {
-                axis_x,
-                axis_y,
-                radius_m,
-                z_min_m,
-                z_max_m,
-            },
+            Container::Cylinder { axis_x, axis_y, radius_m, z_min_m, .. } => {
+                Container::Cylinder { axis_x, axis_y, radius_m, z_min_m, z_max_m }
+            }
         }
     }
 
@@ -221,13 +180,7 @@ impl Container {
     pub fn bounds(&self) -> [Vec3; 2] {
         match *self {
             Container::Box { min, max } => [Vec3::from(min), Vec3::from(max)],
-            Container::Cylinder {
-                axis_x,
-                axis_y,
-                radius_m,
-                z_min_m,
-                z_max_m,
-            } => [
+            Container::Cylinder { axis_x, axis_y, radius_m, z_min_m, z_max_m } => [
                 Vec3::new(axis_x - radius_m, axis_y - radius_m, z_min_m),
                 Vec3::new(axis_x + radius_m, axis_y + radius_m, z_max_m),
             ],
@@ -246,13 +199,7 @@ impl Container {
     pub fn contains_sphere(&self, x: &Vec3, r: f64) -> bool {
         match *self {
             Container::Box { min, max } => (0..3).all(|k| x[k] - r >= min[k] && x[k] + r <= max[k]),
-            Container::Cylinder {
-                axis_x,
-                axis_y,
-                radius_m,
-                z_min_m,
-                z_max_m,
-            } => {
+            Container::Cylinder { axis_x, axis_y, radius_m, z_min_m, z_max_m } => {
                 let rho = (x.x - axis_x).hypot(x.y - axis_y);
                 rho + r <= radius_m && x.z - r >= z_min_m && x.z + r <= z_max_m
             }
@@ -274,13 +221,7 @@ impl Container {
                 }
                 Some(x)
             }
-            Container::Cylinder {
-                axis_x,
-                axis_y,
-                radius_m,
-                z_min_m,
-                z_max_m,
-            } => {
+            Container::Cylinder { axis_x, axis_y, radius_m, z_min_m, z_max_m } => {
                 let (a, b) = (z_min_m + r, z_max_m - r);
                 let room = radius_m - r;
                 if a > b || room < 0.0 {
@@ -289,11 +230,7 @@ impl Container {
                 let rho = room * rng.random_range(0.0..1.0f64).sqrt();
                 let theta = rng.random_range(0.0..2.0 * PI);
                 let z = if a == b { a } else { rng.random_range(a..b) };
-                Some(Vec3::new(
-                    axis_x + rho * theta.cos(),
-                    axis_y + rho * theta.sin(),
-                    z,
-                ))
+                Some(Vec3::new(axis_x + rho * theta.cos(), axis_y + rho * theta.sin(), z))
             }
         }
     }
@@ -303,16 +240,8 @@ impl Container {
     /// floor (`<name>.floor`) and top (`<name>.top`), in that order.
     pub fn walls(&self, name: &str, material: u32) -> Vec<Wall> {
         match *self {
-            Container::Box { min, max } => {
-                box_faces(name, &Vec3::from(min), &Vec3::from(max), material)
-            }
-            Container::Cylinder {
-                axis_x,
-                axis_y,
-                radius_m,
-                z_min_m,
-                z_max_m,
-            } => {
+            Container::Box { min, max } => box_faces(name, &Vec3::from(min), &Vec3::from(max), material),
+            Container::Cylinder { axis_x, axis_y, radius_m, z_min_m, z_max_m } => {
                 // The side reaches a little beyond floor and top so that spheres
                 // pressed into them still feel it.
                 let margin = 0.5 * radius_m;
@@ -329,11 +258,7 @@ impl Container {
                     ),
                     Wall::new(
                         &format!("{name}.floor"),
-                        WallShape::Plane {
-                            point: Vec3::new(axis_x, axis_y, z_min_m),
-                            normal: Vec3::z(),
-                            bounds: None,
-                        },
+                        WallShape::Plane { point: Vec3::new(axis_x, axis_y, z_min_m), normal: Vec3::z(), bounds: None },
                         material,
                     ),
                     Wall::new(
@@ -361,28 +286,20 @@ impl Container {
     /// Exact volume of the part of a sphere inside the container, m³ (see
     /// the [module documentation](self)).
     pub fn sphere_volume_inside(&self, x: &Vec3, r: f64) -> f64 {
-        if !(r > 0.0) {
+        if r.is_nan() || r <= 0.0 {
             return 0.0;
         }
         match *self {
             Container::Box { min, max } => sphere_box_volume(x, r, &min, &max),
-            Container::Cylinder {
-                axis_x,
-                axis_y,
-                radius_m,
-                z_min_m,
-                z_max_m,
-            } => sphere_cylinder_volume(x, r, axis_x, axis_y, radius_m, z_min_m, z_max_m),
+            Container::Cylinder { axis_x, axis_y, radius_m, z_min_m, z_max_m } => {
+                sphere_cylinder_volume(x, r, axis_x, axis_y, radius_m, z_min_m, z_max_m)
+            }
         }
     }
 
     /// Volume of the spheres inside the container, m³ (summed in index order).
     pub fn solid_volume(&self, positions: &[Vec3], radii: &[f64]) -> f64 {
-        positions
-            .iter()
-            .zip(radii)
-            .map(|(x, &r)| self.sphere_volume_inside(x, r))
-            .sum()
+        positions.iter().zip(radii).map(|(x, &r)| self.sphere_volume_inside(x, r)).sum()
     }
 
     /// Porosity over the container's volume: 1 − (volume of the spheres inside) / V.
@@ -439,8 +356,7 @@ fn sphere_box_volume(x: &Vec3, r: f64, min: &[f64; 3], max: &[f64; 3]) -> f64 {
                     kinks.push(ex.hypot(ey));
                 }
             }
-            let area =
-                |t: f64| disc_rectangle_area((r * r - t * t).max(0.0).sqrt(), x0, x1, y0, y1);
+            let area = |t: f64| disc_rectangle_area((r * r - t * t).max(0.0).sqrt(), x0, x1, y0, y1);
             let inside = |t: f64| {
                 let rho = (r * r - t * t).max(0.0).sqrt();
                 -x0 >= rho && x1 >= rho && -y0 >= rho && y1 >= rho
@@ -450,15 +366,7 @@ fn sphere_box_volume(x: &Vec3, r: f64, min: &[f64; 3], max: &[f64; 3]) -> f64 {
     }
 }
 
-fn sphere_cylinder_volume(
-    x: &Vec3,
-    r: f64,
-    ax: f64,
-    ay: f64,
-    radius: f64,
-    z_min: f64,
-    z_max: f64,
-) -> f64 {
+fn sphere_cylinder_volume(x: &Vec3, r: f64, ax: f64, ay: f64, radius: f64, z_min: f64, z_max: f64) -> f64 {
     let (t0, t1) = ((z_min - x.z).max(-r), (z_max - x.z).min(r));
     if t1 <= t0 {
         return 0.0;
@@ -519,6 +427,8 @@ fn slice_integral(
     total
 }
 
+/// Nodes and weights of 8-point Gauss–Legendre quadrature (published to 16 digits).
+#[allow(clippy::excessive_precision)]
 const GL8: [(f64, f64); 4] = [
     (0.183_434_642_495_649_8, 0.362_683_783_378_362_0),
     (0.525_532_409_916_329_0, 0.313_706_645_877_887_3),
@@ -528,10 +438,7 @@ const GL8: [(f64, f64); 4] = [
 
 fn gauss_legendre_8(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
     let (m, h) = (0.5 * (a + b), 0.5 * (b - a));
-    GL8.iter()
-        .map(|&(x, w)| w * (f(m - h * x) + f(m + h * x)))
-        .sum::<f64>()
-        * h
+    GL8.iter().map(|&(x, w)| w * (f(m - h * x) + f(m + h * x))).sum::<f64>() * h
 }
 
 fn adaptive_gauss_legendre(f: &impl Fn(f64) -> f64, a: f64, b: f64, tol: f64) -> f64 {
@@ -541,8 +448,7 @@ fn adaptive_gauss_legendre(f: &impl Fn(f64) -> f64, a: f64, b: f64, tol: f64) ->
         if depth >= 14 || (left + right - whole).abs() <= tol {
             left + right
         } else {
-            recurse(f, a, m, left, 0.5 * tol, depth + 1)
-                + recurse(f, m, b, right, 0.5 * tol, depth + 1)
+            recurse(f, a, m, left, 0.5 * tol, depth + 1) + recurse(f, m, b, right, 0.5 * tol, depth + 1)
         }
     }
     recurse(f, a, b, gauss_legendre_8(f, a, b), tol, 0)
@@ -557,7 +463,7 @@ fn half_chord_integral(x: f64, rho: f64) -> f64 {
 
 /// Area of the disc of radius ρ centred at the origin within {X ≤ x, Y ≤ y}.
 fn disc_quadrant_area(x: f64, y: f64, rho: f64) -> f64 {
-    if !(rho > 0.0) || x <= -rho || y <= -rho {
+    if rho.is_nan() || rho <= 0.0 || x <= -rho || y <= -rho {
         return 0.0;
     }
     let g = |s: f64| half_chord_integral(s, rho);
@@ -592,7 +498,7 @@ fn disc_rectangle_area(rho: f64, x0: f64, x1: f64, y0: f64, y1: f64) -> f64 {
 /// on the inner side of the common chord plus the circle's segment beyond
 /// it, in a form without cancellation when R ≫ ρ.
 fn disc_in_circle_area(rho: f64, d: f64, big_r: f64) -> f64 {
-    if !(rho > 0.0) {
+    if rho.is_nan() || rho <= 0.0 {
         return 0.0;
     }
     if d + rho <= big_r {
@@ -670,17 +576,9 @@ mod tests {
         let a = sphere_box_volume(&x, r, &min, &max);
         let xp = Vec3::new(x.z, x.x, x.y);
         let b = sphere_box_volume(&xp, r, &[min[2], min[0], min[1]], &[max[2], max[0], max[1]]);
-        let c = sphere_box_volume(
-            &Vec3::new(x.y, x.z, x.x),
-            r,
-            &[min[1], min[2], min[0]],
-            &[max[1], max[2], max[0]],
-        );
+        let c = sphere_box_volume(&Vec3::new(x.y, x.z, x.x), r, &[min[1], min[2], min[0]], &[max[1], max[2], max[0]]);
         let v = sphere_volume(r);
-        assert!(
-            ((a - b) / v).abs() < 1e-8 && ((a - c) / v).abs() < 1e-8,
-            "{a} {b} {c}"
-        );
+        assert!(((a - b) / v).abs() < 1e-8 && ((a - c) / v).abs() < 1e-8, "{a} {b} {c}");
         assert!(a < v && a > 0.2 * v);
     }
 
@@ -688,33 +586,18 @@ mod tests {
     fn sphere_on_the_axis_of_a_thin_cylinder_is_a_napkin_ring_complement() {
         let (r, big_r) = (1.0f64, 0.6f64);
         let exact = 4.0 / 3.0 * PI * (r * r * r - (r * r - big_r * big_r).powf(1.5));
-        let got =
-            sphere_cylinder_volume(&Vec3::new(1e-12, 0.0, 0.0), r, 0.0, 0.0, big_r, -5.0, 5.0);
-        assert!(
-            ((got - exact) / sphere_volume(r)).abs() < 1e-8,
-            "{got} vs {exact}"
-        );
+        let got = sphere_cylinder_volume(&Vec3::new(1e-12, 0.0, 0.0), r, 0.0, 0.0, big_r, -5.0, 5.0);
+        assert!(((got - exact) / sphere_volume(r)).abs() < 1e-8, "{got} vs {exact}");
     }
 
     #[test]
     fn cylinder_side_matches_an_independent_polar_integration() {
         let r = 1.0;
-        for (d, big_r) in [
-            (17.5, 18.0),
-            (18.0, 18.0),
-            (17.9, 18.0),
-            (1.5, 2.0),
-            (2.4, 2.0),
-            (0.3, 1.1),
-        ] {
-            let got =
-                sphere_cylinder_volume(&Vec3::new(d, 0.0, 0.0), r, 0.0, 0.0, big_r, -5.0, 5.0);
+        for (d, big_r) in [(17.5, 18.0), (18.0, 18.0), (17.9, 18.0), (1.5, 2.0), (2.4, 2.0), (0.3, 1.1)] {
+            let got = sphere_cylinder_volume(&Vec3::new(d, 0.0, 0.0), r, 0.0, 0.0, big_r, -5.0, 5.0);
             let reference = polar_cylinder_volume(d, r, big_r);
             let err = (got - reference).abs() / sphere_volume(r);
-            assert!(
-                err < 1e-7,
-                "d = {d}, R = {big_r}: {got} vs {reference} ({err:e})"
-            );
+            assert!(err < 1e-7, "d = {d}, R = {big_r}: {got} vs {reference} ({err:e})");
         }
     }
 
@@ -722,13 +605,7 @@ mod tests {
     fn cylinder_floor_and_side_together() {
         // A sphere centred on the rim of the floor of a very wide cylinder: a quarter.
         let r = 1e-3;
-        let c = Container::Cylinder {
-            axis_x: 0.0,
-            axis_y: 0.0,
-            radius_m: 1e3,
-            z_min_m: 0.0,
-            z_max_m: 1.0,
-        };
+        let c = Container::Cylinder { axis_x: 0.0, axis_y: 0.0, radius_m: 1e3, z_min_m: 0.0, z_max_m: 1.0 };
         let got = c.sphere_volume_inside(&Vec3::new(1e3, 0.0, 0.0), r) / sphere_volume(r);
         assert!((got - 0.25).abs() < 1e-6, "{got}");
         // Floor only: analytic cap.

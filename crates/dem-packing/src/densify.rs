@@ -151,12 +151,7 @@ pub(crate) fn measure(world: &World<CohesiveFrictional>, lateral: &[bool]) -> Wo
     let s = &world.spheres;
     let mut m = WorldMeasures::default();
     let mut sum = 0.0;
-    for (p, r) in world
-        .sphere_pairs
-        .pairs
-        .iter()
-        .zip(&world.sphere_pairs.results)
-    {
+    for (p, r) in world.sphere_pairs.pairs.iter().zip(&world.sphere_pairs.results) {
         if r.law.alive && r.overlap_m > 0.0 {
             let rel = r.overlap_m / s.radius[p[0] as usize].min(s.radius[p[1] as usize]);
             sum += rel;
@@ -170,9 +165,7 @@ pub(crate) fn measure(world: &World<CohesiveFrictional>, lateral: &[bool]) -> Wo
     for (p, r) in world.wall_pairs.pairs.iter().zip(&world.wall_pairs.results) {
         if r.law.alive && r.overlap_m > 0.0 {
             m.wall_contacts += 1;
-            m.wall_max_overlap_rel = m
-                .wall_max_overlap_rel
-                .max(r.overlap_m / s.radius[p[0] as usize]);
+            m.wall_max_overlap_rel = m.wall_max_overlap_rel.max(r.overlap_m / s.radius[p[0] as usize]);
             if lateral.get(p[1] as usize).copied().unwrap_or(false) {
                 m.lateral_force_n += r.law.normal_force_n;
             } else {
@@ -194,13 +187,7 @@ pub(crate) fn unbalanced(world: &World<CohesiveFrictional>) -> f64 {
 
 /// The frictionless law of the densification.
 pub(crate) fn frictionless_law() -> CohesiveFrictional {
-    CohesiveFrictional {
-        friction: false,
-        rolling: false,
-        twisting: false,
-        cohesion: false,
-        viscous: false,
-    }
+    CohesiveFrictional { friction: false, rolling: false, twisting: false, cohesion: false, viscous: false }
 }
 
 struct Grower<'a> {
@@ -316,11 +303,7 @@ impl Grower<'_> {
 
     fn packing(&self) -> Packing {
         let s = &self.world.spheres;
-        Packing {
-            positions: s.position.clone(),
-            radii: s.radius.clone(),
-            clump: vec![-1; s.len()],
-        }
+        Packing { positions: s.position.clone(), radii: s.radius.clone(), clump: vec![-1; s.len()] }
     }
 }
 
@@ -349,57 +332,32 @@ pub fn densify(
         return Err(PackError::invalid(
             "particles",
             cloud.len(),
-            format!(
-                "needs one final radius per sphere ({} given)",
-                final_radii.len()
-            ),
+            format!("needs one final radius per sphere ({} given)", final_radii.len()),
         ));
     }
     for (name, v, lo, hi) in [
         ("densify damping", options.damping, 0.0, 0.999),
-        (
-            "densify unbalanced force",
-            options.unbalanced_force,
-            1e-9,
-            10.0,
-        ),
+        ("densify unbalanced force", options.unbalanced_force, 1e-9, 10.0),
         ("max mean overlap", options.max_mean_overlap_rel, 1e-9, 1.0),
         ("porosity tolerance", options.porosity_tolerance, 1e-9, 0.5),
         ("time step factor", options.time_step_factor, 1e-6, 1.0),
     ] {
         if !(v >= lo && v <= hi) {
-            return Err(PackError::invalid(
-                name,
-                v,
-                format!("must be in [{lo}, {hi}]"),
-            ));
+            return Err(PackError::invalid(name, v, format!("must be in [{lo}, {hi}]")));
         }
     }
 
     if !(options.friction >= 0.0 && options.friction.is_finite()) {
-        return Err(PackError::invalid(
-            "densify friction",
-            options.friction,
-            "must be a non-negative number",
-        ));
+        return Err(PackError::invalid("densify friction", options.friction, "must be a non-negative number"));
     }
     let law = if options.friction > 0.0 {
-        CohesiveFrictional {
-            friction: true,
-            ..frictionless_law()
-        }
+        CohesiveFrictional { friction: true, ..frictionless_law() }
     } else {
         frictionless_law()
     };
     let mut world = World::new(
         law,
-        Settings {
-            gravity: Vec3::zeros(),
-            damping: options.damping,
-            dt_s: 0.0,
-            skin_m: 0.0,
-            domain: None,
-        },
+        Settings { gravity: Vec3::zeros(), damping: options.damping, dt_s: 0.0, skin_m: 0.0, domain: None },
     );
     let material = world.add_material(Material::frictional(
         "packing",
@@ -416,13 +374,7 @@ pub fn densify(
     }
     let r_max_final = final_radii.iter().copied().fold(0.0, f64::max);
     let r_min_final = final_radii.iter().copied().fold(f64::INFINITY, f64::min);
-    let start_factor = cloud
-        .radii
-        .iter()
-        .zip(final_radii)
-        .map(|(a, b)| a / b)
-        .fold(f64::INFINITY, f64::min)
-        .min(1.0);
+    let start_factor = cloud.radii.iter().zip(final_radii).map(|(a, b)| a / b).fold(f64::INFINITY, f64::min).min(1.0);
     // The skin: a tenth of the largest radius (at least a fifth of the smallest).
     let skin_m = (0.1 * r_max_final).max(0.2 * r_min_final) * start_factor;
     world.settings.skin_m = skin_m;
@@ -446,11 +398,7 @@ pub fn densify(
     let mut overlap = 0.0;
     let mut gave_up = false;
     while g.factor < 1.0 {
-        let rate = if overlap < 0.1 * limit {
-            options.fast_growth
-        } else {
-            options.slow_growth
-        };
+        let rate = if overlap < 0.1 * limit { options.fast_growth } else { options.slow_growth };
         for _ in 0..10 {
             let f = (g.factor * (1.0 + rate)).min(1.0);
             g.set_factor(f);
@@ -485,9 +433,7 @@ pub fn densify(
             }
             let p = g.packing();
             porosity = p.porosity(container);
-            if (porosity - target_porosity).abs() <= 0.1 * options.porosity_tolerance
-                || attempt == 3
-            {
+            if (porosity - target_porosity).abs() <= 0.1 * options.porosity_tolerance || attempt == 3 {
                 break;
             }
             let f = g.factor * ((1.0 - target_porosity) / (1.0 - porosity)).cbrt();
@@ -496,13 +442,7 @@ pub fn densify(
     }
     let m = g.measures();
     if gave_up || m.mean_overlap_rel > limit {
-        return Err(back_off(
-            &mut g,
-            container,
-            target_porosity,
-            porosity,
-            progress,
-        ));
+        return Err(back_off(&mut g, container, target_porosity, porosity, progress));
     }
     if (porosity - target_porosity).abs() > options.porosity_tolerance {
         return Err(PackError::Unreachable {
@@ -549,11 +489,8 @@ fn back_off(
 ) -> PackError {
     let limit = g.options.max_mean_overlap_rel;
     let at_target = g.measures().mean_overlap_rel;
-    let porosity_then = if porosity_at_target.is_finite() {
-        porosity_at_target
-    } else {
-        g.packing().porosity(container)
-    };
+    let porosity_then =
+        if porosity_at_target.is_finite() { porosity_at_target } else { g.packing().porosity(container) };
     let mut closest = (porosity_then, at_target);
     for _ in 0..8 {
         let m = g.measures().mean_overlap_rel;

@@ -98,16 +98,9 @@ pub fn deposit(
         return Err(PackError::invalid("particles", 0, "must be at least 1"));
     }
     if !(options.fill_porosity > 0.0 && options.fill_porosity < 1.0) {
-        return Err(PackError::invalid(
-            "fill porosity",
-            options.fill_porosity,
-            "must be in (0, 1)",
-        ));
+        return Err(PackError::invalid("fill porosity", options.fill_porosity, "must be in (0, 1)"));
     }
-    let solid: f64 = bodies
-        .iter()
-        .map(|b| b.sphere_count() as f64 * sphere_volume(b.radius_m))
-        .sum();
+    let solid: f64 = bodies.iter().map(|b| b.sphere_count() as f64 * sphere_volume(b.radius_m)).sum();
     let (z0, z1) = container.z_range();
     let fill_height = solid / (1.0 - options.fill_porosity) / container.base_area();
     let fill = container.with_top(z1.max(z0 + fill_height));
@@ -120,13 +113,7 @@ pub fn deposit(
         cohesion: false,
         viscous: false,
     };
-    let mut world = World::new(
-        law,
-        Settings {
-            damping: options.damping,
-            ..Settings::default()
-        },
-    );
+    let mut world = World::new(law, Settings { damping: options.damping, ..Settings::default() });
     let mut material = Material::frictional(
         "grains",
         options.density_kg_m3,
@@ -143,14 +130,7 @@ pub fn deposit(
         world.add_clump(&centers, &radii, mat, Vec3::zeros(), Vec3::zeros())?;
     }
     for i in (0..cloud.len()).filter(|&i| cloud.clump[i] < 0) {
-        world.add_sphere(
-            cloud.positions[i],
-            cloud.radii[i],
-            mat,
-            Vec3::zeros(),
-            Vec3::zeros(),
-            Motion::Free,
-        )?;
+        world.add_sphere(cloud.positions[i], cloud.radii[i], mat, Vec3::zeros(), Vec3::zeros(), Motion::Free)?;
     }
     for wall in fill.walls("container", mat) {
         world.add_wall(wall)?;
@@ -165,7 +145,7 @@ pub fn deposit(
         }
         uf = unbalanced(&world);
         let (contacts, _) = world.contact_counts();
-        if world.step_count % 4000 == 0 {
+        if world.step_count.is_multiple_of(4000) {
             let m = measure(&world, &lateral);
             progress(&Progress {
                 stage: "deposit",
@@ -184,10 +164,7 @@ pub fn deposit(
                 steps: world.step_count,
                 unbalanced: uf,
                 limit: options.unbalanced_force,
-                hint: format!(
-                    "raise the time cap (now {} s) or the damping",
-                    options.max_time_s
-                ),
+                hint: format!("raise the time cap (now {} s) or the damping", options.max_time_s),
             });
         }
     }
@@ -196,18 +173,9 @@ pub fn deposit(
     let packing = Packing {
         positions: s.position.clone(),
         radii: s.radius.clone(),
-        clump: s
-            .clump
-            .iter()
-            .map(|&c| if c == NO_CLUMP { -1 } else { c as i64 })
-            .collect(),
+        clump: s.clump.iter().map(|&c| if c == NO_CLUMP { -1 } else { c as i64 }).collect(),
     };
-    let top = packing
-        .positions
-        .iter()
-        .zip(&packing.radii)
-        .map(|(x, r)| x.z + r)
-        .fold(f64::NEG_INFINITY, f64::max);
+    let top = packing.positions.iter().zip(&packing.radii).map(|(x, r)| x.z + r).fold(f64::NEG_INFINITY, f64::max);
     if top > z1 + 1e-9 {
         return Err(PackError::invalid(
             "particles",

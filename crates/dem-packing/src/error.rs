@@ -80,16 +80,8 @@ pub enum PackError {
 
 impl PackError {
     /// Shorthand for [`PackError::Invalid`].
-    pub fn invalid(
-        parameter: impl Into<String>,
-        value: impl std::fmt::Display,
-        reason: impl Into<String>,
-    ) -> Self {
-        PackError::Invalid {
-            parameter: parameter.into(),
-            value: value.to_string(),
-            reason: reason.into(),
-        }
+    pub fn invalid(parameter: impl Into<String>, value: impl std::fmt::Display, reason: impl Into<String>) -> Self {
+        PackError::Invalid { parameter: parameter.into(), value: value.to_string(), reason: reason.into() }
     }
 }
 

@@ -36,11 +36,7 @@ pub fn scale_factor(diameters_m: &[f64], volume_m3: f64, porosity: f64) -> Resul
         return Err(PackError::invalid("particles", 0, "must be at least 1"));
     }
     if !(volume_m3.is_finite() && volume_m3 > 0.0) {
-        return Err(PackError::invalid(
-            "container volume",
-            volume_m3,
-            "must be positive",
-        ));
+        return Err(PackError::invalid("container volume", volume_m3, "must be positive"));
     }
     Ok(((1.0 - porosity) * volume_m3 / solid_volume_of_diameters(diameters_m)).cbrt())
 }

@@ -37,17 +37,12 @@ pub fn write_packing_csv(path: &Path, packing: &Packing) -> Result<()> {
 /// Reads a `packing.csv` (ids are taken as row order).
 pub fn read_packing_csv(path: &Path) -> Result<Packing> {
     let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| PackError::Io {
-        path: name.clone(),
-        message: e.to_string(),
-    })?;
+    let text =
+        std::fs::read_to_string(path).map_err(|e| PackError::Io { path: name.clone(), message: e.to_string() })?;
     let mut lines = text.lines();
     let header = lines.next().unwrap_or("").trim();
     if header != PACKING_HEADER {
-        return Err(PackError::Io {
-            path: name,
-            message: format!("header `{header}`, expected `{PACKING_HEADER}`"),
-        });
+        return Err(PackError::Io { path: name, message: format!("header `{header}`, expected `{PACKING_HEADER}`") });
     }
     let mut packing = Packing::default();
     for (k, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
@@ -59,11 +54,8 @@ pub fn read_packing_csv(path: &Path) -> Result<Packing> {
         if f.len() != 6 {
             return Err(bad());
         }
-        let v: Vec<f64> = f[1..5]
-            .iter()
-            .map(|s| s.parse::<f64>())
-            .collect::<std::result::Result<_, _>>()
-            .map_err(|_| bad())?;
+        let v: Vec<f64> =
+            f[1..5].iter().map(|s| s.parse::<f64>()).collect::<std::result::Result<_, _>>().map_err(|_| bad())?;
         let clump: i64 = f[5].parse().map_err(|_| bad())?;
         packing.push(Vec3::new(v[0], v[1], v[2]), v[3], clump);
     }
@@ -72,10 +64,8 @@ pub fn read_packing_csv(path: &Path) -> Result<Packing> {
 
 /// Writes any serializable summary as pretty JSON.
 pub fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
-    let text = serde_json::to_string_pretty(value).map_err(|e| PackError::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    })?;
+    let text = serde_json::to_string_pretty(value)
+        .map_err(|e| PackError::Io { path: path.display().to_string(), message: e.to_string() })?;
     write_atomically(path, |out| {
         out.write_all(text.as_bytes())?;
         out.write_all(b"\n")

@@ -64,11 +64,7 @@ impl std::str::FromStr for Method {
             "expand" => Ok(Method::Expand),
             "cloud" => Ok(Method::Cloud),
             "deposit" => Ok(Method::Deposit),
-            _ => Err(PackError::invalid(
-                "method",
-                s,
-                "expected expand, cloud or deposit",
-            )),
+            _ => Err(PackError::invalid("method", s, "expected expand, cloud or deposit")),
         }
     }
 }
@@ -130,23 +126,13 @@ impl PackSpec {
     /// The `jawad` sample: 10000 one-size grains at porosity 0.3767 in a
     /// cylinder of D = 37 mm, H = 80 mm.
     pub fn jawad() -> Self {
-        PackSpec::new(
-            Container::cylinder(0.037, 0.08).expect("valid"),
-            Psd::Mono { diameter_m: 1e-4 },
-            10000,
-            0.3767,
-        )
+        PackSpec::new(Container::cylinder(0.037, 0.08).expect("valid"), Psd::Mono { diameter_m: 1e-4 }, 10000, 0.3767)
     }
 
     /// The `porter` sample: 10000 grains log-uniform by mass (d_max/d_min =
     /// 0.45/0.07) at porosity 0.3767 in a cylinder of D = 30 mm, H = 60 mm.
     pub fn porter() -> Self {
-        PackSpec::new(
-            Container::cylinder(0.030, 0.06).expect("valid"),
-            Psd::porter(),
-            10000,
-            0.3767,
-        )
+        PackSpec::new(Container::cylinder(0.030, 0.06).expect("valid"), Psd::porter(), 10000, 0.3767)
     }
 }
 
@@ -220,10 +206,8 @@ pub struct PackResult {
 impl PackResult {
     /// Writes `dir/packing.csv` and `dir/summary.json` (creating `dir`).
     pub fn write(&self, dir: &Path) -> Result<()> {
-        std::fs::create_dir_all(dir).map_err(|e| PackError::Io {
-            path: dir.display().to_string(),
-            message: e.to_string(),
-        })?;
+        std::fs::create_dir_all(dir)
+            .map_err(|e| PackError::Io { path: dir.display().to_string(), message: e.to_string() })?;
         io::write_packing_csv(&dir.join("packing.csv"), &self.packing)?;
         io::write_json(&dir.join("summary.json"), &self.summary)
     }
@@ -239,8 +223,7 @@ pub fn pack(spec: &PackSpec, progress: &mut dyn FnMut(&Progress)) -> Result<Pack
     if let Some(n) = spec.porosity {
         fit::check_porosity("porosity", n)?;
     }
-    let needs_porosity =
-        spec.scale_sizes || spec.particles.is_none() || spec.method != Method::Deposit;
+    let needs_porosity = spec.scale_sizes || spec.particles.is_none() || spec.method != Method::Deposit;
     let porosity = match (spec.porosity, needs_porosity) {
         (Some(n), _) => n,
         (None, false) => f64::NAN,
@@ -248,10 +231,7 @@ pub fn pack(spec: &PackSpec, progress: &mut dyn FnMut(&Progress)) -> Result<Pack
             return Err(PackError::invalid(
                 "porosity",
                 "none",
-                format!(
-                    "is needed by the {} method and to fit sizes or the number of grains",
-                    spec.method.as_str()
-                ),
+                format!("is needed by the {} method and to fit sizes or the number of grains", spec.method.as_str()),
             ))
         }
     };
@@ -259,31 +239,17 @@ pub fn pack(spec: &PackSpec, progress: &mut dyn FnMut(&Progress)) -> Result<Pack
         Some(0) => return Err(PackError::invalid("particles", 0, "must be at least 1")),
         Some(n) => n,
         None if !spec.scale_sizes => fit::count_for_volume(&spec.psd, c.volume(), porosity)?,
-        None => {
-            return Err(PackError::invalid(
-                "particles",
-                "none",
-                "is needed to scale the sizes",
-            ))
-        }
+        None => return Err(PackError::invalid("particles", "none", "is needed to scale the sizes")),
     };
     let nominal = spec.psd.sample(particles, &mut rng);
-    let scale = if spec.scale_sizes {
-        fit::scale_factor(&nominal, c.volume(), porosity)?
-    } else {
-        1.0
-    };
+    let scale = if spec.scale_sizes { fit::scale_factor(&nominal, c.volume(), porosity)? } else { 1.0 };
     let diameters: Vec<f64> = nominal.iter().map(|d| d * scale).collect();
     let d_max = diameters.iter().copied().fold(0.0, f64::max);
     if d_max >= c.min_width() || d_max >= c.height() {
         return Err(PackError::invalid(
             "particles",
             particles,
-            format!(
-                "the grains ({:.4} mm) would not fit the {}",
-                d_max * 1e3,
-                c.describe()
-            ),
+            format!("the grains ({:.4} mm) would not fit the {}", d_max * 1e3, c.describe()),
         ));
     }
     let bodies = triad::split_into_bodies(&diameters, spec.triad_fraction, &mut rng)?;
@@ -331,25 +297,13 @@ pub fn pack(spec: &PackSpec, progress: &mut dyn FnMut(&Progress)) -> Result<Pack
             let final_radii: Vec<f64> = bodies.iter().map(|b| b.radius_m).collect();
             let cloud_porosity = spec.densify.cloud_porosity.max(porosity);
             let a0 = ((1.0 - cloud_porosity) / (1.0 - porosity)).cbrt();
-            let small: Vec<Body> = bodies
-                .iter()
-                .map(|b| Body {
-                    radius_m: b.radius_m * a0,
-                    triad: false,
-                })
-                .collect();
+            let small: Vec<Body> = bodies.iter().map(|b| Body { radius_m: b.radius_m * a0, triad: false }).collect();
             // The cloud comes out largest first: keep the final radius of each sphere with it.
             let mut order: Vec<usize> = (0..small.len()).collect();
-            order.sort_by(|&a, &b| {
-                small[b]
-                    .radius_m
-                    .total_cmp(&small[a].radius_m)
-                    .then(a.cmp(&b))
-            });
+            order.sort_by(|&a, &b| small[b].radius_m.total_cmp(&small[a].radius_m).then(a.cmp(&b)));
             let loose = cloud::cloud(c, &small, &mut rng, &cloud::CloudOptions::default())?;
             let final_sorted: Vec<f64> = order.iter().map(|&i| final_radii[i]).collect();
-            let (p, r) =
-                densify::densify(c, &loose, &final_sorted, porosity, &spec.densify, progress)?;
+            let (p, r) = densify::densify(c, &loose, &final_sorted, porosity, &spec.densify, progress)?;
             summary.porosity = r.porosity;
             summary.mean_overlap_rel = r.mean_overlap_rel;
             summary.max_overlap_rel = r.max_overlap_rel;

@@ -48,11 +48,7 @@ impl Packing {
 
     /// Number of clumps.
     pub fn clump_count(&self) -> usize {
-        self.clump
-            .iter()
-            .filter(|c| **c >= 0)
-            .max()
-            .map_or(0, |m| *m as usize + 1)
+        self.clump.iter().filter(|c| **c >= 0).max().map_or(0, |m| *m as usize + 1)
     }
 
     /// Number of spheres that belong to clumps.
@@ -87,8 +83,7 @@ impl Packing {
             if self.clump[i] >= 0 && self.clump[i] == self.clump[j] {
                 continue;
             }
-            let overlap =
-                self.radii[i] + self.radii[j] - (self.positions[i] - self.positions[j]).norm();
+            let overlap = self.radii[i] + self.radii[j] - (self.positions[i] - self.positions[j]).norm();
             if overlap > 0.0 {
                 let rel = overlap / self.radii[i].min(self.radii[j]);
                 stats.pairs += 1;

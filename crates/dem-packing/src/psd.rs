@@ -85,10 +85,7 @@ pub const PAPER_DIAMETER_M: f64 = 1e-4;
 impl Psd {
     /// The `porter` preset: mass uniform in log d between 0.07 and 0.45 mm.
     pub fn porter() -> Self {
-        Psd::LogUniform {
-            d_min_m: 0.07e-3,
-            d_max_m: 0.45e-3,
-        }
+        Psd::LogUniform { d_min_m: 0.07e-3, d_max_m: 0.45e-3 }
     }
 
     /// Parses a command-line description (diameters in m):
@@ -99,26 +96,18 @@ impl Psd {
     pub fn parse(spec: &str) -> Result<Self> {
         let bad = |reason: &str| PackError::invalid("psd", spec, reason);
         let num = |s: &str| -> Result<f64> {
-            s.trim()
-                .parse::<f64>()
-                .map_err(|_| PackError::invalid("psd", spec, format!("`{s}` is not a number")))
+            s.trim().parse::<f64>().map_err(|_| PackError::invalid("psd", spec, format!("`{s}` is not a number")))
         };
         let (kind, rest) = match spec.split_once(':') {
             Some((k, r)) => (k.trim(), Some(r)),
             None => (spec.trim(), None),
         };
         let psd = match (kind, rest) {
-            ("mono", None) => Psd::Mono {
-                diameter_m: PAPER_DIAMETER_M,
-            },
-            ("mono", Some(d)) => Psd::Mono {
-                diameter_m: num(d)?,
-            },
+            ("mono", None) => Psd::Mono { diameter_m: PAPER_DIAMETER_M },
+            ("mono", Some(d)) => Psd::Mono { diameter_m: num(d)? },
             ("porter", None) => Psd::porter(),
             ("uniform" | "loguniform", Some(r)) => {
-                let (a, b) = r
-                    .split_once(':')
-                    .ok_or_else(|| bad("expected KIND:DMIN:DMAX"))?;
+                let (a, b) = r.split_once(':').ok_or_else(|| bad("expected KIND:DMIN:DMAX"))?;
                 let (d_min_m, d_max_m) = (num(a)?, num(b)?);
                 if kind == "uniform" {
                     Psd::Uniform { d_min_m, d_max_m }
@@ -130,29 +119,17 @@ impl Psd {
                 let mut diameters_m = Vec::new();
                 let mut fractions = Vec::new();
                 for item in r.split(',') {
-                    let (d, f) = item
-                        .split_once('=')
-                        .ok_or_else(|| bad("expected D1=F1,D2=F2,..."))?;
+                    let (d, f) = item.split_once('=').ok_or_else(|| bad("expected D1=F1,D2=F2,..."))?;
                     diameters_m.push(num(d)?);
                     fractions.push(num(f)?);
                 }
-                let basis = if kind == "mass" {
-                    Basis::Mass
-                } else {
-                    Basis::Number
-                };
-                Psd::Discrete {
-                    diameters_m,
-                    fractions,
-                    basis,
-                }
+                let basis = if kind == "mass" { Basis::Mass } else { Basis::Number };
+                Psd::Discrete { diameters_m, fractions, basis }
             }
             ("sieve", Some(file)) => Psd::read_sieve(Path::new(file.trim()))?,
             _ => {
-                return Err(bad(
-                    "expected mono, mono:D, uniform:DMIN:DMAX, loguniform:DMIN:DMAX, porter, \
-                     mass:D1=F1,..., number:D1=F1,... or sieve:FILE.csv",
-                ))
+                return Err(bad("expected mono, mono:D, uniform:DMIN:DMAX, loguniform:DMIN:DMAX, porter, \
+                     mass:D1=F1,..., number:D1=F1,... or sieve:FILE.csv"))
             }
         };
         psd.normalized()
@@ -214,17 +191,10 @@ impl Psd {
         rows.sort_by(|a, b| a.0.total_cmp(&b.0));
         let diameters_m = rows.iter().map(|r| r.0 * unit).collect();
         let passing = rows.iter().map(|r| r.1 / 100.0).collect();
-        Psd::Sieve {
-            diameters_m,
-            passing,
-        }
-        .normalized()
-        .map_err(|e| match e {
-            PackError::Invalid { value, reason, .. } => PackError::Invalid {
-                parameter: format!("sieve curve {name}"),
-                value,
-                reason,
-            },
+        Psd::Sieve { diameters_m, passing }.normalized().map_err(|e| match e {
+            PackError::Invalid { value, reason, .. } => {
+                PackError::Invalid { parameter: format!("sieve curve {name}"), value, reason }
+            }
             e => e,
         })
     }
@@ -235,11 +205,7 @@ impl Psd {
             if d.is_finite() && d > 0.0 {
                 Ok(())
             } else {
-                Err(PackError::invalid(
-                    format!("psd {name}"),
-                    d,
-                    "must be a positive diameter (m)",
-                ))
+                Err(PackError::invalid(format!("psd {name}"), d, "must be a positive diameter (m)"))
             }
         };
         match self {
@@ -259,17 +225,11 @@ impl Psd {
                 }
                 Ok(match self {
                     Psd::Uniform { .. } => Psd::Uniform { d_min_m, d_max_m },
-                    _ if d_max_m == d_min_m => Psd::Mono {
-                        diameter_m: d_min_m,
-                    },
+                    _ if d_max_m == d_min_m => Psd::Mono { diameter_m: d_min_m },
                     _ => Psd::LogUniform { d_min_m, d_max_m },
                 })
             }
-            Psd::Discrete {
-                diameters_m,
-                fractions,
-                basis,
-            } => {
+            Psd::Discrete { diameters_m, fractions, basis } => {
                 if diameters_m.is_empty() || diameters_m.len() != fractions.len() {
                     return Err(PackError::invalid(
                         "psd",
@@ -281,30 +241,15 @@ impl Psd {
                     positive("diameter", d)?;
                 }
                 if let Some(&f) = fractions.iter().find(|f| !(f.is_finite() && **f >= 0.0)) {
-                    return Err(PackError::invalid(
-                        "psd fraction",
-                        f,
-                        "must be a non-negative number",
-                    ));
+                    return Err(PackError::invalid("psd fraction", f, "must be a non-negative number"));
                 }
                 let total: f64 = fractions.iter().sum();
-                if !(total > 0.0) {
-                    return Err(PackError::invalid(
-                        "psd fractions",
-                        total,
-                        "must not all be zero",
-                    ));
+                if total.is_nan() || total <= 0.0 {
+                    return Err(PackError::invalid("psd fractions", total, "must not all be zero"));
                 }
-                Ok(Psd::Discrete {
-                    diameters_m,
-                    fractions: fractions.iter().map(|f| f / total).collect(),
-                    basis,
-                })
+                Ok(Psd::Discrete { diameters_m, fractions: fractions.iter().map(|f| f / total).collect(), basis })
             }
-            Psd::Sieve {
-                mut diameters_m,
-                mut passing,
-            } => {
+            Psd::Sieve { mut diameters_m, mut passing } => {
                 if diameters_m.len() < 2 || diameters_m.len() != passing.len() {
                     return Err(PackError::invalid(
                         "sieve",
@@ -317,11 +262,7 @@ impl Psd {
                 }
                 for w in diameters_m.windows(2) {
                     if w[1] <= w[0] {
-                        return Err(PackError::invalid(
-                            "sieve size",
-                            w[1],
-                            "sieve sizes must all differ",
-                        ));
+                        return Err(PackError::invalid("sieve size", w[1], "sieve sizes must all differ"));
                     }
                 }
                 for (w, d) in passing.windows(2).zip(&diameters_m[1..]) {
@@ -333,15 +274,8 @@ impl Psd {
                         ));
                     }
                 }
-                if let Some(&p) = passing
-                    .iter()
-                    .find(|p| !(p.is_finite() && (0.0..=1.0 + 1e-9).contains(*p)))
-                {
-                    return Err(PackError::invalid(
-                        "percent passing",
-                        100.0 * p,
-                        "must be in [0, 100]",
-                    ));
+                if let Some(&p) = passing.iter().find(|p| !(p.is_finite() && (0.0..=1.0 + 1e-9).contains(*p))) {
+                    return Err(PackError::invalid("percent passing", 100.0 * p, "must be in [0, 100]"));
                 }
                 let last = *passing.last().expect("two rows");
                 if (last - 1.0).abs() > 1e-6 {
@@ -361,10 +295,7 @@ impl Psd {
                     diameters_m.remove(0);
                     passing.remove(0);
                 }
-                Ok(Psd::Sieve {
-                    diameters_m,
-                    passing,
-                })
+                Ok(Psd::Sieve { diameters_m, passing })
             }
         }
     }
@@ -375,21 +306,9 @@ impl Psd {
             Psd::Mono { diameter_m } => format!("mono:{diameter_m:e}"),
             Psd::Uniform { d_min_m, d_max_m } => format!("uniform:{d_min_m:e}:{d_max_m:e}"),
             Psd::LogUniform { d_min_m, d_max_m } => format!("loguniform:{d_min_m:e}:{d_max_m:e}"),
-            Psd::Discrete {
-                diameters_m,
-                fractions,
-                basis,
-            } => {
-                let kind = if *basis == Basis::Mass {
-                    "mass"
-                } else {
-                    "number"
-                };
-                let items: Vec<String> = diameters_m
-                    .iter()
-                    .zip(fractions)
-                    .map(|(d, f)| format!("{d:e}={f}"))
-                    .collect();
+            Psd::Discrete { diameters_m, fractions, basis } => {
+                let kind = if *basis == Basis::Mass { "mass" } else { "number" };
+                let items: Vec<String> = diameters_m.iter().zip(fractions).map(|(d, f)| format!("{d:e}={f}")).collect();
                 format!("{kind}:{}", items.join(","))
             }
             Psd::Sieve { diameters_m, .. } => format!("sieve ({} sizes)", diameters_m.len()),
@@ -400,25 +319,12 @@ impl Psd {
     pub fn range_m(&self) -> (f64, f64) {
         match self {
             Psd::Mono { diameter_m } => (*diameter_m, *diameter_m),
-            Psd::Uniform { d_min_m, d_max_m } | Psd::LogUniform { d_min_m, d_max_m } => {
-                (*d_min_m, *d_max_m)
+            Psd::Uniform { d_min_m, d_max_m } | Psd::LogUniform { d_min_m, d_max_m } => (*d_min_m, *d_max_m),
+            Psd::Discrete { diameters_m, fractions, .. } => {
+                let used = diameters_m.iter().zip(fractions).filter(|(_, f)| **f > 0.0).map(|(d, _)| *d);
+                used.clone().fold((f64::INFINITY, 0.0), |(a, b), d| (a.min(d), b.max(d)))
             }
-            Psd::Discrete {
-                diameters_m,
-                fractions,
-                ..
-            } => {
-                let used = diameters_m
-                    .iter()
-                    .zip(fractions)
-                    .filter(|(_, f)| **f > 0.0)
-                    .map(|(d, _)| *d);
-                used.clone()
-                    .fold((f64::INFINITY, 0.0), |(a, b), d| (a.min(d), b.max(d)))
-            }
-            Psd::Sieve { diameters_m, .. } => {
-                (diameters_m[0], *diameters_m.last().expect("two sieves"))
-            }
+            Psd::Sieve { diameters_m, .. } => (diameters_m[0], *diameters_m.last().expect("two sieves")),
         }
     }
 
@@ -426,10 +332,7 @@ impl Psd {
     pub fn mass_passing(&self, d: f64) -> f64 {
         match self {
             Psd::Mono { diameter_m } => f64::from(d >= *diameter_m),
-            Psd::Uniform {
-                d_min_m: a,
-                d_max_m: b,
-            } => {
+            Psd::Uniform { d_min_m: a, d_max_m: b } => {
                 if a == b {
                     f64::from(d >= *a)
                 } else {
@@ -439,11 +342,7 @@ impl Psd {
             }
             Psd::Discrete { .. } => {
                 let (ds, mass) = self.discrete_mass_fractions();
-                ds.iter()
-                    .zip(&mass)
-                    .filter(|(di, _)| **di <= d)
-                    .map(|(_, m)| m)
-                    .sum()
+                ds.iter().zip(&mass).filter(|(di, _)| **di <= d).map(|(_, m)| m).sum()
             }
             Psd::LogUniform { .. } | Psd::Sieve { .. } => {
                 let (x, p) = self.log_linear();
@@ -465,10 +364,7 @@ impl Psd {
     pub fn mean_cube_m3(&self) -> f64 {
         match self {
             Psd::Mono { diameter_m } => diameter_m.powi(3),
-            Psd::Uniform {
-                d_min_m: a,
-                d_max_m: b,
-            } => {
+            Psd::Uniform { d_min_m: a, d_max_m: b } => {
                 if a == b {
                     a.powi(3)
                 } else {
@@ -489,22 +385,11 @@ impl Psd {
 
     /// Sizes and mass fractions of a discrete distribution.
     fn discrete_mass_fractions(&self) -> (Vec<f64>, Vec<f64>) {
-        let Psd::Discrete {
-            diameters_m,
-            fractions,
-            basis,
-        } = self
-        else {
-            unreachable!("discrete only")
-        };
+        let Psd::Discrete { diameters_m, fractions, basis } = self else { unreachable!("discrete only") };
         let mass: Vec<f64> = match basis {
             Basis::Mass => fractions.clone(),
             Basis::Number => {
-                let m: Vec<f64> = diameters_m
-                    .iter()
-                    .zip(fractions)
-                    .map(|(d, f)| f * d.powi(3))
-                    .collect();
+                let m: Vec<f64> = diameters_m.iter().zip(fractions).map(|(d, f)| f * d.powi(3)).collect();
                 let t: f64 = m.iter().sum();
                 m.iter().map(|x| x / t).collect()
             }
@@ -514,22 +399,11 @@ impl Psd {
 
     /// Sizes and number fractions of a discrete distribution.
     fn discrete_number_fractions(&self) -> (Vec<f64>, Vec<f64>) {
-        let Psd::Discrete {
-            diameters_m,
-            fractions,
-            basis,
-        } = self
-        else {
-            unreachable!("discrete only")
-        };
+        let Psd::Discrete { diameters_m, fractions, basis } = self else { unreachable!("discrete only") };
         let n: Vec<f64> = match basis {
             Basis::Number => fractions.clone(),
             Basis::Mass => {
-                let n: Vec<f64> = diameters_m
-                    .iter()
-                    .zip(fractions)
-                    .map(|(d, f)| f / d.powi(3))
-                    .collect();
+                let n: Vec<f64> = diameters_m.iter().zip(fractions).map(|(d, f)| f / d.powi(3)).collect();
                 let t: f64 = n.iter().sum();
                 n.iter().map(|x| x / t).collect()
             }
@@ -540,16 +414,8 @@ impl Psd {
     /// Knots (ln d, mass passing) of a log-linear mass curve.
     fn log_linear(&self) -> (Vec<f64>, Vec<f64>) {
         match self {
-            Psd::LogUniform { d_min_m, d_max_m } => {
-                (vec![d_min_m.ln(), d_max_m.ln()], vec![0.0, 1.0])
-            }
-            Psd::Sieve {
-                diameters_m,
-                passing,
-            } => (
-                diameters_m.iter().map(|d| d.ln()).collect(),
-                passing.clone(),
-            ),
+            Psd::LogUniform { d_min_m, d_max_m } => (vec![d_min_m.ln(), d_max_m.ln()], vec![0.0, 1.0]),
+            Psd::Sieve { diameters_m, passing } => (diameters_m.iter().map(|d| d.ln()).collect(), passing.clone()),
             _ => unreachable!("log-linear curves only"),
         }
     }
@@ -603,8 +469,7 @@ impl Psd {
                     if target <= weights[k] || k == last {
                         // Solve c_k (e^{−3ξ_k} − e^{−3ξ})/3 = target for ξ.
                         let c = (p[k + 1] - p[k]) / (xi[k + 1] - xi[k]);
-                        let e = ((-3.0 * xi[k]).exp() - 3.0 * target.min(weights[k]) / c)
-                            .max((-3.0 * xi[k + 1]).exp());
+                        let e = ((-3.0 * xi[k]).exp() - 3.0 * target.min(weights[k]) / c).max((-3.0 * xi[k + 1]).exp());
                         return d_ref * (-e.ln() / 3.0).exp();
                     }
                     target -= weights[k];
@@ -622,15 +487,12 @@ impl Psd {
             Psd::Discrete { .. } => {
                 let (ds, frac) = self.discrete_number_fractions();
                 let counts = largest_remainder(&frac, n);
-                ds.iter()
-                    .zip(&counts)
-                    .flat_map(|(d, &c)| std::iter::repeat_n(*d, c))
-                    .collect()
+                ds.iter().zip(&counts).flat_map(|(d, &c)| std::iter::repeat_n(*d, c)).collect()
             }
             Psd::LogUniform { .. } | Psd::Sieve { .. } => self.sample_by_mass_bins(n, rng),
-            Psd::Uniform { .. } => (0..n)
-                .map(|i| self.number_quantile((i as f64 + rng.random_range(0.0..1.0)) / n as f64))
-                .collect(),
+            Psd::Uniform { .. } => {
+                (0..n).map(|i| self.number_quantile((i as f64 + rng.random_range(0.0..1.0)) / n as f64)).collect()
+            }
         };
         d.shuffle(rng);
         d
@@ -646,9 +508,7 @@ impl Psd {
         let mut bins = Vec::new();
         for k in 0..x.len() - 1 {
             let (a, b) = (x[k] - x_ref, x[k + 1] - x_ref);
-            let pieces = ((b - a) / (0.5 * std::f64::consts::LN_2) - 1e-9)
-                .ceil()
-                .max(1.0) as usize;
+            let pieces = ((b - a) / (0.5 * std::f64::consts::LN_2) - 1e-9).ceil().max(1.0) as usize;
             for j in 0..pieces {
                 let lo = a + (b - a) * j as f64 / pieces as f64;
                 let hi = a + (b - a) * (j + 1) as f64 / pieces as f64;
@@ -674,17 +534,18 @@ impl Psd {
         let (bins, d_ref) = self.mass_bins();
         let weights: Vec<f64> = bins
             .iter()
-            .map(|&(lo, hi, dp)| {
-                if dp > 0.0 {
-                    dp / (hi - lo) * ((-3.0 * lo).exp() - (-3.0 * hi).exp()) / 3.0
-                } else {
-                    0.0
-                }
-            })
+            .map(
+                |&(lo, hi, dp)| {
+                    if dp > 0.0 {
+                        dp / (hi - lo) * ((-3.0 * lo).exp() - (-3.0 * hi).exp()) / 3.0
+                    } else {
+                        0.0
+                    }
+                },
+            )
             .collect();
         let total: f64 = weights.iter().sum();
-        let mut counts =
-            largest_remainder(&weights.iter().map(|w| w / total).collect::<Vec<_>>(), n);
+        let mut counts = largest_remainder(&weights.iter().map(|w| w / total).collect::<Vec<_>>(), n);
         let used: Vec<usize> = (0..bins.len()).filter(|&k| bins[k].2 > 0.0).collect();
         let bounds = |counts: &[usize]| {
             let lower = |k: usize| counts[k] as f64 * (3.0 * bins[k].0).exp() / bins[k].2;
@@ -750,17 +611,12 @@ impl Psd {
         }
         let mass_of = |k: usize, gamma: f64, t: &[f64]| -> f64 {
             let (lo, hi, _) = bins[k];
-            t.iter()
-                .map(|ti| (3.0 * (lo + (hi - lo) * ti.powf(gamma))).exp())
-                .sum()
+            t.iter().map(|ti| (3.0 * (lo + (hi - lo) * ti.powf(gamma))).exp()).sum()
         };
         let natural: f64 = (0..bins.len()).map(|k| mass_of(k, 1.0, &per_bin[k])).sum();
         let ((max_lower, _), (min_upper, _)) = bounds(&counts);
-        let total_mass = if max_lower <= min_upper {
-            natural.clamp(max_lower, min_upper)
-        } else {
-            (max_lower * min_upper).sqrt()
-        };
+        let total_mass =
+            if max_lower <= min_upper { natural.clamp(max_lower, min_upper) } else { (max_lower * min_upper).sqrt() };
         let mut d = Vec::with_capacity(n);
         for (k, t) in per_bin.iter().enumerate() {
             let (lo, hi, dp) = bins[k];
@@ -779,10 +635,7 @@ impl Psd {
                 }
             }
             let gamma = (0.5 * (a + b)).exp();
-            d.extend(
-                t.iter()
-                    .map(|ti| d_ref * (lo + (hi - lo) * ti.powf(gamma)).exp()),
-            );
+            d.extend(t.iter().map(|ti| d_ref * (lo + (hi - lo) * ti.powf(gamma)).exp()));
         }
         d
     }
@@ -796,12 +649,12 @@ impl Psd {
             Psd::Sieve { diameters_m, .. } => diameters_m.clone(),
             Psd::Discrete { diameters_m, .. } => diameters_m.clone(),
             Psd::Mono { diameter_m } => vec![*diameter_m],
-            Psd::Uniform { d_min_m, d_max_m } => (0..=8)
-                .map(|k| d_min_m + (d_max_m - d_min_m) * k as f64 / 8.0)
-                .collect(),
-            Psd::LogUniform { d_min_m, d_max_m } => (0..=8)
-                .map(|k| d_min_m * (d_max_m / d_min_m).powf(k as f64 / 8.0))
-                .collect(),
+            Psd::Uniform { d_min_m, d_max_m } => {
+                (0..=8).map(|k| d_min_m + (d_max_m - d_min_m) * k as f64 / 8.0).collect()
+            }
+            Psd::LogUniform { d_min_m, d_max_m } => {
+                (0..=8).map(|k| d_min_m * (d_max_m / d_min_m).powf(k as f64 / 8.0)).collect()
+            }
         }
     }
 
@@ -812,9 +665,7 @@ impl Psd {
             .iter()
             .map(|&d| {
                 100.0
-                    * (sample_mass_passing(diameters_m, d * (1.0 + 1e-12))
-                        - self.mass_passing(d * (1.0 + 1e-12)))
-                    .abs()
+                    * (sample_mass_passing(diameters_m, d * (1.0 + 1e-12)) - self.mass_passing(d * (1.0 + 1e-12))).abs()
             })
             .fold(0.0, f64::max)
     }
@@ -826,11 +677,7 @@ pub fn largest_remainder(fractions: &[f64], n: usize) -> Vec<usize> {
     let mut counts: Vec<usize> = exact.iter().map(|e| e.floor() as usize).collect();
     let mut left = n.saturating_sub(counts.iter().sum());
     let mut order: Vec<usize> = (0..fractions.len()).collect();
-    order.sort_by(|&a, &b| {
-        (exact[b] - exact[b].floor())
-            .total_cmp(&(exact[a] - exact[a].floor()))
-            .then(a.cmp(&b))
-    });
+    order.sort_by(|&a, &b| (exact[b] - exact[b].floor()).total_cmp(&(exact[a] - exact[a].floor())).then(a.cmp(&b)));
     for &k in order.iter().cycle() {
         if left == 0 {
             break;
@@ -847,12 +694,7 @@ pub fn sample_mass_passing(diameters: &[f64], d: f64) -> f64 {
     if total == 0.0 {
         return 0.0;
     }
-    diameters
-        .iter()
-        .filter(|x| **x <= d)
-        .map(|x| x.powi(3))
-        .sum::<f64>()
-        / total
+    diameters.iter().filter(|x| **x <= d).map(|x| x.powi(3)).sum::<f64>() / total
 }
 
 /// Size statistics of a sample, m.
@@ -897,8 +739,7 @@ impl SizeStats {
                     if cum - prev_cum <= 0.0 || x == prev_d {
                         return x;
                     }
-                    return prev_d
-                        + (x - prev_d) * ((q - prev_cum) / (cum - prev_cum)).clamp(0.0, 1.0);
+                    return prev_d + (x - prev_d) * ((q - prev_cum) / (cum - prev_cum)).clamp(0.0, 1.0);
                 }
                 prev_d = x;
                 prev_cum = cum;
@@ -928,25 +769,13 @@ mod tests {
     #[test]
     fn parse_the_command_line_forms() {
         assert_eq!(Psd::parse("mono").unwrap(), Psd::Mono { diameter_m: 1e-4 });
-        assert_eq!(
-            Psd::parse("mono:0.002").unwrap(),
-            Psd::Mono { diameter_m: 0.002 }
-        );
+        assert_eq!(Psd::parse("mono:0.002").unwrap(), Psd::Mono { diameter_m: 0.002 });
         assert_eq!(Psd::parse("porter").unwrap(), Psd::porter());
         assert_eq!(Psd::parse("loguniform:7e-5:4.5e-4").unwrap(), Psd::porter());
-        assert!(matches!(
-            Psd::parse("mass:0.001=1,0.002=3").unwrap(),
-            Psd::Discrete {
-                basis: Basis::Mass,
-                ..
-            }
-        ));
+        assert!(matches!(Psd::parse("mass:0.001=1,0.002=3").unwrap(), Psd::Discrete { basis: Basis::Mass, .. }));
         let e = Psd::parse("uniform:2:1").unwrap_err().to_string();
         assert!(e.contains("d_max") && e.contains("d_min"), "{e}");
-        assert!(Psd::parse("gaussian")
-            .unwrap_err()
-            .to_string()
-            .contains("psd = gaussian"));
+        assert!(Psd::parse("gaussian").unwrap_err().to_string().contains("psd = gaussian"));
     }
 
     #[test]
@@ -967,30 +796,17 @@ mod tests {
     #[test]
     fn sieve_reading_units_and_fines() {
         let psd = Psd::parse_sieve("diameter_mm,passing\n0.1,5\n1,100\n0.5,60\n", "t").unwrap();
-        let Psd::Sieve {
-            diameters_m,
-            passing,
-        } = &psd
-        else {
-            panic!()
-        };
+        let Psd::Sieve { diameters_m, passing } = &psd else { panic!() };
         assert_eq!(diameters_m.len(), 4);
         assert!((diameters_m[0] - 0.05e-3).abs() < 1e-15 && passing[0] == 0.0);
         assert!((psd.mass_passing(0.5e-3) - 0.6).abs() < 1e-12);
-        let err = Psd::parse_sieve("0.1,10\n0.2,5\n0.3,100\n", "t")
-            .unwrap_err()
-            .to_string();
+        let err = Psd::parse_sieve("0.1,10\n0.2,5\n0.3,100\n", "t").unwrap_err().to_string();
         assert!(err.contains("must not decrease"), "{err}");
     }
 
     #[test]
     fn largest_remainder_sums_to_n() {
-        assert_eq!(
-            largest_remainder(&[0.5, 0.25, 0.25], 5)
-                .iter()
-                .sum::<usize>(),
-            5
-        );
+        assert_eq!(largest_remainder(&[0.5, 0.25, 0.25], 5).iter().sum::<usize>(), 5);
         assert_eq!(largest_remainder(&[1.0 / 3.0; 3], 10), vec![4, 3, 3]);
     }
 
@@ -1002,10 +818,6 @@ mod tests {
         let d = Psd::porter().sample(20000, &mut rng);
         let s = SizeStats::of(&d);
         // d50 by mass of a log-uniform: the geometric mean of the bounds.
-        assert!(
-            (s.d50_m / (0.07e-3f64 * 0.45e-3).sqrt() - 1.0).abs() < 0.01,
-            "{}",
-            s.d50_m
-        );
+        assert!((s.d50_m / (0.07e-3f64 * 0.45e-3).sqrt() - 1.0).abs() < 0.01, "{}", s.d50_m);
     }
 }

@@ -59,11 +59,8 @@ pub fn triad_offsets(d: f64, orientation: &UnitQuaternion<f64>) -> [Vec3; 3] {
 
 /// A rotation drawn uniformly (Shoemake's method).
 pub fn random_orientation(rng: &mut impl RngExt) -> UnitQuaternion<f64> {
-    let (u1, u2, u3): (f64, f64, f64) = (
-        rng.random_range(0.0..1.0),
-        rng.random_range(0.0..1.0),
-        rng.random_range(0.0..1.0),
-    );
+    let (u1, u2, u3): (f64, f64, f64) =
+        (rng.random_range(0.0..1.0), rng.random_range(0.0..1.0), rng.random_range(0.0..1.0));
     let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
     let q = Quaternion::new(
         a * (2.0 * PI * u2).sin(),
@@ -79,17 +76,9 @@ pub fn random_orientation(rng: &mut impl RngExt) -> UnitQuaternion<f64> {
 /// consecutive triples; the triples that become triads are drawn at random
 /// and each is given the diameter with the triple's mean volume, so the
 /// mass distribution is kept. Returns bodies in random order.
-pub fn split_into_bodies(
-    diameters_m: &[f64],
-    triad_fraction: f64,
-    rng: &mut impl RngExt,
-) -> Result<Vec<Body>> {
+pub fn split_into_bodies(diameters_m: &[f64], triad_fraction: f64, rng: &mut impl RngExt) -> Result<Vec<Body>> {
     if !(0.0..=1.0).contains(&triad_fraction) {
-        return Err(PackError::invalid(
-            "triad fraction",
-            triad_fraction,
-            "must be in [0, 1]",
-        ));
+        return Err(PackError::invalid("triad fraction", triad_fraction, "must be in [0, 1]"));
     }
     let n = diameters_m.len();
     let triads = ((triad_fraction * n as f64 / 3.0).round() as usize).min(n / 3);
@@ -105,15 +94,9 @@ pub fn split_into_bodies(
     for (t, chunk) in sorted.chunks(3).enumerate() {
         if t < is_triad.len() && is_triad[t] {
             let mean_cube = chunk.iter().map(|d| d.powi(3)).sum::<f64>() / 3.0;
-            bodies.push(Body {
-                radius_m: 0.5 * mean_cube.cbrt(),
-                triad: true,
-            });
+            bodies.push(Body { radius_m: 0.5 * mean_cube.cbrt(), triad: true });
         } else {
-            bodies.extend(chunk.iter().map(|d| Body {
-                radius_m: 0.5 * d,
-                triad: false,
-            }));
+            bodies.extend(chunk.iter().map(|d| Body { radius_m: 0.5 * d, triad: false }));
         }
     }
     bodies.shuffle(rng);
@@ -144,13 +127,7 @@ mod tests {
         let bodies = split_into_bodies(&d, 0.6, &mut rng).unwrap();
         let in_triads: usize = bodies.iter().filter(|b| b.triad).map(|_| 3).sum();
         assert_eq!(bodies.iter().map(Body::sphere_count).sum::<usize>(), 1000);
-        assert!(
-            (in_triads as f64 / 1000.0 - 0.6).abs() <= 1.5 / 1000.0,
-            "{in_triads}"
-        );
-        assert!(split_into_bodies(&d, 1.5, &mut rng)
-            .unwrap_err()
-            .to_string()
-            .contains("triad fraction = 1.5"));
+        assert!((in_triads as f64 / 1000.0 - 0.6).abs() <= 1.5 / 1000.0, "{in_triads}");
+        assert!(split_into_bodies(&d, 1.5, &mut rng).unwrap_err().to_string().contains("triad fraction = 1.5"));
     }
 }

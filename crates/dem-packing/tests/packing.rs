@@ -26,58 +26,29 @@ fn check_expand(container: Container, psd: Psd, n: usize, target: f64) -> Packin
     let spec = PackSpec::new(container, psd, n, target);
     let r = pack(&spec, &mut quiet()).unwrap_or_else(|e| panic!("{}: {e}", container.describe()));
     let s = &r.summary;
-    assert!(
-        (s.porosity - target).abs() <= 0.005,
-        "porosity {} for target {target}",
-        s.porosity
-    );
+    assert!((s.porosity - target).abs() <= 0.005, "porosity {} for target {target}", s.porosity);
     // The summary's porosity is the exact one of the packing written.
     assert!((r.packing.porosity(&container) - s.porosity).abs() < 1e-12);
-    assert!(
-        s.unbalanced_force < 0.01,
-        "unbalanced {}",
-        s.unbalanced_force
-    );
-    assert!(
-        s.mean_overlap_rel <= 0.02,
-        "mean overlap {}",
-        s.mean_overlap_rel
-    );
-    assert!(
-        s.jammed,
-        "not jammed: load-bearing fraction {}",
-        s.load_bearing_fraction
-    );
+    assert!(s.unbalanced_force < 0.01, "unbalanced {}", s.unbalanced_force);
+    assert!(s.mean_overlap_rel <= 0.02, "mean overlap {}", s.mean_overlap_rel);
+    assert!(s.jammed, "not jammed: load-bearing fraction {}", s.load_bearing_fraction);
     assert_eq!(r.packing.len(), n);
     // Nothing escaped through a wall (pressed into it by at most a small overlap).
     let r_max = r.packing.radii.iter().copied().fold(0.0, f64::max);
     for (x, &rad) in r.packing.positions.iter().zip(&r.packing.radii) {
-        assert!(
-            container.contains_sphere(x, rad - 0.1 * r_max),
-            "sphere at {x:?} left the container"
-        );
+        assert!(container.contains_sphere(x, rad - 0.1 * r_max), "sphere at {x:?} left the container");
     }
     r.packing
 }
 
 #[test]
 fn porosity_reached_in_a_box_one_size() {
-    check_expand(
-        Container::cuboid([0.012, 0.012, 0.016]).unwrap(),
-        Psd::parse("mono").unwrap(),
-        400,
-        0.40,
-    );
+    check_expand(Container::cuboid([0.012, 0.012, 0.016]).unwrap(), Psd::parse("mono").unwrap(), 400, 0.40);
 }
 
 #[test]
 fn porosity_reached_in_a_cylinder_one_size() {
-    check_expand(
-        Container::cylinder(0.015, 0.02).unwrap(),
-        Psd::parse("mono").unwrap(),
-        400,
-        0.41,
-    );
+    check_expand(Container::cylinder(0.015, 0.02).unwrap(), Psd::parse("mono").unwrap(), 400, 0.41);
 }
 
 #[test]
@@ -92,12 +63,7 @@ fn porosity_reached_in_a_box_graded() {
 
 #[test]
 fn porosity_reached_in_a_cylinder_graded() {
-    check_expand(
-        Container::cylinder(0.015, 0.02).unwrap(),
-        Psd::parse("uniform:1e-4:2e-4").unwrap(),
-        500,
-        0.39,
-    );
+    check_expand(Container::cylinder(0.015, 0.02).unwrap(), Psd::parse("uniform:1e-4:2e-4").unwrap(), 500, 0.39);
 }
 
 #[test]
@@ -111,32 +77,20 @@ fn sample_follows_a_sieve_curve_by_mass() {
     let d = psd.sample(20000, &mut rng);
     assert!(psd.max_passing_error_points(&d) < 1e-6);
     let few = psd.sample(2000, &mut rng);
-    assert!(
-        psd.max_passing_error_points(&few) > 2.0,
-        "2000 grains cannot follow this curve"
-    );
+    assert!(psd.max_passing_error_points(&few) > 2.0, "2000 grains cannot follow this curve");
     let mut sieves = Vec::new();
     for line in table.lines().skip(1) {
         let (size, pct) = line.split_once(',').unwrap();
         let (size, pct): (f64, f64) = (size.parse::<f64>().unwrap() * 1e-3, pct.parse().unwrap());
         let got = 100.0 * sample_mass_passing(&d, size);
-        assert!(
-            (got - pct).abs() <= 2.0,
-            "at {size} m: {got:.2} % passing, asked {pct} %"
-        );
+        assert!((got - pct).abs() <= 2.0, "at {size} m: {got:.2} % passing, asked {pct} %");
         sieves.push(size);
     }
     // Between the sieves too (the curve is log-linear there).
     for w in sieves.windows(2) {
         let mid = (w[0] * w[1]).sqrt();
-        let (got, want) = (
-            100.0 * sample_mass_passing(&d, mid),
-            100.0 * psd.mass_passing(mid),
-        );
-        assert!(
-            (got - want).abs() <= 2.0,
-            "at {mid} m: {got:.2} % passing, the curve says {want:.2} %"
-        );
+        let (got, want) = (100.0 * sample_mass_passing(&d, mid), 100.0 * psd.mass_passing(mid));
+        assert!((got - want).abs() <= 2.0, "at {mid} m: {got:.2} % passing, the curve says {want:.2} %");
     }
 }
 
@@ -148,14 +102,8 @@ fn sample_follows_log_uniform_and_discrete_mass_fractions() {
     assert!(porter.max_passing_error_points(&d) <= 2.0);
     for k in 0..=8 {
         let size = 0.07e-3 * (0.45f64 / 0.07).powf(k as f64 / 8.0);
-        let (got, want) = (
-            100.0 * sample_mass_passing(&d, size),
-            100.0 * porter.mass_passing(size),
-        );
-        assert!(
-            (got - want).abs() <= 2.0,
-            "porter at {size:e}: {got:.2} vs {want:.2}"
-        );
+        let (got, want) = (100.0 * sample_mass_passing(&d, size), 100.0 * porter.mass_passing(size));
+        assert!((got - want).abs() <= 2.0, "porter at {size:e}: {got:.2} vs {want:.2}");
     }
     // 30 % of the mass in 1 mm grains, 70 % in 2 mm grains: mostly small grains by number.
     let psd = Psd::parse("mass:0.001=0.3,0.002=0.7").unwrap();
@@ -169,24 +117,14 @@ fn sample_follows_log_uniform_and_discrete_mass_fractions() {
 fn assert_no_overlap(p: &Packing) {
     let o = p.overlaps();
     let r_min = p.radii.iter().copied().fold(f64::INFINITY, f64::min);
-    assert!(
-        o.max_rel <= 1e-3,
-        "overlap {} R ({} pairs, R_min {r_min})",
-        o.max_rel,
-        o.pairs
-    );
+    assert!(o.max_rel <= 1e-3, "overlap {} R ({} pairs, R_min {r_min})", o.max_rel, o.pairs);
 }
 
 #[test]
 fn loose_clouds_have_no_overlaps() {
     let mut rng = ChaCha8Rng::seed_from_u64(3);
-    for container in [
-        Container::cuboid([0.02, 0.02, 0.03]).unwrap(),
-        Container::cylinder(0.02, 0.03).unwrap(),
-    ] {
-        let d = Psd::parse("uniform:0.8e-3:1.6e-3")
-            .unwrap()
-            .sample(1500, &mut rng);
+    for container in [Container::cuboid([0.02, 0.02, 0.03]).unwrap(), Container::cylinder(0.02, 0.03).unwrap()] {
+        let d = Psd::parse("uniform:0.8e-3:1.6e-3").unwrap().sample(1500, &mut rng);
         let bodies = split_into_bodies(&d, 0.5, &mut rng).unwrap();
         let p = cloud(&container, &bodies, &mut rng, &CloudOptions::default()).unwrap();
         assert_eq!(p.len(), 1500);
@@ -200,20 +138,9 @@ fn loose_clouds_have_no_overlaps() {
 #[test]
 fn cloud_that_cannot_fit_says_so() {
     let mut rng = ChaCha8Rng::seed_from_u64(3);
-    let bodies = vec![
-        Body {
-            radius_m: 1e-3,
-            triad: false
-        };
-        2000
-    ];
-    let e = cloud(
-        &Container::cuboid([0.02, 0.02, 0.02]).unwrap(),
-        &bodies,
-        &mut rng,
-        &CloudOptions::default(),
-    )
-    .unwrap_err();
+    let bodies = vec![Body { radius_m: 1e-3, triad: false }; 2000];
+    let e = cloud(&Container::cuboid([0.02, 0.02, 0.02]).unwrap(), &bodies, &mut rng, &CloudOptions::default())
+        .unwrap_err();
     assert!(matches!(e, PackError::CloudTooDense { .. }), "{e}");
     assert!(e.to_string().contains("of 2000 grains"), "{e}");
 }
@@ -227,13 +154,7 @@ fn triad_geometry_ok(p: &Packing) {
         for (a, b) in [(0, 1), (1, 2), (0, 2)] {
             assert_eq!(p.radii[m[a]], r);
             let d = (p.positions[m[a]] - p.positions[m[b]]).norm();
-            assert!(
-                (d - 2.0 * r).abs() < 1e-9 * r,
-                "members {} and {} at {d}, diameter {}",
-                m[a],
-                m[b],
-                2.0 * r
-            );
+            assert!((d - 2.0 * r).abs() < 1e-9 * r, "members {} and {} at {d}, diameter {}", m[a], m[b], 2.0 * r);
         }
     }
 }
@@ -244,12 +165,7 @@ fn triads_keep_their_geometry_and_fraction_in_a_cloud() {
         let spec = PackSpec {
             method: Method::Cloud,
             triad_fraction: f,
-            ..PackSpec::new(
-                Container::cuboid([0.04, 0.04, 0.06]).unwrap(),
-                Psd::Mono { diameter_m: 2e-3 },
-                900,
-                0.8,
-            )
+            ..PackSpec::new(Container::cuboid([0.04, 0.04, 0.06]).unwrap(), Psd::Mono { diameter_m: 2e-3 }, 900, 0.8)
         };
         let mut spec = spec;
         spec.scale_sizes = false;
@@ -276,16 +192,8 @@ fn gravity_deposition_of_triads_settles_in_the_container() {
     let r = pack(&spec, &mut quiet()).unwrap();
     let s = &r.summary;
     assert!(s.unbalanced_force < 0.01);
-    assert!(
-        s.bed_height_m > 0.004 && s.bed_height_m < 0.03,
-        "bed {}",
-        s.bed_height_m
-    );
-    assert!(
-        s.porosity > 0.3 && s.porosity < 0.6,
-        "porosity {}",
-        s.porosity
-    );
+    assert!(s.bed_height_m > 0.004 && s.bed_height_m < 0.03, "bed {}", s.bed_height_m);
+    assert!(s.porosity > 0.3 && s.porosity < 0.6, "porosity {}", s.porosity);
     assert!(s.max_overlap_rel < 0.05, "overlap {}", s.max_overlap_rel);
     triad_geometry_ok(&r.packing);
     for (x, rad) in r.packing.positions.iter().zip(&r.packing.radii) {
@@ -296,19 +204,12 @@ fn gravity_deposition_of_triads_settles_in_the_container() {
 #[test]
 fn same_seed_same_packing_other_seed_other_packing() {
     let make = |seed: u64| {
-        let mut spec = PackSpec::new(
-            Container::cylinder(0.012, 0.016).unwrap(),
-            Psd::parse("mono").unwrap(),
-            250,
-            0.42,
-        );
+        let mut spec =
+            PackSpec::new(Container::cylinder(0.012, 0.016).unwrap(), Psd::parse("mono").unwrap(), 250, 0.42);
         spec.seed = seed;
         let r = pack(&spec, &mut quiet()).unwrap();
         static RUN: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
-        let dir = scratch(&format!(
-            "seed{seed}-{}",
-            RUN.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
-        ));
+        let dir = scratch(&format!("seed{seed}-{}", RUN.fetch_add(1, std::sync::atomic::Ordering::Relaxed)));
         r.write(&dir).unwrap();
         let csv = std::fs::read(dir.join("packing.csv")).unwrap();
         let json: serde_json::Value =
@@ -325,10 +226,7 @@ fn same_seed_same_packing_other_seed_other_packing() {
         ] {
             assert!(json.get(key).is_some(), "summary.json lacks {key}");
         }
-        assert_eq!(
-            read_packing_csv(&dir.join("packing.csv")).unwrap(),
-            r.packing
-        );
+        assert_eq!(read_packing_csv(&dir.join("packing.csv")).unwrap(), r.packing);
         csv
     };
     let (a, b, c) = (make(7), make(7), make(8));
@@ -338,43 +236,20 @@ fn same_seed_same_packing_other_seed_other_packing() {
 
 #[test]
 fn unreachable_porosity_is_refused_with_the_closest_value() {
-    let spec = PackSpec::new(
-        Container::cuboid([0.012, 0.012, 0.016]).unwrap(),
-        Psd::parse("mono").unwrap(),
-        300,
-        0.30,
-    );
+    let spec = PackSpec::new(Container::cuboid([0.012, 0.012, 0.016]).unwrap(), Psd::parse("mono").unwrap(), 300, 0.30);
     let e = pack(&spec, &mut quiet()).unwrap_err();
-    let PackError::Unreachable {
-        target,
-        closest,
-        closest_mean_overlap_rel,
-        limit,
-        ..
-    } = &e
-    else {
-        panic!("{e}")
-    };
+    let PackError::Unreachable { target, closest, closest_mean_overlap_rel, limit, .. } = &e else { panic!("{e}") };
     assert_eq!(*target, 0.30);
     assert!(*closest > 0.33 && *closest < 0.45, "{e}");
     assert!(*closest_mean_overlap_rel <= *limit, "{e}");
     let msg = e.to_string();
-    assert!(
-        msg.contains("porosity = 0.3000 cannot be reached")
-            && msg.contains("closest porosity reached"),
-        "{msg}"
-    );
+    assert!(msg.contains("porosity = 0.3000 cannot be reached") && msg.contains("closest porosity reached"), "{msg}");
 }
 
 #[test]
 fn bad_inputs_name_the_parameter() {
     let c = Container::cylinder(0.01, 0.01).unwrap();
-    let e = pack(
-        &PackSpec::new(c, Psd::parse("mono").unwrap(), 100, 1.3),
-        &mut quiet(),
-    )
-    .unwrap_err()
-    .to_string();
+    let e = pack(&PackSpec::new(c, Psd::parse("mono").unwrap(), 100, 1.3), &mut quiet()).unwrap_err().to_string();
     assert!(e.starts_with("porosity = 1.3"), "{e}");
     let e = Container::cylinder(-1.0, 0.01).unwrap_err().to_string();
     assert!(e.contains("cylinder diameter = -1"), "{e}");

@@ -6,9 +6,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{
-    check_size, cmap, draw_colorbar, draw_note, ensure_font, plot_err, PlotOptions, FAMILY,
-};
+use super::{check_size, cmap, draw_colorbar, draw_note, ensure_font, plot_err, PlotOptions, FAMILY};
 use crate::crack_map::{CrackMap, DistanceMeasure};
 use crate::error::AnalysisError;
 
@@ -19,11 +17,7 @@ use crate::error::AnalysisError;
 /// right, with the separation threshold marked. Pairs that
 /// cross the θ = 0 seam are split at the seam. The image height is adapted
 /// to the aspect of the unrolled surface.
-pub fn plot_crack_map(
-    path: impl AsRef<Path>,
-    map: &CrackMap,
-    opts: &PlotOptions,
-) -> Result<(), AnalysisError> {
+pub fn plot_crack_map(path: impl AsRef<Path>, map: &CrackMap, opts: &PlotOptions) -> Result<(), AnalysisError> {
     let path = path.as_ref();
     ensure_font();
     let mm = 1e3;
@@ -93,11 +87,7 @@ pub fn plot_crack_map(
             return vec![[a, b]];
         }
         let edge = if b.0 >= c { c } else { 0.0 };
-        let f = if (b.0 - a.0).abs() > 0.0 {
-            (edge - a.0) / (b.0 - a.0)
-        } else {
-            0.0
-        };
+        let f = if (b.0 - a.0).abs() > 0.0 { (edge - a.0) / (b.0 - a.0) } else { 0.0 };
         let zc = a.1 + f * (b.1 - a.1);
         let other = if edge == c { 0.0 } else { c };
         let shift = if edge == c { -c } else { c };
@@ -114,10 +104,7 @@ pub fn plot_crack_map(
         let width = if s.separated { 4 } else { 2 };
         for p in pieces(s) {
             chart
-                .draw_series(LineSeries::new(
-                    p,
-                    ShapeStyle::from(&col).stroke_width(width),
-                ))
+                .draw_series(LineSeries::new(p, ShapeStyle::from(&col).stroke_width(width)))
                 .map_err(|e| plot_err(path, e))?;
         }
     }
@@ -125,14 +112,8 @@ pub fn plot_crack_map(
         DistanceMeasure::CentreDistance => "distance (mm)",
         DistanceMeasure::Gap => "gap (mm)",
     };
-    draw_colorbar(
-        &bar,
-        map.color_min * mm,
-        map.color_max * mm,
-        label,
-        Some((map.threshold * mm, "separation")),
-    )
-    .map_err(|e| plot_err(path, e))?;
+    draw_colorbar(&bar, map.color_min * mm, map.color_max * mm, label, Some((map.threshold * mm, "separation")))
+        .map_err(|e| plot_err(path, e))?;
     root.present().map_err(|e| plot_err(path, e))?;
     Ok(())
 }

@@ -43,10 +43,7 @@ pub fn plot_heap_profiles(
     }
     let root = BitMapBackend::new(path, (opts.width, opts.height)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
-    let title = opts
-        .title
-        .clone()
-        .unwrap_or_else(|| "Heap profile h(r) and fit H·(1 − (r/R)ⁿ)".to_string());
+    let title = opts.title.clone().unwrap_or_else(|| "Heap profile h(r) and fit H·(1 − (r/R)ⁿ)".to_string());
     let mut chart = ChartBuilder::on(&root)
         .margin(20)
         .caption(title, (FAMILY, 24))
@@ -70,36 +67,16 @@ pub fn plot_heap_profiles(
         let col = palette(k);
         let rb = p.base_radius;
         chart
-            .draw_series(
-                p.bins
-                    .iter()
-                    .filter(|b| b.count > 0 && b.r.is_finite() && b.h.is_finite())
-                    .map(|b| {
-                        let style = if b.r <= rb {
-                            col.filled()
-                        } else {
-                            ShapeStyle::from(&col).stroke_width(1)
-                        };
-                        Circle::new((b.r * mm, b.h * mm), 4, style)
-                    }),
-            )
+            .draw_series(p.bins.iter().filter(|b| b.count > 0 && b.r.is_finite() && b.h.is_finite()).map(|b| {
+                let style = if b.r <= rb { col.filled() } else { ShapeStyle::from(&col).stroke_width(1) };
+                Circle::new((b.r * mm, b.h * mm), 4, style)
+            }))
             .map_err(|e| plot_err(path, e))?;
-        let cone = p.cone.as_ref().map_or("cone –".to_string(), |c| {
-            format!("cone {:.1}°", c.angle_deg)
-        });
+        let cone = p.cone.as_ref().map_or("cone –".to_string(), |c| format!("cone {:.1}°", c.angle_deg));
         let fit = p.power_law.as_ref().map_or("fit failed".to_string(), |f| {
-            format!(
-                "n = {:.2}, R = {:.1} mm, R² = {:.3}",
-                f.exponent,
-                f.radius * mm,
-                f.r_squared
-            )
+            format!("n = {:.2}, R = {:.1} mm, R² = {:.3}", f.exponent, f.radius * mm, f.r_squared)
         });
-        let legend = format!(
-            "{label}: H = {:.1} mm, R_b = {:.1} mm, {cone}, {fit}",
-            p.height * mm,
-            rb * mm
-        );
+        let legend = format!("{label}: H = {:.1} mm, R_b = {:.1} mm, {cone}, {fit}", p.height * mm, rb * mm);
         if let Some(f) = &p.power_law {
             let rr = f.radius.min(1.05 * rmax / mm).max(0.0);
             let pts: Vec<(f64, f64)> = (0..=200)
@@ -113,10 +90,7 @@ pub fn plot_heap_profiles(
                 .map_err(|e| plot_err(path, e))?
                 .label(legend)
                 .legend(move |(x, y)| {
-                    PathElement::new(
-                        vec![(x, y), (x + 20, y)],
-                        ShapeStyle::from(&col).stroke_width(3),
-                    )
+                    PathElement::new(vec![(x, y), (x + 20, y)], ShapeStyle::from(&col).stroke_width(3))
                 });
         } else {
             chart
@@ -127,11 +101,7 @@ pub fn plot_heap_profiles(
         }
         if let Some(c) = &p.cone {
             let (a, b) = (c.line.slope, c.line.intercept);
-            let r_end = if a < 0.0 {
-                (-b / a).min(1.05 * rmax / mm)
-            } else {
-                rb
-            };
+            let r_end = if a < 0.0 { (-b / a).min(1.05 * rmax / mm) } else { rb };
             chart
                 .draw_series(DashedLineSeries::new(
                     [(0.0, b * mm), (r_end * mm, (a * r_end + b) * mm)],
@@ -143,10 +113,7 @@ pub fn plot_heap_profiles(
         }
         let tick = 0.06 * hmax;
         chart
-            .draw_series(LineSeries::new(
-                [(rb * mm, 0.0), (rb * mm, tick)],
-                ShapeStyle::from(&col).stroke_width(3),
-            ))
+            .draw_series(LineSeries::new([(rb * mm, 0.0), (rb * mm, tick)], ShapeStyle::from(&col).stroke_width(3)))
             .map_err(|e| plot_err(path, e))?;
     }
     if !profiles.is_empty() {

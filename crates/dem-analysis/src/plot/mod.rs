@@ -37,12 +37,7 @@ pub(crate) const FAMILY: &str = "sans-serif";
 /// Registers the embedded font with plotters (idempotent, thread-safe).
 pub(crate) fn ensure_font() {
     REGISTER.call_once(|| {
-        for style in [
-            FontStyle::Normal,
-            FontStyle::Bold,
-            FontStyle::Italic,
-            FontStyle::Oblique,
-        ] {
+        for style in [FontStyle::Normal, FontStyle::Bold, FontStyle::Italic, FontStyle::Oblique] {
             // The bytes are a valid TrueType font checked by the tests; a
             // failure would only lose text, so it is ignored here.
             let _ = register_font(FAMILY, style, FONT);
@@ -64,11 +59,7 @@ pub struct PlotOptions {
 
 impl Default for PlotOptions {
     fn default() -> Self {
-        Self {
-            width: 1200,
-            height: 800,
-            title: None,
-        }
+        Self { width: 1200, height: 800, title: None }
     }
 }
 
@@ -104,10 +95,7 @@ pub(crate) fn palette(k: usize) -> RGBColor {
 }
 
 pub(crate) fn plot_err(path: &Path, e: impl std::fmt::Display) -> AnalysisError {
-    AnalysisError::Plot {
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    }
+    AnalysisError::Plot { path: path.display().to_string(), reason: e.to_string() }
 }
 
 pub(crate) fn check_size(path: &Path, w: u32, h: u32) -> Result<(), AnalysisError> {
@@ -131,17 +119,9 @@ pub(crate) fn draw_colorbar<DB: DrawingBackend>(
     label: &str,
     marker: Option<(f64, &str)>,
 ) -> Result<(), String> {
-    let (lo, hi) = if vmax > vmin {
-        (vmin, vmax)
-    } else {
-        (vmin, vmin + 1.0)
-    };
+    let (lo, hi) = if vmax > vmin { (vmin, vmax) } else { (vmin, vmin + 1.0) };
     let step = (hi - lo) / 8.0;
-    let decimals = if step > 0.0 {
-        (-(step.log10().floor()) as i32).clamp(0, 12) as usize
-    } else {
-        3
-    };
+    let decimals = if step > 0.0 { (-(step.log10().floor()) as i32).clamp(0, 12) as usize } else { 3 };
     let mut chart = ChartBuilder::on(area)
         .margin_top(40)
         .margin_bottom(60)
@@ -171,36 +151,20 @@ pub(crate) fn draw_colorbar<DB: DrawingBackend>(
         .draw_series((0..steps).map(|k| {
             let a = lo + (hi - lo) * k as f64 / steps as f64;
             let b = lo + (hi - lo) * (k + 1) as f64 / steps as f64;
-            Rectangle::new(
-                [(0.0, a), (1.0, b)],
-                cmap((k as f64 + 0.5) / steps as f64).filled(),
-            )
+            Rectangle::new([(0.0, a), (1.0, b)], cmap((k as f64 + 0.5) / steps as f64).filled())
         }))
         .map_err(|e| e.to_string())?;
     if let Some((v, text)) = marker {
         if v.is_finite() && v >= lo && v <= hi {
             chart
-                .draw_series([PathElement::new(
-                    vec![(0.0, v), (1.0, v)],
-                    ShapeStyle::from(&BLACK).stroke_width(3),
-                )])
+                .draw_series([PathElement::new(vec![(0.0, v), (1.0, v)], ShapeStyle::from(&BLACK).stroke_width(3))])
                 .map_err(|e| e.to_string())?;
             // Label on a white box just above the line (below it at the top).
             let hbox = 0.04 * (hi - lo);
-            let (b0, b1) = if v + hbox <= hi {
-                (v, v + hbox)
-            } else {
-                (v - hbox, v)
-            };
+            let (b0, b1) = if v + hbox <= hi { (v, v + hbox) } else { (v - hbox, v) };
+            chart.draw_series([Rectangle::new([(0.03, b0), (0.97, b1)], WHITE.filled())]).map_err(|e| e.to_string())?;
             chart
-                .draw_series([Rectangle::new([(0.03, b0), (0.97, b1)], WHITE.filled())])
-                .map_err(|e| e.to_string())?;
-            chart
-                .draw_series([Text::new(
-                    text.to_string(),
-                    (0.08, b1),
-                    (FAMILY, 14).into_font().color(&BLACK),
-                )])
+                .draw_series([Text::new(text.to_string(), (0.08, b1), (FAMILY, 14).into_font().color(&BLACK))])
                 .map_err(|e| e.to_string())?;
         }
     }
@@ -260,17 +224,11 @@ pub(crate) fn text_width(text: &str, size: f64) -> f64 {
 }
 
 /// Draws a centred note (e.g. "no data") on an area.
-pub(crate) fn draw_note<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    text: &str,
-) -> Result<(), String> {
+pub(crate) fn draw_note<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, text: &str) -> Result<(), String> {
     let (w, h) = area.dim_in_pixel();
     area.draw(&Text::new(
         text.to_string(),
-        (
-            w as i32 / 2 - 8 * text.chars().count() as i32 / 2,
-            h as i32 / 2,
-        ),
+        (w as i32 / 2 - 8 * text.chars().count() as i32 / 2, h as i32 / 2),
         (FAMILY, 22).into_font().color(&BLACK),
     ))
     .map_err(|e| e.to_string())

@@ -45,10 +45,7 @@ pub fn plot_pile(
     let pad = 0.03 * (xhi - xlo);
     let (mut x0, mut x1) = (xlo - pad, xhi + pad);
     let zlo = profile.floor_z * mm;
-    let (mut z0, mut z1) = (
-        zlo - 0.05 * profile.height * mm,
-        zlo + 1.25 * profile.height * mm,
-    );
+    let (mut z0, mut z1) = (zlo - 0.05 * profile.height * mm, zlo + 1.25 * profile.height * mm);
     if !(z1 > z0) {
         z0 = zlo - 1.0;
         z1 = zlo + 1.0;
@@ -76,18 +73,13 @@ pub fn plot_pile(
 
     let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
-    let angle = |f: &Option<FlankFit>| {
-        f.as_ref()
-            .map_or("–".to_string(), |f| format!("{:.1}°", f.angle_deg))
-    };
+    let angle = |f: &Option<FlankFit>| f.as_ref().map_or("–".to_string(), |f| format!("{:.1}°", f.angle_deg));
     let title = opts.title.clone().unwrap_or_else(|| {
         format!(
             "Angle of repose: left {}, right {}, mean {}   (H = {:.1} mm)",
             angle(&profile.left),
             angle(&profile.right),
-            profile
-                .mean_angle_deg
-                .map_or("–".to_string(), |a| format!("{a:.1}°")),
+            profile.mean_angle_deg.map_or("–".to_string(), |a| format!("{a:.1}°")),
             profile.height * mm
         )
     });
@@ -112,34 +104,22 @@ pub fn plot_pile(
     let grain_edge = RGBColor(120, 120, 130);
     chart
         .draw_series(
-            positions
-                .iter()
-                .zip(radii)
-                .filter(|(p, r)| p[0].is_finite() && p[2].is_finite() && r.is_finite())
-                .map(|(p, r)| {
+            positions.iter().zip(radii).filter(|(p, r)| p[0].is_finite() && p[2].is_finite() && r.is_finite()).map(
+                |(p, r)| {
                     let rad = ((r * mm * px_per_mm).round() as i32).max(1);
-                    Circle::new(
-                        (p[0] * mm, p[2] * mm),
-                        rad,
-                        ShapeStyle::from(&grain_fill).filled(),
-                    )
-                }),
+                    Circle::new((p[0] * mm, p[2] * mm), rad, ShapeStyle::from(&grain_fill).filled())
+                },
+            ),
         )
         .map_err(|e| plot_err(path, e))?;
     chart
         .draw_series(
-            positions
-                .iter()
-                .zip(radii)
-                .filter(|(p, r)| p[0].is_finite() && p[2].is_finite() && r.is_finite())
-                .map(|(p, r)| {
+            positions.iter().zip(radii).filter(|(p, r)| p[0].is_finite() && p[2].is_finite() && r.is_finite()).map(
+                |(p, r)| {
                     let rad = ((r * mm * px_per_mm).round() as i32).max(1);
-                    Circle::new(
-                        (p[0] * mm, p[2] * mm),
-                        rad,
-                        ShapeStyle::from(&grain_edge).stroke_width(1),
-                    )
-                }),
+                    Circle::new((p[0] * mm, p[2] * mm), rad, ShapeStyle::from(&grain_edge).stroke_width(1))
+                },
+            ),
         )
         .map_err(|e| plot_err(path, e))?;
     // Surface.
@@ -164,21 +144,14 @@ pub fn plot_pile(
         let Some(f) = flank else { continue };
         let col = palette(if k == 0 { 0 } else { 1 });
         chart
-            .draw_series(
-                f.points
-                    .iter()
-                    .map(|p| Circle::new((p[0] * mm, p[1] * mm), 4, col.filled())),
-            )
+            .draw_series(f.points.iter().map(|p| Circle::new((p[0] * mm, p[1] * mm), 4, col.filled())))
             .map_err(|e| plot_err(path, e))?;
         // Line from the floor to the peak height.
         let a = f.line.slope;
         let b = f.line.intercept;
         let (za, zb) = (profile.floor_z, profile.peak_z);
         let pts = if a.abs() > 1e-12 {
-            vec![
-                (((za - b) / a) * mm, za * mm),
-                (((zb - b) / a) * mm, zb * mm),
-            ]
+            vec![(((za - b) / a) * mm, za * mm), (((zb - b) / a) * mm, zb * mm)]
         } else {
             vec![(x0, b * mm), (x1, b * mm)]
         };
@@ -190,12 +163,7 @@ pub fn plot_pile(
                 "{name} fit: {:.1}°  (slope {:.3}, R² = {:.3}, {} points)",
                 f.angle_deg, f.line.slope, f.line.r_squared, f.line.n_points
             ))
-            .legend(move |(x, y)| {
-                PathElement::new(
-                    vec![(x, y), (x + 20, y)],
-                    ShapeStyle::from(&col).stroke_width(3),
-                )
-            });
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], ShapeStyle::from(&col).stroke_width(3)));
     }
     chart
         .configure_series_labels()

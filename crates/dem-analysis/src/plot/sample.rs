@@ -5,9 +5,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{
-    check_size, cmap, draw_colorbar, ensure_font, plot_err, text_width, PlotOptions, FAMILY,
-};
+use super::{check_size, cmap, draw_colorbar, ensure_font, plot_err, text_width, PlotOptions, FAMILY};
 use crate::error::{check_finite3, check_len, AnalysisError, Result};
 
 /// How to project the sample.
@@ -69,9 +67,7 @@ pub fn displacement_magnitudes(initial: &[[f64; 3]], current: &[[f64; 3]]) -> Re
     Ok(initial
         .iter()
         .zip(current)
-        .map(|(a, b)| {
-            ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-        })
+        .map(|(a, b)| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt())
         .collect())
 }
 
@@ -94,23 +90,13 @@ pub fn plot_failed_sample(
     let mm = 1e3;
     let (hx, dx) = if view.along_x { (1, 0) } else { (0, 1) };
     let mut idx: Vec<usize> = (0..positions.len())
-        .filter(|&i| {
-            positions[i].iter().all(|v| v.is_finite()) && radii[i].is_finite() && radii[i] >= 0.0
-        })
-        .filter(|&i| {
-            view.depth_range
-                .is_none_or(|[a, b]| positions[i][dx] >= a && positions[i][dx] <= b)
-        })
+        .filter(|&i| positions[i].iter().all(|v| v.is_finite()) && radii[i].is_finite() && radii[i] >= 0.0)
+        .filter(|&i| view.depth_range.is_none_or(|[a, b]| positions[i][dx] >= a && positions[i][dx] <= b))
         .collect();
     // Far grains first (the viewer looks from −depth towards +depth: grains
     // with small depth are nearest and drawn last).
     idx.sort_by(|&i, &j| positions[j][dx].total_cmp(&positions[i][dx]));
-    let (mut x0, mut x1, mut z0, mut z1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
+    let (mut x0, mut x1, mut z0, mut z1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     for &i in &idx {
         let p = positions[i];
         x0 = x0.min((p[hx] - radii[i]) * mm);
@@ -123,11 +109,7 @@ pub fn plot_failed_sample(
     }
     let (px, pz) = (0.05 * (x1 - x0), 0.03 * (z1 - z0));
     let (mut x0, mut x1, z0, z1) = (x0 - px, x1 + px, z0 - pz, z1 + pz);
-    let shown: Vec<f64> = idx
-        .iter()
-        .map(|&i| values[i] * view.value_scale)
-        .filter(|v| v.is_finite())
-        .collect();
+    let shown: Vec<f64> = idx.iter().map(|&i| values[i] * view.value_scale).filter(|v| v.is_finite()).collect();
     let (vmin, vmax) = match view.range {
         Some([a, b]) if a.is_finite() && b.is_finite() && b > a => (a, b),
         _ => {
@@ -146,10 +128,7 @@ pub fn plot_failed_sample(
     let (left, bottom, top, margin) = (70u32, 55u32, 60u32, 15u32);
     let h = opts.height;
     let plot_h = h.saturating_sub(bottom + top + 2 * margin).max(50) as f64;
-    let title = opts
-        .title
-        .clone()
-        .unwrap_or_else(|| "Failed sample (side view)".to_string());
+    let title = opts.title.clone().unwrap_or_else(|| "Failed sample (side view)".to_string());
     let mut plot_w = (plot_h * (x1 - x0) / (z1 - z0)).min(3000.0);
     // Wide enough for the title: widen the x range to keep equal scales.
     // The title is centred over the main area (plot + y labels + margins).
@@ -187,20 +166,12 @@ pub fn plot_failed_sample(
     for &i in &idx {
         let p = positions[i];
         let v = values[i] * view.value_scale;
-        let col = if v.is_finite() {
-            cmap((v - vmin) / span)
-        } else {
-            RGBColor(150, 150, 150)
-        };
+        let col = if v.is_finite() { cmap((v - vmin) / span) } else { RGBColor(150, 150, 150) };
         let rad = ((radii[i] * mm * px_per_mm).round() as i32).max(1);
         chart
             .draw_series([
                 Circle::new((p[hx] * mm, p[2] * mm), rad, col.filled()),
-                Circle::new(
-                    (p[hx] * mm, p[2] * mm),
-                    rad,
-                    ShapeStyle::from(&RGBColor(60, 60, 60)).stroke_width(1),
-                ),
+                Circle::new((p[hx] * mm, p[2] * mm), rad, ShapeStyle::from(&RGBColor(60, 60, 60)).stroke_width(1)),
             ])
             .map_err(|e| plot_err(path, e))?;
     }

@@ -5,9 +5,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{
-    check_size, draw_note, ensure_font, palette, plot_err, pressure_unit, sig, PlotOptions, FAMILY,
-};
+use super::{check_size, draw_note, ensure_font, palette, plot_err, pressure_unit, sig, PlotOptions, FAMILY};
 use crate::error::{check_len, AnalysisError};
 use crate::stress_strain::StressStrainSummary;
 
@@ -41,15 +39,9 @@ pub fn plot_stress_strain(
     }
     ensure_font();
     let finite = |c: &StressStrainCurve<'_>| -> Vec<(f64, f64)> {
-        c.strain
-            .iter()
-            .zip(c.stress)
-            .filter(|(e, s)| e.is_finite() && s.is_finite())
-            .map(|(e, s)| (*e, *s))
-            .collect()
+        c.strain.iter().zip(c.stress).filter(|(e, s)| e.is_finite() && s.is_finite()).map(|(e, s)| (*e, *s)).collect()
     };
-    let (mut emin, mut emax, mut smin, mut smax) =
-        (f64::INFINITY, f64::NEG_INFINITY, 0.0f64, 0.0f64);
+    let (mut emin, mut emax, mut smin, mut smax) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64, 0.0f64);
     for c in curves {
         for (e, s) in finite(c) {
             emin = emin.min(e);
@@ -69,17 +61,14 @@ pub fn plot_stress_strain(
     let pct = 100.0;
     let root = BitMapBackend::new(path, (opts.width, opts.height)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
-    let title =
-        opts.title
-            .clone()
-            .unwrap_or_else(|| match curves.first().and_then(|c| c.summary) {
-                Some(s) => format!(
-                    "Unconfined compression: peak {} {unit} at ε = {}%",
-                    sig(s.peak_stress / div, 4),
-                    sig(s.strain_at_peak * pct, 3)
-                ),
-                None => "Unconfined compression".to_string(),
-            });
+    let title = opts.title.clone().unwrap_or_else(|| match curves.first().and_then(|c| c.summary) {
+        Some(s) => format!(
+            "Unconfined compression: peak {} {unit} at ε = {}%",
+            sig(s.peak_stress / div, 4),
+            sig(s.strain_at_peak * pct, 3)
+        ),
+        None => "Unconfined compression".to_string(),
+    });
     let span = emax - emin;
     let mut chart = ChartBuilder::on(&root)
         .margin(20)
@@ -105,10 +94,7 @@ pub fn plot_stress_strain(
     }
     for (k, c) in curves.iter().enumerate() {
         let col = palette(k);
-        let pts: Vec<(f64, f64)> = finite(c)
-            .into_iter()
-            .map(|(e, s)| (e * pct, s / div))
-            .collect();
+        let pts: Vec<(f64, f64)> = finite(c).into_iter().map(|(e, s)| (e * pct, s / div)).collect();
         let label = match c.summary {
             Some(s) => {
                 let m = s.modulus.map_or("E₀ –".to_string(), |m| {
@@ -128,12 +114,7 @@ pub fn plot_stress_strain(
             .draw_series(LineSeries::new(pts, ShapeStyle::from(&col).stroke_width(2)))
             .map_err(|e| plot_err(path, e))?
             .label(label)
-            .legend(move |(x, y)| {
-                PathElement::new(
-                    vec![(x, y), (x + 20, y)],
-                    ShapeStyle::from(&col).stroke_width(3),
-                )
-            });
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], ShapeStyle::from(&col).stroke_width(3)));
         let Some(s) = c.summary else { continue };
         if s.peak_index >= c.strain.len() {
             continue;
@@ -163,22 +144,14 @@ pub fn plot_stress_strain(
             .map_err(|e| plot_err(path, e))?;
         chart
             .draw_series([Text::new(
-                format!(
-                    "peak {} {unit}, ε = {}%",
-                    sig(s.peak_stress / div, 4),
-                    sig(s.strain_at_peak * pct, 3)
-                ),
+                format!("peak {} {unit}, ε = {}%", sig(s.peak_stress / div, 4), sig(s.strain_at_peak * pct, 3)),
                 (peak.0 + 0.01 * span * pct, peak.1 + 0.06 * smax / div),
                 (FAMILY, 17).into_font().color(&BLACK),
             )])
             .map_err(|e| plot_err(path, e))?;
         if let (Some(de), Some(ds)) = (s.drop_strain, s.drop_stress) {
             chart
-                .draw_series([Cross::new(
-                    (de * pct, ds / div),
-                    8,
-                    ShapeStyle::from(&col).stroke_width(3),
-                )])
+                .draw_series([Cross::new((de * pct, ds / div), 8, ShapeStyle::from(&col).stroke_width(3))])
                 .map_err(|e| plot_err(path, e))?;
             chart
                 .draw_series([Text::new(

@@ -47,11 +47,7 @@ fn crc32(data: &[u8]) -> u32 {
     for &b in data {
         crc ^= b as u32;
         for _ in 0..8 {
-            crc = if crc & 1 != 0 {
-                (crc >> 1) ^ 0xEDB8_8320
-            } else {
-                crc >> 1
-            };
+            crc = if crc & 1 != 0 { (crc >> 1) ^ 0xEDB8_8320 } else { crc >> 1 };
         }
     }
     !crc
@@ -62,18 +58,8 @@ fn crc32(data: &[u8]) -> u32 {
 /// returns (width, height).
 pub fn check_png(path: &Path, min_w: u32, min_h: u32) -> (u32, u32) {
     let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    assert!(
-        bytes.len() > 1000,
-        "{}: only {} bytes",
-        path.display(),
-        bytes.len()
-    );
-    assert_eq!(
-        &bytes[..8],
-        b"\x89PNG\r\n\x1a\n",
-        "{}: bad signature",
-        path.display()
-    );
+    assert!(bytes.len() > 1000, "{}: only {} bytes", path.display(), bytes.len());
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}: bad signature", path.display());
     let mut pos = 8;
     let mut first = true;
     let mut dims = (0, 0);
@@ -82,11 +68,7 @@ pub fn check_png(path: &Path, min_w: u32, min_h: u32) -> (u32, u32) {
     while pos + 12 <= bytes.len() {
         let len = u32::from_be_bytes(bytes[pos..pos + 4].try_into().unwrap()) as usize;
         let kind: [u8; 4] = bytes[pos + 4..pos + 8].try_into().unwrap();
-        assert!(
-            pos + 12 + len <= bytes.len(),
-            "{}: truncated chunk",
-            path.display()
-        );
+        assert!(pos + 12 + len <= bytes.len(), "{}: truncated chunk", path.display());
         let data = &bytes[pos + 8..pos + 8 + len];
         let crc = u32::from_be_bytes(bytes[pos + 8 + len..pos + 12 + len].try_into().unwrap());
         assert_eq!(
@@ -110,13 +92,7 @@ pub fn check_png(path: &Path, min_w: u32, min_h: u32) -> (u32, u32) {
     }
     assert!(idat, "{}: no IDAT", path.display());
     assert_eq!(&last, b"IEND", "{}: last chunk not IEND", path.display());
-    assert!(
-        dims.0 >= min_w && dims.1 >= min_h,
-        "{}: {}x{} too small",
-        path.display(),
-        dims.0,
-        dims.1
-    );
+    assert!(dims.0 >= min_w && dims.1 >= min_h, "{}: {}x{} too small", path.display(), dims.0, dims.1);
     dims
 }
 
@@ -140,11 +116,7 @@ pub fn synthetic_pile(
     let mut pos = Vec::new();
     while pos.len() < n {
         let x = rng.range(x0, x1);
-        let surf = if x < xp {
-            h - tl * (xp - x)
-        } else {
-            h - tr * (x - xp)
-        };
+        let surf = if x < xp { h - tl * (xp - x) } else { h - tr * (x - xp) };
         // Under the surface, or on the floor where it is lower than a grain.
         let z = if surf < 2.0 * r { r } else { rng.range(r, h) };
         if z + r <= surf.max(2.0 * r) {

@@ -150,12 +150,14 @@ pub fn run(args: &CaseArgs, triad_fraction: Option<f64>) -> Result<HeapSummary, 
 
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
     let diameters = vec![cfg.diameter_m; cfg.particles];
-    let bodies = split_into_bodies(&diameters, cfg.triad_fraction, &mut rng).map_err(|e| CliError::Message(format!("heap: {e}")))?;
+    let bodies = split_into_bodies(&diameters, cfg.triad_fraction, &mut rng)
+        .map_err(|e| CliError::Message(format!("heap: {e}")))?;
     let pan = Container::Box { min: [0.0; 3], max: [side, side, height] };
     let packing = cloud(&pan, &bodies, &mut rng, &CloudOptions::default())
         .map_err(|e| CliError::Message(format!("heap: cannot place the grains in the pan: {e}")))?;
 
-    let mut world = World::new(CohesiveFrictional::default(), Settings { damping: cfg.run.damping, ..Settings::default() });
+    let mut world =
+        World::new(CohesiveFrictional::default(), Settings { damping: cfg.run.damping, ..Settings::default() });
     let grain = world.add_material(cfg.material.material("grain", cfg.material.friction))?;
     let wall_mu = cfg.wall_friction_angle_deg.to_radians().tan();
     let wall_material = world.add_material(cfg.material.material("wall", wall_mu))?;
@@ -163,7 +165,9 @@ pub fn run(args: &CaseArgs, triad_fraction: Option<f64>) -> Result<HeapSummary, 
     let floor = WallShape::Plane { point: Vec3::new(0.5 * side, 0.5 * side, 0.0), normal: Vec3::z(), bounds: None };
     world.add_wall(Wall::new("floor", floor, wall_material))?;
     let mut sides = Vec::new();
-    for (name, axis, at, sign) in [("x0", 0, 0.0, 1.0), ("x1", 0, side, -1.0), ("y0", 1, 0.0, 1.0), ("y1", 1, side, -1.0)] {
+    for (name, axis, at, sign) in
+        [("x0", 0, 0.0, 1.0), ("x1", 0, side, -1.0), ("y0", 1, 0.0, 1.0), ("y1", 1, side, -1.0)]
+    {
         let mut point = Vec3::new(0.5 * side, 0.5 * side, 0.5 * height);
         point[axis] = at;
         let along = Vec3::ith(1 - axis, 1.0);
@@ -175,7 +179,13 @@ pub fn run(args: &CaseArgs, triad_fraction: Option<f64>) -> Result<HeapSummary, 
 
     let (recorder, phases) = settle_then_release(&mut world, &cfg.run, &sides, "slump", &out, args.quiet)?;
 
-    let fit = super::measure::heap(&world, cfg.bin_width_diameters * cfg.diameter_m, cfg.diameter_m, cfg.triad_fraction, &out)?;
+    let fit = super::measure::heap(
+        &world,
+        cfg.bin_width_diameters * cfg.diameter_m,
+        cfg.diameter_m,
+        cfg.triad_fraction,
+        &out,
+    )?;
     let summary = HeapSummary {
         triad_fraction: cfg.triad_fraction,
         heap_height_m: fit.height_m,

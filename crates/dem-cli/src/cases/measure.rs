@@ -15,7 +15,10 @@ fn analysis_error(what: &str, e: impl std::fmt::Display) -> CliError {
 /// Positions (as arrays) and radii of the spheres alive.
 fn alive_spheres<L: ContactLaw>(world: &World<L>) -> (Vec<[f64; 3]>, Vec<f64>) {
     let s = &world.spheres;
-    (0..s.len()).filter(|&i| s.alive[i]).map(|i| ([s.position[i].x, s.position[i].y, s.position[i].z], s.radius[i])).unzip()
+    (0..s.len())
+        .filter(|&i| s.alive[i])
+        .map(|i| ([s.position[i].x, s.position[i].y, s.position[i].z], s.radius[i]))
+        .unzip()
 }
 
 /// The repose measurement: both flank angles of the pile.
@@ -40,7 +43,13 @@ pub struct PileFit {
 }
 
 /// Measures the pile (cases.md case 1), writes `profile.csv` and `pile.png`.
-pub fn pile<L: ContactLaw>(world: &World<L>, bin_width_m: f64, low: f64, high: f64, out: &Path) -> Result<PileFit, CliError> {
+pub fn pile<L: ContactLaw>(
+    world: &World<L>,
+    bin_width_m: f64,
+    low: f64,
+    high: f64,
+    out: &Path,
+) -> Result<PileFit, CliError> {
     let (positions, radii) = alive_spheres(world);
     let mut opts = PileProfileOptions::new(bin_width_m);
     opts.floor_z = Some(0.0);
@@ -48,8 +57,14 @@ pub fn pile<L: ContactLaw>(world: &World<L>, bin_width_m: f64, low: f64, high: f
     opts.upper_fraction = high;
     let profile = pile_profile(&positions, &radii, &opts).map_err(|e| analysis_error("repose: surface profile", e))?;
     write_profile_csv(&out.join("profile.csv"), &profile)?;
-    dem_analysis::plot::plot_pile(out.join("pile.png"), &positions, &radii, &profile, &dem_analysis::plot::PlotOptions::default())
-        .map_err(|e| analysis_error("repose: pile.png", e))?;
+    dem_analysis::plot::plot_pile(
+        out.join("pile.png"),
+        &positions,
+        &radii,
+        &profile,
+        &dem_analysis::plot::PlotOptions::default(),
+    )
+    .map_err(|e| analysis_error("repose: pile.png", e))?;
     let (left, right) = (profile.left.as_ref(), profile.right.as_ref());
     let fit = PileFit {
         left_deg: left.map_or(f64::NAN, |f| f.angle_deg),
@@ -70,7 +85,10 @@ fn write_profile_csv(path: &Path, p: &PileProfile) -> Result<(), CliError> {
         Some(f) if (x <= p.peak_x) == left => f.line.slope * x + f.line.intercept,
         _ => f64::NAN,
     };
-    let rows = p.surface.iter().map(|s| [s.x, s.z, line_at(p.left.as_ref(), s.x, true), line_at(p.right.as_ref(), s.x, false)]);
+    let rows = p
+        .surface
+        .iter()
+        .map(|s| [s.x, s.z, line_at(p.left.as_ref(), s.x, true), line_at(p.right.as_ref(), s.x, false)]);
     dem_core::output::write_csv(path, &["x_m", "surface_z_m", "left_fit_z_m", "right_fit_z_m"], rows)?;
     Ok(())
 }
@@ -122,7 +140,8 @@ pub fn heap<L: ContactLaw>(
     let mut opts = dem_analysis::HeapProfileOptions::new(diameter_m);
     opts.bin_width = bin_width_m;
     opts.floor_z = Some(0.0);
-    let profile = dem_analysis::heap_profile(&positions, &radii, &opts).map_err(|e| analysis_error("heap: profile", e))?;
+    let profile =
+        dem_analysis::heap_profile(&positions, &radii, &opts).map_err(|e| analysis_error("heap: profile", e))?;
     let fit_at = |r: f64| profile.power_law.as_ref().map_or(f64::NAN, |f| f.eval(r));
     let rows = profile.bins.iter().map(|b| [b.r, b.h, b.count as f64, fit_at(b.r)]);
     dem_core::output::write_csv(&out.join("profile.csv"), &["r_m", "h_m", "grains", "fit_h_m"], rows)?;
@@ -148,11 +167,16 @@ pub fn heap<L: ContactLaw>(
 }
 
 /// `profiles.png`: this heap with every other heap run in sibling directories.
-fn plot_sibling_heaps(out: &Path, this: &SavedHeapProfile, opts: &dem_analysis::plot::PlotOptions) -> Result<(), CliError> {
+fn plot_sibling_heaps(
+    out: &Path,
+    this: &SavedHeapProfile,
+    opts: &dem_analysis::plot::PlotOptions,
+) -> Result<(), CliError> {
     let mut all = vec![(this.triad_fraction, this.profile.clone())];
     let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     if let Ok(entries) = std::fs::read_dir(parent) {
-        let mut dirs: Vec<_> = entries.flatten().map(|e| e.path()).filter(|p| p.is_dir() && p.as_path() != out).collect();
+        let mut dirs: Vec<_> =
+            entries.flatten().map(|e| e.path()).filter(|p| p.is_dir() && p.as_path() != out).collect();
         dirs.sort();
         for dir in dirs {
             let Ok(text) = std::fs::read_to_string(dir.join(HEAP_PROFILE_JSON)) else { continue };
@@ -165,8 +189,10 @@ fn plot_sibling_heaps(out: &Path, this: &SavedHeapProfile, opts: &dem_analysis::
     }
     all.sort_by(|a, b| a.0.total_cmp(&b.0));
     let labels: Vec<String> = all.iter().map(|(f, _)| format!("triad fraction {f:.2}")).collect();
-    let curves: Vec<(&str, &dem_analysis::HeapProfile)> = labels.iter().map(String::as_str).zip(all.iter().map(|(_, p)| p)).collect();
-    dem_analysis::plot::plot_heap_profiles(out.join("profiles.png"), &curves, opts).map_err(|e| analysis_error("heap: profiles.png", e))
+    let curves: Vec<(&str, &dem_analysis::HeapProfile)> =
+        labels.iter().map(String::as_str).zip(all.iter().map(|(_, p)| p)).collect();
+    dem_analysis::plot::plot_heap_profiles(out.join("profiles.png"), &curves, opts)
+        .map_err(|e| analysis_error("heap: profiles.png", e))
 }
 
 /// Everything the compression case hands to the analysis.
@@ -237,11 +263,19 @@ pub fn ucs(inputs: &UcsInputs, out: &Path) -> Result<UcsAnalysis, CliError> {
     let stress: Vec<f64> = inputs.samples.iter().map(|s| s.stress_pa).collect();
     let plot_opts = dem_analysis::plot::PlotOptions::default();
     let curve = if strain.len() >= 2 {
-        Some(dem_analysis::analyse_stress_strain(&strain, &stress, &Default::default()).map_err(|e| analysis_error("ucs: stress-strain", e))?)
+        Some(
+            dem_analysis::analyse_stress_strain(&strain, &stress, &Default::default())
+                .map_err(|e| analysis_error("ucs: stress-strain", e))?,
+        )
     } else {
         None
     };
-    let curves = [dem_analysis::plot::StressStrainCurve { label: "DEM", strain: &strain, stress: &stress, summary: curve.as_ref() }];
+    let curves = [dem_analysis::plot::StressStrainCurve {
+        label: "DEM",
+        strain: &strain,
+        stress: &stress,
+        summary: curve.as_ref(),
+    }];
     if strain.len() >= 2 {
         dem_analysis::plot::plot_stress_strain(out.join("stress_strain.png"), &curves, &plot_opts)
             .map_err(|e| analysis_error("ucs: stress_strain.png", e))?;
@@ -257,15 +291,29 @@ pub fn ucs(inputs: &UcsInputs, out: &Path) -> Result<UcsAnalysis, CliError> {
     if let (Some(last), true) = (inputs.snapshots.last(), strain_at_peak.is_finite()) {
         let targets = [("before_peak", 0.5 * strain_at_peak), ("at_peak", strain_at_peak), ("after_peak", last.strain)];
         for (stage, target) in targets {
-            let Some(snap) = inputs.snapshots.iter().min_by(|a, b| (a.strain - target).abs().total_cmp(&(b.strain - target).abs())) else {
+            let Some(snap) =
+                inputs.snapshots.iter().min_by(|a, b| (a.strain - target).abs().total_cmp(&(b.strain - target).abs()))
+            else {
                 continue;
             };
-            let map = dem_analysis::crack_map(&pairs, &initial, &arrays(&snap.positions), inputs.radii, &cylinder, &Default::default())
-                .map_err(|e| analysis_error("ucs: crack map", e))?;
+            let map = dem_analysis::crack_map(
+                &pairs,
+                &initial,
+                &arrays(&snap.positions),
+                inputs.radii,
+                &cylinder,
+                &Default::default(),
+            )
+            .map_err(|e| analysis_error("ucs: crack map", e))?;
             let file = format!("crack_map_{stage}.png");
-            let title = format!("Inter-grain distance on the unrolled surface, strain {:.2}% ({})", 100.0 * snap.strain, stage.replace('_', " "));
+            let title = format!(
+                "Inter-grain distance on the unrolled surface, strain {:.2}% ({})",
+                100.0 * snap.strain,
+                stage.replace('_', " ")
+            );
             let opts = dem_analysis::plot::PlotOptions { title: Some(title), ..plot_opts.clone() };
-            dem_analysis::plot::plot_crack_map(out.join(&file), &map, &opts).map_err(|e| analysis_error("ucs: crack map png", e))?;
+            dem_analysis::plot::plot_crack_map(out.join(&file), &map, &opts)
+                .map_err(|e| analysis_error("ucs: crack map png", e))?;
             crack_maps.push(CrackMapInfo {
                 stage,
                 strain: snap.strain,
@@ -278,7 +326,8 @@ pub fn ucs(inputs: &UcsInputs, out: &Path) -> Result<UcsAnalysis, CliError> {
     }
 
     // Failure mode from the breaks.
-    let break_points: Vec<[f64; 3]> = inputs.breaks.iter().map(|e| [e.position.x, e.position.y, e.position.z]).collect();
+    let break_points: Vec<[f64; 3]> =
+        inputs.breaks.iter().map(|e| [e.position.x, e.position.y, e.position.z]).collect();
     let break_normals: Vec<[f64; 3]> = inputs.breaks.iter().map(|e| [e.normal.x, e.normal.y, e.normal.z]).collect();
     let failure = dem_analysis::classify_failure(&break_points, Some(&break_normals), &Default::default())
         .map_err(|e| analysis_error("ucs: failure mode", e))?;
@@ -287,10 +336,22 @@ pub fn ucs(inputs: &UcsInputs, out: &Path) -> Result<UcsAnalysis, CliError> {
     // The failed sample, grains coloured by their number of broken bonds.
     let final_positions = arrays(inputs.final_positions);
     let broken: Vec<[usize; 2]> = broken_pairs(inputs);
-    let counts = dem_analysis::plot::broken_bond_counts(final_positions.len(), &broken).map_err(|e| analysis_error("ucs: broken bonds", e))?;
-    let view = dem_analysis::plot::SampleView { value_scale: 1.0, value_label: "broken bonds per grain".into(), ..Default::default() };
-    dem_analysis::plot::plot_failed_sample(out.join("failed_sample.png"), &final_positions, inputs.radii, &counts, &view, &plot_opts)
-        .map_err(|e| analysis_error("ucs: failed_sample.png", e))?;
+    let counts = dem_analysis::plot::broken_bond_counts(final_positions.len(), &broken)
+        .map_err(|e| analysis_error("ucs: broken bonds", e))?;
+    let view = dem_analysis::plot::SampleView {
+        value_scale: 1.0,
+        value_label: "broken bonds per grain".into(),
+        ..Default::default()
+    };
+    dem_analysis::plot::plot_failed_sample(
+        out.join("failed_sample.png"),
+        &final_positions,
+        inputs.radii,
+        &counts,
+        &view,
+        &plot_opts,
+    )
+    .map_err(|e| analysis_error("ucs: failed_sample.png", e))?;
 
     Ok(UcsAnalysis {
         peak_stress_pa: peak,
@@ -319,5 +380,10 @@ pub fn failure_label(mode: dem_analysis::FailureMode) -> &'static str {
 /// (ids equal indices in the cases, which build worlds from packings).
 fn broken_pairs(inputs: &UcsInputs) -> Vec<[usize; 2]> {
     let n = inputs.radii.len() as u64;
-    inputs.breaks.iter().filter(|e| e.ids[0] < n && e.ids[1] < n).map(|e| [e.ids[0] as usize, e.ids[1] as usize]).collect()
+    inputs
+        .breaks
+        .iter()
+        .filter(|e| e.ids[0] < n && e.ids[1] < n)
+        .map(|e| [e.ids[0] as usize, e.ids[1] as usize])
+        .collect()
 }

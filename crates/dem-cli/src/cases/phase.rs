@@ -49,7 +49,7 @@ pub fn run_phase<L: ContactLaw>(
         if done {
             break ("condition", true);
         }
-        if (world.step_count - start.step) % 500 == 0 {
+        if (world.step_count - start.step).is_multiple_of(500) {
             progress.update(world.time_s - start.time_s, format!("t = {:.4} s, {figure}", world.time_s));
         }
     };

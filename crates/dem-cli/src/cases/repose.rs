@@ -142,7 +142,9 @@ impl ReposeConfig {
         within("measure.fit_high", self.measure.fit_high, self.measure.fit_low, 1.0)?;
         within("wall_friction_angle_deg", self.wall_friction_angle_deg, 0.0, 89.0)?;
         if self.pan.floor_x_min_m > 0.0 || self.pan.floor_x_max_m < self.pan.length_m {
-            return Err(CliError::Message("config: pan.floor_x_min_m/floor_x_max_m: the floor must extend under the whole pan".into()));
+            return Err(CliError::Message(
+                "config: pan.floor_x_min_m/floor_x_max_m: the floor must extend under the whole pan".into(),
+            ));
         }
         Ok(())
     }
@@ -153,13 +155,19 @@ struct PanWalls {
     short: [usize; 2],
 }
 
-fn build_pan(world: &mut World<CohesiveFrictional>, cfg: &ReposeConfig, wall_material: u32) -> Result<PanWalls, CliError> {
+fn build_pan(
+    world: &mut World<CohesiveFrictional>,
+    cfg: &ReposeConfig,
+    wall_material: u32,
+) -> Result<PanWalls, CliError> {
     let p = &cfg.pan;
     let span_x = p.floor_x_max_m - p.floor_x_min_m;
     let center_x = 0.5 * (p.floor_x_max_m + p.floor_x_min_m);
     let height = p.fill_height_m.max(p.height_m);
     let rect = |u: Vec3, v: Vec3, hu: f64, hv: f64| Some(Rectangle { axis_u: u, axis_v: v, half_size_m: [hu, hv] });
-    let plane = |name: &str, point: Vec3, normal: Vec3, bounds| Wall::new(name, WallShape::Plane { point, normal, bounds }, wall_material);
+    let plane = |name: &str, point: Vec3, normal: Vec3, bounds| {
+        Wall::new(name, WallShape::Plane { point, normal, bounds }, wall_material)
+    };
     world.add_wall(plane(
         "floor",
         Vec3::new(center_x, 0.5 * p.thickness_m, 0.0),
@@ -233,10 +241,12 @@ pub fn run(args: &CaseArgs) -> Result<ReposeSummary, CliError> {
     let fill = Container::Box { min: [0.0; 3], max: [cfg.pan.length_m, cfg.pan.thickness_m, cfg.pan.fill_height_m] };
     let bodies = vec![Body { radius_m: r, triad: false }; cfg.particles];
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
-    let packing = cloud(&fill, &bodies, &mut rng, &CloudOptions::default())
-        .map_err(|e| CliError::Message(format!("repose: cannot place {} beads in the fill region: {e}", cfg.particles)))?;
+    let packing = cloud(&fill, &bodies, &mut rng, &CloudOptions::default()).map_err(|e| {
+        CliError::Message(format!("repose: cannot place {} beads in the fill region: {e}", cfg.particles))
+    })?;
 
-    let mut world = World::new(CohesiveFrictional::default(), Settings { damping: cfg.run.damping, ..Settings::default() });
+    let mut world =
+        World::new(CohesiveFrictional::default(), Settings { damping: cfg.run.damping, ..Settings::default() });
     let beads = world.add_material(cfg.material.material("glass_bead", cfg.material.friction))?;
     let wall_mu = cfg.wall_friction_angle_deg.to_radians().tan();
     let glass_wall = world.add_material(cfg.material.material("glass_wall", wall_mu))?;

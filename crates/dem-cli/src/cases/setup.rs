@@ -1,15 +1,15 @@
 //! Pieces shared by the cases: materials from config, a world from a packing.
 
+use super::phase::{run_phase, settling, PhaseLog};
 use crate::error::CliError;
 use dem_contact::{ContactLaw, Material, Vec3};
-use dem_core::spheres::Motion;
 use dem_core::record::{Recorder, RecorderSettings};
+use dem_core::spheres::Motion;
 use dem_core::{StopCriteria, World};
-use std::path::Path;
-use super::phase::{run_phase, settling, PhaseLog};
 use dem_packing::packing::Packing;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use std::path::Path;
 
 /// Grain micro-parameters as the cases' configs give them (cases.md, YADE `CohFrictMat`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -135,7 +135,6 @@ impl Default for RunConfig {
         }
     }
 }
-
 
 /// The heap cases' procedure: settle in the closed container until stable,
 /// remove `release` walls at once, run until stable again (phase

@@ -328,7 +328,8 @@ pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
     let packing_wall_time_s = started.elapsed().as_secs_f64();
 
     // The world: grains, the mould's side, the floor (bottom platen) and the top (top platen).
-    let mut world = World::new(CohesiveFrictional::default(), Settings { damping: cfg.run.damping, ..Settings::default() });
+    let mut world =
+        World::new(CohesiveFrictional::default(), Settings { damping: cfg.run.damping, ..Settings::default() });
     let grain = world.add_material(cfg.material.material("cemented_sand", cfg.material.friction))?;
     let platen_material = MaterialConfig { normal_cohesion_pa: 0.0, shear_cohesion_pa: 0.0, ..cfg.material.clone() };
     let platen_material = world.add_material(platen_material.material("platen", cfg.material.friction))?;
@@ -385,7 +386,8 @@ pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
     let area = PI * cfg.diameter_m * cfg.diameter_m / 4.0;
     let mut loading = Loading::new(&cfg.run, area, world.walls[floor].shape);
     let duration = 1.5 * cfg.run.max_strain / cfg.run.strain_rate_per_s + gap / speed;
-    let compress = StopCriteria { max_time_s: Some(duration), check_every: cfg.run.check_every, ..StopCriteria::default() };
+    let compress =
+        StopCriteria { max_time_s: Some(duration), check_every: cfg.run.check_every, ..StopCriteria::default() };
     phases.push(run_phase(&mut world, &mut recorder, "compress", &compress, args.quiet, |w, rec| {
         let done = loading.observe(w, rec.breaks(), top, floor);
         Ok((done, loading.figure()))
@@ -448,7 +450,7 @@ fn pack(spec: &PackSpec, quiet: bool) -> Result<dem_packing::PackResult, CliErro
         );
         progress.update(p.step as f64, message)
     })
-        .map_err(|e| CliError::Message(format!("ucs: packing failed: {e}")));
+    .map_err(|e| CliError::Message(format!("ucs: packing failed: {e}")));
     progress.finish();
     result
 }
@@ -582,7 +584,12 @@ impl Loading {
         if self.contact_z_m.is_none() {
             return "platen approaching".into();
         }
-        format!("strain = {:.3}%, stress = {:.1} kPa, peak = {:.1} kPa", 100.0 * strain, stress / 1e3, self.peak_smoothed_pa / 1e3)
+        format!(
+            "strain = {:.3}%, stress = {:.1} kPa, peak = {:.1} kPa",
+            100.0 * strain,
+            stress / 1e3,
+            self.peak_smoothed_pa / 1e3
+        )
     }
 
     /// stress_strain.csv: strain, stress_pa, broken_tensile, broken_shear, broken_total, mean_contact_force_n.

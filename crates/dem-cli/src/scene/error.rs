@@ -91,13 +91,7 @@ impl SceneError {
         value: Option<String>,
         reason: impl Into<String>,
     ) -> Self {
-        SceneError::Invalid {
-            file: file.to_string(),
-            line: None,
-            field: field.into(),
-            value,
-            reason: reason.into(),
-        }
+        SceneError::Invalid { file: file.to_string(), line: None, field: field.into(), value, reason: reason.into() }
     }
 
     /// A [`SceneError::Csv`].

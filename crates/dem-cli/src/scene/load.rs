@@ -15,10 +15,7 @@ use toml::Spanned;
 /// resolved relative to the scene file's directory. Messages name the file
 /// as given here.
 pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
-    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io { path: path.to_path_buf(), source })?;
     let base_dir = path.parent().unwrap_or(Path::new(""));
     parse_scene_str(&text, &path.display().to_string(), base_dir)
 }
@@ -27,8 +24,7 @@ pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
 /// messages, `base_dir` the directory `particles_csv` is relative to.
 pub fn parse_scene_str(text: &str, file: &str, base_dir: &Path) -> Result<Scene, SceneError> {
     let doc = DeTable::parse(text).map_err(|e| toml_error(file, text, None, &e))?;
-    let raw: RawScene =
-        toml::from_str(text).map_err(|e| toml_error(file, text, Some(doc.get_ref()), &e))?;
+    let raw: RawScene = toml::from_str(text).map_err(|e| toml_error(file, text, Some(doc.get_ref()), &e))?;
     resolve(raw, file, base_dir)
         .and_then(|scene| scene.validate().map(|()| scene))
         .map_err(|e| attach_line(e, file, text, doc.get_ref()))
@@ -103,22 +99,15 @@ fn extent(v: &Spanned<DeValue<'_>>) -> Range<usize> {
     r
 }
 
-fn locate_in_table(
-    t: &DeTable<'_>,
-    pos: usize,
-    path: &mut Vec<Seg>,
-) -> (Hit, Option<Range<usize>>) {
+fn locate_in_table(t: &DeTable<'_>, pos: usize, path: &mut Vec<Seg>) -> (Hit, Option<Range<usize>>) {
     for (k, _) in t.iter() {
         if k.span().contains(&pos) {
             path.push(Seg::Key(k.get_ref().to_string()));
             return (Hit::Key, Some(k.span()));
         }
     }
-    let best = t
-        .iter()
-        .map(|(k, v)| (k, v, extent(v)))
-        .filter(|(_, _, e)| e.contains(&pos))
-        .min_by_key(|(_, _, e)| e.len());
+    let best =
+        t.iter().map(|(k, v)| (k, v, extent(v))).filter(|(_, _, e)| e.contains(&pos)).min_by_key(|(_, _, e)| e.len());
     match best {
         None => (Hit::Container, None),
         Some((k, v, _)) => {
@@ -128,11 +117,7 @@ fn locate_in_table(
     }
 }
 
-fn locate_in_value(
-    v: &Spanned<DeValue<'_>>,
-    pos: usize,
-    path: &mut Vec<Seg>,
-) -> (Hit, Option<Range<usize>>) {
+fn locate_in_value(v: &Spanned<DeValue<'_>>, pos: usize, path: &mut Vec<Seg>) -> (Hit, Option<Range<usize>>) {
     match v.get_ref() {
         DeValue::Table(t) => locate_in_table(t, pos, path),
         DeValue::Array(a) => {
@@ -164,22 +149,10 @@ fn source_snippet(text: &str, span: Range<usize>) -> Option<String> {
     }
 }
 
-fn toml_error(
-    file: &str,
-    text: &str,
-    doc: Option<&DeTable<'_>>,
-    e: &toml::de::Error,
-) -> SceneError {
+fn toml_error(file: &str, text: &str, doc: Option<&DeTable<'_>>, e: &toml::de::Error) -> SceneError {
     let message = e.message().trim().to_string();
     let Some(span) = e.span() else {
-        return SceneError::Toml {
-            file: file.to_string(),
-            line: None,
-            column: None,
-            path: None,
-            value: None,
-            message,
-        };
+        return SceneError::Toml { file: file.to_string(), line: None, column: None, path: None, value: None, message };
     };
     let (line, column) = line_column(text, span.start);
     let mut segs = Vec::new();
@@ -194,16 +167,8 @@ fn toml_error(
         if hit == Hit::Key {
             segs.pop();
         }
-        let place = if segs.is_empty() {
-            "at the top level".to_string()
-        } else {
-            format!("in {}", path_string(&segs))
-        };
-        let tail = if expected.is_empty() {
-            String::new()
-        } else {
-            format!(" ({expected})")
-        };
+        let place = if segs.is_empty() { "at the top level".to_string() } else { format!("in {}", path_string(&segs)) };
+        let tail = if expected.is_empty() { String::new() } else { format!(" ({expected})") };
         (None, None, format!("unknown field `{name}` {place}{tail}"))
     } else {
         let path = (!segs.is_empty()).then(|| path_string(&segs));
@@ -213,14 +178,7 @@ fn toml_error(
         };
         (path, value, message)
     };
-    SceneError::Toml {
-        file: file.to_string(),
-        line: Some(line),
-        column: Some(column),
-        path,
-        value,
-        message,
-    }
+    SceneError::Toml { file: file.to_string(), line: Some(line), column: Some(column), path, value, message }
 }
 
 /// Parse `a.b[2].c` into segments.
@@ -279,13 +237,7 @@ fn find_span(doc: &DeTable<'_>, segs: &[Seg]) -> Option<Range<usize>> {
 
 fn attach_line(e: SceneError, scene_file: &str, text: &str, doc: &DeTable<'_>) -> SceneError {
     match e {
-        SceneError::Invalid {
-            file,
-            line: None,
-            field,
-            value,
-            reason,
-        } if file == scene_file => {
+        SceneError::Invalid { file, line: None, field, value, reason } if file == scene_file => {
             let segs = parse_path(&field);
             let mut best = None;
             // The longest prefix of the path that exists in the file.
@@ -296,13 +248,7 @@ fn attach_line(e: SceneError, scene_file: &str, text: &str, doc: &DeTable<'_>) -
                 }
             }
             let line = best.map(|s| line_column(text, s.start).0);
-            SceneError::Invalid {
-                file,
-                line,
-                field,
-                value,
-                reason,
-            }
+            SceneError::Invalid { file, line, field, value, reason }
         }
         other => other,
     }
@@ -317,45 +263,25 @@ struct Resolver<'a> {
 }
 
 impl Resolver<'_> {
-    fn err(
-        &self,
-        field: impl Into<String>,
-        value: Option<String>,
-        reason: impl Into<String>,
-    ) -> SceneError {
+    fn err(&self, field: impl Into<String>, value: Option<String>, reason: impl Into<String>) -> SceneError {
         SceneError::invalid(self.file, field, value, reason)
     }
 
     fn known(&self) -> String {
-        self.materials
-            .iter()
-            .map(|m| m.name.as_str())
-            .collect::<Vec<_>>()
-            .join(", ")
+        self.materials.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", ")
     }
 
     /// The index of the material named at `field` (`None`: the only material).
     fn material(&self, field: String, name: Option<&String>) -> Result<usize, SceneError> {
         match name {
-            Some(n) => self
-                .materials
-                .iter()
-                .position(|m| &m.name == n)
-                .ok_or_else(|| {
-                    self.err(
-                        field,
-                        Some(format!("{n:?}")),
-                        format!("no material of that name (known: {})", self.known()),
-                    )
-                }),
+            Some(n) => self.materials.iter().position(|m| &m.name == n).ok_or_else(|| {
+                self.err(field, Some(format!("{n:?}")), format!("no material of that name (known: {})", self.known()))
+            }),
             None if self.materials.len() == 1 => Ok(0),
             None => Err(self.err(
                 field,
                 None,
-                format!(
-                    "missing: required when there is more than one material (known: {})",
-                    self.known()
-                ),
+                format!("missing: required when there is more than one material (known: {})", self.known()),
             )),
         }
     }
@@ -413,12 +339,7 @@ fn resolve_material(file: &str, i: usize, m: RawMaterial) -> Result<Material, Sc
 
 fn resolve(raw: RawScene, file: &str, base_dir: &Path) -> Result<Scene, SceneError> {
     if raw.materials.is_empty() {
-        return Err(SceneError::invalid(
-            file,
-            "materials",
-            None,
-            "at least one [[materials]] entry is required",
-        ));
+        return Err(SceneError::invalid(file, "materials", None, "at least one [[materials]] entry is required"));
     }
     let materials = raw
         .materials
@@ -427,10 +348,7 @@ fn resolve(raw: RawScene, file: &str, base_dir: &Path) -> Result<Scene, SceneErr
         .map(|(i, m)| resolve_material(file, i, m))
         .collect::<Result<Vec<_>, _>>()?;
     check_materials(file, &materials)?;
-    let r = Resolver {
-        file,
-        materials: &materials,
-    };
+    let r = Resolver { file, materials: &materials };
 
     // Particles: listed, then CSV.
     let mut particles = Vec::with_capacity(raw.particles.len());
@@ -449,10 +367,8 @@ fn resolve(raw: RawScene, file: &str, base_dir: &Path) -> Result<Scene, SceneErr
     let particles_csv = raw.particles_csv.as_ref().map(|p| base_dir.join(p));
     if let Some(csv_path) = &particles_csv {
         let csv_name = csv_path.display().to_string();
-        let text = std::fs::read_to_string(csv_path).map_err(|source| SceneError::Io {
-            path: csv_path.clone(),
-            source,
-        })?;
+        let text =
+            std::fs::read_to_string(csv_path).map_err(|source| SceneError::Io { path: csv_path.clone(), source })?;
         particles.extend(parse_particles_csv(&text, &csv_name, &materials)?);
     }
 
@@ -461,43 +377,24 @@ fn resolve(raw: RawScene, file: &str, base_dir: &Path) -> Result<Scene, SceneErr
     for (i, c) in raw.clumps.into_iter().enumerate() {
         let at = |k: &str| format!("clumps[{i}].{k}");
         let material_index = r.material(at("material"), c.material.as_ref())?;
-        let mut members: Vec<ClumpMember> = c
-            .members
-            .iter()
-            .map(|m| ClumpMember {
-                position: m.position,
-                radius: m.radius,
-            })
-            .collect();
+        let mut members: Vec<ClumpMember> =
+            c.members.iter().map(|m| ClumpMember { position: m.position, radius: m.radius }).collect();
         if c.position_is_centroid.unwrap_or(false) {
             let Some(target) = c.position else {
-                return Err(r.err(
-                    at("position"),
-                    None,
-                    "missing: required when position_is_centroid = true",
-                ));
+                return Err(r.err(at("position"), None, "missing: required when position_is_centroid = true"));
             };
             if !target.iter().all(|x| x.is_finite()) {
-                return Err(r.err(
-                    at("position"),
-                    Some(fmt3(&target)),
-                    "must be finite numbers",
-                ));
+                return Err(r.err(at("position"), Some(fmt3(&target)), "must be finite numbers"));
             }
             // Non-finite or non-positive members are left for validation to report.
-            let usable = members.iter().all(|m| {
-                m.radius.is_finite() && m.radius > 0.0 && m.position.iter().all(|x| x.is_finite())
-            });
+            let usable = members
+                .iter()
+                .all(|m| m.radius.is_finite() && m.radius > 0.0 && m.position.iter().all(|x| x.is_finite()));
             if usable && !members.is_empty() {
                 // Volume-weighted centroid of the member spheres (overlaps ignored).
                 let w: f64 = members.iter().map(|m| m.radius.powi(3)).sum();
-                let centroid = [0, 1, 2].map(|k| {
-                    members
-                        .iter()
-                        .map(|m| m.radius.powi(3) * m.position[k])
-                        .sum::<f64>()
-                        / w
-                });
+                let centroid =
+                    [0, 1, 2].map(|k| members.iter().map(|m| m.radius.powi(3) * m.position[k]).sum::<f64>() / w);
                 for m in &mut members {
                     m.position = [0, 1, 2].map(|k| target[k] + m.position[k] - centroid[k]);
                 }
@@ -535,10 +432,7 @@ fn resolve(raw: RawScene, file: &str, base_dir: &Path) -> Result<Scene, SceneErr
         threads: s.threads,
         seed: s.seed.unwrap_or(1),
         skin: 0.0, // set below
-        domain: s.domain.map(|d| Domain {
-            min: d.min,
-            max: d.max,
-        }),
+        domain: s.domain.map(|d| Domain { min: d.min, max: d.max }),
     };
     let st = raw.stop.unwrap_or_default();
     let stop = Stop {
@@ -621,13 +515,7 @@ fn resolve_wall(r: &Resolver<'_>, i: usize, w: RawWall) -> Result<WallSpec, Scen
             ));
         }
     }
-    let missing = |key: &str| {
-        r.err(
-            at(key),
-            None,
-            format!("missing: required for kind = \"{kind_name}\""),
-        )
-    };
+    let missing = |key: &str| r.err(at(key), None, format!("missing: required for kind = \"{kind_name}\""));
     let geometry = match w.kind {
         RawWallKind::Plane => {
             let point = w.point.ok_or_else(|| missing("point"))?;
@@ -636,11 +524,7 @@ fn resolve_wall(r: &Resolver<'_>, i: usize, w: RawWall) -> Result<WallSpec, Scen
                 return Err(r.err(at("normal"), Some(fmt3(&normal)), "must be finite numbers"));
             }
             if norm(normal) == 0.0 || !norm(normal).is_finite() {
-                return Err(r.err(
-                    at("normal"),
-                    Some(fmt3(&normal)),
-                    "must be a nonzero vector",
-                ));
+                return Err(r.err(at("normal"), Some(fmt3(&normal)), "must be a nonzero vector"));
             }
             let normal = normalized(normal);
             let bounds = match w.bounds {
@@ -648,34 +532,23 @@ fn resolve_wall(r: &Resolver<'_>, i: usize, w: RawWall) -> Result<WallSpec, Scen
                 Some(b) => {
                     if let Some(u) = b.axis_u {
                         if !u.iter().all(|x| x.is_finite()) {
-                            return Err(r.err(
-                                at("bounds.axis_u"),
-                                Some(fmt3(&u)),
-                                "must be finite numbers",
-                            ));
+                            return Err(r.err(at("bounds.axis_u"), Some(fmt3(&u)), "must be finite numbers"));
                         }
                     }
-                    Some(
-                        PlaneBounds::new(normal, b.half_size, b.axis_u).ok_or_else(|| {
-                            r.err(
-                                at("bounds.axis_u"),
-                                b.axis_u.map(|u| fmt3(&u)),
-                                "must be a nonzero vector not parallel to the normal",
-                            )
-                        })?,
-                    )
+                    Some(PlaneBounds::new(normal, b.half_size, b.axis_u).ok_or_else(|| {
+                        r.err(
+                            at("bounds.axis_u"),
+                            b.axis_u.map(|u| fmt3(&u)),
+                            "must be a nonzero vector not parallel to the normal",
+                        )
+                    })?)
                 }
             };
-            WallGeometry::Plane {
-                point,
-                normal,
-                bounds,
-            }
+            WallGeometry::Plane { point, normal, bounds }
         }
-        RawWallKind::Box => WallGeometry::Box {
-            min: w.min.ok_or_else(|| missing("min"))?,
-            max: w.max.ok_or_else(|| missing("max"))?,
-        },
+        RawWallKind::Box => {
+            WallGeometry::Box { min: w.min.ok_or_else(|| missing("min"))?, max: w.max.ok_or_else(|| missing("max"))? }
+        }
         RawWallKind::Cylinder => WallGeometry::Cylinder {
             center: w.center.ok_or_else(|| missing("center"))?,
             radius: w.radius.ok_or_else(|| missing("radius"))?,
@@ -746,22 +619,12 @@ fn resolve_law(file: &str, l: RawLaw) -> Result<Law, SceneError> {
             };
             Some(ParallelBondSpec {
                 radius_multiplier: l.radius_multiplier.unwrap_or(1.0),
-                normal_stiffness_per_area: need(
-                    "normal_stiffness_per_area",
-                    l.normal_stiffness_per_area,
-                )?,
-                shear_stiffness_per_area: need(
-                    "shear_stiffness_per_area",
-                    l.shear_stiffness_per_area,
-                )?,
+                normal_stiffness_per_area: need("normal_stiffness_per_area", l.normal_stiffness_per_area)?,
+                shear_stiffness_per_area: need("shear_stiffness_per_area", l.shear_stiffness_per_area)?,
                 tensile_strength: need("tensile_strength", l.tensile_strength)?,
                 shear_strength: need("shear_strength", l.shear_strength)?,
             })
         }
     };
-    Ok(Law {
-        kind,
-        switches,
-        parallel_bond,
-    })
+    Ok(Law { kind, switches, parallel_bond })
 }

@@ -8,9 +8,7 @@ use super::error::SceneError;
 use super::schema::{Material, ParticleSpec};
 use std::collections::HashMap;
 
-const COLUMNS: [&str; 13] = [
-    "id", "x", "y", "z", "r", "vx", "vy", "vz", "wx", "wy", "wz", "material", "fixed",
-];
+const COLUMNS: [&str; 13] = ["id", "x", "y", "z", "r", "vx", "vy", "vz", "wx", "wy", "wz", "material", "fixed"];
 const REQUIRED: [&str; 5] = ["id", "x", "y", "z", "r"];
 
 fn expected_columns() -> String {
@@ -26,11 +24,8 @@ pub(crate) fn parse_particles_csv(
     materials: &[Material],
 ) -> Result<Vec<ParticleSpec>, SceneError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+    let mut lines =
+        text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
 
     let Some((header_line, header)) = lines.next() else {
         return Err(SceneError::csv(
@@ -43,19 +38,13 @@ pub(crate) fn parse_particles_csv(
     };
     // Column index in the file of each known column name.
     let mut index: HashMap<&'static str, usize> = HashMap::new();
-    let names: Vec<String> = header
-        .split(',')
-        .map(|s| s.trim().to_ascii_lowercase())
-        .collect();
+    let names: Vec<String> = header.split(',').map(|s| s.trim().to_ascii_lowercase()).collect();
     for (i, name) in names.iter().enumerate() {
         let Some(known) = COLUMNS.iter().find(|c| **c == name.as_str()) else {
             let reason = if name.is_empty() {
                 format!("empty column name in the header (column {})", i + 1)
             } else {
-                format!(
-                    "unknown column `{name}` in the header (expected {})",
-                    expected_columns()
-                )
+                format!("unknown column `{name}` in the header (expected {})", expected_columns())
             };
             return Err(SceneError::csv(file, Some(header_line), None, None, reason));
         };
@@ -81,13 +70,7 @@ pub(crate) fn parse_particles_csv(
         }
     }
 
-    let known_materials = || {
-        materials
-            .iter()
-            .map(|m| m.name.as_str())
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
+    let known_materials = || materials.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", ");
     let mut first_line_of_id: HashMap<u64, usize> = HashMap::new();
     let mut out = Vec::new();
     for (line, row) in lines {
@@ -98,11 +81,7 @@ pub(crate) fn parse_particles_csv(
                 Some(line),
                 None,
                 None,
-                format!(
-                    "{} fields, but the header has {} columns",
-                    cells.len(),
-                    names.len()
-                ),
+                format!("{} fields, but the header has {} columns", cells.len(), names.len()),
             ));
         }
         let cell = |col: &str| index.get(col).map(|&i| cells[i]);
@@ -110,31 +89,18 @@ pub(crate) fn parse_particles_csv(
             let Some(text) = cell(col) else {
                 return Ok(0.0);
             };
-            let v: f64 = text.parse().map_err(|_| {
-                SceneError::csv(file, Some(line), Some(col), Some(text), "not a number")
-            })?;
+            let v: f64 =
+                text.parse().map_err(|_| SceneError::csv(file, Some(line), Some(col), Some(text), "not a number"))?;
             if !v.is_finite() {
-                return Err(SceneError::csv(
-                    file,
-                    Some(line),
-                    Some(col),
-                    Some(text),
-                    "must be a finite number",
-                ));
+                return Err(SceneError::csv(file, Some(line), Some(col), Some(text), "must be a finite number"));
             }
             Ok(v)
         };
 
         let id_text = cell("id").unwrap_or_default();
-        let id: u64 = id_text.parse().map_err(|_| {
-            SceneError::csv(
-                file,
-                Some(line),
-                Some("id"),
-                Some(id_text),
-                "not a non-negative integer",
-            )
-        })?;
+        let id: u64 = id_text
+            .parse()
+            .map_err(|_| SceneError::csv(file, Some(line), Some("id"), Some(id_text), "not a non-negative integer"))?;
         if let Some(first) = first_line_of_id.insert(id, line) {
             return Err(SceneError::csv(
                 file,
@@ -147,13 +113,7 @@ pub(crate) fn parse_particles_csv(
         let position = [number("x")?, number("y")?, number("z")?];
         let radius = number("r")?;
         if radius <= 0.0 {
-            return Err(SceneError::csv(
-                file,
-                Some(line),
-                Some("r"),
-                cell("r"),
-                "must be positive",
-            ));
+            return Err(SceneError::csv(file, Some(line), Some("r"), cell("r"), "must be positive"));
         }
         let velocity = [number("vx")?, number("vy")?, number("vz")?];
         let angular_velocity = [number("wx")?, number("wy")?, number("wz")?];

@@ -349,45 +349,26 @@ impl Default for Stop {
 
 impl Default for Cementation {
     fn default() -> Self {
-        Cementation {
-            time: 0.0,
-            detection_factor: 1.0,
-            stress_free: false,
-        }
+        Cementation { time: 0.0, detection_factor: 1.0, stress_free: false }
     }
 }
 
 impl Default for LawSwitches {
     fn default() -> Self {
-        LawSwitches {
-            friction: true,
-            rolling: true,
-            twisting: true,
-            cohesion: true,
-            viscous: true,
-        }
+        LawSwitches { friction: true, rolling: true, twisting: true, cohesion: true, viscous: true }
     }
 }
 
 impl Default for Law {
     fn default() -> Self {
-        Law {
-            kind: LawKind::CohesiveFrictional,
-            switches: LawSwitches::default(),
-            parallel_bond: None,
-        }
+        Law { kind: LawKind::CohesiveFrictional, switches: LawSwitches::default(), parallel_bond: None }
     }
 }
 
 impl Default for Output {
     /// Defaults with `series_every` 0 (the loader derives it from the end time).
     fn default() -> Self {
-        Output {
-            vtk_every: None,
-            series_every: 0.0,
-            final_state: true,
-            contacts_in_vtk: true,
-        }
+        Output { vtk_every: None, series_every: 0.0, final_state: true, contacts_in_vtk: true }
     }
 }
 
@@ -402,11 +383,7 @@ impl Scene {
         self.particles
             .iter()
             .map(|p| (p.radius, p.material_index))
-            .chain(
-                self.clumps
-                    .iter()
-                    .flat_map(|c| c.members.iter().map(move |m| (m.radius, c.material_index))),
-            )
+            .chain(self.clumps.iter().flat_map(|c| c.members.iter().map(move |m| (m.radius, c.material_index))))
     }
 
     /// Smallest sphere radius (particles and clump members), m.
@@ -418,20 +395,13 @@ impl Scene {
     /// (YADE's `PWaveTimeStep`); `None` without spheres.
     pub fn p_wave_time_step(&self) -> Option<f64> {
         self.spheres()
-            .filter_map(|(r, m)| {
-                self.materials
-                    .get(m)
-                    .map(|mat| r * (mat.density / mat.young).sqrt())
-            })
+            .filter_map(|(r, m)| self.materials.get(m).map(|mat| r * (mat.density / mat.young).sqrt()))
             .reduce(f64::min)
     }
 
     /// The time step to use: `simulation.dt`, else `dt_safety` × the P-wave estimate.
     pub fn time_step(&self) -> Option<f64> {
-        self.simulation.dt.or_else(|| {
-            self.p_wave_time_step()
-                .map(|t| t * self.simulation.dt_safety)
-        })
+        self.simulation.dt.or_else(|| self.p_wave_time_step().map(|t| t * self.simulation.dt_safety))
     }
 
     /// The time at which the run ends at the latest from `duration` and
@@ -462,11 +432,7 @@ impl Scene {
 impl WallGeometry {
     /// A plane through `point` with normal `normal` (normalised here).
     pub fn plane(point: [f64; 3], normal: [f64; 3], bounds: Option<PlaneBounds>) -> Self {
-        WallGeometry::Plane {
-            point,
-            normal: normalized(normal),
-            bounds,
-        }
+        WallGeometry::Plane { point, normal: normalized(normal), bounds }
     }
 
     /// The six inward-facing bounded planes of the box [min, max], with the
@@ -475,16 +441,8 @@ impl WallGeometry {
     /// `axis_v = normal × axis_u`.
     pub fn box_faces(min: [f64; 3], max: [f64; 3]) -> Vec<(&'static str, WallGeometry)> {
         const NAMES: [[&str; 2]; 3] = [["xmin", "xmax"], ["ymin", "ymax"], ["zmin", "zmax"]];
-        let center = [
-            0.5 * (min[0] + max[0]),
-            0.5 * (min[1] + max[1]),
-            0.5 * (min[2] + max[2]),
-        ];
-        let half = [
-            0.5 * (max[0] - min[0]),
-            0.5 * (max[1] - min[1]),
-            0.5 * (max[2] - min[2]),
-        ];
+        let center = [0.5 * (min[0] + max[0]), 0.5 * (min[1] + max[1]), 0.5 * (min[2] + max[2])];
+        let half = [0.5 * (max[0] - min[0]), 0.5 * (max[1] - min[1]), 0.5 * (max[2] - min[2])];
         let mut faces = Vec::with_capacity(6);
         for k in 0..3 {
             let (u, v) = ((k + 1) % 3, (k + 2) % 3);
@@ -496,19 +454,8 @@ impl WallGeometry {
                 let mut axis_u = [0.0; 3];
                 axis_u[u] = 1.0;
                 let axis_v = cross(normal, axis_u);
-                let bounds = PlaneBounds {
-                    half_size: [half[u], half[v]],
-                    axis_u,
-                    axis_v,
-                };
-                faces.push((
-                    NAMES[k][side],
-                    WallGeometry::Plane {
-                        point,
-                        normal,
-                        bounds: Some(bounds),
-                    },
-                ));
+                let bounds = PlaneBounds { half_size: [half[u], half[v]], axis_u, axis_v };
+                faces.push((NAMES[k][side], WallGeometry::Plane { point, normal, bounds: Some(bounds) }));
             }
         }
         faces
@@ -534,10 +481,9 @@ impl WallSpec {
     /// The names this wall contributes (six for a box).
     pub fn names(&self) -> Vec<String> {
         match self.geometry {
-            WallGeometry::Box { .. } => ["xmin", "xmax", "ymin", "ymax", "zmin", "zmax"]
-                .iter()
-                .map(|s| format!("{}.{s}", self.name))
-                .collect(),
+            WallGeometry::Box { .. } => {
+                ["xmin", "xmax", "ymin", "ymax", "zmin", "zmax"].iter().map(|s| format!("{}.{s}", self.name)).collect()
+            }
             _ => vec![self.name.clone()],
         }
     }
@@ -565,20 +511,12 @@ impl PlaneBounds {
             }
         };
         let along = dot(u, normal);
-        let proj = [
-            u[0] - along * normal[0],
-            u[1] - along * normal[1],
-            u[2] - along * normal[2],
-        ];
+        let proj = [u[0] - along * normal[0], u[1] - along * normal[1], u[2] - along * normal[2]];
         if norm(proj) <= 1e-9 * norm(u) || norm(proj) == 0.0 {
             return None;
         }
         let axis_u = normalized(proj);
-        Some(PlaneBounds {
-            half_size,
-            axis_u,
-            axis_v: cross(normal, axis_u),
-        })
+        Some(PlaneBounds { half_size, axis_u, axis_v: cross(normal, axis_u) })
     }
 }
 
@@ -596,9 +534,5 @@ pub(crate) fn normalized(a: [f64; 3]) -> [f64; 3] {
 }
 
 pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }

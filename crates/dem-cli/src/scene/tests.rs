@@ -108,10 +108,7 @@ fn features_example_loads() {
     assert_eq!(csv.id, Some(1));
     assert!(csv.source.ends_with("cloud.csv line 4"), "{}", csv.source);
     assert_eq!(csv.radius, 0.001);
-    assert_eq!(
-        s.particles_csv.as_deref(),
-        Some(path.parent().unwrap().join("cloud.csv").as_path())
-    );
+    assert_eq!(s.particles_csv.as_deref(), Some(path.parent().unwrap().join("cloud.csv").as_path()));
     for p in &s.particles[2..] {
         assert!(p.position[2] >= 0.01 && p.position[2] <= 0.03);
         assert!(p.position[0] >= 0.01 && p.position[0] <= 0.04);
@@ -124,10 +121,7 @@ fn features_example_loads() {
     assert_eq!(s.simulation.damping, 0.4);
     assert_eq!(s.simulation.dt, None);
     let cem = s.cementation.as_ref().unwrap();
-    assert_eq!(
-        (cem.time, cem.detection_factor, cem.stress_free),
-        (0.0, 1.0, false)
-    );
+    assert_eq!((cem.time, cem.detection_factor, cem.stress_free), (0.0, 1.0, false));
     assert_eq!(s.clumps.len(), 1);
     assert_eq!(s.clumps[0].members.len(), 3);
     assert_eq!(s.clumps[0].members[2].position, [0.0, 0.053, 0.2]);
@@ -157,18 +151,10 @@ fn features_example_loads() {
 
 #[test]
 fn negative_radius() {
-    let msg = err(&BASE.replace(
-        "position = [0.01, 0.0, 0.0]\nradius = 0.001",
-        "position = [0.01, 0.0, 0.0]\nradius = -0.001",
-    ));
-    assert_contains(
-        &msg,
-        &[
-            "scene.toml",
-            "particles[1].radius = -0.001",
-            "must be positive",
-        ],
-    );
+    let msg =
+        err(&BASE
+            .replace("position = [0.01, 0.0, 0.0]\nradius = 0.001", "position = [0.01, 0.0, 0.0]\nradius = -0.001"));
+    assert_contains(&msg, &["scene.toml", "particles[1].radius = -0.001", "must be positive"]);
     assert!(msg.starts_with("scene.toml line 26: "), "{msg}");
     let msg = err(&BASE.replace(
         "radius = 0.001\nmaterial = \"sand\"\n\n[[particles]]",
@@ -182,18 +168,10 @@ fn unknown_field_names_table_and_alternatives() {
     let msg = err(&BASE.replacen("radius = 0.001", "radious = 0.001", 1));
     assert_contains(
         &msg,
-        &[
-            "scene.toml line 21, column 1",
-            "unknown field `radious` in particles[0]",
-            "`radius`",
-            "`position`",
-        ],
+        &["scene.toml line 21, column 1", "unknown field `radious` in particles[0]", "`radius`", "`position`"],
     );
     let msg = err(&format!("{BASE}\n[foo]\nx = 1\n"));
-    assert_contains(
-        &msg,
-        &["unknown field `foo` at the top level", "`simulation`"],
-    );
+    assert_contains(&msg, &["unknown field `foo` at the top level", "`simulation`"]);
     let msg = err(&BASE.replace("duration = 1.0", "duration = 1.0\ndamp = 0.1"));
     assert_contains(&msg, &["unknown field `damp` in simulation", "`damping`"]);
     // Inside an inline table of an array.
@@ -223,82 +201,45 @@ fn type_errors_name_path_and_value() {
 
 #[test]
 fn unknown_and_missing_material() {
-    let text = format!(
-        "{BASE}\n[[particles]]\nposition = [0.0, 0.1, 0.0]\nradius = 0.001\nmaterial = \"snad\"\n"
-    );
+    let text = format!("{BASE}\n[[particles]]\nposition = [0.0, 0.1, 0.0]\nradius = 0.001\nmaterial = \"snad\"\n");
     let msg = err(&text);
     assert_contains(
         &msg,
-        &[
-            "scene.toml",
-            "particles[2].material = \"snad\"",
-            "no material of that name (known: sand, glass)",
-        ],
+        &["scene.toml", "particles[2].material = \"snad\"", "no material of that name (known: sand, glass)"],
     );
     let text = format!("{BASE}\n[[particles]]\nposition = [0.0, 0.1, 0.0]\nradius = 0.001\n");
-    assert_contains(
-        &err(&text),
-        &["particles[2].material", "more than one material"],
-    );
+    assert_contains(&err(&text), &["particles[2].material", "more than one material"]);
     // With one material it may be omitted.
     let one = "[simulation]\nduration = 1.0\n[[materials]]\nname = \"a\"\ndensity = 1.0\nyoung = 1.0\npoisson = 0.0\nfriction = 0.0\n[[particles]]\nposition = [0.0, 0.0, 0.0]\nradius = 1.0\n";
     assert_eq!(parse(one).unwrap().particles[0].material_index, 0);
     let wall = "[[walls]]\nkind = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nmaterial = \"stone\"\n";
-    assert_contains(
-        &err(&format!("{BASE}\n{wall}")),
-        &["walls[0].material = \"stone\""],
-    );
+    assert_contains(&err(&format!("{BASE}\n{wall}")), &["walls[0].material = \"stone\""]);
 }
 
 #[test]
 fn material_errors() {
     let msg = err(&BASE.replace("name = \"glass\"", "name = \"sand\""));
-    assert_contains(
-        &msg,
-        &["materials[1].name = \"sand\"", "duplicate material name"],
-    );
+    assert_contains(&msg, &["materials[1].name = \"sand\"", "duplicate material name"]);
     let msg = err(&BASE.replacen("density = 2500.0", "density = nan", 1));
     assert_contains(&msg, &["materials[0].density = NaN", "finite"]);
     let msg = err(&BASE.replacen("young = 1.0e7", "young = -1.0", 1));
     assert_contains(&msg, &["materials[0].young = -1.0", "positive"]);
-    let msg = err(&BASE.replacen(
-        "friction = 0.5",
-        "friction = 0.5\nfriction_angle_deg = 30.0",
-        1,
-    ));
-    assert_contains(
-        &msg,
-        &["materials[0].friction_angle_deg = 30.0", "not both"],
-    );
+    let msg = err(&BASE.replacen("friction = 0.5", "friction = 0.5\nfriction_angle_deg = 30.0", 1));
+    assert_contains(&msg, &["materials[0].friction_angle_deg = 30.0", "not both"]);
     let msg = err(&BASE.replacen("friction = 0.5\n", "", 1));
     assert_contains(&msg, &["materials[0].friction", "missing"]);
     let s = parse(&BASE.replacen("friction = 0.5", "friction_angle_deg = 45.0", 1)).unwrap();
     assert!((s.materials[0].friction - 1.0).abs() < 1e-12);
     let msg = err(&BASE.replacen("friction = 0.5", "friction = 0.5\nrestitution = 1.5", 1));
     assert_contains(&msg, &["materials[0].restitution = 1.5", "(0, 1]"]);
-    let msg = err(&BASE.replacen(
-        "friction = 0.5",
-        "friction = 0.5\nrolling_friction = -0.1",
-        1,
-    ));
+    let msg = err(&BASE.replacen("friction = 0.5", "friction = 0.5\nrolling_friction = -0.1", 1));
     assert_contains(&msg, &["materials[0].rolling_friction = -0.1"]);
-    let s = parse(&BASE.replacen(
-        "friction = 0.5",
-        "friction = 0.5\nrolling_friction = 0.2\ntwisting_stiffness = 0.7",
-        1,
-    ))
-    .unwrap();
+    let s =
+        parse(&BASE.replacen("friction = 0.5", "friction = 0.5\nrolling_friction = 0.2\ntwisting_stiffness = 0.7", 1))
+            .unwrap();
     let m = &s.materials[0];
-    assert_eq!(
-        (
-            m.twisting_friction,
-            m.twisting_stiffness,
-            m.rolling_stiffness
-        ),
-        (0.2, 0.7, 0.0)
-    );
-    let no_mat =
-        "[simulation]\nduration = 1.0\n[[particles]]\nposition = [0.0, 0.0, 0.0]\nradius = 1.0\n";
+    assert_eq!((m.twisting_friction, m.twisting_stiffness, m.rolling_stiffness), (0.2, 0.7, 0.0));
+    let no_mat = "[simulation]\nduration = 1.0\n[[particles]]\nposition = [0.0, 0.0, 0.0]\nradius = 1.0\n";
     assert_contains(&err(no_mat), &["materials", "at least one"]);
 }
 
@@ -306,16 +247,9 @@ fn material_errors() {
 fn non_finite_values() {
     let msg = err(&BASE.replacen("radius = 0.001", "radius = nan", 1));
     assert_contains(&msg, &["particles[0].radius = NaN", "finite"]);
-    let msg = err(&BASE.replace(
-        "duration = 1.0",
-        "duration = 1.0\ngravity = [0.0, 0.0, inf]",
-    ));
+    let msg = err(&BASE.replace("duration = 1.0", "duration = 1.0\ngravity = [0.0, 0.0, inf]"));
     assert_contains(&msg, &["simulation.gravity = [0.0, 0.0, inf]", "finite"]);
-    let msg = err(&BASE.replacen(
-        "position = [0.0, 0.0, 0.0]",
-        "position = [0.0, -inf, 0.0]",
-        1,
-    ));
+    let msg = err(&BASE.replacen("position = [0.0, 0.0, 0.0]", "position = [0.0, -inf, 0.0]", 1));
     assert_contains(&msg, &["particles[0].position = [0.0, -inf, 0.0]"]);
     let msg = err(&BASE.replace("duration = 1.0", "duration = nan"));
     assert_contains(&msg, &["simulation.duration = NaN"]);
@@ -324,245 +258,115 @@ fn non_finite_values() {
 #[test]
 fn simulation_errors() {
     let with = |extra: &str| BASE.replace("duration = 1.0", &format!("duration = 1.0\n{extra}"));
-    assert_contains(
-        &err(&with("damping = 1.0")),
-        &["simulation.damping = 1.0", "[0, 1)"],
-    );
-    assert_contains(
-        &err(&with("damping = -0.1")),
-        &["simulation.damping = -0.1", "[0, 1)"],
-    );
-    assert_contains(
-        &err(&with("dt = 0.0")),
-        &["simulation.dt = 0.0", "positive"],
-    );
-    assert_contains(
-        &err(&with("dt = -1e-7")),
-        &["simulation.dt = -1e-7", "positive"],
-    );
-    assert_contains(
-        &err(&with("dt_safety = 1.5")),
-        &["simulation.dt_safety = 1.5", "(0, 1]"],
-    );
+    assert_contains(&err(&with("damping = 1.0")), &["simulation.damping = 1.0", "[0, 1)"]);
+    assert_contains(&err(&with("damping = -0.1")), &["simulation.damping = -0.1", "[0, 1)"]);
+    assert_contains(&err(&with("dt = 0.0")), &["simulation.dt = 0.0", "positive"]);
+    assert_contains(&err(&with("dt = -1e-7")), &["simulation.dt = -1e-7", "positive"]);
+    assert_contains(&err(&with("dt_safety = 1.5")), &["simulation.dt_safety = 1.5", "(0, 1]"]);
     assert_contains(&err(&with("threads = 0")), &["simulation.threads = 0"]);
     assert_contains(&err(&with("skin = -1.0")), &["simulation.skin = -1.0"]);
     assert_contains(
-        &err(&with(
-            "domain = { min = [0.0, 0.0, 0.0], max = [1.0, 0.0, 1.0] }",
-        )),
+        &err(&with("domain = { min = [0.0, 0.0, 0.0], max = [1.0, 0.0, 1.0] }")),
         &["simulation.domain.max = [1.0, 0.0, 1.0]", "greater than"],
     );
-    assert_contains(
-        &err(&BASE.replace("duration = 1.0", "duration = -1.0")),
-        &["simulation.duration = -1.0"],
-    );
+    assert_contains(&err(&BASE.replace("duration = 1.0", "duration = -1.0")), &["simulation.duration = -1.0"]);
     let msg = err(&BASE.replace("duration = 1.0", ""));
     assert_contains(&msg, &["simulation.duration", "missing", "stop.max_steps"]);
     // max_steps alone is an end: series_every from the P-wave time step.
-    let s = parse(&BASE.replace(
-        "duration = 1.0",
-        "[stop]\nmax_steps = 1000\nkinetic_energy = 1e-9",
-    ))
-    .unwrap();
+    let s = parse(&BASE.replace("duration = 1.0", "[stop]\nmax_steps = 1000\nkinetic_energy = 1e-9")).unwrap();
     assert!((s.output.series_every - s.time_step().unwrap()).abs() < 1e-18);
     assert_eq!(s.stop.kinetic_energy, Some(1e-9));
-    let s = parse(&BASE.replace(
-        "duration = 1.0",
-        "seed = 7\nskin = 0.0005\n[stop]\nmax_time = 2.0",
-    ))
-    .unwrap();
+    let s = parse(&BASE.replace("duration = 1.0", "seed = 7\nskin = 0.0005\n[stop]\nmax_time = 2.0")).unwrap();
     assert_eq!((s.simulation.seed, s.simulation.skin), (7, 0.0005));
     assert_eq!(s.end_time(), Some(2.0));
-    assert_contains(
-        &err(&format!("{BASE}\n[stop]\nmax_time = -2.0\n")),
-        &["stop.max_time = -2.0"],
-    );
-    assert_contains(
-        &err(&format!("{BASE}\n[stop]\ncheck_every = 0\n")),
-        &["stop.check_every = 0"],
-    );
-    assert_contains(
-        &err(&format!("{BASE}\n[output]\nvtk_every = 0.0\n")),
-        &["output.vtk_every = 0.0"],
-    );
-    assert_contains(
-        &err(&format!("{BASE}\n[output]\nseries_every = -1.0\n")),
-        &["output.series_every = -1.0"],
-    );
+    assert_contains(&err(&format!("{BASE}\n[stop]\nmax_time = -2.0\n")), &["stop.max_time = -2.0"]);
+    assert_contains(&err(&format!("{BASE}\n[stop]\ncheck_every = 0\n")), &["stop.check_every = 0"]);
+    assert_contains(&err(&format!("{BASE}\n[output]\nvtk_every = 0.0\n")), &["output.vtk_every = 0.0"]);
+    assert_contains(&err(&format!("{BASE}\n[output]\nseries_every = -1.0\n")), &["output.series_every = -1.0"]);
 }
 
 #[test]
 fn cementation_errors() {
-    assert_contains(
-        &err(&format!("{BASE}\n[cementation]\ntime = -1.0\n")),
-        &["cementation.time = -1.0"],
-    );
+    assert_contains(&err(&format!("{BASE}\n[cementation]\ntime = -1.0\n")), &["cementation.time = -1.0"]);
     assert_contains(
         &err(&format!("{BASE}\n[cementation]\ndetection_factor = 0.9\n")),
         &["cementation.detection_factor = 0.9", "at least 1.0"],
     );
     let s = parse(&format!("{BASE}\n[cementation]\nstress_free = true\n")).unwrap();
-    assert_eq!(
-        s.cementation,
-        Some(Cementation {
-            time: 0.0,
-            detection_factor: 1.0,
-            stress_free: true
-        })
-    );
+    assert_eq!(s.cementation, Some(Cementation { time: 0.0, detection_factor: 1.0, stress_free: true }));
 }
 
 #[test]
 fn wall_errors_and_geometry() {
     let wall = |body: &str| format!("{BASE}\n[[walls]]\nmaterial = \"sand\"\n{body}\n");
-    let msg = err(&wall(
-        "kind = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 0.0]",
-    ));
+    let msg = err(&wall("kind = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 0.0]"));
     assert_contains(&msg, &["walls[0].normal = [0.0, 0.0, 0.0]", "nonzero"]);
-    let msg = err(&wall(
-        "kind = \"box\"\nmin = [0.0, 0.0, 0.0]\nmax = [1.0, 0.0, 1.0]",
-    ));
-    assert_contains(
-        &msg,
-        &[
-            "walls[0].max = [1.0, 0.0, 1.0]",
-            "walls[0].min = [0.0, 0.0, 0.0]",
-        ],
-    );
-    let msg = err(&wall(
-        "kind = \"cylinder\"\ncenter = [0.0, 0.0]\nradius = 1.0\nz_min = 1.0\nz_max = 0.5",
-    ));
+    let msg = err(&wall("kind = \"box\"\nmin = [0.0, 0.0, 0.0]\nmax = [1.0, 0.0, 1.0]"));
+    assert_contains(&msg, &["walls[0].max = [1.0, 0.0, 1.0]", "walls[0].min = [0.0, 0.0, 0.0]"]);
+    let msg = err(&wall("kind = \"cylinder\"\ncenter = [0.0, 0.0]\nradius = 1.0\nz_min = 1.0\nz_max = 0.5"));
     assert_contains(&msg, &["walls[0].z_max = 0.5", "z_min = 1.0"]);
-    let msg = err(&wall(
-        "kind = \"cylinder\"\ncenter = [0.0, 0.0]\nradius = -1.0\nz_min = 0.0\nz_max = 0.5",
-    ));
+    let msg = err(&wall("kind = \"cylinder\"\ncenter = [0.0, 0.0]\nradius = -1.0\nz_min = 0.0\nz_max = 0.5"));
     assert_contains(&msg, &["walls[0].radius = -1.0"]);
-    let msg = err(&wall(
-        "kind = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nremove_at = -0.1",
-    ));
+    let msg = err(&wall("kind = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nremove_at = -0.1"));
     assert_contains(&msg, &["walls[0].remove_at = -0.1"]);
     let msg = err(&wall("kind = \"plane\"\npoint = [0.0, 0.0, 0.0]"));
     assert_contains(&msg, &["walls[0].normal", "missing", "plane"]);
-    let msg = err(&wall(
-        "kind = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nradius = 2.0",
-    ));
-    assert_contains(
-        &msg,
-        &["walls[0].radius = 2.0", "not used by kind = \"plane\""],
-    );
+    let msg = err(&wall("kind = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nradius = 2.0"));
+    assert_contains(&msg, &["walls[0].radius = 2.0", "not used by kind = \"plane\""]);
 
     // Normalised normal and default in-plane axis.
     let s = parse(&wall(
         "kind = \"plane\"\nname = \"floor\"\npoint = [0.0, 0.0, -1.0]\nnormal = [0.0, 0.0, 2.0]\nbounds = { half_size = [0.5, 0.25] }",
     ))
     .unwrap();
-    let WallGeometry::Plane {
-        normal,
-        bounds: Some(b),
-        ..
-    } = s.walls[0].geometry
-    else {
-        panic!()
-    };
+    let WallGeometry::Plane { normal, bounds: Some(b), .. } = s.walls[0].geometry else { panic!() };
     assert_eq!(normal, [0.0, 0.0, 1.0]);
-    assert_eq!(
-        (b.axis_u, b.axis_v, b.half_size),
-        ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.5, 0.25])
-    );
+    assert_eq!((b.axis_u, b.axis_v, b.half_size), ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.5, 0.25]));
     assert_eq!(s.walls[0].name, "floor");
     // Given axis_u is projected onto the plane.
     let s = parse(&wall(
         "kind = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nbounds = { half_size = [1.0, 1.0], axis_u = [0.0, 3.0, 1.0] }",
     ))
     .unwrap();
-    let WallGeometry::Plane {
-        bounds: Some(b), ..
-    } = s.walls[0].geometry
-    else {
-        panic!()
-    };
+    let WallGeometry::Plane { bounds: Some(b), .. } = s.walls[0].geometry else { panic!() };
     assert_eq!((b.axis_u, b.axis_v), ([0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]));
     let msg = err(&wall(
         "kind = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nbounds = { half_size = [1.0, 1.0], axis_u = [0.0, 0.0, 1.0] }",
     ));
-    assert_contains(
-        &msg,
-        &["walls[0].bounds.axis_u = [0.0, 0.0, 1.0]", "parallel"],
-    );
+    assert_contains(&msg, &["walls[0].bounds.axis_u = [0.0, 0.0, 1.0]", "parallel"]);
     let msg = err(&wall(
         "kind = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nbounds = { half_size = [1.0, 0.0] }",
     ));
     assert_contains(&msg, &["walls[0].bounds.half_size = [1.0, 0.0]"]);
 
     // A box gives six named faces; names must be unique.
-    let s = parse(&wall(
-        "kind = \"box\"\nname = \"b\"\nmin = [-1.0, -1.0, -1.0]\nmax = [1.0, 2.0, 3.0]",
-    ))
-    .unwrap();
+    let s = parse(&wall("kind = \"box\"\nname = \"b\"\nmin = [-1.0, -1.0, -1.0]\nmax = [1.0, 2.0, 3.0]")).unwrap();
     let faces = s.walls[0].expand_box();
     let names: Vec<_> = faces.iter().map(|w| w.name.as_str()).collect();
-    assert_eq!(
-        names,
-        ["b.xmin", "b.xmax", "b.ymin", "b.ymax", "b.zmin", "b.zmax"]
-    );
+    assert_eq!(names, ["b.xmin", "b.xmax", "b.ymin", "b.ymax", "b.zmin", "b.zmax"]);
     let inside = [0.0, 0.5, 1.0];
     for f in &faces {
-        let WallGeometry::Plane {
-            point,
-            normal,
-            bounds: Some(b),
-        } = f.geometry
-        else {
-            panic!()
-        };
-        let d = [
-            inside[0] - point[0],
-            inside[1] - point[1],
-            inside[2] - point[2],
-        ];
-        assert!(
-            d[0] * normal[0] + d[1] * normal[1] + d[2] * normal[2] > 0.0,
-            "{}",
-            f.name
-        );
+        let WallGeometry::Plane { point, normal, bounds: Some(b) } = f.geometry else { panic!() };
+        let d = [inside[0] - point[0], inside[1] - point[1], inside[2] - point[2]];
+        assert!(d[0] * normal[0] + d[1] * normal[1] + d[2] * normal[2] > 0.0, "{}", f.name);
         assert!(super::schema::dot(b.axis_u, normal) == 0.0);
     }
     let two = format!(
         "{}\n[[walls]]\nkind = \"plane\"\nname = \"b.zmin\"\nmaterial = \"sand\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\n",
         wall("kind = \"box\"\nname = \"b\"\nmin = [-1.0, -1.0, -1.0]\nmax = [1.0, 2.0, 3.0]")
     );
-    assert_contains(
-        &err(&two),
-        &[
-            "walls[1].name = \"b.zmin\"",
-            "duplicate wall name",
-            "walls[0]",
-        ],
-    );
+    assert_contains(&err(&two), &["walls[1].name = \"b.zmin\"", "duplicate wall name", "walls[0]"]);
 }
 
 #[test]
 fn overlap_without_cementation_is_refused() {
-    let close = BASE.replace(
-        "position = [0.01, 0.0, 0.0]",
-        "position = [0.0015, 0.0, 0.0]",
-    );
+    let close = BASE.replace("position = [0.01, 0.0, 0.0]", "position = [0.0015, 0.0, 0.0]");
     let msg = err(&close);
-    assert_contains(
-        &msg,
-        &[
-            "scene.toml: particles[0] and particles[1] overlap by 5.0000e-4 m",
-            "[cementation]",
-        ],
-    );
+    assert_contains(&msg, &["scene.toml: particles[0] and particles[1] overlap by 5.0000e-4 m", "[cementation]"]);
     // Accepted with cementation.
     parse(&format!("{close}\n[cementation]\ntime = 0.0\n")).unwrap();
     // Touching exactly is not an overlap.
-    parse(&BASE.replace(
-        "position = [0.01, 0.0, 0.0]",
-        "position = [0.002, 0.0, 0.0]",
-    ))
-    .unwrap();
+    parse(&BASE.replace("position = [0.01, 0.0, 0.0]", "position = [0.002, 0.0, 0.0]")).unwrap();
     // Members of one clump may overlap; a member and a particle may not.
     let clump = "[[clumps]]\nmaterial = \"glass\"\nmembers = [ { position = [0.0, 1.0, 0.0], radius = 0.001 },\n  { position = [0.0, 1.001, 0.0], radius = 0.001 } ]\n";
     parse(&format!("{BASE}\n{clump}")).unwrap();
@@ -572,10 +376,7 @@ fn overlap_without_cementation_is_refused() {
     // Two different clumps.
     let clump3 = "[[clumps]]\nmembers = [ { position = [0.0, 1.0019, 0.0], radius = 0.001 } ]\nmaterial = \"sand\"\n";
     let msg = err(&format!("{BASE}\n{clump}\n{clump3}"));
-    assert_contains(
-        &msg,
-        &["clumps[0].members[0] and clumps[1].members[0] overlap by"],
-    );
+    assert_contains(&msg, &["clumps[0].members[0] and clumps[1].members[0] overlap by"]);
 }
 
 #[test]
@@ -617,31 +418,11 @@ fn clumps() {
     assert_eq!(c.members[1].position[1..], [2.0, 3.0]);
     assert_eq!(c.velocity, [0.1, 0.0, 0.0]);
     assert_eq!(c.source, "clumps[0]");
-    let msg = err(&format!(
-        "{BASE}\n{}",
-        clump.replace("position = [1.0, 2.0, 3.0]\n", "")
-    ));
-    assert_contains(
-        &msg,
-        &["clumps[0].position", "missing", "position_is_centroid"],
-    );
-    let msg = err(&format!(
-        "{BASE}\n{}",
-        clump.replace(
-            "position_is_centroid = true",
-            "position_is_centroid = false"
-        )
-    ));
-    assert_contains(
-        &msg,
-        &[
-            "clumps[0].position = [1.0, 2.0, 3.0]",
-            "only used with position_is_centroid",
-        ],
-    );
-    let msg = err(&format!(
-        "{BASE}\n[[clumps]]\nmaterial = \"sand\"\nmembers = []\n"
-    ));
+    let msg = err(&format!("{BASE}\n{}", clump.replace("position = [1.0, 2.0, 3.0]\n", "")));
+    assert_contains(&msg, &["clumps[0].position", "missing", "position_is_centroid"]);
+    let msg = err(&format!("{BASE}\n{}", clump.replace("position_is_centroid = true", "position_is_centroid = false")));
+    assert_contains(&msg, &["clumps[0].position = [1.0, 2.0, 3.0]", "only used with position_is_centroid"]);
+    let msg = err(&format!("{BASE}\n[[clumps]]\nmaterial = \"sand\"\nmembers = []\n"));
     assert_contains(&msg, &["clumps[0].members = []", "at least one member"]);
     let msg = err(&format!(
         "{BASE}\n[[clumps]]\nmaterial = \"sand\"\nmembers = [ {{ position = [0.0, 1.0, 0.0], radius = -0.001 }} ]\n"
@@ -656,10 +437,7 @@ fn fixed_particles_do_not_rotate() {
         "material = \"sand\"\nfixed = true\nangular_velocity = [0.0, 1.0, 0.0]",
         1,
     );
-    assert_contains(
-        &err(&text),
-        &["particles[0].angular_velocity = [0.0, 1.0, 0.0]", "fixed"],
-    );
+    assert_contains(&err(&text), &["particles[0].angular_velocity = [0.0, 1.0, 0.0]", "fixed"]);
 }
 
 #[test]
@@ -670,59 +448,32 @@ fn law_section() {
     assert!(!s.law.switches.rolling && s.law.switches.friction);
     let p = s.law.parallel_bond.unwrap();
     assert_eq!((p.radius_multiplier, p.tensile_strength), (1.0, 1e6));
-    let msg = err(&format!(
-        "{BASE}\n{}",
-        pb.replace("tensile_strength = 1e6\n", "")
-    ));
+    let msg = err(&format!("{BASE}\n{}", pb.replace("tensile_strength = 1e6\n", "")));
     assert_contains(&msg, &["law.tensile_strength", "missing", "parallel_bond"]);
-    let msg = err(&format!(
-        "{BASE}\n{}",
-        pb.replace("shear_strength = 2e6", "shear_strength = -2e6")
-    ));
+    let msg = err(&format!("{BASE}\n{}", pb.replace("shear_strength = 2e6", "shear_strength = -2e6")));
     assert_contains(&msg, &["law.shear_strength = -2000000.0", "positive"]);
     let msg = err(&format!("{BASE}\n[law]\ntensile_strength = 1e6\n"));
-    assert_contains(
-        &msg,
-        &[
-            "law.tensile_strength = 1000000.0",
-            "only used with kind = \"parallel_bond\"",
-        ],
-    );
-    let s = parse(&format!(
-        "{BASE}\n[law]\nviscous = false\ncohesion = false\n"
-    ))
-    .unwrap();
+    assert_contains(&msg, &["law.tensile_strength = 1000000.0", "only used with kind = \"parallel_bond\""]);
+    let s = parse(&format!("{BASE}\n[law]\nviscous = false\ncohesion = false\n")).unwrap();
     assert_eq!(s.law.kind, LawKind::CohesiveFrictional);
     assert!(!s.law.switches.viscous && !s.law.switches.cohesion && s.law.switches.twisting);
-    assert_contains(
-        &err(&format!("{BASE}\n[law]\nkind = \"hertz\"\n")),
-        &["law.kind = \"hertz\""],
-    );
+    assert_contains(&err(&format!("{BASE}\n[law]\nkind = \"hertz\"\n")), &["law.kind = \"hertz\""]);
 }
 
 #[test]
 fn csv_bad_number_names_file_line_column() {
     let text = "# comment\nid,x,y,z,r\n1,0.0,0.0,0.0,0.001\n\n2,0.01,0.0,0.0,abc\n";
     let e = parse_particles_csv(text, "cloud.csv", &sand()[..1]).unwrap_err();
-    assert_eq!(
-        e.to_string(),
-        "cloud.csv line 5, column r = abc: not a number"
-    );
+    assert_eq!(e.to_string(), "cloud.csv line 5, column r = abc: not a number");
 }
 
 #[test]
 fn csv_rows_and_errors() {
     let mats = sand();
     let text = "id, x, y, z, r, material, vz, fixed\n7, 1, 2, 3, 0.5, glass, -1, 1\n# skipped\n\n8,0,0,0,1,,0,false\n";
-    let err_two_materials = parse_particles_csv(text, "c.csv", &mats)
-        .unwrap_err()
-        .to_string();
-    assert_contains(
-        &err_two_materials,
-        &["c.csv line 5", "more than one material"],
-    );
-    let ps =
-        parse_particles_csv(&text.replace(",,0,false", ",sand,0,false"), "c.csv", &mats).unwrap();
+    let err_two_materials = parse_particles_csv(text, "c.csv", &mats).unwrap_err().to_string();
+    assert_contains(&err_two_materials, &["c.csv line 5", "more than one material"]);
+    let ps = parse_particles_csv(&text.replace(",,0,false", ",sand,0,false"), "c.csv", &mats).unwrap();
     assert_eq!(ps.len(), 2);
     assert_eq!(ps[0].id, Some(7));
     assert_eq!(ps[0].position, [1.0, 2.0, 3.0]);
@@ -732,97 +483,48 @@ fn csv_rows_and_errors() {
     assert_eq!(ps[1].source, "c.csv line 5");
 
     let one = &mats[..1];
-    let e = |t: &str| {
-        parse_particles_csv(t, "c.csv", one)
-            .unwrap_err()
-            .to_string()
-    };
+    let e = |t: &str| parse_particles_csv(t, "c.csv", one).unwrap_err().to_string();
     assert_contains(
         &e("id,x,y,z,r\n1,0,0,0,1\n1,5,0,0,1\n"),
-        &[
-            "c.csv line 3, column id = 1",
-            "duplicate id (first used on line 2)",
-        ],
+        &["c.csv line 3, column id = 1", "duplicate id (first used on line 2)"],
     );
     assert_contains(
         &e("id,x,y,z,r,material\n1,0,0,0,1,snad\n"),
         &["c.csv line 2, column material = \"snad\"", "known: sand"],
     );
-    assert_contains(
-        &e("id,x,y,z\n1,0,0,0\n"),
-        &["c.csv line 1", "missing required column `r`"],
-    );
-    assert_contains(
-        &e("id,x,y,z,r,colour\n"),
-        &["c.csv line 1", "unknown column `colour`"],
-    );
-    assert_contains(
-        &e("id,x,y,z,r\n1,0,0,0\n"),
-        &["c.csv line 2", "4 fields", "5 columns"],
-    );
-    assert_contains(
-        &e("id,x,y,z,r\n1,0,0,0,-1\n"),
-        &["c.csv line 2, column r = -1", "positive"],
-    );
-    assert_contains(
-        &e("id,x,y,z,r\n1,nan,0,0,1\n"),
-        &["c.csv line 2, column x = nan", "finite"],
-    );
-    assert_contains(
-        &e("id,x,y,z,r\n-1,0,0,0,1\n"),
-        &["c.csv line 2, column id = -1"],
-    );
+    assert_contains(&e("id,x,y,z\n1,0,0,0\n"), &["c.csv line 1", "missing required column `r`"]);
+    assert_contains(&e("id,x,y,z,r,colour\n"), &["c.csv line 1", "unknown column `colour`"]);
+    assert_contains(&e("id,x,y,z,r\n1,0,0,0\n"), &["c.csv line 2", "4 fields", "5 columns"]);
+    assert_contains(&e("id,x,y,z,r\n1,0,0,0,-1\n"), &["c.csv line 2, column r = -1", "positive"]);
+    assert_contains(&e("id,x,y,z,r\n1,nan,0,0,1\n"), &["c.csv line 2, column x = nan", "finite"]);
+    assert_contains(&e("id,x,y,z,r\n-1,0,0,0,1\n"), &["c.csv line 2, column id = -1"]);
     assert_contains(&e("# only a comment\n"), &["c.csv", "no header"]);
-    assert_eq!(
-        parse_particles_csv("id,x,y,z,r\n", "c.csv", one)
-            .unwrap()
-            .len(),
-        0
-    );
+    assert_eq!(parse_particles_csv("id,x,y,z,r\n", "c.csv", one).unwrap().len(), 0);
     // A material column can be absent when there is one material.
-    assert_eq!(
-        parse_particles_csv("id,x,y,z,r\n3,0,0,0,1\n", "c.csv", one).unwrap()[0].material_index,
-        0
-    );
+    assert_eq!(parse_particles_csv("id,x,y,z,r\n3,0,0,0,1\n", "c.csv", one).unwrap()[0].material_index, 0);
 }
 
 #[test]
 fn csv_via_scene_file_and_overlap_naming_rows() {
     let dir = std::env::temp_dir().join(format!("dem-scene-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(
-        dir.join("pts.csv"),
-        "id,x,y,z,r,material\n1,1,0,0,0.001,sand\n2,1.0015,0,0,0.001,glass\n",
-    )
-    .unwrap();
+    std::fs::write(dir.join("pts.csv"), "id,x,y,z,r,material\n1,1,0,0,0.001,sand\n2,1.0015,0,0,0.001,glass\n").unwrap();
     let scene = format!("particles_csv = \"pts.csv\"\n{BASE}");
     std::fs::write(dir.join("scene.toml"), &scene).unwrap();
     let path = dir.join("scene.toml");
     let msg = load_scene(&path).unwrap_err().to_string();
     let csv = dir.join("pts.csv").display().to_string();
-    assert_contains(
-        &msg,
-        &[&format!("{csv} line 2 and {csv} line 3 overlap by")],
-    );
+    assert_contains(&msg, &[&format!("{csv} line 2 and {csv} line 3 overlap by")]);
     std::fs::write(dir.join("pts.csv"), "id,x,y,z,r\n1,1,0,0,0.001\n").unwrap();
-    assert_contains(
-        &load_scene(&path).unwrap_err().to_string(),
-        &[&format!("{csv} line 2"), "more than one material"],
-    );
+    assert_contains(&load_scene(&path).unwrap_err().to_string(), &[&format!("{csv} line 2"), "more than one material"]);
     std::fs::remove_file(dir.join("pts.csv")).unwrap();
-    assert_contains(
-        &load_scene(&path).unwrap_err().to_string(),
-        &[&csv, "cannot read"],
-    );
+    assert_contains(&load_scene(&path).unwrap_err().to_string(), &[&csv, "cannot read"]);
     let _ = std::fs::remove_dir_all(&dir);
     // A CSV particle failing validation in code is named by its row.
     let mut s = parse(BASE).unwrap();
     s.particles[1].source = "cloud.csv line 9".into();
     s.particles[1].radius = -1.0;
-    assert_eq!(
-        s.validate().unwrap_err().to_string(),
-        "cloud.csv line 9: radius = -1.0: must be positive"
-    );
+    assert_eq!(s.validate().unwrap_err().to_string(), "cloud.csv line 9: radius = -1.0: must be positive");
 }
 
 #[test]
@@ -835,19 +537,10 @@ fn scene_without_particles_is_refused() {
 /// and the sketch of the other sections parses.
 #[test]
 fn documentation_examples_parse() {
-    let doc =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/scene.md"))
-            .unwrap();
-    let blocks: Vec<&str> = doc
-        .split("```toml\n")
-        .skip(1)
-        .map(|b| b.split("```").next().unwrap())
-        .collect();
+    let doc = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/scene.md")).unwrap();
+    let blocks: Vec<&str> = doc.split("```toml\n").skip(1).map(|b| b.split("```").next().unwrap()).collect();
     assert_eq!(blocks.len(), 3);
-    for (block, file) in blocks[..2]
-        .iter()
-        .zip(["head_on/scene.toml", "features/scene.toml"])
-    {
+    for (block, file) in blocks[..2].iter().zip(["head_on/scene.toml", "features/scene.toml"]) {
         let text = std::fs::read_to_string(examples_dir().join(file)).unwrap();
         assert_eq!(*block, text, "docs/scene.md differs from examples/{file}");
     }

@@ -15,12 +15,7 @@ struct Check<'a> {
 }
 
 impl Check<'_> {
-    fn err(
-        &self,
-        field: impl Into<String>,
-        value: Option<String>,
-        reason: impl Into<String>,
-    ) -> SceneError {
+    fn err(&self, field: impl Into<String>, value: Option<String>, reason: impl Into<String>) -> SceneError {
         SceneError::invalid(self.file, field, value, reason)
     }
 
@@ -36,13 +31,7 @@ impl Check<'_> {
         }
     }
 
-    fn err_at(
-        &self,
-        source: &str,
-        field: &str,
-        value: Option<String>,
-        reason: impl Into<String>,
-    ) -> SceneError {
+    fn err_at(&self, source: &str, field: &str, value: Option<String>, reason: impl Into<String>) -> SceneError {
         let (file, field) = self.at(source, field);
         SceneError::invalid(&file, field, value, reason)
     }
@@ -90,10 +79,7 @@ impl Check<'_> {
             Err(self.err(
                 format!("{prefix}max"),
                 Some(fmt3(max)),
-                format!(
-                    "must be greater than {prefix}min = {} in every component",
-                    fmt3(min)
-                ),
+                format!("must be greater than {prefix}min = {} in every component", fmt3(min)),
             ))
         }
     }
@@ -105,11 +91,7 @@ impl Check<'_> {
             return Err(self.err(field, Some(fmt3(v)), "must be a nonzero vector"));
         }
         if (n - 1.0).abs() > 1e-9 {
-            return Err(self.err(
-                field,
-                Some(fmt3(v)),
-                format!("must be a unit vector (its length is {n:?})"),
-            ));
+            return Err(self.err(field, Some(fmt3(v)), format!("must be a unit vector (its length is {n:?})")));
         }
         Ok(())
     }
@@ -132,21 +114,13 @@ impl Check<'_> {
 pub(crate) fn check_materials(file: &str, materials: &[Material]) -> Result<(), SceneError> {
     let c = Check { file };
     if materials.is_empty() {
-        return Err(c.err(
-            "materials",
-            None,
-            "at least one [[materials]] entry is required",
-        ));
+        return Err(c.err("materials", None, "at least one [[materials]] entry is required"));
     }
     let mut first: HashMap<&str, usize> = HashMap::new();
     for (i, m) in materials.iter().enumerate() {
         let at = |k: &str| format!("materials[{i}].{k}");
         if m.name.trim().is_empty() {
-            return Err(c.err(
-                at("name"),
-                Some(format!("{:?}", m.name)),
-                "must not be empty",
-            ));
+            return Err(c.err(at("name"), Some(format!("{:?}", m.name)), "must not be empty"));
         }
         if let Some(j) = first.insert(&m.name, i) {
             return Err(c.err(
@@ -168,11 +142,7 @@ pub(crate) fn check_materials(file: &str, materials: &[Material]) -> Result<(), 
         if let Some(e) = m.restitution {
             c.finite(&at("restitution"), e)?;
             if !(e > 0.0 && e <= 1.0) {
-                return Err(c.err(
-                    at("restitution"),
-                    Some(format!("{e:?}")),
-                    "must be in (0, 1]",
-                ));
+                return Err(c.err(at("restitution"), Some(format!("{e:?}")), "must be in (0, 1]"));
             }
         }
     }
@@ -207,20 +177,10 @@ impl Scene {
             };
             check3("position", &p.position)?;
             if !p.radius.is_finite() {
-                return Err(c.err_at(
-                    s,
-                    "radius",
-                    Some(format!("{:?}", p.radius)),
-                    "must be a finite number",
-                ));
+                return Err(c.err_at(s, "radius", Some(format!("{:?}", p.radius)), "must be a finite number"));
             }
             if p.radius <= 0.0 {
-                return Err(c.err_at(
-                    s,
-                    "radius",
-                    Some(format!("{:?}", p.radius)),
-                    "must be positive",
-                ));
+                return Err(c.err_at(s, "radius", Some(format!("{:?}", p.radius)), "must be positive"));
             }
             c.material_index(s, p.material_index, n_mat)?;
             check3("velocity", &p.velocity)?;
@@ -237,28 +197,15 @@ impl Scene {
         for cl in &self.clumps {
             let s = cl.source.as_str();
             if cl.members.is_empty() {
-                return Err(c.err_at(
-                    s,
-                    "members",
-                    Some("[]".into()),
-                    "a clump needs at least one member",
-                ));
+                return Err(c.err_at(s, "members", Some("[]".into()), "a clump needs at least one member"));
             }
             for (k, m) in cl.members.iter().enumerate() {
                 let at = |f: &str| c.at(s, &format!("members[{k}].{f}")).1;
                 if !m.radius.is_finite() {
-                    return Err(c.err(
-                        at("radius"),
-                        Some(format!("{:?}", m.radius)),
-                        "must be a finite number",
-                    ));
+                    return Err(c.err(at("radius"), Some(format!("{:?}", m.radius)), "must be a finite number"));
                 }
                 if m.radius <= 0.0 {
-                    return Err(c.err(
-                        at("radius"),
-                        Some(format!("{:?}", m.radius)),
-                        "must be positive",
-                    ));
+                    return Err(c.err(at("radius"), Some(format!("{:?}", m.radius)), "must be positive"));
                 }
                 c.finite3(&at("position"), &m.position)?;
             }
@@ -273,11 +220,7 @@ impl Scene {
             let s = w.source.as_str();
             let at = |f: &str| c.at(s, f).1;
             if w.name.trim().is_empty() {
-                return Err(c.err(
-                    at("name"),
-                    Some(format!("{:?}", w.name)),
-                    "must not be empty",
-                ));
+                return Err(c.err(at("name"), Some(format!("{:?}", w.name)), "must not be empty"));
             }
             for name in w.names() {
                 if let Some(other) = names.insert(name.clone(), s) {
@@ -294,11 +237,7 @@ impl Scene {
                 c.non_negative(&at("remove_at"), t)?;
             }
             match &w.geometry {
-                WallGeometry::Plane {
-                    point,
-                    normal,
-                    bounds,
-                } => {
+                WallGeometry::Plane { point, normal, bounds } => {
                     c.finite3(&at("point"), point)?;
                     c.unit(&at("normal"), normal)?;
                     if let Some(b) = bounds {
@@ -330,18 +269,9 @@ impl Scene {
                     }
                 }
                 WallGeometry::Box { min, max } => c.min_max(&c.at(s, "").1, min, max)?,
-                WallGeometry::Cylinder {
-                    center,
-                    radius,
-                    z_min,
-                    z_max,
-                } => {
+                WallGeometry::Cylinder { center, radius, z_min, z_max } => {
                     if !center.iter().all(|x| x.is_finite()) {
-                        return Err(c.err(
-                            at("center"),
-                            Some(format!("{center:?}")),
-                            "must be finite numbers",
-                        ));
+                        return Err(c.err(at("center"), Some(format!("{center:?}")), "must be finite numbers"));
                     }
                     c.positive(&at("radius"), *radius)?;
                     c.finite(&at("z_min"), *z_min)?;
@@ -362,22 +292,14 @@ impl Scene {
         c.finite3("simulation.gravity", &sim.gravity)?;
         c.finite("simulation.damping", sim.damping)?;
         if !(0.0..1.0).contains(&sim.damping) {
-            return Err(c.err(
-                "simulation.damping",
-                Some(format!("{:?}", sim.damping)),
-                "must be in [0, 1)",
-            ));
+            return Err(c.err("simulation.damping", Some(format!("{:?}", sim.damping)), "must be in [0, 1)"));
         }
         if let Some(dt) = sim.dt {
             c.positive("simulation.dt", dt)?;
         }
         c.finite("simulation.dt_safety", sim.dt_safety)?;
         if !(sim.dt_safety > 0.0 && sim.dt_safety <= 1.0) {
-            return Err(c.err(
-                "simulation.dt_safety",
-                Some(format!("{:?}", sim.dt_safety)),
-                "must be in (0, 1]",
-            ));
+            return Err(c.err("simulation.dt_safety", Some(format!("{:?}", sim.dt_safety)), "must be in (0, 1]"));
         }
         if let Some(d) = sim.duration {
             c.positive("simulation.duration", d)?;
@@ -434,11 +356,13 @@ impl Scene {
         // Law.
         match (self.law.kind, &self.law.parallel_bond) {
             (LawKind::CohesiveFrictional, None) => {}
-            (LawKind::CohesiveFrictional, Some(_)) => return Err(c.err(
-                "law.kind",
-                Some("\"cohesive_frictional\"".into()),
-                "parallel-bond parameters are given: set kind = \"parallel_bond\" or remove them",
-            )),
+            (LawKind::CohesiveFrictional, Some(_)) => {
+                return Err(c.err(
+                    "law.kind",
+                    Some("\"cohesive_frictional\"".into()),
+                    "parallel-bond parameters are given: set kind = \"parallel_bond\" or remove them",
+                ))
+            }
             (LawKind::ParallelBond, None) => {
                 return Err(c.err(
                     "law.normal_stiffness_per_area",
@@ -448,10 +372,7 @@ impl Scene {
             }
             (LawKind::ParallelBond, Some(pb)) => {
                 c.positive("law.radius_multiplier", pb.radius_multiplier)?;
-                c.positive(
-                    "law.normal_stiffness_per_area",
-                    pb.normal_stiffness_per_area,
-                )?;
+                c.positive("law.normal_stiffness_per_area", pb.normal_stiffness_per_area)?;
                 c.positive("law.shear_stiffness_per_area", pb.shear_stiffness_per_area)?;
                 c.positive("law.tensile_strength", pb.tensile_strength)?;
                 c.positive("law.shear_strength", pb.shear_strength)?;
@@ -480,24 +401,12 @@ impl Scene {
             group: usize,
         }
         let np = self.particles.len();
-        let mut spheres: Vec<Sphere> = self
-            .particles
-            .iter()
-            .enumerate()
-            .map(|(i, p)| Sphere {
-                x: p.position,
-                r: p.radius,
-                group: i,
-            })
-            .collect();
+        let mut spheres: Vec<Sphere> =
+            self.particles.iter().enumerate().map(|(i, p)| Sphere { x: p.position, r: p.radius, group: i }).collect();
         let mut member_of: Vec<(usize, usize)> = Vec::new();
         for (ci, cl) in self.clumps.iter().enumerate() {
             for (k, m) in cl.members.iter().enumerate() {
-                spheres.push(Sphere {
-                    x: m.position,
-                    r: m.radius,
-                    group: np + ci,
-                });
+                spheres.push(Sphere { x: m.position, r: m.radius, group: np + ci });
                 member_of.push((ci, k));
             }
         }
@@ -515,13 +424,8 @@ impl Scene {
         let r_max = spheres.iter().map(|s| s.r).fold(0.0, f64::max);
         let lo = [0, 1, 2].map(|k| spheres.iter().map(|s| s.x[k]).fold(f64::INFINITY, f64::min));
         let h = 2.0 * r_max;
-        let cell =
-            |x: &[f64; 3]| -> [i64; 3] { [0, 1, 2].map(|k| ((x[k] - lo[k]) / h).floor() as i64) };
-        let mut order: Vec<([i64; 3], u32)> = spheres
-            .iter()
-            .enumerate()
-            .map(|(i, s)| (cell(&s.x), i as u32))
-            .collect();
+        let cell = |x: &[f64; 3]| -> [i64; 3] { [0, 1, 2].map(|k| ((x[k] - lo[k]) / h).floor() as i64) };
+        let mut order: Vec<([i64; 3], u32)> = spheres.iter().enumerate().map(|(i, s)| (cell(&s.x), i as u32)).collect();
         order.sort_unstable();
         let range_of = |key: [i64; 3]| -> &[([i64; 3], u32)] {
             let a = order.partition_point(|(k, _)| *k < key);

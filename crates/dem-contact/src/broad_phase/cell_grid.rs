@@ -173,11 +173,7 @@ impl BroadPhase for CellGrid {
             })
             .collect_into_vec(&mut self.sorted);
 
-        let lookup = Lookup {
-            layout,
-            cell_start: &self.cell_start,
-            sorted_keys: &self.sorted_keys,
-        };
+        let lookup = Lookup { layout, cell_start: &self.cell_start, sorted_keys: &self.sorted_keys };
         let (cell_of, sorted, sorted_idx) = (&self.cell_of, &self.sorted, &self.sorted_idx);
         let chunks: Vec<Vec<[u32; 2]>> = (0..n.div_ceil(CHUNK))
             .into_par_iter()

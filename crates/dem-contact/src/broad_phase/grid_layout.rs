@@ -38,12 +38,7 @@ impl GridLayout {
         let dims = extent.map(|e| ((e / cell_m) as u32).min(MAX_CELLS_PER_AXIS) + 1);
         let total = dims.iter().map(|&d| u64::from(d)).product::<u64>();
         let dense = total <= (count as u64 * DENSE_CELLS_PER_SPHERE).max(DENSE_MIN_CELLS);
-        Self {
-            origin: lo,
-            cell_m,
-            dims,
-            dense,
-        }
+        Self { origin: lo, cell_m, dims, dense }
     }
 
     /// Whether the grid is small enough to store one entry per cell.

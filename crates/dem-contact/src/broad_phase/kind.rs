@@ -58,10 +58,7 @@ impl FromStr for BroadPhaseKind {
     /// Parses "cell_grid" or "parry_bvh" (surrounding whitespace ignored).
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let s = s.trim();
-        Self::ALL
-            .into_iter()
-            .find(|k| k.as_str() == s)
-            .ok_or_else(|| ParseBroadPhaseKindError(s.to_owned()))
+        Self::ALL.into_iter().find(|k| k.as_str() == s).ok_or_else(|| ParseBroadPhaseKindError(s.to_owned()))
     }
 }
 
@@ -76,9 +73,6 @@ mod tests {
             assert_eq!(kind.build().name(), kind.as_str());
         }
         assert!("octree".parse::<BroadPhaseKind>().is_err());
-        assert_eq!(
-            default_broad_phase().name(),
-            BroadPhaseKind::default().as_str()
-        );
+        assert_eq!(default_broad_phase().name(), BroadPhaseKind::default().as_str());
     }
 }

@@ -102,8 +102,7 @@ impl BroadPhase for ParryBvh {
             return;
         }
         let bvh = parry_bridge::cube_bvh((0..n).filter_map(|i| {
-            sphere(positions, radii, active, i)
-                .map(|(p, r)| (i as u32, p, (r + margin / 2.0) * BOX_SAFETY + slack))
+            sphere(positions, radii, active, i).map(|(p, r)| (i as u32, p, (r + margin / 2.0) * BOX_SAFETY + slack))
         }));
         pairs_by_traversal(&bvh, &mut self.workspace, positions, radii, margin, pairs);
     }

@@ -7,11 +7,7 @@ use crate::math::Vec3;
 /// every index fits in a `u32`.
 #[inline]
 pub(super) fn sphere_count(positions: &[Vec3], radii: &[f64], active: &[bool]) -> usize {
-    positions
-        .len()
-        .min(radii.len())
-        .min(active.len())
-        .min(u32::MAX as usize)
+    positions.len().min(radii.len()).min(active.len()).min(u32::MAX as usize)
 }
 
 /// The margin (m) actually used: NaN and negative values become 0.
@@ -28,20 +24,10 @@ pub(super) fn sanitize_margin(margin_m: f64) -> f64 {
 /// phase: active, finite centre, finite non-negative radius. `i` must be
 /// below [`sphere_count`].
 #[inline]
-pub(super) fn sphere(
-    positions: &[Vec3],
-    radii: &[f64],
-    active: &[bool],
-    i: usize,
-) -> Option<([f64; 3], f64)> {
+pub(super) fn sphere(positions: &[Vec3], radii: &[f64], active: &[bool], i: usize) -> Option<([f64; 3], f64)> {
     let p = &positions[i];
     let r = radii[i];
-    let valid = active[i]
-        && r.is_finite()
-        && r >= 0.0
-        && p.x.is_finite()
-        && p.y.is_finite()
-        && p.z.is_finite();
+    let valid = active[i] && r.is_finite() && r >= 0.0 && p.x.is_finite() && p.y.is_finite() && p.z.is_finite();
     valid.then_some(([p.x, p.y, p.z], r))
 }
 

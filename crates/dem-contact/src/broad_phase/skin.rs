@@ -21,10 +21,7 @@ impl SkinTracker {
     /// A tracker for a skin of `skin_m` (m); NaN or negative becomes 0 (a
     /// rebuild at any motion). It needs a rebuild until [`Self::record`].
     pub fn new(skin_m: f64) -> Self {
-        Self {
-            skin_m: if skin_m > 0.0 { skin_m } else { 0.0 },
-            reference: None,
-        }
+        Self { skin_m: if skin_m > 0.0 { skin_m } else { 0.0 }, reference: None }
     }
 
     /// Skin thickness (m).
@@ -46,20 +43,16 @@ impl SkinTracker {
         }
         let half = 0.5 * self.skin_m;
         let limit2 = half * half;
-        positions
-            .iter()
-            .zip(reference)
-            .enumerate()
-            .any(|(i, (p, p0))| {
-                if !active.get(i).copied().unwrap_or(true) {
-                    return false;
-                }
-                match (is_finite(p), is_finite(p0)) {
-                    (true, true) => (p - p0).norm_squared() > limit2,
-                    (false, false) => false,
-                    _ => true,
-                }
-            })
+        positions.iter().zip(reference).enumerate().any(|(i, (p, p0))| {
+            if !active.get(i).copied().unwrap_or(true) {
+                return false;
+            }
+            match (is_finite(p), is_finite(p0)) {
+                (true, true) => (p - p0).norm_squared() > limit2,
+                (false, false) => false,
+                _ => true,
+            }
+        })
     }
 
     /// Remembers `positions` (m) as the reference; call right after a

@@ -17,22 +17,14 @@ struct Cloud {
 /// a cube of side `box_m` (m), a fraction `inactive` of them inactive.
 fn random_cloud(seed: u64, n: usize, r_min: f64, r_max: f64, box_m: f64, inactive: f64) -> Cloud {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut c = Cloud {
-        positions: Vec::with_capacity(n),
-        radii: Vec::with_capacity(n),
-        active: Vec::with_capacity(n),
-    };
+    let mut c = Cloud { positions: Vec::with_capacity(n), radii: Vec::with_capacity(n), active: Vec::with_capacity(n) };
     for _ in 0..n {
         c.positions.push(Vec3::new(
             rng.random_range(0.0..box_m),
             rng.random_range(0.0..box_m),
             rng.random_range(0.0..box_m),
         ));
-        c.radii.push(if r_max > r_min {
-            rng.random_range(r_min..=r_max)
-        } else {
-            r_min
-        });
+        c.radii.push(if r_max > r_min { rng.random_range(r_min..=r_max) } else { r_min });
         c.active.push(!rng.random_bool(inactive));
     }
     c
@@ -42,37 +34,17 @@ fn random_cloud(seed: u64, n: usize, r_min: f64, r_max: f64, box_m: f64, inactiv
 /// list; returns that list.
 fn check(cloud: &Cloud, margin: f64) -> Vec<[u32; 2]> {
     let mut expected = Vec::new();
-    brute_force::find_pairs(
-        &cloud.positions,
-        &cloud.radii,
-        &cloud.active,
-        margin,
-        &mut expected,
-    );
-    assert!(
-        expected.windows(2).all(|w| w[0] < w[1]),
-        "brute force not sorted"
-    );
+    brute_force::find_pairs(&cloud.positions, &cloud.radii, &cloud.active, margin, &mut expected);
+    assert!(expected.windows(2).all(|w| w[0] < w[1]), "brute force not sorted");
     assert!(expected.iter().all(|p| p[0] < p[1]));
     for threads in [1, 3] {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .expect("thread pool");
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("thread pool");
         for kind in BroadPhaseKind::ALL {
             let mut bp: Box<dyn BroadPhase> = kind.build();
             // Pre-filled output and a second call check clearing and reuse.
             let mut got = vec![[7, 3]];
             for _ in 0..2 {
-                pool.install(|| {
-                    bp.find_pairs(
-                        &cloud.positions,
-                        &cloud.radii,
-                        &cloud.active,
-                        margin,
-                        &mut got,
-                    )
-                });
+                pool.install(|| bp.find_pairs(&cloud.positions, &cloud.radii, &cloud.active, margin, &mut got));
                 assert_eq!(got, expected, "{kind} with {threads} threads");
             }
         }
@@ -87,11 +59,7 @@ fn monodisperse_clouds() {
         let box_m = 2e-3 * (n as f64).cbrt() * 1.2;
         let c = random_cloud(seed, n, 1e-3, 1e-3, box_m, 0.1);
         let pairs = check(&c, 1e-4);
-        assert!(
-            pairs.len() > n / 2,
-            "too few pairs to be a test: {}",
-            pairs.len()
-        );
+        assert!(pairs.len() > n / 2, "too few pairs to be a test: {}", pairs.len());
     }
 }
 
@@ -114,17 +82,9 @@ fn large_margin_and_dense_overlaps() {
 
 #[test]
 fn zero_and_one_sphere() {
-    let none = Cloud {
-        positions: vec![],
-        radii: vec![],
-        active: vec![],
-    };
+    let none = Cloud { positions: vec![], radii: vec![], active: vec![] };
     assert!(check(&none, 1e-4).is_empty());
-    let one = Cloud {
-        positions: vec![Vec3::zeros()],
-        radii: vec![1e-3],
-        active: vec![true],
-    };
+    let one = Cloud { positions: vec![Vec3::zeros()], radii: vec![1e-3], active: vec![true] };
     assert!(check(&one, 1e-4).is_empty());
 }
 
@@ -140,10 +100,7 @@ fn all_at_one_point() {
     let m = c.active.iter().filter(|a| **a).count();
     assert_eq!(pairs.len(), m * (m - 1) / 2);
     // Zero radius and zero margin: distance 0 is not below 0.
-    let points = Cloud {
-        radii: vec![0.0; n],
-        ..c
-    };
+    let points = Cloud { radii: vec![0.0; n], ..c };
     assert!(check(&points, 0.0).is_empty());
 }
 
@@ -171,11 +128,7 @@ fn far_apart_in_a_huge_domain() {
 fn exact_touching_distance() {
     // Centre distance exactly r_i + r_j + margin is not below it.
     let c = Cloud {
-        positions: vec![
-            Vec3::zeros(),
-            Vec3::new(2.5, 0.0, 0.0),
-            Vec3::new(0.0, 2.25, 0.0),
-        ],
+        positions: vec![Vec3::zeros(), Vec3::new(2.5, 0.0, 0.0), Vec3::new(0.0, 2.25, 0.0)],
         radii: vec![1.0, 1.0, 1.0],
         active: vec![true; 3],
     };
@@ -193,13 +146,8 @@ fn invalid_input_is_skipped() {
     c.radii[8] = f64::INFINITY;
     let pairs = check(&c, 1e-4);
     let invalid = [3, 4, 6, 7, 8];
-    assert!(pairs
-        .iter()
-        .all(|p| !invalid.contains(&p[0]) && !invalid.contains(&p[1])));
-    assert!(
-        pairs.iter().all(|p| !p.contains(&5)),
-        "sphere 5 is far from all"
-    );
+    assert!(pairs.iter().all(|p| !invalid.contains(&p[0]) && !invalid.contains(&p[1])));
+    assert!(pairs.iter().all(|p| !p.contains(&5)), "sphere 5 is far from all");
     check(&c, f64::NAN);
     check(&c, -1.0);
     // Slices of different lengths: the shortest decides.
@@ -222,16 +170,11 @@ fn jittered_lattice_like_the_benchmark() {
     let positions: Vec<Vec3> = (0..side * side * side)
         .map(|k| {
             let (x, y, z) = (k % side, (k / side) % side, k / (side * side));
-            Vec3::new(x as f64, y as f64, z as f64) * 2.05e-3
-                + Vec3::new(jitter(), jitter(), jitter())
+            Vec3::new(x as f64, y as f64, z as f64) * 2.05e-3 + Vec3::new(jitter(), jitter(), jitter())
         })
         .collect();
     let n = positions.len();
-    let c = Cloud {
-        positions,
-        radii: vec![1e-3; n],
-        active: vec![true; n],
-    };
+    let c = Cloud { positions, radii: vec![1e-3; n], active: vec![true; n] };
     let pairs = check(&c, 1e-4);
     // Exactly the 3 (side - 1) side² lattice bonds: diagonals are 2.9 mm apart.
     assert_eq!(pairs.len(), 3 * (side - 1) * side * side);

@@ -209,16 +209,14 @@ impl ContactLaw for CohesiveFrictional {
         }
         let bonded = state.bond == BondStatus::Intact;
         // Without a bond the spring never pulls (the dashpot alone may).
-        let normal_force = if bonded {
-            normal_force
-        } else {
-            p.kn * (overlap - state.rest_overlap_m).max(0.0) + viscous_normal
-        };
+        let normal_force =
+            if bonded { normal_force } else { p.kn * (overlap - state.rest_overlap_m).max(0.0) + viscous_normal };
 
         // Shear force: carried into the new contact plane, then incremented.
         let spin_angle = kin.mean_normal_spin * dt_s;
         let tangential_velocity = kin.tangential_velocity();
-        let mut shear = rotate_into_contact_plane(&state.shear_force, &n, spin_angle) - tangential_velocity * (p.ks * dt_s);
+        let mut shear =
+            rotate_into_contact_plane(&state.shear_force, &n, spin_angle) - tangential_velocity * (p.ks * dt_s);
         let tan_phi = if self.friction { p.tan_friction } else { 0.0 };
         let mut shear_limit = if bonded {
             (p.shear_adhesion_n + normal_force * tan_phi).max(0.0)
@@ -249,7 +247,8 @@ impl ContactLaw for CohesiveFrictional {
         let relative_spin = kin.relative_angular_velocity;
         if self.rolling && p.kr > 0.0 {
             let rolling_rate = tangential_part(&relative_spin, &n);
-            let rolling = rotate_into_contact_plane(&state.rolling_moment, &n, spin_angle) - rolling_rate * (p.kr * dt_s);
+            let rolling =
+                rotate_into_contact_plane(&state.rolling_moment, &n, spin_angle) - rolling_rate * (p.kr * dt_s);
             state.rolling_moment = cap_length(rolling, p.rolling_limit_m * normal_force.abs());
             moment += state.rolling_moment;
         }

@@ -113,5 +113,6 @@ pub trait ContactLaw: Send + Sync {
     fn is_bonded(&self, state: &Self::State) -> bool;
 
     /// Advance the contact by one time step `dt_s` and return the forces.
-    fn compute(&self, pair: &PairInfo, kinematics: &ContactKinematics, state: &mut Self::State, dt_s: f64) -> LawOutput;
+    fn compute(&self, pair: &PairInfo, kinematics: &ContactKinematics, state: &mut Self::State, dt_s: f64)
+        -> LawOutput;
 }

@@ -110,7 +110,13 @@ impl ContactLaw for ParallelBond {
         ParallelBondState { contact: self.contact_law().new_contact(pair, kinematics), cement: None }
     }
 
-    fn bond(&self, pair: &PairInfo, _kinematics: &ContactKinematics, state: &mut ParallelBondState, _stress_free: bool) {
+    fn bond(
+        &self,
+        pair: &PairInfo,
+        _kinematics: &ContactKinematics,
+        state: &mut ParallelBondState,
+        _stress_free: bool,
+    ) {
         // The cement is always created stress-free (P&C 2004).
         state.cement = Some(Cement {
             radius_m: self.parameters.radius_multiplier * pair.min_radius_m(),

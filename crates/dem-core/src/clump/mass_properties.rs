@@ -135,9 +135,7 @@ pub enum MassPropertiesError {
 /// involving NaN values never count as overlapping. Never panics.
 pub fn members_overlap(centers_m: &[Vector3<f64>], radii_m: &[f64]) -> bool {
     let n = centers_m.len().min(radii_m.len());
-    (0..n).any(|i| {
-        (i + 1..n).any(|j| pair_overlaps(&centers_m[i], radii_m[i], &centers_m[j], radii_m[j]))
-    })
+    (0..n).any(|i| (i + 1..n).any(|j| pair_overlaps(&centers_m[i], radii_m[i], &centers_m[j], radii_m[j])))
 }
 
 fn pair_overlaps(ci: &Vector3<f64>, ri: f64, cj: &Vector3<f64>, rj: f64) -> bool {
@@ -188,13 +186,7 @@ pub fn clump_mass_properties(
             }
         }
     }
-    let spheres: Vec<Sphere> = (0..n)
-        .filter(|&i| kept[i])
-        .map(|i| Sphere {
-            c: local[i],
-            r: radii_m[i],
-        })
-        .collect();
+    let spheres: Vec<Sphere> = (0..n).filter(|&i| kept[i]).map(|i| Sphere { c: local[i], r: radii_m[i] }).collect();
 
     // Volume moments of the union: V (m³), ∫p dV (m⁴), ∫p pᵀ dV (m⁵).
     let mut moments = VolumeMoments::default();
@@ -202,8 +194,7 @@ pub fn clump_mass_properties(
         let v = 4.0 / 3.0 * PI * s.r.powi(3);
         moments.v += v;
         moments.first += v * s.c;
-        moments.second +=
-            v * (s.c * s.c.transpose() + Matrix3::from_diagonal_element(s.r * s.r / 5.0));
+        moments.second += v * (s.c * s.c.transpose() + Matrix3::from_diagonal_element(s.r * s.r / 5.0));
     }
     let excess = overlap_excess(&spheres);
     moments.v -= excess.v;
@@ -228,25 +219,12 @@ pub fn clump_mass_properties(
     }
 
     let (principal_moments_kg_m2, principal_axes) = principal_frame(&inertia)?;
-    Ok(MassProperties {
-        mass_kg,
-        centroid_m,
-        inertia_kg_m2: inertia,
-        principal_moments_kg_m2,
-        principal_axes,
-    })
+    Ok(MassProperties { mass_kg, centroid_m, inertia_kg_m2: inertia, principal_moments_kg_m2, principal_axes })
 }
 
-fn validate(
-    centers_m: &[Vector3<f64>],
-    radii_m: &[f64],
-    density_kg_m3: f64,
-) -> Result<(), MassPropertiesError> {
+fn validate(centers_m: &[Vector3<f64>], radii_m: &[f64], density_kg_m3: f64) -> Result<(), MassPropertiesError> {
     if centers_m.len() != radii_m.len() {
-        return Err(MassPropertiesError::LengthMismatch {
-            centers: centers_m.len(),
-            radii: radii_m.len(),
-        });
+        return Err(MassPropertiesError::LengthMismatch { centers: centers_m.len(), radii: radii_m.len() });
     }
     if centers_m.is_empty() {
         return Err(MassPropertiesError::NoMembers);
@@ -284,11 +262,7 @@ struct VolumeMoments {
 
 impl Default for VolumeMoments {
     fn default() -> Self {
-        Self {
-            v: 0.0,
-            first: Vector3::zeros(),
-            second: Matrix3::zeros(),
-        }
+        Self { v: 0.0, first: Vector3::zeros(), second: Matrix3::zeros() }
     }
 }
 
@@ -298,12 +272,7 @@ fn overlap_excess(spheres: &[Sphere]) -> VolumeMoments {
     let mut out = VolumeMoments::default();
 
     // (x, y) bounding rectangle of all pairwise overlap regions.
-    let (mut x0, mut x1, mut y0, mut y1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     let mut r_min = f64::INFINITY;
     let mut any = false;
     for (i, a) in spheres.iter().enumerate() {
@@ -413,13 +382,9 @@ fn overlap_excess(spheres: &[Sphere]) -> VolumeMoments {
 /// Principal moments (ascending, kg·m²) and a right-handed principal frame
 /// (body → world) of a symmetric inertia tensor, via faer's self-adjoint
 /// eigen-decomposition.
-fn principal_frame(
-    inertia: &Matrix3<f64>,
-) -> Result<(Vector3<f64>, UnitQuaternion<f64>), MassPropertiesError> {
+fn principal_frame(inertia: &Matrix3<f64>) -> Result<(Vector3<f64>, UnitQuaternion<f64>), MassPropertiesError> {
     let a = faer::Mat::<f64>::from_fn(3, 3, |i, j| inertia[(i, j)]);
-    let evd = a
-        .self_adjoint_eigen(faer::Side::Lower)
-        .map_err(|_| MassPropertiesError::EigenDecomposition)?;
+    let evd = a.self_adjoint_eigen(faer::Side::Lower).map_err(|_| MassPropertiesError::EigenDecomposition)?;
     let u = evd.U();
     let s = evd.S().column_vector();
     let mut moments = Vector3::new(s[0], s[1], s[2]);
@@ -497,21 +462,12 @@ mod tests {
         let r2 = |u: f64| r * r - u * u;
         let vol = 2.0 * gauss3(|u| PI * r2(u), -d / 2.0, r);
         let ia = 2.0 * RHO * gauss3(|u| PI * r2(u).powi(2) / 2.0, -d / 2.0, r);
-        let it = 2.0
-            * RHO
-            * gauss3(
-                |u| PI * (r2(u).powi(2) / 4.0 + r2(u) * (u + d / 2.0).powi(2)),
-                -d / 2.0,
-                r,
-            );
+        let it = 2.0 * RHO * gauss3(|u| PI * (r2(u).powi(2) / 4.0 + r2(u) * (u + d / 2.0).powi(2)), -d / 2.0, r);
         (RHO * vol, ia, it)
     }
 
     fn rotation() -> Rotation3<f64> {
-        Rotation3::from_axis_angle(
-            &nalgebra::Unit::new_normalize(Vector3::new(0.3, -0.7, 0.5)),
-            1.234,
-        )
+        Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(Vector3::new(0.3, -0.7, 0.5)), 1.234)
     }
 
     #[test]
@@ -572,8 +528,7 @@ mod tests {
         let mut expected = Matrix3::zeros();
         for c in &centers {
             let d = c - g;
-            expected += Matrix3::from_diagonal_element(0.4 * m * r * r + m * d.norm_squared())
-                - m * d * d.transpose();
+            expected += Matrix3::from_diagonal_element(0.4 * m * r * r + m * d.norm_squared()) - m * d * d.transpose();
         }
         assert!(rel(mp.mass_kg, 3.0 * m) < 1e-14);
         assert!((mp.centroid_m - g).norm() < 1e-14);
@@ -610,8 +565,7 @@ mod tests {
         let (m_an, ia, it) = equal_pair_analytic(r, d);
         assert!(rel(m_an, RHO * v) < 1e-12);
         let ia_err = rel(mp.principal_moments_kg_m2[0], ia);
-        let it_err =
-            rel(mp.principal_moments_kg_m2[1], it).max(rel(mp.principal_moments_kg_m2[2], it));
+        let it_err = rel(mp.principal_moments_kg_m2[1], it).max(rel(mp.principal_moments_kg_m2[2], it));
         assert!(ia_err < 1e-3 && it_err < 1e-3, "{ia_err} {it_err}");
         let expected = Matrix3::from_diagonal_element(it) + (ia - it) * axis * axis.transpose();
         let tensor_err = mat_rel(&mp.inertia_kg_m2, &expected);
@@ -652,32 +606,20 @@ mod tests {
         let centers: Vec<_> = (0..3).map(|k| base + k as f64 * d * axis).collect();
         let mp = clump_mass_properties(&centers, &[r; 3], RHO).unwrap();
         // Pieces in the axial coordinate x (centroid at x = d).
-        let pieces = [
-            (0.0, -r, 0.5 * d),
-            (d, 0.5 * d, 1.5 * d),
-            (2.0 * d, 1.5 * d, 2.0 * d + r),
-        ];
+        let pieces = [(0.0, -r, 0.5 * d), (d, 0.5 * d, 1.5 * d), (2.0 * d, 1.5 * d, 2.0 * d + r)];
         let (mut m, mut ia, mut it) = (0.0, 0.0, 0.0);
         for (c, a, b) in pieces {
             let r2 = |x: f64| r * r - (x - c) * (x - c);
             m += RHO * gauss3(|x| PI * r2(x), a, b);
             ia += RHO * gauss3(|x| PI * r2(x).powi(2) / 2.0, a, b);
-            it += RHO
-                * gauss3(
-                    |x| PI * (r2(x).powi(2) / 4.0 + r2(x) * (x - d).powi(2)),
-                    a,
-                    b,
-                );
+            it += RHO * gauss3(|x| PI * (r2(x).powi(2) / 4.0 + r2(x) * (x - d).powi(2)), a, b);
         }
         let expected = Matrix3::from_diagonal_element(it) + (ia - it) * axis * axis.transpose();
         assert!(rel(mp.mass_kg, m) < 1e-4, "{}", rel(mp.mass_kg, m));
         assert!((mp.centroid_m - centers[1]).norm() < 1e-5 * r);
         let e = mat_rel(&mp.inertia_kg_m2, &expected);
         assert!(e < 1e-4, "{e}");
-        println!(
-            "collinear triple: mass rel err {:.2e}, tensor rel err {e:.2e}",
-            rel(mp.mass_kg, m)
-        );
+        println!("collinear triple: mass rel err {:.2e}, tensor rel err {e:.2e}", rel(mp.mass_kg, m));
         check_principal(&mp, 1e-10);
     }
 
@@ -701,11 +643,7 @@ mod tests {
         // Non-overlapping (exact) and overlapping (numerical) clumps.
         let cases: [(Vec<Vector3<f64>>, Vec<f64>); 2] = [
             (
-                vec![
-                    Vector3::new(0.0, 0.0, 0.0),
-                    Vector3::new(1.0, 0.0, 0.0),
-                    Vector3::new(0.0, 2.0, 0.5),
-                ],
+                vec![Vector3::new(0.0, 0.0, 0.0), Vector3::new(1.0, 0.0, 0.0), Vector3::new(0.0, 2.0, 0.5)],
                 vec![0.5, 0.4, 0.3],
             ),
             (
@@ -770,36 +708,24 @@ mod tests {
         println!("10 overlapping members: {elapsed:?}");
         assert!(elapsed.as_secs_f64() < 2.0);
         let sum: f64 = radii.iter().map(|&r| sphere_mass(r)).sum();
-        assert!(
-            mp.mass_kg < sum
-                && mp.mass_kg > radii.iter().map(|&r| sphere_mass(r)).fold(0.0, f64::max)
-        );
+        assert!(mp.mass_kg < sum && mp.mass_kg > radii.iter().map(|&r| sphere_mass(r)).fold(0.0, f64::max));
         check_principal(&mp, 1e-10);
     }
 
     #[test]
     fn mass_properties_errors() {
         let c = [Vector3::zeros()];
-        assert!(matches!(
-            clump_mass_properties(&[], &[], RHO),
-            Err(MassPropertiesError::NoMembers)
-        ));
+        assert!(matches!(clump_mass_properties(&[], &[], RHO), Err(MassPropertiesError::NoMembers)));
         assert!(matches!(
             clump_mass_properties(&c, &[1.0, 2.0], RHO),
-            Err(MassPropertiesError::LengthMismatch {
-                centers: 1,
-                radii: 2
-            })
+            Err(MassPropertiesError::LengthMismatch { centers: 1, radii: 2 })
         ));
         for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
             assert!(matches!(
                 clump_mass_properties(&c, &[bad], RHO),
                 Err(MassPropertiesError::BadRadius { index: 0, .. })
             ));
-            assert!(matches!(
-                clump_mass_properties(&c, &[1.0], bad),
-                Err(MassPropertiesError::BadDensity(_))
-            ));
+            assert!(matches!(clump_mass_properties(&c, &[1.0], bad), Err(MassPropertiesError::BadDensity(_))));
         }
         let cs = [Vector3::zeros(), Vector3::new(0.0, f64::NAN, 0.0)];
         assert!(matches!(
@@ -822,10 +748,7 @@ mod tests {
         let r = 0.1;
         let touching = [Vector3::zeros(), Vector3::new(2.0 * r, 0.0, 0.0)];
         assert!(!members_overlap(&touching, &[r, r]));
-        let close = [
-            Vector3::zeros(),
-            Vector3::new(2.0 * r * (1.0 - 1e-6), 0.0, 0.0),
-        ];
+        let close = [Vector3::zeros(), Vector3::new(2.0 * r * (1.0 - 1e-6), 0.0, 0.0)];
         assert!(members_overlap(&close, &[r, r]));
         assert!(!members_overlap(&close, &[r]));
         assert!(!members_overlap(&[], &[]));

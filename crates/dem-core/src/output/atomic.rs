@@ -46,18 +46,12 @@ pub enum OutputError {
 impl OutputError {
     /// An [`OutputError::Io`] for `path`.
     pub fn io(path: &Path, source: io::Error) -> Self {
-        Self::Io {
-            path: path.to_path_buf(),
-            source,
-        }
+        Self::Io { path: path.to_path_buf(), source }
     }
 
     /// An [`OutputError::Invalid`] for `path`.
     pub fn invalid(path: &Path, message: impl Into<String>) -> Self {
-        Self::Invalid {
-            path: path.to_path_buf(),
-            message: message.into(),
-        }
+        Self::Invalid { path: path.to_path_buf(), message: message.into() }
     }
 }
 
@@ -88,10 +82,7 @@ pub fn write_atomically(
     write: impl FnOnce(&mut BufWriter<File>) -> io::Result<()>,
 ) -> Result<(), OutputError> {
     let tmp = temp_path(path)?;
-    let mut guard = TempGuard {
-        path: &tmp,
-        armed: true,
-    };
+    let mut guard = TempGuard { path: &tmp, armed: true };
     let result = (|| -> io::Result<()> {
         let file = File::create(&tmp)?;
         let mut out = BufWriter::new(file);
@@ -114,9 +105,7 @@ pub fn write_atomically(
 /// Unique hidden temporary name next to `path`.
 fn temp_path(path: &Path) -> Result<PathBuf, OutputError> {
     static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let name = path
-        .file_name()
-        .ok_or_else(|| OutputError::invalid(path, "output path has no file name"))?;
+    let name = path.file_name().ok_or_else(|| OutputError::invalid(path, "output path has no file name"))?;
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
     let mut tmp_name = OsString::from(".");
     tmp_name.push(name);
@@ -187,8 +176,7 @@ impl SeriesWriter {
         }
         let file = File::create(&partial).map_err(|e| OutputError::io(&partial, e))?;
         let mut writer = Self::from_file(final_path, partial, file, header.len());
-        write_header(&mut writer.out, header)
-            .map_err(|e| OutputError::io(&writer.partial_path, e))?;
+        write_header(&mut writer.out, header).map_err(|e| OutputError::io(&writer.partial_path, e))?;
         writer.flush()?;
         Ok(writer)
     }
@@ -204,11 +192,7 @@ impl SeriesWriter {
     /// greater than `after_time`, or that is incomplete (no line end, as left
     /// by a crash mid-write), unparsable or of the wrong width; new rows are
     /// appended after the rows kept.
-    pub fn resume(
-        final_path: impl AsRef<Path>,
-        header: &[&str],
-        after_time: f64,
-    ) -> Result<Self, OutputError> {
+    pub fn resume(final_path: impl AsRef<Path>, header: &[&str], after_time: f64) -> Result<Self, OutputError> {
         let final_path = final_path.as_ref().to_path_buf();
         check_header(&final_path, header)?;
         let partial = partial_path(&final_path);
@@ -223,21 +207,14 @@ impl SeriesWriter {
             let file = File::open(&partial).map_err(io_err)?;
             kept_length(&partial, BufReader::new(file), header, after_time)?
         };
-        let file = OpenOptions::new()
-            .write(true)
-            .open(&partial)
-            .map_err(io_err)?;
+        let file = OpenOptions::new().write(true).open(&partial).map_err(io_err)?;
         file.set_len(keep.bytes).map_err(io_err)?;
         file.sync_all().map_err(io_err)?;
         drop(file);
-        let file = OpenOptions::new()
-            .append(true)
-            .open(&partial)
-            .map_err(io_err)?;
+        let file = OpenOptions::new().append(true).open(&partial).map_err(io_err)?;
         let mut writer = Self::from_file(final_path, partial, file, header.len());
         if !keep.has_header {
-            write_header(&mut writer.out, header)
-                .map_err(|e| OutputError::io(&writer.partial_path, e))?;
+            write_header(&mut writer.out, header).map_err(|e| OutputError::io(&writer.partial_path, e))?;
             writer.flush()?;
         }
         Ok(writer)
@@ -260,19 +237,13 @@ impl SeriesWriter {
         if row.len() != self.columns {
             return Err(OutputError::invalid(
                 &self.partial_path,
-                format!(
-                    "row has {} values, header has {} columns",
-                    row.len(),
-                    self.columns
-                ),
+                format!("row has {} values, header has {} columns", row.len(), self.columns),
             ));
         }
         write_row(&mut self.out, row).map_err(|e| OutputError::io(&self.partial_path, e))?;
         self.unflushed_rows += 1;
         if self.unflushed_rows >= FLUSH_ROWS || self.last_flush.elapsed() >= FLUSH_INTERVAL {
-            self.out
-                .flush()
-                .map_err(|e| OutputError::io(&self.partial_path, e))?;
+            self.out.flush().map_err(|e| OutputError::io(&self.partial_path, e))?;
             self.unflushed_rows = 0;
             self.last_flush = Instant::now();
         }
@@ -295,12 +266,7 @@ impl SeriesWriter {
     /// final path.
     pub fn finish(mut self) -> Result<PathBuf, OutputError> {
         self.flush()?;
-        let Self {
-            final_path,
-            partial_path,
-            out,
-            ..
-        } = self;
+        let Self { final_path, partial_path, out, .. } = self;
         drop(out);
         fs::rename(&partial_path, &final_path).map_err(|e| OutputError::io(&final_path, e))?;
         sync_parent_dir(&final_path);
@@ -326,49 +292,28 @@ struct Kept {
 
 /// Scans a series file and returns the length of its valid prefix: the
 /// header and the complete rows up to the first one after `after_time`.
-fn kept_length(
-    path: &Path,
-    mut reader: impl BufRead,
-    header: &[&str],
-    after_time: f64,
-) -> Result<Kept, OutputError> {
+fn kept_length(path: &Path, mut reader: impl BufRead, header: &[&str], after_time: f64) -> Result<Kept, OutputError> {
     let mut line = Vec::new();
-    let n = reader
-        .read_until(b'\n', &mut line)
-        .map_err(|e| OutputError::io(path, e))?;
+    let n = reader.read_until(b'\n', &mut line).map_err(|e| OutputError::io(path, e))?;
     if n == 0 || line.last() != Some(&b'\n') {
         // Crashed before the header was complete: start over.
-        return Ok(Kept {
-            bytes: 0,
-            has_header: false,
-        });
+        return Ok(Kept { bytes: 0, has_header: false });
     }
     let found = String::from_utf8_lossy(&line[..n - 1]);
     let expected = header.join(",");
     if found != expected {
-        return Err(OutputError::invalid(
-            path,
-            format!("cannot resume: header is `{found}`, expected `{expected}`"),
-        ));
+        return Err(OutputError::invalid(path, format!("cannot resume: header is `{found}`, expected `{expected}`")));
     }
     let mut bytes = n as u64;
     loop {
         line.clear();
-        let n = reader
-            .read_until(b'\n', &mut line)
-            .map_err(|e| OutputError::io(path, e))?;
-        if n == 0
-            || line.last() != Some(&b'\n')
-            || !row_is_kept(&line[..n - 1], header.len(), after_time)
-        {
+        let n = reader.read_until(b'\n', &mut line).map_err(|e| OutputError::io(path, e))?;
+        if n == 0 || line.last() != Some(&b'\n') || !row_is_kept(&line[..n - 1], header.len(), after_time) {
             break;
         }
         bytes += n as u64;
     }
-    Ok(Kept {
-        bytes,
-        has_header: true,
-    })
+    Ok(Kept { bytes, has_header: true })
 }
 
 /// Whether a row (without line end) is well formed and not after `after_time`.
@@ -397,10 +342,7 @@ mod tests {
         write_atomically(&path, |w| w.write_all(b"first")).unwrap();
         write_atomically(&path, |w| w.write_all(b"second")).unwrap();
         assert_eq!(fs::read_to_string(&path).unwrap(), "second");
-        let names: Vec<_> = fs::read_dir(&dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name())
-            .collect();
+        let names: Vec<_> = fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
         assert_eq!(names, vec![OsString::from("a.txt")]);
     }
 
@@ -427,10 +369,7 @@ mod tests {
     fn temp_name_is_hidden_partial() {
         let tmp = temp_path(Path::new("out/x.vtp")).unwrap();
         let name = tmp.file_name().unwrap().to_string_lossy().into_owned();
-        assert!(
-            name.starts_with(".x.vtp.") && name.ends_with(".partial"),
-            "{name}"
-        );
+        assert!(name.starts_with(".x.vtp.") && name.ends_with(".partial"), "{name}");
         assert_eq!(tmp.parent(), Some(Path::new("out")));
     }
 
@@ -484,10 +423,7 @@ mod tests {
         assert!(!path.exists());
         w.write_row(&[0.75, 7.0]).unwrap();
         w.finish().unwrap();
-        assert_eq!(
-            fs::read_to_string(&path).unwrap(),
-            "t,x\n0,0\n0.5,1\n0.75,7\n"
-        );
+        assert_eq!(fs::read_to_string(&path).unwrap(), "t,x\n0,0\n0.5,1\n0.75,7\n");
     }
 
     #[test]

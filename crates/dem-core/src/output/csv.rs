@@ -41,10 +41,7 @@ pub(crate) fn check_header(path: &Path, header: &[&str]) -> Result<(), OutputErr
     }
     for name in header {
         if name.is_empty() || name.contains([',', '"', '\n', '\r']) {
-            return Err(OutputError::invalid(
-                path,
-                format!("CSV column name `{name}` is empty or needs quoting"),
-            ));
+            return Err(OutputError::invalid(path, format!("CSV column name `{name}` is empty or needs quoting")));
         }
     }
     Ok(())
@@ -92,10 +89,7 @@ pub fn write_csv<R: AsRef<[f64]>>(
     if let Some((i, len)) = bad_row {
         return Err(OutputError::invalid(
             path,
-            format!(
-                "row {i} has {len} values, header has {} columns",
-                header.len()
-            ),
+            format!("row {i} has {len} values, header has {} columns", header.len()),
         ));
     }
     result
@@ -143,10 +137,7 @@ mod tests {
         let dir = test_dir("csv_table");
         let path = dir.join("t.csv");
         write_csv(&path, &["a", "b"], [vec![1.0, 2.0], vec![0.5, -3e-9]]).unwrap();
-        assert_eq!(
-            std::fs::read_to_string(&path).unwrap(),
-            "a,b\n1,2\n0.5,-3e-9\n"
-        );
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "a,b\n1,2\n0.5,-3e-9\n");
 
         let err = write_csv(&dir.join("u.csv"), &["a", "b"], [[1.0]]).unwrap_err();
         assert!(matches!(err, OutputError::Invalid { .. }), "{err}");

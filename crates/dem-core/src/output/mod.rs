@@ -20,8 +20,7 @@ pub use atomic::{write_atomically, OutputError, SeriesWriter};
 pub use csv::{format_f64, write_csv, write_row, RoundTrip};
 pub use pvd::{PvdCollection, PvdEntry};
 pub use vtk::{
-    cylinder_mesh, plane_axes, plane_quad, plane_square, write_lines, write_points, write_surfaces,
-    Field, SurfaceMesh,
+    cylinder_mesh, plane_axes, plane_quad, plane_square, write_lines, write_points, write_surfaces, Field, SurfaceMesh,
 };
 
 /// A fresh, empty directory for one test, unique to the test name and the

@@ -44,10 +44,7 @@ impl PvdCollection {
     /// An empty collection to be written to `path` (usually ending in
     /// `.pvd`). Nothing is written until the first entry is added.
     pub fn new(path: impl Into<PathBuf>) -> Self {
-        Self {
-            path: path.into(),
-            entries: Vec::new(),
-        }
+        Self { path: path.into(), entries: Vec::new() }
     }
 
     /// Path of the `.pvd` file.
@@ -82,10 +79,7 @@ impl PvdCollection {
     /// invalid (non-finite time, empty part or file name).
     pub fn add_frame(&mut self, time: f64, files: &[(&str, &str)]) -> Result<(), OutputError> {
         if !time.is_finite() {
-            return Err(OutputError::invalid(
-                &self.path,
-                format!("time {time} is not finite"),
-            ));
+            return Err(OutputError::invalid(&self.path, format!("time {time} is not finite")));
         }
         if let Some((part, file)) = files.iter().find(|(p, f)| p.is_empty() || f.is_empty()) {
             return Err(OutputError::invalid(
@@ -93,12 +87,11 @@ impl PvdCollection {
                 format!("empty part or file name in entry (`{part}`, `{file}`)"),
             ));
         }
-        self.entries
-            .extend(files.iter().map(|&(part, file)| PvdEntry {
-                time,
-                part: part.to_owned(),
-                file: file.to_owned(),
-            }));
+        self.entries.extend(files.iter().map(|&(part, file)| PvdEntry {
+            time,
+            part: part.to_owned(),
+            file: file.to_owned(),
+        }));
         self.write()
     }
 
@@ -114,9 +107,7 @@ impl PvdCollection {
         let parts = self.parts();
         write_atomically(&self.path, |out| {
             out.write_all(b"<?xml version=\"1.0\"?>\n")?;
-            out.write_all(
-                b"<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n",
-            )?;
+            out.write_all(b"<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n")?;
             out.write_all(b"  <Collection>\n")?;
             for e in &self.entries {
                 let index = parts.iter().position(|p| *p == e.part).unwrap_or(0);
@@ -147,16 +138,8 @@ mod tests {
         pvd.add(0.0, "particles", "particles_0.vtp").unwrap();
         let first = std::fs::read_to_string(&path).unwrap();
         assert_eq!(first.matches("<DataSet").count(), 1);
-        pvd.add_frame(
-            0.0,
-            &[("contacts", "contacts_0.vtp"), ("walls", "walls_0.vtp")],
-        )
-        .unwrap();
-        pvd.add_frame(
-            0.1,
-            &[("particles", "particles_1.vtp"), ("contacts", "c&1.vtp")],
-        )
-        .unwrap();
+        pvd.add_frame(0.0, &[("contacts", "contacts_0.vtp"), ("walls", "walls_0.vtp")]).unwrap();
+        pvd.add_frame(0.1, &[("particles", "particles_1.vtp"), ("contacts", "c&1.vtp")]).unwrap();
         assert!(pvd.add(f64::NAN, "particles", "x.vtp").is_err());
         assert_eq!(pvd.entries().len(), 5);
         assert_eq!(pvd.parts(), ["particles", "contacts", "walls"]);

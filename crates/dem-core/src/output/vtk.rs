@@ -46,9 +46,7 @@ impl<'a> Field<'a> {
     /// The array name.
     pub fn name(&self) -> &'a str {
         match *self {
-            Field::Scalar { name, .. } | Field::Vector { name, .. } | Field::Int { name, .. } => {
-                name
-            }
+            Field::Scalar { name, .. } | Field::Vector { name, .. } | Field::Int { name, .. } => name,
         }
     }
 
@@ -68,16 +66,12 @@ impl<'a> Field<'a> {
 
     fn write(&self, out: &mut impl Write) -> io::Result<()> {
         match *self {
-            Field::Scalar { name, values } => {
-                write_array(out, name, "Float64", 1, values.len(), |b| {
-                    values.iter().try_for_each(|x| b.push(&x.to_le_bytes()))
-                })
-            }
-            Field::Vector { name, values } => {
-                write_array(out, name, "Float64", 3, values.len(), |b| {
-                    values.iter().try_for_each(|v| push_vector(b, v))
-                })
-            }
+            Field::Scalar { name, values } => write_array(out, name, "Float64", 1, values.len(), |b| {
+                values.iter().try_for_each(|x| b.push(&x.to_le_bytes()))
+            }),
+            Field::Vector { name, values } => write_array(out, name, "Float64", 3, values.len(), |b| {
+                values.iter().try_for_each(|v| push_vector(b, v))
+            }),
             Field::Int { name, values } => write_array(out, name, "Int64", 1, values.len(), |b| {
                 values.iter().try_for_each(|x| b.push(&x.to_le_bytes()))
             }),
@@ -93,11 +87,7 @@ impl<'a> Field<'a> {
 /// Factor 2 (the sphere source has radius 0.5, so the glyph diameter is
 /// twice the radius), Glyph Mode "All Points". The first scalar and vector
 /// fields are marked as the active scalars and vectors.
-pub fn write_points(
-    path: &Path,
-    points: &[Vector3<f64>],
-    fields: &[Field],
-) -> Result<(), OutputError> {
+pub fn write_points(path: &Path, points: &[Vector3<f64>], fields: &[Field]) -> Result<(), OutputError> {
     write_polydata(path, points, Cells::Verts(points.len()), fields, &[])
 }
 
@@ -164,28 +154,17 @@ impl Cells<'_> {
     /// Checks that every index is below `n_points` and polygons have at
     /// least three vertices.
     fn check(&self, path: &Path, n_points: usize) -> Result<(), OutputError> {
-        let bad = |i: usize| {
-            OutputError::invalid(
-                path,
-                format!("cell {i} refers to a point index >= {n_points}"),
-            )
-        };
+        let bad = |i: usize| OutputError::invalid(path, format!("cell {i} refers to a point index >= {n_points}"));
         match self {
             Cells::Verts(_) => Ok(()),
-            Cells::Lines(segments) => match segments
-                .iter()
-                .position(|s| s.iter().any(|&k| k as usize >= n_points))
-            {
+            Cells::Lines(segments) => match segments.iter().position(|s| s.iter().any(|&k| k as usize >= n_points)) {
                 Some(i) => Err(bad(i)),
                 None => Ok(()),
             },
             Cells::Polys(polygons) => {
                 for (i, p) in polygons.iter().enumerate() {
                     if p.len() < 3 {
-                        return Err(OutputError::invalid(
-                            path,
-                            format!("polygon {i} has fewer than 3 vertices"),
-                        ));
+                        return Err(OutputError::invalid(path, format!("polygon {i} has fewer than 3 vertices")));
                     }
                     if p.iter().any(|&k| k as usize >= n_points) {
                         return Err(bad(i));
@@ -198,24 +177,11 @@ impl Cells<'_> {
 
     fn write(&self, out: &mut impl Write) -> io::Result<()> {
         writeln!(out, "      <{}>", self.tag())?;
-        write_array(
-            out,
-            "connectivity",
-            "Int64",
-            1,
-            self.connectivity_len(),
-            |b| match self {
-                Cells::Verts(n) => (0..*n as i64).try_for_each(|k| b.push(&k.to_le_bytes())),
-                Cells::Lines(s) => s
-                    .iter()
-                    .flatten()
-                    .try_for_each(|&k| b.push(&i64::from(k).to_le_bytes())),
-                Cells::Polys(p) => p
-                    .iter()
-                    .flatten()
-                    .try_for_each(|&k| b.push(&i64::from(k).to_le_bytes())),
-            },
-        )?;
+        write_array(out, "connectivity", "Int64", 1, self.connectivity_len(), |b| match self {
+            Cells::Verts(n) => (0..*n as i64).try_for_each(|k| b.push(&k.to_le_bytes())),
+            Cells::Lines(s) => s.iter().flatten().try_for_each(|&k| b.push(&i64::from(k).to_le_bytes())),
+            Cells::Polys(p) => p.iter().flatten().try_for_each(|&k| b.push(&i64::from(k).to_le_bytes())),
+        })?;
         write_array(out, "offsets", "Int64", 1, self.count(), |b| {
             let mut end = 0i64;
             match self {
@@ -242,26 +208,16 @@ impl Cells<'_> {
 fn check_fields(path: &Path, fields: &[Field], n: usize, what: &str) -> Result<(), OutputError> {
     for (i, f) in fields.iter().enumerate() {
         if f.name().is_empty() {
-            return Err(OutputError::invalid(
-                path,
-                format!("{what} field {i} has an empty name"),
-            ));
+            return Err(OutputError::invalid(path, format!("{what} field {i} has an empty name")));
         }
         if f.len() != n {
             return Err(OutputError::invalid(
                 path,
-                format!(
-                    "{what} field `{}` has {} values, expected {n}",
-                    f.name(),
-                    f.len()
-                ),
+                format!("{what} field `{}` has {} values, expected {n}", f.name(), f.len()),
             ));
         }
         if fields[..i].iter().any(|g| g.name() == f.name()) {
-            return Err(OutputError::invalid(
-                path,
-                format!("duplicate {what} field `{}`", f.name()),
-            ));
+            return Err(OutputError::invalid(path, format!("duplicate {what} field `{}`", f.name())));
         }
     }
     Ok(())
@@ -295,9 +251,7 @@ fn write_polydata(
         write_section(out, "PointData", point_fields)?;
         write_section(out, "CellData", cell_fields)?;
         out.write_all(b"      <Points>\n")?;
-        write_array(out, "Points", "Float64", 3, points.len(), |b| {
-            points.iter().try_for_each(|p| push_vector(b, p))
-        })?;
+        write_array(out, "Points", "Float64", 3, points.len(), |b| points.iter().try_for_each(|p| push_vector(b, p)))?;
         out.write_all(b"      </Points>\n")?;
         cells.write(out)?;
         out.write_all(b"    </Piece>\n  </PolyData>\n</VTKFile>\n")
@@ -331,11 +285,7 @@ fn write_array(
     tuples: usize,
     fill: impl FnOnce(&mut Base64<'_>) -> io::Result<()>,
 ) -> io::Result<()> {
-    write!(
-        out,
-        "        <DataArray type=\"{vtk_type}\" Name=\"{}\"",
-        escape(name)
-    )?;
+    write!(out, "        <DataArray type=\"{vtk_type}\" Name=\"{}\"", escape(name))?;
     if components != 1 {
         write!(out, " NumberOfComponents=\"{components}\"")?;
     }
@@ -370,8 +320,7 @@ pub(crate) fn escape(s: &str) -> String {
     r
 }
 
-const BASE64_ALPHABET: &[u8; 64] =
-    b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+const BASE64_ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
 
 /// Streaming base64 encoder (standard alphabet, `=` padding) writing to a
 /// byte sink in chunks.
@@ -386,12 +335,7 @@ impl<'w> Base64<'w> {
     const CHUNK: usize = 16 * 1024;
 
     fn new(out: &'w mut dyn Write) -> Self {
-        Self {
-            out,
-            pending: [0; 3],
-            pending_len: 0,
-            buf: Vec::with_capacity(Self::CHUNK + 4),
-        }
+        Self { out, pending: [0; 3], pending_len: 0, buf: Vec::with_capacity(Self::CHUNK + 4) }
     }
 
     fn push(&mut self, mut bytes: &[u8]) -> io::Result<()> {
@@ -420,11 +364,7 @@ impl<'w> Base64<'w> {
         let triple = (u32::from(a) << 16) | (u32::from(b) << 8) | u32::from(c);
         for i in 0..4 {
             let sextet = (triple >> (18 - 6 * i)) & 0x3f;
-            self.buf.push(if i <= n {
-                BASE64_ALPHABET[sextet as usize]
-            } else {
-                b'='
-            });
+            self.buf.push(if i <= n { BASE64_ALPHABET[sextet as usize] } else { b'=' });
         }
         self.pending_len = 0;
     }
@@ -451,16 +391,10 @@ impl SurfaceMesh {
     /// indices its polygons got in `self.polygons`, e.g. to fill a per-wall
     /// cell field. Panics if the mesh would exceed `u32::MAX` vertices.
     pub fn append(&mut self, other: &SurfaceMesh) -> Range<usize> {
-        let offset =
-            u32::try_from(self.vertices.len()).expect("surface mesh exceeds u32::MAX vertices");
+        let offset = u32::try_from(self.vertices.len()).expect("surface mesh exceeds u32::MAX vertices");
         let start = self.polygons.len();
         self.vertices.extend_from_slice(&other.vertices);
-        self.polygons.extend(
-            other
-                .polygons
-                .iter()
-                .map(|p| p.iter().map(|&k| k + offset).collect()),
-        );
+        self.polygons.extend(other.polygons.iter().map(|p| p.iter().map(|&k| k + offset).collect()));
         start..self.polygons.len()
     }
 
@@ -473,21 +407,10 @@ impl SurfaceMesh {
 /// A bounded rectangle (one quad) with centre `center` (m), in-plane unit
 /// axes `u` and `v` and half sizes `half_u`, `half_v` (m) along them. The
 /// quad is counter-clockwise seen from the side `u × v` points to.
-pub fn plane_quad(
-    center: Vector3<f64>,
-    u: Vector3<f64>,
-    v: Vector3<f64>,
-    half_u: f64,
-    half_v: f64,
-) -> SurfaceMesh {
+pub fn plane_quad(center: Vector3<f64>, u: Vector3<f64>, v: Vector3<f64>, half_u: f64, half_v: f64) -> SurfaceMesh {
     let (du, dv) = (u * half_u, v * half_v);
     SurfaceMesh {
-        vertices: vec![
-            center - du - dv,
-            center + du - dv,
-            center + du + dv,
-            center - du + dv,
-        ],
+        vertices: vec![center - du - dv, center + du - dv, center + du + dv, center - du + dv],
         polygons: vec![vec![0, 1, 2, 3]],
     }
 }
@@ -504,11 +427,7 @@ pub fn plane_square(point: Vector3<f64>, normal: Vector3<f64>, half_extent: f64)
 /// `u × v = normal / |normal|`.
 pub fn plane_axes(normal: Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
     let n = normal.normalize();
-    let helper = if n.x.abs() < 0.9 {
-        Vector3::x()
-    } else {
-        Vector3::y()
-    };
+    let helper = if n.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
     let u = (helper - n * n.dot(&helper)).normalize();
     (u, n.cross(&u))
 }
@@ -517,24 +436,14 @@ pub fn plane_axes(normal: Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
 /// `center_xy` (m), radius `radius` (m), from `z_min` to `z_max` (m), as
 /// `segments` quads (at least 3) facing outwards. Vertex `i` is on the bottom
 /// rim at angle `2π i / segments` from +x, vertex `segments + i` above it.
-pub fn cylinder_mesh(
-    center_xy: [f64; 2],
-    radius: f64,
-    z_min: f64,
-    z_max: f64,
-    segments: usize,
-) -> SurfaceMesh {
+pub fn cylinder_mesh(center_xy: [f64; 2], radius: f64, z_min: f64, z_max: f64, segments: usize) -> SurfaceMesh {
     let n = segments.max(3);
     let mut vertices = Vec::with_capacity(2 * n);
     for z in [z_min, z_max] {
         for i in 0..n {
             let angle = std::f64::consts::TAU * i as f64 / n as f64;
             let (s, c) = angle.sin_cos();
-            vertices.push(Vector3::new(
-                center_xy[0] + radius * c,
-                center_xy[1] + radius * s,
-                z,
-            ));
+            vertices.push(Vector3::new(center_xy[0] + radius * c, center_xy[1] + radius * s, z));
         }
     }
     let n32 = n as u32;
@@ -584,25 +493,16 @@ mod tests {
         let end = start + xml[start..].find("</DataArray>").unwrap();
         let raw = decode_base64(&xml[start..end]);
         let (header, data) = raw.split_at(8);
-        assert_eq!(
-            u64::from_le_bytes(header.try_into().unwrap()) as usize,
-            data.len()
-        );
+        assert_eq!(u64::from_le_bytes(header.try_into().unwrap()) as usize, data.len());
         data.to_vec()
     }
 
     fn f64s(bytes: &[u8]) -> Vec<f64> {
-        bytes
-            .chunks(8)
-            .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
-            .collect()
+        bytes.chunks(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect()
     }
 
     fn i64s(bytes: &[u8]) -> Vec<i64> {
-        bytes
-            .chunks(8)
-            .map(|c| i64::from_le_bytes(c.try_into().unwrap()))
-            .collect()
+        bytes.chunks(8).map(|c| i64::from_le_bytes(c.try_into().unwrap())).collect()
     }
 
     fn flat(v: &[Vector3<f64>]) -> Vec<f64> {
@@ -612,32 +512,17 @@ mod tests {
     fn check_well_formed(xml: &str) {
         assert!(xml.starts_with("<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\""));
         assert!(xml.ends_with("</VTKFile>\n"));
-        for tag in [
-            "VTKFile",
-            "PolyData",
-            "Piece",
-            "PointData",
-            "CellData",
-            "Points",
-        ] {
+        for tag in ["VTKFile", "PolyData", "Piece", "PointData", "CellData", "Points"] {
             assert_eq!(xml.matches(&format!("<{tag}")).count(), 1, "{tag}");
             assert_eq!(xml.matches(&format!("</{tag}>")).count(), 1, "{tag}");
         }
-        assert_eq!(
-            xml.matches("<DataArray").count(),
-            xml.matches("</DataArray>").count()
-        );
+        assert_eq!(xml.matches("<DataArray").count(), xml.matches("</DataArray>").count());
     }
 
     #[test]
     fn base64_matches_reference() {
-        let cases: [(&[u8], &str); 5] = [
-            (b"", ""),
-            (b"f", "Zg=="),
-            (b"fo", "Zm8="),
-            (b"foo", "Zm9v"),
-            (b"foobar", "Zm9vYmFy"),
-        ];
+        let cases: [(&[u8], &str); 5] =
+            [(b"", ""), (b"f", "Zg=="), (b"fo", "Zm8="), (b"foo", "Zm9v"), (b"foobar", "Zm9vYmFy")];
         for (input, expected) in cases {
             let mut out = Vec::new();
             let mut b = Base64::new(&mut out);
@@ -659,31 +544,14 @@ mod tests {
     fn points_round_trip() {
         let dir = test_dir("vtk_points");
         let path = dir.join("p.vtp");
-        let points = vec![
-            Vector3::new(0.1, -2.0, 3e-9),
-            Vector3::new(1.0 / 3.0, 5.0, f64::MAX),
-            Vector3::zeros(),
-        ];
+        let points = vec![Vector3::new(0.1, -2.0, 3e-9), Vector3::new(1.0 / 3.0, 5.0, f64::MAX), Vector3::zeros()];
         let radius = [0.01, 0.02, 1.5e-3];
-        let velocity = vec![
-            Vector3::new(1.0, 2.0, 3.0),
-            Vector3::new(-0.5, 0.0, 1e-300),
-            Vector3::x(),
-        ];
+        let velocity = vec![Vector3::new(1.0, 2.0, 3.0), Vector3::new(-0.5, 0.0, 1e-300), Vector3::x()];
         let clump = [-1, 7, i64::MAX];
         let fields = [
-            Field::Scalar {
-                name: "radius",
-                values: &radius,
-            },
-            Field::Vector {
-                name: "velocity",
-                values: &velocity,
-            },
-            Field::Int {
-                name: "clump <id>",
-                values: &clump,
-            },
+            Field::Scalar { name: "radius", values: &radius },
+            Field::Vector { name: "velocity", values: &velocity },
+            Field::Int { name: "clump <id>", values: &clump },
         ];
         write_points(&path, &points, &fields).unwrap();
         let xml = std::fs::read_to_string(&path).unwrap();
@@ -708,16 +576,8 @@ mod tests {
         let segments = [[0, 1], [1, 2]];
         let force = [10.5, -0.25];
         let state = [1, 0];
-        let fields = [
-            Field::Scalar {
-                name: "normal_force",
-                values: &force,
-            },
-            Field::Int {
-                name: "bond_state",
-                values: &state,
-            },
-        ];
+        let fields =
+            [Field::Scalar { name: "normal_force", values: &force }, Field::Int { name: "bond_state", values: &state }];
         write_lines(&path, &points, &segments, &fields).unwrap();
         let xml = std::fs::read_to_string(&path).unwrap();
         check_well_formed(&xml);
@@ -738,17 +598,8 @@ mod tests {
         let mut mesh = plane_square(Vector3::zeros(), Vector3::z(), 1.0);
         let cyl = mesh.append(&cylinder_mesh([0.0, 0.0], 0.5, 0.0, 1.0, 8));
         assert_eq!(cyl, 1..9);
-        let wall_id: Vec<i64> = (0..mesh.polygons.len())
-            .map(|i| i64::from(cyl.contains(&i)))
-            .collect();
-        mesh.write(
-            &path,
-            &[Field::Int {
-                name: "wall",
-                values: &wall_id,
-            }],
-        )
-        .unwrap();
+        let wall_id: Vec<i64> = (0..mesh.polygons.len()).map(|i| i64::from(cyl.contains(&i))).collect();
+        mesh.write(&path, &[Field::Int { name: "wall", values: &wall_id }]).unwrap();
         let xml = std::fs::read_to_string(&path).unwrap();
         check_well_formed(&xml);
         assert_eq!(attr(&xml, "NumberOfPoints"), "20");
@@ -756,35 +607,15 @@ mod tests {
         let conn = i64s(&array(&xml, "connectivity"));
         assert_eq!(conn.len(), 36);
         assert_eq!(&conn[..8], [0, 1, 2, 3, 4, 5, 13, 12]);
-        assert_eq!(
-            i64s(&array(&xml, "offsets")),
-            (1..=9).map(|k| 4 * k).collect::<Vec<_>>()
-        );
+        assert_eq!(i64s(&array(&xml, "offsets")), (1..=9).map(|k| 4 * k).collect::<Vec<_>>());
         assert_eq!(i64s(&array(&xml, "wall")), wall_id);
     }
 
     #[test]
     fn empty_datasets() {
         let dir = test_dir("vtk_empty");
-        write_points(
-            &dir.join("p.vtp"),
-            &[],
-            &[Field::Scalar {
-                name: "radius",
-                values: &[],
-            }],
-        )
-        .unwrap();
-        write_lines(
-            &dir.join("l.vtp"),
-            &[],
-            &[],
-            &[Field::Scalar {
-                name: "f",
-                values: &[],
-            }],
-        )
-        .unwrap();
+        write_points(&dir.join("p.vtp"), &[], &[Field::Scalar { name: "radius", values: &[] }]).unwrap();
+        write_lines(&dir.join("l.vtp"), &[], &[], &[Field::Scalar { name: "f", values: &[] }]).unwrap();
         write_surfaces(&dir.join("s.vtp"), &[], &[], &[]).unwrap();
         for name in ["p.vtp", "l.vtp", "s.vtp"] {
             let xml = std::fs::read_to_string(dir.join(name)).unwrap();
@@ -800,30 +631,14 @@ mod tests {
         let dir = test_dir("vtk_invalid");
         let pts = [Vector3::zeros()];
         let short: [f64; 0] = [];
-        let e = write_points(
-            &dir.join("a.vtp"),
-            &pts,
-            &[Field::Scalar {
-                name: "r",
-                values: &short,
-            }],
-        );
+        let e = write_points(&dir.join("a.vtp"), &pts, &[Field::Scalar { name: "r", values: &short }]);
         assert!(matches!(e, Err(OutputError::Invalid { .. })));
         let e = write_lines(&dir.join("b.vtp"), &pts, &[[0, 1]], &[]);
         assert!(matches!(e, Err(OutputError::Invalid { .. })));
         let e = write_surfaces(&dir.join("c.vtp"), &pts, &[vec![0, 0]], &[]);
         assert!(matches!(e, Err(OutputError::Invalid { .. })));
         let r = [1.0];
-        let dup = [
-            Field::Scalar {
-                name: "r",
-                values: &r,
-            },
-            Field::Scalar {
-                name: "r",
-                values: &r,
-            },
-        ];
+        let dup = [Field::Scalar { name: "r", values: &r }, Field::Scalar { name: "r", values: &r }];
         assert!(write_points(&dir.join("d.vtp"), &pts, &dup).is_err());
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
     }
@@ -834,13 +649,7 @@ mod tests {
         let (u, v) = plane_axes(n);
         assert!((u.norm() - 1.0).abs() < 1e-12 && (v.norm() - 1.0).abs() < 1e-12);
         assert!((u.cross(&v) - n.normalize()).norm() < 1e-12);
-        let q = plane_quad(
-            Vector3::new(1.0, 1.0, 1.0),
-            Vector3::x(),
-            Vector3::y(),
-            2.0,
-            0.5,
-        );
+        let q = plane_quad(Vector3::new(1.0, 1.0, 1.0), Vector3::x(), Vector3::y(), 2.0, 0.5);
         assert_eq!(q.vertices[0], Vector3::new(-1.0, 0.5, 1.0));
         assert_eq!(q.vertices[2], Vector3::new(3.0, 1.5, 1.0));
         let c = cylinder_mesh([1.0, 2.0], 0.5, -1.0, 1.0, 2);

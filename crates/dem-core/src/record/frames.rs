@@ -3,7 +3,9 @@
 //! between centres with normal and shear force, bond state and distance),
 //! and walls (surfaces).
 
-use crate::output::{cylinder_mesh, plane_quad, plane_square, write_lines, write_points, Field, OutputError, SurfaceMesh};
+use crate::output::{
+    cylinder_mesh, plane_quad, plane_square, write_lines, write_points, Field, OutputError, SurfaceMesh,
+};
 use crate::spheres::NO_CLUMP;
 use crate::wall::WallShape;
 use crate::world::World;

@@ -51,7 +51,11 @@ pub struct Recorder {
 
 impl Recorder {
     /// Starts recording `world` into `dir` (created if missing) and records its initial state.
-    pub fn start<L: ContactLaw>(dir: &Path, settings: RecorderSettings, world: &mut World<L>) -> Result<Self, OutputError> {
+    pub fn start<L: ContactLaw>(
+        dir: &Path,
+        settings: RecorderSettings,
+        world: &mut World<L>,
+    ) -> Result<Self, OutputError> {
         std::fs::create_dir_all(dir.join("vtk")).map_err(|e| OutputError::io(dir, e))?;
         let header = series::header(world);
         let header_refs: Vec<&str> = header.iter().map(String::as_str).collect();
