@@ -350,8 +350,9 @@ fn resolve(raw: RawScene, file: &str, base_dir: &Path) -> Result<Scene, SceneErr
     check_materials(file, &materials)?;
     let r = Resolver { file, materials: &materials };
 
-    // Particles: listed, then CSV.
+    // Particles: listed, then CSV (whose clumps come after the listed clumps).
     let mut particles = Vec::with_capacity(raw.particles.len());
+    let mut csv_clumps = Vec::new();
     for (i, p) in raw.particles.into_iter().enumerate() {
         particles.push(ParticleSpec {
             source: format!("particles[{i}]"),
@@ -369,7 +370,9 @@ fn resolve(raw: RawScene, file: &str, base_dir: &Path) -> Result<Scene, SceneErr
         let csv_name = csv_path.display().to_string();
         let text =
             std::fs::read_to_string(csv_path).map_err(|source| SceneError::Io { path: csv_path.clone(), source })?;
-        particles.extend(parse_particles_csv(&text, &csv_name, &materials)?);
+        let (csv_particles, clumps) = parse_particles_csv(&text, &csv_name, &materials)?;
+        particles.extend(csv_particles);
+        csv_clumps = clumps;
     }
 
     // Clumps.
@@ -414,6 +417,7 @@ fn resolve(raw: RawScene, file: &str, base_dir: &Path) -> Result<Scene, SceneErr
             angular_velocity: c.angular_velocity.unwrap_or([0.0; 3]),
         });
     }
+    clumps.extend(csv_clumps);
 
     // Walls.
     let mut walls = Vec::with_capacity(raw.walls.len());

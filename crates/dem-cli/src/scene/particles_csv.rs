@@ -1,14 +1,17 @@
 //! The particle CSV file: a header line naming the columns, then one sphere
 //! per line. Required columns `id,x,y,z,r`; optional `vx,vy,vz` (m/s),
-//! `wx,wy,wz` (rad/s), `material` (name) and `fixed` (true/false/1/0), in
+//! `wx,wy,wz` (rad/s), `material` (name), `fixed` (true/false/1/0) and
+//! `clump` (an integer: rows with the same value ≥ 0 are the members of one
+//! rigid clump, as `dem pack` writes them; −1 or empty: a single sphere), in
 //! any order. Fields are comma separated and trimmed; empty lines and lines
 //! starting with `#` are skipped.
 
 use super::error::SceneError;
-use super::schema::{Material, ParticleSpec};
-use std::collections::HashMap;
+use super::schema::{ClumpMember, ClumpSpec, Material, ParticleSpec};
+use std::collections::{BTreeMap, HashMap};
 
-const COLUMNS: [&str; 13] = ["id", "x", "y", "z", "r", "vx", "vy", "vz", "wx", "wy", "wz", "material", "fixed"];
+const COLUMNS: [&str; 14] =
+    ["id", "x", "y", "z", "r", "vx", "vy", "vz", "wx", "wy", "wz", "material", "fixed", "clump"];
 const REQUIRED: [&str; 5] = ["id", "x", "y", "z", "r"];
 
 fn expected_columns() -> String {
@@ -16,13 +19,15 @@ fn expected_columns() -> String {
 }
 
 /// Parse the CSV `text` of file `file` (the name used in messages and in
-/// each particle's `source`, e.g. `cloud.csv line 7`) into particles whose
-/// material names are resolved against `materials`.
+/// each particle's `source`, e.g. `cloud.csv line 7`) into single particles
+/// and clumps (by the `clump` column, in increasing clump number), whose
+/// material names are resolved against `materials`. A clump takes the
+/// material and velocity of its first row.
 pub(crate) fn parse_particles_csv(
     text: &str,
     file: &str,
     materials: &[Material],
-) -> Result<Vec<ParticleSpec>, SceneError> {
+) -> Result<(Vec<ParticleSpec>, Vec<ClumpSpec>), SceneError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lines =
         text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
@@ -73,6 +78,7 @@ pub(crate) fn parse_particles_csv(
     let known_materials = || materials.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", ");
     let mut first_line_of_id: HashMap<u64, usize> = HashMap::new();
     let mut out = Vec::new();
+    let mut clumps: BTreeMap<i64, ClumpSpec> = BTreeMap::new();
     for (line, row) in lines {
         let cells: Vec<&str> = row.split(',').map(str::trim).collect();
         if cells.len() != names.len() {
@@ -166,6 +172,25 @@ pub(crate) fn parse_particles_csv(
                 ))
             }
         };
+        let clump_text = cell("clump").unwrap_or_default();
+        let clump: i64 = if clump_text.is_empty() {
+            -1
+        } else {
+            clump_text
+                .parse()
+                .map_err(|_| SceneError::csv(file, Some(line), Some("clump"), Some(clump_text), "not an integer"))?
+        };
+        if clump >= 0 {
+            let entry = clumps.entry(clump).or_insert_with(|| ClumpSpec {
+                source: format!("{file} clump {clump} (line {line})"),
+                material_index,
+                members: Vec::new(),
+                velocity,
+                angular_velocity,
+            });
+            entry.members.push(ClumpMember { position, radius });
+            continue;
+        }
         out.push(ParticleSpec {
             source: format!("{file} line {line}"),
             id: Some(id),
@@ -177,5 +202,5 @@ pub(crate) fn parse_particles_csv(
             fixed,
         });
     }
-    Ok(out)
+    Ok((out, clumps.into_values().collect()))
 }

@@ -473,7 +473,7 @@ fn csv_rows_and_errors() {
     let text = "id, x, y, z, r, material, vz, fixed\n7, 1, 2, 3, 0.5, glass, -1, 1\n# skipped\n\n8,0,0,0,1,,0,false\n";
     let err_two_materials = parse_particles_csv(text, "c.csv", &mats).unwrap_err().to_string();
     assert_contains(&err_two_materials, &["c.csv line 5", "more than one material"]);
-    let ps = parse_particles_csv(&text.replace(",,0,false", ",sand,0,false"), "c.csv", &mats).unwrap();
+    let (ps, _) = parse_particles_csv(&text.replace(",,0,false", ",sand,0,false"), "c.csv", &mats).unwrap();
     assert_eq!(ps.len(), 2);
     assert_eq!(ps[0].id, Some(7));
     assert_eq!(ps[0].position, [1.0, 2.0, 3.0]);
@@ -499,9 +499,17 @@ fn csv_rows_and_errors() {
     assert_contains(&e("id,x,y,z,r\n1,nan,0,0,1\n"), &["c.csv line 2, column x = nan", "finite"]);
     assert_contains(&e("id,x,y,z,r\n-1,0,0,0,1\n"), &["c.csv line 2, column id = -1"]);
     assert_contains(&e("# only a comment\n"), &["c.csv", "no header"]);
-    assert_eq!(parse_particles_csv("id,x,y,z,r\n", "c.csv", one).unwrap().len(), 0);
+    assert_eq!(parse_particles_csv("id,x,y,z,r\n", "c.csv", one).unwrap().0.len(), 0);
     // A material column can be absent when there is one material.
-    assert_eq!(parse_particles_csv("id,x,y,z,r\n3,0,0,0,1\n", "c.csv", one).unwrap()[0].material_index, 0);
+    assert_eq!(parse_particles_csv("id,x,y,z,r\n3,0,0,0,1\n", "c.csv", one).unwrap().0[0].material_index, 0);
+    // Rows sharing a clump number >= 0 make one clump (the form `dem pack` writes).
+    let (singles, clumps) =
+        parse_particles_csv("id,x,y,z,r,clump\n0,0,0,0,1,-1\n1,5,0,0,1,0\n2,7,0,0,1,0\n3,9,9,9,1,\n", "c.csv", one).unwrap();
+    assert_eq!(singles.len(), 2);
+    assert_eq!(clumps.len(), 1);
+    assert_eq!(clumps[0].members.len(), 2);
+    assert_eq!(clumps[0].members[1].position, [7.0, 0.0, 0.0]);
+    assert_contains(&e("id,x,y,z,r,clump\n1,0,0,0,1,a\n"), &["c.csv line 2, column clump = a", "integer"]);
 }
 
 #[test]
