@@ -84,9 +84,7 @@ impl HeapConfig {
             self.particles = n;
         }
         if args.quick {
-            self.run.settle_max_time_s = self.run.settle_max_time_s.min(1.0);
-            self.run.flow_max_time_s = self.run.flow_max_time_s.min(2.0);
-            self.run.vtk_every_s = self.run.vtk_every_s.max(0.25);
+            self.run.shorten_for_quick(1.0);
         }
     }
 

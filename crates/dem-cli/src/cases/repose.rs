@@ -122,13 +122,11 @@ impl ReposeConfig {
             p.height_m *= scale;
             p.fill_height_m *= scale;
             p.floor_x_min_m *= scale;
-            p.floor_x_max_m = p.length_m + (p.floor_x_max_m - p.length_m / scale) * scale;
+            p.floor_x_max_m *= scale;
             self.particles = n;
         }
         if args.quick {
-            self.run.settle_max_time_s = self.run.settle_max_time_s.min(1.5);
-            self.run.flow_max_time_s = self.run.flow_max_time_s.min(2.0);
-            self.run.vtk_every_s = self.run.vtk_every_s.max(0.25);
+            self.run.shorten_for_quick(1.5);
         }
     }
 

@@ -170,6 +170,14 @@ pub fn settle_then_release<L: ContactLaw>(
 }
 
 impl RunConfig {
+    /// The `--quick` caps: settling at most `settle_cap_s`, flow at most 2 s,
+    /// VTK frames at least 0.25 s apart.
+    pub fn shorten_for_quick(&mut self, settle_cap_s: f64) {
+        self.settle_max_time_s = self.settle_max_time_s.min(settle_cap_s);
+        self.flow_max_time_s = self.flow_max_time_s.min(2.0);
+        self.vtk_every_s = self.vtk_every_s.max(0.25);
+    }
+
     /// Checks every value, naming the key (`run.…`).
     pub fn validate(&self) -> Result<(), CliError> {
         use super::config::{positive, within};
