@@ -8,7 +8,7 @@
 //! the bottom fixed, the top moving down at constant speed, until the stress
 //! falls below a fraction of its peak after it, or a strain cap.
 
-use super::config::{load, positive, within};
+use super::config::{load_over, positive, within};
 use super::phase::{run_phase, PhaseLog};
 use super::setup::{add_packing, top_height, MaterialConfig};
 use super::CaseArgs;
@@ -310,10 +310,13 @@ pub struct Snapshot {
 /// Runs the case for `preset` (the config file, if given, replaces the preset).
 pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
     let started = Instant::now();
-    let mut cfg: UcsConfig = match args.config.as_deref() {
-        Some(path) => load(Some(path))?,
+    // A config file's keys replace those of the preset named by --case (or by
+    // the file's own `case` key).
+    let base = match args.config.as_deref().map(file_preset).transpose()?.flatten() {
+        Some(named) => UcsConfig::preset(named),
         None => UcsConfig::preset(preset),
     };
+    let mut cfg: UcsConfig = load_over(base, args.config.as_deref())?;
     cfg.apply(args);
     cfg.validate()?;
     let out = args.out_dir(&format!("ucs-{}", preset_name(cfg.case)));
@@ -607,6 +610,21 @@ impl Loading {
         });
         dem_core::output::write_csv(path, &header, rows)?;
         Ok(())
+    }
+}
+
+/// The preset a config file names with its `case` key, if any.
+fn file_preset(path: &std::path::Path) -> Result<Option<UcsPreset>, CliError> {
+    let text = std::fs::read_to_string(path).map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?;
+    let table: toml::Table =
+        toml::from_str(&text).map_err(|e| CliError::Message(format!("{}: {}", path.display(), e.message())))?;
+    match table.get("case") {
+        None => Ok(None),
+        Some(v) => v
+            .clone()
+            .try_into()
+            .map(Some)
+            .map_err(|e: toml::de::Error| CliError::Message(format!("{}: case: {}", path.display(), e.message()))),
     }
 }
 

@@ -504,7 +504,8 @@ fn csv_rows_and_errors() {
     assert_eq!(parse_particles_csv("id,x,y,z,r\n3,0,0,0,1\n", "c.csv", one).unwrap().0[0].material_index, 0);
     // Rows sharing a clump number >= 0 make one clump (the form `dem pack` writes).
     let (singles, clumps) =
-        parse_particles_csv("id,x,y,z,r,clump\n0,0,0,0,1,-1\n1,5,0,0,1,0\n2,7,0,0,1,0\n3,9,9,9,1,\n", "c.csv", one).unwrap();
+        parse_particles_csv("id,x,y,z,r,clump\n0,0,0,0,1,-1\n1,5,0,0,1,0\n2,7,0,0,1,0\n3,9,9,9,1,\n", "c.csv", one)
+            .unwrap();
     assert_eq!(singles.len(), 2);
     assert_eq!(clumps.len(), 1);
     assert_eq!(clumps[0].members.len(), 2);
