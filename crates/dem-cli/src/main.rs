@@ -46,14 +46,15 @@ fn run_scene(args: &RunArgs) -> Result<(), CliError> {
     let summary = with_threads(threads, || build::run(&scene, args))??;
     if !args.quiet {
         eprintln!(
-            "{}: {} steps, t = {:.6e} s, stopped on {}, {} particles, {} bonds broken, wall time {:.2} s",
+            "{}: {} steps, t = {:.6e} s, stopped on {}, {} particles, {} bonds broken, wall time {:.2} s ({})",
             args.out.display(),
             summary.steps,
             summary.simulated_time_s,
             summary.stop_reason,
             summary.particles,
             summary.bonds_broken,
-            summary.wall_time_s
+            summary.wall_time_s,
+            summary.stages
         );
     }
     Ok(())

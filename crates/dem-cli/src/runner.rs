@@ -62,6 +62,8 @@ pub struct RunSummary {
     pub wall_time_s: f64,
     /// Share of time per stage (broad phase, contacts, integration, other).
     pub stage_shares: [f64; 4],
+    /// The same in words, with the number of broad-phase rebuilds.
+    pub stages: String,
     /// False when the run stopped on its time cap.
     pub settled_or_finished: bool,
     /// True when this invocation stopped early on request (a checkpoint is left).
@@ -174,6 +176,7 @@ where
         bonds_broken: state.recorder.breaks().len(),
         wall_time_s: started.elapsed().as_secs_f64(),
         stage_shares: world.timings.shares(),
+        stages: world.timings.summary(),
         settled_or_finished: reason.is_some_and(|r| r != StopReason::TimeCap),
         interrupted: reason.is_none(),
     };

@@ -1,7 +1,6 @@
 //! Whole-world measures: kinetic energy, unbalanced-force ratio, mean contact
 //! force, coordination numbers. All sums run in a fixed order.
 
-use crate::spheres::Motion;
 use crate::world::World;
 use dem_contact::{ContactLaw, Vec3};
 
@@ -99,10 +98,5 @@ impl<L: ContactLaw> World<L> {
         let s = &self.spheres;
         let spheres: Vec3 = (0..s.len()).filter(|&i| s.is_free_standalone(i)).map(|i| s.velocity[i] * s.mass[i]).sum();
         spheres + self.clumps.iter().filter(|c| c.alive).map(|c| c.velocity * c.mass_kg).sum::<Vec3>()
-    }
-
-    /// Number of spheres that are free, prescribed, or members (for summaries).
-    pub fn prescribed_sphere_count(&self) -> usize {
-        self.spheres.motion.iter().zip(&self.spheres.alive).filter(|(m, a)| **a && **m == Motion::Prescribed).count()
     }
 }
