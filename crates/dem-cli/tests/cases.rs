@@ -121,6 +121,7 @@ fn cemented_column_stands_peaks_and_fails_with_growing_breaks() {
         &out,
         &[
             "summary.json",
+            "packing.csv",
             "stress_strain.csv",
             "series.csv",
             "final_state.csv",

@@ -329,6 +329,9 @@ pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
     spec.densify.density_kg_m3 = cfg.material.density_kg_m3;
     let packed = pack(&spec, args.quiet)?;
     let packing_wall_time_s = started.elapsed().as_secs_f64();
+    std::fs::create_dir_all(&out).map_err(|e| CliError::Message(format!("{}: {e}", out.display())))?;
+    dem_packing::io::write_packing_csv(&out.join("packing.csv"), &packed.packing)
+        .map_err(|e| CliError::Message(format!("ucs: {e}")))?;
 
     // The world: grains, the mould's side, the floor (bottom platen) and the top (top platen).
     let mut world =
