@@ -14,6 +14,9 @@ pub enum CliError {
     /// Writing results failed.
     #[error("{0}")]
     Output(#[from] dem_core::output::OutputError),
+    /// A case stopped on `--stop-after-steps`, leaving this checkpoint (not a failure).
+    #[error("stopped on request; the run continues with --resume from {}", .0.display())]
+    Interrupted(std::path::PathBuf),
     /// Anything else, already worded for the user.
     #[error("{0}")]
     Message(String),

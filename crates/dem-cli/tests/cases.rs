@@ -156,3 +156,64 @@ fn config_prints_every_case_and_reads_back() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("bad.toml") && err.contains("particlez"), "{err}");
 }
+
+/// Runs `dem <args> --quick --quiet --out DIR` and asserts it succeeded.
+fn run_dem(args: &[&str], out: &Path) {
+    let o = Command::new(env!("CARGO_BIN_EXE_dem"))
+        .args(args)
+        .args(["--quick", "--quiet", "--out", out.to_str().unwrap()])
+        .output()
+        .expect("dem runs");
+    assert!(o.status.success(), "dem {args:?} failed: {}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// Runs `args` once straight through, and once interrupted twice (by
+/// `--stop-after-steps` at `stops`, each time leaving a checkpoint and no
+/// summary) and resumed; the outputs `files` must be the same bytes.
+fn check_resume_gives_the_same_result(name: &str, args: &[&str], stops: [&str; 2], files: &[&str]) {
+    let (whole, pieces) = (scratch(&format!("{name}-whole")), scratch(&format!("{name}-pieces")));
+    run_dem(args, &whole);
+    let interrupted = [args, &["--checkpoint-every", "0.05", "--stop-after-steps", stops[0]]].concat();
+    run_dem(&interrupted, &pieces);
+    assert!(pieces.join("checkpoint.bin").exists() && !pieces.join("summary.json").exists());
+    run_dem(&[args, &["--resume", "--stop-after-steps", stops[1]]].concat(), &pieces);
+    assert!(pieces.join("checkpoint.bin").exists() && !pieces.join("summary.json").exists());
+    run_dem(&[args, &["--resume"]].concat(), &pieces);
+    assert!(pieces.join("summary.json").exists() && !pieces.join("checkpoint.bin").exists());
+    for f in files {
+        let (a, b) = (std::fs::read(whole.join(f)).unwrap(), std::fs::read(pieces.join(f)).unwrap());
+        assert!(a == b, "{name}: {f} differs after resuming");
+    }
+}
+
+#[test]
+fn resumed_repose_gives_the_same_result_as_an_uninterrupted_one() {
+    // Stops in the settling, then in the flow (of about 12600 + 11800 steps).
+    let args = ["repose", "--particles", "300"];
+    let files = ["final_state.csv", "series.csv", "break_events.csv"];
+    check_resume_gives_the_same_result("repose-resume", &args, ["5000", "10000"], &files);
+
+    // A checkpoint is refused by a different config, naming the file.
+    let out = scratch("repose-other-config");
+    let o = Command::new(env!("CARGO_BIN_EXE_dem"))
+        .args(["repose", "--particles", "300", "--quick", "--quiet", "--stop-after-steps", "10"])
+        .args(["--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let o = Command::new(env!("CARGO_BIN_EXE_dem"))
+        .args(["repose", "--particles", "300", "--seed", "2", "--quick", "--quiet", "--resume"])
+        .args(["--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("checkpoint.bin") && err.contains("different"), "{err}");
+}
+
+#[test]
+fn resumed_ucs_gives_the_same_result_as_an_uninterrupted_one() {
+    // Stops while the column stands (about 3200 steps), then during the compression.
+    let args = ["ucs", "--case", "jawad"];
+    let files = ["final_state.csv", "series.csv", "break_events.csv", "stress_strain.csv"];
+    check_resume_gives_the_same_result("ucs-resume", &args, ["3000", "3000"], &files);
+}

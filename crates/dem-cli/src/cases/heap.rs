@@ -175,7 +175,7 @@ pub fn run(args: &CaseArgs, triad_fraction: Option<f64>) -> Result<HeapSummary, 
     }
     world.settings.dt_s = cfg.run.dt_safety * world.p_wave_time_step_s();
 
-    let (recorder, phases) = settle_then_release(&mut world, &cfg.run, &sides, "slump", &out, args.quiet)?;
+    let (world, phases) = settle_then_release(world, &cfg, &cfg.run, &sides, "slump", args, &out)?;
 
     let fit = super::measure::heap(
         &world,
@@ -202,7 +202,6 @@ pub fn run(args: &CaseArgs, triad_fraction: Option<f64>) -> Result<HeapSummary, 
         fit,
         config: cfg,
     };
-    recorder.finish(&world)?;
     super::repose::write_json(&out.join("summary.json"), &summary)?;
     Ok(summary)
 }

@@ -36,6 +36,15 @@ pub struct CaseArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Save `checkpoint.bin` in the output directory every S simulated seconds.
+    #[arg(long, value_name = "S")]
+    pub checkpoint_every: Option<f64>,
+    /// Continue the run saved in the output directory's `checkpoint.bin`.
+    #[arg(long)]
+    pub resume: bool,
+    /// Stop (leaving a checkpoint) after this many steps of this invocation (to test resuming).
+    #[arg(long, hide = true)]
+    pub stop_after_steps: Option<u64>,
 }
 
 impl CaseArgs {

@@ -1,22 +1,27 @@
-//! One phase of a case (settle, flow, load…): steps the world until its stop
-//! criteria hold or the case's own condition says so, recording outputs and
-//! showing progress.
+//! The phases of a case (settle, flow, load…) and the run that holds them:
+//! each phase steps the world until its stop criteria hold or the case's
+//! own condition says so, recording outputs and showing progress. The run
+//! can save itself to `out/checkpoint.bin` and continue from there to the
+//! same result as an uninterrupted run.
 
+use super::CaseArgs;
 use crate::error::CliError;
 use crate::progress::Progress;
 use dem_contact::ContactLaw;
-use dem_core::record::Recorder;
+use dem_core::checkpoint;
+use dem_core::record::{Recorder, RecorderSettings};
 use dem_core::stop::PhaseStart;
 use dem_core::{StopCriteria, World};
-use serde::Serialize;
+use serde::{de::DeserializeOwned, Deserialize, Serialize};
+use std::path::{Path, PathBuf};
 
 /// What a phase did.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct PhaseLog {
     /// Name of the phase.
     pub name: String,
     /// Why it ended: a stop criterion's name, or `condition` for the case's own test.
-    pub stop_reason: &'static str,
+    pub stop_reason: String,
     /// False when it ended on its time cap.
     pub settled: bool,
     /// Simulated time spent, s.
@@ -25,45 +30,184 @@ pub struct PhaseLog {
     pub steps: u64,
 }
 
-/// Runs one phase. After every step (and its recording) `each_step` may end
-/// the phase by returning `true`, and gives the figure shown on the
-/// progress line.
-pub fn run_phase<L: ContactLaw>(
-    world: &mut World<L>,
-    recorder: &mut Recorder,
-    name: &str,
-    criteria: &StopCriteria,
+/// The checkpoint options of one invocation (not saved).
+#[derive(Debug, Default)]
+struct Control {
+    path: PathBuf,
+    every_s: Option<f64>,
+    stop_after_steps: Option<u64>,
+    steps_here: u64,
+    phase_calls: usize,
     quiet: bool,
-    mut each_step: impl FnMut(&mut World<L>, &Recorder) -> Result<(bool, String), CliError>,
-) -> Result<PhaseLog, CliError> {
-    let start = PhaseStart { time_s: world.time_s, step: world.step_count };
-    let horizon = criteria.duration_s.or(criteria.max_time_s).unwrap_or(f64::INFINITY);
-    let progress = Progress::new(name, horizon, quiet);
-    let (stop_reason, settled) = loop {
-        if let Some(reason) = criteria.check(world, &start) {
-            break (reason.as_str(), reason != dem_core::StopReason::TimeCap);
+}
+
+/// A case in progress: the world, its recorder, the finished phases, the
+/// phase under way and the case's own state `S`. All of it but the
+/// invocation's options is what `checkpoint.bin` holds.
+#[derive(Serialize, Deserialize)]
+#[serde(bound = "L: Serialize + DeserializeOwned, S: Serialize + DeserializeOwned")]
+pub struct CaseRun<L: ContactLaw, S> {
+    /// The world.
+    pub world: World<L>,
+    /// Its outputs.
+    pub recorder: Recorder,
+    /// The case's own state.
+    pub state: S,
+    /// The finished phases.
+    pub phases: Vec<PhaseLog>,
+    /// Where the phase under way began.
+    current: Option<PhaseStart>,
+    /// Fingerprint of the case's config.
+    digest: u64,
+    /// Simulated time of the next checkpoint, s.
+    next_checkpoint_s: f64,
+    #[serde(skip)]
+    control: Control,
+}
+
+impl<L: ContactLaw + Serialize + DeserializeOwned, S: Serialize + DeserializeOwned> CaseRun<L, S> {
+    /// Starts a case on `world` (opening the outputs in `out`). `config`
+    /// is the case's config, whose fingerprint ties a checkpoint to it.
+    pub fn start(
+        mut world: World<L>,
+        recorder: RecorderSettings,
+        state: S,
+        config: &impl Serialize,
+        args: &CaseArgs,
+        out: &Path,
+    ) -> Result<Self, CliError> {
+        let recorder = Recorder::start(out, recorder, &mut world)?;
+        let control = Control::new(args, out)?;
+        let next_checkpoint_s = world.time_s + control.every_s.unwrap_or(f64::INFINITY);
+        Ok(CaseRun {
+            world,
+            recorder,
+            state,
+            phases: Vec::new(),
+            current: None,
+            digest: digest(config)?,
+            next_checkpoint_s,
+            control,
+        })
+    }
+
+    /// Continues the case saved in `out/checkpoint.bin`, which must come from the same config.
+    pub fn resume(config: &impl Serialize, args: &CaseArgs, out: &Path) -> Result<Self, CliError> {
+        let control = Control::new(args, out)?;
+        let mut run: Self = checkpoint::load(&control.path)?;
+        if run.digest != digest(config)? {
+            return Err(CliError::Message(format!(
+                "{}: this checkpoint was made with a different configuration; run without --resume to start over",
+                control.path.display()
+            )));
         }
-        world.step();
-        recorder.record(world)?;
-        let (done, figure) = each_step(world, recorder)?;
-        if done {
-            break ("condition", true);
+        run.recorder.resume(&run.world)?;
+        if !run.next_checkpoint_s.is_finite() {
+            run.next_checkpoint_s = run.world.time_s + control.every_s.unwrap_or(f64::INFINITY);
         }
-        if (world.step_count - start.step).is_multiple_of(500) {
-            progress.update(world.time_s - start.time_s, format!("t = {:.4} s, {figure}", world.time_s));
+        run.control = control;
+        Ok(run)
+    }
+
+    /// True when the next phase starts now: neither finished nor under way
+    /// in the checkpoint this run resumed from. The setup before a phase
+    /// (removing walls…) is done only then.
+    pub fn begins_phase(&self) -> bool {
+        self.current.is_none() && self.phases.len() == self.control.phase_calls
+    }
+
+    /// Runs the next phase (or skips it when a resumed run has finished it).
+    /// After every step (and its recording) `each_step` may end the phase by
+    /// returning `true`, and gives the figure shown on the progress line.
+    /// Stops with [`CliError::Interrupted`] after `--stop-after-steps`.
+    pub fn phase(
+        &mut self,
+        name: &str,
+        criteria: &StopCriteria,
+        mut each_step: impl FnMut(&mut World<L>, &Recorder, &mut S) -> Result<(bool, String), CliError>,
+    ) -> Result<(), CliError> {
+        let index = self.control.phase_calls;
+        self.control.phase_calls += 1;
+        if index < self.phases.len() {
+            return Ok(());
         }
-    };
-    progress.finish();
-    Ok(PhaseLog {
-        name: name.to_string(),
-        stop_reason,
-        settled,
-        simulated_time_s: world.time_s - start.time_s,
-        steps: world.step_count - start.step,
-    })
+        let start = *self.current.get_or_insert(PhaseStart { time_s: self.world.time_s, step: self.world.step_count });
+        let horizon = criteria.duration_s.or(criteria.max_time_s).unwrap_or(f64::INFINITY);
+        let progress = Progress::new(name, horizon, self.control.quiet);
+        let (stop_reason, settled) = loop {
+            if let Some(reason) = criteria.check(&self.world, &start) {
+                break (reason.as_str(), reason != dem_core::StopReason::TimeCap);
+            }
+            if self.control.stop_after_steps.is_some_and(|n| self.control.steps_here >= n) {
+                progress.finish();
+                self.save()?;
+                return Err(CliError::Interrupted(self.control.path.clone()));
+            }
+            self.world.step();
+            self.control.steps_here += 1;
+            self.recorder.record(&mut self.world)?;
+            let (done, figure) = each_step(&mut self.world, &self.recorder, &mut self.state)?;
+            if done {
+                break ("condition", true);
+            }
+            let half_dt = 0.5 * self.world.settings.dt_s;
+            if self.world.time_s + half_dt >= self.next_checkpoint_s {
+                self.save()?;
+                self.next_checkpoint_s += self.control.every_s.unwrap_or(f64::INFINITY);
+            }
+            if (self.world.step_count - start.step).is_multiple_of(500) {
+                progress.update(self.world.time_s - start.time_s, format!("t = {:.4} s, {figure}", self.world.time_s));
+            }
+        };
+        progress.finish();
+        self.current = None;
+        self.phases.push(PhaseLog {
+            name: name.to_string(),
+            stop_reason: stop_reason.to_string(),
+            settled,
+            simulated_time_s: self.world.time_s - start.time_s,
+            steps: self.world.step_count - start.step,
+        });
+        Ok(())
+    }
+
+    /// Closes the outputs and removes the checkpoint; gives back the world,
+    /// the case's state and the phases.
+    pub fn finish(self) -> Result<(World<L>, S, Vec<PhaseLog>), CliError> {
+        self.recorder.finish(&self.world)?;
+        let _ = std::fs::remove_file(&self.control.path);
+        Ok((self.world, self.state, self.phases))
+    }
+
+    fn save(&mut self) -> Result<(), CliError> {
+        self.recorder.flush()?;
+        checkpoint::save(&*self, &self.control.path)?;
+        Ok(())
+    }
+}
+
+impl Control {
+    fn new(args: &CaseArgs, out: &Path) -> Result<Self, CliError> {
+        if let Some(s) = args.checkpoint_every.filter(|s| !(s.is_finite() && *s > 0.0)) {
+            return Err(CliError::Message(format!("--checkpoint-every = {s}: must be a positive number of seconds")));
+        }
+        Ok(Control {
+            path: out.join("checkpoint.bin"),
+            every_s: args.checkpoint_every,
+            stop_after_steps: args.stop_after_steps,
+            quiet: args.quiet,
+            ..Control::default()
+        })
+    }
+}
+
+/// Fingerprint of a config (its JSON form).
+fn digest(config: &impl Serialize) -> Result<u64, CliError> {
+    let json = serde_json::to_vec(config).map_err(|e| CliError::Message(e.to_string()))?;
+    Ok(crate::runner::digest(&json))
 }
 
 /// The step hook of a settling phase: never ends it early, shows the unbalanced force.
-pub fn settling<L: ContactLaw>(world: &mut World<L>, _: &Recorder) -> Result<(bool, String), CliError> {
+pub fn settling<L: ContactLaw, S>(world: &mut World<L>, _: &Recorder, _: &mut S) -> Result<(bool, String), CliError> {
     Ok((false, format!("unbalanced force = {:.3e}", world.unbalanced_force_ratio())))
 }

@@ -257,7 +257,7 @@ pub fn run(args: &CaseArgs) -> Result<ReposeSummary, CliError> {
         Vec3::new(cfg.pan.floor_x_max_m + margin, cfg.pan.thickness_m + margin, 10.0 * cfg.pan.fill_height_m),
     ]);
 
-    let (recorder, phases) = settle_then_release(&mut world, &cfg.run, &walls.short, "flow", &out, args.quiet)?;
+    let (world, phases) = settle_then_release(world, &cfg, &cfg.run, &walls.short, "flow", args, &out)?;
 
     let fit = super::measure::pile(
         &world,
@@ -284,7 +284,6 @@ pub fn run(args: &CaseArgs) -> Result<ReposeSummary, CliError> {
         fit,
         config: cfg,
     };
-    recorder.finish(&world)?;
     write_json(&out.join("summary.json"), &summary)?;
     Ok(summary)
 }

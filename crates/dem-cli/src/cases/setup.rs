@@ -1,13 +1,14 @@
 //! Pieces shared by the cases: materials from config, a world from a packing.
 
-use super::phase::{run_phase, settling, PhaseLog};
+use super::phase::{settling, CaseRun, PhaseLog};
+use super::CaseArgs;
 use crate::error::CliError;
 use dem_contact::{ContactLaw, Material, Vec3};
-use dem_core::record::{Recorder, RecorderSettings};
+use dem_core::record::RecorderSettings;
 use dem_core::spheres::Motion;
 use dem_core::{StopCriteria, World};
 use dem_packing::packing::Packing;
-use serde::{Deserialize, Serialize};
+use serde::{de::DeserializeOwned, Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -138,35 +139,45 @@ impl Default for RunConfig {
 
 /// The heap cases' procedure: settle in the closed container until stable,
 /// remove `release` walls at once, run until stable again (phase
-/// `flow_name`). Returns the recorder (for the final outputs) and the phases.
-pub fn settle_then_release<L: ContactLaw>(
-    world: &mut World<L>,
+/// `flow_name`). With `--resume` the run continues from the checkpoint (made
+/// with the same `config`) instead of `world`. Returns the final world, its
+/// outputs closed, and the phases.
+pub fn settle_then_release<L: ContactLaw + Serialize + DeserializeOwned>(
+    world: World<L>,
+    config: &impl Serialize,
     run: &RunConfig,
     release: &[usize],
     flow_name: &str,
+    args: &CaseArgs,
     out: &Path,
-    quiet: bool,
-) -> Result<(Recorder, Vec<PhaseLog>), CliError> {
+) -> Result<(World<L>, Vec<PhaseLog>), CliError> {
     let settings = RecorderSettings {
         vtk_every_s: Some(run.vtk_every_s),
         series_every_s: run.series_every_s,
         contacts_in_vtk: true,
         final_state: true,
     };
-    let mut recorder = Recorder::start(out, settings, world)?;
+    let mut case = if args.resume {
+        CaseRun::resume(config, args, out)?
+    } else {
+        CaseRun::start(world, settings, (), config, args, out)?
+    };
     let settle = StopCriteria {
         unbalanced_force: Some(run.unbalanced_force),
         max_time_s: Some(run.settle_max_time_s),
         check_every: run.check_every,
         ..StopCriteria::default()
     };
-    let mut phases = vec![run_phase(world, &mut recorder, "settle", &settle, quiet, settling)?];
-    for &w in release {
-        world.remove_wall(w);
+    case.phase("settle", &settle, settling)?;
+    if case.begins_phase() {
+        for &w in release {
+            case.world.remove_wall(w);
+        }
     }
     let flow = StopCriteria { max_time_s: Some(run.flow_max_time_s), ..settle };
-    phases.push(run_phase(world, &mut recorder, flow_name, &flow, quiet, settling)?);
-    Ok((recorder, phases))
+    case.phase(flow_name, &flow, settling)?;
+    let (world, (), phases) = case.finish()?;
+    Ok((world, phases))
 }
 
 impl RunConfig {

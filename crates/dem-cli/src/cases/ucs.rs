@@ -9,13 +9,13 @@
 //! falls below a fraction of its peak after it, or a strain cap.
 
 use super::config::{load_over, positive, within};
-use super::phase::{run_phase, PhaseLog};
+use super::phase::{CaseRun, PhaseLog};
 use super::setup::{add_packing, top_height, MaterialConfig};
 use super::CaseArgs;
 use crate::error::CliError;
 use dem_contact::law::CohesiveFrictional;
 use dem_contact::{BreakMode, ContactLaw, Vec3};
-use dem_core::record::{Recorder, RecorderSettings};
+use dem_core::record::RecorderSettings;
 use dem_core::{BreakEvent, Settings, StopCriteria, WallShape, World};
 use dem_packing::{Container, PackSpec, Psd};
 use serde::{Deserialize, Serialize};
@@ -284,7 +284,7 @@ pub struct UcsSummary {
 }
 
 /// One row of stress_strain.csv.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct Sample {
     /// Axial strain.
     pub strain: f64,
@@ -299,7 +299,7 @@ pub struct Sample {
 }
 
 /// Positions of every sphere at one strain.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Snapshot {
     /// Axial strain.
     pub strain: f64,
@@ -321,6 +321,126 @@ pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
     cfg.validate()?;
     let out = args.out_dir(&format!("ucs-{}", preset_name(cfg.case)));
 
+    // (1) and (2), packing and cementation, unless resuming.
+    let mut case = if args.resume { CaseRun::resume(&cfg, args, &out)? } else { prepare(&cfg, args, &out)? };
+    let (side, floor, top) = (case.state.side, case.state.floor, case.state.top);
+
+    // (3) Remove the mould's side and lift the top away; the column stands under gravity.
+    if case.begins_phase() {
+        case.state.height_before_m = top_height(&case.world);
+        case.world.remove_wall(side);
+        case.world.place_wall(top, horizontal_plane(2.0 * cfg.height_m + case.state.height_before_m, -1.0));
+    }
+    // A released pre-stressed column may jump off the floor, and in flight its
+    // unbalanced force is small too: at rest means on the floor with its weight
+    // carried, and balanced.
+    let stand = StopCriteria { max_time_s: Some(cfg.run.stand_max_time_s), ..StopCriteria::default() };
+    let weight = case.world.spheres.mass.iter().sum::<f64>() * case.world.settings.gravity.norm();
+    let (check_every, tolerance) = (cfg.run.check_every.max(1), cfg.run.unbalanced_force);
+    case.phase("stand", &stand, |w, _, s| {
+        let carried = -w.walls[floor].force.z / weight;
+        if w.step_count.is_multiple_of(check_every) {
+            let balanced = (0.9..1.1).contains(&carried) && w.unbalanced_force_ratio() < tolerance;
+            s.checks_at_rest = if balanced { s.checks_at_rest + 1 } else { 0 };
+        }
+        Ok((s.checks_at_rest >= STAND_CHECKS, format!("floor carries {:.0}% of the weight", 100.0 * carried)))
+    })?;
+
+    // (4) Compression: the top platen comes down at constant speed.
+    let gap = cfg.run.platen_gap_diameters * case.state.mean_diameter_m;
+    if case.begins_phase() {
+        let height_after = top_height(&case.world);
+        let s = &mut case.state;
+        s.height_loss = (s.height_before_m - height_after) / s.height_before_m;
+        s.speed_m_s = cfg.run.strain_rate_per_s * height_after;
+        case.world.place_wall(top, horizontal_plane(height_after + gap, -1.0));
+        case.world.walls[top].velocity = Vec3::new(0.0, 0.0, -s.speed_m_s);
+    }
+    let speed = case.state.speed_m_s;
+    let duration = 1.5 * cfg.run.max_strain / cfg.run.strain_rate_per_s + gap / speed;
+    let compress =
+        StopCriteria { max_time_s: Some(duration), check_every: cfg.run.check_every, ..StopCriteria::default() };
+    case.phase("compress", &compress, |w, rec, s| {
+        let done = s.loading.observe(w, rec.breaks(), top, floor);
+        Ok((done, s.loading.figure()))
+    })?;
+    let breaks = case.recorder.breaks().to_vec();
+    let (world, state, phases) = case.finish()?;
+    let loading = &state.loading;
+
+    // Outputs and measurements.
+    loading.write_csv(&out.join("stress_strain.csv"))?;
+    let analysis = super::measure::ucs(
+        &super::measure::UcsInputs {
+            samples: &loading.samples,
+            snapshots: &loading.snapshots,
+            bonded_pairs: &state.bonded_pairs,
+            initial_positions: &state.initial_positions,
+            radii: &world.spheres.radius,
+            breaks: &breaks,
+            sample_radius_m: 0.5 * cfg.diameter_m,
+            final_positions: &world.spheres.position,
+        },
+        &out,
+    )?;
+    let (tensile, shear) = count_breaks(&breaks);
+    let summary = UcsSummary {
+        case: cfg.case,
+        peak_stress_pa: analysis.peak_stress_pa,
+        strain_at_peak: analysis.strain_at_peak,
+        initial_modulus_pa: analysis.initial_modulus_pa,
+        porosity: state.packing.porosity,
+        scale_factor: state.packing.scale_factor,
+        particles: world.spheres.alive_count(),
+        bonds_initial: state.bonds_initial,
+        bonds_broken_tensile: tensile,
+        bonds_broken_shear: shear,
+        column_stands: state.height_loss < 0.01,
+        height_loss: state.height_loss,
+        failure_mode: analysis.failure_mode.clone(),
+        steps: world.step_count,
+        wall_time_s: started.elapsed().as_secs_f64(),
+        packing_wall_time_s: state.packing_wall_time_s,
+        packing: state.packing.clone(),
+        dt_s: world.settings.dt_s,
+        platen_speed_m_s: speed,
+        loading_stop: loading.stop.clone().unwrap_or_else(|| "time_cap".into()),
+        phases,
+        analysis,
+        config: cfg,
+    };
+    super::repose::write_json(&out.join("summary.json"), &summary)?;
+    Ok(summary)
+}
+
+/// The case's state between phases, saved in checkpoints.
+#[derive(Serialize, Deserialize)]
+struct UcsState {
+    /// Walls: the mould's side, the bottom and the top platen.
+    side: usize,
+    floor: usize,
+    top: usize,
+    packing: dem_packing::Summary,
+    packing_wall_time_s: f64,
+    mean_diameter_m: f64,
+    bonds_initial: usize,
+    bonded_pairs: Vec<[u32; 2]>,
+    initial_positions: Vec<Vec3>,
+    height_before_m: f64,
+    height_loss: f64,
+    speed_m_s: f64,
+    checks_at_rest: u32,
+    loading: Loading,
+}
+
+/// Phases (1) and (2): packs the sample in the mould and cements it; the
+/// run then starts with the mould in place.
+fn prepare(
+    cfg: &UcsConfig,
+    args: &CaseArgs,
+    out: &std::path::Path,
+) -> Result<CaseRun<CohesiveFrictional, UcsState>, CliError> {
+    let started = Instant::now();
     // (1) Packing in the mould.
     let container = Container::cylinder(cfg.diameter_m, cfg.height_m).map_err(|e| CliError::Message(e.to_string()))?;
     let mut spec = PackSpec::new(container, cfg.psd.clone(), cfg.particles, cfg.porosity);
@@ -329,7 +449,7 @@ pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
     spec.densify.density_kg_m3 = cfg.material.density_kg_m3;
     let packed = pack(&spec, args.quiet)?;
     let packing_wall_time_s = started.elapsed().as_secs_f64();
-    std::fs::create_dir_all(&out).map_err(|e| CliError::Message(format!("{}: {e}", out.display())))?;
+    std::fs::create_dir_all(out).map_err(|e| CliError::Message(format!("{}: {e}", out.display())))?;
     dem_packing::io::write_packing_csv(&out.join("packing.csv"), &packed.packing)
         .map_err(|e| CliError::Message(format!("ucs: {e}")))?;
 
@@ -348,101 +468,33 @@ pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
     world.walls[floor].name = "bottom_platen".into();
     world.walls[top].name = "top_platen".into();
     world.settings.dt_s = cfg.run.dt_safety * world.p_wave_time_step_s();
-    let mean_diameter = packed.summary.sizes.d_mean_m;
 
     // (2) Cementation.
     let bonds_initial = world.cement(cfg.cementation.detection_factor, cfg.cementation.stress_free);
-    let bonded_pairs = bonded_pairs(&world);
-    let initial_positions = world.spheres.position.clone();
+    let area = PI * cfg.diameter_m * cfg.diameter_m / 4.0;
+    let state = UcsState {
+        side,
+        floor,
+        top,
+        mean_diameter_m: packed.summary.sizes.d_mean_m,
+        packing: packed.summary,
+        packing_wall_time_s,
+        bonds_initial,
+        bonded_pairs: bonded_pairs(&world),
+        initial_positions: world.spheres.position.clone(),
+        height_before_m: 0.0,
+        height_loss: 0.0,
+        speed_m_s: 0.0,
+        checks_at_rest: 0,
+        loading: Loading::new(&cfg.run, area, world.walls[floor].shape),
+    };
     let recorder_settings = RecorderSettings {
         vtk_every_s: Some(cfg.run.vtk_every_s),
         series_every_s: cfg.run.series_every_s,
         contacts_in_vtk: true,
         final_state: true,
     };
-    let mut recorder = Recorder::start(&out, recorder_settings, &mut world)?;
-
-    // (3) Remove the mould's side and lift the top away; the column stands under gravity.
-    let height_before = top_height(&world);
-    world.remove_wall(side);
-    world.place_wall(top, horizontal_plane(2.0 * cfg.height_m + height_before, -1.0));
-    // A released pre-stressed column may jump off the floor, and in flight its
-    // unbalanced force is small too: at rest means on the floor with its weight
-    // carried, and balanced.
-    let stand = StopCriteria { max_time_s: Some(cfg.run.stand_max_time_s), ..StopCriteria::default() };
-    let weight = world.spheres.mass.iter().sum::<f64>() * world.settings.gravity.norm();
-    let (check_every, tolerance) = (cfg.run.check_every.max(1), cfg.run.unbalanced_force);
-    let mut checks_at_rest = 0;
-    let mut phases = vec![run_phase(&mut world, &mut recorder, "stand", &stand, args.quiet, |w, _| {
-        let carried = -w.walls[floor].force.z / weight;
-        if w.step_count.is_multiple_of(check_every) {
-            let balanced = (0.9..1.1).contains(&carried) && w.unbalanced_force_ratio() < tolerance;
-            checks_at_rest = if balanced { checks_at_rest + 1 } else { 0 };
-        }
-        Ok((checks_at_rest >= STAND_CHECKS, format!("floor carries {:.0}% of the weight", 100.0 * carried)))
-    })?];
-    let height_after = top_height(&world);
-    let height_loss = (height_before - height_after) / height_before;
-
-    // (4) Compression: the top platen comes down at constant speed.
-    let speed = cfg.run.strain_rate_per_s * height_after;
-    let gap = cfg.run.platen_gap_diameters * mean_diameter;
-    world.place_wall(top, horizontal_plane(height_after + gap, -1.0));
-    world.walls[top].velocity = Vec3::new(0.0, 0.0, -speed);
-    let area = PI * cfg.diameter_m * cfg.diameter_m / 4.0;
-    let mut loading = Loading::new(&cfg.run, area, world.walls[floor].shape);
-    let duration = 1.5 * cfg.run.max_strain / cfg.run.strain_rate_per_s + gap / speed;
-    let compress =
-        StopCriteria { max_time_s: Some(duration), check_every: cfg.run.check_every, ..StopCriteria::default() };
-    phases.push(run_phase(&mut world, &mut recorder, "compress", &compress, args.quiet, |w, rec| {
-        let done = loading.observe(w, rec.breaks(), top, floor);
-        Ok((done, loading.figure()))
-    })?);
-
-    // Outputs and measurements.
-    loading.write_csv(&out.join("stress_strain.csv"))?;
-    let analysis = super::measure::ucs(
-        &super::measure::UcsInputs {
-            samples: &loading.samples,
-            snapshots: &loading.snapshots,
-            bonded_pairs: &bonded_pairs,
-            initial_positions: &initial_positions,
-            radii: &world.spheres.radius,
-            breaks: recorder.breaks(),
-            sample_radius_m: 0.5 * cfg.diameter_m,
-            final_positions: &world.spheres.position,
-        },
-        &out,
-    )?;
-    let (tensile, shear) = count_breaks(recorder.breaks());
-    let summary = UcsSummary {
-        case: cfg.case,
-        peak_stress_pa: analysis.peak_stress_pa,
-        strain_at_peak: analysis.strain_at_peak,
-        initial_modulus_pa: analysis.initial_modulus_pa,
-        porosity: packed.summary.porosity,
-        scale_factor: packed.summary.scale_factor,
-        particles: world.spheres.alive_count(),
-        bonds_initial,
-        bonds_broken_tensile: tensile,
-        bonds_broken_shear: shear,
-        column_stands: height_loss < 0.01,
-        height_loss,
-        failure_mode: analysis.failure_mode.clone(),
-        steps: world.step_count,
-        wall_time_s: started.elapsed().as_secs_f64(),
-        packing_wall_time_s,
-        packing: packed.summary.clone(),
-        dt_s: world.settings.dt_s,
-        platen_speed_m_s: speed,
-        loading_stop: loading.stop.unwrap_or("time_cap").to_string(),
-        phases,
-        analysis,
-        config: cfg,
-    };
-    recorder.finish(&world)?;
-    super::repose::write_json(&out.join("summary.json"), &summary)?;
-    Ok(summary)
+    CaseRun::start(world, recorder_settings, state, cfg, args, out)
 }
 
 /// Packs the sample, showing progress.
@@ -486,6 +538,7 @@ fn count_breaks(events: &[BreakEvent]) -> (usize, usize) {
 
 /// The loading phase's bookkeeping: strain from the first touch, stress
 /// from the platen forces, samples, snapshots and the end condition.
+#[derive(Serialize, Deserialize)]
 struct Loading {
     run: UcsRunConfig,
     area_m2: f64,
@@ -499,7 +552,7 @@ struct Loading {
     recent: std::collections::VecDeque<f64>,
     peak_smoothed_pa: f64,
     peak_strain: f64,
-    stop: Option<&'static str>,
+    stop: Option<String>,
     last_figure: (f64, f64),
 }
 
@@ -578,9 +631,9 @@ impl Loading {
         let past_peak = strain > self.run.min_strain_for_stop
             && strain > self.peak_strain + SMOOTHING_SAMPLES as f64 * self.run.sample_every_strain;
         if past_peak && smoothed < self.run.stop_fraction_of_peak * self.peak_smoothed_pa {
-            self.stop = Some("post_peak_drop");
+            self.stop = Some("post_peak_drop".into());
         } else if strain >= self.run.max_strain {
-            self.stop = Some("max_strain");
+            self.stop = Some("max_strain".into());
         }
         self.stop.is_some()
     }
