@@ -4,7 +4,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{check_size, draw_note, ensure_font, palette, plot_err, PlotOptions, FAMILY};
+use super::{check_size, draw_legend, draw_note, ensure_font, palette, plot_err, PlotOptions, FAMILY};
 use crate::error::AnalysisError;
 use crate::heap::HeapProfile;
 
@@ -117,14 +117,7 @@ pub fn plot_heap_profiles(
             .map_err(|e| plot_err(path, e))?;
     }
     if !profiles.is_empty() {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FAMILY, 16))
-            .draw()
-            .map_err(|e| plot_err(path, e))?;
+        draw_legend(&mut chart, path)?;
     }
     root.present().map_err(|e| plot_err(path, e))?;
     Ok(())

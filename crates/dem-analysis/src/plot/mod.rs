@@ -94,6 +94,24 @@ pub(crate) fn palette(k: usize) -> RGBColor {
     P[k % P.len()]
 }
 
+/// Draws the series legend in the upper right corner, the same in every plot.
+pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    path: &Path,
+) -> Result<(), AnalysisError>
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FAMILY, 16))
+        .draw()
+        .map_err(|e| plot_err(path, e))
+}
+
 pub(crate) fn plot_err(path: &Path, e: impl std::fmt::Display) -> AnalysisError {
     AnalysisError::Plot { path: path.display().to_string(), reason: e.to_string() }
 }

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{check_size, ensure_font, palette, plot_err, PlotOptions, FAMILY};
+use super::{check_size, draw_legend, ensure_font, palette, plot_err, PlotOptions, FAMILY};
 use crate::error::{check_len, AnalysisError};
 use crate::profile::{FlankFit, PileProfile};
 
@@ -165,14 +165,7 @@ pub fn plot_pile(
             ))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], ShapeStyle::from(&col).stroke_width(3)));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FAMILY, 16))
-        .draw()
-        .map_err(|e| plot_err(path, e))?;
+    draw_legend(&mut chart, path)?;
     root.present().map_err(|e| plot_err(path, e))?;
     Ok(())
 }

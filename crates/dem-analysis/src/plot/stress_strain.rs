@@ -5,7 +5,9 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{check_size, draw_note, ensure_font, palette, plot_err, pressure_unit, sig, PlotOptions, FAMILY};
+use super::{
+    check_size, draw_legend, draw_note, ensure_font, palette, plot_err, pressure_unit, sig, PlotOptions, FAMILY,
+};
 use crate::error::{check_len, AnalysisError};
 use crate::stress_strain::StressStrainSummary;
 
@@ -163,14 +165,7 @@ pub fn plot_stress_strain(
         }
     }
     if !curves.is_empty() {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FAMILY, 16))
-            .draw()
-            .map_err(|e| plot_err(path, e))?;
+        draw_legend(&mut chart, path)?;
     }
     root.present().map_err(|e| plot_err(path, e))?;
     Ok(())
