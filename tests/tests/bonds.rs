@@ -78,24 +78,30 @@ fn push_pull(world: &mut World<CohesiveFrictional>, speed: f64) {
     }
 }
 
+/// Pulls sphere 1 away along x at `speed` (m/s) until the bond breaks;
+/// returns the largest tension the bond carried (N) and the break events.
+fn pull_until_break<L: ContactLaw>(world: &mut World<L>, speed: f64) -> (f64, Vec<dem_core::BreakEvent>) {
+    world.spheres.velocity[1] = Vec3::new(speed, 0.0, 0.0);
+    let mut max_tension: f64 = 0.0;
+    loop {
+        world.step();
+        let events = world.take_break_events();
+        if !events.is_empty() {
+            return (max_tension, events);
+        }
+        let r = contact(world).expect("the bond holds across the gap");
+        max_tension = max_tension.max(-r.law.normal_force_n);
+        assert!(world.step_count < 2 * STEPS_TO_FAILURE as u64, "never broke");
+    }
+}
+
 #[test]
 fn bond_breaks_in_tension_at_cn_r2() {
     let mut world = bonded_pair();
     let strength = CN * RADIUS * RADIUS;
     let kn = YOUNG * RADIUS;
     let speed = strength / kn / (STEPS_TO_FAILURE * world.settings.dt_s);
-    world.spheres.velocity[1] = Vec3::new(speed, 0.0, 0.0);
-    let mut max_tension: f64 = 0.0;
-    let events = loop {
-        world.step();
-        let events = world.take_break_events();
-        if !events.is_empty() {
-            break events;
-        }
-        let r = contact(&world).expect("the bond holds across the gap");
-        max_tension = max_tension.max(-r.law.normal_force_n);
-        assert!(world.step_count < 2 * STEPS_TO_FAILURE as u64, "never broke");
-    };
+    let (max_tension, events) = pull_until_break(&mut world, speed);
     let err = rel_err(max_tension, strength);
     println!(
         "tensile break after {} steps: largest tension {max_tension:.6} N, C_n R² = {strength:.6} N \
@@ -196,18 +202,7 @@ fn parallel_bond_breaks_in_tension_at_sigma_c_area() {
     let strength = params.tensile_strength_pa * area;
     let stiffness = params.normal_stiffness_per_area_pa_m * area;
     let speed = strength / stiffness / (STEPS_TO_FAILURE * dt);
-    world.spheres.velocity[1] = Vec3::new(speed, 0.0, 0.0);
-    let mut max_tension: f64 = 0.0;
-    let events = loop {
-        world.step();
-        let events = world.take_break_events();
-        if !events.is_empty() {
-            break events;
-        }
-        let r = contact(&world).expect("cement holds");
-        max_tension = max_tension.max(-r.law.normal_force_n);
-        assert!(world.step_count < 2 * STEPS_TO_FAILURE as u64, "never broke");
-    };
+    let (max_tension, events) = pull_until_break(&mut world, speed);
     let err = rel_err(max_tension, strength);
     println!(
         "parallel bond: largest tension {max_tension:.6} N, σc π (λR)² = {strength:.6} N (rel. err. {err:.2e}); \
