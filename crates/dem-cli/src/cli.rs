@@ -39,6 +39,8 @@ pub enum Command {
         #[command(flatten)]
         common: crate::cases::CaseArgs,
     },
+    /// Time the step loop on a settled bed of spheres and print one JSON line (docs/performance.md).
+    Bench(crate::bench::BenchArgs),
     /// Print the full default config of a case as TOML.
     Config {
         /// One of: repose, heap, ucs-jawad, ucs-porter, ucs-porter-swapped.

@@ -1,6 +1,7 @@
 //! The `dem` command as a library: the scene-file runner and the pieces the
 //! validation cases share (CLI definitions, progress, checkpointed runner).
 
+pub mod bench;
 pub mod build;
 pub mod cases;
 pub mod cli;

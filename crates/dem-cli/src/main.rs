@@ -16,6 +16,7 @@ fn main() -> ExitCode {
         Command::Repose(args) => run_case(&args, cases::repose::run),
         Command::Heap { triad_fraction, common } => run_case(&common, |a| cases::heap::run(a, triad_fraction)),
         Command::Ucs { case, common } => run_case(&common, |a| cases::ucs::run(a, case)),
+        Command::Bench(args) => run_bench(&args),
         Command::Config { case } => print_config(&case),
     };
     match result {
@@ -73,6 +74,13 @@ fn run_case<S: serde::Serialize + Send>(
     if !args.quiet {
         eprintln!("{text}");
     }
+    Ok(())
+}
+
+fn run_bench(args: &dem_cli::bench::BenchArgs) -> Result<(), CliError> {
+    let report = with_threads(Some(args.threads), || dem_cli::bench::run(args))??;
+    let line = serde_json::to_string(&report).map_err(|e| CliError::Message(e.to_string()))?;
+    println!("{line}");
     Ok(())
 }
 

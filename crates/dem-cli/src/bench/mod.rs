@@ -1,0 +1,176 @@
+//! `dem bench`: the speed of the step loop on the settled bed of issue 5,
+//! printed as one JSON line (docs/performance.md).
+
+pub mod bed;
+pub mod bed_file;
+pub mod memory;
+
+use crate::error::CliError;
+use clap::Args;
+use dem_contact::law::CohesiveFrictional;
+use dem_core::World;
+use serde::Serialize;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `dem bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Number of spheres (radius 1 mm).
+    #[arg(long, default_value_t = 10_000)]
+    pub particles: usize,
+    /// Steps timed after settling.
+    #[arg(long, default_value_t = 1000)]
+    pub steps: u64,
+    /// Worker threads.
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
+    /// Seed of the random cloud the bed settles from.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Settling ends when the unbalanced-force ratio falls below this...
+    #[arg(long, default_value_t = 0.01)]
+    pub settle_unbalanced_force: f64,
+    /// ...or after this many steps.
+    #[arg(long, default_value_t = 100_000)]
+    pub settle_max_steps: u64,
+    /// Start from this settled bed (CSV `x_m,y_m,z_m,radius_m`, as written by
+    /// --bed-out) instead of making and settling one.
+    #[arg(long, value_name = "FILE")]
+    pub bed: Option<PathBuf>,
+    /// Write the settled bed to this CSV (for the peer codes, bench/peers).
+    #[arg(long, value_name = "FILE")]
+    pub bed_out: Option<PathBuf>,
+    /// No progress on the terminal.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Shares of the timed steps' wall time, by stage.
+#[derive(Debug, Serialize)]
+pub struct StageShares {
+    /// Broad-phase rebuilds.
+    pub broad_phase: f64,
+    /// Narrow phase and contact laws.
+    pub contacts: f64,
+    /// Force sums and integration.
+    pub integration: f64,
+    /// Everything else.
+    pub other: f64,
+}
+
+/// The JSON line `dem bench` prints.
+#[derive(Debug, Serialize)]
+pub struct BenchReport {
+    /// Always "dem".
+    pub code: &'static str,
+    /// Spheres in the bed.
+    pub particles: usize,
+    /// Steps timed.
+    pub steps: u64,
+    /// Worker threads.
+    pub threads: usize,
+    /// particles × steps / wall time of the timed steps.
+    pub particle_steps_per_s: f64,
+    /// Wall time per particle-step, µs.
+    pub us_per_particle_step: f64,
+    /// Wall time of the timed steps, s.
+    pub wall_time_s: f64,
+    /// Sphere–sphere contacts at the end of the timed steps.
+    pub contacts: usize,
+    /// Sphere–wall contacts at the end of the timed steps.
+    pub wall_contacts: usize,
+    /// Candidate sphere–sphere pairs (contacts plus pairs within the skin).
+    pub candidate_pairs: usize,
+    /// Broad-phase rebuilds during the timed steps.
+    pub rebuilds: u64,
+    /// Peak resident memory of the process, bytes (null where unknown).
+    pub peak_rss_bytes: Option<u64>,
+    /// Peak resident memory per particle, bytes.
+    pub peak_rss_bytes_per_particle: Option<f64>,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Box size [L, L, 2L], m.
+    pub box_m: [f64; 3],
+    /// Steps spent settling the bed (0 when it was read from --bed).
+    pub settle_steps: u64,
+    /// Unbalanced-force ratio when the timed steps began.
+    pub settle_unbalanced_force: f64,
+    /// Where the time of the timed steps went.
+    pub stage_shares: StageShares,
+}
+
+/// Runs `dem bench` on the current thread pool and returns its report.
+pub fn run(args: &BenchArgs) -> Result<BenchReport, CliError> {
+    if args.particles == 0 {
+        return Err(CliError::Message("--particles = 0: the bed needs at least one sphere".into()));
+    }
+    if args.steps == 0 {
+        return Err(CliError::Message("--steps = 0: nothing to time".into()));
+    }
+    let side = bed::box_side_m(args.particles);
+    let (mut world, settle_steps) = match &args.bed {
+        Some(path) => (bed::world_from_positions(&bed_file::read(path, args.particles, side)?, side), 0),
+        None => settled_bed(args, side)?,
+    };
+    if let Some(path) = &args.bed_out {
+        bed_file::write(path, &world)?;
+    }
+    let settle_unbalanced_force = world.unbalanced_force_ratio();
+    world.timings = Default::default();
+    let start = Instant::now();
+    for _ in 0..args.steps {
+        world.step();
+    }
+    let wall_time_s = start.elapsed().as_secs_f64();
+    Ok(report(args, &world, side, wall_time_s, settle_steps, settle_unbalanced_force))
+}
+
+fn settled_bed(args: &BenchArgs, side: f64) -> Result<(World<CohesiveFrictional>, u64), CliError> {
+    let positions = bed::random_cloud(args.particles, args.seed).map_err(CliError::Message)?;
+    let mut world = bed::world_from_positions(&positions, side);
+    let bar = crate::progress::Progress::new("settling", args.settle_max_steps as f64, args.quiet);
+    bed::settle(&mut world, args.settle_unbalanced_force, args.settle_max_steps, |w| {
+        bar.update(
+            w.step_count as f64,
+            format!("step {} unbalanced force {:.3}", w.step_count, w.unbalanced_force_ratio()),
+        );
+    });
+    bar.finish();
+    let steps = world.step_count;
+    Ok((world, steps))
+}
+
+fn report(
+    args: &BenchArgs,
+    world: &World<CohesiveFrictional>,
+    side: f64,
+    wall_time_s: f64,
+    settle_steps: u64,
+    settle_unbalanced_force: f64,
+) -> BenchReport {
+    let particle_steps = args.particles as f64 * args.steps as f64;
+    let t = &world.timings;
+    let [broad_phase, contacts, integration, other] = t.shares();
+    let peak_rss_bytes = memory::peak_rss_bytes();
+    BenchReport {
+        code: "dem",
+        particles: args.particles,
+        steps: args.steps,
+        threads: args.threads,
+        particle_steps_per_s: particle_steps / wall_time_s,
+        us_per_particle_step: 1e6 * wall_time_s / particle_steps,
+        wall_time_s,
+        contacts: world.sphere_pairs.active_count(),
+        wall_contacts: world.wall_pairs.active_count(),
+        candidate_pairs: world.sphere_pairs.len(),
+        rebuilds: t.rebuilds,
+        peak_rss_bytes,
+        peak_rss_bytes_per_particle: peak_rss_bytes.map(|b| b as f64 / args.particles as f64),
+        dt_s: world.settings.dt_s,
+        box_m: [side, side, 2.0 * side],
+        settle_steps,
+        settle_unbalanced_force,
+        stage_shares: StageShares { broad_phase, contacts, integration, other },
+    }
+}
