@@ -21,16 +21,24 @@ pub struct ContactResult {
     pub normal: Vec3,
     /// Overlap, m (negative: gap of a bond).
     pub overlap_m: f64,
-    /// Torque on body 1 about its centre, N·m.
-    pub torque_on_1: Vec3,
-    /// Torque on body 2 about its centre, N·m (spheres only).
-    pub torque_on_2: Vec3,
 }
 
 impl ContactResult {
     /// True when the contact carried state this step.
     pub fn is_active(&self) -> bool {
         self.law.alive || self.law.broke.is_some()
+    }
+
+    /// Torque on the body centred at `x1` (body 1), about its centre, N·m.
+    #[inline]
+    pub fn torque_on_1(&self, x1: &Vec3) -> Vec3 {
+        (self.point - x1).cross(&self.law.force_on_1) + self.law.moment_on_1
+    }
+
+    /// Torque on the sphere centred at `x2` (body 2), about its centre, N·m.
+    #[inline]
+    pub fn torque_on_2(&self, x2: &Vec3) -> Vec3 {
+        (self.point - x2).cross(&(-self.law.force_on_1)) - self.law.moment_on_1
     }
 }
 
@@ -101,6 +109,8 @@ impl<S> PairList<S> {
                 states.push(s);
             }
         }
+        // The old results go before the new ones are allocated (peak memory).
+        self.results = Vec::new();
         self.results = vec![ContactResult::default(); pairs.len()];
         self.pairs = pairs;
         self.states = states;

@@ -25,15 +25,11 @@ pub fn cundall_damping(f: &Vec3, v: &Vec3, damping: f64) -> Vec3 {
     Vec3::from_fn(|k, _| f[k] * (1.0 - damping * sign(f[k] * v[k])))
 }
 
+/// 1, −1 or 0 (also for NaN), without branches: the sign of F·v is random
+/// from sphere to sphere, so a branch would be mispredicted half the time.
 #[inline]
 fn sign(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
+    f64::from(i8::from(x > 0.0) - i8::from(x < 0.0))
 }
 
 /// Acceleration (m/s², or rad/s² with an inertia and no gravity) after damping.

@@ -183,10 +183,14 @@ impl<L: ContactLaw> World<L> {
                         *state = None;
                         return;
                     }
-                    let Some(kin) = this.sphere_pair_kinematics(i, j) else { return };
-                    if state.is_none() && kin.geometry.overlap_m <= 0.0 {
+                    let s = &this.spheres;
+                    let Some(geometry) = sphere_sphere(&s.position[i], s.radius[i], &s.position[j], s.radius[j]) else {
+                        return;
+                    };
+                    if state.is_none() && geometry.overlap_m <= 0.0 {
                         return;
                     }
+                    let kin = ContactKinematics::new(geometry, &this.body_motion(i), &this.body_motion(j));
                     let info = this.sphere_pair_info(i, j);
                     let law = &this.law;
                     let st = state.get_or_insert_with(|| law.new_contact(&info, &kin));
@@ -194,8 +198,7 @@ impl<L: ContactLaw> World<L> {
                     if !out.alive {
                         *state = None;
                     }
-                    let (xi, xj) = (&this.spheres.position[i], &this.spheres.position[j]);
-                    *result = contact_result(out, &kin.geometry, xi, Some(xj));
+                    *result = contact_result(out, &kin.geometry);
                 },
             );
         }
@@ -241,7 +244,7 @@ impl<L: ContactLaw> World<L> {
                     if !out.alive {
                         *state = None;
                     }
-                    *result = contact_result(out, &geometry, &s.position[i], None);
+                    *result = contact_result(out, &geometry);
                 },
             );
         }
@@ -252,6 +255,7 @@ impl<L: ContactLaw> World<L> {
     fn sum_forces(&mut self) {
         let results = &self.sphere_pairs.results;
         let adjacency = &self.adjacency;
+        let position = &self.spheres.position;
         self.spheres.force.par_iter_mut().zip(self.spheres.torque.par_iter_mut()).enumerate().for_each(
             |(i, (f, t))| {
                 let mut force = Vec3::zeros();
@@ -260,10 +264,10 @@ impl<L: ContactLaw> World<L> {
                     let r = &results[k as usize];
                     if first {
                         force += r.law.force_on_1;
-                        torque += r.torque_on_1;
+                        torque += r.torque_on_1(&position[i]);
                     } else {
                         force -= r.law.force_on_1;
-                        torque += r.torque_on_2;
+                        torque += r.torque_on_2(&position[i]);
                     }
                 }
                 *f = force;
@@ -277,7 +281,7 @@ impl<L: ContactLaw> World<L> {
             if r.law.alive {
                 let i = pair[0] as usize;
                 self.spheres.force[i] += r.law.force_on_1;
-                self.spheres.torque[i] += r.torque_on_1;
+                self.spheres.torque[i] += r.torque_on_1(&self.spheres.position[i]);
                 self.walls[pair[1] as usize].force -= r.law.force_on_1;
             }
         }
@@ -329,16 +333,8 @@ impl<L: ContactLaw> World<L> {
     }
 }
 
-/// World-frame result of a law's output: torques on both bodies about their centres.
+/// World-frame result of a law's output.
 #[inline]
-fn contact_result(out: LawOutput, g: &ContactGeometry, x1: &Vec3, x2: Option<&Vec3>) -> ContactResult {
-    let f = out.force_on_1;
-    ContactResult {
-        law: out,
-        point: g.point,
-        normal: g.normal,
-        overlap_m: g.overlap_m,
-        torque_on_1: (g.point - x1).cross(&f) + out.moment_on_1,
-        torque_on_2: x2.map_or(Vec3::zeros(), |x2| (g.point - x2).cross(&(-f)) - out.moment_on_1),
-    }
+fn contact_result(out: LawOutput, g: &ContactGeometry) -> ContactResult {
+    ContactResult { law: out, point: g.point, normal: g.normal, overlap_m: g.overlap_m }
 }
