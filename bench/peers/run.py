@@ -169,13 +169,15 @@ def parse_peers_line(text, key):
     if not m:
         raise RuntimeError("LIGGGHTS log has no 'PEERS %s' line" % key)
     toks = m.group(1).split()
+    if key == "settled":
+        toks = toks[2:]
     d = {toks[i]: float(toks[i + 1]) for i in range(0, len(toks) - 1, 2)}
     return {"contacts_sphere_sphere": int(round(d["ss"])), "contacts_sphere_wall": int(round(d["sw"])),
             "contacts": int(round(d["ss"] + d["sw"])), "kinetic_energy_J": d["ke_J"] + d["erot_J"],
             "translational_ke_J": d["ke_J"], "rotational_ke_J": d["erot_J"], "max_speed_m_s": d["vmax"]}
 
 
-def run_liggghts(n, steps, warmup, bed, box, dt, work, nice, skin):
+def run_liggghts(n, steps, warmup, bed, box, dt, work, nice, skin, rollfric, ke_rest, settle_max):
     data = os.path.join(work, "bed_%d.data" % n)
     run([sys.executable, os.path.join(HERE, "csv_to_liggghts.py"), bed, repr(box[0]), repr(box[1]), repr(box[2]),
          repr(DENSITY), data])
@@ -184,7 +186,9 @@ def run_liggghts(n, steps, warmup, bed, box, dt, work, nice, skin):
                                "-screen", "none", "-nocite", "-log", logf,
                                "-var", "data", data, "-var", "lx", repr(box[0]), "-var", "ly", repr(box[1]),
                                "-var", "dt", repr(dt), "-var", "warmup", str(warmup), "-var", "steps", str(steps),
-                               "-var", "radius", repr(RADIUS), "-var", "skin", repr(skin)]
+                               "-var", "radius", repr(RADIUS), "-var", "skin", repr(skin),
+                               "-var", "rollfric", repr(rollfric), "-var", "kerest", repr(ke_rest * n),
+                               "-var", "settlemax", str(settle_max)]
     run(cmd, cwd=work, stdout_path=os.path.join(work, "liggghts_%d.txt" % n))
     with open(logf) as f:
         text = f.read()
@@ -197,6 +201,9 @@ def run_liggghts(n, steps, warmup, bed, box, dt, work, nice, skin):
     atoms = int(timed[-1][3])
     if atoms != n:
         raise RuntimeError("LIGGGHTS lost atoms: %d of %d left" % (atoms, n))
+    settled = parse_peers_line(text, "settled")
+    settled["steps"] = int(re.search(r"^PEERS settled steps (\d+)", text, re.M).group(1))
+    settled["at_rest"] = settled["kinetic_energy_J"] < ke_rest * n
     after_warmup = parse_peers_line(text, "after_warmup")
     after_timed = parse_peers_line(text, "after_timed")
     builds = re.findall(r"Neighbor list builds = (\d+)", text)
@@ -206,7 +213,8 @@ def run_liggghts(n, steps, warmup, bed, box, dt, work, nice, skin):
             "contacts": after_timed["contacts_sphere_sphere"],
             "contacts_sphere_sphere": after_timed["contacts_sphere_sphere"],
             "contacts_sphere_wall": after_timed["contacts_sphere_wall"],
-            "neighbor_builds_timed": int(builds[1]) if len(builds) > 1 else None,
+            "rolling_friction": rollfric, "settle": settled,
+            "neighbor_builds_timed": int(builds[-2]) if len(builds) > 1 else None,
             "after_warmup": after_warmup, "after_timed": after_timed}
 
 
@@ -256,6 +264,13 @@ def sanity(n, rows):
                 aw["max_speed_m_s"])
         lines.append("  %-13s contacts sphere-sphere %6s, sphere-wall %5s%s  %s%s" % (
             key, ss, sw, "" if rel is None else " (%+.1f%% vs dem)" % (100 * rel), motion, warm))
+        st = r.get("settle")
+        if st:
+            lines.append("  %-13s re-settled %d steps before the warm-up (%s): KE %.3g J, %d + %d contacts" % (
+                "", st["steps"], "at rest" if st["at_rest"] else "NOT at rest: step cap hit",
+                st["kinetic_energy_J"], st["contacts_sphere_sphere"], st["contacts_sphere_wall"]))
+            if not st["at_rest"]:
+                flags.append("%s: bed not at rest after %d re-settling steps" % (key, st["steps"]))
         if rel is not None and abs(rel) > 0.10:
             flags.append("%s: sphere-sphere contacts differ from ours by %+.0f%%" % (key, 100 * rel))
         if "after_timed" in r and r["after_timed"]["max_speed_m_s"] > 0.05:
@@ -318,6 +333,12 @@ def main():
     ap.add_argument("--yade-verlet", type=float, default=0.1 * RADIUS,
                     help="YADE collider verletDist, m (0.1 R, the same skin as ours and LIGGGHTS'; "
                          "-0.5 = YADE's default 0.5 R)")
+    ap.add_argument("--liggghts-rolling", type=float, default=0.1,
+                    help="LIGGGHTS coefficientRollingFriction (0.1: epsd2's torque cap 0.1*R/2*Fn equals ours "
+                         "0.05*R*Fn)")
+    ap.add_argument("--rest-ke", type=float, default=1e-11,
+                    help="LIGGGHTS re-settles the loaded bed until its kinetic energy per sphere is below this, J")
+    ap.add_argument("--settle-max", type=int, default=60000, help="at most this many LIGGGHTS re-settling steps")
     ap.add_argument("--nice", type=int, default=0, help="run every code under nice -n NICE (0 = not)")
     ap.add_argument("--build", action="store_true", help="rebuild target/release/dem first")
     ap.add_argument("--no-install", action="store_true", help="do not apt-get missing yade/liggghts")
@@ -341,7 +362,8 @@ def main():
     meta = {"stamp": stamp, "host": os.uname().nodename, "cpus": os.cpu_count(),
             "loadavg_start": list(os.getloadavg()), "versions": versions(codes),
             "steps": a.steps, "warmup": a.warmup, "repeat": a.repeat, "skin_m": a.skin,
-            "yade_verlet_m": a.yade_verlet, "nice": a.nice}
+            "yade_verlet_m": a.yade_verlet, "nice": a.nice, "liggghts_rolling_friction": a.liggghts_rolling,
+            "liggghts_rest_ke_per_sphere_J": a.rest_ke, "liggghts_settle_max": a.settle_max}
     log("peer comparison: particles %s, %d timed steps, %d warm-up steps, repeat %d; load %.2f"
         % (a.particles, a.steps, a.warmup, a.repeat, meta["loadavg_start"][0]))
     log("versions: %s" % meta["versions"])
@@ -374,7 +396,8 @@ def main():
                                  for _ in range(a.repeat)])
         if "liggghts" in codes:
             log("[%d] LIGGGHTS ..." % n)
-            rows["liggghts"] = best([run_liggghts(n, a.steps, a.warmup, bed, box, dt, work, a.nice, a.skin)
+            rows["liggghts"] = best([run_liggghts(n, a.steps, a.warmup, bed, box, dt, work, a.nice, a.skin,
+                                                  a.liggghts_rolling, a.rest_ke, a.settle_max)
                                      for _ in range(a.repeat)])
         res = {"particles": n, "steps": a.steps, "warmup": a.warmup, "bed_csv": bed, "box_m": box, "dt_s": dt,
                "bed": bed_stats(bed), "codes": rows, "elapsed_s": time.time() - t0}
