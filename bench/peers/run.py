@@ -273,8 +273,11 @@ def sanity(n, rows):
                 flags.append("%s: bed not at rest after %d re-settling steps" % (key, st["steps"]))
         if rel is not None and abs(rel) > 0.10:
             flags.append("%s: sphere-sphere contacts differ from ours by %+.0f%%" % (key, 100 * rel))
-        if "after_timed" in r and r["after_timed"]["max_speed_m_s"] > 0.05:
-            flags.append("%s: bed not at rest (max speed %.3g m/s)" % (key, r["after_timed"]["max_speed_m_s"]))
+        # at rest: mean kinetic energy per sphere below 1e-10 J (an rms speed of ~4 mm/s for
+        # these 1 mm spheres); the max speed is only printed, a single rattler dominates it
+        if "after_timed" in r and r["after_timed"]["kinetic_energy_J"] > 1e-10 * n:
+            flags.append("%s: bed not at rest (kinetic energy %.3g J, %.3g J per sphere)"
+                         % (key, r["after_timed"]["kinetic_energy_J"], r["after_timed"]["kinetic_energy_J"] / n))
     return lines, flags
 
 
