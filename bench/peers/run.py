@@ -83,7 +83,7 @@ def apt_install(packages):
     log("installing %s with apt-get ..." % " ".join(packages))
     env = child_env()
     subprocess.run(["apt-get", "update"], env=env, check=True, stdout=subprocess.DEVNULL)
-    subprocess.run(["apt-get", "install", "-y", "--no-install-recommends"] + packages, env=env, check=True,
+    subprocess.run(["apt-get", "install", "-y"] + packages, env=env, check=True,
                    stdout=subprocess.DEVNULL)
 
 
