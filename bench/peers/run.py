@@ -111,15 +111,16 @@ def ensure_dem(build, nice):
         raise RuntimeError("%s has no `bench --bed-out` (dem bench not in this tree yet?)" % DEM)
 
 
-def versions(codes):
+def versions(codes, cwd):
     v = {}
     if "yade" in codes:
         out = run(["yade", "--version"], check=False)
         m = re.search(r"Yade version:\s*(\S+)", out)
         v["yade"] = m.group(1) if m else out.strip()[-40:]
     if "liggghts" in codes:
+        # cwd: LIGGGHTS writes log.liggghts even for -h
         p = subprocess.run(["liggghts", "-h"], env=child_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                           universal_newlines=True, input="")
+                           universal_newlines=True, input="", cwd=cwd)
         m = re.search(r"Version (LIGGGHTS-PUBLIC [^,]+)", p.stdout)
         v["liggghts"] = m.group(1) if m else "?"
     if os.path.exists(DEM):
@@ -363,7 +364,7 @@ def main():
     work_root = os.path.join(a.out_dir, "work_" + stamp)
     os.makedirs(work_root, exist_ok=True)
     meta = {"stamp": stamp, "host": os.uname().nodename, "cpus": os.cpu_count(),
-            "loadavg_start": list(os.getloadavg()), "versions": versions(codes),
+            "loadavg_start": list(os.getloadavg()), "versions": versions(codes, work_root),
             "steps": a.steps, "warmup": a.warmup, "repeat": a.repeat, "skin_m": a.skin,
             "yade_verlet_m": a.yade_verlet, "nice": a.nice, "liggghts_rolling_friction": a.liggghts_rolling,
             "liggghts_rest_ke_per_sphere_J": a.rest_ke, "liggghts_settle_max": a.settle_max}
