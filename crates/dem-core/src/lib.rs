@@ -26,6 +26,7 @@ pub mod error;
 pub mod events;
 pub mod integrate;
 pub mod measures;
+pub mod ordering;
 pub mod output;
 pub mod record;
 pub mod spheres;

@@ -36,18 +36,47 @@ pub fn material() -> Material {
     m
 }
 
-/// An unsettled world: `positions` (sphere centres, m) in the box of base side `side_m`.
-pub fn world_from_positions(positions: &[Vec3], side_m: f64) -> World<CohesiveFrictional> {
+/// How the spheres are laid out in memory.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Order {
+    /// Along a Morton curve over cells of one diameter (neighbours close in memory).
+    Morton,
+    /// As made (the random cloud's order) or as read.
+    Input,
+}
+
+/// A world with spheres at `positions` (centres, m) in the box [0, size] (m),
+/// stored in `order`.
+pub fn world_from_positions(positions: &[Vec3], size_m: [f64; 3], order: Order) -> World<CohesiveFrictional> {
     let mut world = World::new(CohesiveFrictional::default(), Settings { damping: 0.4, ..Settings::default() });
     let mat = world.add_material(material()).expect("the bed material is valid");
-    for p in positions {
-        world.add_sphere(*p, RADIUS_M, mat, Vec3::zeros(), Vec3::zeros(), Motion::Free).expect("finite positions");
+    let indices: Vec<usize> = match order {
+        Order::Morton => dem_core::ordering::morton_order(positions, 2.0 * RADIUS_M),
+        Order::Input => (0..positions.len()).collect(),
+    };
+    for i in indices {
+        world.add_sphere(positions[i], RADIUS_M, mat, Vec3::zeros(), Vec3::zeros(), Motion::Free).expect("finite");
     }
-    for wall in box_faces("box", &Vec3::zeros(), &Vec3::new(side_m, side_m, 2.0 * side_m), mat) {
+    let [lx, ly, lz] = size_m;
+    for wall in box_faces("box", &Vec3::zeros(), &Vec3::new(lx, ly, lz), mat) {
         world.add_wall(wall).expect("the box walls are valid");
     }
     world.settings.dt_s = 0.5 * world.p_wave_time_step_s();
     world
+}
+
+/// `copies` × `copies` copies of the bed at `positions` (box base side
+/// `side_m`), side by side in x and y.
+pub fn replicate(positions: &[Vec3], side_m: f64, copies: usize) -> Vec<Vec3> {
+    let mut out = Vec::with_capacity(positions.len() * copies * copies);
+    for a in 0..copies {
+        for b in 0..copies {
+            let offset = Vec3::new(a as f64 * side_m, b as f64 * side_m, 0.0);
+            out.extend(positions.iter().map(|x| x + offset));
+        }
+    }
+    out
 }
 
 /// Random centres of `n` non-overlapping spheres in the cube [0, L]³ (wholly inside it).

@@ -22,14 +22,14 @@ pub fn write(path: &Path, world: &World<CohesiveFrictional>) -> Result<(), CliEr
 }
 
 /// Reads the centres of a bed of `expected` spheres of the bench radius that
-/// fit a box of base side `side_m`; every problem names the file, line and field.
-pub fn read(path: &Path, expected: usize, side_m: f64) -> Result<Vec<Vec3>, CliError> {
+/// fit the box [0, size] (m); every problem names the file, line and field.
+pub fn read(path: &Path, expected: usize, size_m: [f64; 3]) -> Result<Vec<Vec3>, CliError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| CliError::Message(format!("{}: cannot read the bed file: {e}", path.display())))?;
-    parse(&text, expected, side_m).map_err(|m| CliError::Message(format!("{}: {m}", path.display())))
+    parse(&text, expected, size_m).map_err(|m| CliError::Message(format!("{}: {m}", path.display())))
 }
 
-fn parse(text: &str, expected: usize, side_m: f64) -> Result<Vec<Vec3>, String> {
+fn parse(text: &str, expected: usize, size_m: [f64; 3]) -> Result<Vec<Vec3>, String> {
     let mut lines = text.lines().enumerate();
     let header: Vec<&str> = lines.next().map(|(_, l)| l.split(',').map(str::trim).collect()).unwrap_or_default();
     if header != HEADER {
@@ -58,8 +58,8 @@ fn parse(text: &str, expected: usize, side_m: f64) -> Result<Vec<Vec3>, String> 
             ));
         }
         let x = Vec3::new(values[0], values[1], values[2]);
-        if (0..3).any(|k| x[k] < 0.0 || x[k] > if k == 2 { 2.0 * side_m } else { side_m }) {
-            return Err(format!("line {}: centre {x:?} is outside the box of side {side_m} m", index + 1));
+        if (0..3).any(|k| x[k] < 0.0 || x[k] > size_m[k]) {
+            return Err(format!("line {}: centre {x:?} is outside the box {size_m:?} m", index + 1));
         }
         positions.push(x);
     }
@@ -76,12 +76,12 @@ mod tests {
     #[test]
     fn reads_what_it_accepts_and_names_what_it_rejects() {
         let ok = "x_m,y_m,z_m,radius_m\n0.01,0.01,0.001,0.001\n0.02,0.01,0.001,0.001\n";
-        assert_eq!(parse(ok, 2, 0.05).unwrap()[1], Vec3::new(0.02, 0.01, 0.001));
-        assert!(parse(ok, 3, 0.05).unwrap_err().contains("--particles = 3"));
+        assert_eq!(parse(ok, 2, [0.05, 0.05, 0.1]).unwrap()[1], Vec3::new(0.02, 0.01, 0.001));
+        assert!(parse(ok, 3, [0.05, 0.05, 0.1]).unwrap_err().contains("--particles = 3"));
         let bad = "x_m,y_m,z_m,radius_m\n0.01,abc,0.001,0.001\n";
-        assert_eq!(parse(bad, 1, 0.05).unwrap_err(), "line 2: y_m = `abc` is not a finite number");
-        assert!(parse("x,y,z,r\n", 0, 0.05).unwrap_err().starts_with("line 1: header"));
+        assert_eq!(parse(bad, 1, [0.05, 0.05, 0.1]).unwrap_err(), "line 2: y_m = `abc` is not a finite number");
+        assert!(parse("x,y,z,r\n", 0, [0.05, 0.05, 0.1]).unwrap_err().starts_with("line 1: header"));
         let outside = "x_m,y_m,z_m,radius_m\n0.09,0.01,0.001,0.001\n";
-        assert!(parse(outside, 1, 0.05).unwrap_err().contains("outside the box"));
+        assert!(parse(outside, 1, [0.05, 0.05, 0.1]).unwrap_err().contains("outside the box"));
     }
 }

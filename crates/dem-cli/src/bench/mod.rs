@@ -34,6 +34,16 @@ pub struct BenchArgs {
     /// ...or after this many steps.
     #[arg(long, default_value_t = 100_000)]
     pub settle_max_steps: u64,
+    /// Make the bed of N/K² spheres and lay K × K copies of it side by side
+    /// (a wider bed of the same depth): large beds without settling them whole.
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    pub replicate: usize,
+    /// Memory order of the spheres.
+    #[arg(long, value_enum, default_value = "morton")]
+    pub order: bed::Order,
+    /// Untimed steps on the final bed before timing (contact histories form).
+    #[arg(long, default_value_t = 200)]
+    pub warmup_steps: u64,
     /// Start from this settled bed (CSV `x_m,y_m,z_m,radius_m`, as written by
     /// --bed-out) instead of making and settling one.
     #[arg(long, value_name = "FILE")]
@@ -90,10 +100,14 @@ pub struct BenchReport {
     pub peak_rss_bytes_per_particle: Option<f64>,
     /// Time step, s.
     pub dt_s: f64,
-    /// Box size [L, L, 2L], m.
+    /// Box size, m ([L, L, 2L], or [K·L, K·L, 2L] with --replicate K).
     pub box_m: [f64; 3],
     /// Steps spent settling the bed (0 when it was read from --bed).
     pub settle_steps: u64,
+    /// Memory order of the spheres.
+    pub order: bed::Order,
+    /// Copies of the settled bed side by side per axis (--replicate).
+    pub replicate: usize,
     /// Unbalanced-force ratio when the timed steps began.
     pub settle_unbalanced_force: f64,
     /// Where the time of the timed steps went.
@@ -108,13 +122,26 @@ pub fn run(args: &BenchArgs) -> Result<BenchReport, CliError> {
     if args.steps == 0 {
         return Err(CliError::Message("--steps = 0: nothing to time".into()));
     }
-    let side = bed::box_side_m(args.particles);
-    let (mut world, settle_steps) = match &args.bed {
-        Some(path) => (bed::world_from_positions(&bed_file::read(path, args.particles, side)?, side), 0),
-        None => settled_bed(args, side)?,
+    let copies = args.replicate;
+    if copies == 0 || args.particles % (copies * copies) != 0 {
+        return Err(CliError::Message(format!(
+            "--replicate = {copies}: must be at least 1, with --particles ({}) a multiple of its square",
+            args.particles
+        )));
+    }
+    let tile_side = bed::box_side_m(args.particles / (copies * copies));
+    let size = [copies as f64 * tile_side, copies as f64 * tile_side, 2.0 * tile_side];
+    let (positions, settle_steps) = match &args.bed {
+        Some(path) => (bed_file::read(path, args.particles, size)?, 0),
+        None => settled_tile(args, tile_side)?,
     };
+    let positions = bed::replicate(&positions, tile_side, if args.bed.is_some() { 1 } else { copies });
+    let mut world = bed::world_from_positions(&positions, size, args.order);
     if let Some(path) = &args.bed_out {
         bed_file::write(path, &world)?;
+    }
+    for _ in 0..args.warmup_steps {
+        world.step();
     }
     let settle_unbalanced_force = world.unbalanced_force_ratio();
     world.timings = Default::default();
@@ -123,28 +150,29 @@ pub fn run(args: &BenchArgs) -> Result<BenchReport, CliError> {
         world.step();
     }
     let wall_time_s = start.elapsed().as_secs_f64();
-    Ok(report(args, &world, side, wall_time_s, settle_steps, settle_unbalanced_force))
+    Ok(report(args, &world, size, wall_time_s, settle_steps, settle_unbalanced_force))
 }
 
-fn settled_bed(args: &BenchArgs, side: f64) -> Result<(World<CohesiveFrictional>, u64), CliError> {
-    let positions = bed::random_cloud(args.particles, args.seed).map_err(CliError::Message)?;
-    let mut world = bed::world_from_positions(&positions, side);
+/// Centres of the settled bed of N/K² spheres, and the steps it took.
+fn settled_tile(args: &BenchArgs, side: f64) -> Result<(Vec<dem_contact::Vec3>, u64), CliError> {
+    let n = args.particles / (args.replicate * args.replicate);
+    let cloud = bed::random_cloud(n, args.seed).map_err(CliError::Message)?;
+    let mut world = bed::world_from_positions(&cloud, [side, side, 2.0 * side], args.order);
     let bar = crate::progress::Progress::new("settling", args.settle_max_steps as f64, args.quiet);
     bed::settle(&mut world, args.settle_unbalanced_force, args.settle_max_steps, |w| {
-        bar.update(
-            w.step_count as f64,
-            format!("step {} unbalanced force {:.3}", w.step_count, w.unbalanced_force_ratio()),
-        );
+        let message = format!("step {} unbalanced force {:.3}", w.step_count, w.unbalanced_force_ratio());
+        bar.update(w.step_count as f64, message);
     });
     bar.finish();
-    let steps = world.step_count;
-    Ok((world, steps))
+    let s = &world.spheres;
+    let positions = (0..s.len()).filter(|&i| s.alive[i]).map(|i| s.position[i]).collect();
+    Ok((positions, world.step_count))
 }
 
 fn report(
     args: &BenchArgs,
     world: &World<CohesiveFrictional>,
-    side: f64,
+    size_m: [f64; 3],
     wall_time_s: f64,
     settle_steps: u64,
     settle_unbalanced_force: f64,
@@ -168,8 +196,10 @@ fn report(
         peak_rss_bytes,
         peak_rss_bytes_per_particle: peak_rss_bytes.map(|b| b as f64 / args.particles as f64),
         dt_s: world.settings.dt_s,
-        box_m: [side, side, 2.0 * side],
+        box_m: size_m,
         settle_steps,
+        order: args.order,
+        replicate: args.replicate,
         settle_unbalanced_force,
         stage_shares: StageShares { broad_phase, contacts, integration, other },
     }
