@@ -123,7 +123,7 @@ pub fn run(args: &BenchArgs) -> Result<BenchReport, CliError> {
         return Err(CliError::Message("--steps = 0: nothing to time".into()));
     }
     let copies = args.replicate;
-    if copies == 0 || args.particles % (copies * copies) != 0 {
+    if copies == 0 || !args.particles.is_multiple_of(copies * copies) {
         return Err(CliError::Message(format!(
             "--replicate = {copies}: must be at least 1, with --particles ({}) a multiple of its square",
             args.particles
