@@ -1,6 +1,7 @@
 //! Verlet-skin bookkeeping: when must the pair list be rebuilt?
 
 use crate::math::Vec3;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Remembers the positions at the last pair-list rebuild and says when some
@@ -43,7 +44,7 @@ impl SkinTracker {
         }
         let half = 0.5 * self.skin_m;
         let limit2 = half * half;
-        positions.iter().zip(reference).enumerate().any(|(i, (p, p0))| {
+        positions.par_iter().zip(reference).enumerate().any(|(i, (p, p0))| {
             if !active.get(i).copied().unwrap_or(true) {
                 return false;
             }
