@@ -117,6 +117,7 @@ impl<L: ContactLaw> World<L> {
             .collect();
         self.wall_pairs.rebuild(wall_pairs, |p| alive[p[0] as usize] && walls[p[1] as usize].active);
 
+        self.adjacency = Adjacency::default();
         self.adjacency = Adjacency::build(self.spheres.len(), &self.sphere_pairs.pairs);
         self.skin.record(&self.spheres.position);
         for w in &mut self.walls {
