@@ -137,6 +137,7 @@ pub fn run(args: &BenchArgs) -> Result<BenchReport, CliError> {
     };
     let positions = bed::replicate(&positions, tile_side, if args.bed.is_some() { 1 } else { copies });
     let mut world = bed::world_from_positions(&positions, size, args.order);
+    drop(positions); // not part of the engine's memory
     if let Some(path) = &args.bed_out {
         bed_file::write(path, &world)?;
     }
