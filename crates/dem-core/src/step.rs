@@ -98,6 +98,10 @@ impl<L: ContactLaw> World<L> {
         if self.skin.skin_m() != skin {
             self.skin = dem_contact::broad_phase::SkinTracker::new(skin);
         }
+        // The last results and the adjacency are rebuilt below: free them
+        // before the search, which is when memory peaks.
+        self.sphere_pairs.results = Vec::new();
+        self.adjacency = Adjacency::default();
         let mut pairs = Vec::new();
         self.find_sphere_pairs(skin, &mut pairs);
         let alive = &self.spheres.alive;
@@ -117,7 +121,6 @@ impl<L: ContactLaw> World<L> {
             .collect();
         self.wall_pairs.rebuild(wall_pairs, |p| alive[p[0] as usize] && walls[p[1] as usize].active);
 
-        self.adjacency = Adjacency::default();
         self.adjacency = Adjacency::build(self.spheres.len(), &self.sphere_pairs.pairs);
         self.skin.record(&self.spheres.position);
         for w in &mut self.walls {

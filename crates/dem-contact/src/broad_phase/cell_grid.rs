@@ -29,8 +29,8 @@ const NO_CELL: [u32; 3] = [u32::MAX; 3];
 /// the chunks are concatenated in order, so the output never depends on the
 /// thread count.
 ///
-/// Keeps its work buffers between calls; create one per simulation and
-/// reuse it.
+/// Frees its work buffers after each call (they would cost ~80 bytes per
+/// sphere between rebuilds).
 #[derive(Debug, Clone, Default)]
 pub struct CellGrid {
     /// Cell coordinates of every sphere, by sphere index.
@@ -209,5 +209,8 @@ impl BroadPhase for CellGrid {
         for chunk in &chunks {
             pairs.extend_from_slice(chunk);
         }
+        // Between rebuilds the buffers would hold ~80 bytes per sphere for
+        // nothing; allocating them again costs far less than the search.
+        *self = CellGrid::default();
     }
 }
