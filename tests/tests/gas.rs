@@ -44,7 +44,7 @@ fn check_stiffnesses(world: &World<CohesiveFrictional>) {
         if let Some(st) = st {
             let (i, j) = (p[0] as usize, p[1] as usize);
             let kn = pair_kn(YOUNG, s.radius[i], YOUNG, s.radius[j]);
-            assert!(rel_err(st.parameters.kn, kn) < 1e-14);
+            assert!(rel_err(st.stiffness.kn, kn) < 1e-14);
         }
     }
 }

@@ -251,6 +251,16 @@ mod tests {
     }
 
     #[test]
+    fn a_candidate_pair_costs_272_bytes() {
+        // The memory budget of issue 5 (1 KiB per sphere at 1e6 spheres with
+        // about 2.5 candidate pairs each) rests on these sizes.
+        use dem_contact::law::CohesiveState;
+        assert_eq!(std::mem::size_of::<Option<CohesiveState>>(), 120);
+        assert_eq!(std::mem::size_of::<ContactResult>(), 128);
+        assert_eq!(std::mem::size_of::<[u32; 2]>() + 2 * std::mem::size_of::<(u32, bool)>(), 24);
+    }
+
+    #[test]
     fn adjacency_lists_each_pair_twice() {
         let a = Adjacency::build(4, &[[0, 1], [0, 3], [1, 2]]);
         assert_eq!(a.of(0), &[(0, true), (1, true)]);

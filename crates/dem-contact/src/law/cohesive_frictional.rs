@@ -54,7 +54,7 @@ impl Default for CohesiveFrictional {
     }
 }
 
-/// Stiffnesses and limits of one contact, fixed when it forms.
+/// Stiffnesses and limits of one contact.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CohesivePairParameters {
     /// Normal stiffness, N/m.
@@ -84,9 +84,56 @@ pub struct CohesivePairParameters {
 impl CohesivePairParameters {
     /// The mixing rules of the module documentation.
     pub fn new(pair: &PairInfo) -> Self {
+        Self::from_stiffness(&CohesiveStiffness::new(pair), pair)
+    }
+
+    /// The parameters of a contact with these (stored) stiffnesses: the
+    /// limits, which cost no division, come from the pair now.
+    #[inline]
+    pub fn from_stiffness(stiffness: &CohesiveStiffness, pair: &PairInfo) -> Self {
         let (m1, m2) = (pair.material_1, pair.material_2);
         let (r1, r2) = (pair.radius_1_m, pair.radius_2_m);
         let r_min = pair.min_radius_m();
+        CohesivePairParameters {
+            kn: stiffness.kn,
+            ks: stiffness.ks,
+            kr: stiffness.kr,
+            ktw: stiffness.ktw,
+            tan_friction: m1.friction.min(m2.friction),
+            rolling_limit_m: (m1.rolling_friction * r1).min(m2.rolling_friction * r2),
+            twisting_limit_m: (m1.twisting_friction * r1).min(m2.twisting_friction * r2),
+            normal_adhesion_n: m1.normal_cohesion_pa.min(m2.normal_cohesion_pa) * r_min * r_min,
+            shear_adhesion_n: m1.shear_cohesion_pa.min(m2.shear_cohesion_pa) * r_min * r_min,
+            normal_damping_n_s_m: stiffness.normal_damping_n_s_m,
+            shear_damping_n_s_m: stiffness.shear_damping_n_s_m,
+        }
+    }
+}
+
+/// The parameters of a contact that cost divisions or square roots, fixed
+/// when it forms and kept in its state (the limits are recomputed each step,
+/// which keeps the state at 120 bytes).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CohesiveStiffness {
+    /// Normal stiffness, N/m.
+    pub kn: f64,
+    /// Shear stiffness, N/m.
+    pub ks: f64,
+    /// Rolling stiffness, N·m/rad.
+    pub kr: f64,
+    /// Twisting stiffness, N·m/rad.
+    pub ktw: f64,
+    /// Normal dashpot, N·s/m.
+    pub normal_damping_n_s_m: f64,
+    /// Shear dashpot, N·s/m.
+    pub shear_damping_n_s_m: f64,
+}
+
+impl CohesiveStiffness {
+    /// The stiffness and dashpot rules of the module documentation.
+    pub fn new(pair: &PairInfo) -> Self {
+        let (m1, m2) = (pair.material_1, pair.material_2);
+        let (r1, r2) = (pair.radius_1_m, pair.radius_2_m);
         let kn = harmonic_mean(m1.young_pa * r1, m2.young_pa * r2);
         let ks = harmonic_mean(m1.young_pa * r1 * m1.stiffness_ratio, m2.young_pa * r2 * m2.stiffness_ratio);
         let kr = harmonic_mean(m1.rolling_stiffness, m2.rolling_stiffness) * ks * r1 * r2;
@@ -97,16 +144,11 @@ impl CohesivePairParameters {
         };
         let zeta = restitution.map_or(0.0, damping_ratio_from_restitution);
         let m = pair.reduced_mass_kg;
-        CohesivePairParameters {
+        CohesiveStiffness {
             kn,
             ks,
             kr,
             ktw,
-            tan_friction: m1.friction.min(m2.friction),
-            rolling_limit_m: (m1.rolling_friction * r1).min(m2.rolling_friction * r2),
-            twisting_limit_m: (m1.twisting_friction * r1).min(m2.twisting_friction * r2),
-            normal_adhesion_n: m1.normal_cohesion_pa.min(m2.normal_cohesion_pa) * r_min * r_min,
-            shear_adhesion_n: m1.shear_cohesion_pa.min(m2.shear_cohesion_pa) * r_min * r_min,
             normal_damping_n_s_m: 2.0 * zeta * (kn * m).sqrt(),
             shear_damping_n_s_m: 2.0 * zeta * (ks * m).sqrt(),
         }
@@ -127,8 +169,8 @@ pub enum BondStatus {
 /// Persistent state of one contact.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CohesiveState {
-    /// Stiffnesses and limits of this contact.
-    pub parameters: CohesivePairParameters,
+    /// Stiffnesses and dashpots of this contact (its limits come from the pair, each step).
+    pub stiffness: CohesiveStiffness,
     /// Elastic shear force on body 1, N (in the contact plane).
     pub shear_force: Vec3,
     /// Rolling moment on body 1, N·m (in the contact plane).
@@ -144,7 +186,7 @@ pub struct CohesiveState {
 impl CohesiveFrictional {
     fn fresh_state(&self, pair: &PairInfo) -> CohesiveState {
         CohesiveState {
-            parameters: CohesivePairParameters::new(pair),
+            stiffness: CohesiveStiffness::new(pair),
             shear_force: Vec3::zeros(),
             rolling_moment: Vec3::zeros(),
             twisting_moment: 0.0,
@@ -187,8 +229,8 @@ impl ContactLaw for CohesiveFrictional {
         state.bond == BondStatus::Intact
     }
 
-    fn compute(&self, _pair: &PairInfo, kin: &ContactKinematics, state: &mut CohesiveState, dt_s: f64) -> LawOutput {
-        let p = state.parameters;
+    fn compute(&self, pair: &PairInfo, kin: &ContactKinematics, state: &mut CohesiveState, dt_s: f64) -> LawOutput {
+        let p = CohesivePairParameters::from_stiffness(&state.stiffness, pair);
         let n = kin.geometry.normal;
         let overlap = kin.geometry.overlap_m;
         let intact = state.bond == BondStatus::Intact;

@@ -10,7 +10,7 @@
 pub mod cohesive_frictional;
 pub mod parallel_bond;
 
-pub use cohesive_frictional::{CohesiveFrictional, CohesiveState};
+pub use cohesive_frictional::{CohesiveFrictional, CohesiveState, CohesiveStiffness};
 pub use parallel_bond::{ParallelBond, ParallelBondParameters, ParallelBondState};
 
 use crate::geometry::ContactKinematics;

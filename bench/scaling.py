@@ -1,0 +1,76 @@
+#!/usr/bin/env python3
+"""How the cost of a step grows with the number of spheres and with threads.
+
+Runs `dem bench` (target/release/dem, built if missing) on issue 5's settled
+bed at 1e3 and 1e4 spheres, and on wider beds made of copies of the 1e4 bed
+(--replicate: 9e4 and 1e6 spheres, same depth), on 1 and 2 threads, and
+prints a Markdown table: time per particle-step, its ratio to the 1e4 bed,
+contacts per sphere, peak resident memory per sphere, and the speed-up of 2
+threads. Writes every JSON line to bench/results/scaling_<stamp>.json.
+
+    python3 bench/scaling.py            # the whole series (about 10 minutes)
+    python3 bench/scaling.py --no-1e6   # without the million-sphere bed
+"""
+import argparse
+import datetime
+import json
+import os
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DEM = os.path.join(ROOT, "target", "release", "dem")
+
+
+def bench(*args):
+    cmd = [DEM, "bench", "--quiet", *map(str, args)]
+    print("+", " ".join(cmd[1:]), file=sys.stderr, flush=True)
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--no-1e6", action="store_true", help="skip the 1e6-sphere bed")
+    parser.add_argument("--steps", type=int, default=500, help="timed steps at 1e4 spheres (scaled with N)")
+    opts = parser.parse_args()
+    if not os.path.exists(DEM):
+        subprocess.run(["cargo", "build", "--release", "-p", "dem-cli"], cwd=ROOT, check=True)
+    work = os.path.join(ROOT, "bench", "results")
+    os.makedirs(work, exist_ok=True)
+    tile = os.path.join(work, "scaling_bed_10000.csv")
+
+    runs = []
+    runs.append(bench("--particles", 1000, "--steps", 5 * opts.steps))
+    runs.append(bench("--particles", 10000, "--steps", opts.steps, "--bed-out", tile))
+    for threads in (1, 2):
+        runs.append(bench("--particles", 10000, "--steps", opts.steps, "--bed", tile, "--threads", threads))
+    sizes = [(90000, 3)] + ([] if opts.no_1e6 else [(1000000, 10)])
+    for n, copies in sizes:
+        steps = max(20, opts.steps * 10000 // n)
+        for threads in (1, 2):
+            runs.append(bench("--particles", n, "--replicate", copies, "--warmup-steps", 200, "--steps", steps,
+                              "--threads", threads))
+
+    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+    with open(os.path.join(work, f"scaling_{stamp}.json"), "w") as f:
+        json.dump({"runs": runs, "load_average": os.getloadavg()}, f, indent=1)
+
+    base = next(r for r in runs if r["particles"] == 10000 and r["threads"] == 1)["us_per_particle_step"]
+    one = {r["particles"]: r for r in runs if r["threads"] == 1}
+    print("| spheres | threads | µs per particle-step | vs 1e4, 1 thread | contacts per sphere | "
+          "peak memory per sphere | 2 threads speed-up |")
+    print("| ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    for r in runs:
+        n, t = r["particles"], r["threads"]
+        speedup = ""
+        if t == 2 and n in one:
+            speedup = f"{one[n]['us_per_particle_step'] / r['us_per_particle_step']:.2f}×"
+        rss = r.get("peak_rss_bytes_per_particle")
+        print(f"| {n} | {t} | {r['us_per_particle_step']:.3f} | {r['us_per_particle_step'] / base:.2f} | "
+              f"{r['contacts'] / n:.2f} | {rss:.0f} B | {speedup} |")
+    print(f"\nload average during the run: {os.getloadavg()}")
+
+
+if __name__ == "__main__":
+    main()
