@@ -16,6 +16,11 @@
 //!
 //! A wall contact uses the sphere's radius for the wall (kn = E·R).
 //!
+//! The stiffnesses and dashpots are fixed when a contact forms (as in YADE);
+//! the friction coefficient, the rolling and twisting limits and the
+//! adhesions are taken from the materials and radii at every step, so a
+//! change of a material's friction or cohesion applies to existing contacts.
+//!
 //! Per step: Fn = kn·(δ − δ0) + cn·δ̇ (δ0 is the bond's rest overlap, 0 for
 //! unbonded contacts); an intact bond fails in tension when −Fn > a_n; the
 //! shear force is incremental (rotated into the new contact plane, then
