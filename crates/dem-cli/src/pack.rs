@@ -66,9 +66,11 @@ pub struct PackArgs {
     /// Friction coefficient for deposit.
     #[arg(long)]
     pub friction: Option<f64>,
-    /// Friction coefficient during the radius expansion (default 0: frictionless).
-    /// A positive value jams the packing looser, for targets above the
-    /// frictionless jammed porosity of a graded distribution.
+    /// Friction at the start of the radius expansion (default 0: frictionless).
+    /// A positive value (e.g. 0.4) makes it a frictional compaction: the
+    /// grains are held at a small stress while the friction is lowered step
+    /// by step to reach the porosity, then it is given back; for targets
+    /// looser than the frictionless jammed packing of a graded distribution.
     #[arg(long, default_value_t = 0.0)]
     pub growth_friction: f64,
     /// Refuse a porosity that needs a mean overlap above this fraction of R (expand).
@@ -196,7 +198,7 @@ pub fn run(args: &PackArgs) -> Result<(), String> {
             eprintln!(
                 "pack: warning: porosity {:.4} is looser than the frictionless jammed packing of this distribution: \
                  the grains barely touch (mean coordination {:.2}, {:.0} % of the solid volume in grains with 3 \
-                 contacts or more); use a lower porosity, or try --growth-friction",
+                 contacts or more); use a lower porosity, or --growth-friction 0.4",
                 s.porosity,
                 s.mean_coordination,
                 100.0 * s.load_bearing_fraction

@@ -12,9 +12,11 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let n: usize = args.get(1).map_or(10000, |s| s.parse().expect("N must be an integer"));
     let out = args.get(2).cloned().unwrap_or_else(|| "out/jawad".into());
-    let mut spec = PackSpec::jawad();
+    let porter = std::env::var("PACK_CASE").is_ok_and(|c| c == "porter");
+    let mut spec = if porter { PackSpec::porter() } else { PackSpec::jawad() };
+    let (d, h) = if porter { (0.030, 0.06) } else { (0.037, 0.08) };
     let k = (n as f64 / 10000.0).cbrt();
-    spec.container = Container::cylinder(0.037 * k, 0.08 * k).expect("valid cylinder");
+    spec.container = Container::cylinder(d * k, h * k).expect("valid cylinder");
     spec.particles = Some(n);
     if let Some(p) = args.get(3) {
         spec.porosity = Some(p.parse().expect("porosity"));
@@ -33,15 +35,31 @@ fn main() {
     if let Some(v) = env("PACK_FAST_GROWTH") {
         spec.densify.fast_growth = v;
     }
+    if let Some(v) = env("PACK_FRICTION") {
+        spec.densify.friction = v;
+    }
+    if let Some(v) = env("PACK_STRESS") {
+        spec.densify.compaction_stress_rel = v;
+    }
+    if let Some(v) = env("PACK_COMPACTION_GROWTH") {
+        spec.densify.compaction_growth = v;
+    }
+    if let Some(v) = env("PACK_DECAY") {
+        spec.densify.friction_decay = v;
+    }
+    if let Some(v) = env("PACK_INTERVAL") {
+        spec.densify.friction_interval = v as u64;
+    }
     let start = Instant::now();
     let result = pack(&spec, &mut |p| {
         eprintln!(
-            "{:>8} {:<9} a = {:.5} mean overlap {:.5} R, unbalanced {:.4}  [{:.1} s]",
+            "{:>8} {:<9} a = {:.5} mean overlap {:.5} R, unbalanced {:.4}, friction {:.4}  [{:.1} s]",
             p.step,
             p.stage,
             p.radius_factor,
             p.mean_overlap_rel,
             p.unbalanced_force,
+            p.friction,
             start.elapsed().as_secs_f64()
         )
     });

@@ -1,5 +1,5 @@
 //! Densification to a target porosity inside rigid walls, by radius
-//! expansion with friction switched off.
+//! expansion, frictionless or by a frictional compaction.
 //!
 //! The grains' final radii are known from the fit (N grains fill the
 //! container at the target porosity, [`crate::fit`]). A loose cloud is made
@@ -19,6 +19,20 @@
 //! overlap exceeds the limit (2 % of R by default) the target is refused:
 //! the radii are shrunk until the mean overlap is back within the limit,
 //! and the error reports the porosity reached there.
+//!
+//! A target looser than the frictionless jammed packing (a graded sand at
+//! 0.3767) would float without friction. With a starting friction
+//! ([`DensifyOptions::friction`] > 0) the growth is a frictional compaction
+//! instead: the growth rate is servoed to hold the grains at a small mean
+//! stress once they jam, and the friction is lowered step by step while they
+//! are held there, so the packing densifies until the radii reach their
+//! final size; the starting friction is then given back and the packing
+//! settles, jammed, at the target porosity (see `compact_with_friction`).
+//! Keeping a constant friction instead jams the packing looser than the
+//! target (at 0.39–0.41 for μ = 0.3–0.5 with the `porter` sizes), and the
+//! rest of the growth is then taken up by overlaps, which are largest on
+//! small grains pressed between large ones (an affine growth Δa closes a
+//! pair by Δa·(R1 + R2), up to 7.4·Δa·R_min for d_max/d_min = 6.4).
 //!
 //! Pairs are rebuilt by this module whenever the radii grown since the
 //! last rebuild plus the largest displacement could have used up the
@@ -62,10 +76,26 @@ pub struct DensifyOptions {
     pub slow_growth: f64,
     /// Cap on the steps of the whole densification.
     pub max_steps: u64,
-    /// Friction coefficient during the growth (0: frictionless, the
-    /// default; a positive value jams the packing looser, for targets
-    /// above the frictionless jammed porosity of the distribution).
+    /// Friction coefficient at the start of the growth (0: frictionless,
+    /// the default). A positive value starts a frictional compaction: the
+    /// radii grow under friction, held at the compaction stress, and the
+    /// friction is lowered step by step until the target porosity is
+    /// reached (for targets looser than the frictionless jammed packing of
+    /// the distribution, e.g. a graded sand at 0.3767).
     pub friction: f64,
+    /// Mean stress of the frictional compaction, relative to `young_pa`
+    /// (5e-4: 8.5 kPa for E = 17 MPa; the largest overlaps, on small grains
+    /// between large ones, grow in proportion).
+    pub compaction_stress_rel: f64,
+    /// Largest relative radius growth per step of the frictional compaction
+    /// once the grains touch (the servo slows it near the compaction stress).
+    pub compaction_growth: f64,
+    /// Factor applied to the friction at each lowering.
+    pub friction_decay: f64,
+    /// Steps between two lowerings of the friction (at the compaction stress).
+    pub friction_interval: u64,
+    /// Below this the friction is set to 0 and the growth goes on without it.
+    pub min_friction: f64,
 }
 
 impl Default for DensifyOptions {
@@ -83,6 +113,11 @@ impl Default for DensifyOptions {
             slow_growth: 2e-5,
             max_steps: 100_000,
             friction: 0.0,
+            compaction_stress_rel: 5e-4,
+            compaction_growth: 1e-4,
+            friction_decay: 0.8,
+            friction_interval: 500,
+            min_friction: 0.01,
         }
     }
 }
@@ -113,6 +148,17 @@ pub struct DensifyReport {
     /// Fraction of the solid volume in spheres with at least 3 contacts
     /// (walls included): the load-bearing skeleton.
     pub load_bearing_fraction: f64,
+    /// Mean number of contacts of the grains that are not rattlers (grains
+    /// with 2 contacts or more, walls included): the mechanical
+    /// coordination number Σ_{z≥2} z / N_{z≥2}.
+    pub mechanical_coordination: f64,
+    /// Fraction of the grains (by number) with fewer than 2 contacts.
+    pub rattler_fraction: f64,
+    /// Mean stress of the grains, Pa (trace of Σ f⊗l / V over the contacts, / 3).
+    pub mean_stress_pa: f64,
+    /// Friction coefficient at the end of the growth (the frictional
+    /// compaction lowers it from [`DensifyOptions::friction`]).
+    pub final_friction: f64,
     /// The grains form a load-bearing network: a mould pressure and at
     /// least half of the solid volume in the skeleton. False when the
     /// target is looser than the jammed packing of this distribution under
@@ -133,6 +179,8 @@ pub struct Progress {
     pub mean_overlap_rel: f64,
     /// Unbalanced-force ratio (NaN if not computed).
     pub unbalanced_force: f64,
+    /// Friction coefficient of the grains at this moment.
+    pub friction: f64,
 }
 
 /// Contact measures of a world.
@@ -185,6 +233,27 @@ pub(crate) fn unbalanced(world: &World<CohesiveFrictional>) -> f64 {
     }
 }
 
+/// Mean stress of the grains in `volume_m3`, Pa: one third of the trace of
+/// Σ f⊗l / V over the contacts (l the branch vector: centre to centre, or
+/// centre to contact point against a wall; only the normal force has a
+/// trace).
+pub(crate) fn mean_stress(world: &World<CohesiveFrictional>, volume_m3: f64) -> f64 {
+    let s = &world.spheres;
+    let mut sum = 0.0;
+    for (p, r) in world.sphere_pairs.pairs.iter().zip(&world.sphere_pairs.results) {
+        if r.law.alive {
+            let l = (s.position[p[0] as usize] - s.position[p[1] as usize]).norm();
+            sum += r.law.normal_force_n * l;
+        }
+    }
+    for (p, r) in world.wall_pairs.pairs.iter().zip(&world.wall_pairs.results) {
+        if r.law.alive {
+            sum += r.law.normal_force_n * (s.radius[p[0] as usize] - r.overlap_m);
+        }
+    }
+    sum / (3.0 * volume_m3)
+}
+
 /// The frictionless law of the densification.
 pub(crate) fn frictionless_law() -> CohesiveFrictional {
     CohesiveFrictional { friction: false, rolling: false, twisting: false, cohesion: false, viscous: false }
@@ -201,6 +270,7 @@ struct Grower<'a> {
     rebuilds_seen: u64,
     options: &'a DensifyOptions,
     lateral: Vec<bool>,
+    friction: f64,
 }
 
 impl Grower<'_> {
@@ -250,6 +320,87 @@ impl Grower<'_> {
         self.world.step();
     }
 
+    /// Sets the friction coefficient of the material (new contacts) and of
+    /// every existing contact, whose shear force the law caps at the new
+    /// limit in its next step.
+    fn set_friction(&mut self, mu: f64) {
+        self.friction = mu;
+        for m in &mut self.world.materials {
+            m.friction = mu;
+        }
+        for st in self.world.sphere_pairs.states.iter_mut().chain(self.world.wall_pairs.states.iter_mut()).flatten() {
+            st.parameters.tan_friction = mu;
+        }
+    }
+
+    fn report(&self, stage: &'static str, mean_overlap_rel: f64, unbalanced_force: f64) -> Progress {
+        Progress {
+            stage,
+            step: self.steps(),
+            radius_factor: self.factor,
+            mean_overlap_rel,
+            unbalanced_force,
+            friction: self.friction,
+        }
+    }
+
+    /// Frictional compaction (after YADE's compaction scripts, with radius
+    /// growth in place of moving walls). The radii grow under friction,
+    /// the growth rate servoed to the mean stress: `compaction_growth` ×
+    /// (1 − p/p_c), so the packing is held at the compaction stress p_c
+    /// once it jams. Every `friction_interval` steps at that stress (p
+    /// within 10 % of p_c) the friction is multiplied by `friction_decay`:
+    /// the packing slides into a denser state and the servo grows the radii
+    /// again, until they reach their final size (the target porosity).
+    /// There the packing is still at about p_c but creeping under the
+    /// lowered friction; the starting friction is given back, which stops
+    /// the creep (at the lowered friction it would rearrange, at fixed
+    /// volume, until the grains float). Returns false if the friction fell
+    /// below `min_friction` before the final size (the target is denser than
+    /// the frictionless jammed packing): the friction is then 0 and the
+    /// caller grows the rest of the way by overlap, as without friction.
+    fn compact_with_friction(&mut self, container: &Container, progress: &mut dyn FnMut(&Progress)) -> Result<bool> {
+        let o = self.options;
+        let p_target = o.compaction_stress_rel * o.young_pa;
+        let volume = container.volume();
+        let n = self.world.spheres.len() as f64;
+        let mut last_lowering = self.steps();
+        while self.factor < 1.0 {
+            let (contacts, wall_contacts) = self.world.contact_counts();
+            let p = mean_stress(&self.world, volume);
+            // A gas of grains (less than one contact per grain) grows fast;
+            // once they touch, the rate follows the stress error.
+            let rate = if ((2 * contacts + wall_contacts) as f64) < n {
+                o.fast_growth
+            } else {
+                o.compaction_growth * (1.0 - p / p_target).clamp(-1.0, 1.0)
+            };
+            for _ in 0..10 {
+                let f = (self.factor * (1.0 + rate)).min(1.0);
+                self.set_factor(f);
+                self.advance();
+            }
+            if self.steps() - last_lowering >= o.friction_interval && (p / p_target - 1.0).abs() < 0.1 {
+                let mu = self.friction * o.friction_decay;
+                if mu < o.min_friction {
+                    self.set_friction(0.0);
+                    return Ok(false);
+                }
+                self.set_friction(mu);
+                last_lowering = self.steps();
+            }
+            if self.steps() % 1000 < 10 {
+                let m = self.measures();
+                progress(&self.report("compact", m.mean_overlap_rel, unbalanced(&self.world)));
+            }
+            if self.cap_reached() {
+                return Err(self.not_stable());
+            }
+        }
+        self.set_friction(o.friction);
+        Ok(true)
+    }
+
     fn steps(&self) -> u64 {
         self.world.step_count
     }
@@ -274,13 +425,7 @@ impl Grower<'_> {
             if since_report >= 2000 {
                 since_report = 0;
                 let m = self.measures();
-                progress(&Progress {
-                    stage,
-                    step: self.steps(),
-                    radius_factor: self.factor,
-                    mean_overlap_rel: m.mean_overlap_rel,
-                    unbalanced_force: uf,
-                });
+                progress(&self.report(stage, m.mean_overlap_rel, uf));
             }
             if uf < self.options.unbalanced_force {
                 return true;
@@ -341,6 +486,10 @@ pub fn densify(
         ("max mean overlap", options.max_mean_overlap_rel, 1e-9, 1.0),
         ("porosity tolerance", options.porosity_tolerance, 1e-9, 0.5),
         ("time step factor", options.time_step_factor, 1e-6, 1.0),
+        ("compaction stress", options.compaction_stress_rel, 1e-9, 0.1),
+        ("compaction growth", options.compaction_growth, 1e-9, 0.1),
+        ("friction decay", options.friction_decay, 1e-3, 0.999),
+        ("min friction", options.min_friction, 0.0, 10.0),
     ] {
         if !(v >= lo && v <= hi) {
             return Err(PackError::invalid(name, v, format!("must be in [{lo}, {hi}]")));
@@ -349,6 +498,9 @@ pub fn densify(
 
     if !(options.friction >= 0.0 && options.friction.is_finite()) {
         return Err(PackError::invalid("densify friction", options.friction, "must be a non-negative number"));
+    }
+    if options.friction_interval == 0 {
+        return Err(PackError::invalid("friction interval", 0, "must be at least 1 step"));
     }
     let law = if options.friction > 0.0 {
         CohesiveFrictional { friction: true, ..frictionless_law() }
@@ -389,9 +541,15 @@ pub fn densify(
         rebuilds_seen: 0,
         options,
         lateral: container.wall_is_lateral(),
+        friction: options.friction,
     };
     g.set_factor(start_factor);
     g.rebuild();
+
+    // Frictional compaction to the final radii (or until the friction is gone).
+    if options.friction > 0.0 {
+        g.compact_with_friction(container, progress)?;
+    }
 
     // Grow.
     let limit = options.max_mean_overlap_rel;
@@ -407,13 +565,7 @@ pub fn densify(
         let m = g.measures();
         overlap = m.mean_overlap_rel;
         if g.steps() % 2000 < 10 {
-            progress(&Progress {
-                stage: "grow",
-                step: g.steps(),
-                radius_factor: g.factor,
-                mean_overlap_rel: overlap,
-                unbalanced_force: f64::NAN,
-            });
+            progress(&g.report("grow", overlap, f64::NAN));
         }
         if overlap > 2.0 * limit {
             gave_up = true;
@@ -461,6 +613,12 @@ pub fn densify(
     let volume = |i: usize| g.world.spheres.radius[i].powi(3);
     let skeleton: f64 = (0..z.len()).filter(|&i| z[i] >= 3).map(volume).sum();
     let load_bearing_fraction = skeleton / (0..z.len()).map(volume).sum::<f64>();
+    let not_rattlers: Vec<u32> = z.iter().copied().filter(|&k| k >= 2).collect();
+    let mechanical_coordination = if not_rattlers.is_empty() {
+        0.0
+    } else {
+        not_rattlers.iter().map(|&k| k as f64).sum::<f64>() / not_rattlers.len() as f64
+    };
     let report = DensifyReport {
         porosity,
         steps: g.steps(),
@@ -473,6 +631,10 @@ pub fn densify(
         mean_coordination: (2 * m.contacts + m.wall_contacts) as f64 / n,
         radius_correction: g.factor,
         load_bearing_fraction,
+        mechanical_coordination,
+        rattler_fraction: 1.0 - not_rattlers.len() as f64 / n,
+        mean_stress_pa: mean_stress(&g.world, container.volume()),
+        final_friction: g.friction,
         jammed: load_bearing_fraction >= 0.5 && m.lateral_force_n > 0.0,
     };
     Ok((g.packing(), report))
@@ -514,5 +676,35 @@ fn back_off(
             100.0 * at_target,
             100.0 * limit
         ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One sphere pressed by δ into each face of a cube: six wall forces
+    /// F = kn·δ (kn = E·R against a wall) with branch R − δ, so the mean
+    /// stress is 6·F·(R − δ) / (3·L³).
+    #[test]
+    fn mean_stress_of_a_sphere_squeezed_in_a_cube() {
+        let (r, delta, young) = (1e-3, 1e-5, 17e6);
+        let l = 2.0 * (r - delta);
+        let container = Container::cuboid([l, l, l]).unwrap();
+        let mut world = World::new(
+            frictionless_law(),
+            Settings { gravity: Vec3::zeros(), damping: 0.0, dt_s: 1e-7, skin_m: 0.0, domain: None },
+        );
+        let mat = world.add_material(Material::frictional("m", 2500.0, young, 0.3, 0.0)).unwrap();
+        let centre = Vec3::new(0.5 * l, 0.5 * l, 0.5 * l);
+        world.add_sphere(centre, r, mat, Vec3::zeros(), Vec3::zeros(), Motion::Free).unwrap();
+        for wall in container.walls("cube", mat) {
+            world.add_wall(wall).unwrap();
+        }
+        world.step();
+        let force = young * r * delta;
+        let expected = 6.0 * force * (r - delta) / (3.0 * l * l * l);
+        let got = mean_stress(&world, container.volume());
+        assert!((got / expected - 1.0).abs() < 1e-9, "mean stress {got} Pa, expected {expected} Pa");
     }
 }

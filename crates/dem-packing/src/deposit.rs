@@ -153,6 +153,7 @@ pub fn deposit(
                 radius_factor: 1.0,
                 mean_overlap_rel: m.mean_overlap_rel,
                 unbalanced_force: uf,
+                friction: options.friction,
             });
         }
         if contacts > 0 && uf < options.unbalanced_force {

@@ -172,6 +172,19 @@ pub struct Summary {
     pub mean_coordination: f64,
     /// Fraction of the solid volume in spheres with at least 3 contacts (expand only).
     pub load_bearing_fraction: f64,
+    /// Mean number of contacts of the grains with 2 or more (expand only).
+    #[serde(default)]
+    pub mechanical_coordination: f64,
+    /// Fraction of the grains with fewer than 2 contacts (expand only).
+    #[serde(default)]
+    pub rattler_fraction: f64,
+    /// Mean stress of the grains, Pa (expand only).
+    #[serde(default)]
+    pub mean_stress_pa: f64,
+    /// Friction at the end of the growth (expand; lowered from the starting
+    /// friction by the frictional compaction).
+    #[serde(default)]
+    pub growth_friction_final: f64,
     /// The grains form a load-bearing network (expand: a mould pressure and
     /// at least half of the solid volume in spheres with ≥ 3 contacts;
     /// deposit: settled; cloud: false).
@@ -270,6 +283,10 @@ pub fn pack(spec: &PackSpec, progress: &mut dyn FnMut(&Progress)) -> Result<Pack
         platen_pressure_pa: 0.0,
         mean_coordination: 0.0,
         load_bearing_fraction: 0.0,
+        mechanical_coordination: 0.0,
+        rattler_fraction: 0.0,
+        mean_stress_pa: 0.0,
+        growth_friction_final: 0.0,
         jammed: false,
         unbalanced_force: 0.0,
         bed_height_m: c.height(),
@@ -313,6 +330,10 @@ pub fn pack(spec: &PackSpec, progress: &mut dyn FnMut(&Progress)) -> Result<Pack
             summary.mean_coordination = r.mean_coordination;
             summary.jammed = r.jammed;
             summary.load_bearing_fraction = r.load_bearing_fraction;
+            summary.mechanical_coordination = r.mechanical_coordination;
+            summary.rattler_fraction = r.rattler_fraction;
+            summary.mean_stress_pa = r.mean_stress_pa;
+            summary.growth_friction_final = r.final_friction;
             summary.unbalanced_force = r.unbalanced_force;
             summary.steps = r.steps;
             summary.scale_factor = scale * r.radius_correction;

@@ -66,6 +66,55 @@ fn porosity_reached_in_a_cylinder_graded() {
     check_expand(Container::cylinder(0.015, 0.02).unwrap(), Psd::parse("uniform:1e-4:2e-4").unwrap(), 500, 0.39);
 }
 
+/// The `porter` sizes (mass log-uniform, d_max/d_min = 6.4) at porosity
+/// 0.3767, looser than their frictionless jammed packing: grown without
+/// friction the grains float; grown by the frictional compaction they jam
+/// at the target.
+#[test]
+fn graded_sample_is_jammed_at_a_loose_target_by_frictional_compaction() {
+    let target = 0.3767;
+    let container = Container::cylinder(0.016, 0.024).unwrap();
+    let mut spec = PackSpec::new(container, Psd::porter(), 1000, target);
+    let floating = pack(&spec, &mut quiet()).unwrap().summary;
+    assert!(!floating.jammed && floating.mean_coordination < 0.5, "frictionless: {floating:?}");
+
+    spec.densify.friction = 0.4;
+    let r = pack(&spec, &mut quiet()).unwrap();
+    let s = &r.summary;
+    eprintln!("{}", serde_json::to_string_pretty(s).unwrap());
+    // The porosity correction brings it within a tenth of the ±0.005 tolerance.
+    assert!((s.porosity - target).abs() <= 0.0005, "porosity {}", s.porosity);
+    assert!(s.jammed && s.unbalanced_force < 0.01, "{s:?}");
+    // A frictional sphere packing is rigid from the isostatic coordination
+    // d + 1 = 4 (3 force components per contact against 6 degrees of freedom
+    // per sphere); below it the network would be a mechanism.
+    assert!(s.mechanical_coordination > 4.0, "mechanical coordination {}", s.mechanical_coordination);
+    assert!(
+        s.mean_overlap_rel < 0.01 && s.max_overlap_rel < 0.05,
+        "overlaps {} / {}",
+        s.mean_overlap_rel,
+        s.max_overlap_rel
+    );
+    // Held at the compaction stress until the radii reach their size, it
+    // keeps most of it when the friction is given back.
+    let p_c = spec.densify.compaction_stress_rel * spec.densify.young_pa;
+    assert!(
+        s.mean_stress_pa > 0.5 * p_c && s.mean_stress_pa < 1.2 * p_c,
+        "mean stress {} (p_c {p_c})",
+        s.mean_stress_pa
+    );
+    // Static equilibrium: the grains' mean stress equals the walls' (two
+    // thirds side pressure, one third floor and top).
+    let walls = (2.0 * s.mould_pressure_pa + s.platen_pressure_pa) / 3.0;
+    assert!((s.mean_stress_pa - walls).abs() < 0.05 * walls, "grains {} Pa, walls {walls} Pa", s.mean_stress_pa);
+    assert_eq!(s.growth_friction_final, 0.4);
+    // Nothing escaped through a wall.
+    let r_max = r.packing.radii.iter().copied().fold(0.0, f64::max);
+    for (x, &rad) in r.packing.positions.iter().zip(&r.packing.radii) {
+        assert!(container.contains_sphere(x, rad - 0.1 * r_max), "sphere at {x:?} left the container");
+    }
+}
+
 #[test]
 fn sample_follows_a_sieve_curve_by_mass() {
     // A lab gradation (diameter in mm, percent passing by mass).
@@ -244,6 +293,13 @@ fn unreachable_porosity_is_refused_with_the_closest_value() {
     assert!(*closest_mean_overlap_rel <= *limit, "{e}");
     let msg = e.to_string();
     assert!(msg.contains("porosity = 0.3000 cannot be reached") && msg.contains("closest porosity reached"), "{msg}");
+    // Started with friction, the compaction lowers it to zero on the way
+    // and meets the same frictionless limit.
+    let mut spec = spec;
+    spec.densify.friction = 0.4;
+    let e = pack(&spec, &mut quiet()).unwrap_err();
+    let PackError::Unreachable { closest, closest_mean_overlap_rel, limit, .. } = &e else { panic!("{e}") };
+    assert!(*closest > 0.33 && *closest < 0.45 && *closest_mean_overlap_rel <= *limit, "{e}");
 }
 
 #[test]
@@ -257,6 +313,19 @@ fn bad_inputs_name_the_parameter() {
     spec.triad_fraction = 0.5;
     let e = pack(&spec, &mut quiet()).unwrap_err().to_string();
     assert!(e.contains("triad fraction"), "{e}");
+    spec.triad_fraction = 0.0;
+    spec.densify.friction = 0.4;
+    spec.densify.friction_decay = 1.5;
+    let e = pack(&spec, &mut quiet()).unwrap_err().to_string();
+    assert!(e.contains("friction decay = 1.5"), "{e}");
+    spec.densify.friction_decay = 0.8;
+    spec.densify.friction_interval = 0;
+    let e = pack(&spec, &mut quiet()).unwrap_err().to_string();
+    assert!(e.contains("friction interval"), "{e}");
+    spec.densify.friction_interval = 500;
+    spec.densify.friction = f64::NAN;
+    let e = pack(&spec, &mut quiet()).unwrap_err().to_string();
+    assert!(e.contains("densify friction"), "{e}");
 }
 
 #[test]

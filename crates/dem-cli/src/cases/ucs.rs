@@ -2,7 +2,8 @@
 //! cemented cylinder (paper section 4.3, Tables 2 and 3; `cases.md` case 3).
 //!
 //! Phases: (1) pack N spheres in a cylindrical mould to the target porosity
-//! (dem-packing, no friction, no bonds; sizes scaled so N fills the sample);
+//! (dem-packing, no bonds; sizes scaled so N fills the sample; without
+//! friction for `jawad`, by a frictional compaction for the graded `porter`);
 //! (2) cement every pair in contact; (3) remove the mould and let the
 //! column stand under gravity; (4) compress it between two rigid platens,
 //! the bottom fixed, the top moving down at constant speed, until the stress
@@ -60,6 +61,12 @@ pub struct UcsConfig {
     pub psd: Psd,
     /// Target porosity over the sample volume.
     pub porosity: f64,
+    /// Friction at the start of the packing's radius growth (0: frictionless
+    /// growth). Positive: a frictional compaction that lowers it step by
+    /// step until the target porosity is reached, then gives it back, so a
+    /// graded sample looser than its frictionless jammed packing is jammed
+    /// at the target (dem-packing `DensifyOptions::friction`).
+    pub packing_friction: f64,
     /// Grain material (Table 2 or 3).
     pub material: MaterialConfig,
     /// Cementation.
@@ -169,6 +176,7 @@ impl UcsConfig {
             height_m: 0.08,
             psd: Psd::Mono { diameter_m: dem_packing::psd::PAPER_DIAMETER_M },
             porosity: 0.3767,
+            packing_friction: 0.0,
             material: base,
             cementation: CementationConfig::default(),
             run: UcsRunConfig::default(),
@@ -181,6 +189,10 @@ impl UcsConfig {
                     diameter_m: 0.030,
                     height_m: 0.06,
                     psd: Psd::porter(),
+                    // Frictionless, the graded sizes pack far denser than
+                    // 0.3767 and float there; grown with the grains' own
+                    // friction (Table 3), lowered as needed, they jam at it.
+                    packing_friction: jawad.material.friction,
                     material: MaterialConfig {
                         normal_cohesion_pa: cn,
                         shear_cohesion_pa: cs,
@@ -216,6 +228,7 @@ impl UcsConfig {
         positive("diameter_m", self.diameter_m)?;
         positive("height_m", self.height_m)?;
         within("porosity", self.porosity, 0.2, 0.9)?;
+        within("packing_friction", self.packing_friction, 0.0, 10.0)?;
         within("cementation.detection_factor", self.cementation.detection_factor, 1.0, 2.0)?;
         within("run.damping", self.run.damping, 0.0, 0.99)?;
         within("run.dt_safety", self.run.dt_safety, 1e-6, 1.0)?;
@@ -447,6 +460,7 @@ fn prepare(
     spec.seed = cfg.seed;
     spec.densify.young_pa = cfg.material.young_pa;
     spec.densify.density_kg_m3 = cfg.material.density_kg_m3;
+    spec.densify.friction = cfg.packing_friction;
     let packed = pack(&spec, args.quiet)?;
     let packing_wall_time_s = started.elapsed().as_secs_f64();
     std::fs::create_dir_all(out).map_err(|e| CliError::Message(format!("{}: {e}", out.display())))?;
