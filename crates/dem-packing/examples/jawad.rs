@@ -1,6 +1,8 @@
 //! Makes the `jawad` packing (10000 one-size grains, porosity 0.3767,
 //! cylinder D = 37 mm, H = 80 mm) once and prints the time and what was
 //! reached: `cargo run --release -p dem-packing --example jawad [-- N [OUT]]`.
+//! `PACK_CASE=porter` makes the `porter` packing instead (10000 graded
+//! grains, D = 30 mm, H = 60 mm, frictional compaction from 0.4).
 //! With N < 10000 the cylinder is shrunk by (N/10000)^(1/3), keeping the
 //! grain size and D/d (for quick trials); OUT (default out/jawad) receives
 //! packing.csv and summary.json.

@@ -166,6 +166,19 @@ pub struct DensifyReport {
     pub jammed: bool,
 }
 
+/// The elastic shear force of a sphere–sphere contact at the end of a
+/// frictional compaction. The packing is in equilibrium with these and the
+/// normal forces together (a frictionless one with the normal forces
+/// alone), so a simulation that starts from the packing and keeps its
+/// contact forces (cementation that keeps the pre-stress) needs them too.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ContactShear {
+    /// The two spheres (indices in the packing), the first the smaller.
+    pub spheres: [u32; 2],
+    /// Shear force on the first sphere, N (in the contact plane, global axes).
+    pub shear_force_n: Vec3,
+}
+
 /// Where a long run is, for progress output.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Progress {
@@ -455,7 +468,8 @@ impl Grower<'_> {
 /// Densifies `cloud` (single spheres, no overlaps, radii a0 times
 /// `final_radii`) inside `container` by growing the radii to `final_radii`
 /// and settling, to `target_porosity` ± the tolerance (see the module
-/// documentation). Returns the packing and what was reached.
+/// documentation). Returns the packing, what was reached and the shear
+/// forces of its contacts (none without friction).
 pub fn densify(
     container: &Container,
     cloud: &Packing,
@@ -463,7 +477,7 @@ pub fn densify(
     target_porosity: f64,
     options: &DensifyOptions,
     progress: &mut dyn FnMut(&Progress),
-) -> Result<(Packing, DensifyReport)> {
+) -> Result<(Packing, DensifyReport, Vec<ContactShear>)> {
     check_porosity("porosity", target_porosity)?;
     container.validate()?;
     if cloud.clump.iter().any(|c| *c >= 0) {
@@ -637,7 +651,19 @@ pub fn densify(
         final_friction: g.friction,
         jammed: load_bearing_fraction >= 0.5 && m.lateral_force_n > 0.0,
     };
-    Ok((g.packing(), report))
+    let w = &g.world;
+    let shear_forces = w
+        .sphere_pairs
+        .pairs
+        .iter()
+        .zip(w.sphere_pairs.results.iter().zip(&w.sphere_pairs.states))
+        .filter_map(|(p, (r, st))| {
+            let st = st.as_ref().filter(|st| r.law.alive && st.shear_force != Vec3::zeros())?;
+            let (spheres, sign) = if p[0] < p[1] { (*p, 1.0) } else { ([p[1], p[0]], -1.0) };
+            Some(ContactShear { spheres, shear_force_n: sign * st.shear_force })
+        })
+        .collect();
+    Ok((g.packing(), report, shear_forces))
 }
 
 /// The target needs unphysical overlaps: shrink the radii until the mean

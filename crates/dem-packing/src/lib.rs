@@ -12,9 +12,10 @@
 //!   inside them (cut spheres included) for the porosity;
 //! * [`cloud`]: a random loose cloud without overlaps (cell grid);
 //! * [`triad`]: the clumped triads of the semi-aggregated case;
-//! * [`densify`]: radius expansion without friction to a target porosity,
-//!   with an error naming the closest porosity when the target needs
-//!   unphysical overlaps;
+//! * [`densify`]: radius expansion to a target porosity, without friction
+//!   or as a frictional compaction (for graded samples looser than their
+//!   frictionless jammed packing), with an error naming the closest
+//!   porosity when the target needs unphysical overlaps;
 //! * [`deposit`]: gravity deposition (the heap cases);
 //! * [`io`]: `packing.csv` and `summary.json`.
 //!
@@ -32,7 +33,7 @@ pub mod psd;
 pub mod triad;
 
 pub use container::Container;
-pub use densify::{DensifyOptions, DensifyReport, Progress};
+pub use densify::{ContactShear, DensifyOptions, DensifyReport, Progress};
 pub use deposit::{DepositOptions, DepositReport};
 pub use error::{PackError, Result};
 pub use packing::{OverlapStats, Packing};
@@ -49,7 +50,8 @@ use std::time::Instant;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
-    /// Loose cloud, then radius expansion without friction to the target porosity.
+    /// Loose cloud, then radius expansion to the target porosity (frictionless,
+    /// or a frictional compaction with `densify.friction` > 0).
     Expand,
     /// Only the loose cloud, at the final sizes (loose targets, e.g. 0.7).
     Cloud,
@@ -131,8 +133,12 @@ impl PackSpec {
 
     /// The `porter` sample: 10000 grains log-uniform by mass (d_max/d_min =
     /// 0.45/0.07) at porosity 0.3767 in a cylinder of D = 30 mm, H = 60 mm.
+    /// Packed by a frictional compaction from the grains' friction of
+    /// Table 3 (0.4): without friction these sizes float at 0.3767.
     pub fn porter() -> Self {
-        PackSpec::new(Container::cylinder(0.030, 0.06).expect("valid"), Psd::porter(), 10000, 0.3767)
+        let mut spec = PackSpec::new(Container::cylinder(0.030, 0.06).expect("valid"), Psd::porter(), 10000, 0.3767);
+        spec.densify.friction = 0.4;
+        spec
     }
 }
 
@@ -214,6 +220,10 @@ pub struct PackResult {
     pub packing: Packing,
     /// What was reached.
     pub summary: Summary,
+    /// Shear forces of the contacts (frictional compaction only; empty
+    /// otherwise): with the normal forces of the overlaps, the packing's
+    /// equilibrium.
+    pub shear_forces: Vec<ContactShear>,
 }
 
 impl PackResult {
@@ -297,6 +307,7 @@ pub fn pack(spec: &PackSpec, progress: &mut dyn FnMut(&Progress)) -> Result<Pack
         psd: spec.psd.clone(),
         seed: spec.seed,
     };
+    let mut shear_forces = Vec::new();
     let packing = match spec.method {
         Method::Cloud => {
             let p = cloud::cloud(c, &bodies, &mut rng, &cloud::CloudOptions::default())?;
@@ -320,7 +331,8 @@ pub fn pack(spec: &PackSpec, progress: &mut dyn FnMut(&Progress)) -> Result<Pack
             order.sort_by(|&a, &b| small[b].radius_m.total_cmp(&small[a].radius_m).then(a.cmp(&b)));
             let loose = cloud::cloud(c, &small, &mut rng, &cloud::CloudOptions::default())?;
             let final_sorted: Vec<f64> = order.iter().map(|&i| final_radii[i]).collect();
-            let (p, r) = densify::densify(c, &loose, &final_sorted, porosity, &spec.densify, progress)?;
+            let (p, r, shear) = densify::densify(c, &loose, &final_sorted, porosity, &spec.densify, progress)?;
+            shear_forces = shear;
             summary.porosity = r.porosity;
             summary.mean_overlap_rel = r.mean_overlap_rel;
             summary.max_overlap_rel = r.max_overlap_rel;
@@ -360,5 +372,5 @@ pub fn pack(spec: &PackSpec, progress: &mut dyn FnMut(&Progress)) -> Result<Pack
     summary.sizes = packing.size_stats();
     summary.d50_m = summary.sizes.d50_m;
     summary.wall_time_s = start.elapsed().as_secs_f64();
-    Ok(PackResult { packing, summary })
+    Ok(PackResult { packing, summary, shear_forces })
 }

@@ -200,6 +200,20 @@ impl UcsConfig {
                         twisting_stiffness: 0.15,
                         ..jawad.material.clone()
                     },
+                    // Bonds start without force: one of Table 3's cohesions is
+                    // 6e3 Pa, whose bonds (6e3·R² ≈ 1e-3 to 5e-2 N) are far
+                    // weaker than the contact forces of the packing's
+                    // compaction stress (≈ 0.04 N at 8.5 kPa); kept, that
+                    // pre-stress breaks most of them when the mould is
+                    // removed, before any load (docs/validation.md).
+                    cementation: CementationConfig { stress_free: true, ..jawad.cementation.clone() },
+                    // These columns peak below 0.2 % strain (jawad: 6 %):
+                    // sample ten times as densely.
+                    run: UcsRunConfig {
+                        sample_every_strain: 2.0e-5,
+                        snapshot_every_strain: 2.5e-4,
+                        ..jawad.run.clone()
+                    },
                     ..jawad
                 }
             }
@@ -264,6 +278,9 @@ pub struct UcsSummary {
     pub particles: usize,
     /// Bonds made at cementation.
     pub bonds_initial: usize,
+    /// Contacts that took the packing's shear force at cementation (a
+    /// frictional packing's equilibrium needs them; 0 for a frictionless one).
+    pub shear_forces_carried: usize,
     /// Bonds broken in tension.
     pub bonds_broken_tensile: usize,
     /// Bonds broken in shear.
@@ -406,6 +423,7 @@ pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
         scale_factor: state.packing.scale_factor,
         particles: world.spheres.alive_count(),
         bonds_initial: state.bonds_initial,
+        shear_forces_carried: state.shear_forces_carried,
         bonds_broken_tensile: tensile,
         bonds_broken_shear: shear,
         column_stands: state.height_loss < 0.01,
@@ -437,6 +455,8 @@ struct UcsState {
     packing_wall_time_s: f64,
     mean_diameter_m: f64,
     bonds_initial: usize,
+    #[serde(default)]
+    shear_forces_carried: usize,
     bonded_pairs: Vec<[u32; 2]>,
     initial_positions: Vec<Vec3>,
     height_before_m: f64,
@@ -485,6 +505,12 @@ fn prepare(
 
     // (2) Cementation.
     let bonds_initial = world.cement(cfg.cementation.detection_factor, cfg.cementation.stress_free);
+    // A bond keeps the force its contact carries (cases.md): the normal
+    // force through the overlap, and the shear force of a frictional
+    // packing, carried over here (without it the packing is out of balance
+    // and its weak bonds break before any load).
+    let shear_forces_carried =
+        if cfg.cementation.stress_free { 0 } else { carry_shear_forces(&mut world, &packed.shear_forces) };
     let area = PI * cfg.diameter_m * cfg.diameter_m / 4.0;
     let state = UcsState {
         side,
@@ -494,6 +520,7 @@ fn prepare(
         packing: packed.summary,
         packing_wall_time_s,
         bonds_initial,
+        shear_forces_carried,
         bonded_pairs: bonded_pairs(&world),
         initial_positions: world.spheres.position.clone(),
         height_before_m: 0.0,
@@ -509,6 +536,25 @@ fn prepare(
         final_state: true,
     };
     CaseRun::start(world, recorder_settings, state, cfg, args, out)
+}
+
+/// Sets the shear force of every contact of `world` that the packing had
+/// (same spheres, same indices: the grains were added in packing order);
+/// returns how many were set. The law caps them at its own limit in the
+/// next step.
+fn carry_shear_forces(world: &mut World<CohesiveFrictional>, shear: &[dem_packing::ContactShear]) -> usize {
+    let index: std::collections::HashMap<[u32; 2], usize> =
+        world.sphere_pairs.pairs.iter().enumerate().map(|(k, p)| ([p[0].min(p[1]), p[0].max(p[1])], k)).collect();
+    let mut carried = 0;
+    for c in shear {
+        let Some(&k) = index.get(&c.spheres) else { continue };
+        let sign = if world.sphere_pairs.pairs[k][0] == c.spheres[0] { 1.0 } else { -1.0 };
+        if let Some(state) = world.sphere_pairs.states[k].as_mut() {
+            state.shear_force = sign * c.shear_force_n;
+            carried += 1;
+        }
+    }
+    carried
 }
 
 /// Packs the sample, showing progress.
@@ -718,6 +764,51 @@ mod tests {
             let back: UcsConfig = toml::from_str(&text).unwrap();
             assert_eq!(back, config);
         }
+    }
+
+    #[test]
+    fn porter_packs_with_friction_and_bonds_without_force() {
+        for preset in [UcsPreset::Porter, UcsPreset::PorterSwapped] {
+            let c = UcsConfig::preset(preset);
+            assert_eq!(c.packing_friction, c.material.friction);
+            assert!(c.cementation.stress_free);
+        }
+        let j = UcsConfig::preset(UcsPreset::Jawad);
+        assert_eq!(j.packing_friction, 0.0);
+        assert!(!j.cementation.stress_free);
+    }
+
+    /// Two spheres pressed together and bonded: the packing's shear force
+    /// lands on their contact, with the sign of the pair's order.
+    #[test]
+    fn shear_forces_of_the_packing_are_carried_to_the_bonds() {
+        let mut world = World::new(CohesiveFrictional::default(), Settings::default());
+        let cfg = UcsConfig::preset(UcsPreset::Porter);
+        let m = world.add_material(cfg.material.material("sand", cfg.material.friction)).unwrap();
+        for x in [0.0, 1.99e-3] {
+            world
+                .add_sphere(
+                    Vec3::new(x, 0.0, 0.0),
+                    1e-3,
+                    m,
+                    Vec3::zeros(),
+                    Vec3::zeros(),
+                    dem_core::spheres::Motion::Free,
+                )
+                .unwrap();
+        }
+        world.settings.dt_s = 1e-7;
+        assert_eq!(world.cement(1.0, false), 1);
+        let f = Vec3::new(0.0, 2e-3, -1e-3);
+        // f acts on sphere 0: on the pair's first sphere it is f or −f.
+        let shear = [dem_packing::ContactShear { spheres: [0, 1], shear_force_n: f }];
+        assert_eq!(carry_shear_forces(&mut world, &shear), 1);
+        let k = world.sphere_pairs.pairs.iter().position(|p| p.contains(&0) && p.contains(&1)).unwrap();
+        let sign = if world.sphere_pairs.pairs[k][0] == 0 { 1.0 } else { -1.0 };
+        assert_eq!(world.sphere_pairs.states[k].as_ref().unwrap().shear_force, sign * f);
+        // A pair the world does not have is skipped.
+        let missing = [dem_packing::ContactShear { spheres: [0, 7], shear_force_n: f }];
+        assert_eq!(carry_shear_forces(&mut world, &missing), 0);
     }
 
     #[test]
