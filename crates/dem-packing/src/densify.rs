@@ -333,16 +333,13 @@ impl Grower<'_> {
         self.world.step();
     }
 
-    /// Sets the friction coefficient of the material (new contacts) and of
-    /// every existing contact, whose shear force the law caps at the new
-    /// limit in its next step.
+    /// Sets the friction coefficient of the materials: the law takes it from
+    /// them at every step, so existing contacts cap their shear force at the
+    /// new limit in their next step.
     fn set_friction(&mut self, mu: f64) {
         self.friction = mu;
         for m in &mut self.world.materials {
             m.friction = mu;
-        }
-        for st in self.world.sphere_pairs.states.iter_mut().chain(self.world.wall_pairs.states.iter_mut()).flatten() {
-            st.parameters.tan_friction = mu;
         }
     }
 
