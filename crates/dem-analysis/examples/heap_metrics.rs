@@ -8,8 +8,12 @@
 //!
 //! DIAMETER_M defaults to 0.002. With OUT_PROFILE.json the whole profile
 //! (bins, fits) is written there too.
+//!
+//! `... --example heap_metrics -- --plot OUT.png LABEL=FILE.csv ...` draws the
+//! profiles of several such files (d = 2 mm) in one figure.
 
-use dem_analysis::{heap_profile, HeapProfileOptions};
+use dem_analysis::plot::{plot_heap_profiles, PlotOptions};
+use dem_analysis::{heap_profile, HeapProfile, HeapProfileOptions};
 
 /// The x, y, z, r columns of a CSV file.
 fn read_spheres(path: &str) -> Result<(Vec<[f64; 3]>, Vec<f64>), String> {
@@ -33,19 +37,35 @@ fn read_spheres(path: &str) -> Result<(Vec<[f64; 3]>, Vec<f64>), String> {
     Ok((positions, radii))
 }
 
+/// The case-2 profile of the spheres in `path` (floor at z = 0, bins of one diameter).
+fn profile_of(path: &str, d: f64) -> Result<(usize, HeapProfile), String> {
+    let (positions, radii) = read_spheres(path)?;
+    let mut opts = HeapProfileOptions::new(d);
+    opts.floor_z = Some(0.0);
+    let p = heap_profile(&positions, &radii, &opts).map_err(|e| format!("{path}: {e}"))?;
+    Ok((positions.len(), p))
+}
+
 fn main() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("--plot") {
+        let out = args.get(1).ok_or("usage: --plot OUT.png LABEL=FILE.csv ...")?;
+        let mut curves = Vec::new();
+        for spec in &args[2..] {
+            let (label, file) = spec.split_once('=').ok_or(format!("{spec}: expected LABEL=FILE.csv"))?;
+            curves.push((label.to_string(), profile_of(file, 0.002)?.1));
+        }
+        let refs: Vec<(&str, &HeapProfile)> = curves.iter().map(|(l, p)| (l.as_str(), p)).collect();
+        return plot_heap_profiles(out, &refs, &PlotOptions::default()).map_err(|e| e.to_string());
+    }
     let path = args.first().ok_or("usage: FILE.csv [DIAMETER_M] [OUT_PROFILE.json]")?;
     let d: f64 = match args.get(1) {
         Some(s) => s.parse().map_err(|_| format!("bad diameter {s}"))?,
         None => 0.002,
     };
-    let (positions, radii) = read_spheres(path)?;
-    let mut opts = HeapProfileOptions::new(d);
-    opts.floor_z = Some(0.0);
-    let p = heap_profile(&positions, &radii, &opts).map_err(|e| e.to_string())?;
+    let (spheres, p) = profile_of(path, d)?;
     let summary = serde_json::json!({
-        "spheres": positions.len(),
+        "spheres": spheres,
         "height_m": p.height,
         "base_radius_m": p.base_radius,
         "base_reached": p.base_reached,
