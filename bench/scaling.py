@@ -3,7 +3,8 @@
 
 Runs `dem bench` (target/release/dem, built if missing) on issue 5's settled
 bed at 1e3 and 1e4 spheres, and on wider beds made of copies of the 1e4 bed
-(--replicate: 9e4 and 1e6 spheres, same depth), on 1 and 2 threads, and
+(--replicate: 9e4 and 1e6 spheres, same depth, settled again as a whole),
+on 1 and 2 threads, and
 prints a Markdown table: time per particle-step, its ratio to the 1e4 bed,
 contacts per sphere, peak resident memory per sphere, and the speed-up of 2
 threads. Writes every JSON line to bench/results/scaling_<stamp>.json.
@@ -48,9 +49,12 @@ def main():
     sizes = [(90000, 3)] + ([] if opts.no_1e6 else [(1000000, 10)])
     for n, copies in sizes:
         steps = max(20, opts.steps * 10000 // n)
-        for threads in (1, 2):
-            runs.append(bench("--particles", n, "--replicate", copies, "--warmup-steps", 200, "--steps", steps,
-                              "--threads", threads))
+        bed = os.path.join(work, f"scaling_bed_{n}.csv")
+        common = ["--particles", n, "--replicate", copies, "--warmup-steps", 200, "--steps", steps]
+        # Settled once (on 2 threads, the copies are settled again as one bed), then timed from the file.
+        two = bench(*common, "--threads", 2, "--bed-out", bed)
+        runs.append(bench(*common, "--threads", 1, "--bed", bed))
+        runs.append(two)
 
     stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
     with open(os.path.join(work, f"scaling_{stamp}.json"), "w") as f:

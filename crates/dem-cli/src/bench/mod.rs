@@ -131,13 +131,25 @@ pub fn run(args: &BenchArgs) -> Result<BenchReport, CliError> {
     }
     let tile_side = bed::box_side_m(args.particles / (copies * copies));
     let size = [copies as f64 * tile_side, copies as f64 * tile_side, 2.0 * tile_side];
-    let (positions, settle_steps) = match &args.bed {
+    let (positions, mut settle_steps) = match &args.bed {
         Some(path) => (bed_file::read(path, args.particles, size)?, 0),
         None => settled_tile(args, tile_side)?,
     };
-    let positions = bed::replicate(&positions, tile_side, if args.bed.is_some() { 1 } else { copies });
-    let mut world = bed::world_from_positions(&positions, size, args.order);
-    drop(positions); // not part of the engine's memory
+    let mut world = if args.bed.is_none() && copies > 1 {
+        // Without the walls between them the copies slump (the walls carried
+        // part of each one's weight): settle the whole bed again.
+        let mut wide = bed::world_from_positions(&bed::replicate(&positions, tile_side, copies), size, args.order);
+        drop(positions);
+        settle_steps += settle(args, &mut wide, "settling copies");
+        let s = &wide.spheres;
+        let settled: Vec<_> = (0..s.len()).filter(|&i| s.alive[i]).map(|i| s.position[i]).collect();
+        drop(wide);
+        bed::world_from_positions(&settled, size, args.order)
+    } else {
+        let world = bed::world_from_positions(&positions, size, args.order);
+        drop(positions); // not part of the engine's memory
+        world
+    };
     if let Some(path) = &args.bed_out {
         bed_file::write(path, &world)?;
     }
@@ -159,15 +171,22 @@ fn settled_tile(args: &BenchArgs, side: f64) -> Result<(Vec<dem_contact::Vec3>, 
     let n = args.particles / (args.replicate * args.replicate);
     let cloud = bed::random_cloud(n, args.seed).map_err(CliError::Message)?;
     let mut world = bed::world_from_positions(&cloud, [side, side, 2.0 * side], args.order);
-    let bar = crate::progress::Progress::new("settling", args.settle_max_steps as f64, args.quiet);
-    bed::settle(&mut world, args.settle_unbalanced_force, args.settle_max_steps, |w| {
-        let message = format!("step {} unbalanced force {:.3}", w.step_count, w.unbalanced_force_ratio());
-        bar.update(w.step_count as f64, message);
-    });
-    bar.finish();
+    let steps = settle(args, &mut world, "settling");
     let s = &world.spheres;
     let positions = (0..s.len()).filter(|&i| s.alive[i]).map(|i| s.position[i]).collect();
-    Ok((positions, world.step_count))
+    Ok((positions, steps))
+}
+
+/// Settles `world` as the arguments say, showing progress; returns the steps taken.
+fn settle(args: &BenchArgs, world: &mut World<CohesiveFrictional>, phase: &str) -> u64 {
+    let start = world.step_count;
+    let bar = crate::progress::Progress::new(phase, args.settle_max_steps as f64, args.quiet);
+    bed::settle(world, args.settle_unbalanced_force, args.settle_max_steps, |w| {
+        let message = format!("step {} unbalanced force {:.3}", w.step_count - start, w.unbalanced_force_ratio());
+        bar.update((w.step_count - start) as f64, message);
+    });
+    bar.finish();
+    world.step_count - start
 }
 
 fn report(
