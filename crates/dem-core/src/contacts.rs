@@ -255,9 +255,15 @@ mod tests {
         // The memory budget of issue 5 (1 KiB per sphere at 1e6 spheres with
         // about 2.5 candidate pairs each) rests on these sizes.
         use dem_contact::law::CohesiveState;
-        assert_eq!(std::mem::size_of::<Option<CohesiveState>>(), 120);
-        assert_eq!(std::mem::size_of::<ContactResult>(), 128);
-        assert_eq!(std::mem::size_of::<[u32; 2]>() + 2 * std::mem::size_of::<(u32, bool)>(), 24);
+        use std::mem::size_of;
+        assert_eq!(size_of::<Option<CohesiveState>>(), 120);
+        assert_eq!(size_of::<ContactResult>(), 128);
+        // The pair itself, its state, its result and its two adjacency entries.
+        let per_pair = size_of::<[u32; 2]>()
+            + size_of::<Option<CohesiveState>>()
+            + size_of::<ContactResult>()
+            + 2 * size_of::<(u32, bool)>();
+        assert_eq!(per_pair, 272);
     }
 
     #[test]

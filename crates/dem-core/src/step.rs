@@ -160,12 +160,23 @@ impl<L: ContactLaw> World<L> {
         }
     }
 
+    /// Geometry of spheres `i` and `j`, if their centres differ.
+    #[inline]
+    fn sphere_pair_geometry(&self, i: usize, j: usize) -> Option<ContactGeometry> {
+        let s = &self.spheres;
+        sphere_sphere(&s.position[i], s.radius[i], &s.position[j], s.radius[j])
+    }
+
+    /// Kinematics of spheres `i` and `j` touching with `geometry`.
+    #[inline]
+    fn sphere_pair_motion(&self, geometry: ContactGeometry, i: usize, j: usize) -> ContactKinematics {
+        ContactKinematics::new(geometry, &self.body_motion(i), &self.body_motion(j))
+    }
+
     /// Geometry and kinematics of spheres `i` and `j`, if their centres differ.
     #[inline]
     pub(crate) fn sphere_pair_kinematics(&self, i: usize, j: usize) -> Option<ContactKinematics> {
-        let s = &self.spheres;
-        let geometry = sphere_sphere(&s.position[i], s.radius[i], &s.position[j], s.radius[j])?;
-        Some(ContactKinematics::new(geometry, &self.body_motion(i), &self.body_motion(j)))
+        self.sphere_pair_geometry(i, j).map(|g| self.sphere_pair_motion(g, i, j))
     }
 
     #[inline]
@@ -187,14 +198,12 @@ impl<L: ContactLaw> World<L> {
                         *state = None;
                         return;
                     }
-                    let s = &this.spheres;
-                    let Some(geometry) = sphere_sphere(&s.position[i], s.radius[i], &s.position[j], s.radius[j]) else {
-                        return;
-                    };
+                    // Kinematics only for pairs that touch or hold state.
+                    let Some(geometry) = this.sphere_pair_geometry(i, j) else { return };
                     if state.is_none() && geometry.overlap_m <= 0.0 {
                         return;
                     }
-                    let kin = ContactKinematics::new(geometry, &this.body_motion(i), &this.body_motion(j));
+                    let kin = this.sphere_pair_motion(geometry, i, j);
                     let info = this.sphere_pair_info(i, j);
                     let law = &this.law;
                     let st = state.get_or_insert_with(|| law.new_contact(&info, &kin));

@@ -135,21 +135,18 @@ pub fn run(args: &BenchArgs) -> Result<BenchReport, CliError> {
         Some(path) => (bed_file::read(path, args.particles, size)?, 0),
         None => settled_tile(args, tile_side)?,
     };
-    let mut world = if args.bed.is_none() && copies > 1 {
+    let positions = if args.bed.is_none() && copies > 1 {
         // Without the walls between them the copies slump (the walls carried
         // part of each one's weight): settle the whole bed again.
         let mut wide = bed::world_from_positions(&bed::replicate(&positions, tile_side, copies), size, args.order);
         drop(positions);
         settle_steps += settle(args, &mut wide, "settling copies");
-        let s = &wide.spheres;
-        let settled: Vec<_> = (0..s.len()).filter(|&i| s.alive[i]).map(|i| s.position[i]).collect();
-        drop(wide);
-        bed::world_from_positions(&settled, size, args.order)
+        bed::centres(&wide)
     } else {
-        let world = bed::world_from_positions(&positions, size, args.order);
-        drop(positions); // not part of the engine's memory
-        world
+        positions
     };
+    let mut world = bed::world_from_positions(&positions, size, args.order);
+    drop(positions); // not part of the engine's memory
     if let Some(path) = &args.bed_out {
         bed_file::write(path, &world)?;
     }
@@ -172,9 +169,7 @@ fn settled_tile(args: &BenchArgs, side: f64) -> Result<(Vec<dem_contact::Vec3>, 
     let cloud = bed::random_cloud(n, args.seed).map_err(CliError::Message)?;
     let mut world = bed::world_from_positions(&cloud, [side, side, 2.0 * side], args.order);
     let steps = settle(args, &mut world, "settling");
-    let s = &world.spheres;
-    let positions = (0..s.len()).filter(|&i| s.alive[i]).map(|i| s.position[i]).collect();
-    Ok((positions, steps))
+    Ok((bed::centres(&world), steps))
 }
 
 /// Settles `world` as the arguments say, showing progress; returns the steps taken.
