@@ -1,6 +1,7 @@
 //! Narrow phase: contact geometry of a sphere with a sphere, a plane or the
 //! inside of a vertical cylinder, and the relative motion at the contact.
 
+use crate::lanes::{Real, V3};
 use crate::math::{tangential_part, Vec3};
 
 /// Where and how deep two bodies touch.
@@ -137,19 +138,24 @@ impl ContactKinematics {
 /// pair's mean spin over the step.
 #[inline]
 pub fn rotate_into_contact_plane(v: &Vec3, new_normal: &Vec3, normal_spin_angle_rad: f64) -> Vec3 {
+    carry_into_contact_plane(&V3::from(*v), &V3::from(*new_normal), normal_spin_angle_rad).into()
+}
+
+/// [`rotate_into_contact_plane`] for one contact or for several side by side
+/// ([`crate::lanes`]).
+#[inline(always)]
+pub fn carry_into_contact_plane<R: Real>(v: &V3<R>, new_normal: &V3<R>, normal_spin_angle_rad: R) -> V3<R> {
+    let zero = R::splat(0.0);
     let len = v.norm();
-    if len == 0.0 {
-        return *v;
-    }
-    let projected = tangential_part(v, new_normal);
+    let projected = v.tangential_part(new_normal);
     let plen = projected.norm();
-    if plen == 0.0 {
-        return Vec3::zeros();
-    }
-    let kept = projected * (len / plen);
+    let kept = projected.scale(len / plen);
     // Small rotation about the normal: v + θ n × v, renormalised to keep the length.
-    let turned = kept + new_normal.cross(&kept) * normal_spin_angle_rad;
-    turned * (len / turned.norm())
+    let turned = kept + new_normal.cross(&kept).scale(normal_spin_angle_rad);
+    let carried = turned.scale(len / turned.norm());
+    // A zero vector stays zero; one along the new normal has no part left.
+    let carried = V3::select(plen.eq(zero), &V3::zeros(), &carried);
+    V3::select(len.eq(zero), v, &carried)
 }
 
 #[cfg(test)]

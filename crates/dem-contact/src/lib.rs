@@ -22,12 +22,13 @@
 
 pub mod broad_phase;
 pub mod geometry;
+pub mod lanes;
 pub mod law;
 pub mod material;
 pub mod math;
 mod parry_bridge;
 
 pub use geometry::{ContactGeometry, ContactKinematics};
-pub use law::{BreakMode, ContactLaw, LawOutput, PairInfo};
+pub use law::{BreakMode, ContactJob, ContactLaw, LawOutput, PairInfo};
 pub use material::Material;
 pub use math::Vec3;

@@ -10,9 +10,13 @@ use crate::spheres::{Motion, NO_CLUMP};
 use crate::timing::lap;
 use crate::world::World;
 use dem_contact::geometry::{sphere_sphere, BodyMotion, ContactGeometry};
-use dem_contact::{ContactKinematics, ContactLaw, LawOutput, PairInfo, Vec3};
+use arrayvec::ArrayVec;
+use dem_contact::{ContactJob, ContactKinematics, ContactLaw, LawOutput, PairInfo, Vec3};
 use rayon::prelude::*;
 use std::time::Instant;
+
+/// Candidate pairs per batch of the contact loop (per parallel task).
+const CONTACT_BATCH: usize = 64;
 
 /// Reduced mass of two bodies; a prescribed body counts as infinitely heavy.
 #[inline]
@@ -185,35 +189,49 @@ impl<L: ContactLaw> World<L> {
         BodyMotion { center: s.position[i], velocity: s.velocity[i], angular_velocity: s.angular_velocity[i] }
     }
 
+    /// Every sphere–sphere pair: geometry and kinematics one pair at a time,
+    /// then the law on the touching ones in batches (which a law may vectorise).
     fn compute_sphere_contacts(&mut self) {
         let dt = self.settings.dt_s;
         let mut pairs = std::mem::take(&mut self.sphere_pairs);
         {
             let this = &*self;
-            pairs.pairs.par_iter().zip(pairs.states.par_iter_mut()).zip(pairs.results.par_iter_mut()).for_each(
-                |((pair, state), result)| {
+            let chunks = pairs.pairs.par_chunks(CONTACT_BATCH);
+            let chunks = chunks.zip(pairs.states.par_chunks_mut(CONTACT_BATCH));
+            chunks.zip(pairs.results.par_chunks_mut(CONTACT_BATCH)).for_each(|((pairs, states), results)| {
+                let mut jobs = ArrayVec::<ContactJob<'_, L::State>, CONTACT_BATCH>::new();
+                let mut slots = ArrayVec::<usize, CONTACT_BATCH>::new();
+                for (slot, ((pair, state), result)) in pairs.iter().zip(states.iter_mut()).zip(results.iter_mut()).enumerate() {
                     let (i, j) = (pair[0] as usize, pair[1] as usize);
                     *result = ContactResult::default();
                     if !this.spheres.alive[i] || !this.spheres.alive[j] {
                         *state = None;
-                        return;
+                        continue;
                     }
                     // Kinematics only for pairs that touch or hold state.
-                    let Some(geometry) = this.sphere_pair_geometry(i, j) else { return };
+                    let Some(geometry) = this.sphere_pair_geometry(i, j) else { continue };
                     if state.is_none() && geometry.overlap_m <= 0.0 {
-                        return;
+                        continue;
                     }
-                    let kin = this.sphere_pair_motion(geometry, i, j);
-                    let info = this.sphere_pair_info(i, j);
-                    let law = &this.law;
-                    let st = state.get_or_insert_with(|| law.new_contact(&info, &kin));
-                    let out = law.compute(&info, &kin, st, dt);
-                    if !out.alive {
-                        *state = None;
+                    let kinematics = this.sphere_pair_motion(geometry, i, j);
+                    let pair = this.sphere_pair_info(i, j);
+                    let state = state.get_or_insert_with(|| this.law.new_contact(&pair, &kinematics));
+                    jobs.push(ContactJob { pair, kinematics, state, output: LawOutput::default() });
+                    slots.push(slot);
+                }
+                this.law.compute_batch(&mut jobs, dt);
+                let mut ended = ArrayVec::<usize, CONTACT_BATCH>::new();
+                for (&slot, job) in slots.iter().zip(&jobs) {
+                    if !job.output.alive {
+                        ended.push(slot);
                     }
-                    *result = contact_result(out, &kin.geometry);
-                },
-            );
+                    results[slot] = contact_result(job.output, &job.kinematics.geometry);
+                }
+                drop(jobs);
+                for slot in ended {
+                    states[slot] = None;
+                }
+            });
         }
         self.sphere_pairs = pairs;
     }

@@ -32,10 +32,11 @@
 //! when the overlap returns to zero), so the restitution coefficient is
 //! exactly the one the dashpot was set from.
 
-use super::{BreakMode, ContactLaw, LawOutput, PairInfo};
-use crate::geometry::{rotate_into_contact_plane, ContactKinematics};
+use super::{BreakMode, ContactJob, ContactLaw, LawOutput, PairInfo};
+use crate::geometry::{carry_into_contact_plane, ContactKinematics};
+use crate::lanes::{Lanes, Mask, Real, LANES, V3};
 use crate::material::{damping_ratio_from_restitution, harmonic_mean};
-use crate::math::{cap_length, tangential_part, Vec3};
+use crate::math::Vec3;
 use serde::{Deserialize, Serialize};
 
 /// The cohesive-frictional law; each part can be switched off.
@@ -59,17 +60,9 @@ impl Default for CohesiveFrictional {
     }
 }
 
-/// Stiffnesses and limits of one contact.
+/// The limits of one contact, taken from the materials and radii at every step.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct CohesivePairParameters {
-    /// Normal stiffness, N/m.
-    pub kn: f64,
-    /// Shear stiffness, N/m.
-    pub ks: f64,
-    /// Rolling stiffness, N·m/rad.
-    pub kr: f64,
-    /// Twisting stiffness, N·m/rad.
-    pub ktw: f64,
+pub struct CohesiveLimits {
     /// Friction coefficient tan φ.
     pub tan_friction: f64,
     /// Rolling moment limit per unit normal force, m.
@@ -80,44 +73,28 @@ pub struct CohesivePairParameters {
     pub normal_adhesion_n: f64,
     /// Shear adhesion of a bond, N.
     pub shear_adhesion_n: f64,
-    /// Normal dashpot, N·s/m.
-    pub normal_damping_n_s_m: f64,
-    /// Shear dashpot, N·s/m.
-    pub shear_damping_n_s_m: f64,
 }
 
-impl CohesivePairParameters {
-    /// The mixing rules of the module documentation.
+impl CohesiveLimits {
+    /// The mixing rules of the module documentation (no division).
+    #[inline(always)]
     pub fn new(pair: &PairInfo) -> Self {
-        Self::from_stiffness(&CohesiveStiffness::new(pair), pair)
-    }
-
-    /// The parameters of a contact with these (stored) stiffnesses: the
-    /// limits, which cost no division, come from the pair now.
-    #[inline]
-    pub fn from_stiffness(stiffness: &CohesiveStiffness, pair: &PairInfo) -> Self {
         let (m1, m2) = (pair.material_1, pair.material_2);
         let (r1, r2) = (pair.radius_1_m, pair.radius_2_m);
         let r_min = pair.min_radius_m();
-        CohesivePairParameters {
-            kn: stiffness.kn,
-            ks: stiffness.ks,
-            kr: stiffness.kr,
-            ktw: stiffness.ktw,
+        CohesiveLimits {
             tan_friction: m1.friction.min(m2.friction),
             rolling_limit_m: (m1.rolling_friction * r1).min(m2.rolling_friction * r2),
             twisting_limit_m: (m1.twisting_friction * r1).min(m2.twisting_friction * r2),
             normal_adhesion_n: m1.normal_cohesion_pa.min(m2.normal_cohesion_pa) * r_min * r_min,
             shear_adhesion_n: m1.shear_cohesion_pa.min(m2.shear_cohesion_pa) * r_min * r_min,
-            normal_damping_n_s_m: stiffness.normal_damping_n_s_m,
-            shear_damping_n_s_m: stiffness.shear_damping_n_s_m,
         }
     }
 }
 
 /// The parameters of a contact that cost divisions or square roots, fixed
-/// when it forms and kept in its state (the limits are recomputed each step,
-/// which keeps the state at 120 bytes).
+/// when it forms and kept in its state (the [`CohesiveLimits`] are recomputed
+/// each step, which keeps the state at 120 bytes).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CohesiveStiffness {
     /// Normal stiffness, N/m.
@@ -235,84 +212,248 @@ impl ContactLaw for CohesiveFrictional {
     }
 
     fn compute(&self, pair: &PairInfo, kin: &ContactKinematics, state: &mut CohesiveState, dt_s: f64) -> LawOutput {
-        let p = CohesivePairParameters::from_stiffness(&state.stiffness, pair);
-        let n = kin.geometry.normal;
-        let overlap = kin.geometry.overlap_m;
-        let intact = state.bond == BondStatus::Intact;
-        if !intact && overlap <= 0.0 {
-            return LawOutput::ended(None);
+        let step = self.advance::<f64>(&StepInputs::gather([pair], [kin], [&*state]), dt_s);
+        step.apply(state, 0)
+    }
+
+    /// [`LANES`] contacts at a time (SIMD), with the bits of [`ContactLaw::compute`].
+    fn compute_batch(&self, jobs: &mut [ContactJob<'_, CohesiveState>], dt_s: f64) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { self.compute_batch_avx2(jobs, dt_s) };
         }
+        self.compute_batch_in_lanes(jobs, dt_s);
+    }
+}
+
+impl CohesiveFrictional {
+    /// [`CohesiveFrictional::compute_batch_in_lanes`] compiled for AVX2 (four
+    /// f64 per instruction instead of SSE2's two). AVX2 does not change a
+    /// result: there is no fused multiply-add unless one is written.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn compute_batch_avx2(&self, jobs: &mut [ContactJob<'_, CohesiveState>], dt_s: f64) {
+        self.compute_batch_in_lanes(jobs, dt_s);
+    }
+
+    #[inline(always)]
+    fn compute_batch_in_lanes(&self, jobs: &mut [ContactJob<'_, CohesiveState>], dt_s: f64) {
+        let mut groups = jobs.chunks_exact_mut(LANES);
+        for group in &mut groups {
+            let inputs = StepInputs::<Lanes>::gather::<LANES>(
+                std::array::from_fn(|l| &group[l].pair),
+                std::array::from_fn(|l| &group[l].kinematics),
+                std::array::from_fn(|l| &*group[l].state),
+            );
+            let step = self.advance(&inputs, dt_s);
+            for (l, job) in group.iter_mut().enumerate() {
+                job.output = step.apply(job.state, l);
+            }
+        }
+        for job in groups.into_remainder() {
+            job.output = self.compute(&job.pair, &job.kinematics, job.state, dt_s);
+        }
+    }
+}
+
+/// What one step of a contact (or of [`LANES`] contacts) starts from.
+#[derive(Clone, Copy)]
+struct StepInputs<R: Real> {
+    normal: V3<R>,
+    overlap_m: R,
+    relative_velocity: V3<R>,
+    relative_spin: V3<R>,
+    mean_normal_spin: R,
+    kn: R,
+    ks: R,
+    kr: R,
+    ktw: R,
+    normal_damping: R,
+    shear_damping: R,
+    tan_friction: R,
+    rolling_limit_m: R,
+    twisting_limit_m: R,
+    normal_adhesion_n: R,
+    shear_adhesion_n: R,
+    rest_overlap_m: R,
+    /// The springs carried from the last step.
+    springs: Springs<R>,
+}
+
+/// The part of [`CohesiveState`] a step changes.
+#[derive(Clone, Copy)]
+struct Springs<R: Real> {
+    shear_force: V3<R>,
+    rolling_moment: V3<R>,
+    twisting_moment: R,
+    intact: R::Mask,
+}
+
+/// What one step gives: the law's output and the new springs.
+struct Step<R: Real> {
+    force_on_1: V3<R>,
+    moment_on_1: V3<R>,
+    normal_force_n: R,
+    shear_force_n: R,
+    alive: R::Mask,
+    broke_tensile: R::Mask,
+    broke_shear: R::Mask,
+    springs: Springs<R>,
+}
+
+impl<R: Real> StepInputs<R> {
+    /// Lane `l` holds the contact `(pair[l], kin[l], state[l])` (`N` is 1 for `f64`, [`LANES`] for [`Lanes`]).
+    #[inline(always)]
+    fn gather<const N: usize>(
+        pair: [&PairInfo; N],
+        kin: [&ContactKinematics; N],
+        state: [&CohesiveState; N],
+    ) -> Self {
+        let limits = pair.map(CohesiveLimits::new);
+        let stiffness = |l: usize| &state[l].stiffness;
+        StepInputs {
+            normal: V3::from_fn(|l| kin[l].geometry.normal),
+            overlap_m: R::from_fn(|l| kin[l].geometry.overlap_m),
+            relative_velocity: V3::from_fn(|l| kin[l].relative_velocity),
+            relative_spin: V3::from_fn(|l| kin[l].relative_angular_velocity),
+            mean_normal_spin: R::from_fn(|l| kin[l].mean_normal_spin),
+            kn: R::from_fn(|l| stiffness(l).kn),
+            ks: R::from_fn(|l| stiffness(l).ks),
+            kr: R::from_fn(|l| stiffness(l).kr),
+            ktw: R::from_fn(|l| stiffness(l).ktw),
+            normal_damping: R::from_fn(|l| stiffness(l).normal_damping_n_s_m),
+            shear_damping: R::from_fn(|l| stiffness(l).shear_damping_n_s_m),
+            tan_friction: R::from_fn(|l| limits[l].tan_friction),
+            rolling_limit_m: R::from_fn(|l| limits[l].rolling_limit_m),
+            twisting_limit_m: R::from_fn(|l| limits[l].twisting_limit_m),
+            normal_adhesion_n: R::from_fn(|l| limits[l].normal_adhesion_n),
+            shear_adhesion_n: R::from_fn(|l| limits[l].shear_adhesion_n),
+            rest_overlap_m: R::from_fn(|l| state[l].rest_overlap_m),
+            springs: Springs {
+                shear_force: V3::from_fn(|l| state[l].shear_force),
+                rolling_moment: V3::from_fn(|l| state[l].rolling_moment),
+                twisting_moment: R::from_fn(|l| state[l].twisting_moment),
+                intact: R::Mask::from_fn(|l| state[l].bond == BondStatus::Intact),
+            },
+        }
+    }
+}
+
+impl<R: Real> Step<R> {
+    /// Lane `l`'s output; its state is updated in place (bond status and springs).
+    #[inline(always)]
+    fn apply(&self, state: &mut CohesiveState, l: usize) -> LawOutput {
+        let (tensile, shear) = (self.broke_tensile.lane(l), self.broke_shear.lane(l));
+        let broke = if tensile {
+            Some(BreakMode::Tensile)
+        } else if shear {
+            Some(BreakMode::Shear)
+        } else {
+            None
+        };
+        if broke.is_some() {
+            state.bond = BondStatus::Broken;
+        }
+        if !self.alive.lane(l) {
+            return LawOutput::ended(broke);
+        }
+        state.shear_force = self.springs.shear_force.lane(l);
+        state.rolling_moment = self.springs.rolling_moment.lane(l);
+        state.twisting_moment = self.springs.twisting_moment.lane(l);
+        LawOutput {
+            force_on_1: self.force_on_1.lane(l),
+            moment_on_1: self.moment_on_1.lane(l),
+            normal_force_n: self.normal_force_n.lane(l),
+            shear_force_n: self.shear_force_n.lane(l),
+            broke,
+            alive: true,
+        }
+    }
+}
+
+impl CohesiveFrictional {
+    /// One step of the law (module documentation), written once for one
+    /// contact and for [`LANES`]: every branch is a per-lane select.
+    #[inline(always)]
+    fn advance<R: Real>(&self, c: &StepInputs<R>, dt_s: f64) -> Step<R> {
+        let zero = R::splat(0.0);
+        let dt = R::splat(dt_s);
+        let n = c.normal;
+        let overlap = c.overlap_m;
+        let intact = c.springs.intact;
+        // A contact without an intact bond ends when it separates.
+        let separated = overlap.le(zero);
 
         // Normal force (compression positive).
-        let viscous_normal = if self.viscous { p.normal_damping_n_s_m * kin.normal_velocity() } else { 0.0 };
-        let normal_force = p.kn * (overlap - state.rest_overlap_m) + viscous_normal;
-        let mut broke = None;
-        if intact && -normal_force > p.normal_adhesion_n {
-            state.bond = BondStatus::Broken;
-            broke = Some(BreakMode::Tensile);
-            if overlap <= 0.0 {
-                return LawOutput::ended(broke);
-            }
-        }
-        let bonded = state.bond == BondStatus::Intact;
+        let viscous_normal = if self.viscous { c.normal_damping * c.relative_velocity.dot(&n) } else { zero };
+        let bonded_normal_force = c.kn * (overlap - c.rest_overlap_m) + viscous_normal;
+        let broke_tensile = intact & (-bonded_normal_force).gt(c.normal_adhesion_n);
+        let bonded = intact & !broke_tensile;
         // Without a bond the spring never pulls (the dashpot alone may).
-        let normal_force =
-            if bonded { normal_force } else { p.kn * (overlap - state.rest_overlap_m).max(0.0) + viscous_normal };
+        let normal_force = R::select(
+            bonded,
+            bonded_normal_force,
+            c.kn * (overlap - c.rest_overlap_m).max(zero) + viscous_normal,
+        );
 
         // Shear force: carried into the new contact plane, then incremented.
-        let spin_angle = kin.mean_normal_spin * dt_s;
-        let tangential_velocity = kin.tangential_velocity();
-        let mut shear =
-            rotate_into_contact_plane(&state.shear_force, &n, spin_angle) - tangential_velocity * (p.ks * dt_s);
-        let tan_phi = if self.friction { p.tan_friction } else { 0.0 };
-        let mut shear_limit = if bonded {
-            (p.shear_adhesion_n + normal_force * tan_phi).max(0.0)
-        } else {
-            normal_force.max(0.0) * tan_phi
-        };
-        let mut sliding = false;
-        if shear.norm_squared() > shear_limit * shear_limit {
-            if bonded {
-                state.bond = BondStatus::Broken;
-                broke = Some(BreakMode::Shear);
-                shear_limit = normal_force.max(0.0) * tan_phi;
-            }
-            shear = cap_length(shear, shear_limit);
-            sliding = true;
-        }
-        state.shear_force = shear;
+        let spin_angle = c.mean_normal_spin * dt;
+        let tangential_velocity = c.relative_velocity.tangential_part(&n);
+        let shear = carry_into_contact_plane(&c.springs.shear_force, &n, spin_angle)
+            - tangential_velocity.scale(c.ks * dt);
+        let tan_phi = if self.friction { c.tan_friction } else { zero };
+        let friction_limit = normal_force.max(zero) * tan_phi;
+        let bond_limit = (c.shear_adhesion_n + normal_force * tan_phi).max(zero);
+        let limit = R::select(bonded, bond_limit, friction_limit);
+        let sliding = shear.norm_squared().gt(limit * limit);
+        let broke_shear = sliding & bonded;
+        let limit = R::select(broke_shear, friction_limit, limit);
+        let shear = V3::select(sliding, &shear.capped(limit), &shear);
         // The dashpot acts only while the contact sticks, and spring plus
         // dashpot never exceed the Coulomb (or bond) limit.
-        let total_shear = if self.viscous && !sliding {
-            cap_length(shear - tangential_velocity * p.shear_damping_n_s_m, shear_limit)
+        let total_shear = if self.viscous {
+            let damped = (shear - tangential_velocity.scale(c.shear_damping)).capped(limit);
+            V3::select(sliding, &shear, &damped)
         } else {
             shear
         };
 
         // Rolling and twisting moments (on every contact, bonded or not).
-        let mut moment = Vec3::zeros();
-        let relative_spin = kin.relative_angular_velocity;
-        if self.rolling && p.kr > 0.0 {
-            let rolling_rate = tangential_part(&relative_spin, &n);
-            let rolling =
-                rotate_into_contact_plane(&state.rolling_moment, &n, spin_angle) - rolling_rate * (p.kr * dt_s);
-            state.rolling_moment = cap_length(rolling, p.rolling_limit_m * normal_force.abs());
-            moment += state.rolling_moment;
+        let mut moment = V3::zeros();
+        let mut rolling_moment = c.springs.rolling_moment;
+        if self.rolling {
+            let rolls = c.kr.gt(zero);
+            let rolling_rate = c.relative_spin.tangential_part(&n);
+            let rolling = carry_into_contact_plane(&rolling_moment, &n, spin_angle) - rolling_rate.scale(c.kr * dt);
+            rolling_moment = V3::select(rolls, &rolling.capped(c.rolling_limit_m * normal_force.abs()), &rolling_moment);
+            moment = V3::select(rolls, &(moment + rolling_moment), &moment);
         }
-        if self.twisting && p.ktw > 0.0 {
-            let limit = p.twisting_limit_m * normal_force.abs();
-            let twist = state.twisting_moment - p.ktw * relative_spin.dot(&n) * dt_s;
-            state.twisting_moment = twist.clamp(-limit, limit);
-            moment += n * state.twisting_moment;
+        let mut twisting_moment = c.springs.twisting_moment;
+        if self.twisting {
+            let twists = c.ktw.gt(zero);
+            let limit = c.twisting_limit_m * normal_force.abs();
+            let twist = twisting_moment - c.ktw * c.relative_spin.dot(&n) * dt;
+            let twist = R::select((-limit).gt(twist), -limit, twist);
+            let twist = R::select(twist.gt(limit), limit, twist);
+            twisting_moment = R::select(twists, twist, twisting_moment);
+            moment = V3::select(twists, &(moment + n.scale(twisting_moment)), &moment);
         }
 
-        LawOutput {
-            force_on_1: total_shear - n * normal_force,
+        Step {
+            force_on_1: total_shear - n.scale(normal_force),
             moment_on_1: moment,
             normal_force_n: normal_force,
             shear_force_n: total_shear.norm(),
-            broke,
-            alive: true,
+            alive: !(separated & !bonded),
+            broke_tensile,
+            broke_shear,
+            springs: Springs {
+                shear_force: shear,
+                rolling_moment,
+                twisting_moment,
+                intact: bonded & !broke_shear,
+            },
         }
     }
 }

@@ -87,6 +87,20 @@ impl LawOutput {
     }
 }
 
+/// One contact of a batch handed to [`ContactLaw::compute_batch`]: what
+/// [`ContactLaw::compute`] takes, and a slot for what it returns.
+#[derive(Debug)]
+pub struct ContactJob<'a, S> {
+    /// The two bodies.
+    pub pair: PairInfo<'a>,
+    /// Geometry and relative motion this step.
+    pub kinematics: ContactKinematics,
+    /// The contact's state, advanced in place.
+    pub state: &'a mut S,
+    /// Filled by `compute_batch`.
+    pub output: LawOutput,
+}
+
 /// A contact law with persistent per-contact state.
 ///
 /// Implement this to add a bond law: the engine creates a state with
@@ -115,4 +129,13 @@ pub trait ContactLaw: Send + Sync {
     /// Advance the contact by one time step `dt_s` and return the forces.
     fn compute(&self, pair: &PairInfo, kinematics: &ContactKinematics, state: &mut Self::State, dt_s: f64)
         -> LawOutput;
+
+    /// [`ContactLaw::compute`] for each job, in any order (the engine calls
+    /// this). A law may override it to treat several contacts at once (SIMD);
+    /// each job must get exactly what `compute` would give it.
+    fn compute_batch(&self, jobs: &mut [ContactJob<'_, Self::State>], dt_s: f64) {
+        for job in jobs {
+            job.output = self.compute(&job.pair, &job.kinematics, job.state, dt_s);
+        }
+    }
 }
