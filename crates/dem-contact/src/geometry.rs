@@ -24,10 +24,18 @@ pub fn sphere_sphere(x1: &Vec3, r1: f64, x2: &Vec3, r2: f64) -> Option<ContactGe
     if dist.is_nan() || dist <= 0.0 {
         return None;
     }
-    let normal = d / dist;
-    let overlap_m = r1 + r2 - dist;
-    let point = x1 + normal * (r1 - 0.5 * overlap_m);
-    Some(ContactGeometry { normal, overlap_m, point })
+    let (normal, overlap_m, point) = sphere_pair_frame(&V3::from(*x1), r1, r2, &V3::from(d), dist);
+    Some(ContactGeometry { normal: normal.into(), overlap_m, point: point.into() })
+}
+
+/// Normal, overlap and contact point of spheres of radii `r1`, `r2` at `x1`
+/// and `x1 + d`, `dist = |d| > 0` apart, over [`Real`] (the formulas of
+/// [`sphere_sphere`]).
+#[inline(always)]
+fn sphere_pair_frame<R: Real>(x1: &V3<R>, r1: R, r2: R, d: &V3<R>, dist: R) -> (V3<R>, R, V3<R>) {
+    let normal = d.unscale(dist);
+    let overlap = r1 + r2 - dist;
+    (normal, overlap, *x1 + normal.scale(r1 - R::splat(0.5) * overlap))
 }
 
 /// Sphere (body 1) against a plane through `plane_point` with unit normal
@@ -110,12 +118,14 @@ impl ContactKinematics {
     /// Kinematics of the pair from the motion of its two bodies.
     #[inline]
     pub fn new(geometry: ContactGeometry, body_1: &BodyMotion, body_2: &BodyMotion) -> Self {
-        let p = geometry.point;
+        let (b1, b2) = (BodyMotionOf::from(body_1), BodyMotionOf::from(body_2));
+        let (relative_velocity, relative_angular_velocity, mean_normal_spin) =
+            relative_motion(&geometry.point.into(), &geometry.normal.into(), &b1, &b2);
         ContactKinematics {
             geometry,
-            relative_velocity: body_1.velocity_at(&p) - body_2.velocity_at(&p),
-            relative_angular_velocity: body_1.angular_velocity - body_2.angular_velocity,
-            mean_normal_spin: 0.5 * (body_1.angular_velocity + body_2.angular_velocity).dot(&geometry.normal),
+            relative_velocity: relative_velocity.into(),
+            relative_angular_velocity: relative_angular_velocity.into(),
+            mean_normal_spin,
         }
     }
 
@@ -129,6 +139,98 @@ impl ContactKinematics {
     #[inline]
     pub fn tangential_velocity(&self) -> Vec3 {
         tangential_part(&self.relative_velocity, &self.geometry.normal)
+    }
+}
+
+/// Relative velocity at `point`, ω1 − ω2 and the mean normal spin of two
+/// bodies, over [`Real`] (the formulas of [`ContactKinematics::new`]).
+#[inline(always)]
+fn relative_motion<R: Real>(
+    point: &V3<R>,
+    normal: &V3<R>,
+    body_1: &BodyMotionOf<R>,
+    body_2: &BodyMotionOf<R>,
+) -> (V3<R>, V3<R>, R) {
+    let velocity_at = |b: &BodyMotionOf<R>| b.velocity + b.angular_velocity.cross(&(*point - b.center));
+    (
+        velocity_at(body_1) - velocity_at(body_2),
+        body_1.angular_velocity - body_2.angular_velocity,
+        R::splat(0.5) * (body_1.angular_velocity + body_2.angular_velocity).dot(normal),
+    )
+}
+
+/// [`BodyMotion`] over [`Real`]: one body, or one per lane.
+#[derive(Clone, Copy, Debug)]
+pub struct BodyMotionOf<R: Real> {
+    /// Centre, m.
+    pub center: V3<R>,
+    /// Velocity of the centre, m/s.
+    pub velocity: V3<R>,
+    /// Angular velocity, rad/s.
+    pub angular_velocity: V3<R>,
+}
+
+impl From<&BodyMotion> for BodyMotionOf<f64> {
+    #[inline(always)]
+    fn from(b: &BodyMotion) -> Self {
+        BodyMotionOf { center: b.center.into(), velocity: b.velocity.into(), angular_velocity: b.angular_velocity.into() }
+    }
+}
+
+impl<R: Real> BodyMotionOf<R> {
+    /// Lane `l` is `body(l)`.
+    #[inline(always)]
+    pub fn from_fn(mut body: impl FnMut(usize) -> BodyMotion) -> Self {
+        BodyMotionOf {
+            center: V3::from_fn(|l| body(l).center),
+            velocity: V3::from_fn(|l| body(l).velocity),
+            angular_velocity: V3::from_fn(|l| body(l).angular_velocity),
+        }
+    }
+}
+
+/// [`ContactKinematics`] over [`Real`]: one contact, or [`crate::lanes::LANES`] side by side.
+#[derive(Clone, Copy, Debug)]
+pub struct KinematicsOf<R: Real> {
+    /// Unit normal from body 1 to body 2.
+    pub normal: V3<R>,
+    /// Overlap, m (negative: a gap).
+    pub overlap_m: R,
+    /// Contact point, m.
+    pub point: V3<R>,
+    /// Velocity of body 1 relative to body 2 at the contact point, m/s.
+    pub relative_velocity: V3<R>,
+    /// ω1 − ω2, rad/s.
+    pub relative_angular_velocity: V3<R>,
+    /// ½(ω1 + ω2)·n, rad/s.
+    pub mean_normal_spin: R,
+}
+
+impl<R: Real> KinematicsOf<R> {
+    /// Two spheres whose centres differ: [`sphere_sphere`] then
+    /// [`ContactKinematics::new`], with the same bits.
+    #[inline(always)]
+    pub fn sphere_pair(body_1: &BodyMotionOf<R>, r1: R, body_2: &BodyMotionOf<R>, r2: R) -> Self {
+        let d = body_2.center - body_1.center;
+        let (normal, overlap_m, point) = sphere_pair_frame(&body_1.center, r1, r2, &d, d.norm());
+        let (relative_velocity, relative_angular_velocity, mean_normal_spin) =
+            relative_motion(&point, &normal, body_1, body_2);
+        KinematicsOf { normal, overlap_m, point, relative_velocity, relative_angular_velocity, mean_normal_spin }
+    }
+
+    /// The kinematics of lane `l`.
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> ContactKinematics {
+        ContactKinematics {
+            geometry: ContactGeometry {
+                normal: self.normal.lane(l),
+                overlap_m: self.overlap_m.lane(l),
+                point: self.point.lane(l),
+            },
+            relative_velocity: self.relative_velocity.lane(l),
+            relative_angular_velocity: self.relative_angular_velocity.lane(l),
+            mean_normal_spin: self.mean_normal_spin.lane(l),
+        }
     }
 }
 

@@ -16,6 +16,14 @@ use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
 /// Number of contacts a [`Lanes`] value holds.
 pub const LANES: usize = 4;
+const _: () = assert!(LANES == 4, "lanes_array lists the lanes one by one");
+
+/// `[f(0), f(1), …]` for the [`LANES`] lanes, written out so that it always
+/// inlines (`std::array::from_fn` may not, inside a SIMD kernel).
+#[inline(always)]
+pub fn lanes_array<T>(mut f: impl FnMut(usize) -> T) -> [T; LANES] {
+    [f(0), f(1), f(2), f(3)]
+}
 
 /// A true/false value per lane (`bool` for one contact).
 pub trait Mask: Copy + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self> {
@@ -150,11 +158,11 @@ fn mask_bits(value: bool) -> u64 {
 impl Lanes {
     #[inline(always)]
     fn map2(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
-        Lanes(std::array::from_fn(|l| f(self.0[l], other.0[l])))
+        Lanes(lanes_array(|l| f(self.0[l], other.0[l])))
     }
     #[inline(always)]
     fn compare(self, other: Self, f: impl Fn(f64, f64) -> bool) -> LaneMask {
-        LaneMask(std::array::from_fn(|l| mask_bits(f(self.0[l], other.0[l]))))
+        LaneMask(lanes_array(|l| mask_bits(f(self.0[l], other.0[l]))))
     }
 }
 
@@ -164,7 +172,7 @@ macro_rules! lane_binary_op {
             type Output = $type;
             #[inline(always)]
             fn $method(self, other: $type) -> $type {
-                Self(std::array::from_fn(|l| self.0[l] $op other.0[l]))
+                Self(lanes_array(|l| self.0[l] $op other.0[l]))
             }
         }
     };
@@ -180,7 +188,7 @@ impl Neg for Lanes {
     type Output = Lanes;
     #[inline(always)]
     fn neg(self) -> Lanes {
-        Lanes(self.0.map(|x| -x))
+        Lanes(lanes_array(|l| -self.0[l]))
     }
 }
 
@@ -188,7 +196,7 @@ impl Not for LaneMask {
     type Output = LaneMask;
     #[inline(always)]
     fn not(self) -> LaneMask {
-        LaneMask(self.0.map(|b| !b))
+        LaneMask(lanes_array(|l| !self.0[l]))
     }
 }
 
@@ -199,7 +207,7 @@ impl Mask for LaneMask {
     }
     #[inline(always)]
     fn from_fn(mut f: impl FnMut(usize) -> bool) -> Self {
-        LaneMask(std::array::from_fn(|l| mask_bits(f(l))))
+        LaneMask(lanes_array(|l| mask_bits(f(l))))
     }
     #[inline(always)]
     fn lane(self, l: usize) -> bool {
@@ -215,7 +223,7 @@ impl Real for Lanes {
     }
     #[inline(always)]
     fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
-        Lanes(std::array::from_fn(f))
+        Lanes(lanes_array(f))
     }
     #[inline(always)]
     fn lane(self, l: usize) -> f64 {
@@ -223,11 +231,11 @@ impl Real for Lanes {
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
-        Lanes(self.0.map(f64::sqrt))
+        Lanes(lanes_array(|l| self.0[l].sqrt()))
     }
     #[inline(always)]
     fn abs(self) -> Self {
-        Lanes(self.0.map(f64::abs))
+        Lanes(lanes_array(|l| self.0[l].abs()))
     }
     #[inline(always)]
     fn min(self, other: Self) -> Self {
@@ -252,7 +260,7 @@ impl Real for Lanes {
     #[inline(always)]
     fn select(mask: LaneMask, if_true: Self, if_false: Self) -> Self {
         let pick = |l: usize| (if_true.0[l].to_bits() & mask.0[l]) | (if_false.0[l].to_bits() & !mask.0[l]);
-        Lanes(std::array::from_fn(|l| f64::from_bits(pick(l))))
+        Lanes(lanes_array(|l| f64::from_bits(pick(l))))
     }
 }
 
@@ -293,6 +301,11 @@ impl<R: Real> V3<R> {
     #[inline(always)]
     pub fn cross(&self, b: &Self) -> Self {
         V3 { x: self.y * b.z - self.z * b.y, y: self.z * b.x - self.x * b.z, z: self.x * b.y - self.y * b.x }
+    }
+    /// Each component divided by `s`.
+    #[inline(always)]
+    pub fn unscale(&self, s: R) -> Self {
+        V3 { x: self.x / s, y: self.y / s, z: self.z / s }
     }
     /// Each component times `s`.
     #[inline(always)]

@@ -29,6 +29,6 @@ pub mod math;
 mod parry_bridge;
 
 pub use geometry::{ContactGeometry, ContactKinematics};
-pub use law::{BreakMode, ContactJob, ContactLaw, LawOutput, PairInfo};
+pub use law::{BreakMode, ContactLanes, ContactLaw, LaneSlot, LawOutput, PairInfo};
 pub use material::Material;
 pub use math::Vec3;

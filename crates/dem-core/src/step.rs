@@ -11,15 +11,40 @@ use crate::timing::lap;
 use crate::world::World;
 use dem_contact::geometry::{sphere_sphere, BodyMotion, ContactGeometry};
 use arrayvec::ArrayVec;
-use dem_contact::{ContactJob, ContactKinematics, ContactLaw, LawOutput, PairInfo, Vec3};
+use dem_contact::geometry::{BodyMotionOf, KinematicsOf};
+use dem_contact::lanes::{lanes_array, Lanes, Real, LANES, V3};
+use dem_contact::{ContactKinematics, ContactLanes, ContactLaw, LaneSlot, LawOutput, PairInfo, Vec3};
 use rayon::prelude::*;
 use std::time::Instant;
 
 /// Candidate pairs per batch of the contact loop (per parallel task).
 const CONTACT_BATCH: usize = 64;
 
-/// Reduced mass of two bodies; a prescribed body counts as infinitely heavy.
+/// True when the CPU runs AVX2 instructions (checked once, then cached by std).
 #[inline]
+fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return std::is_x86_feature_detected!("avx2");
+    #[cfg(not(target_arch = "x86_64"))]
+    return false;
+}
+
+/// The elements `slots` (sorted, distinct, at most [`LANES`]) of `items`, each borrowed mutably.
+#[inline(always)]
+fn disjoint_mut<'a, T>(mut items: &'a mut [T], slots: &[usize]) -> ArrayVec<&'a mut T, LANES> {
+    let mut picked = ArrayVec::new();
+    let mut offset = 0;
+    for &slot in slots {
+        let (head, tail) = std::mem::take(&mut items).split_at_mut(slot - offset + 1);
+        picked.push(head.last_mut().expect("slot lies in items"));
+        items = tail;
+        offset = slot + 1;
+    }
+    picked
+}
+
+/// Reduced mass of two bodies; a prescribed body counts as infinitely heavy.
+#[inline(always)]
 fn reduced_mass(m1: f64, prescribed_1: bool, m2: f64, prescribed_2: bool) -> f64 {
     match (prescribed_1, prescribed_2) {
         (false, true) => m1,
@@ -146,7 +171,7 @@ impl<L: ContactLaw> World<L> {
     }
 
     /// The pair description the law needs for spheres `i` and `j`.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn sphere_pair_info(&self, i: usize, j: usize) -> PairInfo<'_> {
         let s = &self.spheres;
         PairInfo {
@@ -165,14 +190,14 @@ impl<L: ContactLaw> World<L> {
     }
 
     /// Geometry of spheres `i` and `j`, if their centres differ.
-    #[inline]
+    #[inline(always)]
     fn sphere_pair_geometry(&self, i: usize, j: usize) -> Option<ContactGeometry> {
         let s = &self.spheres;
         sphere_sphere(&s.position[i], s.radius[i], &s.position[j], s.radius[j])
     }
 
     /// Kinematics of spheres `i` and `j` touching with `geometry`.
-    #[inline]
+    #[inline(always)]
     fn sphere_pair_motion(&self, geometry: ContactGeometry, i: usize, j: usize) -> ContactKinematics {
         ContactKinematics::new(geometry, &self.body_motion(i), &self.body_motion(j))
     }
@@ -183,57 +208,121 @@ impl<L: ContactLaw> World<L> {
         self.sphere_pair_geometry(i, j).map(|g| self.sphere_pair_motion(g, i, j))
     }
 
-    #[inline]
+    #[inline(always)]
     fn body_motion(&self, i: usize) -> BodyMotion {
         let s = &self.spheres;
         BodyMotion { center: s.position[i], velocity: s.velocity[i], angular_velocity: s.angular_velocity[i] }
     }
 
-    /// Every sphere–sphere pair: geometry and kinematics one pair at a time,
-    /// then the law on the touching ones in batches (which a law may vectorise).
+    /// Every sphere–sphere pair, in chunks of [`CONTACT_BATCH`] (one
+    /// parallel task each): the touching pairs go through the law
+    /// [`LANES`] at a time.
     fn compute_sphere_contacts(&mut self) {
-        let dt = self.settings.dt_s;
         let mut pairs = std::mem::take(&mut self.sphere_pairs);
         {
             let this = &*self;
+            let avx2 = has_avx2();
             let chunks = pairs.pairs.par_chunks(CONTACT_BATCH);
             let chunks = chunks.zip(pairs.states.par_chunks_mut(CONTACT_BATCH));
-            chunks.zip(pairs.results.par_chunks_mut(CONTACT_BATCH)).for_each(|((pairs, states), results)| {
-                let mut jobs = ArrayVec::<ContactJob<'_, L::State>, CONTACT_BATCH>::new();
-                let mut slots = ArrayVec::<usize, CONTACT_BATCH>::new();
-                for (slot, ((pair, state), result)) in pairs.iter().zip(states.iter_mut()).zip(results.iter_mut()).enumerate() {
-                    let (i, j) = (pair[0] as usize, pair[1] as usize);
-                    *result = ContactResult::default();
-                    if !this.spheres.alive[i] || !this.spheres.alive[j] {
-                        *state = None;
-                        continue;
+            chunks.zip(pairs.results.par_chunks_mut(CONTACT_BATCH)).for_each(
+                |((pairs, states), results)| {
+                    #[cfg(target_arch = "x86_64")]
+                    if avx2 {
+                        // SAFETY: the CPU has AVX2 (`has_avx2`).
+                        unsafe { this.sphere_contacts_avx2(pairs, states, results) };
+                        return;
                     }
-                    // Kinematics only for pairs that touch or hold state.
-                    let Some(geometry) = this.sphere_pair_geometry(i, j) else { continue };
-                    if state.is_none() && geometry.overlap_m <= 0.0 {
-                        continue;
-                    }
-                    let kinematics = this.sphere_pair_motion(geometry, i, j);
-                    let pair = this.sphere_pair_info(i, j);
-                    let state = state.get_or_insert_with(|| this.law.new_contact(&pair, &kinematics));
-                    jobs.push(ContactJob { pair, kinematics, state, output: LawOutput::default() });
-                    slots.push(slot);
-                }
-                this.law.compute_batch(&mut jobs, dt);
-                let mut ended = ArrayVec::<usize, CONTACT_BATCH>::new();
-                for (&slot, job) in slots.iter().zip(&jobs) {
-                    if !job.output.alive {
-                        ended.push(slot);
-                    }
-                    results[slot] = contact_result(job.output, &job.kinematics.geometry);
-                }
-                drop(jobs);
-                for slot in ended {
-                    states[slot] = None;
-                }
-            });
+                    this.sphere_contacts(pairs, states, results);
+                },
+            );
         }
         self.sphere_pairs = pairs;
+    }
+
+    /// [`World::sphere_contacts`] compiled for AVX2 (four f64 per
+    /// instruction). The results are the same bits: AVX2 adds no fused
+    /// multiply-add that is not written.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn sphere_contacts_avx2(&self, pairs: &[[u32; 2]], states: &mut [Option<L::State>], results: &mut [ContactResult]) {
+        self.sphere_contacts(pairs, states, results);
+    }
+
+    /// One chunk of sphere–sphere pairs: finds the pairs that touch or hold
+    /// state (forming the state of a new contact), then runs their
+    /// kinematics and the law [`LANES`] at a time.
+    #[inline(always)]
+    fn sphere_contacts(&self, pairs: &[[u32; 2]], states: &mut [Option<L::State>], results: &mut [ContactResult]) {
+        let mut active = ArrayVec::<usize, CONTACT_BATCH>::new();
+        for (slot, ((pair, state), result)) in pairs.iter().zip(states.iter_mut()).zip(results.iter_mut()).enumerate() {
+            let (i, j) = (pair[0] as usize, pair[1] as usize);
+            *result = ContactResult::default();
+            if !self.spheres.alive[i] || !self.spheres.alive[j] {
+                *state = None;
+                continue;
+            }
+            let Some(geometry) = self.sphere_pair_geometry(i, j) else { continue };
+            if state.is_none() {
+                if geometry.overlap_m <= 0.0 {
+                    continue;
+                }
+                let kinematics = self.sphere_pair_motion(geometry, i, j);
+                *state = Some(self.law.new_contact(&self.sphere_pair_info(i, j), &kinematics));
+            }
+            active.push(slot);
+        }
+        let mut ended = ArrayVec::<usize, CONTACT_BATCH>::new();
+        for group in active.chunks(LANES) {
+            self.contact_lanes(pairs, group, states, results);
+            ended.extend(group.iter().copied().filter(|&slot| !results[slot].law.alive));
+        }
+        for slot in ended {
+            states[slot] = None;
+        }
+    }
+
+    /// Motion and radius of spheres `i[l]`, side by side.
+    #[inline(always)]
+    fn spheres_in_lanes(&self, i: [usize; LANES]) -> (BodyMotionOf<Lanes>, Lanes) {
+        let s = &self.spheres;
+        let body = BodyMotionOf {
+            center: V3::from_fn(|l| s.position[i[l]]),
+            velocity: V3::from_fn(|l| s.velocity[i[l]]),
+            angular_velocity: V3::from_fn(|l| s.angular_velocity[i[l]]),
+        };
+        (body, Lanes(lanes_array(|l| s.radius[i[l]])))
+    }
+
+    /// Kinematics and law of the touching pairs in `slots` (up to
+    /// [`LANES`], sorted) side by side; missing lanes repeat the last.
+    #[inline(always)]
+    fn contact_lanes(
+        &self,
+        pairs: &[[u32; 2]],
+        slots: &[usize],
+        states: &mut [Option<L::State>],
+        results: &mut [ContactResult],
+    ) {
+        let ij: [[usize; 2]; LANES] = lanes_array(|l| {
+            let pair = pairs[slots[l.min(slots.len() - 1)]];
+            [pair[0] as usize, pair[1] as usize]
+        });
+        let (body_1, radius_1) = self.spheres_in_lanes(lanes_array(|l| ij[l][0]));
+        let (body_2, radius_2) = self.spheres_in_lanes(lanes_array(|l| ij[l][1]));
+        let kinematics = KinematicsOf::sphere_pair(&body_1, radius_1, &body_2, radius_2);
+        let mut results = disjoint_mut(results, slots);
+        for (l, result) in results.iter_mut().enumerate() {
+            result.point = kinematics.point.lane(l);
+            result.normal = kinematics.normal.lane(l);
+            result.overlap_m = kinematics.overlap_m.lane(l);
+        }
+        let lanes = disjoint_mut(states, slots).into_iter().zip(results).map(|(state, result)| LaneSlot {
+            state: state.as_mut().expect("a touching pair holds state"),
+            output: &mut result.law,
+        });
+        let pairs = lanes_array(|l| self.sphere_pair_info(ij[l][0], ij[l][1]));
+        let mut contacts = ContactLanes { pairs, kinematics, lanes: lanes.collect() };
+        self.law.compute_lanes(&mut contacts, self.settings.dt_s);
     }
 
     fn compute_wall_contacts(&mut self) {

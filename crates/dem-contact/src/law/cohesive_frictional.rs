@@ -32,9 +32,9 @@
 //! when the overlap returns to zero), so the restitution coefficient is
 //! exactly the one the dashpot was set from.
 
-use super::{BreakMode, ContactJob, ContactLaw, LawOutput, PairInfo};
-use crate::geometry::{carry_into_contact_plane, ContactKinematics};
-use crate::lanes::{Lanes, Mask, Real, LANES, V3};
+use super::{BreakMode, ContactLanes, ContactLaw, LawOutput, PairInfo};
+use crate::geometry::{carry_into_contact_plane, ContactKinematics, KinematicsOf};
+use crate::lanes::{lanes_array, Lanes, Mask, Real, LANES, V3};
 use crate::material::{damping_ratio_from_restitution, harmonic_mean};
 use crate::math::Vec3;
 use serde::{Deserialize, Serialize};
@@ -212,47 +212,37 @@ impl ContactLaw for CohesiveFrictional {
     }
 
     fn compute(&self, pair: &PairInfo, kin: &ContactKinematics, state: &mut CohesiveState, dt_s: f64) -> LawOutput {
-        let step = self.advance::<f64>(&StepInputs::gather([pair], [kin], [&*state]), dt_s);
-        step.apply(state, 0)
+        let kinematics = KinematicsOf::<f64> {
+            normal: kin.geometry.normal.into(),
+            overlap_m: kin.geometry.overlap_m,
+            point: kin.geometry.point.into(),
+            relative_velocity: kin.relative_velocity.into(),
+            relative_angular_velocity: kin.relative_angular_velocity.into(),
+            mean_normal_spin: kin.mean_normal_spin,
+        };
+        let step = self.advance::<f64>(&StepInputs::gather([CohesiveLimits::new(pair)], &kinematics, [&*state]), dt_s);
+        let mut output = LawOutput::default();
+        step.apply(state, 0, &mut output);
+        output
     }
 
-    /// [`LANES`] contacts at a time (SIMD), with the bits of [`ContactLaw::compute`].
-    fn compute_batch(&self, jobs: &mut [ContactJob<'_, CohesiveState>], dt_s: f64) {
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2, checked just above.
-            return unsafe { self.compute_batch_avx2(jobs, dt_s) };
-        }
-        self.compute_batch_in_lanes(jobs, dt_s);
-    }
-}
-
-impl CohesiveFrictional {
-    /// [`CohesiveFrictional::compute_batch_in_lanes`] compiled for AVX2 (four
-    /// f64 per instruction instead of SSE2's two). AVX2 does not change a
-    /// result: there is no fused multiply-add unless one is written.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn compute_batch_avx2(&self, jobs: &mut [ContactJob<'_, CohesiveState>], dt_s: f64) {
-        self.compute_batch_in_lanes(jobs, dt_s);
-    }
-
+    /// The lanes at once (SIMD), with the bits of [`ContactLaw::compute`].
     #[inline(always)]
-    fn compute_batch_in_lanes(&self, jobs: &mut [ContactJob<'_, CohesiveState>], dt_s: f64) {
-        let mut groups = jobs.chunks_exact_mut(LANES);
-        for group in &mut groups {
-            let inputs = StepInputs::<Lanes>::gather::<LANES>(
-                std::array::from_fn(|l| &group[l].pair),
-                std::array::from_fn(|l| &group[l].kinematics),
-                std::array::from_fn(|l| &*group[l].state),
-            );
-            let step = self.advance(&inputs, dt_s);
-            for (l, job) in group.iter_mut().enumerate() {
-                job.output = step.apply(job.state, l);
+    fn compute_lanes(&self, contacts: &mut ContactLanes<'_, '_, CohesiveState>, dt_s: f64) {
+        let lanes = &mut contacts.lanes;
+        let real = lanes.len();
+        let inputs = StepInputs::<Lanes>::gather(
+            lanes_array(|l| CohesiveLimits::new(&contacts.pairs[l])),
+            &contacts.kinematics,
+            lanes_array(|l| &*lanes[l.min(real - 1)].state),
+        );
+        let step = self.advance(&inputs, dt_s);
+        // A loop of constant length, unrolled: each lane is read from registers.
+        for l in 0..LANES {
+            if l < real {
+                let lane = &mut lanes[l];
+                step.apply(lane.state, l, lane.output);
             }
-        }
-        for job in groups.into_remainder() {
-            job.output = self.compute(&job.pair, &job.kinematics, job.state, dt_s);
         }
     }
 }
@@ -303,21 +293,17 @@ struct Step<R: Real> {
 }
 
 impl<R: Real> StepInputs<R> {
-    /// Lane `l` holds the contact `(pair[l], kin[l], state[l])` (`N` is 1 for `f64`, [`LANES`] for [`Lanes`]).
+    /// Lane `l` holds the contact of state `state[l]` and limits
+    /// `limits[l]`, moving as `kin` (`N` is 1 for `f64`, [`LANES`] for [`Lanes`]).
     #[inline(always)]
-    fn gather<const N: usize>(
-        pair: [&PairInfo; N],
-        kin: [&ContactKinematics; N],
-        state: [&CohesiveState; N],
-    ) -> Self {
-        let limits = pair.map(CohesiveLimits::new);
+    fn gather<const N: usize>(limits: [CohesiveLimits; N], kin: &KinematicsOf<R>, state: [&CohesiveState; N]) -> Self {
         let stiffness = |l: usize| &state[l].stiffness;
         StepInputs {
-            normal: V3::from_fn(|l| kin[l].geometry.normal),
-            overlap_m: R::from_fn(|l| kin[l].geometry.overlap_m),
-            relative_velocity: V3::from_fn(|l| kin[l].relative_velocity),
-            relative_spin: V3::from_fn(|l| kin[l].relative_angular_velocity),
-            mean_normal_spin: R::from_fn(|l| kin[l].mean_normal_spin),
+            normal: kin.normal,
+            overlap_m: kin.overlap_m,
+            relative_velocity: kin.relative_velocity,
+            relative_spin: kin.relative_angular_velocity,
+            mean_normal_spin: kin.mean_normal_spin,
             kn: R::from_fn(|l| stiffness(l).kn),
             ks: R::from_fn(|l| stiffness(l).ks),
             kr: R::from_fn(|l| stiffness(l).kr),
@@ -341,13 +327,14 @@ impl<R: Real> StepInputs<R> {
 }
 
 impl<R: Real> Step<R> {
-    /// Lane `l`'s output; its state is updated in place (bond status and springs).
+    /// Writes lane `l`'s output to `out` and updates its state (bond status
+    /// and springs), one field at a time (a whole-struct copy would read
+    /// bytes just written one by one, which stalls the CPU).
     #[inline(always)]
-    fn apply(&self, state: &mut CohesiveState, l: usize) -> LawOutput {
-        let (tensile, shear) = (self.broke_tensile.lane(l), self.broke_shear.lane(l));
-        let broke = if tensile {
+    fn apply(&self, state: &mut CohesiveState, l: usize, out: &mut LawOutput) {
+        let broke = if self.broke_tensile.lane(l) {
             Some(BreakMode::Tensile)
-        } else if shear {
+        } else if self.broke_shear.lane(l) {
             Some(BreakMode::Shear)
         } else {
             None
@@ -355,20 +342,23 @@ impl<R: Real> Step<R> {
         if broke.is_some() {
             state.bond = BondStatus::Broken;
         }
-        if !self.alive.lane(l) {
-            return LawOutput::ended(broke);
+        out.broke = broke;
+        let alive = self.alive.lane(l);
+        out.alive = alive;
+        if !alive {
+            out.force_on_1 = Vec3::zeros();
+            out.moment_on_1 = Vec3::zeros();
+            out.normal_force_n = 0.0;
+            out.shear_force_n = 0.0;
+            return;
         }
         state.shear_force = self.springs.shear_force.lane(l);
         state.rolling_moment = self.springs.rolling_moment.lane(l);
         state.twisting_moment = self.springs.twisting_moment.lane(l);
-        LawOutput {
-            force_on_1: self.force_on_1.lane(l),
-            moment_on_1: self.moment_on_1.lane(l),
-            normal_force_n: self.normal_force_n.lane(l),
-            shear_force_n: self.shear_force_n.lane(l),
-            broke,
-            alive: true,
-        }
+        out.force_on_1 = self.force_on_1.lane(l);
+        out.moment_on_1 = self.moment_on_1.lane(l);
+        out.normal_force_n = self.normal_force_n.lane(l);
+        out.shear_force_n = self.shear_force_n.lane(l);
     }
 }
 

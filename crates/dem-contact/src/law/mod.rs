@@ -13,7 +13,9 @@ pub mod parallel_bond;
 pub use cohesive_frictional::{CohesiveFrictional, CohesiveState, CohesiveStiffness};
 pub use parallel_bond::{ParallelBond, ParallelBondParameters, ParallelBondState};
 
-use crate::geometry::ContactKinematics;
+use crate::geometry::{ContactKinematics, KinematicsOf};
+use crate::lanes::{Lanes, LANES};
+use arrayvec::ArrayVec;
 use crate::material::Material;
 use crate::math::Vec3;
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
@@ -87,18 +89,24 @@ impl LawOutput {
     }
 }
 
-/// One contact of a batch handed to [`ContactLaw::compute_batch`]: what
-/// [`ContactLaw::compute`] takes, and a slot for what it returns.
-#[derive(Debug)]
-pub struct ContactJob<'a, S> {
-    /// The two bodies.
-    pub pair: PairInfo<'a>,
-    /// Geometry and relative motion this step.
-    pub kinematics: ContactKinematics,
+/// [`LANES`] contacts side by side, handed to [`ContactLaw::compute_lanes`].
+/// Lanes past `lanes.len()` are padding: their pair and kinematics repeat
+/// the last real lane's, and nothing is written for them.
+pub struct ContactLanes<'a, 's, S> {
+    /// The two bodies of each lane.
+    pub pairs: [PairInfo<'a>; LANES],
+    /// Geometry and relative motion of each lane this step.
+    pub kinematics: KinematicsOf<Lanes>,
+    /// The real lanes: state and output of each.
+    pub lanes: ArrayVec<LaneSlot<'s, S>, LANES>,
+}
+
+/// Where one real lane of [`ContactLanes`] keeps its state and puts its output.
+pub struct LaneSlot<'s, S> {
     /// The contact's state, advanced in place.
-    pub state: &'a mut S,
-    /// Filled by `compute_batch`.
-    pub output: LawOutput,
+    pub state: &'s mut S,
+    /// Filled with what [`ContactLaw::compute`] would return.
+    pub output: &'s mut LawOutput,
 }
 
 /// A contact law with persistent per-contact state.
@@ -130,12 +138,14 @@ pub trait ContactLaw: Send + Sync {
     fn compute(&self, pair: &PairInfo, kinematics: &ContactKinematics, state: &mut Self::State, dt_s: f64)
         -> LawOutput;
 
-    /// [`ContactLaw::compute`] for each job, in any order (the engine calls
-    /// this). A law may override it to treat several contacts at once (SIMD);
-    /// each job must get exactly what `compute` would give it.
-    fn compute_batch(&self, jobs: &mut [ContactJob<'_, Self::State>], dt_s: f64) {
-        for job in jobs {
-            job.output = self.compute(&job.pair, &job.kinematics, job.state, dt_s);
+    /// [`ContactLaw::compute`] for each real lane of `contacts` (the engine
+    /// calls this). A law may override it to treat the lanes at once (SIMD,
+    /// see [`crate::lanes`]); each lane must get exactly what `compute` would
+    /// give it.
+    #[inline(always)]
+    fn compute_lanes(&self, contacts: &mut ContactLanes<'_, '_, Self::State>, dt_s: f64) {
+        for (l, lane) in contacts.lanes.iter_mut().enumerate() {
+            *lane.output = self.compute(&contacts.pairs[l], &contacts.kinematics.lane(l), lane.state, dt_s);
         }
     }
 }
