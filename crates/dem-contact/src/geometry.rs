@@ -1,7 +1,7 @@
 //! Narrow phase: contact geometry of a sphere with a sphere, a plane or the
 //! inside of a vertical cylinder, and the relative motion at the contact.
 
-use crate::lanes::{Real, V3};
+use crate::lanes::{Real, LANES, V3};
 use crate::math::{tangential_part, Vec3};
 
 /// Where and how deep two bodies touch.
@@ -20,12 +20,23 @@ pub struct ContactGeometry {
 #[inline]
 pub fn sphere_sphere(x1: &Vec3, r1: f64, x2: &Vec3, r2: f64) -> Option<ContactGeometry> {
     let d = x2 - x1;
-    let dist = d.norm();
-    if dist.is_nan() || dist <= 0.0 {
-        return None;
-    }
+    let dist = centre_distance(&d)?;
     let (normal, overlap_m, point) = sphere_pair_frame(&V3::from(*x1), r1, r2, &V3::from(d), dist);
     Some(ContactGeometry { normal: normal.into(), overlap_m, point: point.into() })
+}
+
+/// The overlap [`sphere_sphere`] gives, without its normal and contact point
+/// (the cheap test of whether a pair touches).
+#[inline(always)]
+pub fn sphere_sphere_overlap(x1: &Vec3, r1: f64, x2: &Vec3, r2: f64) -> Option<f64> {
+    Some(r1 + r2 - centre_distance(&(x2 - x1))?)
+}
+
+/// |d|, or `None` if it is zero or NaN (no normal).
+#[inline(always)]
+fn centre_distance(d: &Vec3) -> Option<f64> {
+    let dist = d.norm();
+    (!dist.is_nan() && dist > 0.0).then_some(dist)
 }
 
 /// Normal, overlap and contact point of spheres of radii `r1`, `r2` at `x1`
@@ -216,6 +227,19 @@ impl<R: Real> KinematicsOf<R> {
         let (relative_velocity, relative_angular_velocity, mean_normal_spin) =
             relative_motion(&point, &normal, body_1, body_2);
         KinematicsOf { normal, overlap_m, point, relative_velocity, relative_angular_velocity, mean_normal_spin }
+    }
+
+    /// Lane `l` holds `each[l]`.
+    #[inline(always)]
+    pub fn from_lanes(each: [&ContactKinematics; LANES]) -> Self {
+        KinematicsOf {
+            normal: V3::from_fn(|l| each[l].geometry.normal),
+            overlap_m: R::from_fn(|l| each[l].geometry.overlap_m),
+            point: V3::from_fn(|l| each[l].geometry.point),
+            relative_velocity: V3::from_fn(|l| each[l].relative_velocity),
+            relative_angular_velocity: V3::from_fn(|l| each[l].relative_angular_velocity),
+            mean_normal_spin: R::from_fn(|l| each[l].mean_normal_spin),
+        }
     }
 
     /// The kinematics of lane `l`.

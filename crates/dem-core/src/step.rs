@@ -9,18 +9,18 @@ use crate::integrate;
 use crate::spheres::{Motion, NO_CLUMP};
 use crate::timing::lap;
 use crate::world::World;
-use dem_contact::geometry::{sphere_sphere, BodyMotion, ContactGeometry};
+use dem_contact::geometry::{sphere_sphere, sphere_sphere_overlap, BodyMotion, ContactGeometry};
 use arrayvec::ArrayVec;
 use dem_contact::geometry::{BodyMotionOf, KinematicsOf};
 use dem_contact::lanes::{lanes_array, Lanes, Real, LANES, V3};
-use dem_contact::{ContactKinematics, ContactLanes, ContactLaw, LaneSlot, LawOutput, PairInfo, Vec3};
+use dem_contact::{ContactKinematics, ContactLanes, ContactLaw, LaneSlot, PairInfo, Vec3};
 use rayon::prelude::*;
 use std::time::Instant;
 
 /// Candidate pairs per batch of the contact loop (per parallel task).
 const CONTACT_BATCH: usize = 64;
 
-/// True when the CPU runs AVX2 instructions (checked once, then cached by std).
+/// True when the CPU runs AVX2 instructions (std caches the answer).
 #[inline]
 fn has_avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
@@ -224,28 +224,32 @@ impl<L: ContactLaw> World<L> {
             let avx2 = has_avx2();
             let chunks = pairs.pairs.par_chunks(CONTACT_BATCH);
             let chunks = chunks.zip(pairs.states.par_chunks_mut(CONTACT_BATCH));
-            chunks.zip(pairs.results.par_chunks_mut(CONTACT_BATCH)).for_each(
-                |((pairs, states), results)| {
-                    #[cfg(target_arch = "x86_64")]
-                    if avx2 {
-                        // SAFETY: the CPU has AVX2 (`has_avx2`).
-                        unsafe { this.sphere_contacts_avx2(pairs, states, results) };
-                        return;
-                    }
-                    this.sphere_contacts(pairs, states, results);
-                },
-            );
+            chunks.zip(pairs.results.par_chunks_mut(CONTACT_BATCH)).for_each(|((pairs, states), results)| {
+                #[cfg(target_arch = "x86_64")]
+                if avx2 {
+                    // SAFETY: the CPU has AVX2 (`has_avx2`).
+                    return unsafe { this.sphere_contacts_avx2(pairs, states, results) };
+                }
+                this.sphere_contacts(pairs, states, results);
+            });
         }
         self.sphere_pairs = pairs;
     }
 
-    /// [`World::sphere_contacts`] compiled for AVX2 (four f64 per
-    /// instruction). The results are the same bits: AVX2 adds no fused
-    /// multiply-add that is not written.
+    /// The chunk functions compiled for AVX2 (four f64 per instruction
+    /// instead of SSE2's two). The results are the same bits: AVX2 brings no
+    /// fused multiply-add that the code does not write.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     fn sphere_contacts_avx2(&self, pairs: &[[u32; 2]], states: &mut [Option<L::State>], results: &mut [ContactResult]) {
         self.sphere_contacts(pairs, states, results);
+    }
+
+    /// See [`World::sphere_contacts_avx2`].
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn wall_contacts_avx2(&self, pairs: &[[u32; 2]], states: &mut [Option<L::State>], results: &mut [ContactResult]) {
+        self.wall_contacts(pairs, states, results);
     }
 
     /// One chunk of sphere–sphere pairs: finds the pairs that touch or hold
@@ -261,12 +265,15 @@ impl<L: ContactLaw> World<L> {
                 *state = None;
                 continue;
             }
-            let Some(geometry) = self.sphere_pair_geometry(i, j) else { continue };
+            let s = &self.spheres;
+            let Some(overlap) = sphere_sphere_overlap(&s.position[i], s.radius[i], &s.position[j], s.radius[j]) else {
+                continue;
+            };
             if state.is_none() {
-                if geometry.overlap_m <= 0.0 {
+                if overlap <= 0.0 {
                     continue;
                 }
-                let kinematics = self.sphere_pair_motion(geometry, i, j);
+                let kinematics = self.sphere_pair_kinematics(i, j).expect("the centres differ");
                 *state = Some(self.law.new_contact(&self.sphere_pair_info(i, j), &kinematics));
             }
             active.push(slot);
@@ -316,59 +323,101 @@ impl<L: ContactLaw> World<L> {
             result.normal = kinematics.normal.lane(l);
             result.overlap_m = kinematics.overlap_m.lane(l);
         }
-        let lanes = disjoint_mut(states, slots).into_iter().zip(results).map(|(state, result)| LaneSlot {
-            state: state.as_mut().expect("a touching pair holds state"),
-            output: &mut result.law,
-        });
+        let mut lanes = ArrayVec::new();
+        for (state, result) in disjoint_mut(states, slots).into_iter().zip(results) {
+            let state = state.as_mut().expect("a touching pair holds state");
+            lanes.push(LaneSlot { state, output: &mut result.law });
+        }
         let pairs = lanes_array(|l| self.sphere_pair_info(ij[l][0], ij[l][1]));
-        let mut contacts = ContactLanes { pairs, kinematics, lanes: lanes.collect() };
+        let mut contacts = ContactLanes { pairs, kinematics, lanes };
         self.law.compute_lanes(&mut contacts, self.settings.dt_s);
     }
 
+    /// Every sphere–wall pair, in chunks as for spheres: the geometry one
+    /// pair at a time, the law [`LANES`] at a time.
     fn compute_wall_contacts(&mut self) {
-        let dt = self.settings.dt_s;
         let mut pairs = std::mem::take(&mut self.wall_pairs);
         {
             let this = &*self;
-            pairs.pairs.par_iter().zip(pairs.states.par_iter_mut()).zip(pairs.results.par_iter_mut()).for_each(
-                |((pair, state), result)| {
-                    let (i, w) = (pair[0] as usize, pair[1] as usize);
-                    *result = ContactResult::default();
-                    let wall = &this.walls[w];
-                    if !this.spheres.alive[i] || !wall.active {
-                        *state = None;
-                        return;
-                    }
-                    let s = &this.spheres;
-                    let Some(geometry) = wall.shape.contact(&s.position[i], s.radius[i]) else {
-                        *state = None;
-                        return;
-                    };
-                    if state.is_none() && geometry.overlap_m <= 0.0 {
-                        return;
-                    }
-                    let wall_motion =
-                        BodyMotion { center: geometry.point, velocity: wall.velocity, angular_velocity: Vec3::zeros() };
-                    let kin = ContactKinematics::new(geometry, &this.body_motion(i), &wall_motion);
-                    let info = PairInfo {
-                        material_1: &this.materials[s.material[i] as usize],
-                        material_2: &this.materials[wall.material as usize],
-                        radius_1_m: s.radius[i],
-                        radius_2_m: s.radius[i],
-                        reduced_mass_kg: s.body_mass[i],
-                        with_wall: true,
-                    };
-                    let law = &this.law;
-                    let st = state.get_or_insert_with(|| law.new_contact(&info, &kin));
-                    let out = law.compute(&info, &kin, st, dt);
-                    if !out.alive {
-                        *state = None;
-                    }
-                    *result = contact_result(out, &geometry);
-                },
-            );
+            let avx2 = has_avx2();
+            let chunks = pairs.pairs.par_chunks(CONTACT_BATCH);
+            let chunks = chunks.zip(pairs.states.par_chunks_mut(CONTACT_BATCH));
+            chunks.zip(pairs.results.par_chunks_mut(CONTACT_BATCH)).for_each(|((pairs, states), results)| {
+                #[cfg(target_arch = "x86_64")]
+                if avx2 {
+                    // SAFETY: the CPU has AVX2 (`has_avx2`).
+                    return unsafe { this.wall_contacts_avx2(pairs, states, results) };
+                }
+                this.wall_contacts(pairs, states, results);
+            });
         }
         self.wall_pairs = pairs;
+    }
+
+    /// One chunk of sphere–wall pairs.
+    #[inline(always)]
+    fn wall_contacts(&self, pairs: &[[u32; 2]], states: &mut [Option<L::State>], results: &mut [ContactResult]) {
+        let mut active = ArrayVec::<(usize, ContactKinematics), CONTACT_BATCH>::new();
+        for (slot, ((pair, state), result)) in pairs.iter().zip(states.iter_mut()).zip(results.iter_mut()).enumerate() {
+            let (i, w) = (pair[0] as usize, pair[1] as usize);
+            *result = ContactResult::default();
+            let wall = &self.walls[w];
+            if !self.spheres.alive[i] || !wall.active {
+                *state = None;
+                continue;
+            }
+            let s = &self.spheres;
+            let Some(geometry) = wall.shape.contact(&s.position[i], s.radius[i]) else {
+                *state = None;
+                continue;
+            };
+            if state.is_none() && geometry.overlap_m <= 0.0 {
+                continue;
+            }
+            let wall_motion =
+                BodyMotion { center: geometry.point, velocity: wall.velocity, angular_velocity: Vec3::zeros() };
+            let kinematics = ContactKinematics::new(geometry, &self.body_motion(i), &wall_motion);
+            if state.is_none() {
+                *state = Some(self.law.new_contact(&self.wall_pair_info(i, w), &kinematics));
+            }
+            active.push((slot, kinematics));
+        }
+        let mut ended = ArrayVec::<usize, CONTACT_BATCH>::new();
+        for group in active.chunks(LANES) {
+            let slots: ArrayVec<usize, LANES> = group.iter().map(|(slot, _)| *slot).collect();
+            let kinematics = KinematicsOf::from_lanes(lanes_array(|l| &group[l.min(group.len() - 1)].1));
+            let mut picked = disjoint_mut(results, &slots);
+            for (result, (_, kin)) in picked.iter_mut().zip(group) {
+                let g = &kin.geometry;
+                (result.point, result.normal, result.overlap_m) = (g.point, g.normal, g.overlap_m);
+            }
+            let mut lanes = ArrayVec::new();
+            for (state, result) in disjoint_mut(states, &slots).into_iter().zip(picked) {
+                let state = state.as_mut().expect("a touching pair holds state");
+                lanes.push(LaneSlot { state, output: &mut result.law });
+            }
+            let pair = |l: usize| pairs[slots[l.min(slots.len() - 1)]];
+            let pairs = lanes_array(|l| self.wall_pair_info(pair(l)[0] as usize, pair(l)[1] as usize));
+            self.law.compute_lanes(&mut ContactLanes { pairs, kinematics, lanes }, self.settings.dt_s);
+            ended.extend(slots.into_iter().filter(|&slot| !results[slot].law.alive));
+        }
+        for slot in ended {
+            states[slot] = None;
+        }
+    }
+
+    /// The pair description the law needs for sphere `i` against wall `w`.
+    #[inline(always)]
+    fn wall_pair_info(&self, i: usize, w: usize) -> PairInfo<'_> {
+        let s = &self.spheres;
+        PairInfo {
+            material_1: &self.materials[s.material[i] as usize],
+            material_2: &self.materials[self.walls[w].material as usize],
+            radius_1_m: s.radius[i],
+            radius_2_m: s.radius[i],
+            reduced_mass_kg: s.body_mass[i],
+            with_wall: true,
+        }
     }
 
     /// Contact forces and torques on every sphere, every clump and every wall.
@@ -451,10 +500,4 @@ impl<L: ContactLaw> World<L> {
             }
         }
     }
-}
-
-/// World-frame result of a law's output.
-#[inline]
-fn contact_result(out: LawOutput, g: &ContactGeometry) -> ContactResult {
-    ContactResult { law: out, point: g.point, normal: g.normal, overlap_m: g.overlap_m }
 }
