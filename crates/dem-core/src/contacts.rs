@@ -35,11 +35,6 @@ impl ContactResult {
         (self.point - x1).cross(&self.law.force_on_1) + self.law.moment_on_1
     }
 
-    /// Torque on the sphere centred at `x2` (body 2), about its centre, N·m.
-    #[inline]
-    pub fn torque_on_2(&self, x2: &Vec3) -> Vec3 {
-        (self.point - x2).cross(&(-self.law.force_on_1)) - self.law.moment_on_1
-    }
 }
 
 /// Candidate pairs with their contact states, sorted by (first, second).

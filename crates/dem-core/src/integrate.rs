@@ -12,6 +12,7 @@
 
 use crate::clump::advance_rigid_rotation;
 use crate::spheres::{Motion, NO_CLUMP};
+use crate::step::{has_avx2, SPHERE_BATCH};
 use crate::world::World;
 use dem_contact::{ContactLaw, Vec3};
 use rayon::prelude::*;
@@ -43,29 +44,78 @@ fn damped_acceleration(force: &Vec3, mass: f64, velocity: &Vec3, gravity: &Vec3,
     Vec3::from_fn(|k, _| a[k] * (1.0 - damping * sign(a[k] * v_now[k])))
 }
 
+/// What moving the spheres by one step reads.
+struct SphereStep<'a> {
+    force: &'a [Vec3],
+    torque: &'a [Vec3],
+    mass: &'a [f64],
+    inertia: &'a [f64],
+    motion: &'a [Motion],
+    clump: &'a [u32],
+    alive: &'a [bool],
+    gravity: Vec3,
+    damping: f64,
+    dt: f64,
+}
+
+impl SphereStep<'_> {
+    /// [`SphereStep::advance`] compiled for AVX2, with the same bits (no
+    /// fused multiply-add is written, so none is used).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn advance_avx2(&self, first: usize, x: &mut [Vec3], v: &mut [Vec3], w: &mut [Vec3]) {
+        self.advance(first, x, v, w);
+    }
+
+    /// Moves spheres `first..` (positions `x`, velocities `v`, angular velocities `w`).
+    #[inline(always)]
+    fn advance(&self, first: usize, x: &mut [Vec3], v: &mut [Vec3], w: &mut [Vec3]) {
+        let (dt, damping) = (self.dt, self.damping);
+        for (n, ((x, v), w)) in x.iter_mut().zip(v.iter_mut()).zip(w.iter_mut()).enumerate() {
+            let i = first + n;
+            if !self.alive[i] || self.clump[i] != NO_CLUMP {
+                continue;
+            }
+            if self.motion[i] == Motion::Free {
+                *v += damped_acceleration(&self.force[i], self.mass[i], v, &self.gravity, damping, dt) * dt;
+                *w += damped_acceleration(&self.torque[i], self.inertia[i], w, &Vec3::zeros(), damping, dt) * dt;
+            }
+            *x += *v * dt;
+        }
+    }
+}
+
 /// Moves every body by one step under the forces of [`World::step`].
 pub(crate) fn advance_bodies<L: ContactLaw>(world: &mut World<L>) {
     let dt = world.settings.dt_s;
     let g = world.settings.gravity;
     let damping = world.settings.damping;
     let s = &mut world.spheres;
-    let (force, torque, mass, inertia) = (&s.force, &s.torque, &s.mass, &s.inertia);
-    let (motion, clump, alive) = (&s.motion, &s.clump, &s.alive);
-    s.position
-        .par_iter_mut()
-        .zip(s.velocity.par_iter_mut())
-        .zip(s.angular_velocity.par_iter_mut())
-        .enumerate()
-        .for_each(|(i, ((x, v), w))| {
-            if !alive[i] || clump[i] != NO_CLUMP {
-                return;
+    let step = SphereStep {
+        force: &s.force,
+        torque: &s.torque,
+        mass: &s.mass,
+        inertia: &s.inertia,
+        motion: &s.motion,
+        clump: &s.clump,
+        alive: &s.alive,
+        gravity: g,
+        damping,
+        dt,
+    };
+    let avx2 = has_avx2();
+    let positions = s.position.par_chunks_mut(SPHERE_BATCH);
+    let velocities = s.velocity.par_chunks_mut(SPHERE_BATCH);
+    positions.zip(velocities).zip(s.angular_velocity.par_chunks_mut(SPHERE_BATCH)).enumerate().for_each(
+        |(c, ((x, v), w))| {
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                // SAFETY: the CPU has AVX2 (`has_avx2`).
+                return unsafe { step.advance_avx2(c * SPHERE_BATCH, x, v, w) };
             }
-            if motion[i] == Motion::Free {
-                *v += damped_acceleration(&force[i], mass[i], v, &g, damping, dt) * dt;
-                *w += damped_acceleration(&torque[i], inertia[i], w, &Vec3::zeros(), damping, dt) * dt;
-            }
-            *x += *v * dt;
-        });
+            step.advance(c * SPHERE_BATCH, x, v, w);
+        },
+    );
 
     world.clumps.par_iter_mut().filter(|c| c.alive).for_each(|c| {
         c.velocity += damped_acceleration(&c.force, c.mass_kg, &c.velocity, &g, damping, dt) * dt;

@@ -20,9 +20,50 @@ use std::time::Instant;
 /// Candidate pairs per batch of the contact loop (per parallel task).
 const CONTACT_BATCH: usize = 64;
 
+/// Spheres per parallel task in the force sums and the integration.
+pub(crate) const SPHERE_BATCH: usize = 256;
+
+/// What the sum of contact forces on each sphere reads.
+struct ContactSums<'a> {
+    results: &'a [ContactResult],
+    adjacency: &'a Adjacency,
+    position: &'a [Vec3],
+}
+
+impl ContactSums<'_> {
+    /// [`ContactSums::sum`] compiled for AVX2 (see [`World::sphere_contacts_avx2`]).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn sum_avx2(&self, first_sphere: usize, forces: &mut [Vec3], torques: &mut [Vec3]) {
+        self.sum(first_sphere, forces, torques);
+    }
+
+    /// Force and torque on spheres `first_sphere..` from their sphere contacts.
+    #[inline(always)]
+    fn sum(&self, first_sphere: usize, forces: &mut [Vec3], torques: &mut [Vec3]) {
+        for (n, (f, t)) in forces.iter_mut().zip(torques.iter_mut()).enumerate() {
+            let i = first_sphere + n;
+            let mut force = Vec3::zeros();
+            let mut torque = Vec3::zeros();
+            for &(k, first) in self.adjacency.of(i) {
+                // Body 2 gets the opposite force and couple; a sign, not a
+                // branch (which way a pair points is random), with the
+                // same bits: x·(−1) = −x and a + (−b) = a − b exactly.
+                let sign = if first { 1.0 } else { -1.0 };
+                let r = &self.results[k as usize];
+                let f = r.law.force_on_1 * sign;
+                force += f;
+                torque += (r.point - self.position[i]).cross(&f) + r.law.moment_on_1 * sign;
+            }
+            *f = force;
+            *t = torque;
+        }
+    }
+}
+
 /// True when the CPU runs AVX2 instructions (std caches the answer).
 #[inline]
-fn has_avx2() -> bool {
+pub(crate) fn has_avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
     return std::is_x86_feature_detected!("avx2");
     #[cfg(not(target_arch = "x86_64"))]
@@ -422,27 +463,21 @@ impl<L: ContactLaw> World<L> {
 
     /// Contact forces and torques on every sphere, every clump and every wall.
     fn sum_forces(&mut self) {
-        let results = &self.sphere_pairs.results;
-        let adjacency = &self.adjacency;
-        let position = &self.spheres.position;
-        self.spheres.force.par_iter_mut().zip(self.spheres.torque.par_iter_mut()).enumerate().for_each(
-            |(i, (f, t))| {
-                let mut force = Vec3::zeros();
-                let mut torque = Vec3::zeros();
-                for &(k, first) in adjacency.of(i) {
-                    let r = &results[k as usize];
-                    if first {
-                        force += r.law.force_on_1;
-                        torque += r.torque_on_1(&position[i]);
-                    } else {
-                        force -= r.law.force_on_1;
-                        torque += r.torque_on_2(&position[i]);
-                    }
-                }
-                *f = force;
-                *t = torque;
-            },
-        );
+        let avx2 = has_avx2();
+        let sums = ContactSums {
+            results: &self.sphere_pairs.results,
+            adjacency: &self.adjacency,
+            position: &self.spheres.position,
+        };
+        let forces = self.spheres.force.par_chunks_mut(SPHERE_BATCH);
+        forces.zip(self.spheres.torque.par_chunks_mut(SPHERE_BATCH)).enumerate().for_each(|(c, (f, t))| {
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                // SAFETY: the CPU has AVX2 (`has_avx2`).
+                return unsafe { sums.sum_avx2(c * SPHERE_BATCH, f, t) };
+            }
+            sums.sum(c * SPHERE_BATCH, f, t);
+        });
         for w in &mut self.walls {
             w.force = Vec3::zeros();
         }
