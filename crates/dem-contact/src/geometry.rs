@@ -184,7 +184,11 @@ pub struct BodyMotionOf<R: Real> {
 impl From<&BodyMotion> for BodyMotionOf<f64> {
     #[inline(always)]
     fn from(b: &BodyMotion) -> Self {
-        BodyMotionOf { center: b.center.into(), velocity: b.velocity.into(), angular_velocity: b.angular_velocity.into() }
+        BodyMotionOf {
+            center: b.center.into(),
+            velocity: b.velocity.into(),
+            angular_velocity: b.angular_velocity.into(),
+        }
     }
 }
 

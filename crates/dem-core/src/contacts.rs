@@ -34,7 +34,6 @@ impl ContactResult {
     pub fn torque_on_1(&self, x1: &Vec3) -> Vec3 {
         (self.point - x1).cross(&self.law.force_on_1) + self.law.moment_on_1
     }
-
 }
 
 /// Candidate pairs with their contact states, sorted by (first, second).

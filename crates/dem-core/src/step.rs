@@ -9,8 +9,8 @@ use crate::integrate;
 use crate::spheres::{Motion, NO_CLUMP};
 use crate::timing::lap;
 use crate::world::World;
-use dem_contact::geometry::{sphere_sphere, sphere_sphere_overlap, BodyMotion, ContactGeometry};
 use arrayvec::ArrayVec;
+use dem_contact::geometry::{sphere_sphere, sphere_sphere_overlap, BodyMotion, ContactGeometry};
 use dem_contact::geometry::{BodyMotionOf, KinematicsOf};
 use dem_contact::lanes::{lanes_array, Lanes, Real, LANES, V3};
 use dem_contact::{ContactKinematics, ContactLanes, ContactLaw, LaneSlot, PairInfo, Vec3};
@@ -301,17 +301,20 @@ impl<L: ContactLaw> World<L> {
         let mut active = ArrayVec::<usize, CONTACT_BATCH>::new();
         for (slot, ((pair, state), result)) in pairs.iter().zip(states.iter_mut()).zip(results.iter_mut()).enumerate() {
             let (i, j) = (pair[0] as usize, pair[1] as usize);
-            *result = ContactResult::default();
+            // The lanes write every field of an active pair's result.
             if !self.spheres.alive[i] || !self.spheres.alive[j] {
                 *state = None;
+                *result = ContactResult::default();
                 continue;
             }
             let s = &self.spheres;
             let Some(overlap) = sphere_sphere_overlap(&s.position[i], s.radius[i], &s.position[j], s.radius[j]) else {
+                *result = ContactResult::default();
                 continue;
             };
             if state.is_none() {
                 if overlap <= 0.0 {
+                    *result = ContactResult::default();
                     continue;
                 }
                 let kinematics = self.sphere_pair_kinematics(i, j).expect("the centres differ");

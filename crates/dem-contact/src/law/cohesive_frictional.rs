@@ -381,17 +381,14 @@ impl CohesiveFrictional {
         let broke_tensile = intact & (-bonded_normal_force).gt(c.normal_adhesion_n);
         let bonded = intact & !broke_tensile;
         // Without a bond the spring never pulls (the dashpot alone may).
-        let normal_force = R::select(
-            bonded,
-            bonded_normal_force,
-            c.kn * (overlap - c.rest_overlap_m).max(zero) + viscous_normal,
-        );
+        let normal_force =
+            R::select(bonded, bonded_normal_force, c.kn * (overlap - c.rest_overlap_m).max(zero) + viscous_normal);
 
         // Shear force: carried into the new contact plane, then incremented.
         let spin_angle = c.mean_normal_spin * dt;
         let tangential_velocity = c.relative_velocity.tangential_part(&n);
-        let shear = carry_into_contact_plane(&c.springs.shear_force, &n, spin_angle)
-            - tangential_velocity.scale(c.ks * dt);
+        let shear =
+            carry_into_contact_plane(&c.springs.shear_force, &n, spin_angle) - tangential_velocity.scale(c.ks * dt);
         let tan_phi = if self.friction { c.tan_friction } else { zero };
         let friction_limit = normal_force.max(zero) * tan_phi;
         let bond_limit = (c.shear_adhesion_n + normal_force * tan_phi).max(zero);
@@ -416,7 +413,8 @@ impl CohesiveFrictional {
             let rolls = c.kr.gt(zero);
             let rolling_rate = c.relative_spin.tangential_part(&n);
             let rolling = carry_into_contact_plane(&rolling_moment, &n, spin_angle) - rolling_rate.scale(c.kr * dt);
-            rolling_moment = V3::select(rolls, &rolling.capped(c.rolling_limit_m * normal_force.abs()), &rolling_moment);
+            rolling_moment =
+                V3::select(rolls, &rolling.capped(c.rolling_limit_m * normal_force.abs()), &rolling_moment);
             moment = V3::select(rolls, &(moment + rolling_moment), &moment);
         }
         let mut twisting_moment = c.springs.twisting_moment;
@@ -438,12 +436,134 @@ impl CohesiveFrictional {
             alive: !(separated & !bonded),
             broke_tensile,
             broke_shear,
-            springs: Springs {
-                shear_force: shear,
-                rolling_moment,
-                twisting_moment,
-                intact: bonded & !broke_shear,
-            },
+            springs: Springs { shear_force: shear, rolling_moment, twisting_moment, intact: bonded & !broke_shear },
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{BodyMotion, BodyMotionOf};
+    use crate::law::LaneSlot;
+    use crate::material::Material;
+    use arrayvec::ArrayVec;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// A contact of two spheres with random motion, springs and bond.
+    fn random_contact(rng: &mut ChaCha8Rng) -> (BodyMotion, f64, BodyMotion, f64, CohesiveState) {
+        let mut v = |scale: f64| {
+            Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)) * scale
+        };
+        let (r1, r2) = (1e-3, 0.7e-3);
+        let direction = v(1.0).normalize();
+        let gap = v(1e-5).x; // overlap of up to ±10 µm
+        let body_1 = BodyMotion { center: v(1e-2), velocity: v(1e-2), angular_velocity: v(10.0) };
+        let body_2 = BodyMotion {
+            center: body_1.center + direction * (r1 + r2 + gap),
+            velocity: v(1e-2),
+            angular_velocity: v(10.0),
+        };
+        let mut state_rng = |k: u32| rng.random_range(0..k);
+        let bond = [BondStatus::Unbonded, BondStatus::Intact, BondStatus::Broken][state_rng(3) as usize];
+        let scale = [0.0, 1e-4, 1e-2][state_rng(3) as usize];
+        let mut w = |s: f64| {
+            Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)) * s
+        };
+        let shear_force = w(scale);
+        let rolling_moment = w(scale * 1e-3);
+        let twisting_moment = w(scale * 1e-3).x;
+        let rest_overlap_m = if bond == BondStatus::Intact { w(5e-6).x } else { 0.0 };
+        let placeholder = CohesiveStiffness {
+            kn: 0.0,
+            ks: 0.0,
+            kr: 0.0,
+            ktw: 0.0,
+            normal_damping_n_s_m: 0.0,
+            shear_damping_n_s_m: 0.0,
+        };
+        let state = CohesiveState {
+            stiffness: placeholder,
+            shear_force,
+            rolling_moment,
+            twisting_moment,
+            rest_overlap_m,
+            bond,
+        };
+        (body_1, r1, body_2, r2, state)
+    }
+
+    #[test]
+    fn lanes_give_the_bits_of_compute() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut material = Material::frictional("cemented", 2500.0, 2.16e6, 0.3, 0.5);
+        material.rolling_friction = 0.05;
+        material.rolling_stiffness = 2.0;
+        material.twisting_friction = 0.05;
+        material.twisting_stiffness = 2.0;
+        material.normal_cohesion_pa = 2e4;
+        material.shear_cohesion_pa = 2e4;
+        material.restitution = Some(0.5);
+        let pair = PairInfo {
+            material_1: &material,
+            material_2: &material,
+            radius_1_m: 1e-3,
+            radius_2_m: 0.7e-3,
+            reduced_mass_kg: 5e-6,
+            with_wall: false,
+        };
+        let dt = 1e-5;
+        let mut seen = std::collections::BTreeSet::new();
+        for law in [
+            CohesiveFrictional::default(),
+            CohesiveFrictional { viscous: false, twisting: false, ..Default::default() },
+        ] {
+            for _ in 0..2000 {
+                let real = rng.random_range(1..=LANES);
+                let contacts: Vec<_> = (0..real).map(|_| random_contact(&mut rng)).collect();
+                let mut states: Vec<CohesiveState> = contacts
+                    .iter()
+                    .map(|(_, _, _, _, s)| CohesiveState { stiffness: CohesiveStiffness::new(&pair), ..s.clone() })
+                    .collect();
+                // One at a time.
+                let mut scalar_states = states.clone();
+                let scalar: Vec<LawOutput> = contacts
+                    .iter()
+                    .zip(&mut scalar_states)
+                    .map(|((b1, r1, b2, r2, _), state)| {
+                        let g = crate::geometry::sphere_sphere(&b1.center, *r1, &b2.center, *r2).unwrap();
+                        law.compute(&pair, &ContactKinematics::new(g, b1, b2), state, dt)
+                    })
+                    .collect();
+                // Side by side (padding repeats the last contact).
+                let last = |l: usize| &contacts[l.min(real - 1)];
+                let body =
+                    |side: usize| BodyMotionOf::<Lanes>::from_fn(|l| if side == 0 { last(l).0 } else { last(l).2 });
+                let kinematics = KinematicsOf::sphere_pair(
+                    &body(0),
+                    Lanes::from_fn(|l| last(l).1),
+                    &body(1),
+                    Lanes::from_fn(|l| last(l).3),
+                );
+                let mut outputs = vec![LawOutput::default(); real];
+                let lanes: ArrayVec<_, LANES> =
+                    states.iter_mut().zip(&mut outputs).map(|(state, output)| LaneSlot { state, output }).collect();
+                law.compute_lanes(&mut ContactLanes { pairs: [pair; LANES], kinematics, lanes }, dt);
+                assert_eq!(format!("{outputs:?}"), format!("{scalar:?}"));
+                assert_eq!(format!("{states:?}"), format!("{scalar_states:?}"));
+                for out in &scalar {
+                    seen.insert(match (out.alive, out.broke) {
+                        (_, Some(BreakMode::Tensile)) => "tensile break",
+                        (_, Some(BreakMode::Shear)) => "shear break",
+                        (false, None) => "ended",
+                        (true, None) if out.shear_force_n > 0.0 => "loaded",
+                        (true, None) => "unloaded",
+                    });
+                }
+            }
+        }
+        // The random contacts reach every branch of the law.
+        assert_eq!(seen.len(), 5, "outcomes seen: {seen:?}");
     }
 }

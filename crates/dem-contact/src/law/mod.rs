@@ -15,9 +15,9 @@ pub use parallel_bond::{ParallelBond, ParallelBondParameters, ParallelBondState}
 
 use crate::geometry::{ContactKinematics, KinematicsOf};
 use crate::lanes::{Lanes, LANES};
-use arrayvec::ArrayVec;
 use crate::material::Material;
 use crate::math::Vec3;
+use arrayvec::ArrayVec;
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 
 /// The two bodies of a contact, as the law needs them.
