@@ -9,8 +9,13 @@ prints a Markdown table: time per particle-step, its ratio to the 1e4 bed,
 contacts per sphere, peak resident memory per sphere, and the speed-up of 2
 threads. Writes every JSON line to bench/results/scaling_<stamp>.json.
 
-    python3 bench/scaling.py            # the whole series (about 10 minutes)
+    python3 bench/scaling.py            # the whole series (about 30 minutes)
     python3 bench/scaling.py --no-1e6   # without the million-sphere bed
+    python3 bench/scaling.py --only-1e6 --copies-max-steps 6000
+
+The wide beds are copies of the saved 1e4 bed, settled again as one bed on 2
+threads (until the unbalanced-force ratio is below 0.01, or for at most
+--copies-max-steps steps), saved, and timed from the saved file.
 """
 import argparse
 import datetime
@@ -33,6 +38,9 @@ def bench(*args):
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--no-1e6", action="store_true", help="skip the 1e6-sphere bed")
+    parser.add_argument("--only-1e6", action="store_true", help="only the 1e6-sphere bed (needs the saved 1e4 bed)")
+    parser.add_argument("--copies-max-steps", type=int, default=100000,
+                        help="at most this many steps to settle the copies again (default 100000)")
     parser.add_argument("--steps", type=int, default=500, help="timed steps at 1e4 spheres (scaled with N)")
     opts = parser.parse_args()
     if not os.path.exists(DEM):
@@ -42,19 +50,23 @@ def main():
     tile = os.path.join(work, "scaling_bed_10000.csv")
 
     runs = []
-    runs.append(bench("--particles", 1000, "--steps", 5 * opts.steps))
-    runs.append(bench("--particles", 10000, "--steps", opts.steps, "--bed-out", tile))
+    if not opts.only_1e6:
+        runs.append(bench("--particles", 1000, "--steps", 5 * opts.steps))
+        runs.append(bench("--particles", 10000, "--steps", opts.steps, "--bed-out", tile))
     for threads in (1, 2):
         runs.append(bench("--particles", 10000, "--steps", opts.steps, "--bed", tile, "--threads", threads))
-    sizes = [(90000, 3)] + ([] if opts.no_1e6 else [(1000000, 10)])
+    sizes = ([] if opts.only_1e6 else [(90000, 3)]) + ([] if opts.no_1e6 else [(1000000, 10)])
     for n, copies in sizes:
         steps = max(20, opts.steps * 10000 // n)
         bed = os.path.join(work, f"scaling_bed_{n}.csv")
-        common = ["--particles", n, "--replicate", copies, "--warmup-steps", 200, "--steps", steps]
-        # Settled once (on 2 threads, the copies are settled again as one bed), then timed from the file.
-        two = bench(*common, "--threads", 2, "--bed-out", bed)
-        runs.append(bench(*common, "--threads", 1, "--bed", bed))
-        runs.append(two)
+        # The copies of the 1e4 bed settled again as one (on 2 threads), saved, then timed from the file.
+        settled = bench("--particles", n, "--replicate", copies, "--copy-bed", tile, "--threads", 2, "--steps", 1,
+                        "--settle-max-steps", opts.copies_max_steps, "--bed-out", bed)
+        for threads in (1, 2):
+            run = bench("--particles", n, "--replicate", copies, "--bed", bed, "--threads", threads, "--steps", steps)
+            run["copies_settle_steps"] = settled["settle_steps"]
+            run["copies_settle_unbalanced_force"] = settled["settle_unbalanced_force"]
+            runs.append(run)
 
     stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
     with open(os.path.join(work, f"scaling_{stamp}.json"), "w") as f:

@@ -49,14 +49,14 @@ fn times_a_settled_bed_and_reports_every_field() {
     }
     assert_eq!(two["threads"], 2);
 
-    // The same bed as the tile of a 2 × 2 bed, settled again as one.
-    let wide = report(&["--particles", "1200", "--replicate", "2", "--steps", "20", "--bed", bed]);
+    // The same bed copied 2 × 2 and settled again as one.
+    let wide = report(&["--particles", "1200", "--replicate", "2", "--steps", "20", "--copy-bed", bed]);
     assert_eq!(wide["particles"], 1200);
     assert!(number(&wide, "settle_steps") > 0.0, "the copies settle again: {wide}");
     assert!(number(&wide, "contacts") > 1200.0, "the copies rest on their contacts: {wide}");
-    let o = dem(&["--particles", "1000", "--replicate", "2", "--bed", bed]);
+    let o = dem(&["--particles", "1000", "--replicate", "2", "--copy-bed", bed]);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && err.contains("300 spheres") && err.contains("= 250"), "{err}");
+    assert!(!o.status.success() && err.contains("300 spheres, expected 250"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
 

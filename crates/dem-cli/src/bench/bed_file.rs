@@ -64,7 +64,10 @@ fn parse(text: &str, expected: usize, size_m: [f64; 3]) -> Result<Vec<Vec3>, Str
         positions.push(x);
     }
     if positions.len() != expected {
-        return Err(format!("{} spheres, but --particles (over --replicate squared) = {expected}", positions.len()));
+        return Err(format!(
+            "{} spheres, expected {expected} (--particles, over --replicate squared for --copy-bed)",
+            positions.len()
+        ));
     }
     Ok(positions)
 }
@@ -77,9 +80,7 @@ mod tests {
     fn reads_what_it_accepts_and_names_what_it_rejects() {
         let ok = "x_m,y_m,z_m,radius_m\n0.01,0.01,0.001,0.001\n0.02,0.01,0.001,0.001\n";
         assert_eq!(parse(ok, 2, [0.05, 0.05, 0.1]).unwrap()[1], Vec3::new(0.02, 0.01, 0.001));
-        assert!(parse(ok, 3, [0.05, 0.05, 0.1])
-            .unwrap_err()
-            .contains("2 spheres, but --particles (over --replicate squared) = 3"));
+        assert!(parse(ok, 3, [0.05, 0.05, 0.1]).unwrap_err().contains("2 spheres, expected 3"));
         let bad = "x_m,y_m,z_m,radius_m\n0.01,abc,0.001,0.001\n";
         assert_eq!(parse(bad, 1, [0.05, 0.05, 0.1]).unwrap_err(), "line 2: y_m = `abc` is not a finite number");
         assert!(parse("x,y,z,r\n", 0, [0.05, 0.05, 0.1]).unwrap_err().starts_with("line 1: header"));

@@ -45,10 +45,13 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 200)]
     pub warmup_steps: u64,
     /// Start from this settled bed (CSV `x_m,y_m,z_m,radius_m`, as written by
-    /// --bed-out) instead of making and settling one; with --replicate K, the
-    /// bed of N/K² spheres that is copied.
-    #[arg(long, value_name = "FILE")]
+    /// --bed-out) instead of making and settling one.
+    #[arg(long, value_name = "FILE", conflicts_with = "copy_bed")]
     pub bed: Option<PathBuf>,
+    /// With --replicate K: copy this settled bed of N/K² spheres (as written
+    /// by --bed-out) instead of making and settling one.
+    #[arg(long, value_name = "FILE")]
+    pub copy_bed: Option<PathBuf>,
     /// Write the settled bed to this CSV (for the peer codes, bench/peers).
     #[arg(long, value_name = "FILE")]
     pub bed_out: Option<PathBuf>,
@@ -103,7 +106,8 @@ pub struct BenchReport {
     pub dt_s: f64,
     /// Box size, m ([L, L, 2L], or [K·L, K·L, 2L] with --replicate K).
     pub box_m: [f64; 3],
-    /// Steps spent settling the bed (those of the copies only, when the copied bed was read from --bed).
+    /// Steps spent settling the bed (0 when it was read from --bed; those of
+    /// the copies only with --copy-bed).
     pub settle_steps: u64,
     /// Memory order of the spheres.
     pub order: bed::Order,
@@ -133,11 +137,12 @@ pub fn run(args: &BenchArgs) -> Result<BenchReport, CliError> {
     let tile_count = args.particles / (copies * copies);
     let tile_side = bed::box_side_m(tile_count);
     let size = [copies as f64 * tile_side, copies as f64 * tile_side, 2.0 * tile_side];
-    let (positions, mut settle_steps) = match &args.bed {
-        Some(path) => (bed_file::read(path, tile_count, [tile_side, tile_side, 2.0 * tile_side])?, 0),
-        None => settled_tile(args, tile_side)?,
+    let (positions, mut settle_steps) = match (&args.bed, &args.copy_bed) {
+        (Some(path), _) => (bed_file::read(path, args.particles, size)?, 0),
+        (None, Some(path)) => (bed_file::read(path, tile_count, [tile_side, tile_side, 2.0 * tile_side])?, 0),
+        (None, None) => settled_tile(args, tile_side)?,
     };
-    let positions = if copies > 1 {
+    let positions = if args.bed.is_none() && copies > 1 {
         // Without the walls between them the copies slump (the walls carried
         // part of each one's weight): settle the whole bed again.
         let mut wide = bed::world_from_positions(&bed::replicate(&positions, tile_side, copies), size, args.order);
