@@ -1,5 +1,6 @@
-//! Determinism: the same system stepped with 1 and with 2 rayon threads
-//! gives bit-identical positions, velocities and spins.
+//! Determinism: the same system stepped with 1 and with 2 rayon threads,
+//! and with the AVX2 and the SSE2 versions of the hot loops, gives
+//! bit-identical positions, velocities and spins.
 
 use dem_contact::law::CohesiveFrictional;
 use dem_contact::Vec3;
@@ -67,4 +68,26 @@ fn one_and_two_threads_give_identical_results() {
         let differing = one.iter().zip(&two).filter(|(a, b)| a != b).count();
         assert_eq!(differing, 0, "{differing} values differ between 1 and 2 threads");
     }
+}
+
+#[test]
+fn avx2_and_sse2_loops_give_identical_results() {
+    let run = |avx2: bool| {
+        let mut world = falling_into_a_box(300, 7);
+        let used = world.set_avx2(avx2);
+        let mut contacts = 0;
+        for _ in 0..600 {
+            world.step();
+            contacts += world.contact_counts().0;
+        }
+        (state_bits(&world), contacts, used)
+    };
+    let (sse2, sse2_contacts, _) = run(false);
+    let (avx2, avx2_contacts, used) = run(true);
+    if !used {
+        eprintln!("this CPU has no AVX2: both runs used SSE2");
+    }
+    assert!(sse2_contacts > 1000, "the spheres touch: {sse2_contacts} contact-steps");
+    assert_eq!(sse2_contacts, avx2_contacts);
+    assert!(sse2 == avx2, "AVX2 and SSE2 results differ");
 }

@@ -10,6 +10,9 @@
 //! * [`geometry`]: sphere–sphere, sphere–plane and sphere–cylinder (inside)
 //!   overlap, normal and contact point, and the relative motion at the
 //!   contact.
+//! * [`lanes`]: arithmetic written once for one contact or four side by
+//!   side (SIMD), with the same bits; the cohesive-frictional law and the
+//!   sphere-pair kinematics are written with it.
 //! * [`law`]: the [`law::ContactLaw`] trait, the cohesive-frictional law of
 //!   YADE's `CohFrictMat` ([`law::CohesiveFrictional`]) and the Potyondy &
 //!   Cundall (2004) parallel bond ([`law::ParallelBond`]), which is built on

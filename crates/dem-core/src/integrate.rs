@@ -12,7 +12,7 @@
 
 use crate::clump::advance_rigid_rotation;
 use crate::spheres::{Motion, NO_CLUMP};
-use crate::step::{has_avx2, SPHERE_BATCH};
+use crate::step::SPHERE_BATCH;
 use crate::world::World;
 use dem_contact::{ContactLaw, Vec3};
 use rayon::prelude::*;
@@ -103,14 +103,14 @@ pub(crate) fn advance_bodies<L: ContactLaw>(world: &mut World<L>) {
         damping,
         dt,
     };
-    let avx2 = has_avx2();
+    let avx2 = world.use_avx2;
     let positions = s.position.par_chunks_mut(SPHERE_BATCH);
     let velocities = s.velocity.par_chunks_mut(SPHERE_BATCH);
     positions.zip(velocities).zip(s.angular_velocity.par_chunks_mut(SPHERE_BATCH)).enumerate().for_each(
         |(c, ((x, v), w))| {
             #[cfg(target_arch = "x86_64")]
             if avx2 {
-                // SAFETY: the CPU has AVX2 (`has_avx2`).
+                // SAFETY: `use_avx2` is set only when the CPU has AVX2.
                 return unsafe { step.advance_avx2(c * SPHERE_BATCH, x, v, w) };
             }
             step.advance(c * SPHERE_BATCH, x, v, w);

@@ -61,7 +61,8 @@ impl ContactSums<'_> {
     }
 }
 
-/// True when the CPU runs AVX2 instructions (std caches the answer).
+/// True when the CPU runs AVX2 instructions (std caches the answer): the
+/// default of [`World::set_avx2`].
 #[inline]
 pub(crate) fn has_avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
@@ -262,13 +263,13 @@ impl<L: ContactLaw> World<L> {
         let mut pairs = std::mem::take(&mut self.sphere_pairs);
         {
             let this = &*self;
-            let avx2 = has_avx2();
+            let avx2 = self.use_avx2;
             let chunks = pairs.pairs.par_chunks(CONTACT_BATCH);
             let chunks = chunks.zip(pairs.states.par_chunks_mut(CONTACT_BATCH));
             chunks.zip(pairs.results.par_chunks_mut(CONTACT_BATCH)).for_each(|((pairs, states), results)| {
                 #[cfg(target_arch = "x86_64")]
                 if avx2 {
-                    // SAFETY: the CPU has AVX2 (`has_avx2`).
+                    // SAFETY: `use_avx2` is set only when the CPU has AVX2.
                     return unsafe { this.sphere_contacts_avx2(pairs, states, results) };
                 }
                 this.sphere_contacts(pairs, states, results);
@@ -383,13 +384,13 @@ impl<L: ContactLaw> World<L> {
         let mut pairs = std::mem::take(&mut self.wall_pairs);
         {
             let this = &*self;
-            let avx2 = has_avx2();
+            let avx2 = self.use_avx2;
             let chunks = pairs.pairs.par_chunks(CONTACT_BATCH);
             let chunks = chunks.zip(pairs.states.par_chunks_mut(CONTACT_BATCH));
             chunks.zip(pairs.results.par_chunks_mut(CONTACT_BATCH)).for_each(|((pairs, states), results)| {
                 #[cfg(target_arch = "x86_64")]
                 if avx2 {
-                    // SAFETY: the CPU has AVX2 (`has_avx2`).
+                    // SAFETY: `use_avx2` is set only when the CPU has AVX2.
                     return unsafe { this.wall_contacts_avx2(pairs, states, results) };
                 }
                 this.wall_contacts(pairs, states, results);
@@ -466,7 +467,7 @@ impl<L: ContactLaw> World<L> {
 
     /// Contact forces and torques on every sphere, every clump and every wall.
     fn sum_forces(&mut self) {
-        let avx2 = has_avx2();
+        let avx2 = self.use_avx2;
         let sums = ContactSums {
             results: &self.sphere_pairs.results,
             adjacency: &self.adjacency,
@@ -476,7 +477,7 @@ impl<L: ContactLaw> World<L> {
         forces.zip(self.spheres.torque.par_chunks_mut(SPHERE_BATCH)).enumerate().for_each(|(c, (f, t))| {
             #[cfg(target_arch = "x86_64")]
             if avx2 {
-                // SAFETY: the CPU has AVX2 (`has_avx2`).
+                // SAFETY: `use_avx2` is set only when the CPU has AVX2.
                 return unsafe { sums.sum_avx2(c * SPHERE_BATCH, f, t) };
             }
             sums.sum(c * SPHERE_BATCH, f, t);

@@ -66,6 +66,10 @@ pub struct World<L: ContactLaw> {
     pub(crate) adjacency: Adjacency,
     #[serde(skip)]
     pub(crate) broad_phase: Option<Box<dyn BroadPhase>>,
+    /// Run the AVX2 versions of the hot loops ([`World::set_avx2`]); only
+    /// ever true on a CPU that has AVX2.
+    #[serde(skip, default = "crate::step::has_avx2")]
+    pub(crate) use_avx2: bool,
     /// Wall-clock time spent in each stage of the step.
     #[serde(skip)]
     pub timings: StageTimings,
@@ -90,8 +94,17 @@ impl<L: ContactLaw> World<L> {
             topology_changed: true,
             adjacency: Adjacency::default(),
             broad_phase: None,
+            use_avx2: crate::step::has_avx2(),
             timings: StageTimings::default(),
         }
+    }
+
+    /// Runs the AVX2 versions of the hot loops (four f64 per instruction,
+    /// the default) if `on` and the CPU has AVX2; otherwise the SSE2
+    /// versions, which give the same bits. Returns whether AVX2 is used.
+    pub fn set_avx2(&mut self, on: bool) -> bool {
+        self.use_avx2 = on && crate::step::has_avx2();
+        self.use_avx2
     }
 
     /// Replaces the broad phase (the default is `default_broad_phase()`).

@@ -6,6 +6,11 @@
 //! returns the force and couple on body 1 ([`LawOutput`]); the engine applies
 //! the opposite to body 2, sums forces on bodies, and records bond breaks.
 //! Nothing else in the engine depends on which law is used.
+//!
+//! The engine hands the touching contacts over four at a time
+//! ([`ContactLaw::compute_lanes`]); a new law needs only `compute`, and may
+//! later override `compute_lanes` with a SIMD version written over
+//! [`crate::lanes::Real`], as [`CohesiveFrictional`] does.
 
 pub mod cohesive_frictional;
 pub mod parallel_bond;
