@@ -44,7 +44,7 @@ impl SkinTracker {
         }
         let half = 0.5 * self.skin_m;
         let limit2 = half * half;
-        positions.par_iter().zip(reference).enumerate().any(|(i, (p, p0))| {
+        let moved = |i: usize, p: &Vec3, p0: &Vec3| {
             if !active.get(i).copied().unwrap_or(true) {
                 return false;
             }
@@ -53,6 +53,12 @@ impl SkinTracker {
                 (false, false) => false,
                 _ => true,
             }
+        };
+        // In chunks: rayon's `any` checks a shared flag between items.
+        const CHUNK: usize = 1024;
+        let chunks = positions.par_chunks(CHUNK).zip(reference.par_chunks(CHUNK));
+        chunks.enumerate().any(|(c, (ps, p0s))| {
+            ps.iter().zip(p0s).enumerate().any(|(k, (p, p0))| moved(c * CHUNK + k, p, p0))
         })
     }
 
