@@ -373,7 +373,13 @@ impl<L: ContactLaw> World<L> {
             let state = state.as_mut().expect("a touching pair holds state");
             lanes.push(LaneSlot { state, output: &mut result.law });
         }
-        let pairs = lanes_array(|l| self.sphere_pair_info(ij[l][0], ij[l][1]));
+        // Written out: a closure per lane was not inlined (`lanes_array` checks LANES is 4).
+        let pairs = [
+            self.sphere_pair_info(ij[0][0], ij[0][1]),
+            self.sphere_pair_info(ij[1][0], ij[1][1]),
+            self.sphere_pair_info(ij[2][0], ij[2][1]),
+            self.sphere_pair_info(ij[3][0], ij[3][1]),
+        ];
         let mut contacts = ContactLanes { pairs, kinematics, lanes };
         self.law.compute_lanes(&mut contacts, self.settings.dt_s);
     }
