@@ -57,9 +57,9 @@ impl SkinTracker {
         // In chunks: rayon's `any` checks a shared flag between items.
         const CHUNK: usize = 1024;
         let chunks = positions.par_chunks(CHUNK).zip(reference.par_chunks(CHUNK));
-        chunks.enumerate().any(|(c, (ps, p0s))| {
-            ps.iter().zip(p0s).enumerate().any(|(k, (p, p0))| moved(c * CHUNK + k, p, p0))
-        })
+        chunks
+            .enumerate()
+            .any(|(c, (ps, p0s))| ps.iter().zip(p0s).enumerate().any(|(k, (p, p0))| moved(c * CHUNK + k, p, p0)))
     }
 
     /// Remembers `positions` (m) as the reference; call right after a
