@@ -1,7 +1,7 @@
 //! Narrow phase: contact geometry of a sphere with a sphere, a plane or the
 //! inside of a vertical cylinder, and the relative motion at the contact.
 
-use crate::lanes::{Real, LANES, V3};
+use crate::lanes::{Real, V3};
 use crate::math::{tangential_part, Vec3};
 
 /// Where and how deep two bodies touch.
@@ -233,16 +233,16 @@ impl<R: Real> KinematicsOf<R> {
         KinematicsOf { normal, overlap_m, point, relative_velocity, relative_angular_velocity, mean_normal_spin }
     }
 
-    /// Lane `l` holds `each[l]`.
+    /// Lane `l` holds `each(l)`.
     #[inline(always)]
-    pub fn from_lanes(each: [&ContactKinematics; LANES]) -> Self {
+    pub fn from_fn<'a>(each: impl Fn(usize) -> &'a ContactKinematics) -> Self {
         KinematicsOf {
-            normal: V3::from_fn(|l| each[l].geometry.normal),
-            overlap_m: R::from_fn(|l| each[l].geometry.overlap_m),
-            point: V3::from_fn(|l| each[l].geometry.point),
-            relative_velocity: V3::from_fn(|l| each[l].relative_velocity),
-            relative_angular_velocity: V3::from_fn(|l| each[l].relative_angular_velocity),
-            mean_normal_spin: R::from_fn(|l| each[l].mean_normal_spin),
+            normal: V3::from_fn(|l| each(l).geometry.normal),
+            overlap_m: R::from_fn(|l| each(l).geometry.overlap_m),
+            point: V3::from_fn(|l| each(l).geometry.point),
+            relative_velocity: V3::from_fn(|l| each(l).relative_velocity),
+            relative_angular_velocity: V3::from_fn(|l| each(l).relative_angular_velocity),
+            mean_normal_spin: R::from_fn(|l| each(l).mean_normal_spin),
         }
     }
 

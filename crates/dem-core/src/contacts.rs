@@ -8,6 +8,7 @@
 //! even if the broad phase did not report them.
 
 use dem_contact::{LawOutput, Vec3};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// The result of one contact in the last step, in world terms.
@@ -63,6 +64,21 @@ impl<S> PairList<S> {
     /// True when there are no candidate pairs.
     pub fn is_empty(&self) -> bool {
         self.pairs.is_empty()
+    }
+
+    /// Calls `chunk(pairs, states, results)` on consecutive runs of `size`
+    /// pairs, in parallel (each run is one task and touches only its slots).
+    pub(crate) fn for_each_chunk(
+        &mut self,
+        size: usize,
+        chunk: impl Fn(&[[u32; 2]], &mut [Option<S>], &mut [ContactResult]) + Sync + Send,
+    ) where
+        S: Send,
+    {
+        let chunks = self.pairs.par_chunks(size).zip(self.states.par_chunks_mut(size));
+        chunks.zip(self.results.par_chunks_mut(size)).for_each(|((pairs, states), results)| {
+            chunk(pairs, states, results);
+        });
     }
 
     /// Number of pairs holding a contact state.

@@ -261,20 +261,15 @@ impl<L: ContactLaw> World<L> {
     /// [`LANES`] at a time.
     fn compute_sphere_contacts(&mut self) {
         let mut pairs = std::mem::take(&mut self.sphere_pairs);
-        {
-            let this = &*self;
-            let avx2 = self.use_avx2;
-            let chunks = pairs.pairs.par_chunks(CONTACT_BATCH);
-            let chunks = chunks.zip(pairs.states.par_chunks_mut(CONTACT_BATCH));
-            chunks.zip(pairs.results.par_chunks_mut(CONTACT_BATCH)).for_each(|((pairs, states), results)| {
-                #[cfg(target_arch = "x86_64")]
-                if avx2 {
-                    // SAFETY: `use_avx2` is set only when the CPU has AVX2.
-                    return unsafe { this.sphere_contacts_avx2(pairs, states, results) };
-                }
-                this.sphere_contacts(pairs, states, results);
-            });
-        }
+        let avx2 = self.use_avx2;
+        pairs.for_each_chunk(CONTACT_BATCH, |pairs, states, results| {
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                // SAFETY: `use_avx2` is set only when the CPU has AVX2.
+                return unsafe { self.sphere_contacts_avx2(pairs, states, results) };
+            }
+            self.sphere_contacts(pairs, states, results);
+        });
         self.sphere_pairs = pairs;
     }
 
@@ -388,20 +383,15 @@ impl<L: ContactLaw> World<L> {
     /// pair at a time, the law [`LANES`] at a time.
     fn compute_wall_contacts(&mut self) {
         let mut pairs = std::mem::take(&mut self.wall_pairs);
-        {
-            let this = &*self;
-            let avx2 = self.use_avx2;
-            let chunks = pairs.pairs.par_chunks(CONTACT_BATCH);
-            let chunks = chunks.zip(pairs.states.par_chunks_mut(CONTACT_BATCH));
-            chunks.zip(pairs.results.par_chunks_mut(CONTACT_BATCH)).for_each(|((pairs, states), results)| {
-                #[cfg(target_arch = "x86_64")]
-                if avx2 {
-                    // SAFETY: `use_avx2` is set only when the CPU has AVX2.
-                    return unsafe { this.wall_contacts_avx2(pairs, states, results) };
-                }
-                this.wall_contacts(pairs, states, results);
-            });
-        }
+        let avx2 = self.use_avx2;
+        pairs.for_each_chunk(CONTACT_BATCH, |pairs, states, results| {
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                // SAFETY: `use_avx2` is set only when the CPU has AVX2.
+                return unsafe { self.wall_contacts_avx2(pairs, states, results) };
+            }
+            self.wall_contacts(pairs, states, results);
+        });
         self.wall_pairs = pairs;
     }
 
@@ -436,7 +426,7 @@ impl<L: ContactLaw> World<L> {
         let mut ended = ArrayVec::<usize, CONTACT_BATCH>::new();
         for group in active.chunks(LANES) {
             let slots: ArrayVec<usize, LANES> = group.iter().map(|(slot, _)| *slot).collect();
-            let kinematics = KinematicsOf::from_lanes(lanes_array(|l| &group[l.min(group.len() - 1)].1));
+            let kinematics = KinematicsOf::<Lanes>::from_fn(|l| &group[l.min(group.len() - 1)].1);
             let mut picked = disjoint_mut(results, &slots);
             for (result, (_, kin)) in picked.iter_mut().zip(group) {
                 let g = &kin.geometry;

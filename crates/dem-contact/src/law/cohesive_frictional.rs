@@ -212,14 +212,7 @@ impl ContactLaw for CohesiveFrictional {
     }
 
     fn compute(&self, pair: &PairInfo, kin: &ContactKinematics, state: &mut CohesiveState, dt_s: f64) -> LawOutput {
-        let kinematics = KinematicsOf::<f64> {
-            normal: kin.geometry.normal.into(),
-            overlap_m: kin.geometry.overlap_m,
-            point: kin.geometry.point.into(),
-            relative_velocity: kin.relative_velocity.into(),
-            relative_angular_velocity: kin.relative_angular_velocity.into(),
-            mean_normal_spin: kin.mean_normal_spin,
-        };
+        let kinematics = KinematicsOf::<f64>::from_fn(|_| kin);
         let step = self.advance::<f64>(&StepInputs::gather([CohesiveLimits::new(pair)], &kinematics, [&*state]), dt_s);
         let mut output = LawOutput::default();
         step.apply(state, 0, &mut output);
@@ -269,6 +262,8 @@ struct StepInputs<R: Real> {
     rest_overlap_m: R,
     /// The springs carried from the last step.
     springs: Springs<R>,
+    /// The contact holds an intact bond.
+    intact: R::Mask,
 }
 
 /// The part of [`CohesiveState`] a step changes.
@@ -277,7 +272,6 @@ struct Springs<R: Real> {
     shear_force: V3<R>,
     rolling_moment: V3<R>,
     twisting_moment: R,
-    intact: R::Mask,
 }
 
 /// What one step gives: the law's output and the new springs.
@@ -320,8 +314,8 @@ impl<R: Real> StepInputs<R> {
                 shear_force: V3::from_fn(|l| state[l].shear_force),
                 rolling_moment: V3::from_fn(|l| state[l].rolling_moment),
                 twisting_moment: R::from_fn(|l| state[l].twisting_moment),
-                intact: R::Mask::from_fn(|l| state[l].bond == BondStatus::Intact),
             },
+            intact: R::Mask::from_fn(|l| state[l].bond == BondStatus::Intact),
         }
     }
 }
@@ -371,7 +365,7 @@ impl CohesiveFrictional {
         let dt = R::splat(dt_s);
         let n = c.normal;
         let overlap = c.overlap_m;
-        let intact = c.springs.intact;
+        let intact = c.intact;
         // A contact without an intact bond ends when it separates.
         let separated = overlap.le(zero);
 
@@ -436,7 +430,7 @@ impl CohesiveFrictional {
             alive: !(separated & !bonded),
             broke_tensile,
             broke_shear,
-            springs: Springs { shear_force: shear, rolling_moment, twisting_moment, intact: bonded & !broke_shear },
+            springs: Springs { shear_force: shear, rolling_moment, twisting_moment },
         }
     }
 }
