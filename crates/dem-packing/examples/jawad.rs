@@ -25,29 +25,21 @@ fn main() {
     }
     // Tuning knobs for trials (not needed for the benchmark).
     let env = |k: &str| std::env::var(k).ok().map(|v| v.parse::<f64>().expect("a number"));
-    if let Some(v) = env("PACK_DAMPING") {
-        spec.densify.damping = v;
-    }
-    if let Some(v) = env("PACK_DT_FACTOR") {
-        spec.densify.time_step_factor = v;
-    }
-    if let Some(v) = env("PACK_SLOW_GROWTH") {
-        spec.densify.slow_growth = v;
-    }
-    if let Some(v) = env("PACK_FAST_GROWTH") {
-        spec.densify.fast_growth = v;
-    }
-    if let Some(v) = env("PACK_FRICTION") {
-        spec.densify.friction = v;
-    }
-    if let Some(v) = env("PACK_STRESS") {
-        spec.densify.compaction_stress_rel = v;
-    }
-    if let Some(v) = env("PACK_COMPACTION_GROWTH") {
-        spec.densify.compaction_growth = v;
-    }
-    if let Some(v) = env("PACK_DECAY") {
-        spec.densify.friction_decay = v;
+    let d = &mut spec.densify;
+    let knobs = [
+        ("PACK_DAMPING", &mut d.damping),
+        ("PACK_DT_FACTOR", &mut d.time_step_factor),
+        ("PACK_SLOW_GROWTH", &mut d.slow_growth),
+        ("PACK_FAST_GROWTH", &mut d.fast_growth),
+        ("PACK_FRICTION", &mut d.friction),
+        ("PACK_STRESS", &mut d.compaction_stress_rel),
+        ("PACK_COMPACTION_GROWTH", &mut d.compaction_growth),
+        ("PACK_DECAY", &mut d.friction_decay),
+    ];
+    for (key, field) in knobs {
+        if let Some(v) = env(key) {
+            *field = v;
+        }
     }
     if let Some(v) = env("PACK_INTERVAL") {
         spec.densify.friction_interval = v as u64;
