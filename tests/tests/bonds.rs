@@ -31,7 +31,7 @@ fn bonded_pair() -> World<CohesiveFrictional> {
 
 /// The pair's result of the last step, if its contact is alive.
 fn contact<L: ContactLaw>(world: &World<L>) -> Option<dem_core::contacts::ContactResult> {
-    world.sphere_pairs.results.iter().copied().find(|r| r.law.alive)
+    world.sphere_pairs.results.iter().copied().find(|r| r.alive)
 }
 
 fn has_state<L: ContactLaw>(world: &World<L>) -> bool {
@@ -53,7 +53,7 @@ fn move_radially(
         steps += 1;
         assert!(steps < 100_000, "prescribed motion never finished");
         if let Some(r) = contact(world) {
-            assert!(r.law.normal_force_n >= 0.0, "a broken contact pulls: Fn = {}", r.law.normal_force_n);
+            assert!(r.normal_force_n >= 0.0, "a broken contact pulls: Fn = {}", r.normal_force_n);
         }
         assert!(world.take_break_events().is_empty());
     }
@@ -90,7 +90,7 @@ fn pull_until_break<L: ContactLaw>(world: &mut World<L>, speed: f64) -> (f64, Ve
             return (max_tension, events);
         }
         let r = contact(world).expect("the bond holds across the gap");
-        max_tension = max_tension.max(-r.law.normal_force_n);
+        max_tension = max_tension.max(-r.normal_force_n);
         assert!(world.step_count < 2 * STEPS_TO_FAILURE as u64, "never broke");
     }
 }
@@ -134,7 +134,7 @@ fn bond_breaks_in_shear_at_cs_r2_plus_mu_fn() {
     let d = world.spheres.position[1] - world.spheres.position[0];
     world.spheres.position[1] = d.normalize() * (2.0 * RADIUS - OVERLAP0 - delta);
     world.step();
-    let fn_pressed = contact(&world).unwrap().law.normal_force_n;
+    let fn_pressed = contact(&world).unwrap().normal_force_n;
     assert!(rel_err(fn_pressed, fn_target) < 1e-9, "Fn = {fn_pressed}");
 
     // Shear: sphere 1 orbits sphere 0 at a constant distance (no spin).
@@ -150,9 +150,9 @@ fn bond_breaks_in_shear_at_cs_r2_plus_mu_fn() {
             break events;
         }
         let r = contact(&world).expect("bond intact");
-        if r.law.shear_force_n > max_shear {
-            max_shear = r.law.shear_force_n;
-            fn_at_max = r.law.normal_force_n;
+        if r.shear_force_n > max_shear {
+            max_shear = r.shear_force_n;
+            fn_at_max = r.normal_force_n;
         }
         assert!(world.step_count < 3 * STEPS_TO_FAILURE as u64, "never broke");
     };
@@ -171,8 +171,8 @@ fn bond_breaks_in_shear_at_cs_r2_plus_mu_fn() {
     assert_eq!(world.bond_count(), 0);
     // Still compressed: a frictional contact at the Coulomb limit remains.
     let r = contact(&world).expect("compressed contact survives the break");
-    assert!(r.law.shear_force_n <= MU * r.law.normal_force_n * (1.0 + 1e-12));
-    assert!(r.law.normal_force_n > 0.0);
+    assert!(r.shear_force_n <= MU * r.normal_force_n * (1.0 + 1e-12));
+    assert!(r.normal_force_n > 0.0);
     // Pull apart: no tension, deleted on separation; then push-pull.
     move_radially(&mut world, speed, |w| overlap(w) < -0.1 * OVERLAP0);
     world.step();

@@ -38,9 +38,11 @@ fn rolling_sphere_decelerates_at_five_sevenths_eta_g() {
     let (mut slips, mut max_mobilised) = (Vec::new(), 0.0f64);
     while world.time_s < 0.8 * stop_time {
         world.step();
-        let r = world.wall_pairs.results.iter().find(|r| r.law.alive).expect("in contact");
-        let limit = ETA * RADIUS * r.law.normal_force_n.abs();
-        let at_limit = r.law.moment_on_1.norm() >= limit * (1.0 - 1e-9);
+        let k = world.wall_pairs.results.iter().position(|r| r.alive).expect("in contact");
+        let r = &world.wall_pairs.results[k];
+        let rolling_moment = world.wall_pairs.states[k].as_ref().expect("a contact holds state").rolling_moment;
+        let limit = ETA * RADIUS * r.normal_force_n.abs();
+        let at_limit = rolling_moment.norm() >= limit * (1.0 - 1e-9);
         if at_limit && plastic_from.is_none() {
             plastic_from = Some(world.time_s);
         }
@@ -51,7 +53,7 @@ fn rolling_sphere_decelerates_at_five_sevenths_eta_g() {
             v.push(world.spheres.velocity[0].x);
             let s = &world.spheres;
             slips.push((s.velocity[0].x - s.angular_velocity[0].y * (RADIUS - r.overlap_m)) / s.velocity[0].x);
-            max_mobilised = max_mobilised.max(r.law.shear_force_n / (0.5 * r.law.normal_force_n));
+            max_mobilised = max_mobilised.max(r.shear_force_n / (0.5 * r.normal_force_n));
         }
     }
     let plastic_from = plastic_from.expect("the rolling moment reached its limit");

@@ -30,13 +30,13 @@ fn sphere_resting_on_floor_carries_its_weight() {
     let world = settled_column(1);
     let weight = sphere_mass(RADIUS, DENSITY) * G;
     let wall = world.walls[0].force;
-    let contact = world.wall_pairs.results.iter().find(|r| r.law.alive).expect("resting contact");
-    let (e_wall, e_contact) = (rel_err(-wall.z, weight), rel_err(contact.law.normal_force_n, weight));
+    let contact = world.wall_pairs.results.iter().find(|r| r.alive).expect("resting contact");
+    let (e_wall, e_contact) = (rel_err(-wall.z, weight), rel_err(contact.normal_force_n, weight));
     println!(
         "one sphere: wall force {:.9e} N, contact Fn {:.9e} N, m g = {weight:.9e} N (rel. err. {e_wall:.1e}, \
          {e_contact:.1e}); sphere force + weight = {:.1e} N; overlap {:.6e} m vs m g/kn = {:.6e} m",
         -wall.z,
-        contact.law.normal_force_n,
+        contact.normal_force_n,
         (world.spheres.force[0] + gravity() * sphere_mass(RADIUS, DENSITY)).norm(),
         contact.overlap_m,
         weight / (YOUNG * RADIUS)
@@ -58,8 +58,8 @@ fn column_of_three_puts_three_weights_on_the_floor() {
         .pairs
         .iter()
         .zip(&world.sphere_pairs.results)
-        .filter(|(_, r)| r.law.alive)
-        .map(|(p, r)| (*p, r.law.normal_force_n))
+        .filter(|(_, r)| r.alive)
+        .map(|(p, r)| (*p, r.normal_force_n))
         .collect();
     loads.sort_by_key(|(p, _)| *p);
     println!(

@@ -32,6 +32,6 @@ pub mod math;
 mod parry_bridge;
 
 pub use geometry::{ContactGeometry, ContactKinematics};
-pub use law::{BreakMode, ContactLanes, ContactLaw, LaneSlot, LawOutput, PairInfo};
+pub use law::{BreakMode, ContactLanes, ContactLaw, LawOutput, LawOutputLanes, PairInfo};
 pub use material::Material;
 pub use math::Vec3;

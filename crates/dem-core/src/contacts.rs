@@ -7,34 +7,28 @@
 //! state survives it, and pairs still alive (a bond across a gap) are kept
 //! even if the broad phase did not report them.
 
-use dem_contact::{LawOutput, Vec3};
+use dem_contact::Vec3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// The result of one contact in the last step, in world terms.
+/// The result of one contact in the last step: what the force sums and the
+/// measures read (zero for a pair not in contact).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ContactResult {
-    /// The law's output (force and couple on body 1).
-    pub law: LawOutput,
-    /// Contact point, m.
-    pub point: Vec3,
-    /// Contact normal (body 1 → body 2).
-    pub normal: Vec3,
+    /// Force on body 1, N (body 2 gets the opposite).
+    pub force_on_1: Vec3,
+    /// Torque on body 1 about its centre and on body 2 about its centre
+    /// (zero for a wall), N·m: the force's moment about the contact point
+    /// plus the law's couple.
+    pub torques: [Vec3; 2],
     /// Overlap, m (negative: gap of a bond).
     pub overlap_m: f64,
-}
-
-impl ContactResult {
-    /// True when the contact carried state this step.
-    pub fn is_active(&self) -> bool {
-        self.law.alive || self.law.broke.is_some()
-    }
-
-    /// Torque on the body centred at `x1` (body 1), about its centre, N·m.
-    #[inline]
-    pub fn torque_on_1(&self, x1: &Vec3) -> Vec3 {
-        (self.point - x1).cross(&self.law.force_on_1) + self.law.moment_on_1
-    }
+    /// Normal force, N, positive in compression.
+    pub normal_force_n: f64,
+    /// Magnitude of the shear force, N.
+    pub shear_force_n: f64,
+    /// The contact carried force this step (false: it has ended, or the pair does not touch).
+    pub alive: bool,
 }
 
 /// Candidate pairs with their contact states, sorted by (first, second).
@@ -67,18 +61,21 @@ impl<S> PairList<S> {
     }
 
     /// Calls `chunk(pairs, states, results)` on consecutive runs of `size`
-    /// pairs, in parallel (each run is one task and touches only its slots).
-    pub(crate) fn for_each_chunk(
+    /// pairs, in parallel (each run is one task and touches only its
+    /// slots), and returns what the calls return, in pair order.
+    pub(crate) fn for_each_chunk<T: Send>(
         &mut self,
         size: usize,
-        chunk: impl Fn(&[[u32; 2]], &mut [Option<S>], &mut [ContactResult]) + Sync + Send,
-    ) where
+        chunk: impl Fn(&[[u32; 2]], &mut [Option<S>], &mut [ContactResult]) -> Vec<T> + Sync + Send,
+    ) -> Vec<T>
+    where
         S: Send,
     {
         let chunks = self.pairs.par_chunks(size).zip(self.states.par_chunks_mut(size));
-        chunks.zip(self.results.par_chunks_mut(size)).for_each(|((pairs, states), results)| {
-            chunk(pairs, states, results);
-        });
+        chunks
+            .zip(self.results.par_chunks_mut(size))
+            .flat_map_iter(|((pairs, states), results)| chunk(pairs, states, results))
+            .collect()
     }
 
     /// Number of pairs holding a contact state.
@@ -261,19 +258,19 @@ mod tests {
     }
 
     #[test]
-    fn a_candidate_pair_costs_272_bytes() {
+    fn a_candidate_pair_costs_248_bytes() {
         // The memory budget of issue 5 (1 KiB per sphere at 1e6 spheres with
         // about 2.5 candidate pairs each) rests on these sizes.
         use dem_contact::law::CohesiveState;
         use std::mem::size_of;
         assert_eq!(size_of::<Option<CohesiveState>>(), 120);
-        assert_eq!(size_of::<ContactResult>(), 128);
+        assert_eq!(size_of::<ContactResult>(), 104);
         // The pair itself, its state, its result and its two adjacency entries.
         let per_pair = size_of::<[u32; 2]>()
             + size_of::<Option<CohesiveState>>()
             + size_of::<ContactResult>()
             + 2 * size_of::<(u32, bool)>();
-        assert_eq!(per_pair, 272);
+        assert_eq!(per_pair, 248);
     }
 
     #[test]

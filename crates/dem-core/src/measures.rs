@@ -26,8 +26,8 @@ impl<L: ContactLaw> World<L> {
             .results
             .iter()
             .chain(&self.wall_pairs.results)
-            .filter(|r| r.law.alive)
-            .map(|r| r.law.force_on_1.norm())
+            .filter(|r| r.alive)
+            .map(|r| r.force_on_1.norm())
     }
 
     /// Mean magnitude of the contact forces of the last step, N (0 with no contact).
@@ -42,7 +42,7 @@ impl<L: ContactLaw> World<L> {
 
     /// Number of contacts active in the last step (sphere–sphere, sphere–wall).
     pub fn contact_counts(&self) -> (usize, usize) {
-        let active = |r: &&crate::contacts::ContactResult| r.law.alive;
+        let active = |r: &&crate::contacts::ContactResult| r.alive;
         (self.sphere_pairs.results.iter().filter(active).count(), self.wall_pairs.results.iter().filter(active).count())
     }
 
@@ -80,13 +80,13 @@ impl<L: ContactLaw> World<L> {
     pub fn coordination_numbers(&self) -> Vec<u32> {
         let mut z = vec![0u32; self.spheres.len()];
         for (p, r) in self.sphere_pairs.pairs.iter().zip(&self.sphere_pairs.results) {
-            if r.law.alive {
+            if r.alive {
                 z[p[0] as usize] += 1;
                 z[p[1] as usize] += 1;
             }
         }
         for (p, r) in self.wall_pairs.pairs.iter().zip(&self.wall_pairs.results) {
-            if r.law.alive {
+            if r.alive {
                 z[p[0] as usize] += 1;
             }
         }

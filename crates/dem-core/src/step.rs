@@ -13,7 +13,7 @@ use arrayvec::ArrayVec;
 use dem_contact::geometry::{sphere_sphere, sphere_sphere_overlap, BodyMotion, ContactGeometry};
 use dem_contact::geometry::{BodyMotionOf, KinematicsOf};
 use dem_contact::lanes::{lanes_array, Lanes, Real, LANES, V3};
-use dem_contact::{ContactKinematics, ContactLanes, ContactLaw, LaneSlot, PairInfo, Vec3};
+use dem_contact::{ContactKinematics, ContactLanes, ContactLaw, LawOutputLanes, PairInfo, Vec3};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -27,7 +27,6 @@ pub(crate) const SPHERE_BATCH: usize = 256;
 struct ContactSums<'a> {
     results: &'a [ContactResult],
     adjacency: &'a Adjacency,
-    position: &'a [Vec3],
 }
 
 impl ContactSums<'_> {
@@ -46,14 +45,12 @@ impl ContactSums<'_> {
             let mut force = Vec3::zeros();
             let mut torque = Vec3::zeros();
             for &(k, first) in self.adjacency.of(i) {
-                // Body 2 gets the opposite force and couple; a sign, not a
-                // branch (which way a pair points is random), with the
-                // same bits: x·(−1) = −x and a + (−b) = a − b exactly.
+                // Body 2 gets the opposite force; a sign and an index, not
+                // a branch (which way a pair points is random).
                 let sign = if first { 1.0 } else { -1.0 };
                 let r = &self.results[k as usize];
-                let f = r.law.force_on_1 * sign;
-                force += f;
-                torque += (r.point - self.position[i]).cross(&f) + r.law.moment_on_1 * sign;
+                force += r.force_on_1 * sign;
+                torque += r.torques[usize::from(!first)];
             }
             *f = force;
             *t = torque;
@@ -85,6 +82,17 @@ fn disjoint_mut<'a, T>(mut items: &'a mut [T], slots: &[usize]) -> ArrayVec<&'a 
     picked
 }
 
+/// The states of the touching pairs in `slots` (see [`disjoint_mut`]).
+#[inline(always)]
+fn touching_states<'a, S>(states: &'a mut [Option<S>], slots: &[usize]) -> ArrayVec<&'a mut S, LANES> {
+    let mut picked = ArrayVec::new();
+    // A loop, not `collect`: ArrayVec's `from_iter` is not inlined.
+    for state in disjoint_mut(states, slots) {
+        picked.push(state.as_mut().expect("a touching pair holds state"));
+    }
+    picked
+}
+
 /// Reduced mass of two bodies; a prescribed body counts as infinitely heavy.
 #[inline(always)]
 fn reduced_mass(m1: f64, prescribed_1: bool, m2: f64, prescribed_2: bool) -> f64 {
@@ -92,6 +100,30 @@ fn reduced_mass(m1: f64, prescribed_1: bool, m2: f64, prescribed_2: bool) -> f64
         (false, true) => m1,
         (true, false) => m2,
         _ => m1 * m2 / (m1 + m2),
+    }
+}
+
+/// The torques of the lanes' forces and couples on body 1 about `center_1`
+/// and on body 2 about `center_2`: the terms the force sums add, with the
+/// operations (and bits) of [`ContactResult`]'s definition.
+#[inline(always)]
+fn lane_torques(out: &LawOutputLanes, point: &V3<Lanes>, center_1: &V3<Lanes>, center_2: &V3<Lanes>) -> [V3<Lanes>; 2] {
+    let minus_one = Lanes::splat(-1.0);
+    let on_1 = (*point - *center_1).cross(&out.force_on_1) + out.moment_on_1;
+    let on_2 = (*point - *center_2).cross(&out.force_on_1.scale(minus_one)) + out.moment_on_1.scale(minus_one);
+    [on_1, on_2]
+}
+
+/// Lane `l` of the law's outputs, its torques and overlap, as a result.
+#[inline(always)]
+fn lane_result(out: &LawOutputLanes, torques: &[V3<Lanes>; 2], overlap_m: Lanes, l: usize) -> ContactResult {
+    ContactResult {
+        force_on_1: out.force_on_1.lane(l),
+        torques: [torques[0].lane(l), torques[1].lane(l)],
+        overlap_m: overlap_m.lane(l),
+        normal_force_n: out.normal_force_n.lane(l),
+        shear_force_n: out.shear_force_n.lane(l),
+        alive: out.alive[l],
     }
 }
 
@@ -116,7 +148,6 @@ impl<L: ContactLaw> World<L> {
         self.sum_forces();
         integrate::advance_bodies(self);
         lap(&mut mark, &mut timings.integration);
-        self.record_breaks();
         let dt = self.settings.dt_s;
         for w in self.walls.iter_mut().filter(|w| w.active) {
             w.advance(dt);
@@ -258,19 +289,20 @@ impl<L: ContactLaw> World<L> {
 
     /// Every sphere–sphere pair, in chunks of [`CONTACT_BATCH`] (one
     /// parallel task each): the touching pairs go through the law
-    /// [`LANES`] at a time.
+    /// [`LANES`] at a time. Bond breaks are recorded in pair order.
     fn compute_sphere_contacts(&mut self) {
         let mut pairs = std::mem::take(&mut self.sphere_pairs);
         let avx2 = self.use_avx2;
-        pairs.for_each_chunk(CONTACT_BATCH, |pairs, states, results| {
+        let breaks = pairs.for_each_chunk(CONTACT_BATCH, |pairs, states, results| {
             #[cfg(target_arch = "x86_64")]
             if avx2 {
                 // SAFETY: `use_avx2` is set only when the CPU has AVX2.
                 return unsafe { self.sphere_contacts_avx2(pairs, states, results) };
             }
-            self.sphere_contacts(pairs, states, results);
+            self.sphere_contacts(pairs, states, results)
         });
         self.sphere_pairs = pairs;
+        self.pending_breaks.extend(breaks);
     }
 
     /// The chunk functions compiled for AVX2 (four f64 per instruction
@@ -278,22 +310,37 @@ impl<L: ContactLaw> World<L> {
     /// fused multiply-add that the code does not write.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn sphere_contacts_avx2(&self, pairs: &[[u32; 2]], states: &mut [Option<L::State>], results: &mut [ContactResult]) {
-        self.sphere_contacts(pairs, states, results);
+    fn sphere_contacts_avx2(
+        &self,
+        pairs: &[[u32; 2]],
+        states: &mut [Option<L::State>],
+        results: &mut [ContactResult],
+    ) -> Vec<BreakEvent> {
+        self.sphere_contacts(pairs, states, results)
     }
 
     /// See [`World::sphere_contacts_avx2`].
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn wall_contacts_avx2(&self, pairs: &[[u32; 2]], states: &mut [Option<L::State>], results: &mut [ContactResult]) {
-        self.wall_contacts(pairs, states, results);
+    fn wall_contacts_avx2(
+        &self,
+        pairs: &[[u32; 2]],
+        states: &mut [Option<L::State>],
+        results: &mut [ContactResult],
+    ) -> Vec<BreakEvent> {
+        self.wall_contacts(pairs, states, results)
     }
 
     /// One chunk of sphere–sphere pairs: finds the pairs that touch or hold
     /// state (forming the state of a new contact), then runs their
-    /// kinematics and the law [`LANES`] at a time.
+    /// kinematics and the law [`LANES`] at a time. Returns the bond breaks.
     #[inline(always)]
-    fn sphere_contacts(&self, pairs: &[[u32; 2]], states: &mut [Option<L::State>], results: &mut [ContactResult]) {
+    fn sphere_contacts(
+        &self,
+        pairs: &[[u32; 2]],
+        states: &mut [Option<L::State>],
+        results: &mut [ContactResult],
+    ) -> Vec<BreakEvent> {
         let mut active = ArrayVec::<usize, CONTACT_BATCH>::new();
         for (slot, ((pair, state), result)) in pairs.iter().zip(states.iter_mut()).zip(results.iter_mut()).enumerate() {
             let (i, j) = (pair[0] as usize, pair[1] as usize);
@@ -319,13 +366,15 @@ impl<L: ContactLaw> World<L> {
             active.push(slot);
         }
         let mut ended = ArrayVec::<usize, CONTACT_BATCH>::new();
+        let mut breaks = Vec::new();
         for group in active.chunks(LANES) {
-            self.contact_lanes(pairs, group, states, results);
-            ended.extend(group.iter().copied().filter(|&slot| !results[slot].law.alive));
+            self.contact_lanes(pairs, group, states, results, &mut breaks);
+            ended.extend(group.iter().copied().filter(|&slot| !results[slot].alive));
         }
         for slot in ended {
             states[slot] = None;
         }
+        breaks
     }
 
     /// Motion and radius of spheres `i[l]`, side by side.
@@ -342,6 +391,7 @@ impl<L: ContactLaw> World<L> {
 
     /// Kinematics and law of the touching pairs in `slots` (up to
     /// [`LANES`], sorted) side by side; missing lanes repeat the last.
+    /// Bond breaks are pushed to `breaks`.
     #[inline(always)]
     fn contact_lanes(
         &self,
@@ -349,6 +399,7 @@ impl<L: ContactLaw> World<L> {
         slots: &[usize],
         states: &mut [Option<L::State>],
         results: &mut [ContactResult],
+        breaks: &mut Vec<BreakEvent>,
     ) {
         let ij: [[usize; 2]; LANES] = lanes_array(|l| {
             let pair = pairs[slots[l.min(slots.len() - 1)]];
@@ -357,26 +408,29 @@ impl<L: ContactLaw> World<L> {
         let (body_1, radius_1) = self.spheres_in_lanes(lanes_array(|l| ij[l][0]));
         let (body_2, radius_2) = self.spheres_in_lanes(lanes_array(|l| ij[l][1]));
         let kinematics = KinematicsOf::sphere_pair(&body_1, radius_1, &body_2, radius_2);
-        let mut results = disjoint_mut(results, slots);
-        for (l, result) in results.iter_mut().enumerate() {
-            result.point = kinematics.point.lane(l);
-            result.normal = kinematics.normal.lane(l);
-            result.overlap_m = kinematics.overlap_m.lane(l);
-        }
-        let mut lanes = ArrayVec::new();
-        for (state, result) in disjoint_mut(states, slots).into_iter().zip(results) {
-            let state = state.as_mut().expect("a touching pair holds state");
-            lanes.push(LaneSlot { state, output: &mut result.law });
-        }
         // Written out: a closure per lane was not inlined (`lanes_array` checks LANES is 4).
-        let pairs = [
+        let pair_infos = [
             self.sphere_pair_info(ij[0][0], ij[0][1]),
             self.sphere_pair_info(ij[1][0], ij[1][1]),
             self.sphere_pair_info(ij[2][0], ij[2][1]),
             self.sphere_pair_info(ij[3][0], ij[3][1]),
         ];
-        let mut contacts = ContactLanes { pairs, kinematics, lanes };
-        self.law.compute_lanes(&mut contacts, self.settings.dt_s);
+        let mut contacts = ContactLanes { pairs: pair_infos, kinematics, states: touching_states(states, slots) };
+        let out = self.law.compute_lanes(&mut contacts, self.settings.dt_s);
+        let torques = lane_torques(&out, &kinematics.point, &body_1.center, &body_2.center);
+        for (l, result) in disjoint_mut(results, slots).into_iter().enumerate() {
+            *result = lane_result(&out, &torques, kinematics.overlap_m, l);
+            if let Some(mode) = out.broke[l] {
+                let ids = &self.spheres.id;
+                breaks.push(BreakEvent {
+                    time_s: self.time_s,
+                    ids: [ids[ij[l][0]], ids[ij[l][1]]],
+                    position: kinematics.point.lane(l),
+                    normal: kinematics.normal.lane(l),
+                    mode,
+                });
+            }
+        }
     }
 
     /// Every sphere–wall pair, in chunks as for spheres: the geometry one
@@ -384,20 +438,26 @@ impl<L: ContactLaw> World<L> {
     fn compute_wall_contacts(&mut self) {
         let mut pairs = std::mem::take(&mut self.wall_pairs);
         let avx2 = self.use_avx2;
-        pairs.for_each_chunk(CONTACT_BATCH, |pairs, states, results| {
+        // Breaks of bonds to walls are not recorded (the list is empty).
+        let _: Vec<BreakEvent> = pairs.for_each_chunk(CONTACT_BATCH, |pairs, states, results| {
             #[cfg(target_arch = "x86_64")]
             if avx2 {
                 // SAFETY: `use_avx2` is set only when the CPU has AVX2.
                 return unsafe { self.wall_contacts_avx2(pairs, states, results) };
             }
-            self.wall_contacts(pairs, states, results);
+            self.wall_contacts(pairs, states, results)
         });
         self.wall_pairs = pairs;
     }
 
-    /// One chunk of sphere–wall pairs.
+    /// One chunk of sphere–wall pairs (no bond break is recorded: the list returned is empty).
     #[inline(always)]
-    fn wall_contacts(&self, pairs: &[[u32; 2]], states: &mut [Option<L::State>], results: &mut [ContactResult]) {
+    fn wall_contacts(
+        &self,
+        pairs: &[[u32; 2]],
+        states: &mut [Option<L::State>],
+        results: &mut [ContactResult],
+    ) -> Vec<BreakEvent> {
         let mut active = ArrayVec::<(usize, ContactKinematics), CONTACT_BATCH>::new();
         for (slot, ((pair, state), result)) in pairs.iter().zip(states.iter_mut()).zip(results.iter_mut()).enumerate() {
             let (i, w) = (pair[0] as usize, pair[1] as usize);
@@ -427,24 +487,23 @@ impl<L: ContactLaw> World<L> {
         for group in active.chunks(LANES) {
             let slots: ArrayVec<usize, LANES> = group.iter().map(|(slot, _)| *slot).collect();
             let kinematics = KinematicsOf::<Lanes>::from_fn(|l| &group[l.min(group.len() - 1)].1);
-            let mut picked = disjoint_mut(results, &slots);
-            for (result, (_, kin)) in picked.iter_mut().zip(group) {
-                let g = &kin.geometry;
-                (result.point, result.normal, result.overlap_m) = (g.point, g.normal, g.overlap_m);
-            }
-            let mut lanes = ArrayVec::new();
-            for (state, result) in disjoint_mut(states, &slots).into_iter().zip(picked) {
-                let state = state.as_mut().expect("a touching pair holds state");
-                lanes.push(LaneSlot { state, output: &mut result.law });
-            }
             let pair = |l: usize| pairs[slots[l.min(slots.len() - 1)]];
-            let pairs = lanes_array(|l| self.wall_pair_info(pair(l)[0] as usize, pair(l)[1] as usize));
-            self.law.compute_lanes(&mut ContactLanes { pairs, kinematics, lanes }, self.settings.dt_s);
-            ended.extend(slots.into_iter().filter(|&slot| !results[slot].law.alive));
+            let center = V3::from_fn(|l| self.spheres.position[pair(l)[0] as usize]);
+            let pair_infos = lanes_array(|l| self.wall_pair_info(pair(l)[0] as usize, pair(l)[1] as usize));
+            let mut contacts = ContactLanes { pairs: pair_infos, kinematics, states: touching_states(states, &slots) };
+            let out = self.law.compute_lanes(&mut contacts, self.settings.dt_s);
+            // The wall takes no torque: only the sphere's is kept.
+            let [on_sphere, _] = lane_torques(&out, &kinematics.point, &center, &center);
+            let torques = [on_sphere, V3::zeros()];
+            for (l, result) in disjoint_mut(results, &slots).into_iter().enumerate() {
+                *result = lane_result(&out, &torques, kinematics.overlap_m, l);
+            }
+            ended.extend(slots.into_iter().filter(|&slot| !results[slot].alive));
         }
         for slot in ended {
             states[slot] = None;
         }
+        Vec::new()
     }
 
     /// The pair description the law needs for sphere `i` against wall `w`.
@@ -464,11 +523,7 @@ impl<L: ContactLaw> World<L> {
     /// Contact forces and torques on every sphere, every clump and every wall.
     fn sum_forces(&mut self) {
         let avx2 = self.use_avx2;
-        let sums = ContactSums {
-            results: &self.sphere_pairs.results,
-            adjacency: &self.adjacency,
-            position: &self.spheres.position,
-        };
+        let sums = ContactSums { results: &self.sphere_pairs.results, adjacency: &self.adjacency };
         let forces = self.spheres.force.par_chunks_mut(SPHERE_BATCH);
         forces.zip(self.spheres.torque.par_chunks_mut(SPHERE_BATCH)).enumerate().for_each(|(c, (f, t))| {
             #[cfg(target_arch = "x86_64")]
@@ -482,11 +537,11 @@ impl<L: ContactLaw> World<L> {
             w.force = Vec3::zeros();
         }
         for (pair, r) in self.wall_pairs.pairs.iter().zip(&self.wall_pairs.results) {
-            if r.law.alive {
+            if r.alive {
                 let i = pair[0] as usize;
-                self.spheres.force[i] += r.law.force_on_1;
-                self.spheres.torque[i] += r.torque_on_1(&self.spheres.position[i]);
-                self.walls[pair[1] as usize].force -= r.law.force_on_1;
+                self.spheres.force[i] += r.force_on_1;
+                self.spheres.torque[i] += r.torques[0];
+                self.walls[pair[1] as usize].force -= r.force_on_1;
             }
         }
         let spheres = &self.spheres;
@@ -501,27 +556,6 @@ impl<L: ContactLaw> World<L> {
             c.force = force;
             c.torque = torque;
         });
-    }
-
-    fn record_breaks(&mut self) {
-        let time = self.time_s;
-        let ids = &self.spheres.id;
-        let pairs = &self.sphere_pairs;
-        let events: Vec<BreakEvent> = pairs
-            .results
-            .par_iter()
-            .zip(pairs.pairs.par_iter())
-            .filter_map(|(r, p)| {
-                r.law.broke.map(|mode| BreakEvent {
-                    time_s: time,
-                    ids: [ids[p[0] as usize], ids[p[1] as usize]],
-                    position: r.point,
-                    normal: r.normal,
-                    mode,
-                })
-            })
-            .collect();
-        self.pending_breaks.extend(events);
     }
 
     fn delete_escaped(&mut self) {

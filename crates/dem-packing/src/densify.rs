@@ -213,7 +213,7 @@ pub(crate) fn measure(world: &World<CohesiveFrictional>, lateral: &[bool]) -> Wo
     let mut m = WorldMeasures::default();
     let mut sum = 0.0;
     for (p, r) in world.sphere_pairs.pairs.iter().zip(&world.sphere_pairs.results) {
-        if r.law.alive && r.overlap_m > 0.0 {
+        if r.alive && r.overlap_m > 0.0 {
             let rel = r.overlap_m / s.radius[p[0] as usize].min(s.radius[p[1] as usize]);
             sum += rel;
             m.max_overlap_rel = m.max_overlap_rel.max(rel);
@@ -224,13 +224,13 @@ pub(crate) fn measure(world: &World<CohesiveFrictional>, lateral: &[bool]) -> Wo
         m.mean_overlap_rel = sum / m.contacts as f64;
     }
     for (p, r) in world.wall_pairs.pairs.iter().zip(&world.wall_pairs.results) {
-        if r.law.alive && r.overlap_m > 0.0 {
+        if r.alive && r.overlap_m > 0.0 {
             m.wall_contacts += 1;
             m.wall_max_overlap_rel = m.wall_max_overlap_rel.max(r.overlap_m / s.radius[p[0] as usize]);
             if lateral.get(p[1] as usize).copied().unwrap_or(false) {
-                m.lateral_force_n += r.law.normal_force_n;
+                m.lateral_force_n += r.normal_force_n;
             } else {
-                m.platen_force_n += r.law.normal_force_n;
+                m.platen_force_n += r.normal_force_n;
             }
         }
     }
@@ -254,14 +254,14 @@ pub(crate) fn mean_stress(world: &World<CohesiveFrictional>, volume_m3: f64) -> 
     let s = &world.spheres;
     let mut sum = 0.0;
     for (p, r) in world.sphere_pairs.pairs.iter().zip(&world.sphere_pairs.results) {
-        if r.law.alive {
+        if r.alive {
             let l = (s.position[p[0] as usize] - s.position[p[1] as usize]).norm();
-            sum += r.law.normal_force_n * l;
+            sum += r.normal_force_n * l;
         }
     }
     for (p, r) in world.wall_pairs.pairs.iter().zip(&world.wall_pairs.results) {
-        if r.law.alive {
-            sum += r.law.normal_force_n * (s.radius[p[0] as usize] - r.overlap_m);
+        if r.alive {
+            sum += r.normal_force_n * (s.radius[p[0] as usize] - r.overlap_m);
         }
     }
     sum / (3.0 * volume_m3)
@@ -655,7 +655,7 @@ pub fn densify(
         .iter()
         .zip(w.sphere_pairs.results.iter().zip(&w.sphere_pairs.states))
         .filter_map(|(p, (r, st))| {
-            let st = st.as_ref().filter(|st| r.law.alive && st.shear_force != Vec3::zeros())?;
+            let st = st.as_ref().filter(|st| r.alive && st.shear_force != Vec3::zeros())?;
             let (spheres, sign) = if p[0] < p[1] { (*p, 1.0) } else { ([p[1], p[0]], -1.0) };
             Some(ContactShear { spheres, shear_force_n: sign * st.shear_force })
         })

@@ -32,7 +32,7 @@
 //! when the overlap returns to zero), so the restitution coefficient is
 //! exactly the one the dashpot was set from.
 
-use super::{BreakMode, ContactLanes, ContactLaw, LawOutput, PairInfo};
+use super::{BreakMode, ContactLanes, ContactLaw, LawOutput, LawOutputLanes, PairInfo};
 use crate::geometry::{carry_into_contact_plane, ContactKinematics, KinematicsOf};
 use crate::lanes::{lanes_array, Lanes, Mask, Real, LANES, V3};
 use crate::material::{damping_ratio_from_restitution, harmonic_mean};
@@ -214,28 +214,43 @@ impl ContactLaw for CohesiveFrictional {
     fn compute(&self, pair: &PairInfo, kin: &ContactKinematics, state: &mut CohesiveState, dt_s: f64) -> LawOutput {
         let kinematics = KinematicsOf::<f64>::from_fn(|_| kin);
         let step = self.advance::<f64>(&StepInputs::gather([CohesiveLimits::new(pair)], &kinematics, [&*state]), dt_s);
-        let mut output = LawOutput::default();
-        step.apply(state, 0, &mut output);
-        output
+        step.update_state(state, 0);
+        let forces = step.forces();
+        LawOutput {
+            force_on_1: forces.force_on_1.into(),
+            moment_on_1: forces.moment_on_1.into(),
+            normal_force_n: forces.normal_force_n,
+            shear_force_n: forces.shear_force_n,
+            broke: step.broke(0),
+            alive: step.alive,
+        }
     }
 
     /// The lanes at once (SIMD), with the bits of [`ContactLaw::compute`].
     #[inline(always)]
-    fn compute_lanes(&self, contacts: &mut ContactLanes<'_, '_, CohesiveState>, dt_s: f64) {
-        let lanes = &mut contacts.lanes;
-        let real = lanes.len();
+    fn compute_lanes(&self, contacts: &mut ContactLanes<'_, '_, CohesiveState>, dt_s: f64) -> LawOutputLanes {
+        let states = &mut contacts.states;
+        let real = states.len();
         let inputs = StepInputs::<Lanes>::gather(
             lanes_array(|l| CohesiveLimits::new(&contacts.pairs[l])),
             &contacts.kinematics,
-            lanes_array(|l| &*lanes[l.min(real - 1)].state),
+            lanes_array(|l| &*states[l.min(real - 1)]),
         );
         let step = self.advance(&inputs, dt_s);
         // A loop of constant length, unrolled: each lane is read from registers.
         for l in 0..LANES {
             if l < real {
-                let lane = &mut lanes[l];
-                step.apply(lane.state, l, lane.output);
+                step.update_state(states[l], l);
             }
+        }
+        let forces = step.forces();
+        LawOutputLanes {
+            force_on_1: forces.force_on_1,
+            moment_on_1: forces.moment_on_1,
+            normal_force_n: forces.normal_force_n,
+            shear_force_n: forces.shear_force_n,
+            broke: lanes_array(|l| step.broke(l)),
+            alive: lanes_array(|l| step.alive.lane(l)),
         }
     }
 }
@@ -320,39 +335,51 @@ impl<R: Real> StepInputs<R> {
     }
 }
 
+/// The forces of a step, zero where the contact has ended.
+struct Forces<R: Real> {
+    force_on_1: V3<R>,
+    moment_on_1: V3<R>,
+    normal_force_n: R,
+    shear_force_n: R,
+}
+
 impl<R: Real> Step<R> {
-    /// Writes lane `l`'s output to `out` and updates its state (bond status
-    /// and springs), one field at a time (a whole-struct copy would read
-    /// bytes just written one by one, which stalls the CPU).
+    /// How lane `l`'s bond failed this step, if it did.
     #[inline(always)]
-    fn apply(&self, state: &mut CohesiveState, l: usize, out: &mut LawOutput) {
-        let broke = if self.broke_tensile.lane(l) {
+    fn broke(&self, l: usize) -> Option<BreakMode> {
+        if self.broke_tensile.lane(l) {
             Some(BreakMode::Tensile)
         } else if self.broke_shear.lane(l) {
             Some(BreakMode::Shear)
         } else {
             None
-        };
-        if broke.is_some() {
+        }
+    }
+
+    /// Updates lane `l`'s state (bond status, and the springs of a contact
+    /// still alive), one field at a time.
+    #[inline(always)]
+    fn update_state(&self, state: &mut CohesiveState, l: usize) {
+        if self.broke(l).is_some() {
             state.bond = BondStatus::Broken;
         }
-        out.broke = broke;
-        let alive = self.alive.lane(l);
-        out.alive = alive;
-        if !alive {
-            out.force_on_1 = Vec3::zeros();
-            out.moment_on_1 = Vec3::zeros();
-            out.normal_force_n = 0.0;
-            out.shear_force_n = 0.0;
-            return;
+        if self.alive.lane(l) {
+            state.shear_force = self.springs.shear_force.lane(l);
+            state.rolling_moment = self.springs.rolling_moment.lane(l);
+            state.twisting_moment = self.springs.twisting_moment.lane(l);
         }
-        state.shear_force = self.springs.shear_force.lane(l);
-        state.rolling_moment = self.springs.rolling_moment.lane(l);
-        state.twisting_moment = self.springs.twisting_moment.lane(l);
-        out.force_on_1 = self.force_on_1.lane(l);
-        out.moment_on_1 = self.moment_on_1.lane(l);
-        out.normal_force_n = self.normal_force_n.lane(l);
-        out.shear_force_n = self.shear_force_n.lane(l);
+    }
+
+    /// The forces on body 1, zero in the lanes whose contact has ended.
+    #[inline(always)]
+    fn forces(&self) -> Forces<R> {
+        let zero = R::splat(0.0);
+        Forces {
+            force_on_1: V3::select(self.alive, &self.force_on_1, &V3::zeros()),
+            moment_on_1: V3::select(self.alive, &self.moment_on_1, &V3::zeros()),
+            normal_force_n: R::select(self.alive, self.normal_force_n, zero),
+            shear_force_n: R::select(self.alive, self.shear_force_n, zero),
+        }
     }
 }
 
@@ -439,7 +466,6 @@ impl CohesiveFrictional {
 mod tests {
     use super::*;
     use crate::geometry::{BodyMotion, BodyMotionOf};
-    use crate::law::LaneSlot;
     use crate::material::Material;
     use arrayvec::ArrayVec;
     use rand::{RngExt, SeedableRng};
@@ -540,10 +566,9 @@ mod tests {
                     &body(1),
                     Lanes::from_fn(|l| last(l).3),
                 );
-                let mut outputs = vec![LawOutput::default(); real];
-                let lanes: ArrayVec<_, LANES> =
-                    states.iter_mut().zip(&mut outputs).map(|(state, output)| LaneSlot { state, output }).collect();
-                law.compute_lanes(&mut ContactLanes { pairs: [pair; LANES], kinematics, lanes }, dt);
+                let lanes: ArrayVec<_, LANES> = states.iter_mut().collect();
+                let out = law.compute_lanes(&mut ContactLanes { pairs: [pair; LANES], kinematics, states: lanes }, dt);
+                let outputs: Vec<LawOutput> = (0..real).map(|l| out.lane(l)).collect();
                 assert_eq!(format!("{outputs:?}"), format!("{scalar:?}"));
                 assert_eq!(format!("{states:?}"), format!("{scalar_states:?}"));
                 for out in &scalar {

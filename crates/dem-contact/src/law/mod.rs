@@ -19,7 +19,7 @@ pub use cohesive_frictional::{CohesiveFrictional, CohesiveState, CohesiveStiffne
 pub use parallel_bond::{ParallelBond, ParallelBondParameters, ParallelBondState};
 
 use crate::geometry::{ContactKinematics, KinematicsOf};
-use crate::lanes::{Lanes, LANES};
+use crate::lanes::{lanes_array, Lanes, LANES, V3};
 use crate::material::Material;
 use crate::math::Vec3;
 use arrayvec::ArrayVec;
@@ -95,23 +95,61 @@ impl LawOutput {
 }
 
 /// [`LANES`] contacts side by side, handed to [`ContactLaw::compute_lanes`].
-/// Lanes past `lanes.len()` are padding: their pair and kinematics repeat
-/// the last real lane's, and nothing is written for them.
+/// Lanes past `states.len()` are padding: their pair and kinematics repeat
+/// the last real lane's, and their outputs are not read.
 pub struct ContactLanes<'a, 's, S> {
     /// The two bodies of each lane.
     pub pairs: [PairInfo<'a>; LANES],
     /// Geometry and relative motion of each lane this step.
     pub kinematics: KinematicsOf<Lanes>,
-    /// The real lanes: state and output of each.
-    pub lanes: ArrayVec<LaneSlot<'s, S>, LANES>,
+    /// The state of each real lane, advanced in place.
+    pub states: ArrayVec<&'s mut S, LANES>,
 }
 
-/// Where one real lane of [`ContactLanes`] keeps its state and puts its output.
-pub struct LaneSlot<'s, S> {
-    /// The contact's state, advanced in place.
-    pub state: &'s mut S,
-    /// Filled with what [`ContactLaw::compute`] would return.
-    pub output: &'s mut LawOutput,
+/// The outputs of the lanes of a [`ContactLanes`], side by side: lane `l`
+/// holds what [`ContactLaw::compute`] returns for lane `l`.
+#[derive(Clone, Copy, Debug)]
+pub struct LawOutputLanes {
+    /// Force on body 1, N.
+    pub force_on_1: V3<Lanes>,
+    /// Pure couple on body 1, N·m.
+    pub moment_on_1: V3<Lanes>,
+    /// Normal force, N (compression positive).
+    pub normal_force_n: Lanes,
+    /// Magnitude of the shear force, N.
+    pub shear_force_n: Lanes,
+    /// Set in the step the bond failed.
+    pub broke: [Option<BreakMode>; LANES],
+    /// False when the contact has ended.
+    pub alive: [bool; LANES],
+}
+
+impl LawOutputLanes {
+    /// Lane `l` holds `outputs[l]`.
+    #[inline(always)]
+    pub fn from_outputs(outputs: &[LawOutput; LANES]) -> Self {
+        LawOutputLanes {
+            force_on_1: V3::from_fn(|l| outputs[l].force_on_1),
+            moment_on_1: V3::from_fn(|l| outputs[l].moment_on_1),
+            normal_force_n: Lanes(lanes_array(|l| outputs[l].normal_force_n)),
+            shear_force_n: Lanes(lanes_array(|l| outputs[l].shear_force_n)),
+            broke: lanes_array(|l| outputs[l].broke),
+            alive: lanes_array(|l| outputs[l].alive),
+        }
+    }
+
+    /// The output of lane `l`.
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> LawOutput {
+        LawOutput {
+            force_on_1: self.force_on_1.lane(l),
+            moment_on_1: self.moment_on_1.lane(l),
+            normal_force_n: self.normal_force_n.0[l],
+            shear_force_n: self.shear_force_n.0[l],
+            broke: self.broke[l],
+            alive: self.alive[l],
+        }
+    }
 }
 
 /// A contact law with persistent per-contact state.
@@ -148,9 +186,11 @@ pub trait ContactLaw: Send + Sync {
     /// see [`crate::lanes`]); each lane must get exactly what `compute` would
     /// give it.
     #[inline(always)]
-    fn compute_lanes(&self, contacts: &mut ContactLanes<'_, '_, Self::State>, dt_s: f64) {
-        for (l, lane) in contacts.lanes.iter_mut().enumerate() {
-            *lane.output = self.compute(&contacts.pairs[l], &contacts.kinematics.lane(l), lane.state, dt_s);
+    fn compute_lanes(&self, contacts: &mut ContactLanes<'_, '_, Self::State>, dt_s: f64) -> LawOutputLanes {
+        let mut outputs = [LawOutput::default(); LANES];
+        for (l, state) in contacts.states.iter_mut().enumerate() {
+            outputs[l] = self.compute(&contacts.pairs[l], &contacts.kinematics.lane(l), state, dt_s);
         }
+        LawOutputLanes::from_outputs(&outputs)
     }
 }

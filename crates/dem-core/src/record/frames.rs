@@ -73,8 +73,8 @@ pub fn write_contacts<L: ContactLaw>(path: &Path, world: &World<L>) -> Result<()
         let (Some(state), Some(result)) = (&pairs.states[k], pairs.results.get(k)) else { continue };
         let [i, j] = pairs.pairs[k];
         segments.push([i, j]);
-        normal.push(result.law.normal_force_n);
-        shear.push(result.law.shear_force_n);
+        normal.push(result.normal_force_n);
+        shear.push(result.shear_force_n);
         bonded.push(world.law.is_bonded(state) as i64);
         distance.push((world.spheres.position[j as usize] - world.spheres.position[i as usize]).norm());
     }
