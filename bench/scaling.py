@@ -12,10 +12,13 @@ threads. Writes every JSON line to bench/results/scaling_<stamp>.json.
     python3 bench/scaling.py            # the whole series (about 30 minutes)
     python3 bench/scaling.py --no-1e6   # without the million-sphere bed
     python3 bench/scaling.py --only-1e6 --copies-max-steps 6000
+    python3 bench/scaling.py --saved-beds --rounds 2   # time the beds saved by an earlier run
 
 The wide beds are copies of the saved 1e4 bed, settled again as one bed on 2
 threads (until the unbalanced-force ratio is below 0.01, or for at most
---copies-max-steps steps), saved, and timed from the saved file.
+--copies-max-steps steps), saved, and timed from the saved file. With
+--saved-beds, the beds an earlier run saved in bench/results are timed again
+as they are (nothing is settled), which compares two builds on the same beds.
 """
 import argparse
 import datetime
@@ -42,6 +45,10 @@ def main():
     parser.add_argument("--copies-max-steps", type=int, default=100000,
                         help="at most this many steps to settle the copies again (default 100000)")
     parser.add_argument("--steps", type=int, default=500, help="timed steps at 1e4 spheres (scaled with N)")
+    parser.add_argument("--saved-beds", action="store_true",
+                        help="time the 1e4, 9e4 and 1e6 beds saved in bench/results by an earlier run")
+    parser.add_argument("--rounds", type=int, default=1,
+                        help="with --saved-beds: time every bed this many times, alternating, and keep the fastest")
     opts = parser.parse_args()
     if not os.path.exists(DEM):
         subprocess.run(["cargo", "build", "--release", "-p", "dem-cli"], cwd=ROOT, check=True)
@@ -49,6 +56,32 @@ def main():
     os.makedirs(work, exist_ok=True)
     tile = os.path.join(work, "scaling_bed_10000.csv")
 
+    runs = saved_bed_runs(work, opts) if opts.saved_beds else settled_bed_runs(work, tile, opts)
+    report(work, runs)
+
+
+def saved_bed_runs(work, opts):
+    """The saved beds timed as they are, on 1 and 2 threads; the fastest of `opts.rounds` rounds."""
+    beds = [(n, copies) for n, copies in ((10000, 1), (90000, 3), (1000000, 10))
+            if not (opts.no_1e6 and n == 1000000) and not (opts.only_1e6 and n != 1000000)]
+    best = {}
+    for _ in range(opts.rounds):
+        for n, copies in beds:
+            bed = os.path.join(work, f"scaling_bed_{n}.csv")
+            if not os.path.exists(bed):
+                sys.exit(f"scaling.py: {bed} is missing: run without --saved-beds first")
+            steps = max(20, opts.steps * 10000 // n)
+            for threads in (1, 2):
+                run = bench("--particles", n, "--replicate", copies, "--bed", bed, "--threads", threads,
+                            "--steps", steps)
+                key = (n, threads)
+                if key not in best or run["us_per_particle_step"] < best[key]["us_per_particle_step"]:
+                    best[key] = run
+    return [best[key] for key in sorted(best)]
+
+
+def settled_bed_runs(work, tile, opts):
+    """Settles the beds (the 1e4 one, and the copies of it), saves and times them."""
     runs = []
     if not opts.only_1e6:
         runs.append(bench("--particles", 1000, "--steps", 5 * opts.steps))
@@ -67,7 +100,11 @@ def main():
             run["copies_settle_steps"] = settled["settle_steps"]
             run["copies_settle_unbalanced_force"] = settled["settle_unbalanced_force"]
             runs.append(run)
+    return runs
 
+
+def report(work, runs):
+    """Saves the JSON lines and prints the Markdown table."""
     stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
     with open(os.path.join(work, f"scaling_{stamp}.json"), "w") as f:
         json.dump({"runs": runs, "load_average": os.getloadavg()}, f, indent=1)

@@ -360,7 +360,7 @@ impl<R: Real> Step<R> {
     /// still alive), one field at a time.
     #[inline(always)]
     fn update_state(&self, state: &mut CohesiveState, l: usize) {
-        if self.broke(l).is_some() {
+        if (self.broke_tensile | self.broke_shear).lane(l) {
             state.bond = BondStatus::Broken;
         }
         if self.alive.lane(l) {
