@@ -293,7 +293,7 @@ impl<L: ContactLaw> World<L> {
     fn compute_sphere_contacts(&mut self) {
         let mut pairs = std::mem::take(&mut self.sphere_pairs);
         let avx2 = self.use_avx2;
-        let breaks = pairs.for_each_chunk(CONTACT_BATCH, |pairs, states, results| {
+        let breaks = pairs.collect_chunks(CONTACT_BATCH, |pairs, states, results| {
             #[cfg(target_arch = "x86_64")]
             if avx2 {
                 // SAFETY: `use_avx2` is set only when the CPU has AVX2.
@@ -322,13 +322,8 @@ impl<L: ContactLaw> World<L> {
     /// See [`World::sphere_contacts_avx2`].
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn wall_contacts_avx2(
-        &self,
-        pairs: &[[u32; 2]],
-        states: &mut [Option<L::State>],
-        results: &mut [ContactResult],
-    ) -> Vec<BreakEvent> {
-        self.wall_contacts(pairs, states, results)
+    fn wall_contacts_avx2(&self, pairs: &[[u32; 2]], states: &mut [Option<L::State>], results: &mut [ContactResult]) {
+        self.wall_contacts(pairs, states, results);
     }
 
     /// One chunk of sphere–sphere pairs: finds the pairs that touch or hold
@@ -438,26 +433,20 @@ impl<L: ContactLaw> World<L> {
     fn compute_wall_contacts(&mut self) {
         let mut pairs = std::mem::take(&mut self.wall_pairs);
         let avx2 = self.use_avx2;
-        // Breaks of bonds to walls are not recorded (the list is empty).
-        let _: Vec<BreakEvent> = pairs.for_each_chunk(CONTACT_BATCH, |pairs, states, results| {
+        pairs.for_each_chunk(CONTACT_BATCH, |pairs, states, results| {
             #[cfg(target_arch = "x86_64")]
             if avx2 {
                 // SAFETY: `use_avx2` is set only when the CPU has AVX2.
                 return unsafe { self.wall_contacts_avx2(pairs, states, results) };
             }
-            self.wall_contacts(pairs, states, results)
+            self.wall_contacts(pairs, states, results);
         });
         self.wall_pairs = pairs;
     }
 
-    /// One chunk of sphere–wall pairs (no bond break is recorded: the list returned is empty).
+    /// One chunk of sphere–wall pairs (breaks of bonds to walls are not recorded).
     #[inline(always)]
-    fn wall_contacts(
-        &self,
-        pairs: &[[u32; 2]],
-        states: &mut [Option<L::State>],
-        results: &mut [ContactResult],
-    ) -> Vec<BreakEvent> {
+    fn wall_contacts(&self, pairs: &[[u32; 2]], states: &mut [Option<L::State>], results: &mut [ContactResult]) {
         let mut active = ArrayVec::<(usize, ContactKinematics), CONTACT_BATCH>::new();
         for (slot, ((pair, state), result)) in pairs.iter().zip(states.iter_mut()).zip(results.iter_mut()).enumerate() {
             let (i, w) = (pair[0] as usize, pair[1] as usize);
@@ -503,7 +492,6 @@ impl<L: ContactLaw> World<L> {
         for slot in ended {
             states[slot] = None;
         }
-        Vec::new()
     }
 
     /// The pair description the law needs for sphere `i` against wall `w`.
