@@ -170,14 +170,41 @@ impl<S> PairList<S> {
     }
 }
 
+/// One entry of a sphere's row in [`Adjacency`]: a pair and which of its
+/// two bodies the sphere is, in four bytes (the side in the top bit).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct AdjacencyEntry(u32);
+
+impl AdjacencyEntry {
+    const SECOND_BODY: u32 = 1 << 31;
+
+    fn new(pair: usize, side: usize) -> Self {
+        let pair = u32::try_from(pair).ok().filter(|&k| k < Self::SECOND_BODY);
+        let pair = pair.expect("fewer than 2^31 candidate pairs");
+        AdjacencyEntry(if side == 0 { pair } else { pair | Self::SECOND_BODY })
+    }
+
+    /// Index of the pair.
+    #[inline(always)]
+    pub fn pair(self) -> usize {
+        (self.0 & !Self::SECOND_BODY) as usize
+    }
+
+    /// 0 when the sphere is the pair's first body, 1 when it is the second.
+    #[inline(always)]
+    pub fn side(self) -> usize {
+        (self.0 >> 31) as usize
+    }
+}
+
 /// For each sphere, the pairs it belongs to (compressed rows), in pair order,
 /// so that forces are summed per sphere in a fixed order, in parallel.
 #[derive(Clone, Debug, Default)]
 pub struct Adjacency {
     /// Entries of sphere i are `entries[offsets[i]..offsets[i + 1]]`.
     pub offsets: Vec<u32>,
-    /// (pair index, true if the sphere is the pair's first body).
-    pub entries: Vec<(u32, bool)>,
+    /// The pairs of each sphere, row after row.
+    pub entries: Vec<AdjacencyEntry>,
 }
 
 impl Adjacency {
@@ -192,11 +219,11 @@ impl Adjacency {
             counts[i + 1] += counts[i];
         }
         let mut fill = counts.clone();
-        let mut entries = vec![(0u32, false); 2 * pairs.len()];
+        let mut entries = vec![AdjacencyEntry(0); 2 * pairs.len()];
         for (k, p) in pairs.iter().enumerate() {
             for (side, &s) in p.iter().enumerate() {
                 let slot = &mut fill[s as usize];
-                entries[*slot as usize] = (k as u32, side == 0);
+                entries[*slot as usize] = AdjacencyEntry::new(k, side);
                 *slot += 1;
             }
         }
@@ -205,7 +232,7 @@ impl Adjacency {
 
     /// Entries of sphere `i`.
     #[inline]
-    pub fn of(&self, i: usize) -> &[(u32, bool)] {
+    pub fn of(&self, i: usize) -> &[AdjacencyEntry] {
         &self.entries[self.offsets[i] as usize..self.offsets[i + 1] as usize]
     }
 }
@@ -272,7 +299,7 @@ mod tests {
     }
 
     #[test]
-    fn a_candidate_pair_costs_248_bytes() {
+    fn a_candidate_pair_costs_240_bytes() {
         // The memory budget of issue 5 (1 KiB per sphere at 1e6 spheres with
         // about 2.5 candidate pairs each) rests on these sizes.
         use dem_contact::law::CohesiveState;
@@ -283,15 +310,16 @@ mod tests {
         let per_pair = size_of::<[u32; 2]>()
             + size_of::<Option<CohesiveState>>()
             + size_of::<ContactResult>()
-            + 2 * size_of::<(u32, bool)>();
-        assert_eq!(per_pair, 248);
+            + 2 * size_of::<AdjacencyEntry>();
+        assert_eq!(per_pair, 240);
     }
 
     #[test]
     fn adjacency_lists_each_pair_twice() {
         let a = Adjacency::build(4, &[[0, 1], [0, 3], [1, 2]]);
-        assert_eq!(a.of(0), &[(0, true), (1, true)]);
-        assert_eq!(a.of(1), &[(0, false), (2, true)]);
-        assert_eq!(a.of(3), &[(1, false)]);
+        let row = |i: usize| -> Vec<(usize, usize)> { a.of(i).iter().map(|e| (e.pair(), e.side())).collect() };
+        assert_eq!(row(0), [(0, 0), (1, 0)]);
+        assert_eq!(row(1), [(0, 1), (2, 0)]);
+        assert_eq!(row(3), [(1, 1)]);
     }
 }

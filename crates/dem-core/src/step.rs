@@ -44,13 +44,13 @@ impl ContactSums<'_> {
             let i = first_sphere + n;
             let mut force = Vec3::zeros();
             let mut torque = Vec3::zeros();
-            for &(k, first) in self.adjacency.of(i) {
+            for entry in self.adjacency.of(i) {
                 // Body 2 gets the opposite force; a sign and an index, not
                 // a branch (which way a pair points is random).
-                let sign = if first { 1.0 } else { -1.0 };
-                let r = &self.results[k as usize];
-                force += r.force_on_1 * sign;
-                torque += r.torques[usize::from(!first)];
+                let side = entry.side();
+                let r = &self.results[entry.pair()];
+                force += r.force_on_1 * [1.0, -1.0][side];
+                torque += r.torques[side];
             }
             *f = force;
             *t = torque;
