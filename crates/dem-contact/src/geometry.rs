@@ -104,11 +104,6 @@ impl BodyMotion {
     pub fn at_rest(center: Vec3) -> Self {
         BodyMotion { center, velocity: Vec3::zeros(), angular_velocity: Vec3::zeros() }
     }
-    /// Velocity of the material point of this body at `point`, m/s.
-    #[inline]
-    pub fn velocity_at(&self, point: &Vec3) -> Vec3 {
-        self.velocity + self.angular_velocity.cross(&(point - self.center))
-    }
 }
 
 /// Everything a contact law needs to know about the pair's motion this step.
@@ -162,9 +157,8 @@ fn relative_motion<R: Real>(
     body_1: &BodyMotionOf<R>,
     body_2: &BodyMotionOf<R>,
 ) -> (V3<R>, V3<R>, R) {
-    let velocity_at = |b: &BodyMotionOf<R>| b.velocity + b.angular_velocity.cross(&(*point - b.center));
     (
-        velocity_at(body_1) - velocity_at(body_2),
+        body_1.velocity_at(point) - body_2.velocity_at(point),
         body_1.angular_velocity - body_2.angular_velocity,
         R::splat(0.5) * (body_1.angular_velocity + body_2.angular_velocity).dot(normal),
     )
@@ -193,6 +187,12 @@ impl From<&BodyMotion> for BodyMotionOf<f64> {
 }
 
 impl<R: Real> BodyMotionOf<R> {
+    /// Velocity of the body's material point at `point`, m/s.
+    #[inline(always)]
+    pub fn velocity_at(&self, point: &V3<R>) -> V3<R> {
+        self.velocity + self.angular_velocity.cross(&(*point - self.center))
+    }
+
     /// Lane `l` is `body(l)`.
     #[inline(always)]
     pub fn from_fn(mut body: impl FnMut(usize) -> BodyMotion) -> Self {

@@ -103,15 +103,22 @@ fn reduced_mass(m1: f64, prescribed_1: bool, m2: f64, prescribed_2: bool) -> f64
     }
 }
 
+/// Torque about `center` of `force` acting at `point` plus the couple
+/// `moment`, per lane: the term the force sums add (see [`ContactResult`]).
+#[inline(always)]
+fn torque_about(center: &V3<Lanes>, point: &V3<Lanes>, force: &V3<Lanes>, moment: &V3<Lanes>) -> V3<Lanes> {
+    (*point - *center).cross(force) + *moment
+}
+
 /// The torques of the lanes' forces and couples on body 1 about `center_1`
-/// and on body 2 about `center_2`: the terms the force sums add, with the
-/// operations (and bits) of [`ContactResult`]'s definition.
+/// and (the opposite force and couple) on body 2 about `center_2`.
 #[inline(always)]
 fn lane_torques(out: &LawOutputLanes, point: &V3<Lanes>, center_1: &V3<Lanes>, center_2: &V3<Lanes>) -> [V3<Lanes>; 2] {
     let minus_one = Lanes::splat(-1.0);
-    let on_1 = (*point - *center_1).cross(&out.force_on_1) + out.moment_on_1;
-    let on_2 = (*point - *center_2).cross(&out.force_on_1.scale(minus_one)) + out.moment_on_1.scale(minus_one);
-    [on_1, on_2]
+    [
+        torque_about(center_1, point, &out.force_on_1, &out.moment_on_1),
+        torque_about(center_2, point, &out.force_on_1.scale(minus_one), &out.moment_on_1.scale(minus_one)),
+    ]
 }
 
 /// Lane `l` of the law's outputs, its torques and overlap, as a result.
@@ -481,9 +488,8 @@ impl<L: ContactLaw> World<L> {
             let pair_infos = lanes_array(|l| self.wall_pair_info(pair(l)[0] as usize, pair(l)[1] as usize));
             let mut contacts = ContactLanes { pairs: pair_infos, kinematics, states: touching_states(states, &slots) };
             let out = self.law.compute_lanes(&mut contacts, self.settings.dt_s);
-            // The wall takes no torque: only the sphere's is kept.
-            let [on_sphere, _] = lane_torques(&out, &kinematics.point, &center, &center);
-            let torques = [on_sphere, V3::zeros()];
+            // The wall takes no torque.
+            let torques = [torque_about(&center, &kinematics.point, &out.force_on_1, &out.moment_on_1), V3::zeros()];
             for (l, result) in disjoint_mut(results, &slots).into_iter().enumerate() {
                 *result = lane_result(&out, &torques, kinematics.overlap_m, l);
             }

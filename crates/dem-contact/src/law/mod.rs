@@ -87,13 +87,6 @@ pub struct LawOutput {
     pub alive: bool,
 }
 
-impl LawOutput {
-    /// The output of a contact that has just ended.
-    pub fn ended(broke: Option<BreakMode>) -> Self {
-        LawOutput { broke, alive: false, ..Default::default() }
-    }
-}
-
 /// [`LANES`] contacts side by side, handed to [`ContactLaw::compute_lanes`].
 /// Lanes past `states.len()` are padding: their pair and kinematics repeat
 /// the last real lane's, and their outputs are not read.
