@@ -417,7 +417,8 @@ impl<L: ContactLaw> World<L> {
             self.sphere_pair_info(ij[2][0], ij[2][1]),
             self.sphere_pair_info(ij[3][0], ij[3][1]),
         ];
-        let mut contacts = ContactLanes { pairs: pair_infos, kinematics, states: touching_states(states, slots) };
+        let mut contacts =
+            ContactLanes { pairs: pair_infos, kinematics: &kinematics, states: touching_states(states, slots) };
         let out = self.law.compute_lanes(&mut contacts, self.settings.dt_s);
         let torques = lane_torques(&out, &kinematics.point, &body_1.center, &body_2.center);
         for (l, result) in disjoint_mut(results, slots).into_iter().enumerate() {
@@ -486,7 +487,8 @@ impl<L: ContactLaw> World<L> {
             let pair = |l: usize| pairs[slots[l.min(slots.len() - 1)]];
             let center = V3::from_fn(|l| self.spheres.position[pair(l)[0] as usize]);
             let pair_infos = lanes_array(|l| self.wall_pair_info(pair(l)[0] as usize, pair(l)[1] as usize));
-            let mut contacts = ContactLanes { pairs: pair_infos, kinematics, states: touching_states(states, &slots) };
+            let mut contacts =
+                ContactLanes { pairs: pair_infos, kinematics: &kinematics, states: touching_states(states, &slots) };
             let out = self.law.compute_lanes(&mut contacts, self.settings.dt_s);
             // The wall takes no torque.
             let torques = [torque_about(&center, &kinematics.point, &out.force_on_1, &out.moment_on_1), V3::zeros()];

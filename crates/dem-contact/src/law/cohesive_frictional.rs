@@ -233,7 +233,7 @@ impl ContactLaw for CohesiveFrictional {
         let real = states.len();
         let inputs = StepInputs::<Lanes>::gather(
             lanes_array(|l| CohesiveLimits::new(&contacts.pairs[l])),
-            &contacts.kinematics,
+            contacts.kinematics,
             lanes_array(|l| &*states[l.min(real - 1)]),
         );
         let step = self.advance(&inputs, dt_s);
@@ -567,7 +567,10 @@ mod tests {
                     Lanes::from_fn(|l| last(l).3),
                 );
                 let lanes: ArrayVec<_, LANES> = states.iter_mut().collect();
-                let out = law.compute_lanes(&mut ContactLanes { pairs: [pair; LANES], kinematics, states: lanes }, dt);
+                let out = law.compute_lanes(
+                    &mut ContactLanes { pairs: [pair; LANES], kinematics: &kinematics, states: lanes },
+                    dt,
+                );
                 let outputs: Vec<LawOutput> = (0..real).map(|l| out.lane(l)).collect();
                 assert_eq!(format!("{outputs:?}"), format!("{scalar:?}"));
                 assert_eq!(format!("{states:?}"), format!("{scalar_states:?}"));

@@ -94,7 +94,7 @@ pub struct ContactLanes<'a, 's, S> {
     /// The two bodies of each lane.
     pub pairs: [PairInfo<'a>; LANES],
     /// Geometry and relative motion of each lane this step.
-    pub kinematics: KinematicsOf<Lanes>,
+    pub kinematics: &'a KinematicsOf<Lanes>,
     /// The state of each real lane, advanced in place.
     pub states: ArrayVec<&'s mut S, LANES>,
 }
