@@ -8,14 +8,19 @@
 //! A clump's torque is damped against its current angular velocity (YADE's
 //! `cundallDamp1st`, as for aspherical bodies).
 //! Spheres rotate with ω̇ = T/I; clumps rotate as rigid bodies
-//! ([`crate::clump::advance_rigid_rotation`]).
+//! ([`crate::clump::advance_rigid_rotations`], four clumps at a time).
 
-use crate::clump::advance_rigid_rotation;
+use crate::clump::{advance_rigid_rotations, Clump};
 use crate::spheres::{Motion, NO_CLUMP};
 use crate::step::SPHERE_BATCH;
 use crate::world::World;
+use arrayvec::ArrayVec;
+use dem_contact::lanes::LANES;
 use dem_contact::{ContactLaw, Vec3};
 use rayon::prelude::*;
+
+/// Clumps per parallel task in the integration.
+const CLUMP_BATCH: usize = 64;
 
 /// Cundall's local damping of a force (or acceleration) `f` against velocity `v`.
 #[inline]
@@ -85,6 +90,45 @@ impl SphereStep<'_> {
     }
 }
 
+/// What moving the clumps by one step reads.
+struct ClumpStep {
+    gravity: Vec3,
+    damping: f64,
+    dt: f64,
+}
+
+impl ClumpStep {
+    /// [`ClumpStep::advance`] compiled for AVX2, with the same bits.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn advance_avx2(&self, clumps: &mut [Clump]) {
+        self.advance(clumps);
+    }
+
+    /// Moves and turns the live `clumps`, the live ones of every four side by side.
+    #[inline(always)]
+    fn advance(&self, clumps: &mut [Clump]) {
+        let (dt, damping) = (self.dt, self.damping);
+        for four in clumps.chunks_mut(LANES) {
+            let mut group: ArrayVec<&mut Clump, LANES> = ArrayVec::new();
+            // A loop, not `collect`: ArrayVec's `from_iter` is not inlined.
+            for c in four.iter_mut().filter(|c| c.alive) {
+                group.push(c);
+            }
+            if group.is_empty() {
+                continue;
+            }
+            let mut torques = [Vec3::zeros(); LANES];
+            for (c, torque) in group.iter_mut().zip(&mut torques) {
+                c.velocity += damped_acceleration(&c.force, c.mass_kg, &c.velocity, &self.gravity, damping, dt) * dt;
+                c.position += c.velocity * dt;
+                *torque = cundall_damping(&c.torque, &c.angular_velocity, damping);
+            }
+            advance_rigid_rotations(&mut group, &torques, dt);
+        }
+    }
+}
+
 /// Moves every body by one step under the forces of [`World::step`].
 pub(crate) fn advance_bodies<L: ContactLaw>(world: &mut World<L>) {
     let dt = world.settings.dt_s;
@@ -117,11 +161,14 @@ pub(crate) fn advance_bodies<L: ContactLaw>(world: &mut World<L>) {
         },
     );
 
-    world.clumps.par_iter_mut().filter(|c| c.alive).for_each(|c| {
-        c.velocity += damped_acceleration(&c.force, c.mass_kg, &c.velocity, &g, damping, dt) * dt;
-        c.position += c.velocity * dt;
-        let torque = cundall_damping(&c.torque, &c.angular_velocity, damping);
-        advance_rigid_rotation(c, &torque, dt);
+    let clump_step = ClumpStep { gravity: g, damping, dt };
+    world.clumps.par_chunks_mut(CLUMP_BATCH).for_each(|clumps| {
+        #[cfg(target_arch = "x86_64")]
+        if avx2 {
+            // SAFETY: `use_avx2` is set only when the CPU has AVX2.
+            return unsafe { clump_step.advance_avx2(clumps) };
+        }
+        clump_step.advance(clumps);
     });
     for k in 0..world.clumps.len() {
         if world.clumps[k].alive {

@@ -6,9 +6,11 @@
 //! every step. Members of one clump never interact with each other.
 
 pub mod mass_properties;
+mod quaternion;
 mod rotation;
 
-pub use rotation::advance_rigid_rotation;
+pub use quaternion::QuatOf;
+pub use rotation::{advance_rigid_rotation, advance_rigid_rotations, spin_from_momentum_of};
 
 use dem_contact::Vec3;
 use nalgebra::UnitQuaternion;
@@ -18,9 +20,8 @@ use serde::{Deserialize, Serialize};
 /// `principal_inertia` (kg·m²) turned by `orientation`, whose angular momentum
 /// is `momentum` (world frame): R·I⁻¹·Rᵀ·L.
 pub fn spin_from_momentum(orientation: &UnitQuaternion<f64>, principal_inertia: &Vec3, momentum: &Vec3) -> Vec3 {
-    let body = orientation.inverse_transform_vector(momentum);
-    let i = principal_inertia;
-    orientation.transform_vector(&Vec3::new(body.x / i.x, body.y / i.y, body.z / i.z))
+    let q = QuatOf::<f64>::from_fn(|_| *orientation);
+    spin_from_momentum_of(&q, &(*principal_inertia).into(), &(*momentum).into()).into()
 }
 
 /// One rigid clump.
