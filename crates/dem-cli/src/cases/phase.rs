@@ -118,13 +118,15 @@ impl<L: ContactLaw + Serialize + DeserializeOwned, S: Serialize + DeserializeOwn
 
     /// Runs the next phase (or skips it when a resumed run has finished it).
     /// After every step (and its recording) `each_step` may end the phase by
-    /// returning `true`, and gives the figure shown on the progress line.
-    /// Stops with [`CliError::Interrupted`] after `--stop-after-steps`.
+    /// returning `true`; `figure` gives what the progress line shows (asked
+    /// only when the line is redrawn). Stops with [`CliError::Interrupted`]
+    /// after `--stop-after-steps`.
     pub fn phase(
         &mut self,
         name: &str,
         criteria: &StopCriteria,
-        mut each_step: impl FnMut(&mut World<L>, &Recorder, &mut S) -> Result<(bool, String), CliError>,
+        mut each_step: impl FnMut(&mut World<L>, &Recorder, &mut S) -> Result<bool, CliError>,
+        figure: impl Fn(&World<L>, &S) -> String,
     ) -> Result<(), CliError> {
         let index = self.control.phase_calls;
         self.control.phase_calls += 1;
@@ -146,8 +148,7 @@ impl<L: ContactLaw + Serialize + DeserializeOwned, S: Serialize + DeserializeOwn
             self.world.step();
             self.control.steps_here += 1;
             self.recorder.record(&mut self.world)?;
-            let (done, figure) = each_step(&mut self.world, &self.recorder, &mut self.state)?;
-            if done {
+            if each_step(&mut self.world, &self.recorder, &mut self.state)? {
                 break ("condition", true);
             }
             let half_dt = 0.5 * self.world.settings.dt_s;
@@ -156,6 +157,7 @@ impl<L: ContactLaw + Serialize + DeserializeOwned, S: Serialize + DeserializeOwn
                 self.next_checkpoint_s += self.control.every_s.unwrap_or(f64::INFINITY);
             }
             if (self.world.step_count - start.step).is_multiple_of(500) {
+                let figure = figure(&self.world, &self.state);
                 progress.update(self.world.time_s - start.time_s, format!("t = {:.4} s, {figure}", self.world.time_s));
             }
         };
@@ -207,7 +209,12 @@ fn digest(config: &impl Serialize) -> Result<u64, CliError> {
     Ok(crate::runner::digest(&json))
 }
 
-/// The step hook of a settling phase: never ends it early, shows the unbalanced force.
-pub fn settling<L: ContactLaw, S>(world: &mut World<L>, _: &Recorder, _: &mut S) -> Result<(bool, String), CliError> {
-    Ok((false, format!("unbalanced force = {:.3e}", world.unbalanced_force_ratio())))
+/// The step hook of a phase that only its stop criteria end.
+pub fn no_condition<L: ContactLaw, S>(_: &mut World<L>, _: &Recorder, _: &mut S) -> Result<bool, CliError> {
+    Ok(false)
+}
+
+/// The progress figure of a settling phase: the unbalanced force.
+pub fn unbalanced_force<L: ContactLaw, S>(world: &World<L>, _: &S) -> String {
+    format!("unbalanced force = {:.3e}", world.unbalanced_force_ratio())
 }

@@ -1,6 +1,6 @@
 //! Pieces shared by the cases: materials from config, a world from a packing.
 
-use super::phase::{settling, CaseRun, PhaseLog};
+use super::phase::{no_condition, unbalanced_force, CaseRun, PhaseLog};
 use super::CaseArgs;
 use crate::error::CliError;
 use dem_contact::{ContactLaw, Material, Vec3};
@@ -168,14 +168,14 @@ pub fn settle_then_release<L: ContactLaw + Serialize + DeserializeOwned>(
         check_every: run.check_every,
         ..StopCriteria::default()
     };
-    case.phase("settle", &settle, settling)?;
+    case.phase("settle", &settle, no_condition, unbalanced_force)?;
     if case.begins_phase() {
         for &w in release {
             case.world.remove_wall(w);
         }
     }
     let flow = StopCriteria { max_time_s: Some(run.flow_max_time_s), ..settle };
-    case.phase(flow_name, &flow, settling)?;
+    case.phase(flow_name, &flow, no_condition, unbalanced_force)?;
     let (world, (), phases) = case.finish()?;
     Ok((world, phases))
 }

@@ -367,14 +367,19 @@ pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
     let stand = StopCriteria { max_time_s: Some(cfg.run.stand_max_time_s), ..StopCriteria::default() };
     let weight = case.world.spheres.mass.iter().sum::<f64>() * case.world.settings.gravity.norm();
     let (check_every, tolerance) = (cfg.run.check_every.max(1), cfg.run.unbalanced_force);
-    case.phase("stand", &stand, |w, _, s| {
-        let carried = -w.walls[floor].force.z / weight;
-        if w.step_count.is_multiple_of(check_every) {
-            let balanced = (0.9..1.1).contains(&carried) && w.unbalanced_force_ratio() < tolerance;
-            s.checks_at_rest = if balanced { s.checks_at_rest + 1 } else { 0 };
-        }
-        Ok((s.checks_at_rest >= STAND_CHECKS, format!("floor carries {:.0}% of the weight", 100.0 * carried)))
-    })?;
+    let carried = |w: &World<CohesiveFrictional>| -w.walls[floor].force.z / weight;
+    case.phase(
+        "stand",
+        &stand,
+        |w, _, s| {
+            if w.step_count.is_multiple_of(check_every) {
+                let balanced = (0.9..1.1).contains(&carried(w)) && w.unbalanced_force_ratio() < tolerance;
+                s.checks_at_rest = if balanced { s.checks_at_rest + 1 } else { 0 };
+            }
+            Ok(s.checks_at_rest >= STAND_CHECKS)
+        },
+        |w, _| format!("floor carries {:.0}% of the weight", 100.0 * carried(w)),
+    )?;
 
     // (4) Compression: the top platen comes down at constant speed.
     let gap = cfg.run.platen_gap_diameters * case.state.mean_diameter_m;
@@ -390,10 +395,12 @@ pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
     let duration = 1.5 * cfg.run.max_strain / cfg.run.strain_rate_per_s + gap / speed;
     let compress =
         StopCriteria { max_time_s: Some(duration), check_every: cfg.run.check_every, ..StopCriteria::default() };
-    case.phase("compress", &compress, |w, rec, s| {
-        let done = s.loading.observe(w, rec.breaks(), top, floor);
-        Ok((done, s.loading.figure()))
-    })?;
+    case.phase(
+        "compress",
+        &compress,
+        |w, rec, s| Ok(s.loading.observe(w, rec.breaks(), top, floor)),
+        |_, s| s.loading.figure(),
+    )?;
     let breaks = case.recorder.breaks().to_vec();
     let (world, state, phases) = case.finish()?;
     let loading = &state.loading;
