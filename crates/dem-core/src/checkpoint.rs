@@ -9,7 +9,7 @@ use std::io::Write;
 use std::path::Path;
 
 /// First bytes of a checkpoint file, with a format version.
-const MAGIC: &[u8; 8] = b"DEMCKP02";
+const MAGIC: &[u8; 8] = b"DEMCKP03";
 
 /// Saves `state` (a world, or a runner holding one) to `path`.
 pub fn save<T: Serialize>(state: &T, path: &Path) -> Result<(), CoreError> {

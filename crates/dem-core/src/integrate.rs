@@ -57,7 +57,10 @@ struct SphereStep<'a> {
     inertia: &'a [f64],
     motion: &'a [Motion],
     clump: &'a [u32],
+    member_slot: &'a [u32],
     alive: &'a [bool],
+    /// The clumps, already moved this step (their members follow them).
+    clumps: &'a [Clump],
     gravity: Vec3,
     damping: f64,
     dt: f64,
@@ -72,13 +75,19 @@ impl SphereStep<'_> {
         self.advance(first, x, v, w);
     }
 
-    /// Moves spheres `first..` (positions `x`, velocities `v`, angular velocities `w`).
+    /// Moves spheres `first..` (positions `x`, velocities `v`, angular
+    /// velocities `w`); a clump's members go where it has moved.
     #[inline(always)]
     fn advance(&self, first: usize, x: &mut [Vec3], v: &mut [Vec3], w: &mut [Vec3]) {
         let (dt, damping) = (self.dt, self.damping);
         for (n, ((x, v), w)) in x.iter_mut().zip(v.iter_mut()).zip(w.iter_mut()).enumerate() {
             let i = first + n;
-            if !self.alive[i] || self.clump[i] != NO_CLUMP {
+            if !self.alive[i] {
+                continue;
+            }
+            if self.clump[i] != NO_CLUMP {
+                let member = self.clumps[self.clump[i] as usize].member_motion(self.member_slot[i] as usize);
+                (*x, *v, *w) = (member.position, member.velocity, member.angular_velocity);
                 continue;
             }
             if self.motion[i] == Motion::Free {
@@ -129,11 +138,23 @@ impl ClumpStep {
     }
 }
 
-/// Moves every body by one step under the forces of [`World::step`].
+/// Moves every body by one step under the forces of [`World::step`]: the
+/// clumps first, then the spheres (their members with them).
 pub(crate) fn advance_bodies<L: ContactLaw>(world: &mut World<L>) {
     let dt = world.settings.dt_s;
     let g = world.settings.gravity;
     let damping = world.settings.damping;
+    let avx2 = world.use_avx2;
+    let clump_step = ClumpStep { gravity: g, damping, dt };
+    world.clumps.par_chunks_mut(CLUMP_BATCH).for_each(|clumps| {
+        #[cfg(target_arch = "x86_64")]
+        if avx2 {
+            // SAFETY: `use_avx2` is set only when the CPU has AVX2.
+            return unsafe { clump_step.advance_avx2(clumps) };
+        }
+        clump_step.advance(clumps);
+    });
+
     let s = &mut world.spheres;
     let step = SphereStep {
         force: &s.force,
@@ -142,12 +163,13 @@ pub(crate) fn advance_bodies<L: ContactLaw>(world: &mut World<L>) {
         inertia: &s.inertia,
         motion: &s.motion,
         clump: &s.clump,
+        member_slot: &s.member_slot,
         alive: &s.alive,
+        clumps: &world.clumps,
         gravity: g,
         damping,
         dt,
     };
-    let avx2 = world.use_avx2;
     let positions = s.position.par_chunks_mut(SPHERE_BATCH);
     let velocities = s.velocity.par_chunks_mut(SPHERE_BATCH);
     positions.zip(velocities).zip(s.angular_velocity.par_chunks_mut(SPHERE_BATCH)).enumerate().for_each(
@@ -160,21 +182,6 @@ pub(crate) fn advance_bodies<L: ContactLaw>(world: &mut World<L>) {
             step.advance(c * SPHERE_BATCH, x, v, w);
         },
     );
-
-    let clump_step = ClumpStep { gravity: g, damping, dt };
-    world.clumps.par_chunks_mut(CLUMP_BATCH).for_each(|clumps| {
-        #[cfg(target_arch = "x86_64")]
-        if avx2 {
-            // SAFETY: `use_avx2` is set only when the CPU has AVX2.
-            return unsafe { clump_step.advance_avx2(clumps) };
-        }
-        clump_step.advance(clumps);
-    });
-    for k in 0..world.clumps.len() {
-        if world.clumps[k].alive {
-            world.sync_clump_members(k);
-        }
-    }
 }
 
 #[cfg(test)]

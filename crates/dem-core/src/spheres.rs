@@ -43,6 +43,8 @@ pub struct Spheres {
     pub material: Vec<u32>,
     /// Index of its clump, or [`NO_CLUMP`].
     pub clump: Vec<u32>,
+    /// Its place among its clump's members (0 for a sphere of no clump).
+    pub member_slot: Vec<u32>,
     /// How it moves.
     pub motion: Vec<Motion>,
     /// False once deleted (left the domain).
@@ -96,6 +98,7 @@ impl Spheres {
         self.inertia.push(0.4 * mass * radius * radius);
         self.material.push(material);
         self.clump.push(NO_CLUMP);
+        self.member_slot.push(0);
         self.motion.push(motion);
         self.alive.push(true);
         self.len() - 1

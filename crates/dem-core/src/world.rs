@@ -201,6 +201,7 @@ impl<L: ContactLaw> World<L> {
         for (c, &r) in centers_m.iter().zip(radii_m) {
             let i = self.add_sphere(*c, r, material, Vec3::zeros(), Vec3::zeros(), Motion::Free)?;
             self.spheres.clump[i] = index as u32;
+            self.spheres.member_slot[i] = members.len() as u32;
             self.spheres.body_mass[i] = props.mass_kg;
             members.push(i as u32);
             offsets.push(props.principal_axes.inverse_transform_vector(&(c - props.centroid_m)));
@@ -270,11 +271,11 @@ impl<L: ContactLaw> World<L> {
     pub(crate) fn sync_clump_members(&mut self, index: usize) {
         let clump = &self.clumps[index];
         for (k, &m) in clump.members.iter().enumerate() {
+            let member = clump.member_motion(k);
             let m = m as usize;
-            let x = clump.member_position(k);
-            self.spheres.position[m] = x;
-            self.spheres.velocity[m] = clump.velocity + clump.angular_velocity.cross(&(x - clump.position));
-            self.spheres.angular_velocity[m] = clump.angular_velocity;
+            self.spheres.position[m] = member.position;
+            self.spheres.velocity[m] = member.velocity;
+            self.spheres.angular_velocity[m] = member.angular_velocity;
         }
     }
 

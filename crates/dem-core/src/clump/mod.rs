@@ -24,6 +24,18 @@ pub fn spin_from_momentum(orientation: &UnitQuaternion<f64>, principal_inertia: 
     spin_from_momentum_of(&q, &(*principal_inertia).into(), &(*momentum).into()).into()
 }
 
+/// Position (m), velocity (m/s) and angular velocity (rad/s) of a member
+/// sphere, as its clump gives them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MemberMotion {
+    /// Centre, m.
+    pub position: Vec3,
+    /// Velocity of the centre, m/s.
+    pub velocity: Vec3,
+    /// Angular velocity (the clump's), rad/s.
+    pub angular_velocity: Vec3,
+}
+
 /// One rigid clump.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Clump {
@@ -62,6 +74,17 @@ impl Clump {
     /// World position of member `k`, m.
     pub fn member_position(&self, k: usize) -> Vec3 {
         self.position + self.orientation.transform_vector(&self.member_offsets_m[k])
+    }
+
+    /// Where member `k` is and how it moves, following the clump.
+    #[inline]
+    pub fn member_motion(&self, k: usize) -> MemberMotion {
+        let position = self.member_position(k);
+        MemberMotion {
+            position,
+            velocity: self.velocity + self.angular_velocity.cross(&(position - self.position)),
+            angular_velocity: self.angular_velocity,
+        }
     }
 
     /// Kinetic energy, J: ½MV² + ½ω·L.
