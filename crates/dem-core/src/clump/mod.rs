@@ -9,8 +9,10 @@ pub mod mass_properties;
 mod quaternion;
 mod rotation;
 
-pub use quaternion::QuatOf;
-pub use rotation::{advance_rigid_rotation, advance_rigid_rotations, spin_from_momentum_of};
+pub use rotation::{advance_rigid_rotation, advance_rigid_rotations};
+
+use quaternion::QuatOf;
+use rotation::spin_from_momentum_of;
 
 use dem_contact::Vec3;
 use nalgebra::UnitQuaternion;
