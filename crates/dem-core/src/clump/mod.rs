@@ -9,22 +9,11 @@ pub mod mass_properties;
 mod quaternion;
 mod rotation;
 
-pub use rotation::{advance_rigid_rotation, advance_rigid_rotations};
-
-use quaternion::QuatOf;
-use rotation::spin_from_momentum_of;
+pub use rotation::advance_rigid_rotations;
 
 use dem_contact::Vec3;
 use nalgebra::UnitQuaternion;
 use serde::{Deserialize, Serialize};
-
-/// Angular velocity (world frame, rad/s) of a body with principal moments
-/// `principal_inertia` (kg·m²) turned by `orientation`, whose angular momentum
-/// is `momentum` (world frame): R·I⁻¹·Rᵀ·L.
-pub fn spin_from_momentum(orientation: &UnitQuaternion<f64>, principal_inertia: &Vec3, momentum: &Vec3) -> Vec3 {
-    let q = QuatOf::<f64>::from_fn(|_| *orientation);
-    spin_from_momentum_of(&q, &(*principal_inertia).into(), &(*momentum).into()).into()
-}
 
 /// Position (m), velocity (m/s) and angular velocity (rad/s) of a member
 /// sphere, as its clump gives them.
@@ -68,11 +57,6 @@ pub struct Clump {
 }
 
 impl Clump {
-    /// World-frame inverse inertia applied to `v`: R·I⁻¹·Rᵀ·v.
-    pub fn angular_velocity_from_momentum(&self, momentum: &Vec3) -> Vec3 {
-        spin_from_momentum(&self.orientation, &self.principal_inertia_kg_m2, momentum)
-    }
-
     /// World position of member `k`, m.
     pub fn member_position(&self, k: usize) -> Vec3 {
         self.position + self.orientation.transform_vector(&self.member_offsets_m[k])

@@ -1,5 +1,5 @@
-//! Rigid-body rotation of clumps over one leapfrog step, one clump or
-//! [`LANES`] at a time (with the same bits).
+//! Rigid-body rotation of clumps over one leapfrog step, [`LANES`] clumps
+//! at a time, with the bits of nalgebra's quaternion operations.
 
 use super::quaternion::QuatOf;
 use super::Clump;
@@ -11,7 +11,7 @@ use dem_contact::Vec3;
 /// `principal_inertia` (kg·m²) turned by `orientation`, whose angular
 /// momentum is `momentum` (world frame): R·I⁻¹·Rᵀ·L.
 #[inline(always)]
-pub fn spin_from_momentum_of<R: Real>(orientation: &QuatOf<R>, principal_inertia: &V3<R>, momentum: &V3<R>) -> V3<R> {
+fn spin_from_momentum<R: Real>(orientation: &QuatOf<R>, principal_inertia: &V3<R>, momentum: &V3<R>) -> V3<R> {
     let body = orientation.conjugate().rotate(momentum);
     let i = principal_inertia;
     orientation.rotate(&V3 { x: body.x / i.x, y: body.y / i.y, z: body.z / i.z })
@@ -42,11 +42,11 @@ fn rotate_one_step<R: Real>(
     let q = orientation;
     let momentum_now = *angular_momentum + torque.scale(R::splat(0.5 * dt_s));
     let momentum_next = *angular_momentum + torque.scale(R::splat(dt_s));
-    let spin_now = spin_from_momentum_of(q, principal_inertia, &momentum_now);
+    let spin_now = spin_from_momentum(q, principal_inertia, &momentum_now);
     let spin_now_body = q.conjugate().rotate(&spin_now);
     let q_dot = q.mul(&QuatOf::from_imag(spin_now_body)).scale(R::splat(0.5));
     let q_half = q.add(&q_dot.scale(R::splat(0.5 * dt_s))).normalized();
-    let spin_half = spin_from_momentum_of(&q_half, principal_inertia, &momentum_next);
+    let spin_half = spin_from_momentum(&q_half, principal_inertia, &momentum_next);
     Rotation {
         orientation: QuatOf::from_scaled_axis(&spin_half.scale(R::splat(dt_s))).mul(q),
         angular_momentum: momentum_next,
@@ -54,19 +54,9 @@ fn rotate_one_step<R: Real>(
     }
 }
 
-/// Advances the orientation and angular momentum of `clump` by `dt_s` under
-/// `torque` (N·m, world frame, about the centroid); see [`advance_rigid_rotations`].
-pub fn advance_rigid_rotation(clump: &mut Clump, torque: &Vec3, dt_s: f64) {
-    let q = QuatOf::<f64>::from_fn(|_| clump.orientation);
-    let inertia = clump.principal_inertia_kg_m2.into();
-    let step = rotate_one_step(&q, &inertia, &clump.angular_momentum.into(), &(*torque).into(), dt_s);
-    clump.orientation = step.orientation.lane(0);
-    clump.angular_momentum = step.angular_momentum.into();
-    clump.angular_velocity = step.angular_velocity.into();
-}
-
-/// [`advance_rigid_rotation`] for up to [`LANES`] clumps at once (SIMD),
-/// with the same bits; `torques[k]` turns `clumps[k]`.
+/// Advances the orientation and angular momentum of up to [`LANES`] clumps
+/// at once (SIMD) by `dt_s`, `clumps[k]` under `torques[k]` (N·m, world
+/// frame, about its centroid); see `rotate_one_step`.
 #[inline(always)]
 pub fn advance_rigid_rotations(clumps: &mut ArrayVec<&mut Clump, LANES>, torques: &[Vec3; LANES], dt_s: f64) {
     let real = clumps.len();
@@ -143,7 +133,7 @@ mod tests {
     }
 
     #[test]
-    fn lanes_and_one_clump_give_nalgebras_bits() {
+    fn lanes_give_nalgebras_bits() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let dt = 1.7e-5;
         for round in 0..500 {
@@ -151,17 +141,12 @@ mod tests {
             let mut clumps: Vec<Clump> = (0..real).map(|_| random_clump(&mut rng)).collect();
             let torques: [Vec3; LANES] = lanes_array(|_| Vec3::new(rng.random_range(-1.0..1.0), 0.3, -0.2) * 1e-7);
             let mut expected = clumps.clone();
-            let mut one_at_a_time = clumps.clone();
             for (k, c) in expected.iter_mut().enumerate() {
                 nalgebra_step(c, &torques[k], dt);
             }
-            for (k, c) in one_at_a_time.iter_mut().enumerate() {
-                advance_rigid_rotation(c, &torques[k], dt);
-            }
             advance_rigid_rotations(&mut clumps.iter_mut().collect(), &torques, dt);
             for k in 0..real {
-                assert_eq!(bits(&clumps[k]), bits(&expected[k]), "lanes, round {round}, clump {k}");
-                assert_eq!(bits(&one_at_a_time[k]), bits(&expected[k]), "one clump, round {round}, clump {k}");
+                assert_eq!(bits(&clumps[k]), bits(&expected[k]), "round {round}, clump {k} of {real}");
             }
         }
     }
