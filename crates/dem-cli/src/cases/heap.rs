@@ -4,14 +4,12 @@
 //! measured (paper section 4.2; `cases.md` case 2).
 
 use super::config::{load, positive, within};
-use super::phase::PhaseLog;
-use super::setup::{add_packing, settle_then_release, MaterialConfig, RunConfig};
+use super::setup::{flow_world, settle_then_release, MaterialConfig, MaterialNames, RunConfig, RunTotals};
 use super::CaseArgs;
 use crate::error::CliError;
-use dem_contact::law::CohesiveFrictional;
 use dem_contact::Vec3;
 use dem_core::wall::Rectangle;
-use dem_core::{Settings, Wall, WallShape, World};
+use dem_core::{Wall, WallShape};
 use dem_packing::cloud::{cloud, CloudOptions};
 use dem_packing::triad::split_into_bodies;
 use dem_packing::Container;
@@ -119,18 +117,9 @@ pub struct HeapSummary {
     pub particles: usize,
     /// Triads.
     pub clumps: usize,
-    /// Steps of the whole run.
-    pub steps: u64,
-    /// Simulated time, s.
-    pub simulated_time_s: f64,
-    /// Wall time, s.
-    pub wall_time_s: f64,
-    /// False if a phase hit its time cap.
-    pub settled: bool,
-    /// Time step, s.
-    pub dt_s: f64,
-    /// The phases.
-    pub phases: Vec<PhaseLog>,
+    /// Steps, times and phases of the run.
+    #[serde(flatten)]
+    pub run: RunTotals,
     /// The profile fit.
     pub fit: super::measure::HeapFit,
     /// The config used.
@@ -154,12 +143,9 @@ pub fn run(args: &CaseArgs, triad_fraction: Option<f64>) -> Result<HeapSummary, 
     let packing = cloud(&pan, &bodies, &mut rng, &CloudOptions::default())
         .map_err(|e| CliError::Message(format!("heap: cannot place the grains in the pan: {e}")))?;
 
-    let mut world =
-        World::new(CohesiveFrictional::default(), Settings { damping: cfg.run.damping, ..Settings::default() });
-    let grain = world.add_material(cfg.material.material("grain", cfg.material.friction))?;
-    let wall_mu = cfg.wall_friction_angle_deg.to_radians().tan();
-    let wall_material = world.add_material(cfg.material.material("wall", wall_mu))?;
-    add_packing(&mut world, &packing, grain)?;
+    let names = MaterialNames { grain: "grain", wall: "wall" };
+    let (mut world, wall_material) =
+        flow_world(&cfg.material, names, cfg.wall_friction_angle_deg, &cfg.run, &packing)?;
     let floor = WallShape::Plane { point: Vec3::new(0.5 * side, 0.5 * side, 0.0), normal: Vec3::z(), bounds: None };
     world.add_wall(Wall::new("floor", floor, wall_material))?;
     let mut sides = Vec::new();
@@ -173,7 +159,6 @@ pub fn run(args: &CaseArgs, triad_fraction: Option<f64>) -> Result<HeapSummary, 
         let shape = WallShape::Plane { point, normal: Vec3::ith(axis, sign), bounds };
         sides.push(world.add_wall(Wall::new(&format!("side_{name}"), shape, wall_material))?);
     }
-    world.settings.dt_s = cfg.run.dt_safety * world.p_wave_time_step_s();
 
     let (world, phases) = settle_then_release(world, &cfg, &cfg.run, &sides, "slump", args, &out)?;
 
@@ -193,12 +178,7 @@ pub fn run(args: &CaseArgs, triad_fraction: Option<f64>) -> Result<HeapSummary, 
         profile_r2: fit.r2,
         particles: world.spheres.alive_count(),
         clumps: world.clumps.len(),
-        steps: world.step_count,
-        simulated_time_s: world.time_s,
-        wall_time_s: started.elapsed().as_secs_f64(),
-        settled: phases.iter().all(|p| p.settled),
-        dt_s: world.settings.dt_s,
-        phases,
+        run: RunTotals::of(&world, started, phases),
         fit,
         config: cfg,
     };

@@ -4,14 +4,13 @@
 //! `cases.md` case 1).
 
 use super::config::{load, positive, within};
-use super::phase::PhaseLog;
-use super::setup::{add_packing, settle_then_release, top_height, MaterialConfig, RunConfig};
+use super::setup::{flow_world, settle_then_release, top_height, MaterialConfig, MaterialNames, RunConfig, RunTotals};
 use super::CaseArgs;
 use crate::error::CliError;
 use dem_contact::law::CohesiveFrictional;
 use dem_contact::Vec3;
 use dem_core::wall::Rectangle;
-use dem_core::{Settings, Wall, WallShape, World};
+use dem_core::{Wall, WallShape, World};
 use dem_packing::cloud::{cloud, CloudOptions};
 use dem_packing::{Body, Container};
 use rand::SeedableRng;
@@ -207,18 +206,9 @@ pub struct ReposeSummary {
     pub particles: usize,
     /// Beads still on the floor at the end.
     pub particles_remaining: usize,
-    /// Steps of the whole run.
-    pub steps: u64,
-    /// Simulated time, s.
-    pub simulated_time_s: f64,
-    /// Wall time, s.
-    pub wall_time_s: f64,
-    /// False if a phase hit its time cap.
-    pub settled: bool,
-    /// Time step, s.
-    pub dt_s: f64,
-    /// The phases.
-    pub phases: Vec<PhaseLog>,
+    /// Steps, times and phases of the run.
+    #[serde(flatten)]
+    pub run: RunTotals,
     /// Reference: experiment and the paper's simulation (Zhou et al.).
     pub reference_angle_deg: f64,
     /// Fit details of the left and right flanks.
@@ -243,14 +233,10 @@ pub fn run(args: &CaseArgs) -> Result<ReposeSummary, CliError> {
         CliError::Message(format!("repose: cannot place {} beads in the fill region: {e}", cfg.particles))
     })?;
 
-    let mut world =
-        World::new(CohesiveFrictional::default(), Settings { damping: cfg.run.damping, ..Settings::default() });
-    let beads = world.add_material(cfg.material.material("glass_bead", cfg.material.friction))?;
-    let wall_mu = cfg.wall_friction_angle_deg.to_radians().tan();
-    let glass_wall = world.add_material(cfg.material.material("glass_wall", wall_mu))?;
-    add_packing(&mut world, &packing, beads)?;
+    let names = MaterialNames { grain: "glass_bead", wall: "glass_wall" };
+    let (mut world, glass_wall) =
+        flow_world(&cfg.material, names, cfg.wall_friction_angle_deg, &cfg.run, &packing)?;
     let walls = build_pan(&mut world, &cfg, glass_wall)?;
-    world.settings.dt_s = cfg.run.dt_safety * world.p_wave_time_step_s();
     let margin = 2.0 * cfg.diameter_m;
     world.settings.domain = Some([
         Vec3::new(cfg.pan.floor_x_min_m - margin, -margin, -margin),
@@ -274,12 +260,7 @@ pub fn run(args: &CaseArgs) -> Result<ReposeSummary, CliError> {
         pile_height_m: pile_height,
         particles: cfg.particles,
         particles_remaining: world.spheres.alive_count(),
-        steps: world.step_count,
-        simulated_time_s: world.time_s,
-        wall_time_s: started.elapsed().as_secs_f64(),
-        settled: phases.iter().all(|p| p.settled),
-        dt_s: world.settings.dt_s,
-        phases,
+        run: RunTotals::of(&world, started, phases),
         reference_angle_deg: 37.0,
         fit,
         config: cfg,

@@ -1,16 +1,19 @@
-//! Pieces shared by the cases: materials from config, a world from a packing.
+//! Pieces shared by the cases: materials from config, a world from a
+//! packing, the settle-then-release procedure and the run's totals.
 
 use super::phase::{no_condition, unbalanced_force, CaseRun, PhaseLog};
 use super::CaseArgs;
 use crate::error::CliError;
+use dem_contact::law::CohesiveFrictional;
 use dem_contact::{ContactLaw, Material, Vec3};
 use dem_core::record::RecorderSettings;
 use dem_core::spheres::Motion;
-use dem_core::{StopCriteria, World};
+use dem_core::{Settings, StopCriteria, World};
 use dem_packing::packing::Packing;
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::time::Instant;
 
 /// Grain micro-parameters as the cases' configs give them (cases.md, YADE `CohFrictMat`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -92,6 +95,65 @@ pub fn add_packing<L: ContactLaw>(world: &mut World<L>, packing: &Packing, mater
         world.add_clump(centers, radii, material, Vec3::zeros(), Vec3::zeros())?;
     }
     Ok(())
+}
+
+/// The names of a flow case's two materials: the grains' and the walls'.
+pub struct MaterialNames {
+    /// The grains' material.
+    pub grain: &'static str,
+    /// The walls' material (the grains' with the wall friction angle).
+    pub wall: &'static str,
+}
+
+/// The world of a flow case (repose, heap) before its walls: the grains of
+/// `packing` at rest in `material`, a wall material that is the same with
+/// friction tan(`wall_friction_angle_deg`), the run's damping and the time
+/// step from the grains. Returns the world and the walls' material index.
+pub fn flow_world(
+    material: &MaterialConfig,
+    names: MaterialNames,
+    wall_friction_angle_deg: f64,
+    run: &RunConfig,
+    packing: &Packing,
+) -> Result<(World<CohesiveFrictional>, u32), CliError> {
+    let mut world = World::new(CohesiveFrictional::default(), Settings { damping: run.damping, ..Settings::default() });
+    let grain = world.add_material(material.material(names.grain, material.friction))?;
+    let wall_mu = wall_friction_angle_deg.to_radians().tan();
+    let wall = world.add_material(material.material(names.wall, wall_mu))?;
+    add_packing(&mut world, packing, grain)?;
+    world.settings.dt_s = run.dt_safety * world.p_wave_time_step_s();
+    Ok((world, wall))
+}
+
+/// What every flow case's `summary.json` reports about the run itself.
+#[derive(Debug, Serialize)]
+pub struct RunTotals {
+    /// Steps of the whole run.
+    pub steps: u64,
+    /// Simulated time, s.
+    pub simulated_time_s: f64,
+    /// Wall time, s.
+    pub wall_time_s: f64,
+    /// False if a phase hit its time cap.
+    pub settled: bool,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// The phases.
+    pub phases: Vec<PhaseLog>,
+}
+
+impl RunTotals {
+    /// The totals of `world` at the end of a run started at `started`.
+    pub fn of<L: ContactLaw>(world: &World<L>, started: Instant, phases: Vec<PhaseLog>) -> Self {
+        RunTotals {
+            steps: world.step_count,
+            simulated_time_s: world.time_s,
+            wall_time_s: started.elapsed().as_secs_f64(),
+            settled: phases.iter().all(|p| p.settled),
+            dt_s: world.settings.dt_s,
+            phases,
+        }
+    }
 }
 
 /// Largest height of a sphere top, m.
