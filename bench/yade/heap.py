@@ -27,6 +27,10 @@ import sys, os, math, json, time, random, subprocess
 
 from yade import utils
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
+from flow_common import (MU, PHI_WALL, DAMPING, DT_FACTOR, UNB_TOL, CHECK_EVERY, cohfrict,  # noqa: E402
+                         engines)
+
 # ---------------------------------------------------------------- arguments
 args = [a for a in sys.argv[1:]]
 TRIAD_FRACTION = float(args[0]) if len(args) > 0 else 1.0
@@ -52,30 +56,11 @@ WALL_TOP = max(FILL_H, PAN_H)                 # the side walls reach the top of 
 FLOOR_HALF = 150 * mm                         # floor box: x, y in SIDE/2 -+ 150 mm (Rust: infinite plane)
 T = 1 * mm                                    # half-thickness of the wall boxes
 
-E = 2.16e6
-NU = 0.3                                      # ks/kn ratio (YADE semantics)
-RHO = 2500.0
-MU = 0.5
-PHI_WALL = math.radians(22.0)
-ETA_ROLL = 0.05
-BETA = 2.0
-DAMPING = 0.4
-DT_FACTOR = 0.5
-
-UNB_TOL = 0.01
-CHECK_EVERY = 200
 SETTLE_CAP = float(os.environ.get("SETTLE_CAP", "3.0"))
 FLOW_CAP = float(os.environ.get("FLOW_CAP", "6.0"))
 Z_LOST = -5 * mm                              # spheres below this have fallen off the floor (counted)
 
 # ---------------------------------------------------------------- materials
-def cohfrict(phi, label):
-    return O.materials.append(CohFrictMat(
-        young=E, poisson=NU, density=RHO, frictionAngle=phi,
-        etaRoll=ETA_ROLL, alphaKr=BETA, etaTwist=ETA_ROLL, alphaKtw=BETA,
-        momentRotationLaw=True, normalCohesion=0.0, shearCohesion=0.0,
-        isCohesive=False, label=label))
-
 grainMat = cohfrict(math.atan(MU), "grain")
 wallMat = cohfrict(PHI_WALL, "wall")
 
@@ -173,16 +158,7 @@ for members, triad in placed:
         single_ids.append(O.bodies.append(utils.sphere(members[0], R, material=grainMat)))
 
 # ---------------------------------------------------------------- engines (as bench/yade/repose.py)
-O.engines = [
-    ForceResetter(),
-    InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb()]),
-    InteractionLoop(
-        [Ig2_Sphere_Sphere_ScGeom6D(), Ig2_Box_Sphere_ScGeom6D()],
-        [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(setCohesionNow=False, setCohesionOnNewContacts=False)],
-        [Law2_ScGeom6D_CohFrictPhys_CohesionMoment(always_use_moment_law=True, useIncrementalForm=True)],
-    ),
-    NewtonIntegrator(damping=DAMPING, gravity=(0, 0, -9.81)),
-]
+O.engines = engines()
 O.dt = DT_FACTOR * utils.PWaveTimeStep()
 G = Vector3(0, 0, -9.81)
 

@@ -16,6 +16,10 @@ import sys, os, math, json, time
 
 from yade import pack, utils
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
+from flow_common import (MU, PHI_WALL, DAMPING, DT_FACTOR, UNB_TOL, CHECK_EVERY, cohfrict,  # noqa: E402
+                         engines)
+
 # ---------------------------------------------------------------- arguments
 args = [a for a in sys.argv[1:]]
 SEED = int(args[0]) if len(args) > 0 else int(os.environ.get("SEED", "1"))
@@ -35,18 +39,6 @@ D = 2 * mm
 R = D / 2
 T = 1 * mm                                    # half-thickness of the wall boxes
 
-E = 2.16e6
-NU = 0.3                                      # ks/kn ratio (YADE semantics)
-RHO = 2500.0
-MU = 0.5
-PHI_WALL = math.radians(22.0)
-ETA_ROLL = 0.05
-BETA = 2.0
-DAMPING = 0.4
-DT_FACTOR = 0.5
-
-UNB_TOL = 0.01
-CHECK_EVERY = 200
 SETTLE_CAP = 3.0                              # s simulated, fill settling
 RUN_CAP = 6.0                                 # s simulated, after wall removal
 Z_DELETE = -5 * mm                            # beads below this have left the floor
@@ -58,13 +50,6 @@ MIN_SETTLE_T = float(os.environ.get("MIN_SETTLE_T", "0"))
 EXTRA_T = float(os.environ.get("EXTRA_T", "0"))
 
 # ---------------------------------------------------------------- materials
-def cohfrict(phi, label):
-    return O.materials.append(CohFrictMat(
-        young=E, poisson=NU, density=RHO, frictionAngle=phi,
-        etaRoll=ETA_ROLL, alphaKr=BETA, etaTwist=ETA_ROLL, alphaKtw=BETA,
-        momentRotationLaw=True, normalCohesion=0.0, shearCohesion=0.0,
-        isCohesive=False, label=label))
-
 beadMat = cohfrict(math.atan(MU), "bead")
 wallMat = cohfrict(PHI_WALL, "wall")
 
@@ -87,16 +72,7 @@ if nmade != N:
 bead_ids = [O.bodies.append(utils.sphere(c, r, material=beadMat)) for c, r in sp]
 
 # ---------------------------------------------------------------- engines
-O.engines = [
-    ForceResetter(),
-    InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb()]),
-    InteractionLoop(
-        [Ig2_Sphere_Sphere_ScGeom6D(), Ig2_Box_Sphere_ScGeom6D()],
-        [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(setCohesionNow=False, setCohesionOnNewContacts=False)],
-        [Law2_ScGeom6D_CohFrictPhys_CohesionMoment(always_use_moment_law=True, useIncrementalForm=True)],
-    ),
-    NewtonIntegrator(damping=DAMPING, gravity=(0, 0, -9.81)),
-]
+O.engines = engines()
 O.dt = DT_FACTOR * utils.PWaveTimeStep()
 
 # ---------------------------------------------------------------- helpers
