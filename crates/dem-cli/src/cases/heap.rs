@@ -144,8 +144,7 @@ pub fn run(args: &CaseArgs, triad_fraction: Option<f64>) -> Result<HeapSummary, 
         .map_err(|e| CliError::Message(format!("heap: cannot place the grains in the pan: {e}")))?;
 
     let names = MaterialNames { grain: "grain", wall: "wall" };
-    let (mut world, wall_material) =
-        flow_world(&cfg.material, names, cfg.wall_friction_angle_deg, &cfg.run, &packing)?;
+    let (mut world, wall_material) = flow_world(&cfg.material, names, cfg.wall_friction_angle_deg, &cfg.run, &packing)?;
     let floor = WallShape::Plane { point: Vec3::new(0.5 * side, 0.5 * side, 0.0), normal: Vec3::z(), bounds: None };
     world.add_wall(Wall::new("floor", floor, wall_material))?;
     let mut sides = Vec::new();

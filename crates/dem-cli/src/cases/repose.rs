@@ -234,8 +234,7 @@ pub fn run(args: &CaseArgs) -> Result<ReposeSummary, CliError> {
     })?;
 
     let names = MaterialNames { grain: "glass_bead", wall: "glass_wall" };
-    let (mut world, glass_wall) =
-        flow_world(&cfg.material, names, cfg.wall_friction_angle_deg, &cfg.run, &packing)?;
+    let (mut world, glass_wall) = flow_world(&cfg.material, names, cfg.wall_friction_angle_deg, &cfg.run, &packing)?;
     let walls = build_pan(&mut world, &cfg, glass_wall)?;
     let margin = 2.0 * cfg.diameter_m;
     world.settings.domain = Some([
