@@ -181,6 +181,6 @@ pub fn run(args: &CaseArgs, triad_fraction: Option<f64>) -> Result<HeapSummary, 
         fit,
         config: cfg,
     };
-    super::repose::write_json(&out.join("summary.json"), &summary)?;
+    super::setup::write_json(&out.join("summary.json"), &summary)?;
     Ok(summary)
 }

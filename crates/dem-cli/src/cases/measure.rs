@@ -146,7 +146,7 @@ pub fn heap<L: ContactLaw>(
     let rows = profile.bins.iter().map(|b| [b.r, b.h, b.count as f64, fit_at(b.r)]);
     dem_core::output::write_csv(&out.join("profile.csv"), &["r_m", "h_m", "grains", "fit_h_m"], rows)?;
     let saved = SavedHeapProfile { triad_fraction, profile };
-    super::repose::write_json(&out.join(HEAP_PROFILE_JSON), &saved)?;
+    super::setup::write_json(&out.join(HEAP_PROFILE_JSON), &saved)?;
     let label = format!("triad fraction {triad_fraction:.2}");
     let plot_opts = dem_analysis::plot::PlotOptions::default();
     dem_analysis::plot::plot_heap_profiles(out.join("profile.png"), &[(&label, &saved.profile)], &plot_opts)

@@ -4,7 +4,9 @@
 //! `cases.md` case 1).
 
 use super::config::{load, positive, within};
-use super::setup::{flow_world, settle_then_release, top_height, MaterialConfig, MaterialNames, RunConfig, RunTotals};
+use super::setup::{
+    flow_world, settle_then_release, top_height, write_json, MaterialConfig, MaterialNames, RunConfig, RunTotals,
+};
 use super::CaseArgs;
 use crate::error::CliError;
 use dem_contact::law::CohesiveFrictional;
@@ -16,7 +18,6 @@ use dem_packing::{Body, Container};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 use std::time::Instant;
 
 /// The whole config of the repose case; every key has the default of `cases.md`.
@@ -266,11 +267,4 @@ pub fn run(args: &CaseArgs) -> Result<ReposeSummary, CliError> {
     };
     write_json(&out.join("summary.json"), &summary)?;
     Ok(summary)
-}
-
-/// Writes `value` as pretty JSON, atomically.
-pub fn write_json(path: &Path, value: &impl Serialize) -> Result<(), CliError> {
-    let text = serde_json::to_string_pretty(value).map_err(|e| CliError::Message(e.to_string()))?;
-    dem_core::output::write_atomically(path, |w| std::io::Write::write_all(w, text.as_bytes()))?;
-    Ok(())
 }

@@ -156,6 +156,13 @@ impl RunTotals {
     }
 }
 
+/// Writes `value` as pretty JSON, atomically.
+pub fn write_json(path: &Path, value: &impl Serialize) -> Result<(), CliError> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| CliError::Message(e.to_string()))?;
+    dem_core::output::write_atomically(path, |w| std::io::Write::write_all(w, text.as_bytes()))?;
+    Ok(())
+}
+
 /// Largest height of a sphere top, m.
 pub fn top_height<L: ContactLaw>(world: &World<L>) -> f64 {
     let s = &world.spheres;

@@ -447,7 +447,7 @@ pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
         analysis,
         config: cfg,
     };
-    super::repose::write_json(&out.join("summary.json"), &summary)?;
+    super::setup::write_json(&out.join("summary.json"), &summary)?;
     Ok(summary)
 }
 
