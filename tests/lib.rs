@@ -14,9 +14,10 @@ pub const YOUNG: f64 = 1e7;
 /// Radius of the test spheres, m.
 pub const RADIUS: f64 = 0.01;
 
-/// Settings with this gravity, Cundall damping and time step (no domain, default skin).
+/// Settings with this gravity, Cundall damping and time step (no domain,
+/// default skin and relative velocity).
 pub fn settings(gravity: Vec3, damping: f64, dt_s: f64) -> Settings {
-    Settings { gravity, damping, dt_s, skin_m: 0.0, domain: None }
+    Settings { gravity, damping, dt_s, ..Settings::default() }
 }
 
 /// Settings without gravity or damping.

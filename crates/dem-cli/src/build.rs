@@ -77,6 +77,7 @@ pub fn build_world<L: ContactLaw>(law: L, scene: &Scene) -> Result<World<L>, Cli
         dt_s: dt,
         skin_m: s.skin,
         domain: s.domain.as_ref().map(|d| [vec3(&d.min), vec3(&d.max)]),
+        relative_velocity: s.relative_velocity,
     };
     let mut world = World::new(law, settings);
     for m in &scene.materials {
@@ -92,6 +93,8 @@ pub fn build_world<L: ContactLaw>(law: L, scene: &Scene) -> Result<World<L>, Cli
             twisting_stiffness: m.twisting_stiffness,
             normal_cohesion_pa: m.normal_cohesion,
             shear_cohesion_pa: m.shear_cohesion,
+            fragile: m.fragile,
+            max_plastic_opening_m: m.max_plastic_opening,
             restitution: m.restitution,
         })?;
     }

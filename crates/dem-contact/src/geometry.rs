@@ -3,6 +3,7 @@
 
 use crate::lanes::{Real, V3};
 use crate::math::{tangential_part, Vec3};
+use serde::{Deserialize, Serialize};
 
 /// Where and how deep two bodies touch.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -88,6 +89,24 @@ pub fn sphere_cylinder_inside(
     Some(ContactGeometry { normal, overlap_m: r - gap, point: x + normal * (0.5 * (r + gap)) })
 }
 
+/// How the relative velocity of two touching spheres is formed. Its
+/// tangential part is the shear increment per unit time; its normal part,
+/// (v1 − v2)·n, is the same in both.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RelativeVelocity {
+    /// From the branch vectors R·n, with the centres' relative velocity
+    /// scaled by α = (R1 + R2)/|x2 − x1|: α·(v1 − v2) + (R1·ω1 + R2·ω2) × n
+    /// (YADE's `Ig2_Sphere_Sphere_ScGeom::avoidGranularRatcheting`, its
+    /// default): a closed cycle of small motions leaves no shear force.
+    #[default]
+    BranchVectors,
+    /// The velocities of the two bodies' material points at the contact
+    /// point: v1 + ω1 × (c − x1) − v2 − ω2 × (c − x2). Walls always use it
+    /// (as YADE's box–sphere geometry does).
+    ContactPoints,
+}
+
 /// Motion of one rigid body at a contact point.
 #[derive(Clone, Copy, Debug)]
 pub struct BodyMotion {
@@ -164,6 +183,24 @@ fn relative_motion<R: Real>(
     )
 }
 
+/// The relative velocity of [`RelativeVelocity::BranchVectors`] for spheres
+/// of radii `r1`, `r2` whose centres are `dist` apart along `normal`.
+#[inline(always)]
+fn branch_vector_velocity<R: Real>(
+    normal: &V3<R>,
+    dist: R,
+    r1: R,
+    r2: R,
+    body_1: &BodyMotionOf<R>,
+    body_2: &BodyMotionOf<R>,
+) -> V3<R> {
+    let centres = body_1.velocity - body_2.velocity;
+    let approach = normal.scale(centres.dot(normal));
+    let scale = (r1 + r2) / dist;
+    let rolling = (body_1.angular_velocity.scale(r1) + body_2.angular_velocity.scale(r2)).cross(normal);
+    approach + (centres - approach).scale(scale) + rolling
+}
+
 /// [`BodyMotion`] over [`Real`]: one body, or one per lane.
 #[derive(Clone, Copy, Debug)]
 pub struct BodyMotionOf<R: Real> {
@@ -222,14 +259,26 @@ pub struct KinematicsOf<R: Real> {
 }
 
 impl<R: Real> KinematicsOf<R> {
-    /// Two spheres whose centres differ: [`sphere_sphere`] then
-    /// [`ContactKinematics::new`], with the same bits.
+    /// Two spheres whose centres differ, their relative velocity formed by
+    /// `rule`; with [`RelativeVelocity::ContactPoints`], [`sphere_sphere`]
+    /// then [`ContactKinematics::new`], with the same bits.
     #[inline(always)]
-    pub fn sphere_pair(body_1: &BodyMotionOf<R>, r1: R, body_2: &BodyMotionOf<R>, r2: R) -> Self {
+    pub fn sphere_pair(
+        body_1: &BodyMotionOf<R>,
+        r1: R,
+        body_2: &BodyMotionOf<R>,
+        r2: R,
+        rule: RelativeVelocity,
+    ) -> Self {
         let d = body_2.center - body_1.center;
-        let (normal, overlap_m, point) = sphere_pair_frame(&body_1.center, r1, r2, &d, d.norm());
-        let (relative_velocity, relative_angular_velocity, mean_normal_spin) =
+        let dist = d.norm();
+        let (normal, overlap_m, point) = sphere_pair_frame(&body_1.center, r1, r2, &d, dist);
+        let (contact_point_velocity, relative_angular_velocity, mean_normal_spin) =
             relative_motion(&point, &normal, body_1, body_2);
+        let relative_velocity = match rule {
+            RelativeVelocity::BranchVectors => branch_vector_velocity(&normal, dist, r1, r2, body_1, body_2),
+            RelativeVelocity::ContactPoints => contact_point_velocity,
+        };
         KinematicsOf { normal, overlap_m, point, relative_velocity, relative_angular_velocity, mean_normal_spin }
     }
 

@@ -31,7 +31,7 @@ pub mod material;
 pub mod math;
 mod parry_bridge;
 
-pub use geometry::{ContactGeometry, ContactKinematics};
+pub use geometry::{ContactGeometry, ContactKinematics, RelativeVelocity};
 pub use law::{BreakMode, ContactLanes, ContactLaw, LawOutput, LawOutputLanes, PairInfo};
 pub use material::Material;
 pub use math::Vec3;

@@ -18,11 +18,13 @@ pub struct Material {
     pub stiffness_ratio: f64,
     /// Sliding friction coefficient μ = tan φ.
     pub friction: f64,
-    /// Rolling friction η (plastic moment limit coefficient, YADE `etaRoll`).
+    /// Rolling friction η (YADE `etaRoll`): the rolling moment is capped at
+    /// η·R·|Fn|; a negative value means no cap (an elastic rolling moment).
     pub rolling_friction: f64,
     /// Rolling stiffness coefficient β (YADE `alphaKr`): kr = β·ks·R1·R2.
     pub rolling_stiffness: f64,
-    /// Twisting friction η_tw (YADE `etaTwist`).
+    /// Twisting friction η_tw (YADE `etaTwist`): the twisting moment is
+    /// capped at η_tw·R·|Fn|; a negative value means no cap (elastic).
     pub twisting_friction: f64,
     /// Twisting stiffness coefficient β_tw (YADE `alphaKtw`): ktw = β_tw·ks·R1·R2.
     pub twisting_stiffness: f64,
@@ -30,6 +32,15 @@ pub struct Material {
     pub normal_cohesion_pa: f64,
     /// Shear cohesion C_s, Pa: a bond's shear adhesion is C_s·R_min².
     pub shear_cohesion_pa: f64,
+    /// A bond breaks as soon as its tensile or shear strength is exceeded
+    /// (YADE `fragile`, the default). `false`: it yields instead, plastic in
+    /// tension (up to [`Material::max_plastic_opening_m`]) and perfectly
+    /// plastic in shear. A pair's bond is fragile if either material is.
+    pub fragile: bool,
+    /// For a non-fragile bond: the largest rest gap −δ0, m, that yielding in
+    /// tension may open before the bond breaks (YADE's `unpMax`, counted from
+    /// zero overlap); `None`: no limit. A pair takes the smaller of the two.
+    pub max_plastic_opening_m: Option<f64>,
     /// Coefficient of restitution used to set viscous dashpots; `None`: no dashpots.
     pub restitution: Option<f64>,
 }
@@ -49,6 +60,8 @@ impl Material {
             twisting_stiffness: 0.0,
             normal_cohesion_pa: 0.0,
             shear_cohesion_pa: 0.0,
+            fragile: true,
+            max_plastic_opening_m: None,
             restitution: None,
         }
     }

@@ -276,16 +276,14 @@ impl<L: ContactLaw> World<L> {
         sphere_sphere(&s.position[i], s.radius[i], &s.position[j], s.radius[j])
     }
 
-    /// Kinematics of spheres `i` and `j` touching with `geometry`.
-    #[inline(always)]
-    fn sphere_pair_motion(&self, geometry: ContactGeometry, i: usize, j: usize) -> ContactKinematics {
-        ContactKinematics::new(geometry, &self.body_motion(i), &self.body_motion(j))
-    }
-
-    /// Geometry and kinematics of spheres `i` and `j`, if their centres differ.
+    /// Geometry and kinematics of spheres `i` and `j`, if their centres
+    /// differ (one pair of the contact loop's lanes, with its bits).
     #[inline]
     pub(crate) fn sphere_pair_kinematics(&self, i: usize, j: usize) -> Option<ContactKinematics> {
-        self.sphere_pair_geometry(i, j).map(|g| self.sphere_pair_motion(g, i, j))
+        self.sphere_pair_geometry(i, j)?;
+        let body = |k: usize| BodyMotionOf::from(&self.body_motion(k));
+        let (r1, r2) = (self.spheres.radius[i], self.spheres.radius[j]);
+        Some(KinematicsOf::sphere_pair(&body(i), r1, &body(j), r2, self.settings.relative_velocity).lane(0))
     }
 
     #[inline(always)]
@@ -409,7 +407,8 @@ impl<L: ContactLaw> World<L> {
         });
         let (body_1, radius_1) = self.spheres_in_lanes(lanes_array(|l| ij[l][0]));
         let (body_2, radius_2) = self.spheres_in_lanes(lanes_array(|l| ij[l][1]));
-        let kinematics = KinematicsOf::sphere_pair(&body_1, radius_1, &body_2, radius_2);
+        let kinematics =
+            KinematicsOf::sphere_pair(&body_1, radius_1, &body_2, radius_2, self.settings.relative_velocity);
         // Written out: a closure per lane was not inlined (`lanes_array` checks LANES is 4).
         let pair_infos = [
             self.sphere_pair_info(ij[0][0], ij[0][1]),

@@ -10,7 +10,7 @@ use crate::spheres::{Motion, Spheres, NO_CLUMP};
 use crate::timing::StageTimings;
 use crate::wall::Wall;
 use dem_contact::broad_phase::{BroadPhase, SkinTracker};
-use dem_contact::{ContactLaw, Material, Vec3};
+use dem_contact::{ContactLaw, Material, RelativeVelocity, Vec3};
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 
 /// Global settings of a simulation.
@@ -26,11 +26,21 @@ pub struct Settings {
     pub skin_m: f64,
     /// Spheres whose centre leaves this box [min, max] are deleted.
     pub domain: Option<[Vec3; 2]>,
+    /// How the relative velocity of two touching spheres is formed (YADE's
+    /// branch vectors by default; walls always use the contact points).
+    pub relative_velocity: RelativeVelocity,
 }
 
 impl Default for Settings {
     fn default() -> Self {
-        Settings { gravity: Vec3::new(0.0, 0.0, -9.81), damping: 0.0, dt_s: 0.0, skin_m: 0.0, domain: None }
+        Settings {
+            gravity: Vec3::new(0.0, 0.0, -9.81),
+            damping: 0.0,
+            dt_s: 0.0,
+            skin_m: 0.0,
+            domain: None,
+            relative_velocity: RelativeVelocity::default(),
+        }
     }
 }
 
@@ -121,9 +131,7 @@ impl<L: ContactLaw> World<L> {
             ("young", material.young_pa, true),
             ("poisson (ks/kn)", material.stiffness_ratio, false),
             ("friction", material.friction, false),
-            ("rolling_friction", material.rolling_friction, false),
             ("rolling_stiffness", material.rolling_stiffness, false),
-            ("twisting_friction", material.twisting_friction, false),
             ("twisting_stiffness", material.twisting_stiffness, false),
             ("normal_cohesion", material.normal_cohesion_pa, false),
             ("shear_cohesion", material.shear_cohesion_pa, false),
@@ -131,6 +139,19 @@ impl<L: ContactLaw> World<L> {
             if !v.is_finite() || v < 0.0 || (min_exclusive && v == 0.0) {
                 let reason = if min_exclusive { "must be a positive number" } else { "must be a non-negative number" };
                 return Err(CoreError::invalid(field(name), v, reason));
+            }
+        }
+        // A negative rolling or twisting friction means an elastic moment.
+        for (name, v) in
+            [("rolling_friction", material.rolling_friction), ("twisting_friction", material.twisting_friction)]
+        {
+            if !v.is_finite() {
+                return Err(CoreError::invalid(field(name), v, "must be a finite number"));
+            }
+        }
+        if let Some(opening) = material.max_plastic_opening_m {
+            if !(opening.is_finite() && opening >= 0.0) {
+                return Err(CoreError::invalid(field("max_plastic_opening"), opening, "must be a non-negative number"));
             }
         }
         if let Some(e) = material.restitution {

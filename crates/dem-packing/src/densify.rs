@@ -518,10 +518,8 @@ pub fn densify(
     } else {
         frictionless_law()
     };
-    let mut world = World::new(
-        law,
-        Settings { gravity: Vec3::zeros(), damping: options.damping, dt_s: 0.0, skin_m: 0.0, domain: None },
-    );
+    let mut world =
+        World::new(law, Settings { gravity: Vec3::zeros(), damping: options.damping, ..Settings::default() });
     let material = world.add_material(Material::frictional(
         "packing",
         options.density_kg_m3,
@@ -714,10 +712,8 @@ mod tests {
         let (r, delta, young) = (1e-3, 1e-5, 17e6);
         let l = 2.0 * (r - delta);
         let container = Container::cuboid([l, l, l]).unwrap();
-        let mut world = World::new(
-            frictionless_law(),
-            Settings { gravity: Vec3::zeros(), damping: 0.0, dt_s: 1e-7, skin_m: 0.0, domain: None },
-        );
+        let mut world =
+            World::new(frictionless_law(), Settings { gravity: Vec3::zeros(), dt_s: 1e-7, ..Settings::default() });
         let mat = world.add_material(Material::frictional("m", 2500.0, young, 0.3, 0.0)).unwrap();
         let centre = Vec3::new(0.5 * l, 0.5 * l, 0.5 * l);
         world.add_sphere(centre, r, mat, Vec3::zeros(), Vec3::zeros(), Motion::Free).unwrap();

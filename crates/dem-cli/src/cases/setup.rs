@@ -5,7 +5,7 @@ use super::phase::{no_condition, unbalanced_force, CaseRun, PhaseLog};
 use super::CaseArgs;
 use crate::error::CliError;
 use dem_contact::law::CohesiveFrictional;
-use dem_contact::{ContactLaw, Material, Vec3};
+use dem_contact::{ContactLaw, Material, RelativeVelocity, Vec3};
 use dem_core::record::RecorderSettings;
 use dem_core::spheres::Motion;
 use dem_core::{Settings, StopCriteria, World};
@@ -27,11 +27,11 @@ pub struct MaterialConfig {
     pub poisson: f64,
     /// Sliding friction coefficient μ.
     pub friction: f64,
-    /// Rolling friction η (plastic moment limit coefficient).
+    /// Rolling friction η (plastic moment limit coefficient; negative: no limit).
     pub rolling_friction: f64,
     /// Rolling stiffness coefficient β.
     pub rolling_stiffness: f64,
-    /// Twisting friction η_tw (default: = rolling friction).
+    /// Twisting friction η_tw (default: = rolling friction; negative: no limit).
     pub twisting_friction: f64,
     /// Twisting stiffness coefficient β_tw (default: = rolling stiffness).
     pub twisting_stiffness: f64,
@@ -39,6 +39,11 @@ pub struct MaterialConfig {
     pub normal_cohesion_pa: f64,
     /// Shear cohesion C_s, Pa.
     pub shear_cohesion_pa: f64,
+    /// Bonds break when a strength is exceeded (YADE `fragile`); false: they yield.
+    pub fragile: bool,
+    /// Non-fragile bonds: largest rest gap yielding may open before the bond
+    /// breaks, m (YADE `unpMax`); absent: no limit.
+    pub max_plastic_opening_m: Option<f64>,
 }
 
 impl MaterialConfig {
@@ -56,6 +61,8 @@ impl MaterialConfig {
             twisting_stiffness: 2.0,
             normal_cohesion_pa: 0.0,
             shear_cohesion_pa: 0.0,
+            fragile: true,
+            max_plastic_opening_m: None,
         }
     }
 
@@ -73,6 +80,8 @@ impl MaterialConfig {
             twisting_stiffness: self.twisting_stiffness,
             normal_cohesion_pa: self.normal_cohesion_pa,
             shear_cohesion_pa: self.shear_cohesion_pa,
+            fragile: self.fragile,
+            max_plastic_opening_m: self.max_plastic_opening_m,
             restitution: None,
         }
     }
@@ -116,7 +125,8 @@ pub fn flow_world(
     run: &RunConfig,
     packing: &Packing,
 ) -> Result<(World<CohesiveFrictional>, u32), CliError> {
-    let mut world = World::new(CohesiveFrictional::default(), Settings { damping: run.damping, ..Settings::default() });
+    let settings = Settings { damping: run.damping, relative_velocity: run.relative_velocity, ..Settings::default() };
+    let mut world = World::new(CohesiveFrictional::default(), settings);
     let grain = world.add_material(material.material(names.grain, material.friction))?;
     let wall_mu = wall_friction_angle_deg.to_radians().tan();
     let wall = world.add_material(material.material(names.wall, wall_mu))?;
@@ -189,6 +199,9 @@ pub struct RunConfig {
     pub vtk_every_s: f64,
     /// Simulated seconds between rows of series.csv.
     pub series_every_s: f64,
+    /// Relative velocity of touching spheres: "branch_vectors" (YADE's
+    /// default) or "contact_points".
+    pub relative_velocity: RelativeVelocity,
 }
 
 impl Default for RunConfig {
@@ -202,6 +215,7 @@ impl Default for RunConfig {
             flow_max_time_s: 6.0,
             vtk_every_s: 0.05,
             series_every_s: 0.005,
+            relative_velocity: RelativeVelocity::default(),
         }
     }
 }

@@ -15,7 +15,7 @@ use super::setup::{add_packing, top_height, MaterialConfig};
 use super::CaseArgs;
 use crate::error::CliError;
 use dem_contact::law::CohesiveFrictional;
-use dem_contact::{BreakMode, ContactLaw, Vec3};
+use dem_contact::{BreakMode, ContactLaw, RelativeVelocity, Vec3};
 use dem_core::record::RecorderSettings;
 use dem_core::{BreakEvent, Settings, StopCriteria, WallShape, World};
 use dem_packing::{Container, PackSpec, Psd};
@@ -118,6 +118,9 @@ pub struct UcsRunConfig {
     pub vtk_every_s: f64,
     /// Simulated seconds between rows of series.csv.
     pub series_every_s: f64,
+    /// Relative velocity of touching spheres: "branch_vectors" (YADE's
+    /// default) or "contact_points".
+    pub relative_velocity: RelativeVelocity,
 }
 
 impl Default for CementationConfig {
@@ -143,6 +146,7 @@ impl Default for UcsRunConfig {
             snapshot_every_strain: 2.5e-3,
             vtk_every_s: 0.02,
             series_every_s: 0.001,
+            relative_velocity: RelativeVelocity::default(),
         }
     }
 }
@@ -167,6 +171,8 @@ impl UcsConfig {
             twisting_stiffness: 0.5,
             normal_cohesion_pa: 30e4,
             shear_cohesion_pa: 9e6,
+            fragile: true,
+            max_plastic_opening_m: None,
         };
         let jawad = UcsConfig {
             case,
@@ -495,8 +501,9 @@ fn prepare(
         .map_err(|e| CliError::Message(format!("ucs: {e}")))?;
 
     // The world: grains, the mould's side, the floor (bottom platen) and the top (top platen).
-    let mut world =
-        World::new(CohesiveFrictional::default(), Settings { damping: cfg.run.damping, ..Settings::default() });
+    let settings =
+        Settings { damping: cfg.run.damping, relative_velocity: cfg.run.relative_velocity, ..Settings::default() };
+    let mut world = World::new(CohesiveFrictional::default(), settings);
     let grain = world.add_material(cfg.material.material("cemented_sand", cfg.material.friction))?;
     let platen_material = MaterialConfig { normal_cohesion_pa: 0.0, shear_cohesion_pa: 0.0, ..cfg.material.clone() };
     let platen_material = world.add_material(platen_material.material("platen", cfg.material.friction))?;

@@ -333,6 +333,8 @@ fn resolve_material(file: &str, i: usize, m: RawMaterial) -> Result<Material, Sc
         twisting_stiffness: m.twisting_stiffness.unwrap_or(rolling_stiffness),
         normal_cohesion: m.normal_cohesion.unwrap_or(0.0),
         shear_cohesion: m.shear_cohesion.unwrap_or(0.0),
+        fragile: m.fragile.unwrap_or(true),
+        max_plastic_opening: m.max_plastic_opening,
         restitution: m.restitution,
     })
 }
@@ -437,6 +439,7 @@ fn resolve(raw: RawScene, file: &str, base_dir: &Path) -> Result<Scene, SceneErr
         seed: s.seed.unwrap_or(1),
         skin: 0.0, // set below
         domain: s.domain.map(|d| Domain { min: d.min, max: d.max }),
+        relative_velocity: s.relative_velocity.unwrap_or_default(),
     };
     let st = raw.stop.unwrap_or_default();
     let stop = Stop {

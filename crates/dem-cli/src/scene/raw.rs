@@ -1,6 +1,7 @@
 //! The scene file as written: every optional key is an `Option`, nothing is
 //! checked beyond types (that is `load.rs` and `validate.rs`).
 
+use dem_contact::RelativeVelocity;
 use serde::Deserialize;
 
 #[derive(Debug, Deserialize)]
@@ -34,6 +35,7 @@ pub(crate) struct RawSimulation {
     pub seed: Option<u64>,
     pub skin: Option<f64>,
     pub domain: Option<RawDomain>,
+    pub relative_velocity: Option<RelativeVelocity>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -77,6 +79,8 @@ pub(crate) struct RawMaterial {
     pub twisting_stiffness: Option<f64>,
     pub normal_cohesion: Option<f64>,
     pub shear_cohesion: Option<f64>,
+    pub fragile: Option<bool>,
+    pub max_plastic_opening: Option<f64>,
     pub restitution: Option<f64>,
 }
 

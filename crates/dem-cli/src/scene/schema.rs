@@ -4,6 +4,7 @@
 //! code and checked with [`Scene::validate`]. All quantities are SI (m, s, kg,
 //! Pa, N, J, rad); vectors are `[x, y, z]` with z up.
 
+use dem_contact::RelativeVelocity;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -58,6 +59,9 @@ pub struct Simulation {
     pub skin: f64,
     /// Particles leaving this axis-aligned box are deleted; `None`: no limit.
     pub domain: Option<Domain>,
+    /// How the relative velocity of two touching spheres is formed:
+    /// `"branch_vectors"` (YADE's default) or `"contact_points"`.
+    pub relative_velocity: RelativeVelocity,
 }
 
 /// An axis-aligned box, m.
@@ -119,11 +123,13 @@ pub struct Material {
     pub poisson: f64,
     /// Sliding friction μ = tan φ (≥ 0); from `friction_angle_deg` when that was given.
     pub friction: f64,
-    /// Rolling friction η (≥ 0). Default 0.
+    /// Rolling friction η: the rolling moment is capped at η·R·|Fn|; a
+    /// negative value means no cap (an elastic moment, as YADE's
+    /// `etaRoll < 0`). Default 0.
     pub rolling_friction: f64,
     /// Rolling stiffness β (≥ 0): kr = β·ks·R1·R2. Default 0.
     pub rolling_stiffness: f64,
-    /// Twisting friction η_tw (≥ 0). Default `rolling_friction`.
+    /// Twisting friction η_tw (negative: no cap). Default `rolling_friction`.
     pub twisting_friction: f64,
     /// Twisting stiffness β_tw (≥ 0). Default `rolling_stiffness`.
     pub twisting_stiffness: f64,
@@ -131,6 +137,13 @@ pub struct Material {
     pub normal_cohesion: f64,
     /// Shear cohesion C_s, Pa (≥ 0). Default 0.
     pub shear_cohesion: f64,
+    /// A bond breaks as soon as a strength is exceeded (YADE `fragile`).
+    /// `false`: it yields, in tension up to `max_plastic_opening`, and slides
+    /// in shear without breaking. Default true.
+    pub fragile: bool,
+    /// For non-fragile bonds: the largest rest gap, m (≥ 0), that yielding in
+    /// tension may open before the bond breaks (YADE `unpMax`); `None`: no limit.
+    pub max_plastic_opening: Option<f64>,
     /// Restitution coefficient in (0, 1]; when given, viscous dashpots are set from it.
     pub restitution: Option<f64>,
 }
@@ -330,6 +343,7 @@ impl Default for Simulation {
             seed: 1,
             skin: 0.0,
             domain: None,
+            relative_velocity: RelativeVelocity::default(),
         }
     }
 }

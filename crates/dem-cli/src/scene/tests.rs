@@ -232,8 +232,19 @@ fn material_errors() {
     assert!((s.materials[0].friction - 1.0).abs() < 1e-12);
     let msg = err(&BASE.replacen("friction = 0.5", "friction = 0.5\nrestitution = 1.5", 1));
     assert_contains(&msg, &["materials[0].restitution = 1.5", "(0, 1]"]);
-    let msg = err(&BASE.replacen("friction = 0.5", "friction = 0.5\nrolling_friction = -0.1", 1));
-    assert_contains(&msg, &["materials[0].rolling_friction = -0.1"]);
+    let msg = err(&BASE.replacen("friction = 0.5", "friction = 0.5\nrolling_friction = inf", 1));
+    assert_contains(&msg, &["materials[0].rolling_friction = inf", "finite"]);
+    // A negative rolling friction is YADE's elastic (uncapped) moment.
+    let s = parse(&BASE.replacen("friction = 0.5", "friction = 0.5\nrolling_friction = -1.0", 1)).unwrap();
+    assert_eq!((s.materials[0].rolling_friction, s.materials[0].twisting_friction), (-1.0, -1.0));
+    let msg = err(&BASE.replacen("friction = 0.5", "friction = 0.5\nmax_plastic_opening = 1e-5", 1));
+    assert_contains(&msg, &["materials[0].max_plastic_opening = 1e-5", "fragile = false"]);
+    let msg = err(&BASE.replacen("friction = 0.5", "friction = 0.5\nfragile = false\nmax_plastic_opening = -1e-5", 1));
+    assert_contains(&msg, &["materials[0].max_plastic_opening = -1e-5", "zero or positive"]);
+    let s = parse(&BASE.replacen("friction = 0.5", "friction = 0.5\nfragile = false\nmax_plastic_opening = 2e-5", 1))
+        .unwrap();
+    assert_eq!((s.materials[0].fragile, s.materials[0].max_plastic_opening), (false, Some(2e-5)));
+    assert!(s.materials[1].fragile, "bonds are fragile by default");
     let s =
         parse(&BASE.replacen("friction = 0.5", "friction = 0.5\nrolling_friction = 0.2\ntwisting_stiffness = 0.7", 1))
             .unwrap();

@@ -133,12 +133,23 @@ pub(crate) fn check_materials(file: &str, materials: &[Material]) -> Result<(), 
         c.positive(&at("young"), m.young)?;
         c.non_negative(&at("poisson"), m.poisson)?;
         c.non_negative(&at("friction"), m.friction)?;
-        c.non_negative(&at("rolling_friction"), m.rolling_friction)?;
+        // A negative rolling or twisting friction means an elastic moment.
+        c.finite(&at("rolling_friction"), m.rolling_friction)?;
         c.non_negative(&at("rolling_stiffness"), m.rolling_stiffness)?;
-        c.non_negative(&at("twisting_friction"), m.twisting_friction)?;
+        c.finite(&at("twisting_friction"), m.twisting_friction)?;
         c.non_negative(&at("twisting_stiffness"), m.twisting_stiffness)?;
         c.non_negative(&at("normal_cohesion"), m.normal_cohesion)?;
         c.non_negative(&at("shear_cohesion"), m.shear_cohesion)?;
+        if let Some(opening) = m.max_plastic_opening {
+            c.non_negative(&at("max_plastic_opening"), opening)?;
+            if m.fragile {
+                return Err(c.err(
+                    at("max_plastic_opening"),
+                    Some(format!("{opening:?}")),
+                    "applies to non-fragile bonds only: set fragile = false, or remove it",
+                ));
+            }
+        }
         if let Some(e) = m.restitution {
             c.finite(&at("restitution"), e)?;
             if !(e > 0.0 && e <= 1.0) {

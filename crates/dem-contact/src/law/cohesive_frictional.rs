@@ -1,6 +1,6 @@
 //! The cohesive-frictional law with rolling and twisting resistance
 //! (paper eqs. 1–6; the semantics of YADE's `CohFrictMat` and
-//! `Law2_ScGeom6D_CohFrictPhys_CohesionMoment`, fragile bonds).
+//! `Law2_ScGeom6D_CohFrictPhys_CohesionMoment`, fragile or plastic bonds).
 //!
 //! Pair parameters from the two materials (YADE's `Ip2_CohFrictMat_CohFrictMat_CohFrictPhys`):
 //!
@@ -13,24 +13,43 @@
 //! | rolling (twisting) limit | min(η1·R1, η2·R2)·\|Fn\| |
 //! | adhesions | a_n = min(C_n1, C_n2)·R_min², a_s = min(C_s1, C_s2)·R_min² |
 //! | dashpots | c = 2ζ·sqrt(k·m_red), ζ from e = min(e1, e2) |
+//! | fragile bond | if either material is fragile |
+//! | largest plastic opening | min of the two (non-fragile bonds) |
 //!
 //! A wall contact uses the sphere's radius for the wall (kn = E·R).
 //!
 //! The stiffnesses and dashpots are fixed when a contact forms (as in YADE);
 //! the friction coefficient, the rolling and twisting limits and the
 //! adhesions are taken from the materials and radii at every step, so a
-//! change of a material's friction or cohesion applies to existing contacts.
+//! change of a material's friction or cohesion applies to existing contacts
+//! (YADE fixes them when the contact forms or is bonded, and a script
+//! changes existing contacts with `setContactFriction`).
 //!
-//! Per step: Fn = kn·(δ − δ0) + cn·δ̇ (δ0 is the bond's rest overlap, 0 for
-//! unbonded contacts); an intact bond fails in tension when −Fn > a_n; the
-//! shear force is incremental (rotated into the new contact plane, then
-//! −ks·Δu_s), capped at a_s + Fn·tan φ for a bond (failing in shear when
-//! exceeded) and at max(Fn, 0)·tan φ otherwise; rolling and twisting moments
-//! are incremental from the relative rotation, capped at their limits. A
-//! failed bond becomes a purely frictional contact, deleted on separation.
-//! The dashpot may pull in the last instant of an impact (the contact ends
-//! when the overlap returns to zero), so the restitution coefficient is
-//! exactly the one the dashpot was set from.
+//! Per step, with δ the overlap and δ0 the rest overlap (YADE's `unp`):
+//!
+//! - **Normal force** (compression positive): the spring force
+//!   kn·(δ − δ0) plus, with restitution, the dashpot cn·δ̇. An intact bond
+//!   whose spring pulls harder than its adhesion a_n (−kn·(δ − δ0) > a_n,
+//!   the dashpot not counted, as YADE's law has none) breaks if it is
+//!   fragile; a non-fragile bond yields instead: its spring force stays at
+//!   −a_n and δ0 follows, δ0 = δ + a_n/kn, until the rest gap −δ0 exceeds the
+//!   largest plastic opening, when it breaks. Without an intact bond the
+//!   spring never pulls: kn·max(δ, 0) (the dashpot alone may pull, in the
+//!   last instant of an impact, so the restitution coefficient is exactly
+//!   the one the dashpot was set from).
+//! - **Shear force**: incremental (carried into the new contact plane, then
+//!   −ks·Δu_s), capped at max(a_s + Fn·tan φ, 0) for an intact bond and at
+//!   max(Fn, 0)·tan φ otherwise. A fragile bond whose cap is exceeded breaks
+//!   (the cap falls to the frictional one in that step); a non-fragile bond
+//!   slides at its cap. A bond that slides (or breaks in shear) in tension
+//!   carries no normal force in that step (as in YADE).
+//! - **Rolling and twisting moments**: incremental from the relative
+//!   rotation, on every contact (YADE's `always_use_moment_law`), capped at
+//!   η·R·|Fn| (η_tw·R·|Fn|); a negative η (η_tw) means no cap.
+//! - **A broken bond** leaves a purely frictional contact at its overlap
+//!   (δ0 = 0), deleted on separation. A bond that broke in tension also
+//!   starts its springs from zero, as the fresh contact YADE makes when it
+//!   finds the pair again after erasing it.
 
 use super::{BreakMode, ContactLanes, ContactLaw, LawOutput, LawOutputLanes, PairInfo};
 use crate::geometry::{carry_into_contact_plane, ContactKinematics, KinematicsOf};
@@ -73,6 +92,10 @@ pub struct CohesiveLimits {
     pub normal_adhesion_n: f64,
     /// Shear adhesion of a bond, N.
     pub shear_adhesion_n: f64,
+    /// A bond breaks when a strength is exceeded (otherwise it yields).
+    pub fragile: bool,
+    /// Largest rest gap −δ0 of a yielding bond, m (infinite: no limit).
+    pub max_plastic_opening_m: f64,
 }
 
 impl CohesiveLimits {
@@ -88,6 +111,11 @@ impl CohesiveLimits {
             twisting_limit_m: (m1.twisting_friction * r1).min(m2.twisting_friction * r2),
             normal_adhesion_n: m1.normal_cohesion_pa.min(m2.normal_cohesion_pa) * r_min * r_min,
             shear_adhesion_n: m1.shear_cohesion_pa.min(m2.shear_cohesion_pa) * r_min * r_min,
+            fragile: m1.fragile || m2.fragile,
+            max_plastic_opening_m: [m1, m2]
+                .iter()
+                .filter_map(|m| m.max_plastic_opening_m)
+                .fold(f64::INFINITY, f64::min),
         }
     }
 }
@@ -274,11 +302,14 @@ struct StepInputs<R: Real> {
     twisting_limit_m: R,
     normal_adhesion_n: R,
     shear_adhesion_n: R,
+    max_plastic_opening_m: R,
     rest_overlap_m: R,
     /// The springs carried from the last step.
     springs: Springs<R>,
     /// The contact holds an intact bond.
     intact: R::Mask,
+    /// Its bond breaks when a strength is exceeded (otherwise it yields).
+    fragile: R::Mask,
 }
 
 /// The part of [`CohesiveState`] a step changes.
@@ -298,6 +329,8 @@ struct Step<R: Real> {
     alive: R::Mask,
     broke_tensile: R::Mask,
     broke_shear: R::Mask,
+    /// The rest overlap δ0 from now on (moved by yielding, 0 once broken).
+    rest_overlap_m: R,
     springs: Springs<R>,
 }
 
@@ -324,6 +357,7 @@ impl<R: Real> StepInputs<R> {
             twisting_limit_m: R::from_fn(|l| limits[l].twisting_limit_m),
             normal_adhesion_n: R::from_fn(|l| limits[l].normal_adhesion_n),
             shear_adhesion_n: R::from_fn(|l| limits[l].shear_adhesion_n),
+            max_plastic_opening_m: R::from_fn(|l| limits[l].max_plastic_opening_m),
             rest_overlap_m: R::from_fn(|l| state[l].rest_overlap_m),
             springs: Springs {
                 shear_force: V3::from_fn(|l| state[l].shear_force),
@@ -331,6 +365,7 @@ impl<R: Real> StepInputs<R> {
                 twisting_moment: R::from_fn(|l| state[l].twisting_moment),
             },
             intact: R::Mask::from_fn(|l| state[l].bond == BondStatus::Intact),
+            fragile: R::Mask::from_fn(|l| limits[l].fragile),
         }
     }
 }
@@ -356,13 +391,14 @@ impl<R: Real> Step<R> {
         }
     }
 
-    /// Updates lane `l`'s state (bond status, and the springs of a contact
-    /// still alive), one field at a time.
+    /// Updates lane `l`'s state (bond status, rest overlap, and the springs
+    /// of a contact still alive), one field at a time.
     #[inline(always)]
     fn update_state(&self, state: &mut CohesiveState, l: usize) {
         if (self.broke_tensile | self.broke_shear).lane(l) {
             state.bond = BondStatus::Broken;
         }
+        state.rest_overlap_m = self.rest_overlap_m.lane(l);
         if self.alive.lane(l) {
             state.shear_force = self.springs.shear_force.lane(l);
             state.rolling_moment = self.springs.rolling_moment.lane(l);
@@ -396,26 +432,38 @@ impl CohesiveFrictional {
         // A contact without an intact bond ends when it separates.
         let separated = overlap.le(zero);
 
-        // Normal force (compression positive).
+        // Normal force (compression positive): a bond's spring, yielding or
+        // breaking in tension.
         let viscous_normal = if self.viscous { c.normal_damping * c.relative_velocity.dot(&n) } else { zero };
-        let bonded_normal_force = c.kn * (overlap - c.rest_overlap_m) + viscous_normal;
-        let broke_tensile = intact & (-bonded_normal_force).gt(c.normal_adhesion_n);
+        let spring_force = c.kn * (overlap - c.rest_overlap_m);
+        let overstretched = intact & (-spring_force).gt(c.normal_adhesion_n);
+        let yielded = overstretched & !c.fragile;
+        let yielded_rest_overlap = overlap + c.normal_adhesion_n / c.kn;
+        let opened_too_far = yielded & (-yielded_rest_overlap).gt(c.max_plastic_opening_m);
+        let broke_tensile = (overstretched & c.fragile) | opened_too_far;
         let bonded = intact & !broke_tensile;
+        let bond_spring_force = R::select(yielded, -c.normal_adhesion_n, spring_force);
         // Without a bond the spring never pulls (the dashpot alone may).
-        let normal_force =
-            R::select(bonded, bonded_normal_force, c.kn * (overlap - c.rest_overlap_m).max(zero) + viscous_normal);
+        let normal_force = R::select(bonded, bond_spring_force, c.kn * overlap.max(zero)) + viscous_normal;
+
+        // A bond that broke in tension leaves a fresh frictional contact.
+        let springs = Springs {
+            shear_force: V3::select(broke_tensile, &V3::zeros(), &c.springs.shear_force),
+            rolling_moment: V3::select(broke_tensile, &V3::zeros(), &c.springs.rolling_moment),
+            twisting_moment: R::select(broke_tensile, zero, c.springs.twisting_moment),
+        };
 
         // Shear force: carried into the new contact plane, then incremented.
         let spin_angle = c.mean_normal_spin * dt;
         let tangential_velocity = c.relative_velocity.tangential_part(&n);
         let shear =
-            carry_into_contact_plane(&c.springs.shear_force, &n, spin_angle) - tangential_velocity.scale(c.ks * dt);
+            carry_into_contact_plane(&springs.shear_force, &n, spin_angle) - tangential_velocity.scale(c.ks * dt);
         let tan_phi = if self.friction { c.tan_friction } else { zero };
         let friction_limit = normal_force.max(zero) * tan_phi;
         let bond_limit = (c.shear_adhesion_n + normal_force * tan_phi).max(zero);
         let limit = R::select(bonded, bond_limit, friction_limit);
         let sliding = shear.norm_squared().gt(limit * limit);
-        let broke_shear = sliding & bonded;
+        let broke_shear = sliding & bonded & c.fragile;
         let limit = R::select(broke_shear, friction_limit, limit);
         let shear = V3::select(sliding, &shear.capped(limit), &shear);
         // The dashpot acts only while the contact sticks, and spring plus
@@ -426,29 +474,38 @@ impl CohesiveFrictional {
         } else {
             shear
         };
+        // A bond that slides, or breaks in shear, in tension pulls no more in this step.
+        let normal_force = R::select(sliding & bonded & zero.gt(normal_force), zero, normal_force);
 
-        // Rolling and twisting moments (on every contact, bonded or not).
+        // Rolling and twisting moments (on every contact, bonded or not);
+        // a negative limit means an elastic moment.
         let mut moment = V3::zeros();
-        let mut rolling_moment = c.springs.rolling_moment;
+        let mut rolling_moment = springs.rolling_moment;
         if self.rolling {
             let rolls = c.kr.gt(zero);
             let rolling_rate = c.relative_spin.tangential_part(&n);
             let rolling = carry_into_contact_plane(&rolling_moment, &n, spin_angle) - rolling_rate.scale(c.kr * dt);
-            rolling_moment =
-                V3::select(rolls, &rolling.capped(c.rolling_limit_m * normal_force.abs()), &rolling_moment);
+            let capped = V3::select(
+                zero.gt(c.rolling_limit_m),
+                &rolling,
+                &rolling.capped(c.rolling_limit_m * normal_force.abs()),
+            );
+            rolling_moment = V3::select(rolls, &capped, &rolling_moment);
             moment = V3::select(rolls, &(moment + rolling_moment), &moment);
         }
-        let mut twisting_moment = c.springs.twisting_moment;
+        let mut twisting_moment = springs.twisting_moment;
         if self.twisting {
             let twists = c.ktw.gt(zero);
             let limit = c.twisting_limit_m * normal_force.abs();
             let twist = twisting_moment - c.ktw * c.relative_spin.dot(&n) * dt;
-            let twist = R::select((-limit).gt(twist), -limit, twist);
-            let twist = R::select(twist.gt(limit), limit, twist);
+            let clamped = R::select((-limit).gt(twist), -limit, twist);
+            let clamped = R::select(clamped.gt(limit), limit, clamped);
+            let twist = R::select(zero.gt(c.twisting_limit_m), twist, clamped);
             twisting_moment = R::select(twists, twist, twisting_moment);
             moment = V3::select(twists, &(moment + n.scale(twisting_moment)), &moment);
         }
 
+        let rest_overlap_m = R::select(yielded, yielded_rest_overlap, c.rest_overlap_m);
         Step {
             force_on_1: total_shear - n.scale(normal_force),
             moment_on_1: moment,
@@ -457,6 +514,7 @@ impl CohesiveFrictional {
             alive: !(separated & !bonded),
             broke_tensile,
             broke_shear,
+            rest_overlap_m: R::select(broke_tensile | broke_shear, zero, rest_overlap_m),
             springs: Springs { shear_force: shear, rolling_moment, twisting_moment },
         }
     }
@@ -465,7 +523,7 @@ impl CohesiveFrictional {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::{BodyMotion, BodyMotionOf};
+    use crate::geometry::{BodyMotion, BodyMotionOf, RelativeVelocity};
     use crate::material::Material;
     use arrayvec::ArrayVec;
     use rand::{RngExt, SeedableRng};
@@ -525,20 +583,27 @@ mod tests {
         material.normal_cohesion_pa = 2e4;
         material.shear_cohesion_pa = 2e4;
         material.restitution = Some(0.5);
-        let pair = PairInfo {
-            material_1: &material,
-            material_2: &material,
-            radius_1_m: 1e-3,
-            radius_2_m: 0.7e-3,
-            reduced_mass_kg: 5e-6,
-            with_wall: false,
-        };
+        // A plastic bond with elastic moments, to reach the other branches.
+        let mut plastic = material.clone();
+        plastic.fragile = false;
+        plastic.max_plastic_opening_m = Some(2e-6);
+        plastic.rolling_friction = -1.0;
+        plastic.twisting_friction = -1.0;
         let dt = 1e-5;
         let mut seen = std::collections::BTreeSet::new();
-        for law in [
-            CohesiveFrictional::default(),
-            CohesiveFrictional { viscous: false, twisting: false, ..Default::default() },
+        for (law, material) in [
+            (CohesiveFrictional::default(), &material),
+            (CohesiveFrictional { viscous: false, twisting: false, ..Default::default() }, &material),
+            (CohesiveFrictional::default(), &plastic),
         ] {
+            let pair = PairInfo {
+                material_1: material,
+                material_2: material,
+                radius_1_m: 1e-3,
+                radius_2_m: 0.7e-3,
+                reduced_mass_kg: 5e-6,
+                with_wall: false,
+            };
             for _ in 0..2000 {
                 let real = rng.random_range(1..=LANES);
                 let contacts: Vec<_> = (0..real).map(|_| random_contact(&mut rng)).collect();
@@ -547,6 +612,7 @@ mod tests {
                     .map(|(_, _, _, _, s)| CohesiveState { stiffness: CohesiveStiffness::new(&pair), ..s.clone() })
                     .collect();
                 // One at a time.
+                let before = states.clone();
                 let mut scalar_states = states.clone();
                 let scalar: Vec<LawOutput> = contacts
                     .iter()
@@ -565,6 +631,7 @@ mod tests {
                     Lanes::from_fn(|l| last(l).1),
                     &body(1),
                     Lanes::from_fn(|l| last(l).3),
+                    RelativeVelocity::ContactPoints,
                 );
                 let lanes: ArrayVec<_, LANES> = states.iter_mut().collect();
                 let out = law.compute_lanes(
@@ -574,11 +641,13 @@ mod tests {
                 let outputs: Vec<LawOutput> = (0..real).map(|l| out.lane(l)).collect();
                 assert_eq!(format!("{outputs:?}"), format!("{scalar:?}"));
                 assert_eq!(format!("{states:?}"), format!("{scalar_states:?}"));
-                for out in &scalar {
+                for ((out, old), new) in scalar.iter().zip(&before).zip(&scalar_states) {
+                    let yielded = new.bond == BondStatus::Intact && new.rest_overlap_m != old.rest_overlap_m;
                     seen.insert(match (out.alive, out.broke) {
                         (_, Some(BreakMode::Tensile)) => "tensile break",
                         (_, Some(BreakMode::Shear)) => "shear break",
                         (false, None) => "ended",
+                        (true, None) if yielded => "yielded in tension",
                         (true, None) if out.shear_force_n > 0.0 => "loaded",
                         (true, None) => "unloaded",
                     });
@@ -586,6 +655,6 @@ mod tests {
             }
         }
         // The random contacts reach every branch of the law.
-        assert_eq!(seen.len(), 5, "outcomes seen: {seen:?}");
+        assert_eq!(seen.len(), 6, "outcomes seen: {seen:?}");
     }
 }
