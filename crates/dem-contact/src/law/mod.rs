@@ -15,7 +15,7 @@
 pub mod cohesive_frictional;
 pub mod parallel_bond;
 
-pub use cohesive_frictional::{CohesiveFrictional, CohesiveState, CohesiveStiffness};
+pub use cohesive_frictional::{BondStatus, CohesiveFrictional, CohesiveState, CohesiveStiffness};
 pub use parallel_bond::{ParallelBond, ParallelBondParameters, ParallelBondState};
 
 use crate::geometry::{ContactKinematics, KinematicsOf};
