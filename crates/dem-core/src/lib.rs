@@ -24,6 +24,7 @@ pub mod clump;
 pub mod contacts;
 pub mod error;
 pub mod events;
+pub mod health;
 pub mod integrate;
 pub mod measures;
 pub mod ordering;
