@@ -13,6 +13,7 @@
 mod error;
 mod load;
 mod particles_csv;
+mod placement;
 mod raw;
 mod schema;
 mod validate;

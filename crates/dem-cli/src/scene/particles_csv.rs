@@ -180,6 +180,15 @@ pub(crate) fn parse_particles_csv(
                 .parse()
                 .map_err(|_| SceneError::csv(file, Some(line), Some("clump"), Some(clump_text), "not an integer"))?
         };
+        if clump < -1 {
+            return Err(SceneError::csv(
+                file,
+                Some(line),
+                Some("clump"),
+                Some(clump_text),
+                "must be a clump number ≥ 0, or −1 (or empty) for a single sphere",
+            ));
+        }
         if clump >= 0 {
             let entry = clumps.entry(clump).or_insert_with(|| ClumpSpec {
                 source: format!("{file} clump {clump} (line {line})"),

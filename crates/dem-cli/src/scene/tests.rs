@@ -308,6 +308,33 @@ fn cementation_errors() {
 }
 
 #[test]
+fn particles_behind_or_outside_their_walls_and_shared_centres() {
+    let wall = |body: &str| format!("{BASE}\n[[walls]]\nmaterial = \"sand\"\nname = \"w\"\n{body}\n");
+    // Behind an infinite one-sided plane.
+    let msg = err(&wall("kind = \"plane\"\npoint = [0.0, 0.0, 0.001]\nnormal = [0.0, 0.0, 1.0]"));
+    assert_contains(&msg, &["particles[0].position = [0.0, 0.0, 0.0]", "behind wall `w`", "fall through"]);
+    // Outside a box, and outside a cylinder within its height.
+    let msg = err(&wall("kind = \"box\"\nmin = [-1.0, -1.0, -1.0]\nmax = [0.005, 1.0, 1.0]"));
+    assert_contains(&msg, &["particles[1].position = [0.01, 0.0, 0.0]", "outside wall `w`", "box"]);
+    let msg = err(&wall("kind = \"cylinder\"\ncenter = [0.0, 0.0]\nradius = 0.005\nz_min = -1.0\nz_max = 1.0"));
+    assert_contains(&msg, &["particles[1].position = [0.01, 0.0, 0.0]", "outside wall `w`", "0.01 m from the axis"]);
+    assert!(parse(&wall("kind = \"cylinder\"\ncenter = [0.0, 0.0]\nradius = 0.005\nz_min = 0.5\nz_max = 1.0")).is_ok());
+    // Behind a bounded plane: allowed, with a warning that counts them.
+    let s = parse(&wall(
+        "kind = \"plane\"\npoint = [0.0, 0.0, 0.001]\nnormal = [0.0, 0.0, 1.0]\nbounds = { half_size = [0.002, 0.002] }",
+    ))
+    .unwrap();
+    let warnings = s.warnings();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert_contains(&warnings[0], &["1 particle(s) start behind wall `w`"]);
+    assert!(parse(BASE).unwrap().warnings().is_empty());
+    // Two spheres with one centre never touch: refused even where overlaps are allowed.
+    let same = BASE.replacen("position = [0.01, 0.0, 0.0]", "position = [-0.0, 0.0, 0.0]", 1);
+    let msg = err(&format!("{same}\n[cementation]\n"));
+    assert_contains(&msg, &["particles[1].position = [-0.0, 0.0, 0.0]", "particles[0] has the same centre"]);
+}
+
+#[test]
 fn wall_errors_and_geometry() {
     let wall = |body: &str| format!("{BASE}\n[[walls]]\nmaterial = \"sand\"\n{body}\n");
     let msg = err(&wall("kind = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 0.0]"));
@@ -522,6 +549,8 @@ fn csv_rows_and_errors() {
     assert_eq!(clumps[0].members.len(), 2);
     assert_eq!(clumps[0].members[1].position, [7.0, 0.0, 0.0]);
     assert_contains(&e("id,x,y,z,r,clump\n1,0,0,0,1,a\n"), &["c.csv line 2, column clump = a", "integer"]);
+    // −1 is `dem pack`'s "single sphere"; other negative numbers are mistakes.
+    assert_contains(&e("id,x,y,z,r,clump\n1,0,0,0,1,-2\n"), &["c.csv line 2, column clump = -2", "≥ 0", "−1"]);
 }
 
 #[test]

@@ -10,19 +10,19 @@ pub(crate) fn fmt3(v: &[f64; 3]) -> String {
 }
 
 /// Error builder for one file.
-struct Check<'a> {
-    file: &'a str,
+pub(super) struct Check<'a> {
+    pub(super) file: &'a str,
 }
 
 impl Check<'_> {
-    fn err(&self, field: impl Into<String>, value: Option<String>, reason: impl Into<String>) -> SceneError {
+    pub(super) fn err(&self, field: impl Into<String>, value: Option<String>, reason: impl Into<String>) -> SceneError {
         SceneError::invalid(self.file, field, value, reason)
     }
 
     /// The (file, field) of `field` of the item defined at `source`: a TOML
     /// path (`particles[3]`) gives `particles[3].field` in the scene file, a
     /// CSV row (`cloud.csv line 7`) gives `field` in that row.
-    fn at(&self, source: &str, field: &str) -> (String, String) {
+    pub(super) fn at(&self, source: &str, field: &str) -> (String, String) {
         if source.ends_with(']') || source.is_empty() {
             let sep = if source.is_empty() { "" } else { "." };
             (self.file.to_string(), format!("{source}{sep}{field}"))
@@ -31,7 +31,13 @@ impl Check<'_> {
         }
     }
 
-    fn err_at(&self, source: &str, field: &str, value: Option<String>, reason: impl Into<String>) -> SceneError {
+    pub(super) fn err_at(
+        &self,
+        source: &str,
+        field: &str,
+        value: Option<String>,
+        reason: impl Into<String>,
+    ) -> SceneError {
         let (file, field) = self.at(source, field);
         SceneError::invalid(&file, field, value, reason)
     }
@@ -396,6 +402,7 @@ impl Scene {
         }
         c.positive("output.series_every", self.output.series_every)?;
 
+        self.check_placement()?;
         if self.cementation.is_none() {
             self.check_overlaps()?;
         }
