@@ -335,6 +335,20 @@ fn particles_behind_or_outside_their_walls_and_shared_centres() {
 }
 
 #[test]
+fn time_steps_that_blow_up_or_never_end_are_refused() {
+    // The estimate of BASE: R·sqrt(ρ/E) = 1e-3·sqrt(2500/1e7) = 1.58e-5 s.
+    let estimate = 1e-3 * (2500.0f64 / 1e7).sqrt();
+    let msg = err(&BASE.replace("duration = 1.0", "duration = 1.0\ndt = 1e-3"));
+    assert_contains(&msg, &["simulation.dt = 0.001", "critical estimate", &format!("{estimate:.4e} s")]);
+    assert!(parse(&BASE.replace("duration = 1.0", &format!("duration = 1.0\ndt = {estimate:e}"))).is_ok());
+    // Radii of 1e-300 m make a step of 7.9e-303 s: 1.3e302 steps.
+    let tiny = BASE.replace("radius = 0.001", "radius = 1e-300");
+    let msg = err(&tiny);
+    assert_contains(&msg, &["simulation.duration = 1.0", "needs 1.265e302 steps", "stop.max_steps"]);
+    assert!(parse(&tiny.replace("duration = 1.0", "duration = 1.0\n[stop]\nmax_steps = 100")).is_ok());
+}
+
+#[test]
 fn wall_errors_and_geometry() {
     let wall = |body: &str| format!("{BASE}\n[[walls]]\nmaterial = \"sand\"\n{body}\n");
     let msg = err(&wall("kind = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 0.0]"));

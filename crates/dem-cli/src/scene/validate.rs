@@ -4,6 +4,11 @@ use super::error::SceneError;
 use super::schema::*;
 use std::collections::HashMap;
 
+/// A run planned for more steps than this is refused unless `stop.max_steps`
+/// asks for it (at 0.2 µs per particle-step, a thousand particles take two
+/// days for 1e9 steps).
+pub(crate) const MAX_PLANNED_STEPS: f64 = 1e9;
+
 /// `[x, y, z]` as written in messages.
 pub(crate) fn fmt3(v: &[f64; 3]) -> String {
     format!("{v:?}")
@@ -357,6 +362,8 @@ impl Scene {
             return Err(c.err("stop.check_every", Some("0".into()), "must be at least 1"));
         }
 
+        self.check_time_step(&c)?;
+
         // Cementation.
         if let Some(cem) = &self.cementation {
             c.non_negative("cementation.time", cem.time)?;
@@ -405,6 +412,40 @@ impl Scene {
         self.check_placement()?;
         if self.cementation.is_none() {
             self.check_overlaps()?;
+        }
+        Ok(())
+    }
+
+    /// Refuses an explicit `dt` above the P-wave estimate (the stiffest
+    /// material on the smallest sphere: larger steps blow up), and a run
+    /// that would need more than [`MAX_PLANNED_STEPS`] steps without saying
+    /// so with `stop.max_steps` (a tiny radius makes a tiny step).
+    fn check_time_step(&self, c: &Check) -> Result<(), SceneError> {
+        let Some(estimate) = self.p_wave_time_step() else { return Ok(()) };
+        if let Some(dt) = self.simulation.dt {
+            if dt > estimate {
+                return Err(c.err(
+                    "simulation.dt",
+                    Some(format!("{dt:?}")),
+                    format!(
+                        "is above the critical estimate R·sqrt(ρ/E) = {estimate:.4e} s of the smallest, stiffest \
+                         sphere; the run would blow up. Use at most {estimate:.4e} s, or leave dt out to get \
+                         dt_safety × the estimate"
+                    ),
+                ));
+            }
+        }
+        let (Some(dt), Some(end)) = (self.time_step(), self.end_time()) else { return Ok(()) };
+        let steps = end / dt;
+        if self.stop.max_steps.is_none() && steps > MAX_PLANNED_STEPS {
+            return Err(c.err(
+                "simulation.duration",
+                Some(format!("{end:?}")),
+                format!(
+                    "needs {steps:.3e} steps of dt = {dt:.3e} s (more than {MAX_PLANNED_STEPS:.0e}); check the \
+                     smallest radius and the stiffest material, or give stop.max_steps to run that long on purpose"
+                ),
+            ));
         }
         Ok(())
     }
