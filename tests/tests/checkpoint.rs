@@ -1,7 +1,8 @@
 //! Checkpoints: a saved and reloaded world continues bit-identically.
 
 use dem_contact::law::CohesiveFrictional;
-use dem_contact::Vec3;
+use dem_contact::{ContactLaw, Vec3};
+use dem_core::checkpoint::Stamp;
 use dem_core::World;
 use dem_tests::*;
 use rand::{RngExt, SeedableRng};
@@ -55,8 +56,9 @@ fn reloaded_world_continues_bit_identically() {
         world.step();
     }
     let path = std::env::temp_dir().join(format!("dem-tests-checkpoint-{}.bin", std::process::id()));
-    dem_core::checkpoint::save(&world, &path).unwrap();
-    let mut loaded: World<CohesiveFrictional> = dem_core::checkpoint::load(&path).unwrap();
+    let stamp = Stamp { program_version: "test".into(), law: world.law.name().into(), input_digest: 1 };
+    dem_core::checkpoint::save(&world, &stamp, &path).unwrap();
+    let mut loaded: World<CohesiveFrictional> = dem_core::checkpoint::load(&path, &stamp).unwrap();
     std::fs::remove_file(&path).ok();
     assert_eq!(state_bits(&loaded), state_bits(&world));
     let (contacts, _) = world.contact_counts();

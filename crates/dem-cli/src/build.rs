@@ -2,6 +2,7 @@
 
 use crate::cli::RunArgs;
 use crate::error::CliError;
+use crate::provenance::Provenance;
 use crate::runner::{digest, execute, CementationPlan, Invocation, RunPlan, RunSummary};
 use crate::scene::{LawKind, LawSwitches, Scene, WallGeometry, WallSpec};
 use dem_contact::law::{CohesiveFrictional, ParallelBond, ParallelBondParameters};
@@ -11,6 +12,7 @@ use dem_core::spheres::Motion;
 use dem_core::wall::Rectangle;
 use dem_core::{Settings, StopCriteria, Wall, WallShape, World};
 use serde::{de::DeserializeOwned, Serialize};
+use std::collections::BTreeMap;
 
 /// Builds the scene's world with its law and runs it as `args` say.
 pub fn run(scene: &Scene, args: &RunArgs) -> Result<RunSummary, CliError> {
@@ -49,10 +51,26 @@ where
 {
     let world = build_world(law, scene)?;
     let plan = run_plan(scene, args)?;
-    let invocation =
-        Invocation { out: &args.out, resume: args.resume, stop_after_steps: args.stop_after_steps, quiet: args.quiet };
+    let scene_text =
+        std::fs::read(&args.scene).map_err(|e| CliError::Message(format!("{}: {e}", args.scene.display())))?;
+    let mut inputs = BTreeMap::from([("scene", args.scene.display().to_string())]);
+    if let Some(csv) = &scene.particles_csv {
+        inputs.insert("particles_csv", csv.display().to_string());
+    }
+    let invocation = Invocation {
+        out: &args.out,
+        resume: args.resume,
+        overwrite: args.overwrite,
+        stop_after_steps: args.stop_after_steps,
+        quiet: args.quiet,
+        input_copy: (SCENE_COPY, &scene_text),
+        provenance: Provenance::of_this_run(scene.simulation.seed, inputs, SCENE_COPY),
+    };
     execute(world, plan, &invocation)
 }
+
+/// Name of the copy of the scene file in the output folder.
+const SCENE_COPY: &str = "effective_scene.toml";
 
 fn vec3(a: &[f64; 3]) -> Vec3 {
     Vec3::new(a[0], a[1], a[2])

@@ -62,9 +62,12 @@ pub struct RunArgs {
     /// Save a checkpoint every this many simulated seconds (DIR/checkpoint.bin).
     #[arg(long, value_name = "SECONDS")]
     pub checkpoint_every: Option<f64>,
-    /// Continue the run saved in DIR/checkpoint.bin.
+    /// Continue the run saved in DIR/checkpoint.bin, writing into DIR.
     #[arg(long)]
     pub resume: bool,
+    /// Replace the outputs of an earlier run in DIR: the files its manifest.json lists, and nothing else.
+    #[arg(long, conflicts_with = "resume")]
+    pub overwrite: bool,
     /// Stop after this many steps of this invocation, leaving a checkpoint (for testing resume).
     #[arg(long, hide = true)]
     pub stop_after_steps: Option<u64>,

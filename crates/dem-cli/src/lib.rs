@@ -1,5 +1,6 @@
 //! The `dem` command as a library: the scene-file runner and the pieces the
-//! validation cases share (CLI definitions, progress, checkpointed runner).
+//! validation cases share (CLI definitions, progress, checkpointed runner,
+//! output folders and provenance).
 
 pub mod bench;
 pub mod build;
@@ -8,5 +9,7 @@ pub mod cli;
 pub mod error;
 pub mod pack;
 pub mod progress;
+pub mod provenance;
+pub mod run_folder;
 pub mod runner;
 pub mod scene;

@@ -82,6 +82,9 @@ pub struct PackArgs {
     /// Output directory (created if missing).
     #[arg(long, default_value = "out/pack")]
     pub out: PathBuf,
+    /// Replace the outputs of an earlier run in the output directory: the files its manifest.json lists, and nothing else.
+    #[arg(long)]
+    pub overwrite: bool,
     /// No progress output.
     #[arg(long)]
     pub quiet: bool,
@@ -147,6 +150,7 @@ pub fn run(args: &PackArgs) -> Result<(), String> {
         builder = builder.num_threads(n);
     }
     let pool = builder.build().map_err(|e| format!("cannot start worker threads: {e}"))?;
+    crate::run_folder::claim(&args.out, args.overwrite).map_err(|e| e.to_string())?;
     let start = Instant::now();
     let quiet = args.quiet;
     if !quiet {
@@ -175,7 +179,9 @@ pub fn run(args: &PackArgs) -> Result<(), String> {
             })
         })
         .map_err(|e| format!("pack: {e}"))?;
+    crate::run_folder::will_write(&args.out, &["packing.csv", "summary.json"]).map_err(|e| e.to_string())?;
     result.write(&args.out).map_err(|e| format!("pack: {e}"))?;
+    crate::run_folder::finished(&args.out).map_err(|e| e.to_string())?;
     let s = &result.summary;
     if !quiet {
         eprintln!(

@@ -4,13 +4,15 @@
 
 use crate::error::CliError;
 use crate::progress::Progress;
+use crate::provenance::Provenance;
+use crate::run_folder;
 use dem_contact::ContactLaw;
-use dem_core::checkpoint;
+use dem_core::checkpoint::Stamp;
 use dem_core::record::{Recorder, RecorderSettings};
 use dem_core::stop::PhaseStart;
 use dem_core::{StopCriteria, StopReason, World};
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 /// When and how to cement.
@@ -35,7 +37,7 @@ pub struct RunPlan {
     pub recorder: RecorderSettings,
     /// Simulated seconds between checkpoints.
     pub checkpoint_every_s: Option<f64>,
-    /// Fingerprint of the input, checked on resume.
+    /// Fingerprint of the input, in the checkpoints' stamp.
     pub input_digest: u64,
 }
 
@@ -68,6 +70,10 @@ pub struct RunSummary {
     pub settled_or_finished: bool,
     /// True when this invocation stopped early on request (a checkpoint is left).
     pub interrupted: bool,
+    /// Fingerprint of the scene the run was made from (as in its checkpoints), hexadecimal.
+    pub input_digest: String,
+    /// Where the result came from.
+    pub provenance: Provenance,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -87,14 +93,16 @@ pub struct Invocation<'a> {
     pub out: &'a Path,
     /// Continue from `out/checkpoint.bin`.
     pub resume: bool,
+    /// Replace the outputs of an earlier run in `out` (those its manifest lists).
+    pub overwrite: bool,
     /// Stop (leaving a checkpoint) after this many steps.
     pub stop_after_steps: Option<u64>,
     /// No progress bar.
     pub quiet: bool,
-}
-
-fn checkpoint_path(out: &Path) -> PathBuf {
-    out.join("checkpoint.bin")
+    /// The input kept beside the outputs: its file name there and its contents.
+    pub input_copy: (&'a str, &'a [u8]),
+    /// Where the result comes from, for summary.json.
+    pub provenance: Provenance,
 }
 
 /// Runs `world` under `plan` (or the run saved in the output directory).
@@ -103,25 +111,22 @@ where
     L: ContactLaw + Serialize + DeserializeOwned,
 {
     let started = Instant::now();
+    let stamp = run_folder::stamp(world.law.name(), plan.input_digest);
     let mut state = if inv.resume {
-        let path = checkpoint_path(inv.out);
-        let mut saved: Checkpoint<L> = checkpoint::load(&path)?;
-        if saved.plan.input_digest != plan.input_digest {
-            return Err(CliError::Message(format!(
-                "{}: this checkpoint was made from a different scene or configuration; run without --resume to start over",
-                path.display()
-            )));
-        }
-        saved.recorder.resume(&saved.world)?;
+        let path = run_folder::reopen(inv.out)?;
+        let mut saved: Checkpoint<L> = run_folder::load_checkpoint(&path, &stamp)?;
+        saved.recorder.resume(inv.out, &saved.world).map_err(run_folder::cannot_resume)?;
         saved.plan = plan;
         saved
     } else {
         world.validate_settings()?;
+        run_folder::claim(inv.out, inv.overwrite)?;
         let mut world = world;
         let recorder = Recorder::start(inv.out, plan.recorder.clone(), &mut world)?;
         let next_checkpoint_s = plan.checkpoint_every_s.unwrap_or(f64::INFINITY);
         Checkpoint { plan, world, recorder, cemented: false, bonds_initial: 0, next_checkpoint_s }
     };
+    run_folder::write_file(inv.out, inv.input_copy.0, inv.input_copy.1)?;
 
     let horizon = state.plan.stop.duration_s.or(state.plan.stop.max_time_s).unwrap_or(f64::INFINITY);
     let progress = Progress::new("run", horizon, inv.quiet);
@@ -139,14 +144,15 @@ where
             break Some(reason);
         }
         if inv.stop_after_steps.is_some_and(|n| steps_here >= n) {
-            save(&mut state, inv.out)?;
+            save(&mut state, inv.out, &stamp)?;
+            run_folder::interrupted(inv.out)?;
             break None;
         }
         state.world.step();
         steps_here += 1;
         state.recorder.record(&mut state.world)?;
         if state.world.time_s + half_dt >= state.next_checkpoint_s {
-            save(&mut state, inv.out)?;
+            save(&mut state, inv.out, &stamp)?;
             state.next_checkpoint_s += state.plan.checkpoint_every_s.unwrap_or(f64::INFINITY);
         }
         if steps_here.is_multiple_of(500) {
@@ -179,27 +185,25 @@ where
         stages: world.timings.summary(),
         settled_or_finished: reason.is_some_and(|r| r != StopReason::TimeCap),
         interrupted: reason.is_none(),
+        input_digest: format!("{:016x}", state.plan.input_digest),
+        provenance: inv.provenance.clone(),
     };
     if reason.is_some() {
         let Checkpoint { world, recorder, .. } = state;
         recorder.finish(&world)?;
-        write_summary(inv.out, &summary)?;
-        let _ = std::fs::remove_file(checkpoint_path(inv.out));
+        run_folder::remove_checkpoint(inv.out)?;
+        run_folder::write_summary(inv.out, &summary)?;
     }
     Ok(summary)
 }
 
-fn save<L: ContactLaw + Serialize + DeserializeOwned>(state: &mut Checkpoint<L>, out: &Path) -> Result<(), CliError> {
+fn save<L: ContactLaw + Serialize + DeserializeOwned>(
+    state: &mut Checkpoint<L>,
+    out: &Path,
+    stamp: &Stamp,
+) -> Result<(), CliError> {
     state.recorder.flush()?;
-    checkpoint::save(state, &checkpoint_path(out))?;
-    Ok(())
-}
-
-fn write_summary(out: &Path, summary: &RunSummary) -> Result<(), CliError> {
-    let path = out.join("summary.json");
-    let text = serde_json::to_string_pretty(summary).map_err(|e| CliError::Message(e.to_string()))?;
-    dem_core::output::write_atomically(&path, |w| std::io::Write::write_all(w, text.as_bytes()))?;
-    Ok(())
+    run_folder::save_checkpoint(out, state, stamp)
 }
 
 /// FNV-1a fingerprint of some bytes (to tie a checkpoint to its input).

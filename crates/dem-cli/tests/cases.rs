@@ -47,6 +47,41 @@ fn check_files(out: &Path, files: &[&str]) {
     }
 }
 
+/// Every file under `dir`, relative, `/`-separated.
+fn files_under(dir: &Path) -> Vec<String> {
+    let mut files = Vec::new();
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        if path.is_dir() {
+            files.extend(files_under(&path).into_iter().map(|f| format!("{name}/{f}")));
+        } else {
+            files.push(name);
+        }
+    }
+    files
+}
+
+/// The folder of a finished case: its manifest lists every file there, the
+/// effective config reads back, and the summary says where it came from.
+fn check_folder_and_provenance(out: &Path, summary: &Value) {
+    let manifest: Value = serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(manifest["status"], "finished");
+    let listed: Vec<&str> = manifest["files"].as_array().unwrap().iter().map(|f| f.as_str().unwrap()).collect();
+    for f in files_under(out) {
+        assert!(listed.contains(&f.as_str()), "{f} is not in the manifest of {}", out.display());
+    }
+    let config: toml::Table = std::fs::read_to_string(out.join("effective_config.toml")).unwrap().parse().unwrap();
+    assert_eq!(config["seed"].as_integer(), summary["config"]["seed"].as_i64());
+    assert_eq!(config["particles"].as_integer(), summary["config"]["particles"].as_i64());
+    let p = &summary["provenance"];
+    assert_eq!(p["program_version"], env!("CARGO_PKG_VERSION"));
+    assert!(p["git_commit"].is_string() && p["threads"].as_u64().unwrap() >= 1);
+    assert_eq!(p["seed"], summary["config"]["seed"]);
+    assert!(p["command_line"].as_array().unwrap().iter().any(|a| a == "--quick"));
+    assert_eq!(p["input_copy"], "effective_config.toml");
+}
+
 #[test]
 fn repose_angle_is_physical_and_both_flanks_agree() {
     let out = scratch("repose");
@@ -64,6 +99,7 @@ fn repose_angle_is_physical_and_both_flanks_agree() {
         &out,
         &["summary.json", "profile.csv", "series.csv", "final_state.csv", "break_events.csv", "pile.png", "frames.pvd"],
     );
+    check_folder_and_provenance(&out, &s);
 }
 
 #[test]
@@ -87,6 +123,8 @@ fn triad_heap_is_steeper_than_loose_heap() {
         &root.join("heap_f1"),
         &["summary.json", "profile.csv", "series.csv", "profile.png", "profiles.png", "frames.pvd"],
     );
+    check_folder_and_provenance(&root.join("heap_f0"), &loose);
+    check_folder_and_provenance(&root.join("heap_f1"), &triads);
 }
 
 #[test]
@@ -134,6 +172,7 @@ fn cemented_column_stands_peaks_and_fails_with_growing_breaks() {
             "frames.pvd",
         ],
     );
+    check_folder_and_provenance(&out, &s);
 }
 
 #[test]
@@ -216,4 +255,34 @@ fn resumed_ucs_gives_the_same_result_as_an_uninterrupted_one() {
     let args = ["ucs", "--case", "jawad"];
     let files = ["final_state.csv", "series.csv", "break_events.csv", "stress_strain.csv"];
     check_resume_gives_the_same_result("ucs-resume", &args, ["3000", "3000"], &files);
+}
+
+#[test]
+fn a_case_refuses_a_used_folder_and_a_damaged_checkpoint() {
+    let out = scratch("case-folder");
+    let dem = |extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_dem"))
+            .args(["repose", "--particles", "300", "--quick", "--quiet", "--out", out.to_str().unwrap()])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    assert!(dem(&["--stop-after-steps", "10"]).status.success());
+    let o = dem(&["--stop-after-steps", "10"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("--overwrite") && err.contains("--resume"), "{err}");
+
+    let path = out.join("checkpoint.bin");
+    let mut bytes = std::fs::read(&path).unwrap();
+    let middle = bytes.len() / 2;
+    bytes[middle] ^= 0x40;
+    std::fs::write(&path, &bytes).unwrap();
+    let o = dem(&["--resume"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("checkpoint.bin") && err.contains("checksum mismatch"), "{err}");
+
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    assert!(dem(&["--overwrite", "--stop-after-steps", "10"]).status.success());
+    assert!(out.join("notes.txt").exists());
+    assert!(dem(&["--resume", "--stop-after-steps", "10"]).status.success(), "the new checkpoint resumes");
 }

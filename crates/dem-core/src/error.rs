@@ -23,6 +23,14 @@ pub enum CoreError {
         /// What was wrong.
         source: crate::clump::mass_properties::MassPropertiesError,
     },
+    /// A checkpoint was refused: damaged, or not one this run can continue.
+    #[error("{path}: checkpoint refused: {source}")]
+    Checkpoint {
+        /// The checkpoint file.
+        path: String,
+        /// Which check failed.
+        source: crate::checkpoint::CheckpointError,
+    },
     /// Reading or writing a file failed.
     #[error("{path}: {message}")]
     Io {

@@ -4,9 +4,12 @@
 //! measured (paper section 4.2; `cases.md` case 2).
 
 use super::config::{load, positive, within};
+use super::phase::{claim_folder, provenance};
 use super::setup::{flow_world, settle_then_release, MaterialConfig, MaterialNames, RunConfig, RunTotals};
 use super::CaseArgs;
 use crate::error::CliError;
+use crate::provenance::Provenance;
+use crate::run_folder;
 use dem_contact::Vec3;
 use dem_core::wall::Rectangle;
 use dem_core::{Wall, WallShape};
@@ -124,6 +127,8 @@ pub struct HeapSummary {
     pub fit: super::measure::HeapFit,
     /// The config used.
     pub config: HeapConfig,
+    /// Where the result came from.
+    pub provenance: Provenance,
 }
 
 /// Runs the case.
@@ -133,6 +138,7 @@ pub fn run(args: &CaseArgs, triad_fraction: Option<f64>) -> Result<HeapSummary, 
     cfg.apply(args, triad_fraction);
     cfg.validate()?;
     let out = args.out_dir("heap");
+    claim_folder(args, &out)?;
     let (side, height) = (cfg.pan_side_m, cfg.fill_height_m.max(cfg.pan_height_m));
 
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
@@ -179,8 +185,9 @@ pub fn run(args: &CaseArgs, triad_fraction: Option<f64>) -> Result<HeapSummary, 
         clumps: world.clumps.len(),
         run: RunTotals::of(&world, started, phases),
         fit,
+        provenance: provenance(args, cfg.seed),
         config: cfg,
     };
-    super::setup::write_json(&out.join("summary.json"), &summary)?;
+    run_folder::write_summary(&out, &summary)?;
     Ok(summary)
 }

@@ -2,6 +2,7 @@
 //! written as CSV and PNG next to the run's other outputs.
 
 use crate::error::CliError;
+use crate::run_folder;
 use dem_analysis::profile::{pile_profile, PileProfile, PileProfileOptions};
 use dem_contact::ContactLaw;
 use dem_core::World;
@@ -56,6 +57,7 @@ pub fn pile<L: ContactLaw>(
     opts.lower_fraction = low;
     opts.upper_fraction = high;
     let profile = pile_profile(&positions, &radii, &opts).map_err(|e| analysis_error("repose: surface profile", e))?;
+    run_folder::will_write(out, &["profile.csv", "pile.png"])?;
     write_profile_csv(&out.join("profile.csv"), &profile)?;
     dem_analysis::plot::plot_pile(
         out.join("pile.png"),
@@ -144,9 +146,10 @@ pub fn heap<L: ContactLaw>(
         dem_analysis::heap_profile(&positions, &radii, &opts).map_err(|e| analysis_error("heap: profile", e))?;
     let fit_at = |r: f64| profile.power_law.as_ref().map_or(f64::NAN, |f| f.eval(r));
     let rows = profile.bins.iter().map(|b| [b.r, b.h, b.count as f64, fit_at(b.r)]);
+    run_folder::will_write(out, &["profile.csv", "profile.png", "profiles.png"])?;
     dem_core::output::write_csv(&out.join("profile.csv"), &["r_m", "h_m", "grains", "fit_h_m"], rows)?;
     let saved = SavedHeapProfile { triad_fraction, profile };
-    super::setup::write_json(&out.join(HEAP_PROFILE_JSON), &saved)?;
+    run_folder::write_json(out, HEAP_PROFILE_JSON, &saved)?;
     let label = format!("triad fraction {triad_fraction:.2}");
     let plot_opts = dem_analysis::plot::PlotOptions::default();
     dem_analysis::plot::plot_heap_profiles(out.join("profile.png"), &[(&label, &saved.profile)], &plot_opts)
@@ -277,6 +280,7 @@ pub fn ucs(inputs: &UcsInputs, out: &Path) -> Result<UcsAnalysis, CliError> {
         summary: curve.as_ref(),
     }];
     if strain.len() >= 2 {
+        run_folder::will_write(out, &["stress_strain.png"])?;
         dem_analysis::plot::plot_stress_strain(out.join("stress_strain.png"), &curves, &plot_opts)
             .map_err(|e| analysis_error("ucs: stress_strain.png", e))?;
     }
@@ -312,6 +316,7 @@ pub fn ucs(inputs: &UcsInputs, out: &Path) -> Result<UcsAnalysis, CliError> {
                 stage.replace('_', " ")
             );
             let opts = dem_analysis::plot::PlotOptions { title: Some(title), ..plot_opts.clone() };
+            run_folder::will_write(out, &[&file])?;
             dem_analysis::plot::plot_crack_map(out.join(&file), &map, &opts)
                 .map_err(|e| analysis_error("ucs: crack map png", e))?;
             crack_maps.push(CrackMapInfo {
@@ -343,6 +348,7 @@ pub fn ucs(inputs: &UcsInputs, out: &Path) -> Result<UcsAnalysis, CliError> {
         value_label: "broken bonds per grain".into(),
         ..Default::default()
     };
+    run_folder::will_write(out, &["failed_sample.png"])?;
     dem_analysis::plot::plot_failed_sample(
         out.join("failed_sample.png"),
         &final_positions,

@@ -42,6 +42,9 @@ pub struct CaseArgs {
     /// Continue the run saved in the output directory's `checkpoint.bin`.
     #[arg(long)]
     pub resume: bool,
+    /// Replace the outputs of an earlier run in the output directory: the files its manifest.json lists, and nothing else.
+    #[arg(long, conflicts_with = "resume")]
+    pub overwrite: bool,
     /// Stop (leaving a checkpoint) after this many steps of this invocation (to test resuming).
     #[arg(long, hide = true)]
     pub stop_after_steps: Option<u64>,

@@ -1,14 +1,16 @@
 //! The phases of a case (settle, flow, load…) and the run that holds them:
 //! each phase steps the world until its stop criteria hold or the case's
 //! own condition says so, recording outputs and showing progress. The run
-//! can save itself to `out/checkpoint.bin` and continue from there to the
-//! same result as an uninterrupted run.
+//! can save itself to `out/checkpoint.bin` and continue from there, in the
+//! output folder given then, to the same result as an uninterrupted run.
 
 use super::CaseArgs;
 use crate::error::CliError;
 use crate::progress::Progress;
+use crate::provenance::Provenance;
+use crate::run_folder;
 use dem_contact::ContactLaw;
-use dem_core::checkpoint;
+use dem_core::checkpoint::Stamp;
 use dem_core::record::{Recorder, RecorderSettings};
 use dem_core::stop::PhaseStart;
 use dem_core::{StopCriteria, World};
@@ -30,10 +32,16 @@ pub struct PhaseLog {
     pub steps: u64,
 }
 
+/// Name of the copy of the case's config in the output folder.
+pub const CONFIG_COPY: &str = "effective_config.toml";
+
 /// The checkpoint options of one invocation (not saved).
 #[derive(Debug, Default)]
 struct Control {
-    path: PathBuf,
+    /// The output folder.
+    out: PathBuf,
+    /// What this run's checkpoints are stamped with.
+    stamp: Stamp,
     every_s: Option<f64>,
     stop_after_steps: Option<u64>,
     steps_here: u64,
@@ -57,8 +65,6 @@ pub struct CaseRun<L: ContactLaw, S> {
     pub phases: Vec<PhaseLog>,
     /// Where the phase under way began.
     current: Option<PhaseStart>,
-    /// Fingerprint of the case's config.
-    digest: u64,
     /// Simulated time of the next checkpoint, s.
     next_checkpoint_s: f64,
     #[serde(skip)]
@@ -66,8 +72,9 @@ pub struct CaseRun<L: ContactLaw, S> {
 }
 
 impl<L: ContactLaw + Serialize + DeserializeOwned, S: Serialize + DeserializeOwned> CaseRun<L, S> {
-    /// Starts a case on `world` (opening the outputs in `out`). `config`
-    /// is the case's config, whose fingerprint ties a checkpoint to it.
+    /// Starts a case on `world`, recording into `out` (claimed beforehand
+    /// with [`claim_folder`]). `config` is the case's config: a copy is kept
+    /// in `out`, and its fingerprint ties a checkpoint to it.
     pub fn start(
         mut world: World<L>,
         recorder: RecorderSettings,
@@ -76,32 +83,21 @@ impl<L: ContactLaw + Serialize + DeserializeOwned, S: Serialize + DeserializeOwn
         args: &CaseArgs,
         out: &Path,
     ) -> Result<Self, CliError> {
+        let control = Control::new(args, out, run_folder::stamp(world.law.name(), digest(config)?))?;
+        run_folder::write_file(out, CONFIG_COPY, super::config::to_toml(config)?.as_bytes())?;
         let recorder = Recorder::start(out, recorder, &mut world)?;
-        let control = Control::new(args, out)?;
         let next_checkpoint_s = world.time_s + control.every_s.unwrap_or(f64::INFINITY);
-        Ok(CaseRun {
-            world,
-            recorder,
-            state,
-            phases: Vec::new(),
-            current: None,
-            digest: digest(config)?,
-            next_checkpoint_s,
-            control,
-        })
+        Ok(CaseRun { world, recorder, state, phases: Vec::new(), current: None, next_checkpoint_s, control })
     }
 
-    /// Continues the case saved in `out/checkpoint.bin`, which must come from the same config.
-    pub fn resume(config: &impl Serialize, args: &CaseArgs, out: &Path) -> Result<Self, CliError> {
-        let control = Control::new(args, out)?;
-        let mut run: Self = checkpoint::load(&control.path)?;
-        if run.digest != digest(config)? {
-            return Err(CliError::Message(format!(
-                "{}: this checkpoint was made with a different configuration; run without --resume to start over",
-                control.path.display()
-            )));
-        }
-        run.recorder.resume(&run.world)?;
+    /// Continues, in `out`, the case saved in `out/checkpoint.bin`, which
+    /// must come from the same program version, `law` and config.
+    pub fn resume(law: &L, config: &impl Serialize, args: &CaseArgs, out: &Path) -> Result<Self, CliError> {
+        let path = run_folder::reopen(out)?;
+        let control = Control::new(args, out, run_folder::stamp(law.name(), digest(config)?))?;
+        let mut run: Self = run_folder::load_checkpoint(&path, &control.stamp)?;
+        run.recorder.resume(out, &run.world).map_err(run_folder::cannot_resume)?;
+        run_folder::write_file(out, CONFIG_COPY, super::config::to_toml(config)?.as_bytes())?;
         if !run.next_checkpoint_s.is_finite() {
             run.next_checkpoint_s = run.world.time_s + control.every_s.unwrap_or(f64::INFINITY);
         }
@@ -143,7 +139,8 @@ impl<L: ContactLaw + Serialize + DeserializeOwned, S: Serialize + DeserializeOwn
             if self.control.stop_after_steps.is_some_and(|n| self.control.steps_here >= n) {
                 progress.finish();
                 self.save()?;
-                return Err(CliError::Interrupted(self.control.path.clone()));
+                run_folder::interrupted(&self.control.out)?;
+                return Err(CliError::Interrupted(self.control.out.join(run_folder::CHECKPOINT)));
             }
             self.world.step();
             self.control.steps_here += 1;
@@ -177,29 +174,54 @@ impl<L: ContactLaw + Serialize + DeserializeOwned, S: Serialize + DeserializeOwn
     /// the case's state and the phases.
     pub fn finish(self) -> Result<(World<L>, S, Vec<PhaseLog>), CliError> {
         self.recorder.finish(&self.world)?;
-        let _ = std::fs::remove_file(&self.control.path);
+        run_folder::remove_checkpoint(&self.control.out)?;
         Ok((self.world, self.state, self.phases))
     }
 
     fn save(&mut self) -> Result<(), CliError> {
         self.recorder.flush()?;
-        checkpoint::save(&*self, &self.control.path)?;
+        run_folder::save_checkpoint(&self.control.out, &*self, &self.control.stamp)
+    }
+}
+
+/// Claims the case's output folder `out` for a new run, before the case
+/// writes anything there (see [`run_folder::claim`]); with `--resume`,
+/// [`CaseRun::resume`] reopens it instead.
+pub fn claim_folder(args: &CaseArgs, out: &Path) -> Result<(), CliError> {
+    checkpoint_every(args)?;
+    if args.resume {
         Ok(())
+    } else {
+        run_folder::claim(out, args.overwrite)
     }
 }
 
 impl Control {
-    fn new(args: &CaseArgs, out: &Path) -> Result<Self, CliError> {
-        if let Some(s) = args.checkpoint_every.filter(|s| !(s.is_finite() && *s > 0.0)) {
-            return Err(CliError::Message(format!("--checkpoint-every = {s}: must be a positive number of seconds")));
-        }
+    fn new(args: &CaseArgs, out: &Path, stamp: Stamp) -> Result<Self, CliError> {
         Ok(Control {
-            path: out.join("checkpoint.bin"),
-            every_s: args.checkpoint_every,
+            out: out.to_path_buf(),
+            stamp,
+            every_s: checkpoint_every(args)?,
             stop_after_steps: args.stop_after_steps,
             quiet: args.quiet,
             ..Control::default()
         })
+    }
+}
+
+/// The provenance of a case run with seed `seed`; its config file, if any, is its input.
+pub fn provenance(args: &CaseArgs, seed: u64) -> Provenance {
+    let inputs = args.config.iter().map(|c| ("config", c.display().to_string())).collect();
+    Provenance::of_this_run(seed, inputs, CONFIG_COPY)
+}
+
+/// `--checkpoint-every`, refused unless a positive number of seconds.
+fn checkpoint_every(args: &CaseArgs) -> Result<Option<f64>, CliError> {
+    match args.checkpoint_every {
+        Some(s) if !(s.is_finite() && s > 0.0) => {
+            Err(CliError::Message(format!("--checkpoint-every = {s}: must be a positive number of seconds")))
+        }
+        every => Ok(every),
     }
 }
 

@@ -4,11 +4,12 @@
 //! `cases.md` case 1).
 
 use super::config::{load, positive, within};
-use super::setup::{
-    flow_world, settle_then_release, top_height, write_json, MaterialConfig, MaterialNames, RunConfig, RunTotals,
-};
+use super::phase::{claim_folder, provenance};
+use super::setup::{flow_world, settle_then_release, top_height, MaterialConfig, MaterialNames, RunConfig, RunTotals};
 use super::CaseArgs;
 use crate::error::CliError;
+use crate::provenance::Provenance;
+use crate::run_folder;
 use dem_contact::law::CohesiveFrictional;
 use dem_contact::Vec3;
 use dem_core::wall::Rectangle;
@@ -216,6 +217,8 @@ pub struct ReposeSummary {
     pub fit: super::measure::PileFit,
     /// The config used.
     pub config: ReposeConfig,
+    /// Where the result came from.
+    pub provenance: Provenance,
 }
 
 /// Runs the case.
@@ -225,6 +228,7 @@ pub fn run(args: &CaseArgs) -> Result<ReposeSummary, CliError> {
     cfg.apply(args);
     cfg.validate()?;
     let out = args.out_dir("repose");
+    claim_folder(args, &out)?;
     let r = 0.5 * cfg.diameter_m;
 
     let fill = Container::Box { min: [0.0; 3], max: [cfg.pan.length_m, cfg.pan.thickness_m, cfg.pan.fill_height_m] };
@@ -263,8 +267,9 @@ pub fn run(args: &CaseArgs) -> Result<ReposeSummary, CliError> {
         run: RunTotals::of(&world, started, phases),
         reference_angle_deg: 37.0,
         fit,
+        provenance: provenance(args, cfg.seed),
         config: cfg,
     };
-    write_json(&out.join("summary.json"), &summary)?;
+    run_folder::write_summary(&out, &summary)?;
     Ok(summary)
 }

@@ -156,13 +156,6 @@ impl RunTotals {
     }
 }
 
-/// Writes `value` as pretty JSON, atomically.
-pub fn write_json(path: &Path, value: &impl Serialize) -> Result<(), CliError> {
-    let text = serde_json::to_string_pretty(value).map_err(|e| CliError::Message(e.to_string()))?;
-    dem_core::output::write_atomically(path, |w| std::io::Write::write_all(w, text.as_bytes()))?;
-    Ok(())
-}
-
 /// Largest height of a sphere top, m.
 pub fn top_height<L: ContactLaw>(world: &World<L>) -> f64 {
     let s = &world.spheres;
@@ -227,7 +220,7 @@ pub fn settle_then_release<L: ContactLaw + Serialize + DeserializeOwned>(
         final_state: true,
     };
     let mut case = if args.resume {
-        CaseRun::resume(config, args, out)?
+        CaseRun::resume(&world.law, config, args, out)?
     } else {
         CaseRun::start(world, settings, (), config, args, out)?
     };

@@ -10,10 +10,12 @@
 //! falls below a fraction of its peak after it, or a strain cap.
 
 use super::config::{load_over, positive, within};
-use super::phase::{CaseRun, PhaseLog};
+use super::phase::{claim_folder, provenance, CaseRun, PhaseLog};
 use super::setup::{add_packing, top_height, MaterialConfig};
 use super::CaseArgs;
 use crate::error::CliError;
+use crate::provenance::Provenance;
+use crate::run_folder;
 use dem_contact::law::CohesiveFrictional;
 use dem_contact::{BreakMode, ContactLaw, Vec3};
 use dem_core::record::RecorderSettings;
@@ -311,6 +313,8 @@ pub struct UcsSummary {
     pub analysis: super::measure::UcsAnalysis,
     /// The config used.
     pub config: UcsConfig,
+    /// Where the result came from.
+    pub provenance: Provenance,
 }
 
 /// One row of stress_strain.csv.
@@ -350,9 +354,14 @@ pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
     cfg.apply(args);
     cfg.validate()?;
     let out = args.out_dir(&format!("ucs-{}", preset_name(cfg.case)));
+    claim_folder(args, &out)?;
 
     // (1) and (2), packing and cementation, unless resuming.
-    let mut case = if args.resume { CaseRun::resume(&cfg, args, &out)? } else { prepare(&cfg, args, &out)? };
+    let mut case = if args.resume {
+        CaseRun::resume(&CohesiveFrictional::default(), &cfg, args, &out)?
+    } else {
+        prepare(&cfg, args, &out)?
+    };
     let (side, floor, top) = (case.state.side, case.state.floor, case.state.top);
 
     // (3) Remove the mould's side and lift the top away; the column stands under gravity.
@@ -406,6 +415,7 @@ pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
     let loading = &state.loading;
 
     // Outputs and measurements.
+    run_folder::will_write(&out, &["stress_strain.csv"])?;
     loading.write_csv(&out.join("stress_strain.csv"))?;
     let analysis = super::measure::ucs(
         &super::measure::UcsInputs {
@@ -445,9 +455,10 @@ pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
         loading_stop: loading.stop.clone().unwrap_or_else(|| "time_cap".into()),
         phases,
         analysis,
+        provenance: provenance(args, cfg.seed),
         config: cfg,
     };
-    super::setup::write_json(&out.join("summary.json"), &summary)?;
+    run_folder::write_summary(&out, &summary)?;
     Ok(summary)
 }
 
@@ -490,7 +501,7 @@ fn prepare(
     spec.densify.friction = cfg.packing_friction;
     let packed = pack(&spec, args.quiet)?;
     let packing_wall_time_s = started.elapsed().as_secs_f64();
-    std::fs::create_dir_all(out).map_err(|e| CliError::Message(format!("{}: {e}", out.display())))?;
+    run_folder::will_write(out, &["packing.csv"])?;
     dem_packing::io::write_packing_csv(&out.join("packing.csv"), &packed.packing)
         .map_err(|e| CliError::Message(format!("ucs: {e}")))?;
 

@@ -113,6 +113,17 @@ fn temp_path(path: &Path) -> Result<PathBuf, OutputError> {
     Ok(path.with_file_name(tmp_name))
 }
 
+/// The file `NAME` whose temporary file (as made by [`write_atomically`]) is
+/// named `file_name`, i.e. `file_name` = `.NAME.<pid>-<n>.partial`; `None`
+/// for any other name.
+pub(crate) fn temporary_target(file_name: &str) -> Option<&str> {
+    let inner = file_name.strip_prefix('.')?.strip_suffix(".partial")?;
+    let (name, tag) = inner.rsplit_once('.')?;
+    let (pid, n) = tag.split_once('-')?;
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    (digits(pid) && digits(n) && !name.is_empty()).then_some(name)
+}
+
 /// Fsyncs the directory containing `path` so that a rename is durable.
 /// Best effort: not every platform allows opening a directory.
 fn sync_parent_dir(path: &Path) {
@@ -126,7 +137,7 @@ fn sync_parent_dir(path: &Path) {
 }
 
 /// `path` with `.partial` appended to its file name.
-fn partial_path(path: &Path) -> PathBuf {
+pub(crate) fn partial_path(path: &Path) -> PathBuf {
     let mut s = path.as_os_str().to_os_string();
     s.push(".partial");
     PathBuf::from(s)
@@ -156,6 +167,7 @@ pub struct SeriesWriter {
     columns: usize,
     unflushed_rows: usize,
     last_flush: Instant,
+    last_time: Option<f64>,
 }
 
 impl SeriesWriter {
@@ -185,20 +197,24 @@ impl SeriesWriter {
     /// `final_path`, keeping its rows up to time `after_time` (s).
     ///
     /// The file used is `NAME.partial`; if only a finished `NAME` exists it
-    /// is moved back to `NAME.partial`; if neither exists a new series is
-    /// started as by [`SeriesWriter::create`]. The existing header must equal
-    /// `header`, otherwise [`OutputError::Invalid`] is returned and nothing
-    /// is changed. The file is cut at the first row whose first column is
-    /// greater than `after_time`, or that is incomplete (no line end, as left
-    /// by a crash mid-write), unparsable or of the wrong width; new rows are
-    /// appended after the rows kept.
+    /// is moved back to `NAME.partial`; if neither exists the series is lost
+    /// and [`OutputError::Invalid`] is returned (a new file would start in
+    /// the middle of the run). The existing header must equal `header`,
+    /// otherwise [`OutputError::Invalid`] is returned and nothing is changed.
+    /// The file is cut at the first row whose first column is greater than
+    /// `after_time`, or that is incomplete (no line end, as left by a crash
+    /// mid-write), unparsable or of the wrong width; new rows are appended
+    /// after the rows kept ([`SeriesWriter::last_time`] gives the last one's time).
     pub fn resume(final_path: impl AsRef<Path>, header: &[&str], after_time: f64) -> Result<Self, OutputError> {
         let final_path = final_path.as_ref().to_path_buf();
         check_header(&final_path, header)?;
         let partial = partial_path(&final_path);
         if !partial.exists() {
             if !final_path.exists() {
-                return Self::create(&final_path, header);
+                return Err(OutputError::invalid(
+                    &partial,
+                    format!("cannot resume: the series up to t = {after_time} s is missing"),
+                ));
             }
             fs::rename(&final_path, &partial).map_err(|e| OutputError::io(&final_path, e))?;
         }
@@ -213,6 +229,7 @@ impl SeriesWriter {
         drop(file);
         let file = OpenOptions::new().append(true).open(&partial).map_err(io_err)?;
         let mut writer = Self::from_file(final_path, partial, file, header.len());
+        writer.last_time = keep.last_time;
         if !keep.has_header {
             write_header(&mut writer.out, header).map_err(|e| OutputError::io(&writer.partial_path, e))?;
             writer.flush()?;
@@ -228,6 +245,7 @@ impl SeriesWriter {
             columns,
             unflushed_rows: 0,
             last_flush: Instant::now(),
+            last_time: None,
         }
     }
 
@@ -241,6 +259,7 @@ impl SeriesWriter {
             ));
         }
         write_row(&mut self.out, row).map_err(|e| OutputError::io(&self.partial_path, e))?;
+        self.last_time = row.first().copied();
         self.unflushed_rows += 1;
         if self.unflushed_rows >= FLUSH_ROWS || self.last_flush.elapsed() >= FLUSH_INTERVAL {
             self.out.flush().map_err(|e| OutputError::io(&self.partial_path, e))?;
@@ -282,12 +301,19 @@ impl SeriesWriter {
     pub fn partial_path(&self) -> &Path {
         &self.partial_path
     }
+
+    /// First column (the time, s) of the last row written or kept; `None`
+    /// while the series has no row.
+    pub fn last_time(&self) -> Option<f64> {
+        self.last_time
+    }
 }
 
 /// What of an existing series file [`SeriesWriter::resume`] keeps.
 struct Kept {
     bytes: u64,
     has_header: bool,
+    last_time: Option<f64>,
 }
 
 /// Scans a series file and returns the length of its valid prefix: the
@@ -297,7 +323,7 @@ fn kept_length(path: &Path, mut reader: impl BufRead, header: &[&str], after_tim
     let n = reader.read_until(b'\n', &mut line).map_err(|e| OutputError::io(path, e))?;
     if n == 0 || line.last() != Some(&b'\n') {
         // Crashed before the header was complete: start over.
-        return Ok(Kept { bytes: 0, has_header: false });
+        return Ok(Kept { bytes: 0, has_header: false, last_time: None });
     }
     let found = String::from_utf8_lossy(&line[..n - 1]);
     let expected = header.join(",");
@@ -305,29 +331,28 @@ fn kept_length(path: &Path, mut reader: impl BufRead, header: &[&str], after_tim
         return Err(OutputError::invalid(path, format!("cannot resume: header is `{found}`, expected `{expected}`")));
     }
     let mut bytes = n as u64;
+    let mut last_time = None;
     loop {
         line.clear();
         let n = reader.read_until(b'\n', &mut line).map_err(|e| OutputError::io(path, e))?;
-        if n == 0 || line.last() != Some(&b'\n') || !row_is_kept(&line[..n - 1], header.len(), after_time) {
+        if n == 0 || line.last() != Some(&b'\n') {
             break;
         }
+        let Some(time) = kept_row_time(&line[..n - 1], header.len(), after_time) else { break };
         bytes += n as u64;
+        last_time = Some(time);
     }
-    Ok(Kept { bytes, has_header: true })
+    Ok(Kept { bytes, has_header: true, last_time })
 }
 
-/// Whether a row (without line end) is well formed and not after `after_time`.
-fn row_is_kept(line: &[u8], columns: usize, after_time: f64) -> bool {
-    let Ok(text) = std::str::from_utf8(line) else {
-        return false;
-    };
+/// The time of a row (without line end) that is well formed and not after
+/// `after_time`; `None` for any other row.
+fn kept_row_time(line: &[u8], columns: usize, after_time: f64) -> Option<f64> {
+    let text = std::str::from_utf8(line).ok()?;
     let mut values = text.split(',');
-    let time = match values.next().map(str::parse::<f64>) {
-        Some(Ok(t)) => t,
-        _ => return false,
-    };
+    let time = values.next()?.parse::<f64>().ok()?;
     let rest_ok = values.try_fold(1usize, |count, v| v.parse::<f64>().ok().map(|_| count + 1));
-    rest_ok == Some(columns) && time.partial_cmp(&after_time) != Some(std::cmp::Ordering::Greater)
+    (rest_ok == Some(columns) && time.partial_cmp(&after_time) != Some(std::cmp::Ordering::Greater)).then_some(time)
 }
 
 #[cfg(test)]
@@ -413,6 +438,7 @@ mod tests {
         assert_eq!(fs::read(&partial).unwrap(), before);
 
         let mut w = SeriesWriter::resume(&path, &["t", "x"], 2.0).unwrap();
+        assert_eq!(w.last_time(), Some(2.0));
         w.write_row(&[2.25, -1.0]).unwrap();
         w.finish().unwrap();
         let text = fs::read_to_string(&path).unwrap();
@@ -427,15 +453,25 @@ mod tests {
     }
 
     #[test]
-    fn series_resume_without_file_or_header_starts_fresh() {
+    fn series_resume_refuses_a_missing_file_and_restarts_a_torn_header() {
         let dir = test_dir("series_fresh");
         let path = dir.join("n.csv");
-        let mut w = SeriesWriter::resume(&path, &["t"], 1.0).unwrap();
-        w.write_row(&[3.0]).unwrap();
-        drop(w);
+        let e = SeriesWriter::resume(&path, &["t"], 1.0).unwrap_err().to_string();
+        assert!(e.contains("n.csv.partial") && e.contains("missing"), "{e}");
+        assert!(!dir.join("n.csv.partial").exists() && !path.exists(), "nothing is made");
         fs::write(dir.join("n.csv.partial"), "t").unwrap(); // torn header
         let w = SeriesWriter::resume(&path, &["t"], 1.0).unwrap();
+        assert_eq!(w.last_time(), None);
         w.finish().unwrap();
         assert_eq!(fs::read_to_string(&path).unwrap(), "t\n");
+    }
+
+    #[test]
+    fn temporary_names_are_recognised() {
+        let tmp = temp_path(Path::new("out/final_state.csv")).unwrap();
+        assert_eq!(temporary_target(tmp.file_name().unwrap().to_str().unwrap()), Some("final_state.csv"));
+        for other in ["series.csv.partial", ".a.csv.partial", ".a.csv.12-x.partial", "a.csv.1-2.partial"] {
+            assert_eq!(temporary_target(other), None, "{other}");
+        }
     }
 }

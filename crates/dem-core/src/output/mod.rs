@@ -8,16 +8,19 @@
 //!   walls for ParaView.
 //! - [`pvd`]: the `.pvd` collection that ties the `.vtp` files of a run into
 //!   one time series.
+//! - [`manifest`]: `manifest.json`, the files one run wrote into its folder.
 //!
 //! All errors are [`OutputError`]s naming the file concerned.
 
 pub mod atomic;
 pub mod csv;
+pub mod manifest;
 pub mod pvd;
 pub mod vtk;
 
 pub use atomic::{write_atomically, OutputError, SeriesWriter};
 pub use csv::{format_f64, write_csv, write_row, RoundTrip};
+pub use manifest::{Manifest, RunStatus, MANIFEST_FILE};
 pub use pvd::{PvdCollection, PvdEntry};
 pub use vtk::{
     cylinder_mesh, plane_axes, plane_quad, plane_square, write_lines, write_points, write_surfaces, Field, SurfaceMesh,

@@ -95,10 +95,17 @@ impl PvdCollection {
         self.write()
     }
 
-    /// Drops the entries after time `after_time` (s), as for a run restarted
-    /// from a checkpoint at that time, and rewrites the `.pvd` file.
-    pub fn resume(&mut self, after_time: f64) -> Result<(), OutputError> {
+    /// Continues the collection at `path` (the `.pvd` file of the folder a
+    /// run is resumed in, which may not be the one it started in), dropping
+    /// the entries after time `after_time` (s), as for a run restarted from a
+    /// checkpoint at that time, and rewrites the `.pvd` file (unless there
+    /// is neither an entry nor a file).
+    pub fn resume(&mut self, path: impl Into<PathBuf>, after_time: f64) -> Result<(), OutputError> {
+        self.path = path.into();
         self.entries.retain(|e| e.time <= after_time);
+        if self.entries.is_empty() && !self.path.exists() {
+            return Ok(());
+        }
         self.write()
     }
 
@@ -165,10 +172,13 @@ mod tests {
         let json = serde_json::to_string(&pvd).unwrap();
         let mut restored: PvdCollection = serde_json::from_str(&json).unwrap();
         assert_eq!(restored, pvd);
-        restored.resume(0.05).unwrap();
+        let moved = dir.join("moved.pvd");
+        restored.resume(&moved, 0.05).unwrap();
         assert_eq!(restored.entries().len(), 3);
-        let xml = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(restored.path(), moved);
+        let xml = std::fs::read_to_string(&moved).unwrap();
         assert_eq!(xml.matches("<DataSet").count(), 3);
         assert!(!xml.contains("particles_1.vtp"));
+        assert_eq!(std::fs::read_to_string(&path).unwrap().matches("<DataSet").count(), 5, "the old file is left");
     }
 }

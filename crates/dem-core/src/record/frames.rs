@@ -12,27 +12,37 @@ use crate::world::World;
 use dem_contact::{ContactLaw, Vec3};
 use std::path::Path;
 
-/// Writes frame number `frame` into `dir/vtk/` and returns the (part, file
-/// relative to `dir`) of every file written.
+/// The files of frame number `frame`, as (part, file relative to the output
+/// folder): particles always, contacts when `with_contacts`, walls when the
+/// world has any.
+pub fn frame_files<L: ContactLaw>(frame: u64, world: &World<L>, with_contacts: bool) -> Vec<(&'static str, String)> {
+    let mut files = vec![("particles", format!("vtk/particles_{frame:06}.vtp"))];
+    if with_contacts {
+        files.push(("contacts", format!("vtk/contacts_{frame:06}.vtp")));
+    }
+    if !world.walls.is_empty() {
+        files.push(("walls", format!("vtk/walls_{frame:06}.vtp")));
+    }
+    files
+}
+
+/// Writes frame number `frame` into `dir/vtk/` (created if missing) and
+/// returns its [`frame_files`].
 pub fn write_frame<L: ContactLaw>(
     dir: &Path,
     frame: u64,
     world: &World<L>,
     with_contacts: bool,
 ) -> Result<Vec<(&'static str, String)>, OutputError> {
-    let mut files = Vec::new();
-    let name = format!("vtk/particles_{frame:06}.vtp");
-    write_particles(&dir.join(&name), world)?;
-    files.push(("particles", name));
-    if with_contacts {
-        let name = format!("vtk/contacts_{frame:06}.vtp");
-        write_contacts(&dir.join(&name), world)?;
-        files.push(("contacts", name));
-    }
-    if !world.walls.is_empty() {
-        let name = format!("vtk/walls_{frame:06}.vtp");
-        write_walls(&dir.join(&name), world)?;
-        files.push(("walls", name));
+    std::fs::create_dir_all(dir.join("vtk")).map_err(|e| OutputError::io(dir, e))?;
+    let files = frame_files(frame, world, with_contacts);
+    for (part, name) in &files {
+        let path = dir.join(name);
+        match *part {
+            "particles" => write_particles(&path, world)?,
+            "contacts" => write_contacts(&path, world)?,
+            _ => write_walls(&path, world)?,
+        }
     }
     Ok(files)
 }

@@ -7,16 +7,21 @@
 //! - `final_state.csv`: one row per sphere (id,x,y,z,vx,vy,vz,wx,wy,wz,r,clump);
 //! - `vtk/*.vtp` frames and `frames.pvd`, which ParaView opens as a time series.
 //!
-//! While a run is going, `series.csv` exists only as `.series.csv.partial`;
+//! While a run is going, `series.csv` exists only as `series.csv.partial`;
 //! every other file is replaced atomically, so a crash never leaves a
-//! half-written file that looks complete.
+//! half-written file that looks complete. Each file is added to the folder's
+//! `manifest.json` ([`crate::output::manifest`]) before it is first written.
+//!
+//! The folder is not saved in checkpoints: a resumed recorder writes into
+//! the folder it is resumed in, after checking that the outputs it continues
+//! (the series up to the checkpoint, the frames so far) are there.
 
 pub mod frames;
 pub mod series;
 pub mod tables;
 
 use crate::events::BreakEvent;
-use crate::output::{OutputError, PvdCollection, SeriesWriter};
+use crate::output::{Manifest, OutputError, PvdCollection, SeriesWriter};
 use crate::world::World;
 use dem_contact::ContactLaw;
 use serde::{Deserialize, Serialize};
@@ -35,9 +40,16 @@ pub struct RecorderSettings {
     pub final_state: bool,
 }
 
+/// File names in the output folder.
+const SERIES: &str = "series.csv";
+const BREAK_EVENTS: &str = "break_events.csv";
+const FINAL_STATE: &str = "final_state.csv";
+const FRAMES: &str = "frames.pvd";
+
 /// Writes the outputs of one run into one directory.
 #[derive(Serialize, Deserialize)]
 pub struct Recorder {
+    #[serde(skip)]
     dir: PathBuf,
     settings: RecorderSettings,
     next_series_s: f64,
@@ -45,6 +57,8 @@ pub struct Recorder {
     frame: u64,
     pvd: PvdCollection,
     breaks: Vec<BreakEvent>,
+    /// Time of the last row of the series, s (checked against the file on resume).
+    last_series_s: Option<f64>,
     #[serde(skip)]
     series: Option<SeriesWriter>,
 }
@@ -56,30 +70,60 @@ impl Recorder {
         settings: RecorderSettings,
         world: &mut World<L>,
     ) -> Result<Self, OutputError> {
-        std::fs::create_dir_all(dir.join("vtk")).map_err(|e| OutputError::io(dir, e))?;
+        std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, e))?;
         let header = series::header(world);
         let header_refs: Vec<&str> = header.iter().map(String::as_str).collect();
-        let series = SeriesWriter::create(dir.join("series.csv"), &header_refs)?;
+        Manifest::add(dir, &[SERIES])?;
+        let series = SeriesWriter::create(dir.join(SERIES), &header_refs)?;
         let mut recorder = Recorder {
             dir: dir.to_path_buf(),
             settings,
             next_series_s: world.time_s,
             next_frame_s: world.time_s,
             frame: 0,
-            pvd: PvdCollection::new(dir.join("frames.pvd")),
+            pvd: PvdCollection::new(dir.join(FRAMES)),
             breaks: Vec::new(),
+            last_series_s: None,
             series: Some(series),
         };
         recorder.record(world)?;
         Ok(recorder)
     }
 
-    /// Reopens the files of a recorder restored from a checkpoint taken at `world.time_s`.
-    pub fn resume<L: ContactLaw>(&mut self, world: &World<L>) -> Result<(), OutputError> {
+    /// Continues, in `dir`, a recorder restored from a checkpoint taken at
+    /// `world.time_s`: reopens the series there and keeps its frames up to
+    /// that time. Refused when the series or a frame of the run so far is
+    /// missing from `dir`, or the series ends before the checkpoint.
+    pub fn resume<L: ContactLaw>(&mut self, dir: &Path, world: &World<L>) -> Result<(), OutputError> {
+        for entry in self.pvd.entries().iter().filter(|e| e.time <= world.time_s) {
+            let path = dir.join(&entry.file);
+            if !path.is_file() {
+                return Err(OutputError::invalid(&path, "cannot resume: this frame of the run so far is missing"));
+            }
+        }
         let header = series::header(world);
         let header_refs: Vec<&str> = header.iter().map(String::as_str).collect();
-        self.series = Some(SeriesWriter::resume(self.dir.join("series.csv"), &header_refs, world.time_s)?);
-        self.pvd.resume(world.time_s)?;
+        let series = SeriesWriter::resume(dir.join(SERIES), &header_refs, world.time_s)?;
+        if series.last_time() != self.last_series_s {
+            let found = series.last_time().map_or("no row".into(), |t| format!("its last row at t = {t} s"));
+            let expected = self.last_series_s.map_or("none".into(), |t| format!("t = {t} s"));
+            return Err(OutputError::invalid(
+                series.partial_path(),
+                format!("cannot resume: {found}, the checkpoint's last row is at {expected} (rows are missing)"),
+            ));
+        }
+        // The files so far, listed again in case the folder came without its manifest.
+        let frames: Vec<&str> =
+            self.pvd.entries().iter().filter(|e| e.time <= world.time_s).map(|e| e.file.as_str()).collect();
+        let mut files = vec![SERIES, BREAK_EVENTS];
+        if !frames.is_empty() {
+            files.push(FRAMES);
+        }
+        files.extend(frames);
+        Manifest::add(dir, &files)?;
+        self.series = Some(series);
+        self.pvd.resume(dir.join(FRAMES), world.time_s)?;
+        self.dir = dir.to_path_buf();
         Ok(())
     }
 
@@ -101,6 +145,7 @@ impl Recorder {
         if world.time_s + tolerance >= self.next_series_s {
             if let Some(series) = self.series.as_mut() {
                 series.write_row(&series::row(world, self.breaks.len()))?;
+                self.last_series_s = Some(world.time_s);
             }
             self.next_series_s += self.settings.series_every_s.max(world.settings.dt_s);
             while self.next_series_s <= world.time_s {
@@ -121,7 +166,12 @@ impl Recorder {
 
     /// Writes a VTK frame of `world` now.
     pub fn write_frame<L: ContactLaw>(&mut self, world: &World<L>) -> Result<(), OutputError> {
-        let files = frames::write_frame(&self.dir, self.frame, world, self.settings.contacts_in_vtk)?;
+        let with_contacts = self.settings.contacts_in_vtk;
+        let mut names: Vec<String> =
+            frames::frame_files(self.frame, world, with_contacts).into_iter().map(|f| f.1).collect();
+        names.push(FRAMES.to_string());
+        Manifest::add(&self.dir, &names.iter().map(String::as_str).collect::<Vec<_>>())?;
+        let files = frames::write_frame(&self.dir, self.frame, world, with_contacts)?;
         let refs: Vec<(&str, &str)> = files.iter().map(|(p, f)| (*p, f.as_str())).collect();
         self.pvd.add_frame(world.time_s, &refs)?;
         self.frame += 1;
@@ -133,7 +183,7 @@ impl Recorder {
         if let Some(series) = self.series.as_mut() {
             series.flush()?;
         }
-        tables::write_break_events(&self.dir.join("break_events.csv"), &self.breaks)
+        self.write_break_events()
     }
 
     /// Ends the run: the last frame, `final_state.csv`, `break_events.csv`, and `series.csv`.
@@ -142,12 +192,18 @@ impl Recorder {
             self.write_frame(world)?;
         }
         if self.settings.final_state {
-            tables::write_final_state(&self.dir.join("final_state.csv"), world)?;
+            Manifest::add(&self.dir, &[FINAL_STATE])?;
+            tables::write_final_state(&self.dir.join(FINAL_STATE), world)?;
         }
-        tables::write_break_events(&self.dir.join("break_events.csv"), &self.breaks)?;
+        self.write_break_events()?;
         if let Some(series) = self.series.take() {
             series.finish()?;
         }
         Ok(())
+    }
+
+    fn write_break_events(&self) -> Result<(), OutputError> {
+        Manifest::add(&self.dir, &[BREAK_EVENTS])?;
+        tables::write_break_events(&self.dir.join(BREAK_EVENTS), &self.breaks)
     }
 }

@@ -1,0 +1,157 @@
+//! The output folder of one run (`dem run` and the cases).
+//!
+//! - A new run [`claim`]s its folder: a folder that holds another run's
+//!   outputs (a `manifest.json`, or files this program writes) is refused,
+//!   unless `--overwrite` is given, which first removes exactly the files
+//!   that run's manifest lists. The new run's manifest then lists every file
+//!   it writes, before it writes it ([`dem_core::output::manifest`]).
+//! - A resumed run [`reopen`]s its folder: the checkpoint must be there, and
+//!   the temporary files of a killed process are removed.
+//! - Checkpoints are saved and loaded here, stamped with the program
+//!   version, the law and the input's fingerprint.
+
+use crate::error::CliError;
+use crate::provenance::PROGRAM_VERSION;
+use dem_core::checkpoint::{self, Stamp};
+use dem_core::output::{write_atomically, Manifest, RunStatus, MANIFEST_FILE};
+use dem_core::CoreError;
+use serde::{de::DeserializeOwned, Serialize};
+use std::path::{Path, PathBuf};
+
+/// File name of the checkpoint in an output folder.
+pub const CHECKPOINT: &str = "checkpoint.bin";
+
+/// Files that only a run of this program writes: a folder holding one of
+/// them (and no manifest, as before manifests existed) holds another run's outputs.
+const KNOWN_OUTPUTS: &[&str] = &[
+    MANIFEST_FILE,
+    CHECKPOINT,
+    "summary.json",
+    "series.csv",
+    "series.csv.partial",
+    "final_state.csv",
+    "break_events.csv",
+    "frames.pvd",
+    "packing.csv",
+    "profile.csv",
+    "stress_strain.csv",
+];
+
+/// Claims `dir` (created if missing) for a new run and starts its manifest.
+/// With `overwrite`, the files listed by the manifest already there are
+/// removed first, and nothing else.
+pub fn claim(dir: &Path, overwrite: bool) -> Result<(), CliError> {
+    match Manifest::read(dir)? {
+        Some(earlier) => {
+            // A run that failed before writing anything left only its manifest.
+            let outputs = earlier.files.iter().find(|f| f.as_str() != MANIFEST_FILE && dir.join(f).exists());
+            if let Some(found) = outputs.filter(|_| !overwrite) {
+                return Err(taken(dir, found));
+            }
+            earlier.remove_listed(dir)?;
+        }
+        None => {
+            if let Some(found) = KNOWN_OUTPUTS.iter().find(|f| dir.join(f).exists()).filter(|_| !overwrite) {
+                return Err(taken(dir, found));
+            }
+        }
+    }
+    Manifest::start(dir)?;
+    Ok(())
+}
+
+/// The refusal of a folder that holds another run's outputs (`found` is one of them).
+fn taken(dir: &Path, found: &str) -> CliError {
+    let resume = if dir.join(CHECKPOINT).exists() { ", --resume to continue the run saved there," } else { "" };
+    CliError::Message(format!(
+        "{}: this folder holds the outputs of another run ({found}); use --overwrite to replace them{resume} \
+         or another --out",
+        dir.display()
+    ))
+}
+
+/// Reopens `dir` to resume the run saved there; returns the checkpoint's path.
+pub fn reopen(dir: &Path) -> Result<PathBuf, CliError> {
+    let path = dir.join(CHECKPOINT);
+    if !path.is_file() {
+        return Err(CliError::Message(format!(
+            "{}: no checkpoint to resume from (a run removes it when it ends); run without --resume to start over",
+            path.display()
+        )));
+    }
+    if let Some(manifest) = Manifest::read(dir)? {
+        manifest.remove_temporaries(dir)?;
+    }
+    Ok(path)
+}
+
+/// The stamp of a checkpoint of this program, with the law named `law`, on
+/// an input of fingerprint `input_digest`.
+pub fn stamp(law: &str, input_digest: u64) -> Stamp {
+    Stamp { program_version: PROGRAM_VERSION.to_string(), law: law.to_string(), input_digest }
+}
+
+/// Loads the checkpoint at `path`, which must carry `stamp`; a refusal says
+/// how to start over.
+pub fn load_checkpoint<T: DeserializeOwned>(path: &Path, stamp: &Stamp) -> Result<T, CliError> {
+    checkpoint::load(path, stamp).map_err(|e| match e {
+        e @ CoreError::Checkpoint { .. } => cannot_resume(e),
+        e => e.into(),
+    })
+}
+
+/// A refusal to resume (`reason`), with how to start over instead.
+pub fn cannot_resume(reason: impl std::fmt::Display) -> CliError {
+    CliError::Message(format!("{reason}; run with --overwrite instead of --resume to start over"))
+}
+
+/// Saves `state` as the checkpoint of the run in `dir`.
+pub fn save_checkpoint<T: Serialize>(dir: &Path, state: &T, stamp: &Stamp) -> Result<(), CliError> {
+    Manifest::add(dir, &[CHECKPOINT])?;
+    checkpoint::save(state, stamp, &dir.join(CHECKPOINT))?;
+    Ok(())
+}
+
+/// Marks the run in `dir` as stopped on request (its checkpoint is left).
+pub fn interrupted(dir: &Path) -> Result<(), CliError> {
+    Manifest::set_status(dir, RunStatus::Interrupted)?;
+    Ok(())
+}
+
+/// Removes the checkpoint of the run in `dir`, which has ended.
+pub fn remove_checkpoint(dir: &Path) -> Result<(), CliError> {
+    Manifest::remove_file(dir, CHECKPOINT)?;
+    Ok(())
+}
+
+/// Writes `contents` to `dir/name` atomically, listed in the manifest first.
+pub fn write_file(dir: &Path, name: &str, contents: &[u8]) -> Result<(), CliError> {
+    Manifest::add(dir, &[name])?;
+    write_atomically(&dir.join(name), |out| std::io::Write::write_all(out, contents))?;
+    Ok(())
+}
+
+/// Writes `value` as pretty JSON to `dir/name`, listed in the manifest first.
+pub fn write_json(dir: &Path, name: &str, value: &impl Serialize) -> Result<(), CliError> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| CliError::Message(e.to_string()))?;
+    write_file(dir, name, text.as_bytes())
+}
+
+/// Writes `summary.json` into `dir` and marks the run [`finished`].
+pub fn write_summary(dir: &Path, summary: &impl Serialize) -> Result<(), CliError> {
+    write_json(dir, "summary.json", summary)?;
+    finished(dir)
+}
+
+/// Marks the run in `dir` as ended normally, its results complete.
+pub fn finished(dir: &Path) -> Result<(), CliError> {
+    Manifest::set_status(dir, RunStatus::Finished)?;
+    Ok(())
+}
+
+/// Lists `files` (relative to `dir`) in the manifest before they are written
+/// by a writer that does not list its own (plots, tables of the analysis).
+pub fn will_write(dir: &Path, files: &[&str]) -> Result<(), CliError> {
+    Manifest::add(dir, files)?;
+    Ok(())
+}
