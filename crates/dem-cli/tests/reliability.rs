@@ -131,7 +131,7 @@ fn checkpoints_of_another_law_scene_version_or_format_are_refused() {
     let dir = scratch("ckp-other");
 
     let bonded = dir.join("parallel_bond.toml");
-    let law = "\n[law]\nkind = \"parallel_bond\"\ncohesion = false\nnormal_stiffness_per_area = 1.0e12\n\
+    let law = "\n[law]\nkind = \"parallel_bond\"\nnormal_stiffness_per_area = 1.0e12\n\
                shear_stiffness_per_area = 1.0e12\ntensile_strength = 1.0e6\nshear_strength = 1.0e6\n";
     std::fs::write(&bonded, text.clone() + law).unwrap();
     let err = run_err(&bonded, &interrupted_head_on("ckp-law"), &["--resume"]);
@@ -280,8 +280,8 @@ fn a_killed_run_leaves_only_listed_files_and_overwrite_cleans_them() {
         assert!(snapshot(&out).is_empty(), "killed before its manifest, yet it wrote files");
         return;
     }
-    // Also what a kill in the middle of an atomic write leaves.
-    std::fs::write(out.join(".final_state.csv.4242-7.partial"), "half").unwrap();
+    // Also what a kill in the middle of an atomic write (of the listed frames.pvd) leaves.
+    std::fs::write(out.join(".frames.pvd.4242-7.partial"), "half").unwrap();
     let names = listed(&out);
     for f in snapshot(&out).into_keys() {
         let owner = f.trim_end_matches(".partial");

@@ -105,11 +105,14 @@ impl Recorder {
         let header_refs: Vec<&str> = header.iter().map(String::as_str).collect();
         let series = SeriesWriter::resume(dir.join(SERIES), &header_refs, world.time_s)?;
         if series.last_time() != self.last_series_s {
-            let found = series.last_time().map_or("no row".into(), |t| format!("its last row at t = {t} s"));
-            let expected = self.last_series_s.map_or("none".into(), |t| format!("t = {t} s"));
+            let at = |t: Option<f64>| t.map_or("no row".into(), |t| format!("a last row at t = {t} s"));
             return Err(OutputError::invalid(
                 series.partial_path(),
-                format!("cannot resume: {found}, the checkpoint's last row is at {expected} (rows are missing)"),
+                format!(
+                    "cannot resume: the series has {}, it had {} at the checkpoint (rows are missing)",
+                    at(series.last_time()),
+                    at(self.last_series_s)
+                ),
             ));
         }
         // The files so far, listed again in case the folder came without its manifest.
