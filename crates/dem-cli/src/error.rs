@@ -14,6 +14,9 @@ pub enum CliError {
     /// Writing results failed.
     #[error("{0}")]
     Output(#[from] dem_core::output::OutputError),
+    /// The run blew up; its outputs up to then are kept, marked as failed.
+    #[error("{0}; the outputs up to this point are kept and marked as from a failed run")]
+    BlowUp(Box<dem_core::health::BlowUp>),
     /// A case stopped on `--stop-after-steps`, leaving this checkpoint (not a failure).
     #[error("stopped on request; the run continues with --resume from {}", .0.display())]
     Interrupted(std::path::PathBuf),

@@ -25,6 +25,10 @@ fn main() -> ExitCode {
             eprintln!("{e}");
             ExitCode::SUCCESS
         }
+        Err(e @ CliError::BlowUp(_)) => {
+            eprintln!("error: {e}");
+            ExitCode::from(3)
+        }
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::from(2)

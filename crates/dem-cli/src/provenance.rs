@@ -13,7 +13,7 @@ pub const PROGRAM_VERSION: &str = env!("CARGO_PKG_VERSION");
 pub const GIT_COMMIT: &str = env!("DEM_GIT_COMMIT");
 
 /// The provenance block of a summary.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Default, Serialize)]
 pub struct Provenance {
     /// Version of the `dem` program.
     pub program_version: &'static str,

@@ -143,6 +143,14 @@ pub fn write_summary(dir: &Path, summary: &impl Serialize) -> Result<(), CliErro
     finished(dir)
 }
 
+/// Writes the `summary.json` of a run that blew up into `dir` and marks it
+/// [`RunStatus::Failed`].
+pub fn write_failed_summary(dir: &Path, summary: &impl Serialize) -> Result<(), CliError> {
+    write_json(dir, "summary.json", summary)?;
+    Manifest::set_status(dir, RunStatus::Failed)?;
+    Ok(())
+}
+
 /// Marks the run in `dir` as ended normally, its results complete.
 pub fn finished(dir: &Path) -> Result<(), CliError> {
     Manifest::set_status(dir, RunStatus::Finished)?;

@@ -8,6 +8,7 @@ use crate::provenance::Provenance;
 use crate::run_folder;
 use dem_contact::ContactLaw;
 use dem_core::checkpoint::Stamp;
+use dem_core::health::{self, BlowUp, HealthLimits};
 use dem_core::record::{Recorder, RecorderSettings};
 use dem_core::stop::PhaseStart;
 use dem_core::{StopCriteria, StopReason, World};
@@ -44,8 +45,12 @@ pub struct RunPlan {
 /// How the run ended.
 #[derive(Clone, Debug, Serialize)]
 pub struct RunSummary {
-    /// Why it stopped.
+    /// Why it stopped (`blow_up` when the run blew up).
     pub stop_reason: &'static str,
+    /// What blew up, where and when (with `stop_reason = "blow_up"`); the
+    /// outputs then stop at that point and are not a result.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub blow_up: Option<BlowUp>,
     /// Steps done.
     pub steps: u64,
     /// Simulated time reached, s.
@@ -132,6 +137,7 @@ where
     let progress = Progress::new("run", horizon, inv.quiet);
     let start = PhaseStart { time_s: 0.0, step: 0 };
     let mut steps_here = 0u64;
+    let mut blow_up = None;
     let reason = loop {
         let half_dt = 0.5 * state.world.settings.dt_s;
         if let Some(c) = state.plan.cementation.as_ref().filter(|_| !state.cemented) {
@@ -151,6 +157,12 @@ where
         state.world.step();
         steps_here += 1;
         state.recorder.record(&mut state.world)?;
+        if state.world.step_count.is_multiple_of(health::CHECK_EVERY_STEPS) {
+            blow_up = state.world.blow_up(&HealthLimits::default());
+            if blow_up.is_some() {
+                break None;
+            }
+        }
         if state.world.time_s + half_dt >= state.next_checkpoint_s {
             save(&mut state, inv.out, &stamp)?;
             state.next_checkpoint_s += state.plan.checkpoint_every_s.unwrap_or(f64::INFINITY);
@@ -169,10 +181,19 @@ where
         }
     };
     progress.finish();
+    if reason.is_some() {
+        blow_up = state.world.blow_up(&HealthLimits::default());
+    }
+    let reason = reason.filter(|_| blow_up.is_none());
 
     let world = &state.world;
+    let stop_reason = match (&blow_up, reason) {
+        (Some(_), _) => "blow_up",
+        (None, reason) => reason.map_or("interrupted", StopReason::as_str),
+    };
     let summary = RunSummary {
-        stop_reason: reason.map_or("interrupted", StopReason::as_str),
+        stop_reason,
+        blow_up: blow_up.clone(),
         steps: world.step_count,
         simulated_time_s: world.time_s,
         dt_s: world.settings.dt_s,
@@ -184,14 +205,18 @@ where
         stage_shares: world.timings.shares(),
         stages: world.timings.summary(),
         settled_or_finished: reason.is_some_and(|r| r != StopReason::TimeCap),
-        interrupted: reason.is_none(),
+        interrupted: reason.is_none() && blow_up.is_none(),
         input_digest: format!("{:016x}", state.plan.input_digest),
         provenance: inv.provenance.clone(),
     };
-    if reason.is_some() {
-        let Checkpoint { world, recorder, .. } = state;
+    if reason.is_some() || blow_up.is_some() {
+        let Checkpoint { world, mut recorder, .. } = state;
         recorder.finish(&world)?;
         run_folder::remove_checkpoint(inv.out)?;
+        if let Some(b) = blow_up {
+            run_folder::write_failed_summary(inv.out, &summary)?;
+            return Err(CliError::BlowUp(Box::new(b)));
+        }
         run_folder::write_summary(inv.out, &summary)?;
     }
     Ok(summary)

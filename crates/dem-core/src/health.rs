@@ -11,6 +11,9 @@ use crate::world::World;
 use dem_contact::ContactLaw;
 use serde::{Deserialize, Serialize};
 
+/// Steps between two health checks of a run (`dem run` and the cases).
+pub const CHECK_EVERY_STEPS: u64 = 100;
+
 /// The bounds beyond which a run counts as blown up.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct HealthLimits {

@@ -4,7 +4,7 @@
 //! measured (paper section 4.2; `cases.md` case 2).
 
 use super::config::{load, positive, within};
-use super::phase::{claim_folder, provenance};
+use super::phase::{claim_folder, provenance, CaseConfig};
 use super::setup::{flow_world, settle_then_release, MaterialConfig, MaterialNames, RunConfig, RunTotals};
 use super::CaseArgs;
 use crate::error::CliError;
@@ -64,6 +64,12 @@ impl Default for HeapConfig {
             run: RunConfig::default(),
             bin_width_diameters: 1.0,
         }
+    }
+}
+
+impl CaseConfig for HeapConfig {
+    fn seed(&self) -> u64 {
+        self.seed
     }
 }
 

@@ -11,6 +11,7 @@ use crate::provenance::Provenance;
 use crate::run_folder;
 use dem_contact::ContactLaw;
 use dem_core::checkpoint::Stamp;
+use dem_core::health::{self, BlowUp, HealthLimits};
 use dem_core::record::{Recorder, RecorderSettings};
 use dem_core::stop::PhaseStart;
 use dem_core::{StopCriteria, World};
@@ -35,6 +36,25 @@ pub struct PhaseLog {
 /// Name of the copy of the case's config in the output folder.
 pub const CONFIG_COPY: &str = "effective_config.toml";
 
+/// What the run of a case needs of its config besides its contents.
+pub trait CaseConfig: Serialize {
+    /// The seed of the case's random choices.
+    fn seed(&self) -> u64;
+}
+
+/// What `summary.json` holds when a case blew up: no headline figures, the
+/// phases done and the diagnosis.
+#[derive(Serialize)]
+struct FailedCase<'a> {
+    stop_reason: &'static str,
+    blow_up: &'a BlowUp,
+    phase: &'a str,
+    phases: &'a [PhaseLog],
+    steps: u64,
+    simulated_time_s: f64,
+    provenance: &'a Provenance,
+}
+
 /// The checkpoint options of one invocation (not saved).
 #[derive(Debug, Default)]
 struct Control {
@@ -47,6 +67,7 @@ struct Control {
     steps_here: u64,
     phase_calls: usize,
     quiet: bool,
+    provenance: Provenance,
 }
 
 /// A case in progress: the world, its recorder, the finished phases, the
@@ -79,11 +100,11 @@ impl<L: ContactLaw + Serialize + DeserializeOwned, S: Serialize + DeserializeOwn
         mut world: World<L>,
         recorder: RecorderSettings,
         state: S,
-        config: &impl Serialize,
+        config: &impl CaseConfig,
         args: &CaseArgs,
         out: &Path,
     ) -> Result<Self, CliError> {
-        let control = Control::new(args, out, run_folder::stamp(world.law.name(), digest(config)?))?;
+        let control = Control::new(args, out, config, run_folder::stamp(world.law.name(), digest(config)?))?;
         run_folder::write_file(out, CONFIG_COPY, super::config::to_toml(config)?.as_bytes())?;
         let recorder = Recorder::start(out, recorder, &mut world)?;
         let next_checkpoint_s = world.time_s + control.every_s.unwrap_or(f64::INFINITY);
@@ -92,9 +113,9 @@ impl<L: ContactLaw + Serialize + DeserializeOwned, S: Serialize + DeserializeOwn
 
     /// Continues, in `out`, the case saved in `out/checkpoint.bin`, which
     /// must come from the same program version, `law` and config.
-    pub fn resume(law: &L, config: &impl Serialize, args: &CaseArgs, out: &Path) -> Result<Self, CliError> {
+    pub fn resume(law: &L, config: &impl CaseConfig, args: &CaseArgs, out: &Path) -> Result<Self, CliError> {
         let path = run_folder::reopen(out)?;
-        let control = Control::new(args, out, run_folder::stamp(law.name(), digest(config)?))?;
+        let control = Control::new(args, out, config, run_folder::stamp(law.name(), digest(config)?))?;
         let mut run: Self = run_folder::load_checkpoint(&path, &control.stamp)?;
         run.recorder.resume(out, &run.world).map_err(run_folder::cannot_resume)?;
         run_folder::write_file(out, CONFIG_COPY, super::config::to_toml(config)?.as_bytes())?;
@@ -116,7 +137,8 @@ impl<L: ContactLaw + Serialize + DeserializeOwned, S: Serialize + DeserializeOwn
     /// After every step (and its recording) `each_step` may end the phase by
     /// returning `true`; `figure` gives what the progress line shows (asked
     /// only when the line is redrawn). Stops with [`CliError::Interrupted`]
-    /// after `--stop-after-steps`.
+    /// after `--stop-after-steps`, and with [`CliError::BlowUp`] (its outputs
+    /// closed, its summary written, marked as failed) when the run blows up.
     pub fn phase(
         &mut self,
         name: &str,
@@ -148,6 +170,12 @@ impl<L: ContactLaw + Serialize + DeserializeOwned, S: Serialize + DeserializeOwn
             if each_step(&mut self.world, &self.recorder, &mut self.state)? {
                 break ("condition", true);
             }
+            if self.world.step_count.is_multiple_of(health::CHECK_EVERY_STEPS) {
+                if let Some(blow_up) = self.world.blow_up(&HealthLimits::default()) {
+                    progress.finish();
+                    return Err(self.fail(name, blow_up));
+                }
+            }
             let half_dt = 0.5 * self.world.settings.dt_s;
             if self.world.time_s + half_dt >= self.next_checkpoint_s {
                 self.save()?;
@@ -159,6 +187,9 @@ impl<L: ContactLaw + Serialize + DeserializeOwned, S: Serialize + DeserializeOwn
             }
         };
         progress.finish();
+        if let Some(blow_up) = self.world.blow_up(&HealthLimits::default()) {
+            return Err(self.fail(name, blow_up));
+        }
         self.current = None;
         self.phases.push(PhaseLog {
             name: name.to_string(),
@@ -172,10 +203,36 @@ impl<L: ContactLaw + Serialize + DeserializeOwned, S: Serialize + DeserializeOwn
 
     /// Closes the outputs and removes the checkpoint; gives back the world,
     /// the case's state and the phases.
-    pub fn finish(self) -> Result<(World<L>, S, Vec<PhaseLog>), CliError> {
+    pub fn finish(mut self) -> Result<(World<L>, S, Vec<PhaseLog>), CliError> {
         self.recorder.finish(&self.world)?;
         run_folder::remove_checkpoint(&self.control.out)?;
         Ok((self.world, self.state, self.phases))
+    }
+
+    /// Ends the run on `blow_up` in phase `phase`: closes the outputs,
+    /// removes the checkpoint and writes the failed run's summary. Returns
+    /// the error the case stops with (or the one that kept it from this).
+    fn fail(&mut self, phase: &str, blow_up: BlowUp) -> CliError {
+        let out = self.control.out.clone();
+        let summary = FailedCase {
+            stop_reason: "blow_up",
+            blow_up: &blow_up,
+            phase,
+            phases: &self.phases,
+            steps: self.world.step_count,
+            simulated_time_s: self.world.time_s,
+            provenance: &self.control.provenance,
+        };
+        let closed = self
+            .recorder
+            .finish(&self.world)
+            .map_err(CliError::from)
+            .and_then(|()| run_folder::remove_checkpoint(&out))
+            .and_then(|()| run_folder::write_failed_summary(&out, &summary));
+        match closed {
+            Ok(()) => CliError::BlowUp(Box::new(blow_up)),
+            Err(e) => e,
+        }
     }
 
     fn save(&mut self) -> Result<(), CliError> {
@@ -197,13 +254,14 @@ pub fn claim_folder(args: &CaseArgs, out: &Path) -> Result<(), CliError> {
 }
 
 impl Control {
-    fn new(args: &CaseArgs, out: &Path, stamp: Stamp) -> Result<Self, CliError> {
+    fn new(args: &CaseArgs, out: &Path, config: &impl CaseConfig, stamp: Stamp) -> Result<Self, CliError> {
         Ok(Control {
             out: out.to_path_buf(),
             stamp,
             every_s: checkpoint_every(args)?,
             stop_after_steps: args.stop_after_steps,
             quiet: args.quiet,
+            provenance: provenance(args, config.seed()),
             ..Control::default()
         })
     }

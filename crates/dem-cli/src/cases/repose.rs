@@ -4,7 +4,7 @@
 //! `cases.md` case 1).
 
 use super::config::{load, positive, within};
-use super::phase::{claim_folder, provenance};
+use super::phase::{claim_folder, provenance, CaseConfig};
 use super::setup::{flow_world, settle_then_release, top_height, MaterialConfig, MaterialNames, RunConfig, RunTotals};
 use super::CaseArgs;
 use crate::error::CliError;
@@ -85,6 +85,12 @@ impl Default for ReposeConfig {
             run: RunConfig::default(),
             measure: MeasureConfig::default(),
         }
+    }
+}
+
+impl CaseConfig for ReposeConfig {
+    fn seed(&self) -> u64 {
+        self.seed
     }
 }
 

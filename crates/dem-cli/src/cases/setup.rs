@@ -1,7 +1,7 @@
 //! Pieces shared by the cases: materials from config, a world from a
 //! packing, the settle-then-release procedure and the run's totals.
 
-use super::phase::{no_condition, unbalanced_force, CaseRun, PhaseLog};
+use super::phase::{no_condition, unbalanced_force, CaseConfig, CaseRun, PhaseLog};
 use super::CaseArgs;
 use crate::error::CliError;
 use dem_contact::law::CohesiveFrictional;
@@ -220,7 +220,7 @@ impl Default for RunConfig {
 /// outputs closed, and the phases.
 pub fn settle_then_release<L: ContactLaw + Serialize + DeserializeOwned>(
     world: World<L>,
-    config: &impl Serialize,
+    config: &impl CaseConfig,
     run: &RunConfig,
     release: &[usize],
     flow_name: &str,

@@ -10,7 +10,7 @@
 //! falls below a fraction of its peak after it, or a strain cap.
 
 use super::config::{load_over, positive, within};
-use super::phase::{claim_folder, provenance, CaseRun, PhaseLog};
+use super::phase::{claim_folder, provenance, CaseConfig, CaseRun, PhaseLog};
 use super::setup::{add_packing, top_height, MaterialConfig};
 use super::CaseArgs;
 use crate::error::CliError;
@@ -156,6 +156,12 @@ impl Default for UcsRunConfig {
 impl Default for UcsConfig {
     fn default() -> Self {
         UcsConfig::preset(UcsPreset::Jawad)
+    }
+}
+
+impl CaseConfig for UcsConfig {
+    fn seed(&self) -> u64 {
+        self.seed
     }
 }
 

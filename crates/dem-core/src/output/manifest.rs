@@ -29,6 +29,8 @@ pub enum RunStatus {
     Interrupted,
     /// Ended normally; its results are complete.
     Finished,
+    /// Ended on a blow-up: its outputs stop there and are not a result.
+    Failed,
 }
 
 /// The contents of `manifest.json`.

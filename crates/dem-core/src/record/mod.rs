@@ -190,7 +190,7 @@ impl Recorder {
     }
 
     /// Ends the run: the last frame, `final_state.csv`, `break_events.csv`, and `series.csv`.
-    pub fn finish<L: ContactLaw>(mut self, world: &World<L>) -> Result<(), OutputError> {
+    pub fn finish<L: ContactLaw>(&mut self, world: &World<L>) -> Result<(), OutputError> {
         if self.settings.vtk_every_s.is_some() && self.pvd.entries().last().is_none_or(|e| e.time < world.time_s) {
             self.write_frame(world)?;
         }
