@@ -65,6 +65,7 @@ where
         quiet: args.quiet,
         input_copy: (SCENE_COPY, &scene_text),
         provenance: Provenance::of_this_run(scene.simulation.seed, inputs, SCENE_COPY),
+        warnings: scene.warnings(),
     };
     execute(world, plan, &invocation)
 }

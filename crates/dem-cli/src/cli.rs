@@ -74,4 +74,7 @@ pub struct RunArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Print the whole summary.json on stdout instead of the headline figures.
+    #[arg(long)]
+    pub json: bool,
 }

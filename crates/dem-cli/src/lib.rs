@@ -10,6 +10,7 @@ pub mod error;
 pub mod pack;
 pub mod progress;
 pub mod provenance;
+pub mod report;
 pub mod run_folder;
 pub mod runner;
 pub mod scene;

@@ -5,6 +5,7 @@ use dem_cli::cases::ucs::{UcsConfig, UcsPreset};
 use dem_cli::cases::{self, CaseArgs};
 use dem_cli::cli::{Cli, Command, RunArgs};
 use dem_cli::error::CliError;
+use dem_cli::report::{self, Report};
 use dem_cli::{build, scene};
 use std::process::ExitCode;
 
@@ -53,31 +54,23 @@ fn run_scene(args: &RunArgs) -> Result<(), CliError> {
     let scene = scene::load_scene(&args.scene)?;
     let threads = args.threads.or(scene.simulation.threads);
     let summary = with_threads(threads, || build::run(&scene, args))??;
-    if !args.quiet {
-        eprintln!(
-            "{}: {} steps, t = {:.6e} s, stopped on {}, {} particles, {} bonds broken, wall time {:.2} s ({})",
-            args.out.display(),
-            summary.steps,
-            summary.simulated_time_s,
-            summary.stop_reason,
-            summary.particles,
-            summary.bonds_broken,
-            summary.wall_time_s,
-            summary.stages
-        );
+    if summary.interrupted {
+        eprintln!("stopped on request; the run continues with --resume from {}", args.out.display());
+        return Ok(());
+    }
+    report::print(&summary, args.json)?;
+    if !args.json {
+        println!("results in {}", args.out.display());
     }
     Ok(())
 }
 
-fn run_case<S: serde::Serialize + Send>(
+fn run_case<S: Report + Send>(
     args: &CaseArgs,
     case: impl FnOnce(&CaseArgs) -> Result<S, CliError> + Send,
 ) -> Result<(), CliError> {
     let summary = with_threads(args.threads, || case(args))??;
-    let text = serde_json::to_string_pretty(&summary).map_err(|e| CliError::Message(e.to_string()))?;
-    if !args.quiet {
-        eprintln!("{text}");
-    }
+    report::print(&summary, args.json)?;
     Ok(())
 }
 

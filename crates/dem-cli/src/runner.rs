@@ -5,12 +5,13 @@
 use crate::error::CliError;
 use crate::progress::Progress;
 use crate::provenance::Provenance;
+use crate::report::Report;
 use crate::run_folder;
 use dem_contact::ContactLaw;
 use dem_core::checkpoint::Stamp;
 use dem_core::health::{self, BlowUp, HealthLimits};
 use dem_core::record::{Recorder, RecorderSettings};
-use dem_core::stop::PhaseStart;
+use dem_core::stop::{PhaseStart, ProgressGauge};
 use dem_core::{StopCriteria, StopReason, World};
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 use std::path::Path;
@@ -77,6 +78,8 @@ pub struct RunSummary {
     pub interrupted: bool,
     /// Fingerprint of the scene the run was made from (as in its checkpoints), hexadecimal.
     pub input_digest: String,
+    /// What to know before trusting the result (see [`crate::report`]).
+    pub warnings: Vec<String>,
     /// Where the result came from.
     pub provenance: Provenance,
 }
@@ -108,6 +111,8 @@ pub struct Invocation<'a> {
     pub input_copy: (&'a str, &'a [u8]),
     /// Where the result comes from, for summary.json.
     pub provenance: Provenance,
+    /// What the input itself gives warning of (e.g. [`crate::scene::Scene::warnings`]).
+    pub warnings: Vec<String>,
 }
 
 /// Runs `world` under `plan` (or the run saved in the output directory).
@@ -133,9 +138,9 @@ where
     };
     run_folder::write_file(inv.out, inv.input_copy.0, inv.input_copy.1)?;
 
-    let horizon = state.plan.stop.duration_s.or(state.plan.stop.max_time_s).unwrap_or(f64::INFINITY);
-    let progress = Progress::new("run", horizon, inv.quiet);
+    let progress = Progress::new("run", inv.quiet);
     let start = PhaseStart { time_s: 0.0, step: 0 };
+    let mut gauge = ProgressGauge::new(&state.plan.stop, start);
     let mut steps_here = 0u64;
     let mut blow_up = None;
     let reason = loop {
@@ -169,15 +174,8 @@ where
         }
         if steps_here.is_multiple_of(500) {
             let w = &state.world;
-            progress.update(
-                w.time_s,
-                format!(
-                    "t = {:.4e} s, KE = {:.3e} J, unbalanced = {:.3e}",
-                    w.time_s,
-                    w.kinetic_energy_j(),
-                    w.unbalanced_force_ratio()
-                ),
-            );
+            let figure = format!("t {:.3e} s, unbal. {:.2e}", w.time_s, w.unbalanced_force_ratio());
+            progress.update(gauge.fraction(w), figure);
         }
     };
     progress.finish();
@@ -207,6 +205,7 @@ where
         settled_or_finished: reason.is_some_and(|r| r != StopReason::TimeCap),
         interrupted: reason.is_none() && blow_up.is_none(),
         input_digest: format!("{:016x}", state.plan.input_digest),
+        warnings: run_warnings(&inv.warnings, reason, world.time_s),
         provenance: inv.provenance.clone(),
     };
     if reason.is_some() || blow_up.is_some() {
@@ -220,6 +219,39 @@ where
         run_folder::write_summary(inv.out, &summary)?;
     }
     Ok(summary)
+}
+
+/// The input's warnings, and a stop on the time cap.
+fn run_warnings(input: &[String], reason: Option<StopReason>, time_s: f64) -> Vec<String> {
+    let mut warnings = input.to_vec();
+    if reason == Some(StopReason::TimeCap) {
+        warnings.push(format!(
+            "the run stopped on its time cap stop.max_time at t = {time_s:.6e} s, before its settling criterion was met"
+        ));
+    }
+    warnings
+}
+
+impl Report for RunSummary {
+    fn headline(&self) -> Vec<String> {
+        vec![
+            format!(
+                "stopped on {} at t = {:.6e} s after {} steps",
+                self.stop_reason,
+                self.simulated_time_s,
+                crate::report::grouped(self.steps)
+            ),
+            format!(
+                "{} particles, {} clumps, {} bonds made, {} broken",
+                self.particles, self.clumps, self.bonds_initial, self.bonds_broken
+            ),
+            format!("{:.2} s of wall time ({})", self.wall_time_s, self.stages),
+        ]
+    }
+
+    fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
 }
 
 fn save<L: ContactLaw + Serialize + DeserializeOwned>(

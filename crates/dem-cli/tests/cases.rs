@@ -18,9 +18,19 @@ fn run_case(args: &[&str], out: &Path) -> Value {
         .args(["--quick", "--quiet", "--out", out.to_str().unwrap()])
         .output()
         .expect("dem runs");
-    assert!(o.status.success(), "dem {args:?} failed: {}", String::from_utf8_lossy(&o.stderr));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "dem {args:?} failed: {stderr}");
     let text = std::fs::read_to_string(out.join("summary.json")).expect("summary.json");
-    serde_json::from_str(&text).expect("summary.json parses")
+    let summary: Value = serde_json::from_str(&text).expect("summary.json parses");
+    // The terminal gets a few lines of headline figures, and every warning.
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert!((2..=5).contains(&lines.len()), "headline of dem {args:?}: {stdout}");
+    assert!(lines.iter().all(|l| l.chars().count() <= 100), "long headline lines: {stdout}");
+    for w in summary["warnings"].as_array().expect("a warnings list") {
+        assert!(stderr.contains(&format!("warning: {}", w.as_str().unwrap())), "{w} not on the terminal: {stderr}");
+    }
+    summary
 }
 
 fn number(v: &Value, key: &str) -> f64 {

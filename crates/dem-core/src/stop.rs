@@ -118,6 +118,61 @@ impl StopCriteria {
     }
 }
 
+/// How far a phase has come towards its end, for progress bars: the
+/// largest of the fractions of its duration and step count done and, for
+/// each settling threshold, of the way from the first value seen to the
+/// threshold on a log scale (these fall by orders of magnitude). The time
+/// cap counts only when the phase has nothing else to go by.
+#[derive(Clone, Debug)]
+pub struct ProgressGauge {
+    criteria: StopCriteria,
+    start: PhaseStart,
+    /// First values seen of the unbalanced-force ratio, the mean contact force and the kinetic energy.
+    first: [Option<f64>; 3],
+    /// The largest fraction given so far (the gauge never goes back).
+    reached: f64,
+}
+
+impl ProgressGauge {
+    /// A gauge of the phase with these criteria that began at `start`.
+    pub fn new(criteria: &StopCriteria, start: PhaseStart) -> Self {
+        ProgressGauge { criteria: criteria.clone(), start, first: [None; 3], reached: 0.0 }
+    }
+
+    /// The fraction done, in [0, 1].
+    pub fn fraction<L: ContactLaw>(&mut self, world: &World<L>) -> f64 {
+        let c = &self.criteria;
+        let elapsed = world.time_s - self.start.time_s;
+        let mut fraction = 0.0f64;
+        if let Some(d) = c.duration_s {
+            fraction = fraction.max(elapsed / d);
+        }
+        if let Some(n) = c.max_steps {
+            fraction = fraction.max((world.step_count - self.start.step) as f64 / n as f64);
+        }
+        let thresholds = [
+            c.unbalanced_force.map(|t| (t, world.unbalanced_force_ratio())),
+            c.mean_contact_force_n.map(|t| (t, world.mean_contact_force_n())),
+            c.kinetic_energy_j.map(|t| (t, world.kinetic_energy_j())),
+        ];
+        for (first, threshold) in self.first.iter_mut().zip(thresholds) {
+            let Some((target, value)) = threshold else { continue };
+            if !(value.is_finite() && value > 0.0 && target > 0.0) {
+                continue;
+            }
+            let from = *first.get_or_insert(value);
+            let done = if from <= target { 1.0 } else { (from / value).ln() / (from / target).ln() };
+            fraction = fraction.max(done);
+        }
+        let goals = c.duration_s.is_some() || c.max_steps.is_some() || thresholds.iter().any(Option::is_some);
+        if let (false, Some(cap)) = (goals, c.max_time_s) {
+            fraction = elapsed / cap;
+        }
+        self.reached = self.reached.max(fraction.clamp(0.0, 1.0));
+        self.reached
+    }
+}
+
 impl<L: ContactLaw> World<L> {
     /// Steps until a criterion is met, calling `each_step` after every step
     /// (for outputs and progress), and returns why it stopped.
@@ -140,5 +195,36 @@ impl<L: ContactLaw> World<L> {
             self.step();
             each_step(self);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spheres::Motion;
+    use crate::Settings;
+    use dem_contact::law::CohesiveFrictional;
+    use dem_contact::{Material, Vec3};
+
+    #[test]
+    fn the_gauge_follows_the_threshold_on_a_log_scale_not_the_time_cap() {
+        let mut world = World::new(CohesiveFrictional::default(), Settings::default());
+        let m = world.add_material(Material::frictional("glass", 2500.0, 1e7, 0.3, 0.5)).unwrap();
+        world.add_sphere(Vec3::zeros(), 1e-3, m, Vec3::new(1.0, 0.0, 0.0), Vec3::zeros(), Motion::Free).unwrap();
+        let e0 = world.kinetic_energy_j();
+        let criteria = StopCriteria { kinetic_energy_j: Some(e0 / 100.0), max_time_s: Some(1.0), ..Default::default() };
+        let mut gauge = ProgressGauge::new(&criteria, PhaseStart { time_s: 0.0, step: 0 });
+        assert_eq!(gauge.fraction(&world), 0.0);
+        // A tenth of the energy is half the way to a hundredth, on a log scale.
+        world.spheres.velocity[0].x = 0.1f64.sqrt();
+        assert!((gauge.fraction(&world) - 0.5).abs() < 1e-12, "{}", gauge.fraction(&world));
+        // It never goes back, and the time cap does not count beside a threshold.
+        world.spheres.velocity[0].x = 1.0;
+        world.time_s = 0.9;
+        assert!((gauge.fraction(&world) - 0.5).abs() < 1e-12);
+        // With only a time cap, the time decides.
+        let cap = StopCriteria { max_time_s: Some(2.0), ..Default::default() };
+        let mut gauge = ProgressGauge::new(&cap, PhaseStart { time_s: 0.0, step: 0 });
+        assert!((gauge.fraction(&world) - 0.45).abs() < 1e-12);
     }
 }

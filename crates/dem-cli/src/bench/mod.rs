@@ -182,10 +182,10 @@ fn settled_tile(args: &BenchArgs, side: f64) -> Result<(Vec<dem_contact::Vec3>, 
 /// Settles `world` as the arguments say, showing progress; returns the steps taken.
 fn settle(args: &BenchArgs, world: &mut World<CohesiveFrictional>, phase: &str) -> u64 {
     let start = world.step_count;
-    let bar = crate::progress::Progress::new(phase, args.settle_max_steps as f64, args.quiet);
+    let bar = crate::progress::Progress::new(phase, args.quiet);
     bed::settle(world, args.settle_unbalanced_force, args.settle_max_steps, |w| {
-        let message = format!("step {} unbalanced force {:.3}", w.step_count - start, w.unbalanced_force_ratio());
-        bar.update((w.step_count - start) as f64, message);
+        let message = format!("step {}, unbal. {:.3}", w.step_count - start, w.unbalanced_force_ratio());
+        bar.update((w.step_count - start) as f64 / args.settle_max_steps as f64, message);
     });
     bar.finish();
     world.step_count - start

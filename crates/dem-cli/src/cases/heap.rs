@@ -9,6 +9,7 @@ use super::setup::{flow_world, settle_then_release, MaterialConfig, MaterialName
 use super::CaseArgs;
 use crate::error::CliError;
 use crate::provenance::Provenance;
+use crate::report::{self, Report};
 use crate::run_folder;
 use dem_contact::Vec3;
 use dem_core::wall::Rectangle;
@@ -131,10 +132,53 @@ pub struct HeapSummary {
     pub run: RunTotals,
     /// The profile fit.
     pub fit: super::measure::HeapFit,
+    /// What to know before trusting the figures (see [`crate::report`]).
+    pub warnings: Vec<String>,
     /// The config used.
     pub config: HeapConfig,
     /// Where the result came from.
     pub provenance: Provenance,
+}
+
+impl HeapSummary {
+    fn warnings_of(fit: &super::measure::HeapFit, run: &RunTotals) -> Vec<String> {
+        let mut warnings = report::fit_warnings("cone line (15–85 % of H)", fit.cone_r2, fit.cone_points);
+        match &fit.fit_error {
+            Some(e) => warnings.push(format!("profile H(1 − (r/R)^n): not fitted ({e})")),
+            None => warnings.extend(report::fit_warnings(
+                "profile H(1 − (r/R)^n)",
+                fit.r2,
+                report::FEW_POINTS, // the curve fit refuses too few points itself
+            )),
+        }
+        if !fit.base_reached {
+            warnings.push("the profile never fell below one diameter: the base radius is not defined".into());
+        }
+        warnings.extend(report::time_cap_warnings(&run.phases));
+        warnings
+    }
+}
+
+impl Report for HeapSummary {
+    fn headline(&self) -> Vec<String> {
+        vec![
+            format!(
+                "heap height {:.1} mm, base radius {:.1} mm, cone angle {:.1}°",
+                1e3 * self.heap_height_m,
+                1e3 * self.base_radius_m,
+                self.slope_angle_deg
+            ),
+            format!(
+                "profile exponent n = {:.2} (R² {:.3}; n = 1 is a cone), triad fraction {:.2}, {} triads",
+                self.profile_exponent, self.profile_r2, self.triad_fraction, self.clumps
+            ),
+            self.run.headline(),
+        ]
+    }
+
+    fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
 }
 
 /// Runs the case.
@@ -180,6 +224,7 @@ pub fn run(args: &CaseArgs, triad_fraction: Option<f64>) -> Result<HeapSummary, 
         cfg.triad_fraction,
         &out,
     )?;
+    let run = RunTotals::of(&world, started, phases);
     let summary = HeapSummary {
         triad_fraction: cfg.triad_fraction,
         heap_height_m: fit.height_m,
@@ -189,7 +234,8 @@ pub fn run(args: &CaseArgs, triad_fraction: Option<f64>) -> Result<HeapSummary, 
         profile_r2: fit.r2,
         particles: world.spheres.alive_count(),
         clumps: world.clumps.len(),
-        run: RunTotals::of(&world, started, phases),
+        warnings: HeapSummary::warnings_of(&fit, &run),
+        run,
         fit,
         provenance: provenance(args, cfg.seed),
         config: cfg,

@@ -41,6 +41,10 @@ pub struct PileFit {
     pub left_r2: f64,
     /// R² of the right line.
     pub right_r2: f64,
+    /// Surface points of the left fit.
+    pub left_points: usize,
+    /// Surface points of the right fit.
+    pub right_points: usize,
 }
 
 /// Measures the pile (cases.md case 1), writes `profile.csv` and `pile.png`.
@@ -77,6 +81,8 @@ pub fn pile<L: ContactLaw>(
         right_slope: right.map_or(f64::NAN, |f| f.line.slope),
         left_r2: left.map_or(f64::NAN, |f| f.line.r_squared),
         right_r2: right.map_or(f64::NAN, |f| f.line.r_squared),
+        left_points: left.map_or(0, |f| f.line.n_points),
+        right_points: right.map_or(0, |f| f.line.n_points),
     };
     Ok(fit)
 }
@@ -106,6 +112,10 @@ pub struct HeapFit {
     pub base_reached: bool,
     /// Cone slope angle, degrees (NaN if not fitted).
     pub slope_angle_deg: f64,
+    /// R² of the cone line.
+    pub cone_r2: f64,
+    /// Surface points of the cone line.
+    pub cone_points: usize,
     /// Exponent n of H(1 − (r/R)^n) (NaN if the fit failed).
     pub exponent: f64,
     /// R of that fit, m.
@@ -161,6 +171,8 @@ pub fn heap<L: ContactLaw>(
         base_radius_m: p.base_radius,
         base_reached: p.base_reached,
         slope_angle_deg: p.cone.as_ref().map_or(f64::NAN, |c| c.angle_deg),
+        cone_r2: p.cone.as_ref().map_or(f64::NAN, |c| c.line.r_squared),
+        cone_points: p.cone.as_ref().map_or(0, |c| c.line.n_points),
         exponent: p.power_law.as_ref().map_or(f64::NAN, |f| f.exponent),
         fit_radius_m: p.power_law.as_ref().map_or(f64::NAN, |f| f.radius),
         r2: p.power_law.as_ref().map_or(f64::NAN, |f| f.r_squared),

@@ -36,6 +36,9 @@ pub struct CaseArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Print the whole summary.json on stdout instead of the headline figures.
+    #[arg(long)]
+    pub json: bool,
     /// Save `checkpoint.bin` in the output directory every S simulated seconds.
     #[arg(long, value_name = "S")]
     pub checkpoint_every: Option<f64>,

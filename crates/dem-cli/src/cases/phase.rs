@@ -13,7 +13,7 @@ use dem_contact::ContactLaw;
 use dem_core::checkpoint::Stamp;
 use dem_core::health::{self, BlowUp, HealthLimits};
 use dem_core::record::{Recorder, RecorderSettings};
-use dem_core::stop::PhaseStart;
+use dem_core::stop::{PhaseStart, ProgressGauge};
 use dem_core::{StopCriteria, World};
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -152,8 +152,8 @@ impl<L: ContactLaw + Serialize + DeserializeOwned, S: Serialize + DeserializeOwn
             return Ok(());
         }
         let start = *self.current.get_or_insert(PhaseStart { time_s: self.world.time_s, step: self.world.step_count });
-        let horizon = criteria.duration_s.or(criteria.max_time_s).unwrap_or(f64::INFINITY);
-        let progress = Progress::new(name, horizon, self.control.quiet);
+        let progress = Progress::new(name, self.control.quiet);
+        let mut gauge = ProgressGauge::new(criteria, start);
         let (stop_reason, settled) = loop {
             if let Some(reason) = criteria.check(&self.world, &start) {
                 break (reason.as_str(), reason != dem_core::StopReason::TimeCap);
@@ -183,7 +183,7 @@ impl<L: ContactLaw + Serialize + DeserializeOwned, S: Serialize + DeserializeOwn
             }
             if (self.world.step_count - start.step).is_multiple_of(500) {
                 let figure = figure(&self.world, &self.state);
-                progress.update(self.world.time_s - start.time_s, format!("t = {:.4} s, {figure}", self.world.time_s));
+                progress.update(gauge.fraction(&self.world), figure);
             }
         };
         progress.finish();
@@ -296,5 +296,5 @@ pub fn no_condition<L: ContactLaw, S>(_: &mut World<L>, _: &Recorder, _: &mut S)
 
 /// The progress figure of a settling phase: the unbalanced force.
 pub fn unbalanced_force<L: ContactLaw, S>(world: &World<L>, _: &S) -> String {
-    format!("unbalanced force = {:.3e}", world.unbalanced_force_ratio())
+    format!("unbal. {:.2e}", world.unbalanced_force_ratio())
 }

@@ -9,6 +9,7 @@ use super::setup::{flow_world, settle_then_release, top_height, MaterialConfig, 
 use super::CaseArgs;
 use crate::error::CliError;
 use crate::provenance::Provenance;
+use crate::report::{self, Report};
 use crate::run_folder;
 use dem_contact::law::CohesiveFrictional;
 use dem_contact::Vec3;
@@ -221,10 +222,43 @@ pub struct ReposeSummary {
     pub reference_angle_deg: f64,
     /// Fit details of the left and right flanks.
     pub fit: super::measure::PileFit,
+    /// What to know before trusting the figures (see [`crate::report`]).
+    pub warnings: Vec<String>,
     /// The config used.
     pub config: ReposeConfig,
     /// Where the result came from.
     pub provenance: Provenance,
+}
+
+impl ReposeSummary {
+    fn warnings_of(fit: &super::measure::PileFit, run: &RunTotals) -> Vec<String> {
+        let mut warnings = report::fit_warnings("left flank", fit.left_r2, fit.left_points);
+        warnings.extend(report::fit_warnings("right flank", fit.right_r2, fit.right_points));
+        warnings.extend(report::time_cap_warnings(&run.phases));
+        warnings
+    }
+}
+
+impl Report for ReposeSummary {
+    fn headline(&self) -> Vec<String> {
+        vec![
+            format!(
+                "angle of repose {:.1}° (left {:.1}°, right {:.1}°; paper {:.0}°)",
+                self.angle_of_repose_deg, self.angle_left_deg, self.angle_right_deg, self.reference_angle_deg
+            ),
+            format!(
+                "pile height {:.1} mm, {} of {} beads on the floor",
+                1e3 * self.pile_height_m,
+                self.particles_remaining,
+                self.particles
+            ),
+            self.run.headline(),
+        ]
+    }
+
+    fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
 }
 
 /// Runs the case.
@@ -263,6 +297,7 @@ pub fn run(args: &CaseArgs) -> Result<ReposeSummary, CliError> {
         &out,
     )?;
     let pile_height = top_height(&world);
+    let run = RunTotals::of(&world, started, phases);
     let summary = ReposeSummary {
         angle_of_repose_deg: fit.mean_deg,
         angle_left_deg: fit.left_deg,
@@ -270,7 +305,8 @@ pub fn run(args: &CaseArgs) -> Result<ReposeSummary, CliError> {
         pile_height_m: pile_height,
         particles: cfg.particles,
         particles_remaining: world.spheres.alive_count(),
-        run: RunTotals::of(&world, started, phases),
+        warnings: ReposeSummary::warnings_of(&fit, &run),
+        run,
         reference_angle_deg: 37.0,
         fit,
         provenance: provenance(args, cfg.seed),

@@ -153,6 +153,16 @@ pub struct RunTotals {
 }
 
 impl RunTotals {
+    /// One line of the run's size: steps, simulated and wall time.
+    pub fn headline(&self) -> String {
+        format!(
+            "{} steps, {:.3} s simulated, {:.1} s of wall time",
+            crate::report::grouped(self.steps),
+            self.simulated_time_s,
+            self.wall_time_s
+        )
+    }
+
     /// The totals of `world` at the end of a run started at `started`.
     pub fn of<L: ContactLaw>(world: &World<L>, started: Instant, phases: Vec<PhaseLog>) -> Self {
         RunTotals {

@@ -15,6 +15,7 @@ use super::setup::{add_packing, top_height, MaterialConfig};
 use super::CaseArgs;
 use crate::error::CliError;
 use crate::provenance::Provenance;
+use crate::report::{self, Report};
 use crate::run_folder;
 use dem_contact::law::CohesiveFrictional;
 use dem_contact::{BreakMode, ContactLaw, RelativeVelocity, Vec3};
@@ -323,10 +324,68 @@ pub struct UcsSummary {
     pub phases: Vec<PhaseLog>,
     /// Measurements from the analysis (crack maps, failure-mode numbers).
     pub analysis: super::measure::UcsAnalysis,
+    /// What to know before trusting the figures (see [`crate::report`]).
+    pub warnings: Vec<String>,
     /// The config used.
     pub config: UcsConfig,
     /// Where the result came from.
     pub provenance: Provenance,
+}
+
+impl UcsSummary {
+    fn warnings_of(&self) -> Vec<String> {
+        let mut warnings = report::time_cap_warnings(&self.phases);
+        if !self.column_stands {
+            warnings.push(format!(
+                "the column lost {:.1} % of its height when the mould was removed: it does not stand",
+                100.0 * self.height_loss
+            ));
+        }
+        match self.loading_stop.as_str() {
+            "post_peak_drop" => {}
+            "max_strain" => warnings.push(format!(
+                "the loading reached its largest strain ({:.1} %) without the post-peak drop: the peak may lie beyond it",
+                100.0 * self.config.run.max_strain
+            )),
+            other => warnings.push(format!("the loading stopped on `{other}`, not after the peak")),
+        }
+        if !self.initial_modulus_pa.is_finite() {
+            warnings.push("the initial modulus could not be fitted".into());
+        }
+        warnings
+    }
+}
+
+impl Report for UcsSummary {
+    fn headline(&self) -> Vec<String> {
+        vec![
+            format!(
+                "peak stress {:.1} kPa at {:.2} % strain, initial modulus {:.2} MPa",
+                1e-3 * self.peak_stress_pa,
+                100.0 * self.strain_at_peak,
+                1e-6 * self.initial_modulus_pa
+            ),
+            format!(
+                "failure mode {}; {} of {} bonds broken ({} in tension, {} in shear)",
+                self.failure_mode,
+                self.bonds_broken_tensile + self.bonds_broken_shear,
+                self.bonds_initial,
+                self.bonds_broken_tensile,
+                self.bonds_broken_shear
+            ),
+            format!(
+                "{} grains at porosity {:.4}; {} steps, {:.1} s of wall time",
+                self.particles,
+                self.porosity,
+                report::grouped(self.steps),
+                self.wall_time_s
+            ),
+        ]
+    }
+
+    fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
 }
 
 /// One row of stress_strain.csv.
@@ -399,7 +458,7 @@ pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
             }
             Ok(s.checks_at_rest >= STAND_CHECKS)
         },
-        |w, _| format!("floor carries {:.0}% of the weight", 100.0 * carried(w)),
+        |w, _| format!("floor {:.0}% of weight", 100.0 * carried(w)),
     )?;
 
     // (4) Compression: the top platen comes down at constant speed.
@@ -467,9 +526,11 @@ pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
         loading_stop: loading.stop.clone().unwrap_or_else(|| "time_cap".into()),
         phases,
         analysis,
+        warnings: Vec::new(),
         provenance: provenance(args, cfg.seed),
         config: cfg,
     };
+    let summary = UcsSummary { warnings: summary.warnings_of(), ..summary };
     run_folder::write_summary(&out, &summary)?;
     Ok(summary)
 }
@@ -591,13 +652,10 @@ fn carry_shear_forces(world: &mut World<CohesiveFrictional>, shear: &[dem_packin
 /// Packs the sample, showing progress.
 fn pack(spec: &PackSpec, quiet: bool) -> Result<dem_packing::PackResult, CliError> {
     let max_steps = spec.densify.max_steps as f64;
-    let progress = crate::progress::Progress::new("pack", max_steps, quiet);
+    let progress = crate::progress::Progress::new("pack", quiet);
     let result = dem_packing::pack(spec, &mut |p| {
-        let message = format!(
-            "{} step {}, radius factor {:.4}, mean overlap {:.2e} R, unbalanced force {:.2e}",
-            p.stage, p.step, p.radius_factor, p.mean_overlap_rel, p.unbalanced_force
-        );
-        progress.update(p.step as f64, message)
+        let message = format!("{}, radius ×{:.4}, unbal. {:.1e}", p.stage, p.radius_factor, p.unbalanced_force);
+        progress.update(p.step as f64 / max_steps, message)
     })
     .map_err(|e| CliError::Message(format!("ucs: packing failed: {e}")));
     progress.finish();
@@ -734,12 +792,7 @@ impl Loading {
         if self.contact_z_m.is_none() {
             return "platen approaching".into();
         }
-        format!(
-            "strain = {:.3}%, stress = {:.1} kPa, peak = {:.1} kPa",
-            100.0 * strain,
-            stress / 1e3,
-            self.peak_smoothed_pa / 1e3
-        )
+        format!("ε {:.2}%, σ {:.1} kPa, peak {:.1}", 100.0 * strain, stress / 1e3, self.peak_smoothed_pa / 1e3)
     }
 
     /// stress_strain.csv: strain, stress_pa, broken_tensile, broken_shear, broken_total, mean_contact_force_n.
