@@ -1,9 +1,12 @@
 //! What a bond leaves when it breaks, for both signs of its rest overlap δ0,
-//! against the hand-computed force: the plain frictional contact at its
-//! overlap, Fn = kn·max(δ, 0), never kn·(δ − δ0). Also: the tensile break
-//! compares the spring force alone with the adhesion (not spring plus
-//! dashpot), and a bond that breaks in shear under tension carries no
-//! normal force in that step (YADE's law).
+//! against the hand-computed force: a frictional contact that pushes with
+//! kn·max(δ − max(δ0, 0), 0) and ends when the spheres separate. A bond
+//! made across a gap (δ0 < 0) leaves the plain contact kn·max(δ, 0), without
+//! the extra kn·|δ0| that then vanished abruptly at δ = 0; a stress-free
+//! bond (δ0 > 0) keeps δ0 as its rest state, so the break creates no
+//! elastic energy. Also: the tensile break compares the spring force alone
+//! with the adhesion (not spring plus dashpot), and a bond that breaks in
+//! shear under tension carries no normal force in that step (YADE's law).
 
 use dem_contact::law::{BondStatus, CohesiveFrictional, CohesiveState};
 use dem_contact::{BreakMode, Vec3};
@@ -42,6 +45,11 @@ fn overlap(world: &World<CohesiveFrictional>) -> f64 {
     2.0 * RADIUS - (world.spheres.position[1] - world.spheres.position[0]).norm()
 }
 
+/// The rest overlap δ0 of the pair's (only) contact, m.
+fn rest_overlap(world: &World<CohesiveFrictional>) -> f64 {
+    world.sphere_pairs.states.iter().flatten().next().expect("a contact").rest_overlap_m
+}
+
 fn contact(world: &World<CohesiveFrictional>) -> Option<(ContactResult, CohesiveState)> {
     let k = world.sphere_pairs.results.iter().position(|r| r.alive)?;
     Some((world.sphere_pairs.results[k], world.sphere_pairs.states[k].clone().expect("an alive contact has state")))
@@ -66,9 +74,9 @@ fn run_until_break(
 }
 
 /// Moves sphere 1 along the line of centres by `per_step` each step until
-/// `done`, checking after every step that the contact force is kn·max(δ, 0)
-/// (or that the contact has ended once separated).
-fn check_frictional_along(world: &mut World<CohesiveFrictional>, per_step: f64, done: impl Fn(f64) -> bool) {
+/// `done`, checking after every step that the contact force is
+/// kn·max(δ − rest, 0) (or that the contact has ended once separated).
+fn check_frictional_along(world: &mut World<CohesiveFrictional>, rest: f64, per_step: f64, done: impl Fn(f64) -> bool) {
     let speed = per_step / world.settings.dt_s;
     while !done(overlap(world)) {
         let d = (world.spheres.position[1] - world.spheres.position[0]).normalize();
@@ -78,11 +86,11 @@ fn check_frictional_along(world: &mut World<CohesiveFrictional>, per_step: f64, 
         match contact(world) {
             Some((r, s)) => {
                 assert!(delta > 0.0, "a broken contact outlives its separation (δ = {delta:e})");
-                assert_eq!(s.rest_overlap_m, 0.0);
-                let expected = KN * delta;
+                assert_eq!(s.rest_overlap_m, rest);
+                let expected = KN * (delta - rest).max(0.0);
                 assert!(
-                    (r.normal_force_n - expected).abs() <= 1e-9 * expected,
-                    "Fn = {} at δ = {delta:e}, kn·δ = {expected}",
+                    (r.normal_force_n - expected).abs() <= 1e-9 * KN * delta,
+                    "Fn = {} at δ = {delta:e}, kn·max(δ − {rest:e}, 0) = {expected}",
                     r.normal_force_n
                 );
             }
@@ -93,24 +101,29 @@ fn check_frictional_along(world: &mut World<CohesiveFrictional>, per_step: f64, 
 }
 
 #[test]
-fn a_stress_free_bond_broken_in_tension_while_overlapping_is_the_frictional_contact_at_its_overlap() {
+fn a_stress_free_bond_broken_in_tension_keeps_its_rest_overlap_and_creates_no_energy() {
     // δ0 = 3·a_n/kn > 0: the bond fails at δ = δ0 − a_n/kn = 2·a_n/kn, still overlapping.
-    let rest = 3.0 * STRETCH;
-    let mut world = bonded_pair(rest, 1.0, true, None);
+    let mut world = bonded_pair(3.0 * STRETCH, 1.0, true, None);
+    let rest = rest_overlap(&world);
     let per_step = STRETCH / 500.0;
     let speed = per_step / world.settings.dt_s;
     let (mode, at_break) = run_until_break(&mut world, |_| Vec3::new(speed, 0.0, 0.0));
     assert_eq!(mode, BreakMode::Tensile);
     assert!((at_break - (rest - STRETCH)).abs() <= 1.01 * per_step, "broke at δ = {at_break:e}");
-    // In the step of the break the contact already pushes with kn·δ
-    // (the old law carried nothing until δ > δ0 = {rest}).
-    let (r, s) = contact(&world).expect("the broken contact survives while the spheres overlap");
-    assert_eq!(s.bond, BondStatus::Broken);
-    assert!((r.normal_force_n - KN * at_break).abs() <= 1e-9 * KN * at_break, "Fn = {}", r.normal_force_n);
-    println!("broke at δ = {at_break:.4e} m (δ0 = {rest:.1e}); then Fn = {:.4} N = kn·δ", r.normal_force_n);
-    // Compress, then separate: kn·max(δ, 0) all the way, deleted at δ ≤ 0.
-    check_frictional_along(&mut world, -per_step, |d| d > 2.0 * rest);
-    check_frictional_along(&mut world, per_step, |d| d < -STRETCH);
+    // The broken contact is at rest below δ0: no push of kn·δ, whose
+    // ½·kn·δ² of elastic energy the stress-free bond never stored.
+    let (r, s) = contact(&world).expect("the broken contact lives while the spheres overlap");
+    assert_eq!((s.bond, s.rest_overlap_m), (BondStatus::Broken, rest));
+    assert_eq!(r.normal_force_n, 0.0);
+    println!(
+        "broke at δ = {at_break:.4e} m (δ0 = {rest:.1e}); Fn = {} N after the break, not kn·δ = {:.3} N",
+        r.normal_force_n,
+        KN * at_break
+    );
+    // Compressed past δ0 it pushes with kn·(δ − δ0); it carries nothing
+    // below δ0 and is deleted when the spheres separate.
+    check_frictional_along(&mut world, rest, -per_step, |d| d > 2.0 * rest);
+    check_frictional_along(&mut world, rest, per_step, |d| d < -STRETCH);
     assert!(contact(&world).is_none());
     assert_eq!(world.bond_count(), 0);
 }
@@ -144,7 +157,7 @@ fn a_bond_formed_across_a_gap_and_broken_in_shear_pushes_with_kn_delta_only() {
     let (r, s) = contact(&world).expect("still pressed");
     let delta = overlap(&world);
     assert_eq!((s.bond, s.rest_overlap_m), (BondStatus::Broken, 0.0));
-    // kn·δ, not kn·(δ + gap) (the extra kn·gap that then dropped abruptly at δ = 0).
+    // kn·δ, not kn·(δ + gap) (the extra kn·gap that dropped abruptly at δ = 0).
     assert!(
         (r.normal_force_n - KN * delta).abs() <= 1e-9 * KN * delta,
         "Fn = {}, kn·δ = {}",
@@ -152,7 +165,7 @@ fn a_bond_formed_across_a_gap_and_broken_in_shear_pushes_with_kn_delta_only() {
         KN * delta
     );
     assert!(r.shear_force_n <= MU * r.normal_force_n * (1.0 + 1e-12));
-    check_frictional_along(&mut world, per_step, |d| d < -STRETCH);
+    check_frictional_along(&mut world, 0.0, per_step, |d| d < -STRETCH);
     assert!(contact(&world).is_none());
 }
 
@@ -182,8 +195,8 @@ fn the_tensile_break_compares_the_spring_force_without_the_dashpot() {
 fn a_bond_broken_in_shear_under_tension_carries_no_normal_force_in_that_step() {
     // Stress-free at δ0 = 3·a_n/kn, pulled to half its tensile strength
     // (still overlapping), then orbited until it fails in shear.
-    let rest = 3.0 * STRETCH;
-    let mut world = bonded_pair(rest, 1.0, true, None);
+    let mut world = bonded_pair(3.0 * STRETCH, 1.0, true, None);
+    let rest = rest_overlap(&world);
     let dt = world.settings.dt_s;
     world.spheres.velocity[1] = Vec3::new(0.5 * STRETCH / (100.0 * dt), 0.0, 0.0);
     for _ in 0..100 {
@@ -201,8 +214,9 @@ fn a_bond_broken_in_shear_under_tension_carries_no_normal_force_in_that_step() {
     assert_eq!(mode, BreakMode::Shear);
     let (r, _) = contact(&world).expect("the contact lives through the step of its break");
     assert_eq!((r.normal_force_n, r.shear_force_n), (0.0, 0.0));
-    // Then the frictional contact at its overlap.
+    // Then a frictional contact at rest below its rest overlap δ0.
     world.step();
-    let (r, _) = contact(&world).expect("still overlapping");
-    assert!((r.normal_force_n - KN * at_break).abs() < 1e-3 * KN * at_break, "Fn = {}", r.normal_force_n);
+    let (r, s) = contact(&world).expect("still overlapping");
+    assert!(at_break > 0.0 && at_break < rest);
+    assert_eq!((r.normal_force_n, s.rest_overlap_m), (0.0, rest));
 }

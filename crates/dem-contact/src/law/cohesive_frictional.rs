@@ -34,9 +34,9 @@
 //!   fragile; a non-fragile bond yields instead: its spring force stays at
 //!   −a_n and δ0 follows, δ0 = δ + a_n/kn, until the rest gap −δ0 exceeds the
 //!   largest plastic opening, when it breaks. Without an intact bond the
-//!   spring never pulls: kn·max(δ, 0) (the dashpot alone may pull, in the
-//!   last instant of an impact, so the restitution coefficient is exactly
-//!   the one the dashpot was set from).
+//!   spring never pulls: kn·max(δ − δ0, 0), where δ0 ≥ 0 (the dashpot alone
+//!   may pull, in the last instant of an impact, so the restitution
+//!   coefficient is exactly the one the dashpot was set from).
 //! - **Shear force**: incremental (carried into the new contact plane, then
 //!   −ks·Δu_s), capped at max(a_s + Fn·tan φ, 0) for an intact bond and at
 //!   max(Fn, 0)·tan φ otherwise. A fragile bond whose cap is exceeded breaks
@@ -46,10 +46,16 @@
 //! - **Rolling and twisting moments**: incremental from the relative
 //!   rotation, on every contact (YADE's `always_use_moment_law`), capped at
 //!   η·R·|Fn| (η_tw·R·|Fn|); a negative η (η_tw) means no cap.
-//! - **A broken bond** leaves a purely frictional contact at its overlap
-//!   (δ0 = 0), deleted on separation. A bond that broke in tension also
-//!   starts its springs from zero, as the fresh contact YADE makes when it
-//!   finds the pair again after erasing it.
+//! - **A broken bond** leaves a purely frictional contact, deleted when
+//!   the spheres separate (δ ≤ 0), that pushes once its overlap passes
+//!   max(δ0, 0): a bond made across a gap (δ0 < 0) leaves the plain contact
+//!   kn·max(δ, 0), and a stress-free bond (δ0 > 0) leaves its rest overlap
+//!   as the contact's rest state. Breaking a bond never creates elastic
+//!   energy: a stress-free bond stored none at δ0, and restoring kn·δ0 at the
+//!   break would push the grains apart with a force the packing never held
+//!   (YADE's bonds all have δ0 = 0, so the two agree on them). A bond that
+//!   broke in tension also starts its springs from zero, as the fresh
+//!   contact YADE makes when it finds the pair again after erasing it.
 
 use super::{BreakMode, ContactLanes, ContactLaw, LawOutput, LawOutputLanes, PairInfo};
 use crate::geometry::{carry_into_contact_plane, ContactKinematics, KinematicsOf};
@@ -443,8 +449,10 @@ impl CohesiveFrictional {
         let broke_tensile = (overstretched & c.fragile) | opened_too_far;
         let bonded = intact & !broke_tensile;
         let bond_spring_force = R::select(yielded, -c.normal_adhesion_n, spring_force);
-        // Without a bond the spring never pulls (the dashpot alone may).
-        let normal_force = R::select(bonded, bond_spring_force, c.kn * overlap.max(zero)) + viscous_normal;
+        // Without an intact bond δ0 ≥ 0, and the spring never pulls (the dashpot alone may).
+        let broken_rest_overlap = c.rest_overlap_m.max(zero);
+        let frictional_force = c.kn * (overlap - broken_rest_overlap).max(zero);
+        let normal_force = R::select(bonded, bond_spring_force, frictional_force) + viscous_normal;
 
         // A bond that broke in tension leaves a fresh frictional contact.
         let springs = Springs {
@@ -514,7 +522,7 @@ impl CohesiveFrictional {
             alive: !(separated & !bonded),
             broke_tensile,
             broke_shear,
-            rest_overlap_m: R::select(broke_tensile | broke_shear, zero, rest_overlap_m),
+            rest_overlap_m: R::select(broke_tensile | broke_shear, broken_rest_overlap, rest_overlap_m),
             springs: Springs { shear_force: shear, rolling_moment, twisting_moment },
         }
     }
@@ -552,7 +560,11 @@ mod tests {
         let shear_force = w(scale);
         let rolling_moment = w(scale * 1e-3);
         let twisting_moment = w(scale * 1e-3).x;
-        let rest_overlap_m = if bond == BondStatus::Intact { w(5e-6).x } else { 0.0 };
+        let rest_overlap_m = match bond {
+            BondStatus::Intact => w(5e-6).x,
+            BondStatus::Broken => w(5e-6).x.abs(),
+            BondStatus::Unbonded => 0.0,
+        };
         let placeholder = CohesiveStiffness {
             kn: 0.0,
             ks: 0.0,
