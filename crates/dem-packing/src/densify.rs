@@ -28,6 +28,18 @@
 //! are held there, so the packing densifies until the radii reach their
 //! final size; the starting friction is then given back and the packing
 //! settles, jammed, at the target porosity (see `compact_with_friction`).
+//! If the friction runs out before the final size, the rest of the growth
+//! is by overlap without friction, as above, and the starting friction is
+//! given back for the settle all the same: without it a frictionless
+//! packing close to its jamming point relaxes at fixed volume, losing its
+//! stress, until it floats.
+//!
+//! A frictionless growth whose grains float at the target (their mean
+//! stress falls to a tenth of its peak in the settle before they come to
+//! rest, or they end without a load-bearing network) is started again from
+//! the same cloud as a frictional compaction from
+//! [`DensifyOptions::fallback_friction`] (0.4, the porter sample's), unless
+//! that is 0: then it is refused ([`PackError::Floating`]).
 //! Keeping a constant friction instead jams the packing looser than the
 //! target (at 0.39–0.41 for μ = 0.3–0.5 with the `porter` sizes), and the
 //! rest of the growth is then taken up by overlaps, which are largest on
@@ -96,6 +108,11 @@ pub struct DensifyOptions {
     pub friction_interval: u64,
     /// Below this the friction is set to 0 and the growth goes on without it.
     pub min_friction: f64,
+    /// Starting friction of the frictional compaction that a frictionless
+    /// growth falls back to when its grains float at the target (0: no
+    /// fallback, the floating packing is refused).
+    #[serde(default)]
+    pub fallback_friction: f64,
 }
 
 impl Default for DensifyOptions {
@@ -118,6 +135,7 @@ impl Default for DensifyOptions {
             friction_decay: 0.8,
             friction_interval: 500,
             min_friction: 0.01,
+            fallback_friction: 0.4,
         }
     }
 }
@@ -164,6 +182,11 @@ pub struct DensifyReport {
     /// target is looser than the jammed packing of this distribution under
     /// this friction: the grains then float, barely touching.
     pub jammed: bool,
+    /// The frictionless growth floated and the packing was made again by a
+    /// frictional compaction from [`DensifyOptions::fallback_friction`]
+    /// (`steps` counts both).
+    #[serde(default)]
+    pub frictional_fallback: bool,
 }
 
 /// The elastic shear force of a sphere–sphere contact at the end of a
@@ -194,6 +217,26 @@ pub struct Progress {
     pub unbalanced_force: f64,
     /// Friction coefficient of the grains at this moment.
     pub friction: f64,
+}
+
+/// A settle after the growth in which the grains' mean stress falls below
+/// this fraction of its peak, before they come to rest, floats: the target
+/// is looser than the jammed packing at this friction. Measured: a
+/// frictionless graded sample in that state (8000 grains, d_max/d_min = 3,
+/// porosity 0.37) loses half its stress every 1000 steps or so and never
+/// comes to rest; the jawad sample, jammed, comes to rest with 38 % of its
+/// peak.
+const FLOATING_STRESS_DROP: f64 = 0.1;
+
+/// How a settle ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Settled {
+    /// The unbalanced force fell below its limit.
+    Stable,
+    /// The mean stress fell from `peak_pa` to `now_pa` (see [`FLOATING_STRESS_DROP`]).
+    Floating { peak_pa: f64, now_pa: f64 },
+    /// The step cap came first.
+    StepCap,
 }
 
 /// Contact measures of a world.
@@ -284,6 +327,8 @@ struct Grower<'a> {
     options: &'a DensifyOptions,
     lateral: Vec<bool>,
     friction: f64,
+    /// Volume of the container, m³.
+    volume_m3: f64,
 }
 
 impl Grower<'_> {
@@ -423,9 +468,12 @@ impl Grower<'_> {
         self.steps() >= self.options.max_steps
     }
 
-    /// Steps until stable (unbalanced force below the limit); false at the step cap.
-    fn settle(&mut self, stage: &'static str, progress: &mut dyn FnMut(&Progress)) -> bool {
+    /// Steps until stable (unbalanced force below the limit) or the step
+    /// cap; with `watch_floating`, also until the grains float (their mean
+    /// stress below [`FLOATING_STRESS_DROP`] of its peak in this settle).
+    fn settle(&mut self, stage: &'static str, watch_floating: bool, progress: &mut dyn FnMut(&Progress)) -> Settled {
         let mut since_report = 0;
+        let mut peak_pa: f64 = 0.0;
         loop {
             for _ in 0..100 {
                 self.advance();
@@ -438,10 +486,17 @@ impl Grower<'_> {
                 progress(&self.report(stage, m.mean_overlap_rel, uf));
             }
             if uf < self.options.unbalanced_force {
-                return true;
+                return Settled::Stable;
+            }
+            if watch_floating {
+                let now_pa = mean_stress(&self.world, self.volume_m3);
+                peak_pa = peak_pa.max(now_pa);
+                if now_pa < FLOATING_STRESS_DROP * peak_pa {
+                    return Settled::Floating { peak_pa, now_pa };
+                }
             }
             if self.cap_reached() {
-                return false;
+                return Settled::StepCap;
             }
         }
     }
@@ -465,9 +520,50 @@ impl Grower<'_> {
 /// Densifies `cloud` (single spheres, no overlaps, radii a0 times
 /// `final_radii`) inside `container` by growing the radii to `final_radii`
 /// and settling, to `target_porosity` ± the tolerance (see the module
-/// documentation). Returns the packing, what was reached and the shear
-/// forces of its contacts (none without friction).
+/// documentation). A frictionless growth whose grains float is made again
+/// as a frictional compaction from [`DensifyOptions::fallback_friction`]
+/// (refused with [`PackError::Floating`] when that is 0). Returns the
+/// packing, what was reached and the shear forces of its contacts (none
+/// without friction).
 pub fn densify(
+    container: &Container,
+    cloud: &Packing,
+    final_radii: &[f64],
+    target_porosity: f64,
+    options: &DensifyOptions,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<(Packing, DensifyReport, Vec<ContactShear>)> {
+    let fallback = options.fallback_friction;
+    if !(fallback >= 0.0 && fallback.is_finite()) {
+        return Err(PackError::invalid("fallback friction", fallback, "must be a non-negative number"));
+    }
+    let first = densify_once(container, cloud, final_radii, target_porosity, options, progress);
+    let floated_after_steps = match &first {
+        Err(PackError::Floating { steps, .. }) => *steps,
+        Ok((_, report, _)) if !report.jammed => report.steps,
+        _ => return first,
+    };
+    if options.friction > 0.0 || fallback == 0.0 {
+        return first;
+    }
+    progress(&Progress {
+        stage: "restart",
+        step: floated_after_steps,
+        radius_factor: f64::NAN,
+        mean_overlap_rel: f64::NAN,
+        unbalanced_force: f64::NAN,
+        friction: fallback,
+    });
+    let frictional = DensifyOptions { friction: fallback, ..options.clone() };
+    let (packing, mut report, shear) =
+        densify_once(container, cloud, final_radii, target_porosity, &frictional, progress)?;
+    report.frictional_fallback = true;
+    report.steps += floated_after_steps;
+    Ok((packing, report, shear))
+}
+
+/// One densification at the friction of `options`, without fallback.
+fn densify_once(
     container: &Container,
     cloud: &Packing,
     final_radii: &[f64],
@@ -553,6 +649,7 @@ pub fn densify(
         options,
         lateral: container.wall_is_lateral(),
         friction: options.friction,
+        volume_m3: container.volume(),
     };
     g.set_factor(start_factor);
     g.rebuild();
@@ -587,12 +684,26 @@ pub fn densify(
         }
     }
 
-    // Settle, check the porosity, correct.
+    // Settle, check the porosity, correct. A frictional compaction whose
+    // friction ran out grew the rest of the way without it: its friction is
+    // given back here too.
     let mut porosity = f64::NAN;
     if !gave_up {
+        g.set_friction(options.friction);
         for attempt in 0..4 {
-            if !g.settle(if attempt == 0 { "settle" } else { "correct" }, progress) {
-                return Err(g.not_stable());
+            let stage = if attempt == 0 { "settle" } else { "correct" };
+            match g.settle(stage, attempt == 0, progress) {
+                Settled::Stable => {}
+                Settled::StepCap => return Err(g.not_stable()),
+                Settled::Floating { peak_pa, now_pa } => {
+                    return Err(PackError::Floating {
+                        target: target_porosity,
+                        friction: options.friction,
+                        peak_pa,
+                        now_pa,
+                        steps: g.steps(),
+                    })
+                }
             }
             let p = g.packing();
             porosity = p.porosity(container);
@@ -647,6 +758,7 @@ pub fn densify(
         mean_stress_pa: mean_stress(&g.world, container.volume()),
         final_friction: g.friction,
         jammed: load_bearing_fraction >= 0.5 && m.lateral_force_n > 0.0,
+        frictional_fallback: false,
     };
     let w = &g.world;
     let shear_forces = w
@@ -682,7 +794,7 @@ fn back_off(
         // Affine estimate: the overlaps change by about 2·Δa·R.
         let f = g.factor * (1.0 - 0.5 * (m - 0.9 * limit).max(0.1 * limit));
         g.set_factor(f);
-        let settled = g.settle("back off", progress);
+        let settled = g.settle("back off", false, progress) == Settled::Stable;
         let now = g.measures().mean_overlap_rel;
         closest = (g.packing().porosity(container), now);
         if (settled && now <= limit) || g.cap_reached() {

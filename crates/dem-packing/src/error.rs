@@ -62,6 +62,27 @@ pub enum PackError {
         /// What to try.
         hint: String,
     },
+    /// The grains lost their contact forces while settling after the growth:
+    /// the target is looser than the jammed packing at this friction.
+    #[error(
+        "porosity = {target:.4} is looser than the jammed packing of these grains at friction {friction}: \
+         after the growth their mean stress fell from {peak_pa:.3e} Pa to {now_pa:.3e} Pa in {steps} steps \
+         without coming to rest (they float); grow them with more friction (a frictional compaction, \
+         `dem pack --growth-friction 0.4`, or leave --growth-friction out to let dem pack switch to it), \
+         or pack to a lower porosity"
+    )]
+    Floating {
+        /// The porosity asked for.
+        target: f64,
+        /// Friction of the grains while settling.
+        friction: f64,
+        /// Highest mean stress of the grains in the settle, Pa.
+        peak_pa: f64,
+        /// Mean stress when the settle was given up, Pa.
+        now_pa: f64,
+        /// Steps done.
+        steps: u64,
+    },
     /// The engine refused something.
     #[error("engine: {0}")]
     Core(#[from] dem_core::CoreError),

@@ -59,7 +59,7 @@ pub fn count_for_volume(psd: &Psd, volume_m3: f64, porosity: f64) -> Result<usiz
     if !(n.is_finite()) || n > 1e8 {
         return Err(PackError::invalid(
             "particles",
-            n,
+            format!("{n:.3e}"),
             "the grains at their real sizes would be too many (more than 1e8)",
         ));
     }

@@ -90,7 +90,9 @@ pub struct PackSpec {
     /// The size distribution's shape (and nominal sizes).
     pub psd: Psd,
     /// Number of spheres (triad members counted one by one); `None` with
-    /// `scale_sizes = false`: as many as fill the volume at the porosity.
+    /// `scale_sizes = false`: as many as fill the volume at the porosity
+    /// (the only choice then for `expand`; `cloud` and `deposit` place a
+    /// count of grains at real sizes).
     pub particles: Option<usize>,
     /// Target porosity (needed by `expand` and `cloud`, and to scale sizes).
     pub porosity: Option<f64>,
@@ -191,6 +193,10 @@ pub struct Summary {
     /// friction by the frictional compaction).
     #[serde(default)]
     pub growth_friction_final: f64,
+    /// The frictionless growth floated at the target and the packing was
+    /// made again by a frictional compaction (expand only).
+    #[serde(default)]
+    pub frictional_fallback: bool,
     /// The grains form a load-bearing network (expand: a mould pressure and
     /// at least half of the solid volume in spheres with ≥ 3 contacts;
     /// deposit: settled; cloud: false).
@@ -258,6 +264,14 @@ pub fn pack(spec: &PackSpec, progress: &mut dyn FnMut(&Progress)) -> Result<Pack
             ))
         }
     };
+    if let (Some(n), false, Method::Expand) = (spec.particles, spec.scale_sizes, spec.method) {
+        return Err(PackError::invalid(
+            "particles",
+            n,
+            "with real sizes the expand method fills the container to the porosity with as many grains as it \
+             takes: give no count (or scale the sizes)",
+        ));
+    }
     let particles = match spec.particles {
         Some(0) => return Err(PackError::invalid("particles", 0, "must be at least 1")),
         Some(n) => n,
@@ -297,6 +311,7 @@ pub fn pack(spec: &PackSpec, progress: &mut dyn FnMut(&Progress)) -> Result<Pack
         rattler_fraction: 0.0,
         mean_stress_pa: 0.0,
         growth_friction_final: 0.0,
+        frictional_fallback: false,
         jammed: false,
         unbalanced_force: 0.0,
         bed_height_m: c.height(),
@@ -346,6 +361,7 @@ pub fn pack(spec: &PackSpec, progress: &mut dyn FnMut(&Progress)) -> Result<Pack
             summary.rattler_fraction = r.rattler_fraction;
             summary.mean_stress_pa = r.mean_stress_pa;
             summary.growth_friction_final = r.final_friction;
+            summary.frictional_fallback = r.frictional_fallback;
             summary.unbalanced_force = r.unbalanced_force;
             summary.steps = r.steps;
             summary.scale_factor = scale * r.radius_correction;

@@ -68,15 +68,16 @@ fn porosity_reached_in_a_cylinder_graded() {
 
 /// The `porter` sizes (mass log-uniform, d_max/d_min = 6.4) at porosity
 /// 0.3767, looser than their frictionless jammed packing: grown without
-/// friction the grains float; grown by the frictional compaction they jam
-/// at the target.
+/// friction the grains float (refused without the fallback); grown by the
+/// frictional compaction they jam at the target.
 #[test]
 fn graded_sample_is_jammed_at_a_loose_target_by_frictional_compaction() {
     let target = 0.3767;
     let container = Container::cylinder(0.016, 0.024).unwrap();
     let mut spec = PackSpec::new(container, Psd::porter(), 1000, target);
-    let floating = pack(&spec, &mut quiet()).unwrap().summary;
-    assert!(!floating.jammed && floating.mean_coordination < 0.5, "frictionless: {floating:?}");
+    spec.densify.fallback_friction = 0.0;
+    let floating = pack(&spec, &mut quiet()).unwrap_err();
+    assert!(matches!(floating, PackError::Floating { .. }), "frictionless: {floating}");
 
     spec.densify.friction = 0.4;
     let r = pack(&spec, &mut quiet()).unwrap();
@@ -113,6 +114,56 @@ fn graded_sample_is_jammed_at_a_loose_target_by_frictional_compaction() {
     for (x, &rad) in r.packing.positions.iter().zip(&r.packing.radii) {
         assert!(container.contains_sphere(x, rad - 0.1 * r_max), "sphere at {x:?} left the container");
     }
+}
+
+/// 1000 grains log-uniform by mass (d_max/d_min = 3) at porosity 0.40 in
+/// a box of 15 mm: without friction the grains jam on the way, then creep
+/// at fixed volume and lose their stress (they float and never come to
+/// rest). That is detected within seconds; `pack` then makes the packing
+/// again by the frictional compaction, whose friction runs out before the
+/// final size: the rest of the growth is by overlap and the friction is
+/// given back, so the packing comes to rest jammed at the target.
+#[test]
+fn graded_target_where_frictionless_grains_float_is_packed_by_frictional_compaction() {
+    let target = 0.40;
+    let container = Container::cuboid([0.015; 3]).unwrap();
+    let mut spec = PackSpec::new(container, Psd::parse("loguniform:3e-4:9e-4").unwrap(), 1000, target);
+
+    // Without the fallback the floating packing is refused, at once.
+    spec.densify.fallback_friction = 0.0;
+    let e = pack(&spec, &mut quiet()).unwrap_err();
+    let PackError::Floating { target: t, friction, peak_pa, now_pa, steps } = &e else { panic!("{e}") };
+    assert_eq!((*t, *friction), (target, 0.0));
+    assert!(*now_pa < 0.1 * peak_pa && *steps < 20_000, "{e}");
+    assert!(e.to_string().contains("--growth-friction 0.4"), "{e}");
+
+    // With it (the default), the frictional compaction jams it at the target.
+    spec.densify.fallback_friction = 0.4;
+    let mut stages = Vec::new();
+    let r = pack(&spec, &mut |p| stages.push(p.stage)).unwrap();
+    let s = &r.summary;
+    assert!(stages.contains(&"restart") && stages.contains(&"compact"), "{stages:?}");
+    assert!(s.frictional_fallback && s.growth_friction_final == 0.4, "{s:?}");
+    assert!((s.porosity - target).abs() <= 0.0005, "porosity {}", s.porosity);
+    assert!(s.jammed && s.unbalanced_force < 0.01, "{s:?}");
+    assert!(s.mechanical_coordination > 4.0 && s.rattler_fraction < 0.2, "{s:?}");
+    // It bears load: the grains' mean stress is the walls' (static equilibrium).
+    let walls = (2.0 * s.mould_pressure_pa + s.platen_pressure_pa) / 3.0;
+    assert!(s.mean_stress_pa > 1e3, "mean stress {} Pa", s.mean_stress_pa);
+    assert!((s.mean_stress_pa - walls).abs() < 0.05 * walls, "grains {} Pa, walls {walls} Pa", s.mean_stress_pa);
+    assert!(s.mean_overlap_rel < 0.02 && s.max_overlap_rel < 0.1, "{s:?}");
+}
+
+/// With real sizes a count cannot be asked of the expand method, which packs
+/// to a porosity (the count, the sizes and the porosity cannot all hold):
+/// before, the porosity won and the sizes were scaled by 2.33 without a word.
+#[test]
+fn real_sizes_with_a_count_are_refused_for_expand() {
+    let container = Container::cuboid([0.02; 3]).unwrap();
+    let mut spec = PackSpec::new(container, Psd::parse("loguniform:7e-4:2e-3").unwrap(), 1000, 0.4);
+    spec.scale_sizes = false;
+    let e = pack(&spec, &mut quiet()).unwrap_err().to_string();
+    assert!(e.contains("particles = 1000") && e.contains("with real sizes"), "{e}");
 }
 
 #[test]
