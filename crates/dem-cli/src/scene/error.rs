@@ -61,11 +61,14 @@ pub enum SceneError {
         /// Why it is refused.
         reason: String,
     },
-    /// Two particles overlap and there is no `[cementation]`.
+    /// Particles overlap, there is no `[cementation]` and
+    /// `simulation.accept_initial_overlaps` is not set.
     #[error(
         "{file}: {first} and {second} overlap by {overlap:.4e} m (centre distance {distance:.6e} m < \
-         r1 + r2 = {radii_sum:.6e} m) and there is no [cementation] section: move them apart, or add \
-         [cementation] to bond touching particles"
+         r1 + r2 = {radii_sum:.6e} m); {count} pair(s) overlap in all, the largest by {:.3} % of the smaller \
+         radius, and there is no [cementation] section: move them apart, add [cementation] to bond touching \
+         particles, or set accept_initial_overlaps = true under [simulation] to start from them (e.g. a \
+         packing made by dem pack)", 100.0 * max_rel
     )]
     Overlap {
         /// The scene file.
@@ -80,6 +83,10 @@ pub enum SceneError {
         radii_sum: f64,
         /// radii_sum − distance, m.
         overlap: f64,
+        /// Number of overlapping pairs.
+        count: usize,
+        /// Largest overlap over the smaller radius of its pair.
+        max_rel: f64,
     },
 }
 

@@ -437,6 +437,7 @@ fn resolve(raw: RawScene, file: &str, base_dir: &Path) -> Result<Scene, SceneErr
         seed: s.seed.unwrap_or(1),
         skin: 0.0, // set below
         domain: s.domain.map(|d| Domain { min: d.min, max: d.max }),
+        accept_initial_overlaps: s.accept_initial_overlaps.unwrap_or(false),
     };
     let st = raw.stop.unwrap_or_default();
     let stop = Stop {

@@ -34,6 +34,7 @@ pub(crate) struct RawSimulation {
     pub seed: Option<u64>,
     pub skin: Option<f64>,
     pub domain: Option<RawDomain>,
+    pub accept_initial_overlaps: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]

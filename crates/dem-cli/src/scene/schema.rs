@@ -58,6 +58,11 @@ pub struct Simulation {
     pub skin: f64,
     /// Particles leaving this axis-aligned box are deleted; `None`: no limit.
     pub domain: Option<Domain>,
+    /// Start from overlapping particles without `[cementation]` (e.g. a
+    /// packing made by `dem pack`, whose grains press on each other).
+    /// Default false: overlaps are refused.
+    #[serde(default)]
+    pub accept_initial_overlaps: bool,
 }
 
 /// An axis-aligned box, m.
@@ -330,6 +335,7 @@ impl Default for Simulation {
             seed: 1,
             skin: 0.0,
             domain: None,
+            accept_initial_overlaps: false,
         }
     }
 }

@@ -380,6 +380,27 @@ fn overlap_without_cementation_is_refused() {
 }
 
 #[test]
+fn overlaps_are_counted_and_accepted_on_request() {
+    // Three spheres in a row, 1.5 mm apart (overlap 0.5 R each), and one of
+    // radius 0.5 mm overlapping the last by 0.2 mm (0.4 of its radius).
+    let row = BASE.replace("position = [0.01, 0.0, 0.0]", "position = [0.0015, 0.0, 0.0]")
+        + "[[particles]]\nposition = [0.003, 0.0, 0.0]\nradius = 0.001\nmaterial = \"sand\"\n\
+           [[particles]]\nposition = [0.003, 0.0013, 0.0]\nradius = 0.0005\nmaterial = \"sand\"\n";
+    let msg = err(&row);
+    assert_contains(
+        &msg,
+        &["particles[0] and particles[1] overlap by", "3 pair(s) overlap in all, the largest by 50.000 %"],
+    );
+    assert_contains(&msg, &["accept_initial_overlaps = true under [simulation]"]);
+    let accepted = row.replace("duration = 1.0", "duration = 1.0\naccept_initial_overlaps = true");
+    assert!(parse(&accepted).unwrap().simulation.accept_initial_overlaps);
+    let refused = row.replace("duration = 1.0", "duration = 1.0\naccept_initial_overlaps = false");
+    assert_contains(&err(&refused), &["3 pair(s) overlap"]);
+    let typo = row.replace("duration = 1.0", "duration = 1.0\naccept_initial_overlaps = 1");
+    assert_contains(&err(&typo), &["accept_initial_overlaps"]);
+}
+
+#[test]
 fn overlap_check_scales() {
     // 10^6 spheres on a touching cubic lattice, plus one intruder at the end.
     let n = 100;

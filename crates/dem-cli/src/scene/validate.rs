@@ -385,15 +385,17 @@ impl Scene {
         }
         c.positive("output.series_every", self.output.series_every)?;
 
-        if self.cementation.is_none() {
+        if self.cementation.is_none() && !self.simulation.accept_initial_overlaps {
             self.check_overlaps()?;
         }
         Ok(())
     }
 
-    /// Refuse the first pair of spheres that overlap (centre distance <
-    /// (r1 + r2)(1 − 1e-9)), members of one clump excepted. Cell grid of
-    /// size 2·r_max: O(N) for reasonable size distributions.
+    /// Refuse overlapping spheres (centre distance < (r1 + r2)(1 − 1e-9)),
+    /// members of one clump excepted: the error names the first pair and
+    /// gives the number of pairs and the largest overlap relative to the
+    /// smaller radius. Cell grid of size 2·r_max: O(N) for reasonable size
+    /// distributions.
     fn check_overlaps(&self) -> Result<(), SceneError> {
         struct Sphere {
             x: [f64; 3],
@@ -434,9 +436,12 @@ impl Scene {
         };
 
         let tol = 1.0 - 1e-9;
+        // The first overlapping pair (lowest first index, then lowest second),
+        // the number of pairs and the largest overlap / smaller radius.
+        let mut first: Option<(usize, usize, f64)> = None;
+        let (mut count, mut max_rel) = (0usize, 0.0f64);
         for (i, si) in spheres.iter().enumerate() {
             let ci = cell(&si.x);
-            let mut best: Option<(usize, f64)> = None;
             for dx in -1..=1 {
                 for dy in -1..=1 {
                     for dz in -1..=1 {
@@ -448,24 +453,31 @@ impl Scene {
                             let sj = &spheres[j];
                             let d2: f64 = (0..3).map(|k| (sj.x[k] - si.x[k]).powi(2)).sum();
                             let sum = (si.r + sj.r) * tol;
-                            if d2 < sum * sum && best.is_none_or(|(b, _)| j < b) {
-                                best = Some((j, d2.sqrt()));
+                            if d2 < sum * sum {
+                                let distance = d2.sqrt();
+                                count += 1;
+                                max_rel = max_rel.max((si.r + sj.r - distance) / si.r.min(sj.r));
+                                if first.is_none_or(|(a, b, _)| a == i && j < b) {
+                                    first = Some((i, j, distance));
+                                }
                             }
                         }
                     }
                 }
             }
-            if let Some((j, distance)) = best {
-                let radii_sum = si.r + spheres[j].r;
-                return Err(SceneError::Overlap {
-                    file: self.file.clone(),
-                    first: label(i),
-                    second: label(j),
-                    distance,
-                    radii_sum,
-                    overlap: radii_sum - distance,
-                });
-            }
+        }
+        if let Some((i, j, distance)) = first {
+            let radii_sum = spheres[i].r + spheres[j].r;
+            return Err(SceneError::Overlap {
+                file: self.file.clone(),
+                first: label(i),
+                second: label(j),
+                distance,
+                radii_sum,
+                overlap: radii_sum - distance,
+                count,
+                max_rel,
+            });
         }
         Ok(())
     }
