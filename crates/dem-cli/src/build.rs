@@ -14,6 +14,7 @@ use serde::{de::DeserializeOwned, Serialize};
 
 /// Builds the scene's world with its law and runs it as `args` say.
 pub fn run(scene: &Scene, args: &RunArgs) -> Result<RunSummary, CliError> {
+    check_memory(scene)?;
     let switches = &scene.law.switches;
     match scene.law.kind {
         LawKind::CohesiveFrictional => run_with(cohesive_frictional(switches), scene, args),
@@ -31,6 +32,20 @@ pub fn run(scene: &Scene, args: &RunArgs) -> Result<RunSummary, CliError> {
             run_with(ParallelBond { parameters, contact: cohesive_frictional(switches) }, scene, args)
         }
     }
+}
+
+/// Refuses a scene whose spheres would not fit in memory in the step loop
+/// ([`crate::budget`]), before the world is built.
+fn check_memory(scene: &Scene) -> Result<(), CliError> {
+    let members: usize = scene.clumps.iter().map(|c| c.members.len()).sum();
+    let flag = format!("{}: spheres", scene.file);
+    let need = crate::budget::Need {
+        flag: &flag,
+        count: (scene.particles.len() + members) as u64,
+        bytes_per_sphere: crate::budget::STEP_LOOP_BYTES_PER_SPHERE,
+        what: "the run",
+    };
+    crate::budget::check(&need).map_err(CliError::Message)
 }
 
 fn cohesive_frictional(s: &LawSwitches) -> CohesiveFrictional {

@@ -24,7 +24,7 @@ pub enum Command {
     /// Case 2: heap of 5000 spheres, a fraction of them clumped as triads (paper section 4.2).
     Heap {
         /// Fraction of the spheres in triads, in [0, 1] (default: the config's, 1).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         triad_fraction: Option<f64>,
         /// Common case options.
         #[command(flatten)]

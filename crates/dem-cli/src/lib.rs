@@ -2,6 +2,7 @@
 //! validation cases share (CLI definitions, progress, checkpointed runner).
 
 pub mod bench;
+pub mod budget;
 pub mod build;
 pub mod cases;
 pub mod cli;

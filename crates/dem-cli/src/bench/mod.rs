@@ -17,32 +17,32 @@ use std::time::Instant;
 #[derive(Debug, Args)]
 pub struct BenchArgs {
     /// Number of spheres (radius 1 mm).
-    #[arg(long, default_value_t = 10_000)]
+    #[arg(long, default_value_t = 10_000, allow_negative_numbers = true)]
     pub particles: usize,
     /// Steps timed after settling.
-    #[arg(long, default_value_t = 1000)]
+    #[arg(long, default_value_t = 1000, allow_negative_numbers = true)]
     pub steps: u64,
     /// Worker threads.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     pub threads: usize,
     /// Seed of the random cloud the bed settles from.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     pub seed: u64,
     /// Settling ends when the unbalanced-force ratio falls below this...
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
     pub settle_unbalanced_force: f64,
     /// ...or after this many steps.
-    #[arg(long, default_value_t = 100_000)]
+    #[arg(long, default_value_t = 100_000, allow_negative_numbers = true)]
     pub settle_max_steps: u64,
     /// Make the bed of N/K² spheres and lay K × K copies of it side by side
     /// (a wider bed of the same depth): large beds without settling them whole.
-    #[arg(long, value_name = "K", default_value_t = 1)]
+    #[arg(long, value_name = "K", default_value_t = 1, allow_negative_numbers = true)]
     pub replicate: usize,
     /// Memory order of the spheres.
     #[arg(long, value_enum, default_value = "morton")]
     pub order: bed::Order,
     /// Untimed steps on the final bed before timing (contact histories form).
-    #[arg(long, default_value_t = 200)]
+    #[arg(long, default_value_t = 200, allow_negative_numbers = true)]
     pub warmup_steps: u64,
     /// Start from this settled bed (CSV `x_m,y_m,z_m,radius_m`, as written by
     /// --bed-out) instead of making and settling one.
@@ -127,13 +127,26 @@ pub fn run(args: &BenchArgs) -> Result<BenchReport, CliError> {
     if args.steps == 0 {
         return Err(CliError::Message("--steps = 0: nothing to time".into()));
     }
+    let uf = args.settle_unbalanced_force;
+    if !(uf.is_finite() && uf > 0.0) {
+        return Err(CliError::Message(format!(
+            "--settle-unbalanced-force = {uf}: must be a positive unbalanced-force ratio (e.g. 0.01)"
+        )));
+    }
     let copies = args.replicate;
-    if copies == 0 || !args.particles.is_multiple_of(copies * copies) {
+    if copies == 0 || !copies.checked_mul(copies).is_some_and(|k2| args.particles.is_multiple_of(k2)) {
         return Err(CliError::Message(format!(
             "--replicate = {copies}: must be at least 1, with --particles ({}) a multiple of its square",
             args.particles
         )));
     }
+    let need = crate::budget::Need {
+        flag: "--particles",
+        count: args.particles as u64,
+        bytes_per_sphere: crate::budget::STEP_LOOP_BYTES_PER_SPHERE,
+        what: "the bed",
+    };
+    crate::budget::check(&need).map_err(CliError::Message)?;
     let tile_count = args.particles / (copies * copies);
     let tile_side = bed::box_side_m(tile_count);
     let size = [copies as f64 * tile_side, copies as f64 * tile_side, 2.0 * tile_side];

@@ -6,6 +6,7 @@
 use super::config::{load, positive, within};
 use super::setup::{flow_world, settle_then_release, MaterialConfig, MaterialNames, RunConfig, RunTotals};
 use super::CaseArgs;
+use crate::budget;
 use crate::error::CliError;
 use dem_contact::Vec3;
 use dem_core::wall::Rectangle;
@@ -17,6 +18,10 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
+
+/// Fewest spheres of a heap run: a heap of 200 has a slope to fit
+/// (measured: with 100 or fewer it had none).
+const MIN_SPHERES: usize = 200;
 
 /// The whole config of the heap case; every key has the default of `cases.md`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -67,14 +72,20 @@ impl Default for HeapConfig {
 impl HeapConfig {
     /// Applies the command-line overrides; a different number of spheres
     /// scales the pan by (N/N0)^(1/3).
-    pub fn apply(&mut self, args: &CaseArgs, triad_fraction: Option<f64>) {
+    pub fn apply(&mut self, args: &CaseArgs, triad_fraction: Option<f64>) -> Result<(), CliError> {
         if let Some(seed) = args.seed {
             self.seed = seed;
         }
         if let Some(f) = triad_fraction {
+            if !(0.0..=1.0).contains(&f) {
+                return Err(CliError::Message(format!(
+                    "--triad-fraction = {f}: must be in [0, 1] (the fraction of the spheres in triads)"
+                )));
+            }
             self.triad_fraction = f;
         }
         if let Some(n) = args.particles.or(args.quick.then_some(900)) {
+            super::check_base_count(args, self.particles)?;
             let scale = (n as f64 / self.particles as f64).cbrt();
             self.pan_side_m *= scale;
             self.pan_height_m *= scale;
@@ -84,6 +95,7 @@ impl HeapConfig {
         if args.quick {
             self.run.shorten_for_quick(1.0);
         }
+        Ok(())
     }
 
     fn validate(&self) -> Result<(), CliError> {
@@ -130,7 +142,9 @@ pub struct HeapSummary {
 pub fn run(args: &CaseArgs, triad_fraction: Option<f64>) -> Result<HeapSummary, CliError> {
     let started = Instant::now();
     let mut cfg: HeapConfig = load(args.config.as_deref())?;
-    cfg.apply(args, triad_fraction);
+    cfg.apply(args, triad_fraction)?;
+    let why = "fewer make a heap a few spheres high, too low for its slope to be fitted";
+    super::check_particle_count(args, "heap", cfg.particles, MIN_SPHERES, why, budget::STEP_LOOP_BYTES_PER_SPHERE)?;
     cfg.validate()?;
     let out = args.out_dir("heap");
     let (side, height) = (cfg.pan_side_m, cfg.fill_height_m.max(cfg.pan_height_m));

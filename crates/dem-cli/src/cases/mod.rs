@@ -9,6 +9,8 @@ pub mod repose;
 pub mod setup;
 pub mod ucs;
 
+use crate::budget;
+use crate::error::CliError;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -19,13 +21,13 @@ pub struct CaseArgs {
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// Random seed (overrides the config's).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub seed: Option<u64>,
     /// Worker threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub threads: Option<usize>,
     /// Number of spheres (overrides the config's; the geometry is scaled to keep the case's shape).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub particles: Option<usize>,
     /// Output directory (default `out/<case>`).
     #[arg(long)]
@@ -52,4 +54,48 @@ impl CaseArgs {
     pub fn out_dir(&self, case: &str) -> PathBuf {
         self.out.clone().unwrap_or_else(|| PathBuf::from("out").join(case))
     }
+
+    /// Where the number of spheres came from, for messages: `--particles`,
+    /// else the config file's `particles` key (or the default's).
+    pub fn particles_source(&self) -> String {
+        match (&self.particles, &self.config) {
+            (Some(_), _) => "--particles".into(),
+            (None, Some(path)) => format!("{}: particles", path.display()),
+            (None, None) => "particles".into(),
+        }
+    }
+}
+
+/// A case's number of spheres: refuses fewer than `min` (`why` says what
+/// goes wrong then) and more than fit in memory at `bytes_per_sphere`
+/// ([`crate::budget`]), before anything is allocated.
+pub fn check_particle_count(
+    args: &CaseArgs,
+    case: &str,
+    count: usize,
+    min: usize,
+    why: &str,
+    bytes_per_sphere: f64,
+) -> Result<(), CliError> {
+    let source = args.particles_source();
+    if count < min {
+        return Err(CliError::Message(format!(
+            "{source} = {count}: the {case} case needs at least {min} spheres ({why})"
+        )));
+    }
+    let what = format!("the {case} case");
+    let need = budget::Need { flag: &source, count: count as u64, bytes_per_sphere, what: &what };
+    budget::check(&need).map_err(CliError::Message)
+}
+
+/// Refuses a config whose own `particles` is 0 when `--particles` rescales
+/// the geometry from it.
+pub fn check_base_count(args: &CaseArgs, base: usize) -> Result<(), CliError> {
+    if base == 0 {
+        let file = args.config.as_ref().map_or("config".into(), |p| p.display().to_string());
+        return Err(CliError::Message(format!(
+            "{file}: particles = 0: must be at least 1 (the geometry is scaled from it to --particles)"
+        )));
+    }
+    Ok(())
 }

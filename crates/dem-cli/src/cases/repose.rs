@@ -8,6 +8,7 @@ use super::setup::{
     flow_world, settle_then_release, top_height, write_json, MaterialConfig, MaterialNames, RunConfig, RunTotals,
 };
 use super::CaseArgs;
+use crate::budget;
 use crate::error::CliError;
 use dem_contact::law::CohesiveFrictional;
 use dem_contact::Vec3;
@@ -19,6 +20,10 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
+
+/// Fewest beads of a repose run: a pile of 200 has both flanks (measured:
+/// with 100 or fewer one flank or both had no fit).
+const MIN_BEADS: usize = 200;
 
 /// The whole config of the repose case; every key has the default of `cases.md`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -110,12 +115,13 @@ impl ReposeConfig {
     /// Applies the command-line overrides. A different number of beads
     /// scales the pan's length, height and floor by sqrt(N/N0), so the pile
     /// keeps its shape in the slot (whose thickness is kept).
-    pub fn apply(&mut self, args: &CaseArgs) {
+    pub fn apply(&mut self, args: &CaseArgs) -> Result<(), CliError> {
         if let Some(seed) = args.seed {
             self.seed = seed;
         }
         let particles = args.particles.or(args.quick.then_some(1000));
         if let Some(n) = particles {
+            super::check_base_count(args, self.particles)?;
             let scale = (n as f64 / self.particles as f64).sqrt();
             let p = &mut self.pan;
             p.length_m *= scale;
@@ -128,6 +134,7 @@ impl ReposeConfig {
         if args.quick {
             self.run.shorten_for_quick(1.5);
         }
+        Ok(())
     }
 
     fn validate(&self) -> Result<(), CliError> {
@@ -222,7 +229,9 @@ pub struct ReposeSummary {
 pub fn run(args: &CaseArgs) -> Result<ReposeSummary, CliError> {
     let started = Instant::now();
     let mut cfg: ReposeConfig = load(args.config.as_deref())?;
-    cfg.apply(args);
+    cfg.apply(args)?;
+    let why = "fewer make a pile a few beads high, too low for its flanks to be fitted";
+    super::check_particle_count(args, "repose", cfg.particles, MIN_BEADS, why, budget::STEP_LOOP_BYTES_PER_SPHERE)?;
     cfg.validate()?;
     let out = args.out_dir("repose");
     let r = 0.5 * cfg.diameter_m;

@@ -13,6 +13,7 @@ use super::config::{load_over, positive, within};
 use super::phase::{CaseRun, PhaseLog};
 use super::setup::{add_packing, top_height, MaterialConfig};
 use super::CaseArgs;
+use crate::budget;
 use crate::error::CliError;
 use dem_contact::law::CohesiveFrictional;
 use dem_contact::{BreakMode, ContactLaw, Vec3};
@@ -41,6 +42,11 @@ pub enum UcsPreset {
     /// Porter with the normal and shear cohesions of Table 3 swapped (cases.md's second reading).
     PorterSwapped,
 }
+
+/// Fewest grains of a compression run (the mould is then 4.6 grains across
+/// at the default porosity; measured: 150 grains could not be packed to the
+/// quick run's 0.40).
+const MIN_GRAINS: usize = 200;
 
 /// The whole config of the compression case.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -348,6 +354,10 @@ pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
     };
     let mut cfg: UcsConfig = load_over(base, args.config.as_deref())?;
     cfg.apply(args);
+    let why = "fewer grains are so large that the mould is less than about 5 across, too few to pack to the porosity";
+    // The packer's world is gone before the sample's is built; the packer's
+    // figure covers the compressed, then cemented sample too.
+    super::check_particle_count(args, "ucs", cfg.particles, MIN_GRAINS, why, budget::PACK_BYTES_PER_SPHERE)?;
     cfg.validate()?;
     let out = args.out_dir(&format!("ucs-{}", preset_name(cfg.case)));
 
