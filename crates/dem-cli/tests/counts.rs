@@ -141,3 +141,15 @@ fn negative_numbers_reach_the_checks_of_cases_and_bench() {
         assert!(e.contains(expected), "{args:?}: {e}");
     }
 }
+
+#[test]
+fn a_scene_whose_spheres_do_not_fit_is_refused_before_the_world_is_built() {
+    let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/head_on/scene.toml");
+    let out = scratch("scene");
+    let args = ["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap()];
+    // Two spheres at 1000 B each need 2 kB.
+    let e = refused(&args, Some(1500));
+    assert!(e.contains("scene.toml: spheres = 2: the run would need about 2.00 kB"), "{e}");
+    assert!(e.contains("more than the 1.50 kB available"), "{e}");
+    assert!(!out.join("summary.json").exists());
+}
