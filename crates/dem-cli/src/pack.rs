@@ -153,12 +153,12 @@ fn check_real_sizes(args: &PackArgs, spec: &PackSpec) -> Result<(), String> {
     } else {
         format!("{n} grains of these sizes hold more than its volume")
     };
-    let fill = match spec.porosity.map(|p| dem_packing::fit::count_for_volume(&spec.psd, volume, p)) {
-        Some(Ok(count)) => format!(
-            "leave out --particles to fill it at porosity {} with as many grains as it takes (about {count})",
-            spec.porosity.unwrap_or_default()
-        ),
-        _ => "leave out --particles and give --porosity to fill it with as many grains as it takes".into(),
+    let filling = spec.porosity.and_then(|p| Some((p, dem_packing::fit::count_for_volume(&spec.psd, volume, p).ok()?)));
+    let fill = match filling {
+        Some((p, count)) => {
+            format!("leave out --particles to fill it at porosity {p} with as many grains as it takes (about {count})")
+        }
+        None => "leave out --particles and give --porosity to fill it with as many grains as it takes".into(),
     };
     Err(format!(
         "--particles = {n} with --real-sizes: the expand method packs to a porosity, and the count, the sizes and \
@@ -222,14 +222,14 @@ pub fn spec(args: &PackArgs) -> Result<PackSpec, String> {
 /// Refuses a packing whose spheres would not fit in memory (see
 /// [`crate::budget`]), before any is made.
 fn check_memory(spec: &PackSpec) -> Result<(), String> {
-    let (count, flag) = match spec.particles {
-        Some(n) => (n as u64, "--particles"),
-        None => {
-            let count =
-                dem_packing::fit::count_for_volume(&spec.psd, spec.container.volume(), spec.porosity.unwrap_or(0.5))
-                    .map_err(|e| format!("--real-sizes: {e}"))?;
+    let (count, flag) = match (spec.particles, spec.porosity) {
+        (Some(n), _) => (n as u64, "--particles"),
+        (None, Some(porosity)) => {
+            let count = dem_packing::fit::count_for_volume(&spec.psd, spec.container.volume(), porosity)
+                .map_err(|e| format!("--real-sizes: {e}"))?;
             (count as u64, "--real-sizes (grains that fill the container)")
         }
+        (None, None) => return Ok(()), // refused by the packer: it needs one or the other
     };
     budget::check(&budget::Need { flag, count, bytes_per_sphere: budget::PACK_BYTES_PER_SPHERE, what: "the packer" })
 }
@@ -311,8 +311,9 @@ pub fn run(args: &PackArgs) -> Result<(), String> {
         }
         if s.frictional_fallback {
             eprintln!(
-                "pack: made by a frictional compaction from friction 0.4 (the frictionless growth floated); \
+                "pack: made by a frictional compaction from friction {} (the frictionless growth floated); \
                  mechanical coordination {:.2}, {:.0} % rattlers, mean stress {:.4e} Pa",
+                spec.densify.fallback_friction,
                 s.mechanical_coordination,
                 100.0 * s.rattler_fraction,
                 s.mean_stress_pa
