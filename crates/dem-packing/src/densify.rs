@@ -33,6 +33,11 @@
 //! given back for the settle all the same: without it a frictionless
 //! packing close to its jamming point relaxes at fixed volume, losing its
 //! stress, until it floats.
+//! Keeping a constant friction instead jams the packing looser than the
+//! target (at 0.39–0.41 for μ = 0.3–0.5 with the `porter` sizes), and the
+//! rest of the growth is then taken up by overlaps, which are largest on
+//! small grains pressed between large ones (an affine growth Δa closes a
+//! pair by Δa·(R1 + R2), up to 7.4·Δa·R_min for d_max/d_min = 6.4).
 //!
 //! A frictionless growth whose grains float at the target (their mean
 //! stress falls to a tenth of its peak in the settle before they come to
@@ -40,11 +45,6 @@
 //! the same cloud as a frictional compaction from
 //! [`DensifyOptions::fallback_friction`] (0.4, the porter sample's), unless
 //! that is 0: then it is refused ([`PackError::Floating`]).
-//! Keeping a constant friction instead jams the packing looser than the
-//! target (at 0.39–0.41 for μ = 0.3–0.5 with the `porter` sizes), and the
-//! rest of the growth is then taken up by overlaps, which are largest on
-//! small grains pressed between large ones (an affine growth Δa closes a
-//! pair by Δa·(R1 + R2), up to 7.4·Δa·R_min for d_max/d_min = 6.4).
 //!
 //! Pairs are rebuilt by this module whenever the radii grown since the
 //! last rebuild plus the largest displacement could have used up the

@@ -67,9 +67,13 @@ pub enum PackError {
     #[error(
         "porosity = {target:.4} is looser than the jammed packing of these grains at friction {friction}: \
          after the growth their mean stress fell from {peak_pa:.3e} Pa to {now_pa:.3e} Pa in {steps} steps \
-         without coming to rest (they float); grow them with more friction (a frictional compaction, \
-         `dem pack --growth-friction 0.4`, or leave --growth-friction out to let dem pack switch to it), \
-         or pack to a lower porosity"
+         without coming to rest (they float); {}, or pack to a lower porosity",
+        if *friction == 0.0 {
+            "grow them with friction (a frictional compaction, `dem pack --growth-friction 0.4`, or leave \
+             --growth-friction out to let dem pack switch to it)"
+        } else {
+            "start the frictional compaction with more friction (--growth-friction)"
+        }
     )]
     Floating {
         /// The porosity asked for.
