@@ -3,6 +3,7 @@
 //! output folders and provenance).
 
 pub mod bench;
+pub mod budget;
 pub mod build;
 pub mod cases;
 pub mod cli;

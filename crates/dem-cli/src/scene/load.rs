@@ -440,6 +440,7 @@ fn resolve(raw: RawScene, file: &str, base_dir: &Path) -> Result<Scene, SceneErr
         skin: 0.0, // set below
         domain: s.domain.map(|d| Domain { min: d.min, max: d.max }),
         relative_velocity: s.relative_velocity.unwrap_or_default(),
+        accept_initial_overlaps: s.accept_initial_overlaps.unwrap_or(false),
     };
     let st = raw.stop.unwrap_or_default();
     let stop = Stop {

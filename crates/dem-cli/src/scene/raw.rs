@@ -36,6 +36,7 @@ pub(crate) struct RawSimulation {
     pub skin: Option<f64>,
     pub domain: Option<RawDomain>,
     pub relative_velocity: Option<RelativeVelocity>,
+    pub accept_initial_overlaps: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]

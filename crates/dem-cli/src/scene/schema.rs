@@ -62,6 +62,11 @@ pub struct Simulation {
     /// How the relative velocity of two touching spheres is formed:
     /// `"branch_vectors"` (YADE's default) or `"contact_points"`.
     pub relative_velocity: RelativeVelocity,
+    /// Start from overlapping particles without `[cementation]` (e.g. a
+    /// packing made by `dem pack`, whose grains press on each other).
+    /// Default false: overlaps are refused.
+    #[serde(default)]
+    pub accept_initial_overlaps: bool,
 }
 
 /// An axis-aligned box, m.
@@ -344,6 +349,7 @@ impl Default for Simulation {
             skin: 0.0,
             domain: None,
             relative_velocity: RelativeVelocity::default(),
+            accept_initial_overlaps: false,
         }
     }
 }
