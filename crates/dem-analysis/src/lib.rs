@@ -19,6 +19,7 @@
 //! Errors are [`AnalysisError`] values naming the bad input; no function
 //! panics on empty inputs or NaN.
 
+#![warn(missing_docs)]
 // `!(a > b)` is used on purpose: it is also true when a value is NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 

@@ -2,6 +2,8 @@
 //! validation cases share (CLI definitions, progress, checkpointed runner,
 //! output folders and provenance).
 
+#![warn(missing_docs)]
+
 pub mod bench;
 pub mod budget;
 pub mod build;

@@ -23,6 +23,8 @@
 //! interpenetrate; the force a law returns acts on body 1, and body 2 gets
 //! its opposite.
 
+#![warn(missing_docs)]
+
 pub mod broad_phase;
 pub mod geometry;
 pub mod lanes;

@@ -18,6 +18,8 @@
 //! assert!(world.spheres.velocity[0].z < 0.0); // falling
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod cementation;
 pub mod checkpoint;
 pub mod clump;

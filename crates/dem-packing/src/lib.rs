@@ -21,6 +21,8 @@
 //!
 //! [`pack`] runs the whole chain from a [`PackSpec`], as `dem pack` does.
 
+#![warn(missing_docs)]
+
 pub mod cloud;
 pub mod container;
 pub mod densify;

@@ -366,10 +366,13 @@ impl Report for UcsSummary {
     fn headline(&self) -> Vec<String> {
         vec![
             format!(
-                "peak stress {:.1} kPa at {:.2} % strain, initial modulus {:.2} MPa",
+                "peak stress {:.1} kPa at {:.2} % strain, initial modulus {}",
                 1e-3 * self.peak_stress_pa,
                 100.0 * self.strain_at_peak,
-                1e-6 * self.initial_modulus_pa
+                match self.initial_modulus_pa {
+                    e if e.is_finite() => format!("{:.2} MPa", 1e-6 * e),
+                    _ => "not defined".to_string(),
+                }
             ),
             format!(
                 "failure mode {}; {} of {} bonds broken ({} in tension, {} in shear)",
