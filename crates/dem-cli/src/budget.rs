@@ -88,8 +88,13 @@ pub fn available_bytes() -> Option<u64> {
 
 /// The `MemAvailable:  1234 kB` line of a /proc/meminfo text, in bytes.
 fn parse_mem_available(meminfo: &str) -> Option<u64> {
-    let line = meminfo.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kib: u64 = line.trim_start_matches("MemAvailable:").trim().trim_end_matches("kB").trim().parse().ok()?;
+    kib_field_bytes(meminfo, "MemAvailable:")
+}
+
+/// The value of the line `KEY  1234 kB` of a /proc text (meminfo, status), in bytes.
+pub(crate) fn kib_field_bytes(text: &str, key: &str) -> Option<u64> {
+    let line = text.lines().find(|l| l.starts_with(key))?;
+    let kib: u64 = line.trim_start_matches(key).trim().trim_end_matches("kB").trim().parse().ok()?;
     kib.checked_mul(1024)
 }
 

@@ -9,9 +9,7 @@ pub fn peak_rss_bytes() -> Option<u64> {
 
 /// The `VmHWM:  1234 kB` line of a /proc status text, in bytes.
 fn parse_vm_hwm(status: &str) -> Option<u64> {
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
-    let kib: u64 = line.trim_start_matches("VmHWM:").trim().trim_end_matches("kB").trim().parse().ok()?;
-    Some(kib * 1024)
+    crate::budget::kib_field_bytes(status, "VmHWM:")
 }
 
 #[cfg(test)]
