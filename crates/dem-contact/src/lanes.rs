@@ -33,6 +33,8 @@ pub trait Mask: Copy + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output
     fn from_fn(f: impl FnMut(usize) -> bool) -> Self;
     /// The value of lane `l` (`bool` has one lane, whatever `l`).
     fn lane(self, l: usize) -> bool;
+    /// True when some lane is true (a branch that skips work no lane needs).
+    fn any(self) -> bool;
 }
 
 impl Mask for bool {
@@ -46,6 +48,10 @@ impl Mask for bool {
     }
     #[inline(always)]
     fn lane(self, _l: usize) -> bool {
+        self
+    }
+    #[inline(always)]
+    fn any(self) -> bool {
         self
     }
 }
@@ -212,6 +218,10 @@ impl Mask for LaneMask {
     #[inline(always)]
     fn lane(self, l: usize) -> bool {
         self.0[l] != 0
+    }
+    #[inline(always)]
+    fn any(self) -> bool {
+        (self.0[0] | self.0[1] | self.0[2] | self.0[3]) != 0
     }
 }
 

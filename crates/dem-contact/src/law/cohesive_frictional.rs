@@ -60,7 +60,7 @@
 use super::{BreakMode, ContactLanes, ContactLaw, LawOutput, LawOutputLanes, PairInfo};
 use crate::geometry::{carry_into_contact_plane, ContactKinematics, KinematicsOf};
 use crate::lanes::{lanes_array, Lanes, Mask, Real, LANES, V3};
-use crate::material::{damping_ratio_from_restitution, harmonic_mean};
+use crate::material::{damping_ratio_from_restitution, harmonic_mean, Material};
 use crate::math::Vec3;
 use serde::{Deserialize, Serialize};
 
@@ -98,10 +98,6 @@ pub struct CohesiveLimits {
     pub normal_adhesion_n: f64,
     /// Shear adhesion of a bond, N.
     pub shear_adhesion_n: f64,
-    /// A bond breaks when a strength is exceeded (otherwise it yields).
-    pub fragile: bool,
-    /// Largest rest gap −δ0 of a yielding bond, m (infinite: no limit).
-    pub max_plastic_opening_m: f64,
 }
 
 impl CohesiveLimits {
@@ -117,11 +113,30 @@ impl CohesiveLimits {
             twisting_limit_m: (m1.twisting_friction * r1).min(m2.twisting_friction * r2),
             normal_adhesion_n: m1.normal_cohesion_pa.min(m2.normal_cohesion_pa) * r_min * r_min,
             shear_adhesion_n: m1.shear_cohesion_pa.min(m2.shear_cohesion_pa) * r_min * r_min,
-            fragile: m1.fragile || m2.fragile,
-            max_plastic_opening_m: [m1, m2]
-                .iter()
-                .filter_map(|m| m.max_plastic_opening_m)
-                .fold(f64::INFINITY, f64::min),
+        }
+    }
+}
+
+/// How the bonds of [`LANES`] contacts (or one) give way, from the
+/// materials at every step like [`CohesiveLimits`], but read only when a
+/// lane holds an intact bond.
+#[derive(Clone, Copy)]
+struct BondRules<R: Real> {
+    /// A bond breaks when a strength is exceeded (otherwise it yields).
+    fragile: R::Mask,
+    /// Largest rest gap −δ0 of a yielding bond, m (infinite: no limit).
+    max_plastic_opening_m: R,
+}
+
+impl<R: Real> BondRules<R> {
+    /// Lane `l` holds the rules of pair `pair(l)`: fragile if either
+    /// material is, the smaller largest opening.
+    #[inline(always)]
+    fn from_fn<'p>(pair: impl Fn(usize) -> &'p PairInfo<'p>) -> Self {
+        let opening = |m: &Material| m.max_plastic_opening_m.unwrap_or(f64::INFINITY);
+        BondRules {
+            fragile: R::Mask::from_fn(|l| pair(l).material_1.fragile || pair(l).material_2.fragile),
+            max_plastic_opening_m: R::from_fn(|l| opening(pair(l).material_1).min(opening(pair(l).material_2))),
         }
     }
 }
@@ -247,7 +262,8 @@ impl ContactLaw for CohesiveFrictional {
 
     fn compute(&self, pair: &PairInfo, kin: &ContactKinematics, state: &mut CohesiveState, dt_s: f64) -> LawOutput {
         let kinematics = KinematicsOf::<f64>::from_fn(|_| kin);
-        let step = self.advance::<f64>(&StepInputs::gather([CohesiveLimits::new(pair)], &kinematics, [&*state]), dt_s);
+        let inputs = StepInputs::gather([CohesiveLimits::new(pair)], &kinematics, [&*state]);
+        let step = self.advance::<f64>(&inputs, || BondRules::from_fn(|_| pair), dt_s);
         step.update_state(state, 0);
         let forces = step.forces();
         LawOutput {
@@ -270,7 +286,8 @@ impl ContactLaw for CohesiveFrictional {
             contacts.kinematics,
             lanes_array(|l| &*states[l.min(real - 1)]),
         );
-        let step = self.advance(&inputs, dt_s);
+        let pairs = &contacts.pairs;
+        let step = self.advance(&inputs, || BondRules::from_fn(|l| &pairs[l]), dt_s);
         // A loop of constant length, unrolled: each lane is read from registers.
         for l in 0..LANES {
             if l < real {
@@ -308,14 +325,11 @@ struct StepInputs<R: Real> {
     twisting_limit_m: R,
     normal_adhesion_n: R,
     shear_adhesion_n: R,
-    max_plastic_opening_m: R,
     rest_overlap_m: R,
     /// The springs carried from the last step.
     springs: Springs<R>,
     /// The contact holds an intact bond.
     intact: R::Mask,
-    /// Its bond breaks when a strength is exceeded (otherwise it yields).
-    fragile: R::Mask,
 }
 
 /// The part of [`CohesiveState`] a step changes.
@@ -335,8 +349,10 @@ struct Step<R: Real> {
     alive: R::Mask,
     broke_tensile: R::Mask,
     broke_shear: R::Mask,
-    /// The rest overlap δ0 from now on (moved by yielding, 0 once broken).
+    /// The rest overlap δ0 from now on (moved by yielding, max(δ0, 0) once broken).
     rest_overlap_m: R,
+    /// Some lane's rest overlap moved (else `rest_overlap_m` is the state's).
+    rest_overlap_moved: bool,
     springs: Springs<R>,
 }
 
@@ -363,7 +379,6 @@ impl<R: Real> StepInputs<R> {
             twisting_limit_m: R::from_fn(|l| limits[l].twisting_limit_m),
             normal_adhesion_n: R::from_fn(|l| limits[l].normal_adhesion_n),
             shear_adhesion_n: R::from_fn(|l| limits[l].shear_adhesion_n),
-            max_plastic_opening_m: R::from_fn(|l| limits[l].max_plastic_opening_m),
             rest_overlap_m: R::from_fn(|l| state[l].rest_overlap_m),
             springs: Springs {
                 shear_force: V3::from_fn(|l| state[l].shear_force),
@@ -371,7 +386,6 @@ impl<R: Real> StepInputs<R> {
                 twisting_moment: R::from_fn(|l| state[l].twisting_moment),
             },
             intact: R::Mask::from_fn(|l| state[l].bond == BondStatus::Intact),
-            fragile: R::Mask::from_fn(|l| limits[l].fragile),
         }
     }
 }
@@ -404,7 +418,9 @@ impl<R: Real> Step<R> {
         if (self.broke_tensile | self.broke_shear).lane(l) {
             state.bond = BondStatus::Broken;
         }
-        state.rest_overlap_m = self.rest_overlap_m.lane(l);
+        if self.rest_overlap_moved {
+            state.rest_overlap_m = self.rest_overlap_m.lane(l);
+        }
         if self.alive.lane(l) {
             state.shear_force = self.springs.shear_force.lane(l);
             state.rolling_moment = self.springs.rolling_moment.lane(l);
@@ -425,40 +441,103 @@ impl<R: Real> Step<R> {
     }
 }
 
+/// The normal spring of a step: its force, and what it does to the bond.
+struct NormalSpring<R: Real> {
+    /// Spring force, N (compression positive, the dashpot not included).
+    force: R,
+    /// The lane still holds an intact bond after this step's tension.
+    bonded: R::Mask,
+    /// The bond broke in tension (fragile, or opened too far).
+    broke_tensile: R::Mask,
+    /// The bond yielded in tension (non-fragile): its rest overlap moved.
+    yielded: R::Mask,
+    /// The lane's bond breaks when a strength is exceeded (false without a bond).
+    fragile: R::Mask,
+    /// The rest overlap δ0 after yielding, m (as before where nothing yielded).
+    rest_overlap_m: R,
+}
+
+impl<R: Real> NormalSpring<R> {
+    /// Every lane, bonded or not: a bond pulls up to its adhesion, then
+    /// breaks (fragile) or yields; without a bond the spring only pushes,
+    /// from max(δ0, 0).
+    #[inline(always)]
+    fn bonded(c: &StepInputs<R>, rules: &BondRules<R>) -> Self {
+        let overlap = c.overlap_m;
+        let spring_force = c.kn * (overlap - c.rest_overlap_m);
+        let overstretched = c.intact & (-spring_force).gt(c.normal_adhesion_n);
+        let yielded = overstretched & !rules.fragile;
+        let yielded_rest_overlap = overlap + c.normal_adhesion_n / c.kn;
+        let opened_too_far = yielded & (-yielded_rest_overlap).gt(rules.max_plastic_opening_m);
+        let broke_tensile = (overstretched & rules.fragile) | opened_too_far;
+        let bonded = c.intact & !broke_tensile;
+        let bond_force = R::select(yielded, -c.normal_adhesion_n, spring_force);
+        let frictional = Self::frictional(c);
+        NormalSpring {
+            force: R::select(bonded, bond_force, frictional.force),
+            bonded,
+            broke_tensile,
+            yielded,
+            fragile: rules.fragile,
+            rest_overlap_m: R::select(yielded, yielded_rest_overlap, c.rest_overlap_m),
+        }
+    }
+
+    /// Lanes without an intact bond (δ0 ≥ 0 there): kn·max(δ − δ0, 0); the
+    /// same bits as [`NormalSpring::bonded`] gives such lanes.
+    #[inline(always)]
+    fn frictional(c: &StepInputs<R>) -> Self {
+        let zero = R::splat(0.0);
+        NormalSpring {
+            force: c.kn * (c.overlap_m - c.rest_overlap_m.max(zero)).max(zero),
+            bonded: R::Mask::splat(false),
+            broke_tensile: R::Mask::splat(false),
+            yielded: R::Mask::splat(false),
+            fragile: R::Mask::splat(false),
+            rest_overlap_m: c.rest_overlap_m,
+        }
+    }
+}
+
 impl CohesiveFrictional {
     /// One step of the law (module documentation), written once for one
     /// contact and for [`LANES`]: every branch is a per-lane select.
     #[inline(always)]
-    fn advance<R: Real>(&self, c: &StepInputs<R>, dt_s: f64) -> Step<R> {
+    fn advance<R: Real>(&self, c: &StepInputs<R>, rules: impl FnOnce() -> BondRules<R>, dt_s: f64) -> Step<R> {
+        // Written out twice by the compiler: without a bond in any lane, the
+        // bond's selects fold away.
+        if c.intact.any() {
+            self.advance_with(c, NormalSpring::bonded(c, &rules()), dt_s)
+        } else {
+            self.advance_with(c, NormalSpring::frictional(c), dt_s)
+        }
+    }
+
+    /// [`CohesiveFrictional::advance`] once the normal spring is known.
+    #[inline(always)]
+    fn advance_with<R: Real>(&self, c: &StepInputs<R>, spring: NormalSpring<R>, dt_s: f64) -> Step<R> {
         let zero = R::splat(0.0);
         let dt = R::splat(dt_s);
         let n = c.normal;
         let overlap = c.overlap_m;
-        let intact = c.intact;
         // A contact without an intact bond ends when it separates.
         let separated = overlap.le(zero);
 
-        // Normal force (compression positive): a bond's spring, yielding or
-        // breaking in tension.
+        // Normal force (compression positive): the spring and the dashpot.
         let viscous_normal = if self.viscous { c.normal_damping * c.relative_velocity.dot(&n) } else { zero };
-        let spring_force = c.kn * (overlap - c.rest_overlap_m);
-        let overstretched = intact & (-spring_force).gt(c.normal_adhesion_n);
-        let yielded = overstretched & !c.fragile;
-        let yielded_rest_overlap = overlap + c.normal_adhesion_n / c.kn;
-        let opened_too_far = yielded & (-yielded_rest_overlap).gt(c.max_plastic_opening_m);
-        let broke_tensile = (overstretched & c.fragile) | opened_too_far;
-        let bonded = intact & !broke_tensile;
-        let bond_spring_force = R::select(yielded, -c.normal_adhesion_n, spring_force);
-        // Without an intact bond δ0 ≥ 0, and the spring never pulls (the dashpot alone may).
-        let broken_rest_overlap = c.rest_overlap_m.max(zero);
-        let frictional_force = c.kn * (overlap - broken_rest_overlap).max(zero);
-        let normal_force = R::select(bonded, bond_spring_force, frictional_force) + viscous_normal;
+        let bonded = spring.bonded;
+        let broke_tensile = spring.broke_tensile;
+        let normal_force = spring.force + viscous_normal;
 
         // A bond that broke in tension leaves a fresh frictional contact.
-        let springs = Springs {
-            shear_force: V3::select(broke_tensile, &V3::zeros(), &c.springs.shear_force),
-            rolling_moment: V3::select(broke_tensile, &V3::zeros(), &c.springs.rolling_moment),
-            twisting_moment: R::select(broke_tensile, zero, c.springs.twisting_moment),
+        let springs = if broke_tensile.any() {
+            Springs {
+                shear_force: V3::select(broke_tensile, &V3::zeros(), &c.springs.shear_force),
+                rolling_moment: V3::select(broke_tensile, &V3::zeros(), &c.springs.rolling_moment),
+                twisting_moment: R::select(broke_tensile, zero, c.springs.twisting_moment),
+            }
+        } else {
+            c.springs
         };
 
         // Shear force: carried into the new contact plane, then incremented.
@@ -471,7 +550,7 @@ impl CohesiveFrictional {
         let bond_limit = (c.shear_adhesion_n + normal_force * tan_phi).max(zero);
         let limit = R::select(bonded, bond_limit, friction_limit);
         let sliding = shear.norm_squared().gt(limit * limit);
-        let broke_shear = sliding & bonded & c.fragile;
+        let broke_shear = sliding & bonded & spring.fragile;
         let limit = R::select(broke_shear, friction_limit, limit);
         let shear = V3::select(sliding, &shear.capped(limit), &shear);
         // The dashpot acts only while the contact sticks, and spring plus
@@ -483,7 +562,11 @@ impl CohesiveFrictional {
             shear
         };
         // A bond that slides, or breaks in shear, in tension pulls no more in this step.
-        let normal_force = R::select(sliding & bonded & zero.gt(normal_force), zero, normal_force);
+        let normal_force = if bonded.any() {
+            R::select(sliding & bonded & zero.gt(normal_force), zero, normal_force)
+        } else {
+            normal_force
+        };
 
         // Rolling and twisting moments (on every contact, bonded or not);
         // a negative limit means an elastic moment.
@@ -513,7 +596,7 @@ impl CohesiveFrictional {
             moment = V3::select(twists, &(moment + n.scale(twisting_moment)), &moment);
         }
 
-        let rest_overlap_m = R::select(yielded, yielded_rest_overlap, c.rest_overlap_m);
+        let broke = broke_tensile | broke_shear;
         Step {
             force_on_1: total_shear - n.scale(normal_force),
             moment_on_1: moment,
@@ -522,7 +605,12 @@ impl CohesiveFrictional {
             alive: !(separated & !bonded),
             broke_tensile,
             broke_shear,
-            rest_overlap_m: R::select(broke_tensile | broke_shear, broken_rest_overlap, rest_overlap_m),
+            rest_overlap_m: if broke.any() {
+                R::select(broke, c.rest_overlap_m.max(zero), spring.rest_overlap_m)
+            } else {
+                spring.rest_overlap_m
+            },
+            rest_overlap_moved: spring.yielded.any() || broke.any(),
             springs: Springs { shear_force: shear, rolling_moment, twisting_moment },
         }
     }
