@@ -19,9 +19,9 @@ const NU: f64 = 0.3;
 fn sphere_on_floor(eta: f64, velocity: Vec3, spin: Vec3) -> World<CohesiveFrictional> {
     let mut mat = material(NU, 0.5);
     mat.rolling_friction = eta;
-    mat.twisting_friction = eta;
+    mat.twisting_friction = Some(eta);
     mat.rolling_stiffness = BETA;
-    mat.twisting_stiffness = BETA;
+    mat.twisting_stiffness = Some(BETA);
     let dt = 0.1 * mat.p_wave_time_s(RADIUS);
     let (mut world, mat) = cf_world(settings(gravity(), 0.0, dt), mat);
     add_floor(&mut world, 0.0, mat);

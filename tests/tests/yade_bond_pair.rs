@@ -81,8 +81,8 @@ fn our_rows(s: &Scenario) -> Vec<Row> {
     mat.max_plastic_opening_m = s.max_plastic_opening_m;
     mat.rolling_friction = 0.05;
     mat.rolling_stiffness = 2.0;
-    mat.twisting_friction = 0.05;
-    mat.twisting_stiffness = 2.0;
+    mat.twisting_friction = Some(0.05);
+    mat.twisting_stiffness = Some(2.0);
     let settings = dem_core::Settings { relative_velocity: s.relative_velocity, ..free_space(DT) };
     let (mut world, mat) = cf_world(settings, mat);
     add_prescribed(&mut world, Vec3::zeros(), R, mat, Vec3::zeros());

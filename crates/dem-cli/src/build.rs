@@ -6,7 +6,7 @@ use crate::provenance::Provenance;
 use crate::runner::{digest, execute, CementationPlan, Invocation, RunPlan, RunSummary};
 use crate::scene::{LawKind, LawSwitches, Scene, WallGeometry, WallSpec};
 use dem_contact::law::{CohesiveFrictional, ParallelBond, ParallelBondParameters};
-use dem_contact::{ContactLaw, Material, Vec3};
+use dem_contact::{ContactLaw, Vec3};
 use dem_core::record::RecorderSettings;
 use dem_core::spheres::Motion;
 use dem_core::wall::Rectangle;
@@ -115,22 +115,7 @@ pub fn build_world<L: ContactLaw>(law: L, scene: &Scene) -> Result<World<L>, Cli
     };
     let mut world = World::new(law, settings);
     for m in &scene.materials {
-        world.add_material(Material {
-            name: m.name.clone(),
-            density_kg_m3: m.density,
-            young_pa: m.young,
-            stiffness_ratio: m.poisson,
-            friction: m.friction,
-            rolling_friction: m.rolling_friction,
-            rolling_stiffness: m.rolling_stiffness,
-            twisting_friction: m.twisting_friction,
-            twisting_stiffness: m.twisting_stiffness,
-            normal_cohesion_pa: m.normal_cohesion,
-            shear_cohesion_pa: m.shear_cohesion,
-            fragile: m.fragile,
-            max_plastic_opening_m: m.max_plastic_opening,
-            restitution: m.restitution,
-        })?;
+        world.add_material(m.clone())?;
     }
     let mut next_id = scene.particles.iter().filter_map(|p| p.id).max().map_or(0, |m| m + 1);
     let mut fresh_id = || {

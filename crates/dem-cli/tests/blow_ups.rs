@@ -35,9 +35,9 @@ duration = 2.0e-3
 
 [[materials]]
 name = "glass"
-density = 2500.0
-young = 1.0e7
-poisson = 0.3
+density_kg_m3 = 2500.0
+young_pa = 1.0e7
+stiffness_ratio = 0.3
 friction = 0.5
 
 [[particles]]
@@ -104,7 +104,7 @@ fn time_steps_that_would_blow_up_are_refused_before_the_run() {
         let path = scene(&dir, &simulation, "[0.0, 0.0, 0.0]");
         std::fs::write(
             &path,
-            std::fs::read_to_string(&path).unwrap().replace("young = 1.0e7", &format!("young = {young}")),
+            std::fs::read_to_string(&path).unwrap().replace("young_pa = 1.0e7", &format!("young_pa = {young}")),
         )
         .unwrap();
         let o = dem(&["run", path.to_str().unwrap(), "--out", out.to_str().unwrap()]);

@@ -133,8 +133,8 @@ fn scene_for(packing: &Path, accept: Option<bool>) -> String {
     let accept = accept.map_or(String::new(), |a| format!("accept_initial_overlaps = {a}\n"));
     format!(
         "particles_csv = \"{}\"\n\n[simulation]\ngravity = [0.0, 0.0, 0.0]\ndamping = 0.2\n{accept}\n\
-         [stop]\nmax_steps = 2000\n\n[[materials]]\nname = \"sand\"\ndensity = 2500.0\nyoung = 17.0e6\n\
-         poisson = 0.3\nfriction = 0.4\n\n[[walls]]\nkind = \"box\"\nname = \"mould\"\nmin = [0.0, 0.0, 0.0]\n\
+         [stop]\nmax_steps = 2000\n\n[[materials]]\nname = \"sand\"\ndensity_kg_m3 = 2500.0\nyoung_pa = 17.0e6\n\
+         stiffness_ratio = 0.3\nfriction = 0.4\n\n[[walls]]\nkind = \"box\"\nname = \"mould\"\nmin = [0.0, 0.0, 0.0]\n\
          max = [0.01, 0.01, 0.01]\n",
         packing.display()
     )

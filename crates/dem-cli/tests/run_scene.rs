@@ -107,7 +107,7 @@ fn bad_scenes_are_refused_before_any_step_naming_field_and_value() {
         (good.replacen("radius = 0.001", "radius = -0.001", 1), "radius", "-0.001"),
         (good.replacen("material = \"glass\"", "material = \"glas\"", 1), "material", "glas"),
         (good.replacen("radius = 0.001", "radious = 0.001", 1), "radious", ""),
-        (good.replacen("density = 2500.0", "density = nan", 1), "density", "nan"),
+        (good.replacen("density_kg_m3 = 2500.0", "density_kg_m3 = nan", 1), "density", "nan"),
         (good.replacen("position = [0.00205, 0.0, 0.0]", "position = [0.0015, 0.0, 0.0]", 1), "overlap", ""),
         (good.clone() + "\n[[walls]]\nkind = \"plane\"\npoint = [0.0, 0.0, -0.01]\nnormal = [0.0, 0.0, 0.0]\nmaterial = \"glass\"\n", "normal", ""),
     ];

@@ -17,8 +17,8 @@ fn settled_bed(n: usize) -> World<CohesiveFrictional> {
     let mut m = Material::frictional("glass", 2500.0, 2.16e6, 0.3, 0.5);
     m.rolling_friction = 0.05;
     m.rolling_stiffness = 2.0;
-    m.twisting_friction = 0.05;
-    m.twisting_stiffness = 2.0;
+    m.twisting_friction = Some(0.05);
+    m.twisting_stiffness = Some(2.0);
     let mat = world.add_material(m).expect("valid material");
     let per_row = ((side / (2.2 * r)).floor() as usize).max(1);
     for k in 0..n {

@@ -125,39 +125,8 @@ impl<L: ContactLaw> World<L> {
 
     /// Adds a material and returns its index.
     pub fn add_material(&mut self, material: Material) -> Result<u32, CoreError> {
-        let field = |f: &str| format!("material `{}` {f}", material.name);
-        for (name, v, min_exclusive) in [
-            ("density", material.density_kg_m3, true),
-            ("young", material.young_pa, true),
-            ("poisson (ks/kn)", material.stiffness_ratio, false),
-            ("friction", material.friction, false),
-            ("rolling_stiffness", material.rolling_stiffness, false),
-            ("twisting_stiffness", material.twisting_stiffness, false),
-            ("normal_cohesion", material.normal_cohesion_pa, false),
-            ("shear_cohesion", material.shear_cohesion_pa, false),
-        ] {
-            if !v.is_finite() || v < 0.0 || (min_exclusive && v == 0.0) {
-                let reason = if min_exclusive { "must be a positive number" } else { "must be a non-negative number" };
-                return Err(CoreError::invalid(field(name), v, reason));
-            }
-        }
-        // A negative rolling or twisting friction means an elastic moment.
-        for (name, v) in
-            [("rolling_friction", material.rolling_friction), ("twisting_friction", material.twisting_friction)]
-        {
-            if !v.is_finite() {
-                return Err(CoreError::invalid(field(name), v, "must be a finite number"));
-            }
-        }
-        if let Some(opening) = material.max_plastic_opening_m {
-            if !(opening.is_finite() && opening >= 0.0) {
-                return Err(CoreError::invalid(field("max_plastic_opening"), opening, "must be a non-negative number"));
-            }
-        }
-        if let Some(e) = material.restitution {
-            if !(e > 0.0 && e <= 1.0) {
-                return Err(CoreError::invalid(field("restitution"), e, "must be in (0, 1]"));
-            }
+        if let Err(e) = material.validate() {
+            return Err(CoreError::invalid(format!("material `{}` {}", material.name, e.field), e.value, e.expected));
         }
         self.materials.push(material);
         Ok(self.materials.len() as u32 - 1)

@@ -31,8 +31,8 @@ pub fn material() -> Material {
     let mut m = Material::frictional("beads", 2500.0, 2.16e6, 0.3, 0.5);
     m.rolling_friction = 0.05;
     m.rolling_stiffness = 2.0;
-    m.twisting_friction = 0.05;
-    m.twisting_stiffness = 2.0;
+    m.twisting_friction = Some(0.05);
+    m.twisting_stiffness = Some(2.0);
     m
 }
 

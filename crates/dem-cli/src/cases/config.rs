@@ -2,6 +2,7 @@
 //! from `cases.md`).
 
 use crate::error::CliError;
+use crate::toml_place::{find_span, line_column, locate_in_table, parse_path, path_string, span_of_path};
 use serde::{de::DeserializeOwned, Serialize};
 use std::path::Path;
 
@@ -12,20 +13,67 @@ pub fn load<T: Serialize + DeserializeOwned + Default>(path: Option<&Path>) -> R
 }
 
 /// Reads a config file over `base` (e.g. a preset): keys in the file replace
-/// those of `base`. Unknown keys are refused, naming the file and the key.
+/// those of `base`. Unknown keys and values of the wrong type are refused,
+/// naming the file, the line and column, and the key.
 pub fn load_over<T: Serialize + DeserializeOwned>(base: T, path: Option<&Path>) -> Result<T, CliError> {
     let Some(path) = path else { return Ok(base) };
     let text = std::fs::read_to_string(path).map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?;
     let file: toml::Table = toml::from_str(&text).map_err(|e| {
-        let place = e
-            .span()
-            .map(|s| format!(" line {}", text[..s.start.min(text.len())].matches('\n').count() + 1))
-            .unwrap_or_default();
-        CliError::Message(format!("{}{place}: {}", path.display(), e.message()))
+        let place = e.span().map(|s| line_and_column(&text, s.start)).unwrap_or_default();
+        CliError::Message(format!("{}{place}: {}", path.display(), e.message().trim()))
     })?;
     let mut merged = toml::Table::try_from(&base).map_err(|e| CliError::Message(format!("config: {e}")))?;
     merge(&mut merged, file);
-    merged.try_into().map_err(|e: toml::de::Error| CliError::Message(format!("{}: {}", path.display(), e.message())))
+    // Read back from text, so that an error carries a span: its key path in
+    // the merged text is then found in the user's file.
+    let merged_text = toml::to_string(&merged).map_err(|e| CliError::Message(format!("config: {e}")))?;
+    toml::from_str(&merged_text).map_err(|e: toml::de::Error| {
+        let message = e.message().trim();
+        let key_path = e.span().and_then(|s| key_path_at(&merged_text, s.start));
+        let Some(key_path) = key_path else {
+            return CliError::Message(format!("{}: {message}", path.display()));
+        };
+        let place = place_of(&text, &key_path).unwrap_or_default();
+        let renamed = match message.strip_prefix("unknown field `").and_then(|r| r.split_once('`')) {
+            Some((name, _)) => crate::renamed_keys::hint(name),
+            None => String::new(),
+        };
+        CliError::Message(format!("{}{place}: {key_path}: {message}{renamed}", path.display()))
+    })
+}
+
+/// Points an error of a config's checks (`config: material.young_pa = -3.0:
+/// ...`) at the line of that key in the config file, when the file sets it.
+pub fn at_line(error: CliError, path: Option<&Path>) -> CliError {
+    let (CliError::Message(message), Some(path)) = (&error, path) else { return error };
+    let Some(rest) = message.strip_prefix("config: ") else { return error };
+    let key_path = rest.split([' ', ':']).next().unwrap_or_default();
+    let Ok(text) = std::fs::read_to_string(path) else { return error };
+    let Ok(doc) = toml::de::DeTable::parse(&text) else { return error };
+    match find_span(doc.get_ref(), &parse_path(key_path)) {
+        Some(span) => CliError::Message(format!("{}{}: {rest}", path.display(), line_and_column(&text, span.start))),
+        None => error,
+    }
+}
+
+/// " line L, column C" of byte offset `pos`.
+fn line_and_column(text: &str, pos: usize) -> String {
+    let (line, column) = line_column(text, pos);
+    format!(" line {line}, column {column}")
+}
+
+/// The key path of the item at byte offset `pos` of `text`.
+fn key_path_at(text: &str, pos: usize) -> Option<String> {
+    let doc = toml::de::DeTable::parse(text).ok()?;
+    let mut segs = Vec::new();
+    locate_in_table(doc.get_ref(), pos, &mut segs);
+    (!segs.is_empty()).then(|| path_string(&segs))
+}
+
+/// " line L, column C" of `key_path` (or its deepest existing parent) in `text`.
+fn place_of(text: &str, key_path: &str) -> Option<String> {
+    let doc = toml::de::DeTable::parse(text).ok()?;
+    span_of_path(doc.get_ref(), key_path).map(|span| line_and_column(text, span.start))
 }
 
 /// Deep merge: tables are merged key by key, anything else replaces.
@@ -90,6 +138,20 @@ mod tests {
         assert!(e.contains("typo.toml") && e.contains("thicknes_m"), "{e}");
         let path = write("syntax", "seed = \n");
         let e = load::<ReposeConfig>(Some(&path)).unwrap_err().to_string();
-        assert!(e.contains("syntax.toml line 1"), "{e}");
+        assert!(e.contains("syntax.toml line 1, column 8"), "{e}");
+        let path = write("type", "seed = 1\n[material]\nyoung_pa = \"soft\"\n");
+        let e = load::<ReposeConfig>(Some(&path)).unwrap_err().to_string();
+        assert!(e.contains("type.toml line 3, column 1: material.young_pa: invalid type"), "{e}");
+        let path = write("renamed", "[material]\n\npoisson = 0.3\n");
+        let e = load::<ReposeConfig>(Some(&path)).unwrap_err().to_string();
+        assert!(e.contains("renamed.toml line 3, column 1") && e.contains("now called stiffness_ratio"), "{e}");
+    }
+
+    #[test]
+    fn a_failed_check_points_at_the_line_that_set_the_value() {
+        let path = write("check", "seed = 1\n[material]\nyoung_pa = -3.0\n");
+        let cfg: ReposeConfig = load(Some(&path)).unwrap();
+        let e = at_line(crate::cases::setup::check_material(&cfg.material).unwrap_err(), Some(&path)).to_string();
+        assert!(e.contains("check.toml line 3, column 1: material.young_pa = -3.0: must be a positive number"), "{e}");
     }
 }

@@ -3,16 +3,16 @@
 //! once and the grains slump into a heap whose axisymmetric profile h(r) is
 //! measured (paper section 4.2; `cases.md` case 2).
 
-use super::config::{load, positive, within};
+use super::config::{at_line, load, positive, within};
 use super::phase::{claim_folder, provenance, CaseConfig};
-use super::setup::{flow_world, settle_then_release, MaterialConfig, MaterialNames, RunConfig, RunTotals};
+use super::setup::{check_material, flow_world, glass_beads, settle_then_release, RunConfig, RunTotals};
 use super::CaseArgs;
 use crate::budget;
 use crate::error::CliError;
 use crate::provenance::Provenance;
 use crate::report::{self, Report};
 use crate::run_folder;
-use dem_contact::Vec3;
+use dem_contact::{Material, Vec3};
 use dem_core::wall::Rectangle;
 use dem_core::{Wall, WallShape};
 use dem_packing::cloud::{cloud, CloudOptions};
@@ -40,7 +40,7 @@ pub struct HeapConfig {
     /// Fraction of the spheres that belong to triads, in [0, 1].
     pub triad_fraction: f64,
     /// Grain material (as case 1).
-    pub material: MaterialConfig,
+    pub material: Material,
     /// Grain–wall and grain–floor friction angle, degrees (as case 1).
     pub wall_friction_angle_deg: f64,
     /// Side of the square pan, m.
@@ -62,7 +62,7 @@ impl Default for HeapConfig {
             particles: 5000,
             diameter_m: 0.002,
             triad_fraction: 1.0,
-            material: MaterialConfig::glass_beads(),
+            material: Material { name: "grain".into(), ..glass_beads() },
             wall_friction_angle_deg: 22.0,
             pan_side_m: 0.04,
             pan_height_m: 0.06,
@@ -110,6 +110,7 @@ impl HeapConfig {
 
     fn validate(&self) -> Result<(), CliError> {
         positive("diameter_m", self.diameter_m)?;
+        check_material(&self.material)?;
         positive("pan_side_m", self.pan_side_m)?;
         positive("pan_height_m", self.pan_height_m)?;
         positive("fill_height_m", self.fill_height_m)?;
@@ -200,7 +201,7 @@ pub fn run(args: &CaseArgs, triad_fraction: Option<f64>) -> Result<HeapSummary, 
     cfg.apply(args, triad_fraction)?;
     let why = "fewer make a heap a few spheres high, too low for its slope to be fitted";
     super::check_particle_count(args, "heap", cfg.particles, MIN_SPHERES, why, budget::STEP_LOOP_BYTES_PER_SPHERE)?;
-    cfg.validate()?;
+    cfg.validate().map_err(|e| at_line(e, args.config.as_deref()))?;
     let out = args.out_dir("heap");
     claim_folder(args, &out)?;
     let (side, height) = (cfg.pan_side_m, cfg.fill_height_m.max(cfg.pan_height_m));
@@ -213,8 +214,8 @@ pub fn run(args: &CaseArgs, triad_fraction: Option<f64>) -> Result<HeapSummary, 
     let packing = cloud(&pan, &bodies, &mut rng, &CloudOptions::default())
         .map_err(|e| CliError::Message(format!("heap: cannot place the grains in the pan: {e}")))?;
 
-    let names = MaterialNames { grain: "grain", wall: "wall" };
-    let (mut world, wall_material) = flow_world(&cfg.material, names, cfg.wall_friction_angle_deg, &cfg.run, &packing)?;
+    let (mut world, wall_material) =
+        flow_world(&cfg.material, "wall", cfg.wall_friction_angle_deg, &cfg.run, &packing)?;
     let floor = WallShape::Plane { point: Vec3::new(0.5 * side, 0.5 * side, 0.0), normal: Vec3::z(), bounds: None };
     world.add_wall(Wall::new("floor", floor, wall_material))?;
     let mut sides = Vec::new();

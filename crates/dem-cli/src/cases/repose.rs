@@ -3,9 +3,9 @@
 //! pile whose flanks give the angle of repose (paper section 4.1, Table 1;
 //! `cases.md` case 1).
 
-use super::config::{load, positive, within};
+use super::config::{at_line, load, positive, within};
 use super::phase::{claim_folder, provenance, CaseConfig};
-use super::setup::{flow_world, settle_then_release, top_height, MaterialConfig, MaterialNames, RunConfig, RunTotals};
+use super::setup::{check_material, flow_world, glass_beads, settle_then_release, top_height, RunConfig, RunTotals};
 use super::CaseArgs;
 use crate::budget;
 use crate::error::CliError;
@@ -13,7 +13,7 @@ use crate::provenance::Provenance;
 use crate::report::{self, Report};
 use crate::run_folder;
 use dem_contact::law::CohesiveFrictional;
-use dem_contact::Vec3;
+use dem_contact::{Material, Vec3};
 use dem_core::wall::Rectangle;
 use dem_core::{Wall, WallShape, World};
 use dem_packing::cloud::{cloud, CloudOptions};
@@ -38,7 +38,7 @@ pub struct ReposeConfig {
     /// Bead diameter, m.
     pub diameter_m: f64,
     /// Bead material (Table 1).
-    pub material: MaterialConfig,
+    pub material: Material,
     /// Bead–wall friction angle, degrees (Table 1's "friction angle 22°").
     pub wall_friction_angle_deg: f64,
     /// The pan and the floor.
@@ -85,7 +85,7 @@ impl Default for ReposeConfig {
             seed: 1,
             particles: 2000,
             diameter_m: 0.002,
-            material: MaterialConfig::glass_beads(),
+            material: glass_beads(),
             wall_friction_angle_deg: 22.0,
             pan: PanConfig::default(),
             run: RunConfig::default(),
@@ -147,6 +147,7 @@ impl ReposeConfig {
 
     fn validate(&self) -> Result<(), CliError> {
         positive("diameter_m", self.diameter_m)?;
+        check_material(&self.material)?;
         positive("pan.length_m", self.pan.length_m)?;
         positive("pan.thickness_m", self.pan.thickness_m)?;
         positive("pan.fill_height_m", self.pan.fill_height_m)?;
@@ -275,7 +276,7 @@ pub fn run(args: &CaseArgs) -> Result<ReposeSummary, CliError> {
     cfg.apply(args)?;
     let why = "fewer make a pile a few beads high, too low for its flanks to be fitted";
     super::check_particle_count(args, "repose", cfg.particles, MIN_BEADS, why, budget::STEP_LOOP_BYTES_PER_SPHERE)?;
-    cfg.validate()?;
+    cfg.validate().map_err(|e| at_line(e, args.config.as_deref()))?;
     let out = args.out_dir("repose");
     claim_folder(args, &out)?;
     let r = 0.5 * cfg.diameter_m;
@@ -287,8 +288,8 @@ pub fn run(args: &CaseArgs) -> Result<ReposeSummary, CliError> {
         CliError::Message(format!("repose: cannot place {} beads in the fill region: {e}", cfg.particles))
     })?;
 
-    let names = MaterialNames { grain: "glass_bead", wall: "glass_wall" };
-    let (mut world, glass_wall) = flow_world(&cfg.material, names, cfg.wall_friction_angle_deg, &cfg.run, &packing)?;
+    let (mut world, glass_wall) =
+        flow_world(&cfg.material, "glass_wall", cfg.wall_friction_angle_deg, &cfg.run, &packing)?;
     let walls = build_pan(&mut world, &cfg, glass_wall)?;
     let margin = 2.0 * cfg.diameter_m;
     world.settings.domain = Some([

@@ -15,76 +15,22 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
 
-/// Grain micro-parameters as the cases' configs give them (cases.md, YADE `CohFrictMat`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MaterialConfig {
-    /// Density, kg/m³.
-    pub density_kg_m3: f64,
-    /// Young's modulus of the contact, Pa.
-    pub young_pa: f64,
-    /// ks/kn ratio (YADE's `poisson`).
-    pub poisson: f64,
-    /// Sliding friction coefficient μ.
-    pub friction: f64,
-    /// Rolling friction η (plastic moment limit coefficient; negative: no limit).
-    pub rolling_friction: f64,
-    /// Rolling stiffness coefficient β.
-    pub rolling_stiffness: f64,
-    /// Twisting friction η_tw (default: = rolling friction; negative: no limit).
-    pub twisting_friction: f64,
-    /// Twisting stiffness coefficient β_tw (default: = rolling stiffness).
-    pub twisting_stiffness: f64,
-    /// Normal cohesion C_n, Pa.
-    pub normal_cohesion_pa: f64,
-    /// Shear cohesion C_s, Pa.
-    pub shear_cohesion_pa: f64,
-    /// Bonds break when a strength is exceeded (YADE `fragile`); false: they yield.
-    pub fragile: bool,
-    /// Non-fragile bonds: largest rest gap yielding may open before the bond
-    /// breaks, m (YADE `unpMax`); absent: no limit.
-    pub max_plastic_opening_m: Option<f64>,
+/// The glass beads of Table 1 (cases 1 and 2), named `glass_bead`; β and
+/// the twisting parameters are not in the table (YADE's default β = 2;
+/// twisting = rolling).
+pub fn glass_beads() -> Material {
+    Material {
+        rolling_friction: 0.05,
+        rolling_stiffness: 2.0,
+        twisting_friction: Some(0.05),
+        twisting_stiffness: Some(2.0),
+        ..Material::frictional("glass_bead", 2500.0, 2.16e6, 0.3, 0.5)
+    }
 }
 
-impl MaterialConfig {
-    /// The glass beads of Table 1 (cases 1 and 2); β and the twisting
-    /// parameters are not in the table (YADE's default β = 2; twisting = rolling).
-    pub fn glass_beads() -> Self {
-        MaterialConfig {
-            density_kg_m3: 2500.0,
-            young_pa: 2.16e6,
-            poisson: 0.3,
-            friction: 0.5,
-            rolling_friction: 0.05,
-            rolling_stiffness: 2.0,
-            twisting_friction: 0.05,
-            twisting_stiffness: 2.0,
-            normal_cohesion_pa: 0.0,
-            shear_cohesion_pa: 0.0,
-            fragile: true,
-            max_plastic_opening_m: None,
-        }
-    }
-
-    /// The engine material named `name`, with friction `friction` (walls may differ).
-    pub fn material(&self, name: &str, friction: f64) -> Material {
-        Material {
-            name: name.to_string(),
-            density_kg_m3: self.density_kg_m3,
-            young_pa: self.young_pa,
-            stiffness_ratio: self.poisson,
-            friction,
-            rolling_friction: self.rolling_friction,
-            rolling_stiffness: self.rolling_stiffness,
-            twisting_friction: self.twisting_friction,
-            twisting_stiffness: self.twisting_stiffness,
-            normal_cohesion_pa: self.normal_cohesion_pa,
-            shear_cohesion_pa: self.shear_cohesion_pa,
-            fragile: self.fragile,
-            max_plastic_opening_m: self.max_plastic_opening_m,
-            restitution: None,
-        }
-    }
+/// A case's `[material]`, checked, with the config's key in the message.
+pub fn check_material(material: &Material) -> Result<(), CliError> {
+    material.validate().map_err(|e| CliError::Message(format!("config: material.{e}")))
 }
 
 /// Adds the spheres of `packing` (single ones, and clumps by their index) at rest.
@@ -106,30 +52,23 @@ pub fn add_packing<L: ContactLaw>(world: &mut World<L>, packing: &Packing, mater
     Ok(())
 }
 
-/// The names of a flow case's two materials: the grains' and the walls'.
-pub struct MaterialNames {
-    /// The grains' material.
-    pub grain: &'static str,
-    /// The walls' material (the grains' with the wall friction angle).
-    pub wall: &'static str,
-}
-
 /// The world of a flow case (repose, heap) before its walls: the grains of
-/// `packing` at rest in `material`, a wall material that is the same with
-/// friction tan(`wall_friction_angle_deg`), the run's damping and the time
-/// step from the grains. Returns the world and the walls' material index.
+/// `packing` at rest in `material`, a wall material named `wall_name` that
+/// is the same with friction tan(`wall_friction_angle_deg`), the run's
+/// damping and the time step from the grains. Returns the world and the
+/// walls' material index.
 pub fn flow_world(
-    material: &MaterialConfig,
-    names: MaterialNames,
+    material: &Material,
+    wall_name: &str,
     wall_friction_angle_deg: f64,
     run: &RunConfig,
     packing: &Packing,
 ) -> Result<(World<CohesiveFrictional>, u32), CliError> {
     let settings = Settings { damping: run.damping, relative_velocity: run.relative_velocity, ..Settings::default() };
     let mut world = World::new(CohesiveFrictional::default(), settings);
-    let grain = world.add_material(material.material(names.grain, material.friction))?;
+    let grain = world.add_material(material.clone())?;
     let wall_mu = wall_friction_angle_deg.to_radians().tan();
-    let wall = world.add_material(material.material(names.wall, wall_mu))?;
+    let wall = world.add_material(Material { name: wall_name.to_string(), friction: wall_mu, ..material.clone() })?;
     add_packing(&mut world, packing, grain)?;
     world.settings.dt_s = run.dt_safety * world.p_wave_time_step_s();
     Ok((world, wall))

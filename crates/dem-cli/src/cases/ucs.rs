@@ -9,9 +9,9 @@
 //! the bottom fixed, the top moving down at constant speed, until the stress
 //! falls below a fraction of its peak after it, or a strain cap.
 
-use super::config::{load_over, positive, within};
+use super::config::{at_line, load_over, positive, within};
 use super::phase::{claim_folder, provenance, CaseConfig, CaseRun, PhaseLog};
-use super::setup::{add_packing, top_height, MaterialConfig};
+use super::setup::{add_packing, check_material, top_height};
 use super::CaseArgs;
 use crate::budget;
 use crate::error::CliError;
@@ -19,7 +19,7 @@ use crate::provenance::Provenance;
 use crate::report::{self, Report};
 use crate::run_folder;
 use dem_contact::law::CohesiveFrictional;
-use dem_contact::{BreakMode, ContactLaw, RelativeVelocity, Vec3};
+use dem_contact::{BreakMode, ContactLaw, Material, RelativeVelocity, Vec3};
 use dem_core::record::RecorderSettings;
 use dem_core::{BreakEvent, Settings, StopCriteria, WallShape, World};
 use dem_packing::{Container, PackSpec, Psd};
@@ -77,7 +77,7 @@ pub struct UcsConfig {
     /// at the target (dem-packing `DensifyOptions::friction`).
     pub packing_friction: f64,
     /// Grain material (Table 2 or 3).
-    pub material: MaterialConfig,
+    pub material: Material,
     /// Cementation.
     pub cementation: CementationConfig,
     /// Time stepping, stop criteria, loading and outputs.
@@ -175,19 +175,14 @@ impl CaseConfig for UcsConfig {
 impl UcsConfig {
     /// The config of a preset (Tables 2 and 3; `cases.md` case 3).
     pub fn preset(case: UcsPreset) -> Self {
-        let base = MaterialConfig {
-            density_kg_m3: 2500.0,
-            young_pa: 17e6,
-            poisson: 0.4,
-            friction: 0.4,
+        let base = Material {
             rolling_friction: 0.15,
             rolling_stiffness: 0.5,
-            twisting_friction: 0.15,
-            twisting_stiffness: 0.5,
+            twisting_friction: Some(0.15),
+            twisting_stiffness: Some(0.5),
             normal_cohesion_pa: 30e4,
             shear_cohesion_pa: 9e6,
-            fragile: true,
-            max_plastic_opening_m: None,
+            ..Material::frictional("cemented_sand", 2500.0, 17e6, 0.4, 0.4)
         };
         let jawad = UcsConfig {
             case,
@@ -214,11 +209,11 @@ impl UcsConfig {
                     // 0.3767 and float there; grown with the grains' own
                     // friction (Table 3), lowered as needed, they jam at it.
                     packing_friction: jawad.material.friction,
-                    material: MaterialConfig {
+                    material: Material {
                         normal_cohesion_pa: cn,
                         shear_cohesion_pa: cs,
                         rolling_stiffness: 0.15,
-                        twisting_stiffness: 0.15,
+                        twisting_stiffness: Some(0.15),
                         ..jawad.material.clone()
                     },
                     // Bonds start without force: one of Table 3's cohesions is
@@ -262,6 +257,7 @@ impl UcsConfig {
     fn validate(&self) -> Result<(), CliError> {
         positive("diameter_m", self.diameter_m)?;
         positive("height_m", self.height_m)?;
+        check_material(&self.material)?;
         within("porosity", self.porosity, 0.2, 0.9)?;
         within("packing_friction", self.packing_friction, 0.0, 10.0)?;
         within("cementation.detection_factor", self.cementation.detection_factor, 1.0, 2.0)?;
@@ -436,7 +432,7 @@ pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
     // The packer's world is gone before the sample's is built; the packer's
     // figure covers the compressed, then cemented sample too.
     super::check_particle_count(args, "ucs", cfg.particles, MIN_GRAINS, why, budget::PACK_BYTES_PER_SPHERE)?;
-    cfg.validate()?;
+    cfg.validate().map_err(|e| at_line(e, args.config.as_deref()))?;
     let out = args.out_dir(&format!("ucs-{}", preset_name(cfg.case)));
     claim_folder(args, &out)?;
 
@@ -595,9 +591,10 @@ fn prepare(
     let settings =
         Settings { damping: cfg.run.damping, relative_velocity: cfg.run.relative_velocity, ..Settings::default() };
     let mut world = World::new(CohesiveFrictional::default(), settings);
-    let grain = world.add_material(cfg.material.material("cemented_sand", cfg.material.friction))?;
-    let platen_material = MaterialConfig { normal_cohesion_pa: 0.0, shear_cohesion_pa: 0.0, ..cfg.material.clone() };
-    let platen_material = world.add_material(platen_material.material("platen", cfg.material.friction))?;
+    let grain = world.add_material(cfg.material.clone())?;
+    let platen_material =
+        Material { name: "platen".into(), normal_cohesion_pa: 0.0, shear_cohesion_pa: 0.0, ..cfg.material.clone() };
+    let platen_material = world.add_material(platen_material)?;
     add_packing(&mut world, &packed.packing, grain)?;
     let mut mould = Vec::new();
     for wall in container.walls("mould", platen_material) {
@@ -881,7 +878,7 @@ mod tests {
     fn shear_forces_of_the_packing_are_carried_to_the_bonds() {
         let mut world = World::new(CohesiveFrictional::default(), Settings::default());
         let cfg = UcsConfig::preset(UcsPreset::Porter);
-        let m = world.add_material(cfg.material.material("sand", cfg.material.friction)).unwrap();
+        let m = world.add_material(cfg.material.clone()).unwrap();
         for x in [0.0, 1.99e-3] {
             world
                 .add_sphere(

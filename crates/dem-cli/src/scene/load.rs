@@ -6,10 +6,10 @@ use super::particles_csv::parse_particles_csv;
 use super::raw::*;
 use super::schema::*;
 use super::validate::{check_materials, fmt3};
+use crate::toml_place::{line_column, locate_in_table, path_string, span_of_path, Hit};
 use std::ops::Range;
 use std::path::Path;
-use toml::de::{DeTable, DeValue};
-use toml::Spanned;
+use toml::de::DeTable;
 
 /// Read, resolve and validate the scene file at `path`. `particles_csv` is
 /// resolved relative to the scene file's directory. Messages name the file
@@ -32,112 +32,6 @@ pub fn parse_scene_str(text: &str, file: &str, base_dir: &Path) -> Result<Scene,
 
 // ---------------------------------------------------------------------------
 // TOML errors: span → line, column and key path.
-
-#[derive(Clone, Debug, PartialEq)]
-enum Seg {
-    Key(String),
-    Index(usize),
-}
-
-fn path_string(segs: &[Seg]) -> String {
-    let mut s = String::new();
-    for seg in segs {
-        match seg {
-            Seg::Key(k) => {
-                if !s.is_empty() {
-                    s.push('.');
-                }
-                s.push_str(k);
-            }
-            Seg::Index(i) => s.push_str(&format!("[{i}]")),
-        }
-    }
-    s
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Hit {
-    /// The span is on a key.
-    Key,
-    /// The span is on a (scalar or array) value.
-    Value,
-    /// The span is on a table (e.g. an `[[particles]]` header).
-    Container,
-}
-
-fn line_column(text: &str, pos: usize) -> (usize, usize) {
-    let pos = pos.min(text.len());
-    let before = &text[..pos];
-    let line = before.matches('\n').count() + 1;
-    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-    let column = text[line_start..pos].chars().count() + 1;
-    (line, column)
-}
-
-/// The byte range covered by a value and everything nested in it (an
-/// `[[array]]` element's own span is only its header).
-fn extent(v: &Spanned<DeValue<'_>>) -> Range<usize> {
-    let mut r = v.span();
-    let mut grow = |o: Range<usize>| {
-        r.start = r.start.min(o.start);
-        r.end = r.end.max(o.end);
-    };
-    match v.get_ref() {
-        DeValue::Table(t) => {
-            for (k, x) in t.iter() {
-                grow(k.span());
-                grow(extent(x));
-            }
-        }
-        DeValue::Array(a) => {
-            for x in a.iter() {
-                grow(extent(x));
-            }
-        }
-        _ => {}
-    }
-    r
-}
-
-fn locate_in_table(t: &DeTable<'_>, pos: usize, path: &mut Vec<Seg>) -> (Hit, Option<Range<usize>>) {
-    for (k, _) in t.iter() {
-        if k.span().contains(&pos) {
-            path.push(Seg::Key(k.get_ref().to_string()));
-            return (Hit::Key, Some(k.span()));
-        }
-    }
-    let best =
-        t.iter().map(|(k, v)| (k, v, extent(v))).filter(|(_, _, e)| e.contains(&pos)).min_by_key(|(_, _, e)| e.len());
-    match best {
-        None => (Hit::Container, None),
-        Some((k, v, _)) => {
-            path.push(Seg::Key(k.get_ref().to_string()));
-            locate_in_value(v, pos, path)
-        }
-    }
-}
-
-fn locate_in_value(v: &Spanned<DeValue<'_>>, pos: usize, path: &mut Vec<Seg>) -> (Hit, Option<Range<usize>>) {
-    match v.get_ref() {
-        DeValue::Table(t) => locate_in_table(t, pos, path),
-        DeValue::Array(a) => {
-            let best = a
-                .iter()
-                .enumerate()
-                .map(|(i, x)| (i, x, extent(x)))
-                .filter(|(_, _, e)| e.contains(&pos))
-                .min_by_key(|(_, _, e)| e.len());
-            match best {
-                Some((i, x, _)) => {
-                    path.push(Seg::Index(i));
-                    locate_in_value(x, pos, path)
-                }
-                None => (Hit::Value, Some(v.span())),
-            }
-        }
-        _ => (Hit::Value, Some(v.span())),
-    }
-}
 
 fn source_snippet(text: &str, span: Range<usize>) -> Option<String> {
     let s = text.get(span)?;
@@ -169,7 +63,8 @@ fn toml_error(file: &str, text: &str, doc: Option<&DeTable<'_>>, e: &toml::de::E
         }
         let place = if segs.is_empty() { "at the top level".to_string() } else { format!("in {}", path_string(&segs)) };
         let tail = if expected.is_empty() { String::new() } else { format!(" ({expected})") };
-        (None, None, format!("unknown field `{name}` {place}{tail}"))
+        let renamed = crate::renamed_keys::hint(name);
+        (None, None, format!("unknown field `{name}` {place}{tail}{renamed}"))
     } else {
         let path = (!segs.is_empty()).then(|| path_string(&segs));
         let value = match (hit, value_span) {
@@ -181,72 +76,10 @@ fn toml_error(file: &str, text: &str, doc: Option<&DeTable<'_>>, e: &toml::de::E
     SceneError::Toml { file: file.to_string(), line: Some(line), column: Some(column), path, value, message }
 }
 
-/// Parse `a.b[2].c` into segments.
-fn parse_path(path: &str) -> Vec<Seg> {
-    let mut segs = Vec::new();
-    for part in path.split('.') {
-        let mut rest = part;
-        let key_end = rest.find('[').unwrap_or(rest.len());
-        if key_end > 0 {
-            segs.push(Seg::Key(rest[..key_end].to_string()));
-        }
-        rest = &rest[key_end..];
-        while let Some(stripped) = rest.strip_prefix('[') {
-            let Some(close) = stripped.find(']') else {
-                break;
-            };
-            if let Ok(i) = stripped[..close].parse() {
-                segs.push(Seg::Index(i));
-            }
-            rest = &stripped[close + 1..];
-        }
-    }
-    segs
-}
-
-/// Span of the deepest existing item along `segs` (a key's span for a key,
-/// an element's span for an array index).
-fn find_span(doc: &DeTable<'_>, segs: &[Seg]) -> Option<Range<usize>> {
-    let mut found = None;
-    let mut table = Some(doc);
-    let mut value: Option<&Spanned<DeValue<'_>>> = None;
-    for seg in segs {
-        match seg {
-            Seg::Key(k) => {
-                let t = table?;
-                let (key, v) = t.iter().find(|(key, _)| key.get_ref() == k)?;
-                found = Some(key.span());
-                value = Some(v);
-            }
-            Seg::Index(i) => {
-                let DeValue::Array(a) = value?.get_ref() else {
-                    return found;
-                };
-                let v = a.get(*i)?;
-                found = Some(v.span());
-                value = Some(v);
-            }
-        }
-        table = match value.map(Spanned::get_ref) {
-            Some(DeValue::Table(t)) => Some(t),
-            _ => None,
-        };
-    }
-    found
-}
-
 fn attach_line(e: SceneError, scene_file: &str, text: &str, doc: &DeTable<'_>) -> SceneError {
     match e {
         SceneError::Invalid { file, line: None, field, value, reason } if file == scene_file => {
-            let segs = parse_path(&field);
-            let mut best = None;
-            // The longest prefix of the path that exists in the file.
-            for n in (1..=segs.len()).rev() {
-                if let Some(span) = find_span(doc, &segs[..n]) {
-                    best = Some(span);
-                    break;
-                }
-            }
+            let best = span_of_path(doc, &field);
             let line = best.map(|s| line_column(text, s.start).0);
             SceneError::Invalid { file, line, field, value, reason }
         }
@@ -287,68 +120,11 @@ impl Resolver<'_> {
     }
 }
 
-fn resolve_material(file: &str, i: usize, m: RawMaterial) -> Result<Material, SceneError> {
-    let at = |k: &str| format!("materials[{i}].{k}");
-    let friction = match (m.friction, m.friction_angle_deg) {
-        (Some(_), Some(a)) => {
-            return Err(SceneError::invalid(
-                file,
-                at("friction_angle_deg"),
-                Some(format!("{a:?}")),
-                "give either friction or friction_angle_deg, not both",
-            ))
-        }
-        (Some(f), None) => f,
-        (None, Some(a)) => {
-            if !a.is_finite() || !(0.0..90.0).contains(&a) {
-                return Err(SceneError::invalid(
-                    file,
-                    at("friction_angle_deg"),
-                    Some(format!("{a:?}")),
-                    "must be in [0, 90) degrees",
-                ));
-            }
-            a.to_radians().tan()
-        }
-        (None, None) => {
-            return Err(SceneError::invalid(
-                file,
-                at("friction"),
-                None,
-                "missing: give friction = μ (tan φ) or friction_angle_deg = φ",
-            ))
-        }
-    };
-    let rolling_friction = m.rolling_friction.unwrap_or(0.0);
-    let rolling_stiffness = m.rolling_stiffness.unwrap_or(0.0);
-    Ok(Material {
-        name: m.name,
-        density: m.density,
-        young: m.young,
-        poisson: m.poisson,
-        friction,
-        rolling_friction,
-        rolling_stiffness,
-        twisting_friction: m.twisting_friction.unwrap_or(rolling_friction),
-        twisting_stiffness: m.twisting_stiffness.unwrap_or(rolling_stiffness),
-        normal_cohesion: m.normal_cohesion.unwrap_or(0.0),
-        shear_cohesion: m.shear_cohesion.unwrap_or(0.0),
-        fragile: m.fragile.unwrap_or(true),
-        max_plastic_opening: m.max_plastic_opening,
-        restitution: m.restitution,
-    })
-}
-
 fn resolve(raw: RawScene, file: &str, base_dir: &Path) -> Result<Scene, SceneError> {
     if raw.materials.is_empty() {
         return Err(SceneError::invalid(file, "materials", None, "at least one [[materials]] entry is required"));
     }
-    let materials = raw
-        .materials
-        .into_iter()
-        .enumerate()
-        .map(|(i, m)| resolve_material(file, i, m))
-        .collect::<Result<Vec<_>, _>>()?;
+    let materials = raw.materials;
     check_materials(file, &materials)?;
     let r = Resolver { file, materials: &materials };
 

@@ -11,7 +11,7 @@ pub(crate) struct RawScene {
     pub simulation: Option<RawSimulation>,
     pub cementation: Option<RawCementation>,
     #[serde(default)]
-    pub materials: Vec<RawMaterial>,
+    pub materials: Vec<dem_contact::Material>,
     #[serde(default)]
     pub particles: Vec<RawParticle>,
     #[serde(default)]
@@ -63,26 +63,6 @@ pub(crate) struct RawCementation {
     pub time: Option<f64>,
     pub detection_factor: Option<f64>,
     pub stress_free: Option<bool>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(crate) struct RawMaterial {
-    pub name: String,
-    pub density: f64,
-    pub young: f64,
-    pub poisson: f64,
-    pub friction: Option<f64>,
-    pub friction_angle_deg: Option<f64>,
-    pub rolling_friction: Option<f64>,
-    pub rolling_stiffness: Option<f64>,
-    pub twisting_friction: Option<f64>,
-    pub twisting_stiffness: Option<f64>,
-    pub normal_cohesion: Option<f64>,
-    pub shear_cohesion: Option<f64>,
-    pub fragile: Option<bool>,
-    pub max_plastic_opening: Option<f64>,
-    pub restitution: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -4,6 +4,7 @@
 //! code and checked with [`Scene::validate`]. All quantities are SI (m, s, kg,
 //! Pa, N, J, rad); vectors are `[x, y, z]` with z up.
 
+pub use dem_contact::Material;
 use dem_contact::RelativeVelocity;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -112,45 +113,6 @@ pub struct Cementation {
     /// `false` (default): a bond keeps the force its contact carries at
     /// bonding time (YADE's `setCohesionNow`); `true`: bonds start stress-free.
     pub stress_free: bool,
-}
-
-/// One `[[materials]]` entry (YADE `CohFrictMat` parameters).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Material {
-    /// Unique name.
-    pub name: String,
-    /// Density ρ, kg/m³ (> 0).
-    pub density: f64,
-    /// Contact Young's modulus E, Pa (> 0); kn = E·R for equal spheres.
-    pub young: f64,
-    /// The ratio ks/kn (YADE's `poisson`), ≥ 0.
-    pub poisson: f64,
-    /// Sliding friction μ = tan φ (≥ 0); from `friction_angle_deg` when that was given.
-    pub friction: f64,
-    /// Rolling friction η: the rolling moment is capped at η·R·|Fn|; a
-    /// negative value means no cap (an elastic moment, as YADE's
-    /// `etaRoll < 0`). Default 0.
-    pub rolling_friction: f64,
-    /// Rolling stiffness β (≥ 0): kr = β·ks·R1·R2. Default 0.
-    pub rolling_stiffness: f64,
-    /// Twisting friction η_tw (negative: no cap). Default `rolling_friction`.
-    pub twisting_friction: f64,
-    /// Twisting stiffness β_tw (≥ 0). Default `rolling_stiffness`.
-    pub twisting_stiffness: f64,
-    /// Normal (tensile) cohesion C_n, Pa (≥ 0). Default 0.
-    pub normal_cohesion: f64,
-    /// Shear cohesion C_s, Pa (≥ 0). Default 0.
-    pub shear_cohesion: f64,
-    /// A bond breaks as soon as a strength is exceeded (YADE `fragile`).
-    /// `false`: it yields, in tension up to `max_plastic_opening`, and slides
-    /// in shear without breaking. Default true.
-    pub fragile: bool,
-    /// For non-fragile bonds: the largest rest gap, m (≥ 0), that yielding in
-    /// tension may open before the bond breaks (YADE `unpMax`); `None`: no limit.
-    pub max_plastic_opening: Option<f64>,
-    /// Restitution coefficient in (0, 1]; when given, viscous dashpots are set from it.
-    pub restitution: Option<f64>,
 }
 
 /// A single sphere.
@@ -415,7 +377,7 @@ impl Scene {
     /// (YADE's `PWaveTimeStep`); `None` without spheres.
     pub fn p_wave_time_step(&self) -> Option<f64> {
         self.spheres()
-            .filter_map(|(r, m)| self.materials.get(m).map(|mat| r * (mat.density / mat.young).sqrt()))
+            .filter_map(|(r, m)| self.materials.get(m).map(|mat| r * (mat.density_kg_m3 / mat.young_pa).sqrt()))
             .reduce(f64::min)
     }
 

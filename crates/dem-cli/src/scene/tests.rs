@@ -12,16 +12,16 @@ duration = 1.0
 
 [[materials]]
 name = "sand"
-density = 2500.0
-young = 1.0e7
-poisson = 0.3
+density_kg_m3 = 2500.0
+young_pa = 1.0e7
+stiffness_ratio = 0.3
 friction = 0.5
 
 [[materials]]
 name = "glass"
-density = 2500.0
-young = 1.0e7
-poisson = 0.3
+density_kg_m3 = 2500.0
+young_pa = 1.0e7
+stiffness_ratio = 0.3
 friction = 0.5
 
 [[particles]]
@@ -115,7 +115,7 @@ fn features_example_loads() {
         assert!(p.position[1] >= 0.01 && p.position[1] <= 0.04);
     }
     let m = &s.materials[0];
-    assert_eq!((m.twisting_friction, m.twisting_stiffness), (0.15, 0.5));
+    assert_eq!((m.twisting_friction(), m.twisting_stiffness()), (0.15, 0.5));
     assert_eq!(m.restitution, None);
     assert_eq!(s.simulation.threads, Some(2));
     assert_eq!(s.simulation.damping, 0.4);
@@ -210,7 +210,7 @@ fn unknown_and_missing_material() {
     let text = format!("{BASE}\n[[particles]]\nposition = [0.0, 0.1, 0.0]\nradius = 0.001\n");
     assert_contains(&err(&text), &["particles[2].material", "more than one material"]);
     // With one material it may be omitted.
-    let one = "[simulation]\nduration = 1.0\n[[materials]]\nname = \"a\"\ndensity = 1.0\nyoung = 1.0\npoisson = 0.0\nfriction = 0.0\n[[particles]]\nposition = [0.0, 0.0, 0.0]\nradius = 1.0\n";
+    let one = "[simulation]\nduration = 1.0\n[[materials]]\nname = \"a\"\ndensity_kg_m3 = 1.0\nyoung_pa = 1.0\nstiffness_ratio = 0.0\nfriction = 0.0\n[[particles]]\nposition = [0.0, 0.0, 0.0]\nradius = 1.0\n";
     assert_eq!(parse(one).unwrap().particles[0].material_index, 0);
     let wall = "[[walls]]\nkind = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nmaterial = \"stone\"\n";
     assert_contains(&err(&format!("{BASE}\n{wall}")), &["walls[0].material = \"stone\""]);
@@ -220,36 +220,38 @@ fn unknown_and_missing_material() {
 fn material_errors() {
     let msg = err(&BASE.replace("name = \"glass\"", "name = \"sand\""));
     assert_contains(&msg, &["materials[1].name = \"sand\"", "duplicate material name"]);
-    let msg = err(&BASE.replacen("density = 2500.0", "density = nan", 1));
-    assert_contains(&msg, &["materials[0].density = NaN", "finite"]);
-    let msg = err(&BASE.replacen("young = 1.0e7", "young = -1.0", 1));
-    assert_contains(&msg, &["materials[0].young = -1.0", "positive"]);
+    let msg = err(&BASE.replacen("density_kg_m3 = 2500.0", "density_kg_m3 = nan", 1));
+    assert_contains(&msg, &["materials[0].density_kg_m3 = NaN", "positive"]);
+    let msg = err(&BASE.replacen("young_pa = 1.0e7", "young_pa = -1.0", 1));
+    assert_contains(&msg, &["materials[0].young_pa = -1.0", "positive"]);
+    // The keys of earlier versions are refused with their new names.
     let msg = err(&BASE.replacen("friction = 0.5", "friction = 0.5\nfriction_angle_deg = 30.0", 1));
-    assert_contains(&msg, &["materials[0].friction_angle_deg = 30.0", "not both"]);
+    assert_contains(&msg, &["unknown field `friction_angle_deg` in materials[0]", "now called friction"]);
+    let msg = err(&BASE.replacen("young_pa = 1.0e7", "young = 1.0e7", 1));
+    assert_contains(&msg, &["unknown field `young` in materials[0]", "now called young_pa"]);
     let msg = err(&BASE.replacen("friction = 0.5\n", "", 1));
-    assert_contains(&msg, &["materials[0].friction", "missing"]);
-    let s = parse(&BASE.replacen("friction = 0.5", "friction_angle_deg = 45.0", 1)).unwrap();
-    assert!((s.materials[0].friction - 1.0).abs() < 1e-12);
+    assert_contains(&msg, &["line 5, column 1: materials[0]: missing field `friction`"]);
     let msg = err(&BASE.replacen("friction = 0.5", "friction = 0.5\nrestitution = 1.5", 1));
     assert_contains(&msg, &["materials[0].restitution = 1.5", "(0, 1]"]);
     let msg = err(&BASE.replacen("friction = 0.5", "friction = 0.5\nrolling_friction = inf", 1));
     assert_contains(&msg, &["materials[0].rolling_friction = inf", "finite"]);
     // A negative rolling friction is YADE's elastic (uncapped) moment.
     let s = parse(&BASE.replacen("friction = 0.5", "friction = 0.5\nrolling_friction = -1.0", 1)).unwrap();
-    assert_eq!((s.materials[0].rolling_friction, s.materials[0].twisting_friction), (-1.0, -1.0));
-    let msg = err(&BASE.replacen("friction = 0.5", "friction = 0.5\nmax_plastic_opening = 1e-5", 1));
-    assert_contains(&msg, &["materials[0].max_plastic_opening = 1e-5", "fragile = false"]);
-    let msg = err(&BASE.replacen("friction = 0.5", "friction = 0.5\nfragile = false\nmax_plastic_opening = -1e-5", 1));
-    assert_contains(&msg, &["materials[0].max_plastic_opening = -1e-5", "zero or positive"]);
-    let s = parse(&BASE.replacen("friction = 0.5", "friction = 0.5\nfragile = false\nmax_plastic_opening = 2e-5", 1))
+    assert_eq!((s.materials[0].rolling_friction, s.materials[0].twisting_friction()), (-1.0, -1.0));
+    let msg = err(&BASE.replacen("friction = 0.5", "friction = 0.5\nmax_plastic_opening_m = 1e-5", 1));
+    assert_contains(&msg, &["materials[0].max_plastic_opening_m = 1e-5", "fragile = false"]);
+    let msg =
+        err(&BASE.replacen("friction = 0.5", "friction = 0.5\nfragile = false\nmax_plastic_opening_m = -1e-5", 1));
+    assert_contains(&msg, &["materials[0].max_plastic_opening_m = -1e-5", "non-negative"]);
+    let s = parse(&BASE.replacen("friction = 0.5", "friction = 0.5\nfragile = false\nmax_plastic_opening_m = 2e-5", 1))
         .unwrap();
-    assert_eq!((s.materials[0].fragile, s.materials[0].max_plastic_opening), (false, Some(2e-5)));
+    assert_eq!((s.materials[0].fragile, s.materials[0].max_plastic_opening_m), (false, Some(2e-5)));
     assert!(s.materials[1].fragile, "bonds are fragile by default");
     let s =
         parse(&BASE.replacen("friction = 0.5", "friction = 0.5\nrolling_friction = 0.2\ntwisting_stiffness = 0.7", 1))
             .unwrap();
     let m = &s.materials[0];
-    assert_eq!((m.twisting_friction, m.twisting_stiffness, m.rolling_stiffness), (0.2, 0.7, 0.0));
+    assert_eq!((m.twisting_friction(), m.twisting_stiffness(), m.rolling_stiffness), (0.2, 0.7, 0.0));
     let no_mat = "[simulation]\nduration = 1.0\n[[particles]]\nposition = [0.0, 0.0, 0.0]\nradius = 1.0\n";
     assert_contains(&err(no_mat), &["materials", "at least one"]);
 }
@@ -613,7 +615,7 @@ fn csv_via_scene_file_and_overlap_naming_rows() {
 
 #[test]
 fn scene_without_particles_is_refused() {
-    let text = "[simulation]\nduration = 1.0\n[[materials]]\nname = \"a\"\ndensity = 1.0\nyoung = 1.0\npoisson = 0.0\nfriction = 0.0\n";
+    let text = "[simulation]\nduration = 1.0\n[[materials]]\nname = \"a\"\ndensity_kg_m3 = 1.0\nyoung_pa = 1.0\nstiffness_ratio = 0.0\nfriction = 0.0\n";
     assert_contains(&err(text), &["particles", "no particles"]);
 }
 
@@ -629,7 +631,7 @@ fn documentation_examples_parse() {
         assert_eq!(*block, text, "docs/scene.md differs from examples/{file}");
     }
     let sketch = format!(
-        "{}\n[[materials]]\nname = \"a\"\ndensity = 2500.0\nyoung = 1e7\npoisson = 0.3\nfriction_angle_deg = 30.0\n\
+        "{}\n[[materials]]\nname = \"a\"\ndensity_kg_m3 = 2500.0\nyoung_pa = 1e7\nstiffness_ratio = 0.3\nfriction = 0.577\n\
          [[particles]]\nposition = [0.0, 0.0, 0.1]\nradius = 0.001\n",
         blocks[2]
     );

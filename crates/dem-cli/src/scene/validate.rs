@@ -140,32 +140,8 @@ pub(crate) fn check_materials(file: &str, materials: &[Material]) -> Result<(), 
                 format!("duplicate material name (also materials[{j}].name)"),
             ));
         }
-        c.positive(&at("density"), m.density)?;
-        c.positive(&at("young"), m.young)?;
-        c.non_negative(&at("poisson"), m.poisson)?;
-        c.non_negative(&at("friction"), m.friction)?;
-        // A negative rolling or twisting friction means an elastic moment.
-        c.finite(&at("rolling_friction"), m.rolling_friction)?;
-        c.non_negative(&at("rolling_stiffness"), m.rolling_stiffness)?;
-        c.finite(&at("twisting_friction"), m.twisting_friction)?;
-        c.non_negative(&at("twisting_stiffness"), m.twisting_stiffness)?;
-        c.non_negative(&at("normal_cohesion"), m.normal_cohesion)?;
-        c.non_negative(&at("shear_cohesion"), m.shear_cohesion)?;
-        if let Some(opening) = m.max_plastic_opening {
-            c.non_negative(&at("max_plastic_opening"), opening)?;
-            if m.fragile {
-                return Err(c.err(
-                    at("max_plastic_opening"),
-                    Some(format!("{opening:?}")),
-                    "applies to non-fragile bonds only: set fragile = false, or remove it",
-                ));
-            }
-        }
-        if let Some(e) = m.restitution {
-            c.finite(&at("restitution"), e)?;
-            if !(e > 0.0 && e <= 1.0) {
-                return Err(c.err(at("restitution"), Some(format!("{e:?}")), "must be in (0, 1]"));
-            }
+        if let Err(e) = m.validate() {
+            return Err(c.err(at(e.field), Some(e.value), e.expected));
         }
     }
     Ok(())

@@ -110,7 +110,7 @@ impl CohesiveLimits {
         CohesiveLimits {
             tan_friction: m1.friction.min(m2.friction),
             rolling_limit_m: (m1.rolling_friction * r1).min(m2.rolling_friction * r2),
-            twisting_limit_m: (m1.twisting_friction * r1).min(m2.twisting_friction * r2),
+            twisting_limit_m: (m1.twisting_friction() * r1).min(m2.twisting_friction() * r2),
             normal_adhesion_n: m1.normal_cohesion_pa.min(m2.normal_cohesion_pa) * r_min * r_min,
             shear_adhesion_n: m1.shear_cohesion_pa.min(m2.shear_cohesion_pa) * r_min * r_min,
         }
@@ -168,7 +168,7 @@ impl CohesiveStiffness {
         let kn = harmonic_mean(m1.young_pa * r1, m2.young_pa * r2);
         let ks = harmonic_mean(m1.young_pa * r1 * m1.stiffness_ratio, m2.young_pa * r2 * m2.stiffness_ratio);
         let kr = harmonic_mean(m1.rolling_stiffness, m2.rolling_stiffness) * ks * r1 * r2;
-        let ktw = harmonic_mean(m1.twisting_stiffness, m2.twisting_stiffness) * ks * r1 * r2;
+        let ktw = harmonic_mean(m1.twisting_stiffness(), m2.twisting_stiffness()) * ks * r1 * r2;
         let restitution = match (m1.restitution, m2.restitution) {
             (Some(a), Some(b)) => Some(a.min(b)),
             (a, b) => a.or(b),
@@ -678,8 +678,8 @@ mod tests {
         let mut material = Material::frictional("cemented", 2500.0, 2.16e6, 0.3, 0.5);
         material.rolling_friction = 0.05;
         material.rolling_stiffness = 2.0;
-        material.twisting_friction = 0.05;
-        material.twisting_stiffness = 2.0;
+        material.twisting_friction = Some(0.05);
+        material.twisting_stiffness = Some(2.0);
         material.normal_cohesion_pa = 2e4;
         material.shear_cohesion_pa = 2e4;
         material.restitution = Some(0.5);
@@ -688,7 +688,7 @@ mod tests {
         plastic.fragile = false;
         plastic.max_plastic_opening_m = Some(2e-6);
         plastic.rolling_friction = -1.0;
-        plastic.twisting_friction = -1.0;
+        plastic.twisting_friction = Some(-1.0);
         let dt = 1e-5;
         let mut seen = std::collections::BTreeSet::new();
         for (law, material) in [
