@@ -117,6 +117,7 @@ pub fn build_world<L: ContactLaw>(law: L, scene: &Scene) -> Result<World<L>, Cli
     for m in &scene.materials {
         world.add_material(m.clone())?;
     }
+    let columns = scene.user_columns.iter().map(|name| world.add_user_column(name)).collect::<Result<Vec<_>, _>>()?;
     let mut next_id = scene.particles.iter().filter_map(|p| p.id).max().map_or(0, |m| m + 1);
     let mut fresh_id = || {
         next_id += 1;
@@ -134,6 +135,9 @@ pub fn build_world<L: ContactLaw>(law: L, scene: &Scene) -> Result<World<L>, Cli
         )?;
         let id = p.id.unwrap_or_else(&mut fresh_id);
         world.set_sphere_id(i, id);
+        for (&k, &v) in columns.iter().zip(&p.user_values).filter(|(_, v)| !v.is_nan()) {
+            world.set_user_value(i, k, v)?;
+        }
     }
     for c in &scene.clumps {
         let centers: Vec<Vec3> = c.members.iter().map(|m| vec3(&m.position)).collect();

@@ -34,6 +34,6 @@ pub mod math;
 mod parry_bridge;
 
 pub use geometry::{ContactGeometry, ContactKinematics, RelativeVelocity};
-pub use law::{BreakMode, ContactLanes, ContactLaw, LawOutput, LawOutputLanes, PairInfo};
+pub use law::{BreakMode, ContactLanes, ContactLaw, LawOutput, LawOutputLanes, PairBodies, PairInfo};
 pub use material::Material;
 pub use math::Vec3;

@@ -33,9 +33,9 @@ impl<L: ContactLaw> World<L> {
             }
             let Some(kin) = self.sphere_pair_kinematics(i, j) else { continue };
             let existing = self.sphere_pairs.states[k].take();
-            let info = self.sphere_pair_info(i, j);
-            let mut state = existing.unwrap_or_else(|| self.law.new_contact(&info, &kin));
-            self.law.bond(&info, &kin, &mut state, stress_free);
+            let (info, bodies) = (self.sphere_pair_info(i, j), self.sphere_pair_bodies(i, j));
+            let mut state = existing.unwrap_or_else(|| self.law.new_contact_between(&info, &bodies, &kin));
+            self.law.bond_between(&info, &bodies, &kin, &mut state, stress_free);
             if self.law.is_bonded(&state) {
                 bonds += 1;
             }

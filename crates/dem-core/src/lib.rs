@@ -36,6 +36,7 @@ pub mod spheres;
 pub mod step;
 pub mod stop;
 pub mod timing;
+pub mod user_columns;
 pub mod wall;
 pub mod world;
 

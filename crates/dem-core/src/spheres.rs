@@ -1,6 +1,7 @@
 //! Storage of the spheres: one array per quantity (structure of arrays), so
 //! the hot loops stream through memory and nothing is allocated per step.
 
+use crate::user_columns::UserColumns;
 use dem_contact::Vec3;
 use serde::{Deserialize, Serialize};
 
@@ -49,6 +50,8 @@ pub struct Spheres {
     pub motion: Vec<Motion>,
     /// False once deleted (left the domain).
     pub alive: Vec<bool>,
+    /// Named user data, one value per sphere and column (e.g. `calcite`).
+    pub columns: UserColumns,
 }
 
 impl Spheres {
@@ -101,6 +104,7 @@ impl Spheres {
         self.member_slot.push(0);
         self.motion.push(motion);
         self.alive.push(true);
+        self.columns.push_row();
         self.len() - 1
     }
 }

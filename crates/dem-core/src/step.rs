@@ -13,7 +13,7 @@ use arrayvec::ArrayVec;
 use dem_contact::geometry::{sphere_sphere, sphere_sphere_overlap, BodyMotion, ContactGeometry};
 use dem_contact::geometry::{BodyMotionOf, KinematicsOf};
 use dem_contact::lanes::{lanes_array, Lanes, Real, LANES, V3};
-use dem_contact::{ContactKinematics, ContactLanes, ContactLaw, LawOutputLanes, PairInfo, Vec3};
+use dem_contact::{ContactKinematics, ContactLanes, ContactLaw, LawOutputLanes, PairBodies, PairInfo, Vec3};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -269,6 +269,31 @@ impl<L: ContactLaw> World<L> {
         }
     }
 
+    /// Who spheres `i` and `j` are, with their user columns (for the law's
+    /// hooks when a contact forms or is bonded).
+    pub(crate) fn sphere_pair_bodies(&self, i: usize, j: usize) -> PairBodies<'_> {
+        let s = &self.spheres;
+        PairBodies {
+            id_1: s.id[i],
+            id_2: s.id[j],
+            column_names: s.columns.names(),
+            values_1: s.columns.row(i),
+            values_2: s.columns.row(j),
+        }
+    }
+
+    /// Who sphere `i` and wall `w` are (body 2's id is the wall's index).
+    fn wall_pair_bodies(&self, i: usize, w: usize) -> PairBodies<'_> {
+        let s = &self.spheres;
+        PairBodies {
+            id_1: s.id[i],
+            id_2: w as u64,
+            column_names: s.columns.names(),
+            values_1: s.columns.row(i),
+            values_2: &[],
+        }
+    }
+
     /// Geometry of spheres `i` and `j`, if their centres differ.
     #[inline(always)]
     fn sphere_pair_geometry(&self, i: usize, j: usize) -> Option<ContactGeometry> {
@@ -361,7 +386,11 @@ impl<L: ContactLaw> World<L> {
                     continue;
                 }
                 let kinematics = self.sphere_pair_kinematics(i, j).expect("the centres differ");
-                *state = Some(self.law.new_contact(&self.sphere_pair_info(i, j), &kinematics));
+                *state = Some(self.law.new_contact_between(
+                    &self.sphere_pair_info(i, j),
+                    &self.sphere_pair_bodies(i, j),
+                    &kinematics,
+                ));
             }
             active.push(slot);
         }
@@ -475,7 +504,11 @@ impl<L: ContactLaw> World<L> {
                 BodyMotion { center: geometry.point, velocity: wall.velocity, angular_velocity: Vec3::zeros() };
             let kinematics = ContactKinematics::new(geometry, &self.body_motion(i), &wall_motion);
             if state.is_none() {
-                *state = Some(self.law.new_contact(&self.wall_pair_info(i, w), &kinematics));
+                *state = Some(self.law.new_contact_between(
+                    &self.wall_pair_info(i, w),
+                    &self.wall_pair_bodies(i, w),
+                    &kinematics,
+                ));
             }
             active.push((slot, kinematics));
         }

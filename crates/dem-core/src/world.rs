@@ -140,6 +140,32 @@ impl<L: ContactLaw> World<L> {
         }
     }
 
+    /// Adds a user column `name` (a per-sphere number the law may read when
+    /// contacts form or are bonded, e.g. `calcite`); every sphere's value
+    /// starts as NaN (not given). Returns the column's index.
+    pub fn add_user_column(&mut self, name: &str) -> Result<usize, CoreError> {
+        if name.trim().is_empty() || self.spheres.columns.index_of(name).is_some() {
+            return Err(CoreError::invalid("user column name", format!("{name:?}"), "must be non-empty and new"));
+        }
+        Ok(self.spheres.columns.add_column(name, self.spheres.len()))
+    }
+
+    /// Sets sphere `sphere`'s value of user column `column` (finite).
+    pub fn set_user_value(&mut self, sphere: usize, column: usize, value: f64) -> Result<(), CoreError> {
+        if sphere >= self.spheres.len() || column >= self.spheres.columns.names().len() {
+            return Err(CoreError::invalid("user value", format!("sphere {sphere}, column {column}"), "no such one"));
+        }
+        if !value.is_finite() {
+            return Err(CoreError::invalid(
+                format!("sphere {sphere} {}", self.spheres.columns.names()[column]),
+                value,
+                "must be a finite number",
+            ));
+        }
+        self.spheres.columns.set(sphere, column, value);
+        Ok(())
+    }
+
     /// Adds a sphere and returns its index. Its id is its index unless set with [`World::set_sphere_id`].
     pub fn add_sphere(
         &mut self,

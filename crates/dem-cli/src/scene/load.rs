@@ -141,16 +141,19 @@ fn resolve(raw: RawScene, file: &str, base_dir: &Path) -> Result<Scene, SceneErr
             velocity: p.velocity.unwrap_or([0.0; 3]),
             angular_velocity: p.angular_velocity.unwrap_or([0.0; 3]),
             fixed: p.fixed.unwrap_or(false),
+            user_values: Vec::new(),
         });
     }
+    let mut user_columns = Vec::new();
     let particles_csv = raw.particles_csv.as_ref().map(|p| base_dir.join(p));
     if let Some(csv_path) = &particles_csv {
         let csv_name = csv_path.display().to_string();
         let text =
             std::fs::read_to_string(csv_path).map_err(|source| SceneError::Io { path: csv_path.clone(), source })?;
-        let (csv_particles, clumps) = parse_particles_csv(&text, &csv_name, &materials)?;
-        particles.extend(csv_particles);
-        csv_clumps = clumps;
+        let csv = parse_particles_csv(&text, &csv_name, &materials)?;
+        particles.extend(csv.particles);
+        csv_clumps = csv.clumps;
+        user_columns = csv.user_columns;
     }
 
     // Clumps.
@@ -251,6 +254,7 @@ fn resolve(raw: RawScene, file: &str, base_dir: &Path) -> Result<Scene, SceneErr
         output,
         materials,
         particles,
+        user_columns,
         clumps,
         walls,
     };

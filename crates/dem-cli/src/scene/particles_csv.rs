@@ -4,7 +4,10 @@
 //! `clump` (an integer: rows with the same value ≥ 0 are the members of one
 //! rigid clump, as `dem pack` writes them; −1 or empty: a single sphere), in
 //! any order. Fields are comma separated and trimmed; empty lines and lines
-//! starting with `#` are skipped.
+//! starting with `#` are skipped. Any other column is a user column (e.g.
+//! `calcite`): its numbers are kept with the spheres for the contact law
+//! (an empty cell: not given), and the run lists the kept columns among its
+//! warnings, so that a misspelt column name does not pass unseen.
 
 use super::error::SceneError;
 use super::schema::{ClumpMember, ClumpSpec, Material, ParticleSpec};
@@ -18,16 +21,23 @@ fn expected_columns() -> String {
     COLUMNS.join(", ")
 }
 
+/// What a particles CSV holds.
+#[derive(Debug)]
+pub(crate) struct ParticlesCsv {
+    /// The single spheres, each with its user values.
+    pub particles: Vec<ParticleSpec>,
+    /// The clumps (their rows' user values are not kept).
+    pub clumps: Vec<ClumpSpec>,
+    /// Names of the user columns, in the order of each particle's values.
+    pub user_columns: Vec<String>,
+}
+
 /// Parse the CSV `text` of file `file` (the name used in messages and in
 /// each particle's `source`, e.g. `cloud.csv line 7`) into single particles
 /// and clumps (by the `clump` column, in increasing clump number), whose
 /// material names are resolved against `materials`. A clump takes the
 /// material and velocity of its first row.
-pub(crate) fn parse_particles_csv(
-    text: &str,
-    file: &str,
-    materials: &[Material],
-) -> Result<(Vec<ParticleSpec>, Vec<ClumpSpec>), SceneError> {
+pub(crate) fn parse_particles_csv(text: &str, file: &str, materials: &[Material]) -> Result<ParticlesCsv, SceneError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lines =
         text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
@@ -44,14 +54,19 @@ pub(crate) fn parse_particles_csv(
     // Column index in the file of each known column name.
     let mut index: HashMap<&'static str, usize> = HashMap::new();
     let names: Vec<String> = header.split(',').map(|s| s.trim().to_ascii_lowercase()).collect();
+    let mut user_columns: Vec<(String, usize)> = Vec::new();
     for (i, name) in names.iter().enumerate() {
-        let Some(known) = COLUMNS.iter().find(|c| **c == name.as_str()) else {
-            let reason = if name.is_empty() {
-                format!("empty column name in the header (column {})", i + 1)
-            } else {
-                format!("unknown column `{name}` in the header (expected {})", expected_columns())
-            };
+        if name.is_empty() {
+            let reason = format!("empty column name in the header (column {})", i + 1);
             return Err(SceneError::csv(file, Some(header_line), None, None, reason));
+        }
+        let Some(known) = COLUMNS.iter().find(|c| **c == name.as_str()) else {
+            if user_columns.iter().any(|(n, _)| n == name) {
+                let reason = format!("column `{name}` appears twice in the header");
+                return Err(SceneError::csv(file, Some(header_line), None, None, reason));
+            }
+            user_columns.push((name.clone(), i));
+            continue;
         };
         if index.insert(known, i).is_some() {
             return Err(SceneError::csv(
@@ -172,6 +187,22 @@ pub(crate) fn parse_particles_csv(
                 ))
             }
         };
+        let mut user_values = Vec::with_capacity(user_columns.len());
+        for (name, i) in &user_columns {
+            let text = cells[*i];
+            let v = if text.is_empty() {
+                f64::NAN
+            } else {
+                match text.parse::<f64>() {
+                    Ok(v) if v.is_finite() => v,
+                    _ => {
+                        let reason = "not a finite number (a user column: leave the cell empty for no value)";
+                        return Err(SceneError::csv(file, Some(line), Some(name), Some(text), reason));
+                    }
+                }
+            };
+            user_values.push(v);
+        }
         let clump_text = cell("clump").unwrap_or_default();
         let clump: i64 = if clump_text.is_empty() {
             -1
@@ -209,7 +240,9 @@ pub(crate) fn parse_particles_csv(
             velocity,
             angular_velocity,
             fixed,
+            user_values,
         });
     }
-    Ok((out, clumps.into_values().collect()))
+    let user_columns = user_columns.into_iter().map(|(name, _)| name).collect();
+    Ok(ParticlesCsv { particles: out, clumps: clumps.into_values().collect(), user_columns })
 }

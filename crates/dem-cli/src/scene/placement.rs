@@ -169,6 +169,14 @@ impl Scene {
                 ));
             }
         }
+        if !self.user_columns.is_empty() {
+            let names = self.user_columns.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ");
+            warnings.push(format!(
+                "{}: the particles file's columns {names} are not particle fields: kept as user columns for the \
+                 contact law (check the spelling if one was meant as a field)",
+                self.file
+            ));
+        }
         warnings
     }
 }

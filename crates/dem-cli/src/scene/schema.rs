@@ -32,6 +32,9 @@ pub struct Scene {
     pub materials: Vec<Material>,
     /// Single spheres: the `[[particles]]` entries first, then the CSV rows.
     pub particles: Vec<ParticleSpec>,
+    /// Names of the user columns of the particles CSV (its columns that are
+    /// not particle fields, e.g. `calcite`), kept for the contact law.
+    pub user_columns: Vec<String>,
     /// Rigid clumps of spheres.
     pub clumps: Vec<ClumpSpec>,
     /// Walls in file order (a box is one entry; see [`WallSpec::expand_box`]).
@@ -135,6 +138,9 @@ pub struct ParticleSpec {
     pub angular_velocity: [f64; 3],
     /// A fixed particle moves at its given velocity and does not rotate. Default false.
     pub fixed: bool,
+    /// Its values of [`Scene::user_columns`], in that order (NaN: not
+    /// given); empty for a `[[particles]]` entry (no values).
+    pub user_values: Vec<f64>,
 }
 
 /// A rigid clump of spheres.

@@ -543,12 +543,37 @@ fn csv_bad_number_names_file_line_column() {
 }
 
 #[test]
+fn csv_user_columns_are_kept_in_order_and_announced() {
+    let dir = std::env::temp_dir().join(format!("dem-user-columns-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("grains.csv"),
+        "id,x,y,z,r,material,calcite,moisture\n1,0,0,0.1,0.01,sand,0.12,\n2,0.05,0,0.1,0.01,sand,0.3,0.02\n",
+    )
+    .unwrap();
+    let text = format!("particles_csv = \"grains.csv\"\n{BASE}");
+    let s = parse_scene_str(&text, "scene.toml", &dir).unwrap();
+    assert_eq!(s.user_columns, ["calcite", "moisture"]);
+    let from_csv: Vec<&ParticleSpec> = s.particles.iter().filter(|p| p.id.is_some()).collect();
+    assert_eq!(from_csv[1].user_values, [0.3, 0.02]);
+    assert_eq!(from_csv[0].user_values[0], 0.12);
+    assert!(from_csv[0].user_values[1].is_nan(), "an empty cell is no value");
+    assert!(s.particles.iter().filter(|p| p.id.is_none()).all(|p| p.user_values.is_empty()));
+    let warnings = s.warnings();
+    assert!(warnings.iter().any(|w| w.contains("`calcite`, `moisture`") && w.contains("user columns")), "{warnings:?}");
+    // The built world holds them.
+    let world = crate::build::build_world(dem_contact::law::CohesiveFrictional::default(), &s).unwrap();
+    let i = world.spheres.id.iter().position(|&id| id == 2).unwrap();
+    assert_eq!(world.spheres.columns.get(i, "calcite"), Some(0.3));
+}
+
+#[test]
 fn csv_rows_and_errors() {
     let mats = sand();
     let text = "id, x, y, z, r, material, vz, fixed\n7, 1, 2, 3, 0.5, glass, -1, 1\n# skipped\n\n8,0,0,0,1,,0,false\n";
     let err_two_materials = parse_particles_csv(text, "c.csv", &mats).unwrap_err().to_string();
     assert_contains(&err_two_materials, &["c.csv line 5", "more than one material"]);
-    let (ps, _) = parse_particles_csv(&text.replace(",,0,false", ",sand,0,false"), "c.csv", &mats).unwrap();
+    let ps = parse_particles_csv(&text.replace(",,0,false", ",sand,0,false"), "c.csv", &mats).unwrap().particles;
     assert_eq!(ps.len(), 2);
     assert_eq!(ps[0].id, Some(7));
     assert_eq!(ps[0].position, [1.0, 2.0, 3.0]);
@@ -568,19 +593,24 @@ fn csv_rows_and_errors() {
         &["c.csv line 2, column material = \"snad\"", "known: sand"],
     );
     assert_contains(&e("id,x,y,z\n1,0,0,0\n"), &["c.csv line 1", "missing required column `r`"]);
-    assert_contains(&e("id,x,y,z,r,colour\n"), &["c.csv line 1", "unknown column `colour`"]);
+    assert_contains(&e("id,x,y,z,r,colour,colour\n"), &["c.csv line 1", "column `colour` appears twice"]);
+    assert_contains(
+        &e("id,x,y,z,r,calcite\n1,0,0,0,1,lots\n"),
+        &["c.csv line 2, column calcite = lots", "user column"],
+    );
     assert_contains(&e("id,x,y,z,r\n1,0,0,0\n"), &["c.csv line 2", "4 fields", "5 columns"]);
     assert_contains(&e("id,x,y,z,r\n1,0,0,0,-1\n"), &["c.csv line 2, column r = -1", "positive"]);
     assert_contains(&e("id,x,y,z,r\n1,nan,0,0,1\n"), &["c.csv line 2, column x = nan", "finite"]);
     assert_contains(&e("id,x,y,z,r\n-1,0,0,0,1\n"), &["c.csv line 2, column id = -1"]);
     assert_contains(&e("# only a comment\n"), &["c.csv", "no header"]);
-    assert_eq!(parse_particles_csv("id,x,y,z,r\n", "c.csv", one).unwrap().0.len(), 0);
+    assert_eq!(parse_particles_csv("id,x,y,z,r\n", "c.csv", one).unwrap().particles.len(), 0);
     // A material column can be absent when there is one material.
-    assert_eq!(parse_particles_csv("id,x,y,z,r\n3,0,0,0,1\n", "c.csv", one).unwrap().0[0].material_index, 0);
+    assert_eq!(parse_particles_csv("id,x,y,z,r\n3,0,0,0,1\n", "c.csv", one).unwrap().particles[0].material_index, 0);
     // Rows sharing a clump number >= 0 make one clump (the form `dem pack` writes).
-    let (singles, clumps) =
+    let csv =
         parse_particles_csv("id,x,y,z,r,clump\n0,0,0,0,1,-1\n1,5,0,0,1,0\n2,7,0,0,1,0\n3,9,9,9,1,\n", "c.csv", one)
             .unwrap();
+    let (singles, clumps) = (csv.particles, csv.clumps);
     assert_eq!(singles.len(), 2);
     assert_eq!(clumps.len(), 1);
     assert_eq!(clumps[0].members.len(), 2);

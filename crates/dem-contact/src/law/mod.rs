@@ -51,6 +51,39 @@ impl PairInfo<'_> {
     }
 }
 
+/// Who the two bodies of a contact are, and the user data they carry: what
+/// [`ContactLaw::new_contact_between`] and [`ContactLaw::bond_between`] see
+/// besides the [`PairInfo`]. Built only when a contact forms or is bonded,
+/// never in the step's hot loop.
+#[derive(Clone, Copy, Debug)]
+pub struct PairBodies<'a> {
+    /// The user-facing id of sphere 1 (the particles file's `id`).
+    pub id_1: u64,
+    /// The id of sphere 2, or the index of the wall (see [`PairInfo::with_wall`]).
+    pub id_2: u64,
+    /// Names of the user columns (extra numeric columns of a particles
+    /// file, e.g. `calcite`), in the order of the value slices.
+    pub column_names: &'a [String],
+    /// Sphere 1's value of each user column (NaN: not given for this sphere).
+    pub values_1: &'a [f64],
+    /// Sphere 2's value of each user column; empty for a wall.
+    pub values_2: &'a [f64],
+}
+
+impl PairBodies<'_> {
+    /// No ids and no user columns (a pair outside any world).
+    pub const NONE: PairBodies<'static> =
+        PairBodies { id_1: 0, id_2: 0, column_names: &[], values_1: &[], values_2: &[] };
+
+    /// The two bodies' values of the user column `name` (`None` for a column
+    /// the world does not have; body 2's is `None` for a wall, and either is
+    /// NaN where the sphere was given no value).
+    pub fn column(&self, name: &str) -> Option<(f64, Option<f64>)> {
+        let k = self.column_names.iter().position(|n| n == name)?;
+        Some((self.values_1[k], self.values_2.get(k).copied()))
+    }
+}
+
 /// How a bond failed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum BreakMode {
@@ -166,6 +199,32 @@ pub trait ContactLaw: Send + Sync {
     /// Cement the contact. `stress_free`: the bond's rest state is the current
     /// geometry (otherwise it keeps the force the contact carries now).
     fn bond(&self, pair: &PairInfo, kinematics: &ContactKinematics, state: &mut Self::State, stress_free: bool);
+
+    /// [`ContactLaw::new_contact`], seeing also who the bodies are and
+    /// their user columns (the engine calls this). The default ignores them;
+    /// a law whose state depends on per-particle data overrides it.
+    fn new_contact_between(
+        &self,
+        pair: &PairInfo,
+        _bodies: &PairBodies,
+        kinematics: &ContactKinematics,
+    ) -> Self::State {
+        self.new_contact(pair, kinematics)
+    }
+
+    /// [`ContactLaw::bond`], seeing also who the bodies are and their user
+    /// columns (the engine calls this), e.g. a bond whose strength follows
+    /// the calcite of its two grains. The default ignores them.
+    fn bond_between(
+        &self,
+        pair: &PairInfo,
+        _bodies: &PairBodies,
+        kinematics: &ContactKinematics,
+        state: &mut Self::State,
+        stress_free: bool,
+    ) {
+        self.bond(pair, kinematics, state, stress_free)
+    }
 
     /// True while the contact holds an intact bond.
     fn is_bonded(&self, state: &Self::State) -> bool;
