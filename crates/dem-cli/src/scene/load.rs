@@ -355,10 +355,7 @@ fn resolve_wall(r: &Resolver<'_>, i: usize, w: RawWall) -> Result<WallSpec, Scen
 }
 
 fn resolve_law(file: &str, l: RawLaw) -> Result<Law, SceneError> {
-    let kind = match l.kind.unwrap_or(RawLawKind::CohesiveFrictional) {
-        RawLawKind::CohesiveFrictional => LawKind::CohesiveFrictional,
-        RawLawKind::ParallelBond => LawKind::ParallelBond,
-    };
+    let kind = l.kind.unwrap_or(LawKind::CohesiveFrictional);
     let d = LawSwitches::default();
     let switches = LawSwitches {
         friction: l.friction.unwrap_or(d.friction),

@@ -140,17 +140,10 @@ pub(crate) struct RawOutput {
     pub contacts_in_vtk: Option<bool>,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub(crate) enum RawLawKind {
-    CohesiveFrictional,
-    ParallelBond,
-}
-
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawLaw {
-    pub kind: Option<RawLawKind>,
+    pub kind: Option<super::schema::LawKind>,
     pub friction: Option<bool>,
     pub rolling: Option<bool>,
     pub twisting: Option<bool>,
