@@ -2,6 +2,8 @@
 //! this library holds the helpers they share: building small worlds,
 //! sphere masses, walls, fits and comparisons.
 
+pub mod user_laws;
+
 use dem_contact::law::CohesiveFrictional;
 use dem_contact::{ContactLaw, Material, Vec3};
 use dem_core::spheres::Motion;

@@ -13,6 +13,7 @@
 //! [`crate::lanes::Real`], as [`CohesiveFrictional`] does.
 
 pub mod cohesive_frictional;
+pub mod delegate;
 pub mod parallel_bond;
 
 pub use cohesive_frictional::{BondStatus, CohesiveFrictional, CohesiveState, CohesiveStiffness};

@@ -1,0 +1,65 @@
+//! Two laws written as a researcher would write them outside this
+//! repository: the built-in cohesive-frictional contact with one more number
+//! per contact (a damage variable, left at zero here), once with `compute`
+//! alone and once lending its frictional part to the built-in SIMD step
+//! ([`dem_contact::law::delegate`]). Both give the built-in law's bits.
+
+use dem_contact::law::delegate::cohesive_frictional_lanes;
+use dem_contact::law::{CohesiveFrictional, CohesiveState};
+use dem_contact::{ContactKinematics, ContactLanes, ContactLaw, LawOutput, LawOutputLanes, PairInfo};
+use serde::{Deserialize, Serialize};
+
+/// The state of both laws: the frictional part and a damage variable.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct DamageState {
+    /// The built-in law's state.
+    pub contact: CohesiveState,
+    /// Damage in [0, 1] (not evolved by these laws).
+    pub damage: f64,
+}
+
+/// Implements `compute` only: the engine calls it one contact at a time.
+#[derive(Default)]
+pub struct ComputeOnly(pub CohesiveFrictional);
+
+/// `compute`, plus `compute_lanes` delegating to the built-in SIMD step.
+#[derive(Default)]
+pub struct Delegating(pub CohesiveFrictional);
+
+macro_rules! damage_law_basics {
+    () => {
+        type State = DamageState;
+
+        fn name(&self) -> &'static str {
+            "damage_demo"
+        }
+
+        fn new_contact(&self, pair: &PairInfo, kinematics: &ContactKinematics) -> DamageState {
+            DamageState { contact: self.0.new_contact(pair, kinematics), damage: 0.0 }
+        }
+
+        fn bond(&self, pair: &PairInfo, kinematics: &ContactKinematics, state: &mut DamageState, stress_free: bool) {
+            self.0.bond(pair, kinematics, &mut state.contact, stress_free)
+        }
+
+        fn is_bonded(&self, state: &DamageState) -> bool {
+            self.0.is_bonded(&state.contact)
+        }
+
+        fn compute(&self, pair: &PairInfo, kin: &ContactKinematics, state: &mut DamageState, dt_s: f64) -> LawOutput {
+            self.0.compute(pair, kin, &mut state.contact, dt_s)
+        }
+    };
+}
+
+impl ContactLaw for ComputeOnly {
+    damage_law_basics!();
+}
+
+impl ContactLaw for Delegating {
+    damage_law_basics!();
+
+    fn compute_lanes(&self, contacts: &mut ContactLanes<'_, '_, DamageState>, dt_s: f64) -> LawOutputLanes {
+        cohesive_frictional_lanes(&self.0, contacts, |s| &mut s.contact, dt_s)
+    }
+}
