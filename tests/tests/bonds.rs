@@ -110,7 +110,7 @@ fn bond_breaks_in_tension_at_cn_r2() {
     );
     assert_eq!(events.len(), 1);
     assert_eq!(events[0].mode, BreakMode::Tensile);
-    assert_eq!(events[0].ids, [0, 1]);
+    assert_eq!(events[0].sphere_ids(), Some([0, 1]));
     assert!(max_tension <= strength && err < 0.01);
     assert_eq!(world.bond_count(), 0);
     // Broken across a gap: the contact is gone at once.

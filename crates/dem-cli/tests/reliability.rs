@@ -162,10 +162,10 @@ fn checkpoints_of_another_law_scene_version_or_format_are_refused() {
 
     // The format before this one.
     let mut old = bytes.clone();
-    old[..8].copy_from_slice(b"DEMCKP03");
+    old[..8].copy_from_slice(b"DEMCKP04");
     std::fs::write(out.join("checkpoint.bin"), &old).unwrap();
     let err = run_err(&head_on(), &out, &["--resume"]);
-    assert!(err.contains("format version 03"), "{err}");
+    assert!(err.contains("format version 04"), "{err}");
 }
 
 // Item 3: resume writes where it is told.

@@ -1,6 +1,8 @@
 //! Cementation: bonding every pair of spheres in contact (or closer than a
 //! detection factor times the sum of their radii) at a moment the user
-//! chooses. Contacts formed later are frictional only.
+//! chooses, and, when asked, every sphere touching a wall (or whose centre
+//! is closer to it than the detection factor times its radius). Contacts
+//! formed later are frictional only.
 
 use crate::world::World;
 use dem_contact::ContactLaw;
@@ -40,6 +42,47 @@ impl<L: ContactLaw> World<L> {
                 bonds += 1;
             }
             self.sphere_pairs.states[k] = Some(state);
+        }
+        bonds
+    }
+}
+
+impl<L: ContactLaw> World<L> {
+    /// Bonds every sphere to each active wall whose face its centre is at
+    /// most `detection_factor`·R from (R the sphere's radius, the wall's
+    /// radius in the law; touching spheres count), and returns the number
+    /// of bonds made. `stress_free` as for [`World::cement`]. A bond's
+    /// strengths come from the two materials as between spheres (C_n·R²
+    /// and C_s·R², with the smaller cohesion of the sphere's and the
+    /// wall's materials).
+    pub fn cement_walls(&mut self, detection_factor: f64, stress_free: bool) -> usize {
+        let factor = detection_factor.max(1.0);
+        let reach = (factor - 1.0) * self.max_radius_m();
+        let near = self.find_wall_pairs(reach + self.skin_m());
+        let merged = merge_sorted(&self.wall_pairs.pairs, &near);
+        let (alive, walls) = (&self.spheres.alive, &self.walls);
+        self.wall_pairs.rebuild(merged, |p| alive[p[0] as usize] && walls[p[1] as usize].active);
+        let mut bonds = 0;
+        for k in 0..self.wall_pairs.pairs.len() {
+            let [i, w] = self.wall_pairs.pairs[k].map(|v| v as usize);
+            if !self.spheres.alive[i] || !self.walls[w].active {
+                continue;
+            }
+            let r = self.spheres.radius[i];
+            let Some(geometry) = self.walls[w].shape.contact(&self.spheres.position[i], r) else { continue };
+            // The centre at most factor·R from the face: overlap ≥ −(factor − 1)·R.
+            if geometry.overlap_m < -(factor - 1.0) * r {
+                continue;
+            }
+            let kin = self.wall_pair_kinematics(i, w, geometry);
+            let existing = self.wall_pairs.states[k].take();
+            let info = self.wall_pair_info(i, w);
+            let mut state = existing.unwrap_or_else(|| self.law.new_contact(&info, &kin));
+            self.law.bond(&info, &kin, &mut state, stress_free);
+            if self.law.is_bonded(&state) {
+                bonds += 1;
+            }
+            self.wall_pairs.states[k] = Some(state);
         }
         bonds
     }

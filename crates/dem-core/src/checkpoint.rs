@@ -28,7 +28,7 @@ use std::path::Path;
 /// First bytes of every checkpoint file, before the format version.
 const MAGIC: &[u8; 6] = b"DEMCKP";
 /// Version of the layout and of the body's encoding, two ASCII digits.
-pub const FORMAT_VERSION: &[u8; 2] = b"04";
+pub const FORMAT_VERSION: &[u8; 2] = b"05";
 /// Bytes before the header: magic, version, checksum, header length.
 const PREAMBLE: usize = 16;
 
@@ -239,10 +239,10 @@ mod tests {
     fn other_format_versions_and_files_are_refused() {
         let (_, bytes, path) = saved("format");
         let mut old = bytes.clone();
-        old[6..8].copy_from_slice(b"03");
+        old[6..8].copy_from_slice(b"04");
         std::fs::write(&path, &old).unwrap();
         let e = refusal(&path, &stamp());
-        assert!(e.contains("format version 03") && e.contains("version 04"), "{e}");
+        assert!(e.contains("format version 04") && e.contains("version 05"), "{e}");
         std::fs::write(&path, "id,x,y,z\n").unwrap();
         assert!(refusal(&path, &stamp()).contains("not a checkpoint"));
     }

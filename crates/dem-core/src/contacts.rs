@@ -61,22 +61,8 @@ impl<S> PairList<S> {
     }
 
     /// Calls `chunk(pairs, states, results)` on consecutive runs of `size`
-    /// pairs, in parallel (each run is one task and touches only its slots).
-    pub(crate) fn for_each_chunk(
-        &mut self,
-        size: usize,
-        chunk: impl Fn(&[[u32; 2]], &mut [Option<S>], &mut [ContactResult]) + Sync + Send,
-    ) where
-        S: Send,
-    {
-        let _: Vec<()> = self.collect_chunks(size, |pairs, states, results| {
-            chunk(pairs, states, results);
-            Vec::new()
-        });
-    }
-
-    /// [`PairList::for_each_chunk`] where each call returns a list: the
-    /// lists joined in pair order.
+    /// pairs, in parallel (each run is one task and touches only its
+    /// slots), and joins the lists the calls return in pair order.
     pub(crate) fn collect_chunks<T: Send>(
         &mut self,
         size: usize,

@@ -40,7 +40,7 @@ pub mod wall;
 pub mod world;
 
 pub use error::CoreError;
-pub use events::BreakEvent;
+pub use events::{BondPartner, BreakEvent};
 pub use stop::{StopCriteria, StopReason};
 pub use wall::{Wall, WallShape};
 pub use world::{Settings, World};

@@ -4,7 +4,7 @@
 //! of threads.
 
 use crate::contacts::{Adjacency, ContactResult};
-use crate::events::BreakEvent;
+use crate::events::{BondPartner, BreakEvent};
 use crate::integrate;
 use crate::spheres::{Motion, NO_CLUMP};
 use crate::timing::lap;
@@ -186,7 +186,8 @@ impl<L: ContactLaw> World<L> {
         }
     }
 
-    fn skin_m(&self) -> f64 {
+    /// The Verlet skin, m: the setting, or 0.1 × the smallest radius.
+    pub(crate) fn skin_m(&self) -> f64 {
         if self.settings.skin_m > 0.0 {
             self.settings.skin_m
         } else {
@@ -216,18 +217,8 @@ impl<L: ContactLaw> World<L> {
         let alive = &self.spheres.alive;
         self.sphere_pairs.rebuild(pairs, |p| alive[p[0] as usize] && alive[p[1] as usize]);
 
+        let wall_pairs = self.find_wall_pairs(skin);
         let walls = &self.walls;
-        let spheres = &self.spheres;
-        let wall_pairs: Vec<[u32; 2]> = (0..spheres.len())
-            .into_par_iter()
-            .filter(|&i| spheres.alive[i])
-            .flat_map_iter(|i| {
-                walls.iter().enumerate().filter_map(move |(w, wall)| {
-                    let near = wall.active && wall.shape.may_touch(&spheres.position[i], spheres.radius[i], skin);
-                    near.then_some([i as u32, w as u32])
-                })
-            })
-            .collect();
         self.wall_pairs.rebuild(wall_pairs, |p| alive[p[0] as usize] && walls[p[1] as usize].active);
 
         self.adjacency = Adjacency::build(self.spheres.len(), &self.sphere_pairs.pairs);
@@ -236,6 +227,22 @@ impl<L: ContactLaw> World<L> {
             w.moved_since_rebuild_m = 0.0;
         }
         self.topology_changed = false;
+    }
+
+    /// Candidate sphere–wall pairs ([sphere, wall], sorted) within `margin_m`.
+    pub(crate) fn find_wall_pairs(&self, margin_m: f64) -> Vec<[u32; 2]> {
+        let walls = &self.walls;
+        let spheres = &self.spheres;
+        (0..spheres.len())
+            .into_par_iter()
+            .filter(|&i| spheres.alive[i])
+            .flat_map_iter(|i| {
+                walls.iter().enumerate().filter_map(move |(w, wall)| {
+                    let near = wall.active && wall.shape.may_touch(&spheres.position[i], spheres.radius[i], margin_m);
+                    near.then_some([i as u32, w as u32])
+                })
+            })
+            .collect()
     }
 
     /// Candidate sphere pairs within `margin_m`, without pairs of one clump.
@@ -327,8 +334,13 @@ impl<L: ContactLaw> World<L> {
     /// See [`World::sphere_contacts_avx2`].
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn wall_contacts_avx2(&self, pairs: &[[u32; 2]], states: &mut [Option<L::State>], results: &mut [ContactResult]) {
-        self.wall_contacts(pairs, states, results);
+    fn wall_contacts_avx2(
+        &self,
+        pairs: &[[u32; 2]],
+        states: &mut [Option<L::State>],
+        results: &mut [ContactResult],
+    ) -> Vec<BreakEvent> {
+        self.wall_contacts(pairs, states, results)
     }
 
     /// One chunk of sphere–sphere pairs: finds the pairs that touch or hold
@@ -426,7 +438,8 @@ impl<L: ContactLaw> World<L> {
                 let ids = &self.spheres.id;
                 breaks.push(BreakEvent {
                     time_s: self.time_s,
-                    ids: [ids[ij[l][0]], ids[ij[l][1]]],
+                    id: ids[ij[l][0]],
+                    partner: BondPartner::Sphere(ids[ij[l][1]]),
                     position: kinematics.point.lane(l),
                     normal: kinematics.normal.lane(l),
                     mode,
@@ -436,24 +449,45 @@ impl<L: ContactLaw> World<L> {
     }
 
     /// Every sphere–wall pair, in chunks as for spheres: the geometry one
-    /// pair at a time, the law [`LANES`] at a time.
+    /// pair at a time, the law [`LANES`] at a time. Bond breaks are recorded
+    /// in pair order, after those between spheres.
     fn compute_wall_contacts(&mut self) {
         let mut pairs = std::mem::take(&mut self.wall_pairs);
         let avx2 = self.use_avx2;
-        pairs.for_each_chunk(CONTACT_BATCH, |pairs, states, results| {
+        let breaks = pairs.collect_chunks(CONTACT_BATCH, |pairs, states, results| {
             #[cfg(target_arch = "x86_64")]
             if avx2 {
                 // SAFETY: `use_avx2` is set only when the CPU has AVX2.
                 return unsafe { self.wall_contacts_avx2(pairs, states, results) };
             }
-            self.wall_contacts(pairs, states, results);
+            self.wall_contacts(pairs, states, results)
         });
         self.wall_pairs = pairs;
+        self.pending_breaks.extend(breaks);
     }
 
-    /// One chunk of sphere–wall pairs (breaks of bonds to walls are not recorded).
+    /// Kinematics of sphere `i` against wall `w` at `geometry` (the wall
+    /// translates without spinning; the relative velocity is that of the
+    /// contact point).
     #[inline(always)]
-    fn wall_contacts(&self, pairs: &[[u32; 2]], states: &mut [Option<L::State>], results: &mut [ContactResult]) {
+    pub(crate) fn wall_pair_kinematics(&self, i: usize, w: usize, geometry: ContactGeometry) -> ContactKinematics {
+        let wall_motion =
+            BodyMotion { center: geometry.point, velocity: self.walls[w].velocity, angular_velocity: Vec3::zeros() };
+        ContactKinematics::new(geometry, &self.body_motion(i), &wall_motion)
+    }
+
+    /// One chunk of sphere–wall pairs, with the rules of
+    /// [`World::sphere_contacts`]: a pair gets state when it first touches,
+    /// keeps it while the law says it is alive, and loses it when the law
+    /// ends it or a body is gone (a deleted sphere, a removed wall; no break
+    /// is recorded then). Returns the bond breaks.
+    #[inline(always)]
+    fn wall_contacts(
+        &self,
+        pairs: &[[u32; 2]],
+        states: &mut [Option<L::State>],
+        results: &mut [ContactResult],
+    ) -> Vec<BreakEvent> {
         let mut active = ArrayVec::<(usize, ContactKinematics), CONTACT_BATCH>::new();
         for (slot, ((pair, state), result)) in pairs.iter().zip(states.iter_mut()).zip(results.iter_mut()).enumerate() {
             let (i, w) = (pair[0] as usize, pair[1] as usize);
@@ -463,23 +497,36 @@ impl<L: ContactLaw> World<L> {
                 *state = None;
                 continue;
             }
-            let s = &self.spheres;
-            let Some(geometry) = wall.shape.contact(&s.position[i], s.radius[i]) else {
-                *state = None;
-                continue;
+            let (x, r) = (&self.spheres.position[i], self.spheres.radius[i]);
+            let geometry = match wall.shape.contact(x, r) {
+                Some(geometry) => geometry,
+                // Off the wall's face (beyond a bounded plane's edge or a
+                // cylinder's ends) a contact ends, but an intact bond holds
+                // to the wall's surface extended, until the law breaks it,
+                // as a bond between spheres holds across a gap.
+                None if state.as_ref().is_some_and(|s| self.law.is_bonded(s)) => {
+                    // No normal even there (the centre behind the plane or on
+                    // the cylinder's axis): no force, the state is kept, as
+                    // for spheres whose centres meet.
+                    let Some(geometry) = wall.shape.surface_contact(x, r) else { continue };
+                    geometry
+                }
+                None => {
+                    *state = None;
+                    continue;
+                }
             };
             if state.is_none() && geometry.overlap_m <= 0.0 {
                 continue;
             }
-            let wall_motion =
-                BodyMotion { center: geometry.point, velocity: wall.velocity, angular_velocity: Vec3::zeros() };
-            let kinematics = ContactKinematics::new(geometry, &self.body_motion(i), &wall_motion);
+            let kinematics = self.wall_pair_kinematics(i, w, geometry);
             if state.is_none() {
                 *state = Some(self.law.new_contact(&self.wall_pair_info(i, w), &kinematics));
             }
             active.push((slot, kinematics));
         }
         let mut ended = ArrayVec::<usize, CONTACT_BATCH>::new();
+        let mut breaks = Vec::new();
         for group in active.chunks(LANES) {
             let slots: ArrayVec<usize, LANES> = group.iter().map(|(slot, _)| *slot).collect();
             let kinematics = KinematicsOf::<Lanes>::from_fn(|l| &group[l.min(group.len() - 1)].1);
@@ -493,17 +540,29 @@ impl<L: ContactLaw> World<L> {
             let torques = [torque_about(&center, &kinematics.point, &out.force_on_1, &out.moment_on_1), V3::zeros()];
             for (l, result) in disjoint_mut(results, &slots).into_iter().enumerate() {
                 *result = lane_result(&out, &torques, kinematics.overlap_m, l);
+                if let Some(mode) = out.broke[l] {
+                    let [i, w] = pair(l);
+                    breaks.push(BreakEvent {
+                        time_s: self.time_s,
+                        id: self.spheres.id[i as usize],
+                        partner: BondPartner::Wall(w),
+                        position: kinematics.point.lane(l),
+                        normal: kinematics.normal.lane(l),
+                        mode,
+                    });
+                }
             }
             ended.extend(slots.into_iter().filter(|&slot| !results[slot].alive));
         }
         for slot in ended {
             states[slot] = None;
         }
+        breaks
     }
 
     /// The pair description the law needs for sphere `i` against wall `w`.
     #[inline(always)]
-    fn wall_pair_info(&self, i: usize, w: usize) -> PairInfo<'_> {
+    pub(crate) fn wall_pair_info(&self, i: usize, w: usize) -> PairInfo<'_> {
         let s = &self.spheres;
         PairInfo {
             material_1: &self.materials[s.material[i] as usize],

@@ -45,25 +45,37 @@ pub enum WallShape {
 }
 
 impl WallShape {
-    /// Contact geometry with a sphere (the sphere is body 1), if it can touch.
+    /// Contact geometry with a sphere (the sphere is body 1), if it can touch:
+    /// `None` when its centre is beyond a bounded plane's edge or a
+    /// cylinder's ends, or when [`WallShape::surface_contact`] gives none.
     #[inline]
     pub fn contact(&self, x: &Vec3, r: f64) -> Option<ContactGeometry> {
         match self {
-            WallShape::Plane { point, normal, bounds } => {
-                if let Some(rect) = bounds {
-                    let d = x - point;
-                    if d.dot(&rect.axis_u).abs() > rect.half_size_m[0]
-                        || d.dot(&rect.axis_v).abs() > rect.half_size_m[1]
-                    {
-                        return None;
-                    }
+            WallShape::Plane { point, bounds: Some(rect), .. } => {
+                let d = x - point;
+                if d.dot(&rect.axis_u).abs() > rect.half_size_m[0] || d.dot(&rect.axis_v).abs() > rect.half_size_m[1] {
+                    return None;
                 }
-                sphere_plane(x, r, point, normal)
             }
-            WallShape::Cylinder { axis_point, radius_m, z_min_m, z_max_m } => {
+            WallShape::Cylinder { z_min_m, z_max_m, .. } => {
                 if x.z < *z_min_m || x.z > *z_max_m {
                     return None;
                 }
+            }
+            WallShape::Plane { bounds: None, .. } => {}
+        }
+        self.surface_contact(x, r)
+    }
+
+    /// Contact geometry with a sphere against the wall's surface extended
+    /// beyond its edges (the whole plane, the whole cylinder): what a bond
+    /// to the wall holds to. `None` when the centre is behind the plane, on
+    /// the cylinder's axis or outside it.
+    #[inline]
+    pub fn surface_contact(&self, x: &Vec3, r: f64) -> Option<ContactGeometry> {
+        match self {
+            WallShape::Plane { point, normal, .. } => sphere_plane(x, r, point, normal),
+            WallShape::Cylinder { axis_point, radius_m, .. } => {
                 sphere_cylinder_inside(x, r, axis_point.x, axis_point.y, *radius_m)
             }
         }

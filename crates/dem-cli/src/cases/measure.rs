@@ -222,7 +222,7 @@ pub struct UcsInputs<'a> {
     pub initial_positions: &'a [dem_contact::Vec3],
     /// Radii, m.
     pub radii: &'a [f64],
-    /// Every bond break.
+    /// Every bond break (the analysis reads those between grains).
     pub breaks: &'a [dem_core::BreakEvent],
     /// Radius of the sample (its axis is the z axis), m.
     pub sample_radius_m: f64,
@@ -342,10 +342,10 @@ pub fn ucs(inputs: &UcsInputs, out: &Path) -> Result<UcsAnalysis, CliError> {
         }
     }
 
-    // Failure mode from the breaks.
-    let break_points: Vec<[f64; 3]> =
-        inputs.breaks.iter().map(|e| [e.position.x, e.position.y, e.position.z]).collect();
-    let break_normals: Vec<[f64; 3]> = inputs.breaks.iter().map(|e| [e.normal.x, e.normal.y, e.normal.z]).collect();
+    // Failure mode from the breaks between grains (a bond to a platen is not a crack in the sample).
+    let grain_breaks = || inputs.breaks.iter().filter(|e| e.sphere_ids().is_some());
+    let break_points: Vec<[f64; 3]> = grain_breaks().map(|e| [e.position.x, e.position.y, e.position.z]).collect();
+    let break_normals: Vec<[f64; 3]> = grain_breaks().map(|e| [e.normal.x, e.normal.y, e.normal.z]).collect();
     let failure = dem_analysis::classify_failure(&break_points, Some(&break_normals), &Default::default())
         .map_err(|e| analysis_error("ucs: failure mode", e))?;
     let failure_mode = failure_label(failure.mode).to_string();
@@ -394,14 +394,16 @@ pub fn failure_label(mode: dem_analysis::FailureMode) -> &'static str {
     }
 }
 
-/// The pairs (sphere indices) whose bonds broke, matched by the spheres' ids
-/// (ids equal indices in the cases, which build worlds from packings).
+/// The pairs (sphere indices) whose bonds between them broke, matched by
+/// the spheres' ids (ids equal indices in the cases, which build worlds from
+/// packings).
 fn broken_pairs(inputs: &UcsInputs) -> Vec<[usize; 2]> {
     let n = inputs.radii.len() as u64;
     inputs
         .breaks
         .iter()
-        .filter(|e| e.ids[0] < n && e.ids[1] < n)
-        .map(|e| [e.ids[0] as usize, e.ids[1] as usize])
+        .filter_map(|e| e.sphere_ids())
+        .filter(|ids| ids[0] < n && ids[1] < n)
+        .map(|ids| [ids[0] as usize, ids[1] as usize])
         .collect()
 }

@@ -692,10 +692,14 @@ fn bonded_pairs<L: ContactLaw>(world: &World<L>) -> Vec<[u32; 2]> {
         .collect()
 }
 
-/// (tensile, shear) break counts.
+/// (tensile, shear) counts of the breaks of bonds between grains, as the
+/// paper reports them. The platens are not cemented (their material has no
+/// cohesion and only grain pairs are bonded), so no bond to a wall can
+/// break; one would not be counted.
 fn count_breaks(events: &[BreakEvent]) -> (usize, usize) {
-    let tensile = events.iter().filter(|e| e.mode == BreakMode::Tensile).count();
-    (tensile, events.len() - tensile)
+    let grains = || events.iter().filter(|e| e.sphere_ids().is_some());
+    let tensile = grains().filter(|e| e.mode == BreakMode::Tensile).count();
+    (tensile, grains().count() - tensile)
 }
 
 /// The loading phase's bookkeeping: strain from the first touch, stress

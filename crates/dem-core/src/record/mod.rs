@@ -3,7 +3,8 @@
 //!
 //! Files in the output directory:
 //! - `series.csv`: one row per `series_every` of simulated time (see [`series`]);
-//! - `break_events.csv`: every bond failure (time, ids, point, normal, mode);
+//! - `break_events.csv`: every bond failure, between spheres or to a wall
+//!   (time, ids, point, normal, mode; see [`tables::write_break_events`]);
 //! - `final_state.csv`: one row per sphere (id,x,y,z,vx,vy,vz,wx,wy,wz,r,clump);
 //! - `vtk/*.vtp` frames and `frames.pvd`, which ParaView opens as a time series.
 //!
@@ -57,6 +58,8 @@ pub struct Recorder {
     frame: u64,
     pvd: PvdCollection,
     breaks: Vec<BreakEvent>,
+    /// How many of `breaks` are of bonds to walls.
+    wall_breaks: usize,
     /// Time of the last row of the series, s (checked against the file on resume).
     last_series_s: Option<f64>,
     #[serde(skip)]
@@ -83,6 +86,7 @@ impl Recorder {
             frame: 0,
             pvd: PvdCollection::new(dir.join(FRAMES)),
             breaks: Vec::new(),
+            wall_breaks: 0,
             last_series_s: None,
             series: Some(series),
         };
@@ -135,19 +139,29 @@ impl Recorder {
         &self.dir
     }
 
-    /// Bond breaks recorded so far.
+    /// Bond breaks recorded so far, between spheres and to walls.
     pub fn breaks(&self) -> &[BreakEvent] {
         &self.breaks
     }
 
+    /// Numbers of the bond breaks so far: (between spheres, to walls).
+    pub fn break_counts(&self) -> (usize, usize) {
+        (self.breaks.len() - self.wall_breaks, self.wall_breaks)
+    }
+
     /// Records what is due after a step: bond breaks always, a series row
-    /// and a VTK frame when their time has come.
+    /// and a VTK frame when their time has come. The series counts the
+    /// bonds between spheres (`bonds`, `broken_bonds`); `break_events.csv`
+    /// has the breaks of bonds to walls too.
     pub fn record<L: ContactLaw>(&mut self, world: &mut World<L>) -> Result<(), OutputError> {
-        self.breaks.extend(world.take_break_events());
+        let events = world.take_break_events();
+        self.wall_breaks += events.iter().filter(|e| e.sphere_ids().is_none()).count();
+        self.breaks.extend(events);
         let tolerance = 0.5 * world.settings.dt_s;
         if world.time_s + tolerance >= self.next_series_s {
+            let (sphere_breaks, _) = self.break_counts();
             if let Some(series) = self.series.as_mut() {
-                series.write_row(&series::row(world, self.breaks.len()))?;
+                series.write_row(&series::row(world, sphere_breaks))?;
                 self.last_series_s = Some(world.time_s);
             }
             self.next_series_s += self.settings.series_every_s.max(world.settings.dt_s);

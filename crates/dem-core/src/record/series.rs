@@ -1,6 +1,8 @@
 //! Columns of `series.csv`: time_s, kinetic_energy_j, mean_contact_force_n,
 //! unbalanced_force (ratio), contacts, bonds, broken_bonds, then the force the
 //! particles exert on each wall, `<wall>_fx_n`, `<wall>_fy_n`, `<wall>_fz_n`.
+//! `bonds` (intact) and `broken_bonds` (so far) count bonds between spheres
+//! only; breaks of bonds to walls are in `break_events.csv`.
 
 use crate::world::World;
 use dem_contact::ContactLaw;
@@ -21,7 +23,7 @@ pub fn header<L: ContactLaw>(world: &World<L>) -> Vec<String> {
     h
 }
 
-/// The row for the current state; `broken_bonds` is the count so far.
+/// The row for the current state; `broken_bonds` is the count of breaks of bonds between spheres so far.
 pub fn row<L: ContactLaw>(world: &World<L>, broken_bonds: usize) -> Vec<f64> {
     let (sphere_contacts, wall_contacts) = world.contact_counts();
     let mut r = vec![

@@ -1,6 +1,6 @@
 //! The end-of-run tables: `final_state.csv` and `break_events.csv`.
 
-use crate::events::BreakEvent;
+use crate::events::{BondPartner, BreakEvent};
 use crate::output::{format_f64, write_atomically, OutputError};
 use crate::spheres::NO_CLUMP;
 use crate::world::World;
@@ -29,12 +29,20 @@ pub fn write_final_state<L: ContactLaw>(path: &Path, world: &World<L>) -> Result
     })
 }
 
-/// One row per bond failure: time_s,id1,id2,x,y,z,nx,ny,nz,mode.
+/// One row per bond failure: time_s,id1,id2,x,y,z,nx,ny,nz,mode (s, the
+/// sphere ids, the contact point in m, the unit normal from body 1 to body
+/// 2, `tensile` or `shear`). For a bond between a sphere and a wall, id1 is
+/// the sphere's id and id2 is `wall:K`, K the wall's index in
+/// [`World::walls`] (the order of the wall columns of `series.csv`).
 pub fn write_break_events(path: &Path, events: &[BreakEvent]) -> Result<(), OutputError> {
     write_atomically(path, |out| {
         writeln!(out, "time_s,id1,id2,x,y,z,nx,ny,nz,mode")?;
         for e in events {
-            write!(out, "{},{},{}", format_f64(e.time_s), e.ids[0], e.ids[1])?;
+            write!(out, "{},{},", format_f64(e.time_s), e.id)?;
+            match e.partner {
+                BondPartner::Sphere(id) => write!(out, "{id}")?,
+                BondPartner::Wall(k) => write!(out, "wall:{k}")?,
+            }
             for value in [e.position.x, e.position.y, e.position.z, e.normal.x, e.normal.y, e.normal.z] {
                 write!(out, ",{}", format_f64(value))?;
             }
