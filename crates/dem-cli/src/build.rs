@@ -228,6 +228,7 @@ fn run_plan(scene: &Scene, args: &RunArgs) -> Result<RunPlan, CliError> {
             time_s: c.time,
             detection_factor: c.detection_factor,
             stress_free: c.stress_free,
+            walls: c.walls,
         }),
         recorder: RecorderSettings {
             vtk_every_s: scene.output.vtk_every,

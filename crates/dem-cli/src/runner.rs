@@ -26,6 +26,8 @@ pub struct CementationPlan {
     pub detection_factor: f64,
     /// Bonds start without force.
     pub stress_free: bool,
+    /// Also bond the spheres that touch walls (or are as close as the detection factor says).
+    pub walls: bool,
 }
 
 /// Everything about a run except the world itself.
@@ -62,10 +64,14 @@ pub struct RunSummary {
     pub particles: usize,
     /// Clumps.
     pub clumps: usize,
-    /// Bonds made at cementation.
+    /// Bonds between spheres made at cementation.
     pub bonds_initial: usize,
-    /// Bond breaks.
+    /// Breaks of bonds between spheres.
     pub bonds_broken: usize,
+    /// Bonds between spheres and walls made at cementation.
+    pub wall_bonds_initial: usize,
+    /// Breaks of bonds between spheres and walls.
+    pub wall_bonds_broken: usize,
     /// Wall time of this invocation, s.
     pub wall_time_s: f64,
     /// Share of time per stage (broad phase, contacts, integration, other).
@@ -92,6 +98,7 @@ struct Checkpoint<L: ContactLaw> {
     recorder: Recorder,
     cemented: bool,
     bonds_initial: usize,
+    wall_bonds_initial: usize,
     next_checkpoint_s: f64,
 }
 
@@ -134,7 +141,15 @@ where
         let mut world = world;
         let recorder = Recorder::start(inv.out, plan.recorder.clone(), &mut world)?;
         let next_checkpoint_s = plan.checkpoint_every_s.unwrap_or(f64::INFINITY);
-        Checkpoint { plan, world, recorder, cemented: false, bonds_initial: 0, next_checkpoint_s }
+        Checkpoint {
+            plan,
+            world,
+            recorder,
+            cemented: false,
+            bonds_initial: 0,
+            wall_bonds_initial: 0,
+            next_checkpoint_s,
+        }
     };
     run_folder::write_file(inv.out, inv.input_copy.0, inv.input_copy.1)?;
 
@@ -148,6 +163,9 @@ where
         if let Some(c) = state.plan.cementation.as_ref().filter(|_| !state.cemented) {
             if state.world.time_s + half_dt >= c.time_s {
                 state.bonds_initial = state.world.cement(c.detection_factor, c.stress_free);
+                if c.walls {
+                    state.wall_bonds_initial = state.world.cement_walls(c.detection_factor, c.stress_free);
+                }
                 state.cemented = true;
             }
         }
@@ -185,6 +203,7 @@ where
     let reason = reason.filter(|_| blow_up.is_none());
 
     let world = &state.world;
+    let (bonds_broken, wall_bonds_broken) = state.recorder.break_counts();
     let stop_reason = match (&blow_up, reason) {
         (Some(_), _) => "blow_up",
         (None, reason) => reason.map_or("interrupted", StopReason::as_str),
@@ -198,7 +217,9 @@ where
         particles: world.spheres.alive_count(),
         clumps: world.clumps.iter().filter(|c| c.alive).count(),
         bonds_initial: state.bonds_initial,
-        bonds_broken: state.recorder.breaks().len(),
+        bonds_broken,
+        wall_bonds_initial: state.wall_bonds_initial,
+        wall_bonds_broken,
         wall_time_s: started.elapsed().as_secs_f64(),
         stage_shares: world.timings.shares(),
         stages: world.timings.summary(),
@@ -234,6 +255,13 @@ fn run_warnings(input: &[String], reason: Option<StopReason>, time_s: f64) -> Ve
 
 impl Report for RunSummary {
     fn headline(&self) -> Vec<String> {
+        let mut bonds = format!(
+            "{} particles, {} clumps, {} bonds made, {} broken",
+            self.particles, self.clumps, self.bonds_initial, self.bonds_broken
+        );
+        if self.wall_bonds_initial > 0 {
+            bonds += &format!("; {} bonds to walls made, {} broken", self.wall_bonds_initial, self.wall_bonds_broken);
+        }
         vec![
             format!(
                 "stopped on {} at t = {:.6e} s after {} steps",
@@ -241,10 +269,7 @@ impl Report for RunSummary {
                 self.simulated_time_s,
                 crate::report::grouped(self.steps)
             ),
-            format!(
-                "{} particles, {} clumps, {} bonds made, {} broken",
-                self.particles, self.clumps, self.bonds_initial, self.bonds_broken
-            ),
+            bonds,
             format!("{:.2} s of wall time ({})", self.wall_time_s, self.stages),
         ]
     }

@@ -123,3 +123,69 @@ fn bad_scenes_are_refused_before_any_step_naming_field_and_value() {
         assert!(!out.join("series.csv").exists() && !out.join(".series.csv.partial").exists(), "case {k} ran steps");
     }
 }
+
+/// A fixed sphere of radius 1 mm cemented to a floor (wall 1) that moves
+/// down at 0.7 mm/s: kn = E·R = 1e4 N/m and a_n = C_n·R² = 0.1 N, so the
+/// bond breaks in tension at t = a_n/(kn·v) = 14.2857 ms.
+const WALL_BOND_SCENE: &str = r#"
+[simulation]
+gravity = [0.0, 0.0, 0.0]
+dt = 1.0e-6
+duration = 0.02
+
+[cementation]
+walls = true
+
+[[materials]]
+name = "cement"
+density = 2500.0
+young = 1.0e7
+poisson = 0.3
+friction = 0.5
+normal_cohesion = 1.0e5
+shear_cohesion = 1.0e5
+
+[[particles]]
+position = [0.0, 0.0, 0.001]
+radius = 0.001
+fixed = true
+
+[[walls]]
+kind = "plane"
+name = "far"
+point = [1.0, 0.0, 0.0]
+normal = [-1.0, 0.0, 0.0]
+
+[[walls]]
+kind = "plane"
+name = "floor"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+velocity = [0.0, 0.0, -7.0e-4]
+"#;
+
+#[test]
+fn a_broken_bond_to_a_wall_is_a_row_of_break_events_csv() {
+    let dir = scratch("wall_bond");
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, WALL_BOND_SCENE).unwrap();
+    let out = dir.join("out");
+    run_ok(&scene, &out, &[]);
+    let rows = csv_rows(&out.join("break_events.csv"));
+    assert_eq!(rows[0].join(","), "time_s,id1,id2,x,y,z,nx,ny,nz,mode");
+    assert_eq!(rows.len(), 2, "one break: {rows:?}");
+    let row = &rows[1];
+    assert_eq!((row[1].as_str(), row[2].as_str(), row[9].as_str()), ("0", "wall:1", "tensile"));
+    let t: f64 = row[0].parse().unwrap();
+    assert!((t - 0.1 / (1e4 * 7e-4)).abs() <= 1e-6, "break at {t} s");
+    assert_eq!(row[8].parse::<f64>().unwrap(), -1.0, "normal from the sphere to the floor");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let count = |key: &str| summary[key].as_u64().unwrap_or_else(|| panic!("{key} in summary.json"));
+    assert_eq!([count("bonds_initial"), count("bonds_broken")], [0, 0]);
+    assert_eq!([count("wall_bonds_initial"), count("wall_bonds_broken")], [1, 1]);
+    // The series counts bonds between spheres only.
+    let series = csv_rows(&out.join("series.csv"));
+    let col = series[0].iter().position(|h| h == "broken_bonds").unwrap();
+    assert!(series[1..].iter().all(|r| r[col].parse::<f64>().unwrap() == 0.0));
+}

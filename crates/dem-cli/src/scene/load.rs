@@ -455,6 +455,7 @@ fn resolve(raw: RawScene, file: &str, base_dir: &Path) -> Result<Scene, SceneErr
         time: c.time.unwrap_or(0.0),
         detection_factor: c.detection_factor.unwrap_or(1.0),
         stress_free: c.stress_free.unwrap_or(false),
+        walls: c.walls.unwrap_or(false),
     });
     let law = resolve_law(file, raw.law.unwrap_or_default())?;
     let o = raw.output.unwrap_or_default();

@@ -63,6 +63,7 @@ pub(crate) struct RawCementation {
     pub time: Option<f64>,
     pub detection_factor: Option<f64>,
     pub stress_free: Option<bool>,
+    pub walls: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -101,7 +101,9 @@ pub struct Stop {
 }
 
 /// `[cementation]`: at `time`, every pair of spheres closer than
-/// `detection_factor` × (R1 + R2) (centre distance) gets a bond.
+/// `detection_factor` × (R1 + R2) (centre distance) gets a bond; with
+/// `walls`, so does every sphere whose centre is closer to a wall than
+/// `detection_factor` × R.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Cementation {
@@ -112,6 +114,9 @@ pub struct Cementation {
     /// `false` (default): a bond keeps the force its contact carries at
     /// bonding time (YADE's `setCohesionNow`); `true`: bonds start stress-free.
     pub stress_free: bool,
+    /// `true`: also bond every sphere to each wall whose face its centre is
+    /// at most `detection_factor` × R from. Default `false`.
+    pub walls: bool,
 }
 
 /// One `[[materials]]` entry (YADE `CohFrictMat` parameters).
@@ -369,7 +374,7 @@ impl Default for Stop {
 
 impl Default for Cementation {
     fn default() -> Self {
-        Cementation { time: 0.0, detection_factor: 1.0, stress_free: false }
+        Cementation { time: 0.0, detection_factor: 1.0, stress_free: false, walls: false }
     }
 }
 
