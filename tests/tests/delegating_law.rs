@@ -19,7 +19,11 @@ fn bed<L: ContactLaw>(law: L) -> World<L> {
     for k in 0..150 {
         let (i, j, l) = (k % 5, (k / 5) % 5, k / 25);
         let jitter = 1e-4 * ((k * 7919 % 11) as f64 / 11.0 - 0.5);
-        let x = Vec3::new(0.004 + 0.0055 * i as f64 + jitter, 0.004 + 0.0055 * j as f64 - jitter, 0.004 + 0.0055 * l as f64);
+        let x = Vec3::new(
+            0.004 + 0.0055 * i as f64 + jitter,
+            0.004 + 0.0055 * j as f64 - jitter,
+            0.004 + 0.0055 * l as f64,
+        );
         add_free(&mut world, x, r, mat, Vec3::zeros(), Vec3::zeros());
     }
     world
