@@ -5,8 +5,8 @@
 //! no type from `dem-core` appears in its API.
 //!
 //! * [`broad_phase`]: candidate pairs within a skin distance (a uniform cell
-//!   grid, or parry3d's BVH), rebuilt only when a particle has moved more
-//!   than half the skin.
+//!   grid, or parry3d's BVH with the `parry` feature), rebuilt only when a
+//!   particle has moved more than half the skin.
 //! * [`geometry`]: sphere–sphere, sphere–plane and sphere–cylinder (inside)
 //!   overlap, normal and contact point, and the relative motion at the
 //!   contact.
@@ -31,6 +31,7 @@ pub mod lanes;
 pub mod law;
 pub mod material;
 pub mod math;
+#[cfg(feature = "parry")]
 mod parry_bridge;
 
 pub use geometry::{ContactGeometry, ContactKinematics, RelativeVelocity};

@@ -1,25 +1,11 @@
 //! The only module that knows parry3d's math types (glam-based `DVec3`,
 //! `Aabb`). The physics works with [`crate::math::Vec3`] (nalgebra); every
-//! conversion between the two goes through here.
+//! conversion between the two goes through here. Compiled only with the
+//! cargo feature `parry`.
 
-use crate::math::Vec3;
 use parry3d_f64::bounding_volume::Aabb;
 use parry3d_f64::math::Vector;
 use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
-
-/// nalgebra vector (m) to parry's vector (m).
-#[inline]
-#[allow(dead_code)]
-pub(crate) fn to_parry(v: &Vec3) -> Vector {
-    Vector::new(v.x, v.y, v.z)
-}
-
-/// parry's vector (m) to nalgebra vector (m).
-#[inline]
-#[allow(dead_code)]
-pub(crate) fn from_parry(v: Vector) -> Vec3 {
-    Vec3::new(v.x, v.y, v.z)
-}
 
 /// Axis-aligned box centred on `center` (m) with half side `half_extent` (m)
 /// on every axis.
@@ -38,11 +24,11 @@ pub(crate) fn cube_bvh(cubes: impl Iterator<Item = (u32, [f64; 3], f64)>) -> Bvh
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::Vec3;
 
-    #[test]
-    fn round_trip_is_exact() {
-        let v = Vec3::new(1.5, -2.25e-3, 7.0e9);
-        assert_eq!(from_parry(to_parry(&v)), v);
+    /// parry's vector (m) to nalgebra vector (m).
+    fn from_parry(v: Vector) -> Vec3 {
+        Vec3::new(v.x, v.y, v.z)
     }
 
     #[test]

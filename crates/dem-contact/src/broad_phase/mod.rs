@@ -9,7 +9,9 @@
 //! * [`CellGrid`]: uniform grid of cells at least one cut-off wide (the
 //!   largest diameter plus the margin), dense when the occupied box is
 //!   compact, sorted-and-searched when it is sparse. Parallel over spheres.
-//! * [`ParryBvh`]: parry3d's bounding volume hierarchy of the spheres' boxes.
+//! * `ParryBvh`: parry3d's bounding volume hierarchy of the spheres' boxes
+//!   (only with the cargo feature `parry`, on by default; see
+//!   [`BroadPhaseKind`] for what a build without it does).
 //! * [`SkinTracker`]: Verlet-skin bookkeeping that says when the pair list
 //!   must be rebuilt.
 //!
@@ -33,12 +35,14 @@ pub mod brute_force;
 mod cell_grid;
 mod grid_layout;
 mod kind;
+#[cfg(feature = "parry")]
 mod parry_bvh;
 mod reach;
 mod skin;
 
 pub use cell_grid::CellGrid;
 pub use kind::{default_broad_phase, BroadPhaseKind, ParseBroadPhaseKindError};
+#[cfg(feature = "parry")]
 pub use parry_bvh::ParryBvh;
 pub use skin::SkinTracker;
 
