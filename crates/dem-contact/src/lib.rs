@@ -17,6 +17,8 @@
 //!   YADE's `CohFrictMat` ([`law::CohesiveFrictional`]) and the Potyondy &
 //!   Cundall (2004) parallel bond ([`law::ParallelBond`]), which is built on
 //!   the trait alone.
+//! * [`mechanics`]: the reduced mass of a pair and the torques of a
+//!   contact's force and couple on its two bodies.
 //!
 //! All quantities are SI (m, kg, s, N, Pa). The contact normal of a pair
 //! (1, 2) points from body 1 to body 2; a positive overlap means the bodies
@@ -31,6 +33,7 @@ pub mod lanes;
 pub mod law;
 pub mod material;
 pub mod math;
+pub mod mechanics;
 #[cfg(feature = "parry")]
 mod parry_bridge;
 

@@ -13,6 +13,7 @@ use arrayvec::ArrayVec;
 use dem_contact::geometry::{sphere_sphere, sphere_sphere_overlap, BodyMotion, ContactGeometry};
 use dem_contact::geometry::{BodyMotionOf, KinematicsOf};
 use dem_contact::lanes::{lanes_array, Lanes, Real, LANES, V3};
+use dem_contact::mechanics::{contact_torques_of, reduced_mass_kg, torque_about_of};
 use dem_contact::{ContactKinematics, ContactLanes, ContactLaw, LawOutputLanes, PairInfo, Vec3};
 use rayon::prelude::*;
 use std::time::Instant;
@@ -93,32 +94,16 @@ fn touching_states<'a, S>(states: &'a mut [Option<S>], slots: &[usize]) -> Array
     picked
 }
 
-/// Reduced mass of two bodies; a prescribed body counts as infinitely heavy.
+/// Reduced mass of two bodies, kg ([`reduced_mass_kg`]); a prescribed body
+/// counts as infinitely heavy, except that two prescribed bodies keep the
+/// formula of their masses.
 #[inline(always)]
 fn reduced_mass(m1: f64, prescribed_1: bool, m2: f64, prescribed_2: bool) -> f64 {
     match (prescribed_1, prescribed_2) {
         (false, true) => m1,
         (true, false) => m2,
-        _ => m1 * m2 / (m1 + m2),
+        _ => reduced_mass_kg(m1, m2),
     }
-}
-
-/// Torque about `center` of `force` acting at `point` plus the couple
-/// `moment`, per lane: the term the force sums add (see [`ContactResult`]).
-#[inline(always)]
-fn torque_about(center: &V3<Lanes>, point: &V3<Lanes>, force: &V3<Lanes>, moment: &V3<Lanes>) -> V3<Lanes> {
-    (*point - *center).cross(force) + *moment
-}
-
-/// The torques of the lanes' forces and couples on body 1 about `center_1`
-/// and (the opposite force and couple) on body 2 about `center_2`.
-#[inline(always)]
-fn lane_torques(out: &LawOutputLanes, point: &V3<Lanes>, center_1: &V3<Lanes>, center_2: &V3<Lanes>) -> [V3<Lanes>; 2] {
-    let minus_one = Lanes::splat(-1.0);
-    [
-        torque_about(center_1, point, &out.force_on_1, &out.moment_on_1),
-        torque_about(center_2, point, &out.force_on_1.scale(minus_one), &out.moment_on_1.scale(minus_one)),
-    ]
 }
 
 /// Lane `l` of the law's outputs, its torques and overlap, as a result.
@@ -419,7 +404,8 @@ impl<L: ContactLaw> World<L> {
         let mut contacts =
             ContactLanes { pairs: pair_infos, kinematics: &kinematics, states: touching_states(states, slots) };
         let out = self.law.compute_lanes(&mut contacts, self.settings.dt_s);
-        let torques = lane_torques(&out, &kinematics.point, &body_1.center, &body_2.center);
+        let torques =
+            contact_torques_of(&kinematics.point, &body_1.center, &body_2.center, &out.force_on_1, &out.moment_on_1);
         for (l, result) in disjoint_mut(results, slots).into_iter().enumerate() {
             *result = lane_result(&out, &torques, kinematics.overlap_m, l);
             if let Some(mode) = out.broke[l] {
@@ -490,7 +476,7 @@ impl<L: ContactLaw> World<L> {
                 ContactLanes { pairs: pair_infos, kinematics: &kinematics, states: touching_states(states, &slots) };
             let out = self.law.compute_lanes(&mut contacts, self.settings.dt_s);
             // The wall takes no torque.
-            let torques = [torque_about(&center, &kinematics.point, &out.force_on_1, &out.moment_on_1), V3::zeros()];
+            let torques = [torque_about_of(&center, &kinematics.point, &out.force_on_1, &out.moment_on_1), V3::zeros()];
             for (l, result) in disjoint_mut(results, &slots).into_iter().enumerate() {
                 *result = lane_result(&out, &torques, kinematics.overlap_m, l);
             }
