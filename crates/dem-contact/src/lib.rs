@@ -36,8 +36,10 @@ pub mod math;
 pub mod mechanics;
 #[cfg(feature = "parry")]
 mod parry_bridge;
+pub mod store;
 
 pub use geometry::{ContactGeometry, ContactKinematics, RelativeVelocity};
 pub use law::{BreakMode, ContactLanes, ContactLaw, LawOutput, LawOutputLanes, PairInfo};
 pub use material::Material;
 pub use math::Vec3;
+pub use store::ContactStore;

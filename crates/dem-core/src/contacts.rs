@@ -3,11 +3,12 @@
 //!
 //! Between two broad-phase rebuilds the pair list is fixed: slot k holds the
 //! pair, the law's state (`None` while the pair does not touch) and the last
-//! step's result. A rebuild merges the new sorted list with the old one, so
-//! state survives it, and pairs still alive (a bond across a gap) are kept
-//! even if the broad phase did not report them.
+//! step's result. A rebuild merges the new sorted list with the old one
+//! (dem-contact's [`ContactStore`]), so state survives it, and pairs still
+//! alive (a bond across a gap) are kept even if the broad phase did not
+//! report them.
 
-use dem_contact::Vec3;
+use dem_contact::{ContactStore, Vec3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -101,72 +102,18 @@ impl<S> PairList<S> {
     /// the state of every pair in both lists, and keeping old pairs that
     /// still hold state. `keep(pair)` may veto an old pair (e.g. a deleted sphere).
     ///
-    /// Works in place (a forward pass drops, a backward pass inserts), so the
-    /// states are never held twice: at a million spheres they are most of the memory.
+    /// The merge is dem-contact's [`ContactStore::rebuild_with`] (in place:
+    /// the states are never held twice, and at a million spheres they are
+    /// most of the memory). The engine keeps every unlisted pair that holds a
+    /// state, not only those [`dem_contact::ContactLaw::keeps_contact`]
+    /// names: it ends a state as soon as the law says the contact has ended,
+    /// so a state held is a live contact.
     pub fn rebuild(&mut self, new_pairs: Vec<[u32; 2]>, keep: impl Fn(&[u32; 2]) -> bool) {
         self.results = Vec::new();
-        let kept = self.drop_stale(&new_pairs, keep);
-        self.insert_new(&new_pairs, kept);
+        let mut store = ContactStore::from_parts(std::mem::take(&mut self.pairs), std::mem::take(&mut self.states));
+        store.rebuild_with(&new_pairs, |pair, _| keep(pair));
+        (self.pairs, self.states) = store.into_parts();
         self.results = vec![ContactResult::default(); self.pairs.len()];
-    }
-
-    /// Forward pass: keeps, in order, the old pairs that are in `new_pairs`
-    /// or hold state `keep` accepts; returns how many.
-    fn drop_stale(&mut self, new_pairs: &[[u32; 2]], keep: impl Fn(&[u32; 2]) -> bool) -> usize {
-        let mut kept = 0;
-        let mut n = 0;
-        for k in 0..self.pairs.len() {
-            let p = self.pairs[k];
-            while n < new_pairs.len() && new_pairs[n] < p {
-                n += 1;
-            }
-            let in_new = n < new_pairs.len() && new_pairs[n] == p;
-            if in_new || (self.states[k].is_some() && keep(&p)) {
-                self.pairs.swap(kept, k);
-                self.states.swap(kept, k);
-                kept += 1;
-            }
-        }
-        self.pairs.truncate(kept);
-        self.states.truncate(kept);
-        kept
-    }
-
-    /// Backward pass: merges the `new_pairs` not yet in the first `kept`
-    /// (sorted) pairs into the list, from the end, without a second buffer.
-    fn insert_new(&mut self, new_pairs: &[[u32; 2]], kept: usize) {
-        let (mut i, mut added) = (0, 0);
-        for p in new_pairs {
-            while i < kept && self.pairs[i] < *p {
-                i += 1;
-            }
-            if !(i < kept && self.pairs[i] == *p) {
-                added += 1;
-            }
-        }
-        let total = kept + added;
-        self.pairs.reserve_exact(added);
-        self.states.reserve_exact(added);
-        self.pairs.resize(total, [0, 0]);
-        self.states.resize_with(total, || None);
-        // Slots in [old, write) are free and hold None.
-        let (mut old, mut next_new, mut write) = (kept, new_pairs.len(), total);
-        while next_new > 0 {
-            let p = new_pairs[next_new - 1];
-            write -= 1;
-            if old > 0 && self.pairs[old - 1] >= p {
-                if self.pairs[old - 1] == p {
-                    next_new -= 1;
-                }
-                old -= 1;
-                self.pairs[write] = self.pairs[old];
-                self.states.swap(write, old);
-            } else {
-                self.pairs[write] = p;
-                self.states[write] = None;
-                next_new -= 1;
-            }
-        }
     }
 }
 
@@ -253,49 +200,7 @@ mod tests {
         list.rebuild(vec![[2, 3]], |p| p[1] != 3);
         assert_eq!(list.pairs, vec![[0, 1], [2, 3]]);
         assert_eq!(list.states, vec![Some(7), None]);
-    }
-
-    #[test]
-    fn rebuild_is_the_sorted_union_whatever_the_overlap() {
-        // Against a plain merge, on random lists.
-        let mut seed = 12345u64;
-        let mut next = move || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (seed >> 33) as u32
-        };
-        for _ in 0..200 {
-            let mut random_pairs = |n: usize| {
-                let mut v: Vec<[u32; 2]> = (0..n).map(|_| [next() % 8, next() % 8]).collect();
-                v.sort();
-                v.dedup();
-                v
-            };
-            let (old_pairs, new_pairs) = (random_pairs(12), random_pairs(12));
-            let mut list: PairList<u32> = PairList::default();
-            list.rebuild(old_pairs.clone(), |_| true);
-            for (k, s) in list.states.iter_mut().enumerate() {
-                *s = (k % 3 != 0).then_some(100 + k as u32);
-            }
-            let before = list.clone();
-            let keep = |p: &[u32; 2]| p[0] != 5;
-            list.rebuild(new_pairs.clone(), keep);
-            let mut expected: Vec<([u32; 2], Option<u32>)> = Vec::new();
-            for (p, s) in before.pairs.iter().zip(&before.states) {
-                if new_pairs.contains(p) || (s.is_some() && keep(p)) {
-                    expected.push((*p, *s));
-                }
-            }
-            for p in &new_pairs {
-                if !before.pairs.contains(p) {
-                    expected.push((*p, None));
-                }
-            }
-            expected.sort();
-            let got: Vec<([u32; 2], Option<u32>)> =
-                list.pairs.iter().copied().zip(list.states.iter().copied()).collect();
-            assert_eq!(got, expected);
-            assert_eq!(list.results.len(), list.pairs.len());
-        }
+        assert_eq!(list.results, vec![ContactResult::default(); 2]);
     }
 
     #[test]

@@ -170,6 +170,18 @@ pub trait ContactLaw: Send + Sync {
     /// True while the contact holds an intact bond.
     fn is_bonded(&self, state: &Self::State) -> bool;
 
+    /// True when a contact with this state must be kept even though the
+    /// broad phase no longer lists its pair (the gap has grown wider than
+    /// the skin): [`crate::store::ContactStore::rebuild`] keeps such pairs
+    /// and drops the other unlisted ones. The default is
+    /// [`ContactLaw::is_bonded`]: a bond holds across any gap until it
+    /// breaks, while a contact without one has ended once the bodies are
+    /// apart. A law whose contacts act at a distance without a bond
+    /// overrides it.
+    fn keeps_contact(&self, state: &Self::State) -> bool {
+        self.is_bonded(state)
+    }
+
     /// Advance the contact by one time step `dt_s` and return the forces.
     fn compute(&self, pair: &PairInfo, kinematics: &ContactKinematics, state: &mut Self::State, dt_s: f64)
         -> LawOutput;
