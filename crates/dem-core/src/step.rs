@@ -13,7 +13,7 @@ use arrayvec::ArrayVec;
 use dem_contact::geometry::{sphere_sphere, sphere_sphere_overlap, BodyMotion, ContactGeometry};
 use dem_contact::geometry::{BodyMotionOf, KinematicsOf};
 use dem_contact::lanes::{lanes_array, Lanes, Real, LANES, V3};
-use dem_contact::mechanics::{contact_torques_of, reduced_mass_kg, torque_about_of};
+use dem_contact::mechanics::{contact_torques_of, torque_about_of};
 use dem_contact::{ContactKinematics, ContactLanes, ContactLaw, LawOutputLanes, PairInfo, Vec3};
 use rayon::prelude::*;
 use std::time::Instant;
@@ -94,15 +94,18 @@ fn touching_states<'a, S>(states: &'a mut [Option<S>], slots: &[usize]) -> Array
     picked
 }
 
-/// Reduced mass of two bodies, kg ([`reduced_mass_kg`]); a prescribed body
-/// counts as infinitely heavy, except that two prescribed bodies keep the
-/// formula of their masses.
+/// Reduced mass of two bodies, kg; a prescribed body counts as infinitely
+/// heavy. For two free bodies this is [`dem_contact::mechanics::reduced_mass_kg`],
+/// written out: that one's checks for infinite and zero masses, which the
+/// engine's positive masses never need, cost 2 % of the sphere contact
+/// loop's instructions here (it runs for every touching pair and step;
+/// callgrind, `dem bench` of 1000 spheres).
 #[inline(always)]
 fn reduced_mass(m1: f64, prescribed_1: bool, m2: f64, prescribed_2: bool) -> f64 {
     match (prescribed_1, prescribed_2) {
         (false, true) => m1,
         (true, false) => m2,
-        _ => reduced_mass_kg(m1, m2),
+        _ => m1 * m2 / (m1 + m2),
     }
 }
 
