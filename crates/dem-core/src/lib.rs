@@ -32,6 +32,7 @@ pub mod measures;
 pub mod ordering;
 pub mod output;
 pub mod record;
+pub mod sample;
 pub mod spheres;
 pub mod step;
 pub mod stop;
