@@ -33,6 +33,7 @@ pub mod ordering;
 pub mod output;
 pub mod record;
 pub mod sample;
+pub mod servo;
 pub mod spheres;
 pub mod step;
 pub mod stop;

@@ -143,6 +143,7 @@ impl<L: ContactLaw> World<L> {
         self.sum_forces();
         integrate::advance_bodies(self);
         lap(&mut mark, &mut timings.integration);
+        self.drive_servo_walls();
         let dt = self.settings.dt_s;
         for w in self.walls.iter_mut().filter(|w| w.active) {
             w.advance(dt);

@@ -3,6 +3,7 @@
 //! Walls translate at a prescribed velocity, can be removed at a given time,
 //! and record the force the particles exert on them every step.
 
+pub use crate::servo::{Servo, ServoArea};
 use dem_contact::geometry::{sphere_cylinder_inside, sphere_plane, ContactGeometry};
 use dem_contact::Vec3;
 use serde::{Deserialize, Serialize};
@@ -138,6 +139,10 @@ pub struct Wall {
     pub force: Vec3,
     /// How far it moved since the last broad-phase rebuild, m.
     pub(crate) moved_since_rebuild_m: f64,
+    /// Stress control of a plane wall: its normal velocity is set every step
+    /// to hold a target stress (the prescribed velocity is then ignored).
+    #[serde(default)]
+    pub servo: Option<Servo>,
 }
 
 impl Wall {
@@ -152,6 +157,7 @@ impl Wall {
             active: true,
             force: Vec3::zeros(),
             moved_since_rebuild_m: 0.0,
+            servo: None,
         }
     }
 
