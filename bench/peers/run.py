@@ -403,7 +403,9 @@ def main():
             rows["liggghts"] = best([run_liggghts(n, a.steps, a.warmup, bed, box, dt, work, a.nice, a.skin,
                                                   a.liggghts_rolling, a.rest_ke, a.settle_max)
                                      for _ in range(a.repeat)])
-        res = {"particles": n, "steps": a.steps, "warmup": a.warmup, "bed_csv": bed, "box_m": box, "dt_s": dt,
+        # The bed's path relative to the repository, so results hold no machine's paths.
+        res = {"particles": n, "steps": a.steps, "warmup": a.warmup, "bed_csv": os.path.relpath(bed, ROOT),
+               "box_m": box, "dt_s": dt,
                "bed": bed_stats(bed), "codes": rows, "elapsed_s": time.time() - t0}
         ours = rows.get("dem", {}).get("particle_steps_per_s")
         if ours:
