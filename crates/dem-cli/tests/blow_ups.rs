@@ -4,19 +4,14 @@
 //! and its outputs up to then are kept, the manifest marking them failed. A
 //! time step that would blow up, or never end, is refused before the run.
 
+mod common;
+
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("dem-blow-ups-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
-}
-
-fn dem(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dem")).args(args).arg("--quiet").output().expect("dem runs")
+    common::scratch_dir("dem-blow-ups", name)
 }
 
 fn json(path: &Path) -> Value {
@@ -79,7 +74,7 @@ fn a_sphere_at_a_million_metres_per_second_stops_the_run_and_is_named() {
     let dir = scratch("fast");
     let out = dir.join("out");
     let path = scene(&dir, "", "[1.0e6, 0.0, 0.0]");
-    let o = dem(&["run", path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let o = common::dem_quiet(&["run", path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     let summary = failed_run(&o, &out);
     let b = &summary["blow_up"];
     assert_eq!(b["quantity"], "displacement_per_step");
@@ -107,7 +102,7 @@ fn time_steps_that_would_blow_up_are_refused_before_the_run() {
             std::fs::read_to_string(&path).unwrap().replace("young_pa = 1.0e7", &format!("young_pa = {young}")),
         )
         .unwrap();
-        let o = dem(&["run", path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        let o = common::dem_quiet(&["run", path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
         let stderr = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{stderr}");
         assert!(stderr.contains("simulation.dt") && stderr.contains("critical estimate"), "{stderr}");
@@ -128,7 +123,8 @@ fn a_case_that_blows_up_keeps_its_outputs_marked_failed() {
          twisting_stiffness = 10000.0\n",
     )
     .unwrap();
-    let o = dem(&["repose", "--quick", "--config", config.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let o =
+        common::dem_quiet(&["repose", "--quick", "--config", config.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     let summary = failed_run(&o, &out);
     assert_eq!(summary["phase"], "settle");
     assert!(summary["blow_up"]["particle_id"].is_u64());

@@ -1,14 +1,14 @@
 //! The three validation cases at `--quick` size: physical ranges, the
 //! comparisons the paper makes, and every output file present and parsable.
 
+mod common;
+
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("dem-case-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    common::fresh_path("dem-case-test", name)
 }
 
 /// Runs `dem <args> --quick --quiet --out DIR` and returns the parsed summary.json.

@@ -4,13 +4,13 @@
 //! The available memory is set through `DEM_AVAILABLE_MEMORY_BYTES`, so no
 //! test allocates much.
 
+mod common;
+
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
 fn scratch(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("dem-cli-counts-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    common::fresh_path("dem-cli-counts", name)
 }
 
 /// Runs `dem args` with `available` bytes of memory (`None`: the machine's),

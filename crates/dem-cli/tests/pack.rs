@@ -3,14 +3,13 @@
 //! frictionless target at which the grains float is refused or redone with
 //! friction, and a packing can be run by `dem run` without cementation.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("dem-cli-pack-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
+    common::scratch_dir("dem-cli-pack", name)
 }
 
 fn dem(args: &[&str]) -> Output {

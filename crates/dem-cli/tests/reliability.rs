@@ -2,41 +2,32 @@
 //! are verified, a resume writes into the folder it is given, output
 //! folders are never mixed, and every summary says where it came from.
 
+mod common;
+
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn examples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
-}
-
 /// Two beads colliding: 20000 steps of two spheres, no frames.
 fn head_on() -> PathBuf {
-    examples().join("head_on/scene.toml")
+    common::examples().join("head_on/scene.toml")
 }
 
 /// A clump, a bond, a CSV cloud, wall removal and VTK frames.
 fn features() -> PathBuf {
-    examples().join("features/scene.toml")
+    common::examples().join("features/scene.toml")
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("dem-reliability-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
-}
-
-fn dem(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dem")).args(args).arg("--quiet").output().expect("dem runs")
+    common::scratch_dir("dem-reliability", name)
 }
 
 /// `dem run SCENE --out OUT EXTRA…`.
 fn run(scene: &Path, out: &Path, extra: &[&str]) -> Output {
     let mut args = vec!["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap()];
     args.extend_from_slice(extra);
-    dem(&args)
+    common::dem_quiet(&args)
 }
 
 fn run_ok(scene: &Path, out: &Path, extra: &[&str]) {
@@ -333,13 +324,13 @@ fn pack_writes_a_manifest_and_refuses_a_used_folder() {
     let out = scratch("pack");
     let args = ["pack", "--shape", "box", "--size", "0.01", "0.01", "0.01", "--particles", "50", "--psd", "mono"];
     let args: Vec<&str> = args.iter().copied().chain(["--porosity", "0.6", "--out", out.to_str().unwrap()]).collect();
-    let o = dem(&args);
+    let o = common::dem_quiet(&args);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let mut files = listed(&out);
     files.sort();
     assert_eq!(files, ["manifest.json", "packing.csv", "summary.json"]);
-    let o = dem(&args);
+    let o = common::dem_quiet(&args);
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("--overwrite"));
-    let o = dem(&[&args[..], &["--overwrite"]].concat());
+    let o = common::dem_quiet(&[&args[..], &["--overwrite"]].concat());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }

@@ -1,27 +1,17 @@
 //! End-to-end tests of `dem run` on the example scenes.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn examples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
-}
+use std::path::{Path, PathBuf};
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("dem-cli-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
-}
-
-fn dem(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dem")).args(args).arg("--quiet").output().expect("dem runs")
+    common::scratch_dir("dem-cli-test", name)
 }
 
 fn run_ok(scene: &Path, out: &Path, extra: &[&str]) {
     let mut args = vec!["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap()];
     args.extend_from_slice(extra);
-    let o = dem(&args);
+    let o = common::dem_quiet(&args);
     assert!(o.status.success(), "dem run failed: {}", String::from_utf8_lossy(&o.stderr));
 }
 
@@ -34,7 +24,7 @@ fn csv_rows(path: &Path) -> Vec<Vec<String>> {
 #[test]
 fn head_on_collision_rebounds_with_the_restitution_coefficient() {
     let out = scratch("head_on");
-    run_ok(&examples().join("head_on/scene.toml"), &out, &[]);
+    run_ok(&common::examples().join("head_on/scene.toml"), &out, &[]);
     for f in ["final_state.csv", "series.csv", "break_events.csv", "summary.json"] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
@@ -49,7 +39,7 @@ fn head_on_collision_rebounds_with_the_restitution_coefficient() {
 #[test]
 fn feature_scene_runs_with_clump_bond_csv_and_wall_removal() {
     let out = scratch("features");
-    run_ok(&examples().join("features/scene.toml"), &out, &[]);
+    run_ok(&common::examples().join("features/scene.toml"), &out, &[]);
     let rows = csv_rows(&out.join("final_state.csv"));
     let header = &rows[0];
     assert_eq!(header.last().map(String::as_str), Some("clump"));
@@ -70,7 +60,7 @@ fn feature_scene_runs_with_clump_bond_csv_and_wall_removal() {
 
 #[test]
 fn resumed_run_gives_the_same_result_as_an_uninterrupted_one() {
-    let scene = examples().join("features/scene.toml");
+    let scene = common::examples().join("features/scene.toml");
     let whole = scratch("whole");
     run_ok(&scene, &whole, &[]);
     let parts = scratch("parts");
@@ -88,7 +78,7 @@ fn resumed_run_gives_the_same_result_as_an_uninterrupted_one() {
 
 #[test]
 fn one_and_two_threads_give_identical_final_state() {
-    let scene = examples().join("features/scene.toml");
+    let scene = common::examples().join("features/scene.toml");
     let one = scratch("threads1");
     let two = scratch("threads2");
     run_ok(&scene, &one, &["--threads", "1"]);
@@ -102,7 +92,7 @@ fn one_and_two_threads_give_identical_final_state() {
 #[test]
 fn bad_scenes_are_refused_before_any_step_naming_field_and_value() {
     let dir = scratch("bad");
-    let good = std::fs::read_to_string(examples().join("head_on/scene.toml")).unwrap();
+    let good = std::fs::read_to_string(common::examples().join("head_on/scene.toml")).unwrap();
     let cases = [
         (good.replacen("radius = 0.001", "radius = -0.001", 1), "radius", "-0.001"),
         (good.replacen("material = \"glass\"", "material = \"glas\"", 1), "material", "glas"),
@@ -115,7 +105,7 @@ fn bad_scenes_are_refused_before_any_step_naming_field_and_value() {
         let path = dir.join(format!("bad{k}.toml"));
         std::fs::write(&path, text).unwrap();
         let out = dir.join(format!("out{k}"));
-        let o = dem(&["run", path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        let o = common::dem_quiet(&["run", path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
         let err = String::from_utf8_lossy(&o.stderr).to_lowercase();
         assert!(!o.status.success(), "case {k} was accepted");
         assert!(err.contains(field) && err.contains(value), "case {k}: message does not name {field} {value}: {err}");

@@ -2,6 +2,8 @@
 //! figures on stdout, or with `--json` the whole summary, exactly as
 //! `summary.json` holds it; warnings go to stderr.
 
+mod common;
+
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -11,9 +13,7 @@ fn head_on() -> PathBuf {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("dem-terminal-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    common::fresh_path("dem-terminal", name)
 }
 
 fn run(out: &Path, extra: &[&str]) -> (String, String) {

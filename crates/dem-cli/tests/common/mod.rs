@@ -1,0 +1,32 @@
+//! Helpers shared by the integration tests of the `dem` binary. Each test
+//! file is its own crate and uses only some of them.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The repository's `examples/` folder.
+pub fn examples() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
+}
+
+/// A path in the temporary folder, unique to this test process, `prefix`
+/// (one per test file, as they run side by side) and `name`, with nothing
+/// there: for a folder the program is to create.
+pub fn fresh_path(prefix: &str, name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("{prefix}-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// [`fresh_path`], created empty: a folder for the test's own files.
+pub fn scratch_dir(prefix: &str, name: &str) -> PathBuf {
+    let dir = fresh_path(prefix, name);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+/// Runs `dem args --quiet`.
+pub fn dem_quiet(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_dem")).args(args).arg("--quiet").output().expect("dem runs")
+}
