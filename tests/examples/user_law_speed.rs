@@ -14,13 +14,15 @@
 //! implements `compute` only, and one that lends its frictional part to the
 //! built-in SIMD step (`dem_tests::user_laws`). After 200 untimed steps each,
 //! rounds of 300 steps run the three in turn; the ratios are the medians of
-//! the rounds' ratios. The three must end on the same bits (exit 1 if not).
+//! the rounds' ratios. The three must end on the same bits of positions and
+//! velocities (exit 1 if not).
 
 use dem_contact::law::CohesiveFrictional;
 use dem_contact::{ContactLaw, Material, Vec3};
 use dem_core::spheres::Motion;
 use dem_core::wall::box_faces;
 use dem_core::{Settings, StopCriteria, World};
+use dem_tests::state_bits;
 use dem_tests::user_laws::{ComputeOnly, Delegating};
 use std::time::Instant;
 
@@ -52,7 +54,9 @@ fn world<L: ContactLaw>(law: L, centres: &[Vec3], size: Vec3) -> World<L> {
     world
 }
 
-/// Centres on a loose lattice (spacing 2.2 R, jittered) filling a square base.
+/// Centres on a loose lattice (spacing 2.2 R, jittered, every other layer
+/// shifted by half a spacing so that it falls into the hollows of the one
+/// below) filling a square base.
 fn lattice(n: usize) -> (Vec<Vec3>, Vec3) {
     let per_row = ((n as f64 / 2.0).cbrt().ceil() as usize).max(2);
     let spacing = 2.2 * RADIUS_M;
@@ -60,15 +64,17 @@ fn lattice(n: usize) -> (Vec<Vec3>, Vec3) {
         .map(|k| {
             let (i, j, l) = (k % per_row, (k / per_row) % per_row, k / (per_row * per_row));
             let jitter = 0.05 * RADIUS_M * (((k * 7919) % 13) as f64 / 13.0 - 0.5);
+            let shift = if l % 2 == 1 { 0.5 * spacing } else { 0.0 };
             Vec3::new(
-                (i as f64 + 0.5) * spacing + jitter,
-                (j as f64 + 0.5) * spacing - jitter,
+                (i as f64 + 0.5) * spacing + shift + jitter,
+                (j as f64 + 0.5) * spacing + shift - jitter,
                 (l as f64 + 0.5) * spacing,
             )
         })
         .collect::<Vec<_>>();
+    let width = (per_row as f64 + 0.5) * spacing;
     let height = (n / (per_row * per_row) + 2) as f64 * spacing * 1.5;
-    (centres, Vec3::new(per_row as f64 * spacing, per_row as f64 * spacing, height))
+    (centres, Vec3::new(width, width, height))
 }
 
 fn time_steps<L: ContactLaw>(world: &mut World<L>, steps: usize) -> f64 {
@@ -77,10 +83,6 @@ fn time_steps<L: ContactLaw>(world: &mut World<L>, steps: usize) -> f64 {
         world.step();
     }
     start.elapsed().as_secs_f64()
-}
-
-fn bits<L: ContactLaw>(world: &World<L>) -> Vec<u64> {
-    world.spheres.position.iter().flat_map(|v| v.iter().map(|c| c.to_bits()).collect::<Vec<_>>()).collect()
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -123,7 +125,7 @@ fn main() {
         println!("built-in law:               {us:.3} µs per particle-step (median)");
         println!("compute only / built-in:    {:.3} (median of the rounds)", median(ratio_compute_only));
         println!("delegating / built-in:      {:.3} (median of the rounds)", median(ratio_delegating));
-        let same = bits(&builtin) == bits(&compute_only) && bits(&builtin) == bits(&delegating);
+        let same = state_bits(&builtin) == state_bits(&compute_only) && state_bits(&builtin) == state_bits(&delegating);
         println!("same bits after {} steps: {same}", 200 + ROUNDS * STEPS_PER_ROUND);
         if !same {
             std::process::exit(1);

@@ -151,13 +151,17 @@ impl<L: ContactLaw> World<L> {
             }
         }
         let dt = self.settings.dt_s;
-        let areas: Vec<Option<f64>> =
-            self.walls.iter().map(|w| w.servo.and_then(|servo| self.servo_area_m2(&servo.area))).collect();
-        for ((wall, k), area) in self.walls.iter_mut().zip(stiffness).zip(areas) {
-            let (Some(servo), true, Some(area)) = (wall.servo, wall.active, area) else { continue };
-            let Some((_, normal)) = plane(wall) else { continue };
-            let stress = -wall.force.dot(&normal) / area;
-            let force_error = (servo.target_stress_pa - stress) * area;
+        let force_errors: Vec<Option<f64>> = (0..self.walls.len())
+            .map(|w| {
+                let servo = self.walls[w].servo.filter(|_| self.walls[w].active)?;
+                let area = self.servo_area_m2(&servo.area)?;
+                Some((servo.target_stress_pa - self.wall_normal_stress_pa(w, area)?) * area)
+            })
+            .collect();
+        for ((wall, k), force_error) in self.walls.iter_mut().zip(stiffness).zip(force_errors) {
+            let (Some(servo), Some(force_error), Some((_, normal))) = (wall.servo, force_error, plane(wall)) else {
+                continue;
+            };
             let speed =
                 if k > 0.0 { servo.gain * force_error / (k * dt) } else { servo.max_speed_m_s.copysign(force_error) };
             wall.velocity = normal * speed.clamp(-servo.max_speed_m_s, servo.max_speed_m_s);
