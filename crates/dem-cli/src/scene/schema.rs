@@ -387,9 +387,7 @@ impl Scene {
     /// The P-wave time-step estimate min over spheres of R·sqrt(ρ/E), s
     /// (YADE's `PWaveTimeStep`); `None` without spheres.
     pub fn p_wave_time_step(&self) -> Option<f64> {
-        self.spheres()
-            .filter_map(|(r, m)| self.materials.get(m).map(|mat| r * (mat.density_kg_m3 / mat.young_pa).sqrt()))
-            .reduce(f64::min)
+        self.spheres().filter_map(|(r, m)| self.materials.get(m).map(|mat| mat.p_wave_time_s(r))).reduce(f64::min)
     }
 
     /// The time step to use: `simulation.dt`, else `dt_safety` × the P-wave estimate.
