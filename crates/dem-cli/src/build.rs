@@ -4,8 +4,7 @@ use crate::cli::RunArgs;
 use crate::error::CliError;
 use crate::provenance::Provenance;
 use crate::runner::{digest, execute, CementationPlan, Invocation, RunPlan, RunSummary};
-use crate::scene::{LawKind, LawSwitches, Scene, WallGeometry, WallSpec};
-use dem_contact::law::{CohesiveFrictional, ParallelBond, ParallelBondParameters};
+use crate::scene::{Scene, WallGeometry, WallSpec};
 use dem_contact::{ContactLaw, Vec3};
 use dem_core::record::RecorderSettings;
 use dem_core::spheres::Motion;
@@ -13,28 +12,6 @@ use dem_core::wall::Rectangle;
 use dem_core::{Settings, StopCriteria, Wall, WallShape, World};
 use serde::{de::DeserializeOwned, Serialize};
 use std::collections::BTreeMap;
-
-/// Builds the scene's world with its law and runs it as `args` say.
-pub fn run(scene: &Scene, args: &RunArgs) -> Result<RunSummary, CliError> {
-    check_memory(scene)?;
-    let switches = &scene.law.switches;
-    match scene.law.kind {
-        LawKind::CohesiveFrictional => run_with(cohesive_frictional(switches), scene, args),
-        LawKind::ParallelBond => {
-            let spec = scene.law.parallel_bond.as_ref().ok_or_else(|| {
-                CliError::Message(format!("{}: law.kind = \"parallel_bond\" needs its parameters", scene.file))
-            })?;
-            let parameters = ParallelBondParameters {
-                radius_multiplier: spec.radius_multiplier,
-                normal_stiffness_per_area_pa_m: spec.normal_stiffness_per_area,
-                shear_stiffness_per_area_pa_m: spec.shear_stiffness_per_area,
-                tensile_strength_pa: spec.tensile_strength,
-                shear_strength_pa: spec.shear_strength,
-            };
-            run_with(ParallelBond { parameters, contact: cohesive_frictional(switches) }, scene, args)
-        }
-    }
-}
 
 /// Refuses a scene whose spheres would not fit in memory in the step loop
 /// ([`crate::budget`]), before the world is built.
@@ -50,20 +27,14 @@ fn check_memory(scene: &Scene) -> Result<(), CliError> {
     crate::budget::check(&need).map_err(CliError::Message)
 }
 
-fn cohesive_frictional(s: &LawSwitches) -> CohesiveFrictional {
-    CohesiveFrictional {
-        friction: s.friction,
-        rolling: s.rolling,
-        twisting: s.twisting,
-        cohesion: s.cohesion,
-        viscous: s.viscous,
-    }
-}
-
-fn run_with<L>(law: L, scene: &Scene, args: &RunArgs) -> Result<RunSummary, CliError>
+/// Builds the scene's world with `law` and runs it as `args` say: every
+/// output, checkpoint and progress bar of `dem run`. `scene.law` is not
+/// read (the registry in [`crate::laws`] builds `law` from it).
+pub fn run_with<L>(law: L, scene: &Scene, args: &RunArgs) -> Result<RunSummary, CliError>
 where
     L: ContactLaw + Serialize + DeserializeOwned,
 {
+    check_memory(scene)?;
     let world = build_world(law, scene)?;
     let plan = run_plan(scene, args)?;
     let scene_text =

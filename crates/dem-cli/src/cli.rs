@@ -41,6 +41,8 @@ pub enum Command {
     },
     /// Time the step loop on a settled bed of spheres and print one JSON line (docs/performance.md).
     Bench(crate::bench::BenchArgs),
+    /// List the contact laws that `[law] kind` can name.
+    Laws,
     /// Print the full default config of a case as TOML.
     Config {
         /// One of: repose, heap, ucs-jawad, ucs-porter, ucs-porter-swapped.

@@ -4,12 +4,14 @@
 
 #![warn(missing_docs)]
 
+pub mod app;
 pub mod bench;
 pub mod budget;
 pub mod build;
 pub mod cases;
 pub mod cli;
 pub mod error;
+pub mod laws;
 pub mod pack;
 pub mod progress;
 pub mod provenance;
@@ -19,3 +21,5 @@ pub mod run_folder;
 pub mod runner;
 pub mod scene;
 mod toml_place;
+
+pub use app::Dem;

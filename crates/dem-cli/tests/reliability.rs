@@ -122,8 +122,9 @@ fn checkpoints_of_another_law_scene_version_or_format_are_refused() {
     let dir = scratch("ckp-other");
 
     let bonded = dir.join("parallel_bond.toml");
-    let law = "\n[law]\nkind = \"parallel_bond\"\nnormal_stiffness_per_area = 1.0e12\n\
-               shear_stiffness_per_area = 1.0e12\ntensile_strength = 1.0e6\nshear_strength = 1.0e6\n";
+    let law = "\n[law]\nkind = \"parallel_bond\"\n[law.parallel_bond.cement.default]\n\
+               normal_stiffness_per_area_pa_m = 1.0e12\nshear_stiffness_per_area_pa_m = 1.0e12\n\
+               tensile_strength_pa = 1.0e6\nshear_strength_pa = 1.0e6\n";
     std::fs::write(&bonded, text.clone() + law).unwrap();
     let err = run_err(&bonded, &interrupted_head_on("ckp-law"), &["--resume"]);
     assert!(

@@ -181,8 +181,9 @@ pub fn damping_ratio_from_restitution(e: f64) -> f64 {
     -ln_e / (std::f64::consts::PI.powi(2) + ln_e * ln_e).sqrt()
 }
 
-/// Harmonic mean 2ab/(a+b), 0 when a + b = 0.
-pub(crate) fn harmonic_mean(a: f64, b: f64) -> f64 {
+/// Harmonic mean 2ab/(a+b), 0 when a + b = 0: the stiffness of a contact
+/// made of two halves in series (YADE's kn of two materials).
+pub fn harmonic_mean(a: f64, b: f64) -> f64 {
     if a + b > 0.0 {
         2.0 * a * b / (a + b)
     } else {

@@ -5,13 +5,16 @@
 
 use super::config::{at_line, load, positive, within};
 use super::phase::{claim_folder, provenance, CaseConfig};
-use super::setup::{check_material, flow_world, glass_beads, settle_then_release, RunConfig, RunTotals};
+use super::setup::{
+    check_material, flow_materials, flow_world, glass_beads, settle_then_release, RunConfig, RunTotals,
+};
 use super::CaseArgs;
 use crate::budget;
 use crate::error::CliError;
 use crate::provenance::Provenance;
 use crate::report::{self, Report};
 use crate::run_folder;
+use dem_contact::law::NamedLaw;
 use dem_contact::{Material, Vec3};
 use dem_core::wall::Rectangle;
 use dem_core::{Wall, WallShape};
@@ -41,6 +44,8 @@ pub struct HeapConfig {
     pub triad_fraction: f64,
     /// Grain material (as case 1).
     pub material: Material,
+    /// The contact law and its own table (default: cohesive-frictional).
+    pub law: crate::laws::LawChoice,
     /// Grain–wall and grain–floor friction angle, degrees (as case 1).
     pub wall_friction_angle_deg: f64,
     /// Side of the square pan, m.
@@ -63,6 +68,7 @@ impl Default for HeapConfig {
             diameter_m: 0.002,
             triad_fraction: 1.0,
             material: Material { name: "grain".into(), ..glass_beads() },
+            law: Default::default(),
             wall_friction_angle_deg: 22.0,
             pan_side_m: 0.04,
             pan_height_m: 0.06,
@@ -194,14 +200,32 @@ impl Report for HeapSummary {
     }
 }
 
-/// Runs the case.
-pub fn run(args: &CaseArgs, triad_fraction: Option<f64>) -> Result<HeapSummary, CliError> {
+/// Runs the case with the law its config names, one of `laws`.
+pub fn run(args: &CaseArgs, triad_fraction: Option<f64>, laws: &crate::laws::Laws) -> Result<HeapSummary, CliError> {
+    laws.run_heap(args, HeapConfig::of_args(args, triad_fraction)?)
+}
+
+impl HeapConfig {
+    /// The config of `args` and `--triad-fraction` (defaults, the config
+    /// file, the options), checked.
+    pub fn of_args(args: &CaseArgs, triad_fraction: Option<f64>) -> Result<Self, CliError> {
+        let mut cfg: HeapConfig = load(args.config.as_deref())?;
+        cfg.apply(args, triad_fraction)?;
+        let why = "fewer make a heap a few spheres high, too low for its slope to be fitted";
+        super::check_particle_count(args, "heap", cfg.particles, MIN_SPHERES, why, budget::STEP_LOOP_BYTES_PER_SPHERE)?;
+        cfg.validate().map_err(|e| at_line(e, args.config.as_deref()))?;
+        Ok(cfg)
+    }
+
+    /// The grains' and the walls' materials.
+    pub fn materials(&self) -> [Material; 2] {
+        flow_materials(&self.material, "wall", self.wall_friction_angle_deg)
+    }
+}
+
+/// Runs the case with `cfg` (from [`HeapConfig::of_args`]) and `law`.
+pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: HeapConfig, law: L) -> Result<HeapSummary, CliError> {
     let started = Instant::now();
-    let mut cfg: HeapConfig = load(args.config.as_deref())?;
-    cfg.apply(args, triad_fraction)?;
-    let why = "fewer make a heap a few spheres high, too low for its slope to be fitted";
-    super::check_particle_count(args, "heap", cfg.particles, MIN_SPHERES, why, budget::STEP_LOOP_BYTES_PER_SPHERE)?;
-    cfg.validate().map_err(|e| at_line(e, args.config.as_deref()))?;
     let out = args.out_dir("heap");
     claim_folder(args, &out)?;
     let (side, height) = (cfg.pan_side_m, cfg.fill_height_m.max(cfg.pan_height_m));
@@ -214,8 +238,7 @@ pub fn run(args: &CaseArgs, triad_fraction: Option<f64>) -> Result<HeapSummary, 
     let packing = cloud(&pan, &bodies, &mut rng, &CloudOptions::default())
         .map_err(|e| CliError::Message(format!("heap: cannot place the grains in the pan: {e}")))?;
 
-    let (mut world, wall_material) =
-        flow_world(&cfg.material, "wall", cfg.wall_friction_angle_deg, &cfg.run, &packing)?;
+    let (mut world, wall_material) = flow_world(law, cfg.materials(), &cfg.run, &packing)?;
     let floor = WallShape::Plane { point: Vec3::new(0.5 * side, 0.5 * side, 0.0), normal: Vec3::z(), bounds: None };
     world.add_wall(Wall::new("floor", floor, wall_material))?;
     let mut sides = Vec::new();

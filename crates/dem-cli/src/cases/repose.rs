@@ -5,15 +5,17 @@
 
 use super::config::{at_line, load, positive, within};
 use super::phase::{claim_folder, provenance, CaseConfig};
-use super::setup::{check_material, flow_world, glass_beads, settle_then_release, top_height, RunConfig, RunTotals};
+use super::setup::{
+    check_material, flow_materials, flow_world, glass_beads, settle_then_release, top_height, RunConfig, RunTotals,
+};
 use super::CaseArgs;
 use crate::budget;
 use crate::error::CliError;
 use crate::provenance::Provenance;
 use crate::report::{self, Report};
 use crate::run_folder;
-use dem_contact::law::CohesiveFrictional;
-use dem_contact::{Material, Vec3};
+use dem_contact::law::NamedLaw;
+use dem_contact::{ContactLaw, Material, Vec3};
 use dem_core::wall::Rectangle;
 use dem_core::{Wall, WallShape, World};
 use dem_packing::cloud::{cloud, CloudOptions};
@@ -39,6 +41,8 @@ pub struct ReposeConfig {
     pub diameter_m: f64,
     /// Bead material (Table 1).
     pub material: Material,
+    /// The contact law and its own table (default: cohesive-frictional).
+    pub law: crate::laws::LawChoice,
     /// Bead–wall friction angle, degrees (Table 1's "friction angle 22°").
     pub wall_friction_angle_deg: f64,
     /// The pan and the floor.
@@ -86,6 +90,7 @@ impl Default for ReposeConfig {
             particles: 2000,
             diameter_m: 0.002,
             material: glass_beads(),
+            law: Default::default(),
             wall_friction_angle_deg: 22.0,
             pan: PanConfig::default(),
             run: RunConfig::default(),
@@ -169,8 +174,8 @@ struct PanWalls {
     short: [usize; 2],
 }
 
-fn build_pan(
-    world: &mut World<CohesiveFrictional>,
+fn build_pan<L: ContactLaw>(
+    world: &mut World<L>,
     cfg: &ReposeConfig,
     wall_material: u32,
 ) -> Result<PanWalls, CliError> {
@@ -269,14 +274,31 @@ impl Report for ReposeSummary {
     }
 }
 
-/// Runs the case.
-pub fn run(args: &CaseArgs) -> Result<ReposeSummary, CliError> {
+/// Runs the case with the law its config names, one of `laws`.
+pub fn run(args: &CaseArgs, laws: &crate::laws::Laws) -> Result<ReposeSummary, CliError> {
+    laws.run_repose(args, ReposeConfig::of_args(args)?)
+}
+
+impl ReposeConfig {
+    /// The config of `args` (defaults, the config file, the options), checked.
+    pub fn of_args(args: &CaseArgs) -> Result<Self, CliError> {
+        let mut cfg: ReposeConfig = load(args.config.as_deref())?;
+        cfg.apply(args)?;
+        let why = "fewer make a pile a few beads high, too low for its flanks to be fitted";
+        super::check_particle_count(args, "repose", cfg.particles, MIN_BEADS, why, budget::STEP_LOOP_BYTES_PER_SPHERE)?;
+        cfg.validate().map_err(|e| at_line(e, args.config.as_deref()))?;
+        Ok(cfg)
+    }
+
+    /// The beads' and the walls' materials.
+    pub fn materials(&self) -> [Material; 2] {
+        flow_materials(&self.material, "glass_wall", self.wall_friction_angle_deg)
+    }
+}
+
+/// Runs the case with `cfg` (from [`ReposeConfig::of_args`]) and `law`.
+pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: ReposeConfig, law: L) -> Result<ReposeSummary, CliError> {
     let started = Instant::now();
-    let mut cfg: ReposeConfig = load(args.config.as_deref())?;
-    cfg.apply(args)?;
-    let why = "fewer make a pile a few beads high, too low for its flanks to be fitted";
-    super::check_particle_count(args, "repose", cfg.particles, MIN_BEADS, why, budget::STEP_LOOP_BYTES_PER_SPHERE)?;
-    cfg.validate().map_err(|e| at_line(e, args.config.as_deref()))?;
     let out = args.out_dir("repose");
     claim_folder(args, &out)?;
     let r = 0.5 * cfg.diameter_m;
@@ -288,8 +310,7 @@ pub fn run(args: &CaseArgs) -> Result<ReposeSummary, CliError> {
         CliError::Message(format!("repose: cannot place {} beads in the fill region: {e}", cfg.particles))
     })?;
 
-    let (mut world, glass_wall) =
-        flow_world(&cfg.material, "glass_wall", cfg.wall_friction_angle_deg, &cfg.run, &packing)?;
+    let (mut world, glass_wall) = flow_world(law, cfg.materials(), &cfg.run, &packing)?;
     let walls = build_pan(&mut world, &cfg, glass_wall)?;
     let margin = 2.0 * cfg.diameter_m;
     world.settings.domain = Some([

@@ -4,7 +4,6 @@
 use super::phase::{no_condition, unbalanced_force, CaseConfig, CaseRun, PhaseLog};
 use super::CaseArgs;
 use crate::error::CliError;
-use dem_contact::law::CohesiveFrictional;
 use dem_contact::{ContactLaw, Material, RelativeVelocity, Vec3};
 use dem_core::record::RecorderSettings;
 use dem_core::spheres::Motion;
@@ -52,23 +51,30 @@ pub fn add_packing<L: ContactLaw>(world: &mut World<L>, packing: &Packing, mater
     Ok(())
 }
 
-/// The world of a flow case (repose, heap) before its walls: the grains of
-/// `packing` at rest in `material`, a wall material named `wall_name` that
-/// is the same with friction tan(`wall_friction_angle_deg`), the run's
-/// damping and the time step from the grains. Returns the world and the
-/// walls' material index.
-pub fn flow_world(
-    material: &Material,
-    wall_name: &str,
-    wall_friction_angle_deg: f64,
+/// The materials of a flow case (repose, heap): the grains' `material`, and
+/// a wall material named `wall_name` that is the same with friction
+/// tan(`wall_friction_angle_deg`).
+pub fn flow_materials(material: &Material, wall_name: &str, wall_friction_angle_deg: f64) -> [Material; 2] {
+    let wall_mu = wall_friction_angle_deg.to_radians().tan();
+    [material.clone(), Material { name: wall_name.to_string(), friction: wall_mu, ..material.clone() }]
+}
+
+/// The world of a flow case (repose, heap) before its walls, with `law`:
+/// the grains of `packing` at rest in the first of `materials` (the
+/// walls' is the second, [`flow_materials`]), the run's damping and the
+/// time step from the grains. Returns the world and the walls' material
+/// index.
+pub fn flow_world<L: ContactLaw>(
+    law: L,
+    materials: [Material; 2],
     run: &RunConfig,
     packing: &Packing,
-) -> Result<(World<CohesiveFrictional>, u32), CliError> {
+) -> Result<(World<L>, u32), CliError> {
     let settings = Settings { damping: run.damping, relative_velocity: run.relative_velocity, ..Settings::default() };
-    let mut world = World::new(CohesiveFrictional::default(), settings);
-    let grain = world.add_material(material.clone())?;
-    let wall_mu = wall_friction_angle_deg.to_radians().tan();
-    let wall = world.add_material(Material { name: wall_name.to_string(), friction: wall_mu, ..material.clone() })?;
+    let mut world = World::new(law, settings);
+    let [grain, wall] = materials;
+    let grain = world.add_material(grain)?;
+    let wall = world.add_material(wall)?;
     add_packing(&mut world, packing, grain)?;
     world.settings.dt_s = run.dt_safety * world.p_wave_time_step_s();
     Ok((world, wall))

@@ -18,7 +18,7 @@ use crate::error::CliError;
 use crate::provenance::Provenance;
 use crate::report::{self, Report};
 use crate::run_folder;
-use dem_contact::law::CohesiveFrictional;
+use dem_contact::law::NamedLaw;
 use dem_contact::{BreakMode, ContactLaw, Material, RelativeVelocity, Vec3};
 use dem_core::record::RecorderSettings;
 use dem_core::{BreakEvent, Settings, StopCriteria, WallShape, World};
@@ -78,6 +78,8 @@ pub struct UcsConfig {
     pub packing_friction: f64,
     /// Grain material (Table 2 or 3).
     pub material: Material,
+    /// The contact law and its own table (default: cohesive-frictional).
+    pub law: crate::laws::LawChoice,
     /// Cementation.
     pub cementation: CementationConfig,
     /// Time stepping, stop criteria, loading and outputs.
@@ -194,6 +196,7 @@ impl UcsConfig {
             porosity: 0.3767,
             packing_friction: 0.0,
             material: base,
+            law: Default::default(),
             cementation: CementationConfig::default(),
             run: UcsRunConfig::default(),
         };
@@ -417,31 +420,54 @@ pub struct Snapshot {
     pub positions: Vec<Vec3>,
 }
 
-/// Runs the case for `preset` (the config file, if given, replaces the preset).
-pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
+/// Runs the case for `preset` (the config file, if given, replaces the
+/// preset) with the law its config names, one of `laws`.
+pub fn run(args: &CaseArgs, preset: UcsPreset, laws: &crate::laws::Laws) -> Result<UcsSummary, CliError> {
+    laws.run_ucs(args, UcsConfig::of_args(args, preset)?)
+}
+
+impl UcsConfig {
+    /// The config of `args` for `preset` (the preset, the config file over
+    /// it, the options), checked.
+    pub fn of_args(args: &CaseArgs, preset: UcsPreset) -> Result<Self, CliError> {
+        // A config file's keys replace those of the preset named by --case (or by
+        // the file's own `case` key).
+        let base = match args.config.as_deref().map(file_preset).transpose()?.flatten() {
+            Some(named) => UcsConfig::preset(named),
+            None => UcsConfig::preset(preset),
+        };
+        let mut cfg: UcsConfig = load_over(base, args.config.as_deref())?;
+        cfg.apply(args);
+        let why =
+            "fewer grains are so large that the mould is less than about 5 across, too few to pack to the porosity";
+        // The packer's world is gone before the sample's is built; the packer's
+        // figure covers the compressed, then cemented sample too.
+        super::check_particle_count(args, "ucs", cfg.particles, MIN_GRAINS, why, budget::PACK_BYTES_PER_SPHERE)?;
+        cfg.validate().map_err(|e| at_line(e, args.config.as_deref()))?;
+        Ok(cfg)
+    }
+
+    /// The grains' material and the platens' (the same without cohesion, so
+    /// that no bond is made to a platen).
+    pub fn materials(&self) -> [Material; 2] {
+        let platen = Material {
+            name: "platen".into(),
+            normal_cohesion_pa: 0.0,
+            shear_cohesion_pa: 0.0,
+            ..self.material.clone()
+        };
+        [self.material.clone(), platen]
+    }
+}
+
+/// Runs the case with `cfg` (from [`UcsConfig::of_args`]) and `law`.
+pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<UcsSummary, CliError> {
     let started = Instant::now();
-    // A config file's keys replace those of the preset named by --case (or by
-    // the file's own `case` key).
-    let base = match args.config.as_deref().map(file_preset).transpose()?.flatten() {
-        Some(named) => UcsConfig::preset(named),
-        None => UcsConfig::preset(preset),
-    };
-    let mut cfg: UcsConfig = load_over(base, args.config.as_deref())?;
-    cfg.apply(args);
-    let why = "fewer grains are so large that the mould is less than about 5 across, too few to pack to the porosity";
-    // The packer's world is gone before the sample's is built; the packer's
-    // figure covers the compressed, then cemented sample too.
-    super::check_particle_count(args, "ucs", cfg.particles, MIN_GRAINS, why, budget::PACK_BYTES_PER_SPHERE)?;
-    cfg.validate().map_err(|e| at_line(e, args.config.as_deref()))?;
     let out = args.out_dir(&format!("ucs-{}", preset_name(cfg.case)));
     claim_folder(args, &out)?;
 
     // (1) and (2), packing and cementation, unless resuming.
-    let mut case = if args.resume {
-        CaseRun::resume(&CohesiveFrictional::default(), &cfg, args, &out)?
-    } else {
-        prepare(&cfg, args, &out)?
-    };
+    let mut case = if args.resume { CaseRun::resume(&law, &cfg, args, &out)? } else { prepare(law, &cfg, args, &out)? };
     let (side, floor, top) = (case.state.side, case.state.floor, case.state.top);
 
     // (3) Remove the mould's side and lift the top away; the column stands under gravity.
@@ -456,7 +482,7 @@ pub fn run(args: &CaseArgs, preset: UcsPreset) -> Result<UcsSummary, CliError> {
     let stand = StopCriteria { max_time_s: Some(cfg.run.stand_max_time_s), ..StopCriteria::default() };
     let weight = case.world.spheres.mass.iter().sum::<f64>() * case.world.settings.gravity.norm();
     let (check_every, tolerance) = (cfg.run.check_every.max(1), cfg.run.unbalanced_force);
-    let carried = |w: &World<CohesiveFrictional>| -w.walls[floor].force.z / weight;
+    let carried = |w: &World<L>| -w.walls[floor].force.z / weight;
     case.phase(
         "stand",
         &stand,
@@ -568,11 +594,12 @@ struct UcsState {
 
 /// Phases (1) and (2): packs the sample in the mould and cements it; the
 /// run then starts with the mould in place.
-fn prepare(
+fn prepare<L: NamedLaw>(
+    law: L,
     cfg: &UcsConfig,
     args: &CaseArgs,
     out: &std::path::Path,
-) -> Result<CaseRun<CohesiveFrictional, UcsState>, CliError> {
+) -> Result<CaseRun<L, UcsState>, CliError> {
     let started = Instant::now();
     // (1) Packing in the mould.
     let container = Container::cylinder(cfg.diameter_m, cfg.height_m).map_err(|e| CliError::Message(e.to_string()))?;
@@ -590,11 +617,10 @@ fn prepare(
     // The world: grains, the mould's side, the floor (bottom platen) and the top (top platen).
     let settings =
         Settings { damping: cfg.run.damping, relative_velocity: cfg.run.relative_velocity, ..Settings::default() };
-    let mut world = World::new(CohesiveFrictional::default(), settings);
-    let grain = world.add_material(cfg.material.clone())?;
-    let platen_material =
-        Material { name: "platen".into(), normal_cohesion_pa: 0.0, shear_cohesion_pa: 0.0, ..cfg.material.clone() };
-    let platen_material = world.add_material(platen_material)?;
+    let mut world = World::new(law, settings);
+    let [grain, platen] = cfg.materials();
+    let grain = world.add_material(grain)?;
+    let platen_material = world.add_material(platen)?;
     add_packing(&mut world, &packed.packing, grain)?;
     let mut mould = Vec::new();
     for wall in container.walls("mould", platen_material) {
@@ -642,9 +668,10 @@ fn prepare(
 
 /// Sets the shear force of every contact of `world` that the packing had
 /// (same spheres, same indices: the grains were added in packing order);
-/// returns how many were set. The law caps them at its own limit in the
-/// next step.
-fn carry_shear_forces(world: &mut World<CohesiveFrictional>, shear: &[dem_packing::ContactShear]) -> usize {
+/// returns how many were set (none for a law that keeps no shear force,
+/// [`ContactLaw::set_shear_force`]). The law caps them at its own limit in
+/// the next step.
+fn carry_shear_forces<L: ContactLaw>(world: &mut World<L>, shear: &[dem_packing::ContactShear]) -> usize {
     let index: std::collections::HashMap<[u32; 2], usize> =
         world.sphere_pairs.pairs.iter().enumerate().map(|(k, p)| ([p[0].min(p[1]), p[0].max(p[1])], k)).collect();
     let mut carried = 0;
@@ -652,8 +679,7 @@ fn carry_shear_forces(world: &mut World<CohesiveFrictional>, shear: &[dem_packin
         let Some(&k) = index.get(&c.spheres) else { continue };
         let sign = if world.sphere_pairs.pairs[k][0] == c.spheres[0] { 1.0 } else { -1.0 };
         if let Some(state) = world.sphere_pairs.states[k].as_mut() {
-            state.shear_force = sign * c.shear_force_n;
-            carried += 1;
+            carried += usize::from(world.law.set_shear_force(state, sign * c.shear_force_n));
         }
     }
     carried
@@ -880,7 +906,7 @@ mod tests {
     /// lands on their contact, with the sign of the pair's order.
     #[test]
     fn shear_forces_of_the_packing_are_carried_to_the_bonds() {
-        let mut world = World::new(CohesiveFrictional::default(), Settings::default());
+        let mut world = World::new(dem_contact::law::CohesiveFrictional::default(), Settings::default());
         let cfg = UcsConfig::preset(UcsPreset::Porter);
         let m = world.add_material(cfg.material.clone()).unwrap();
         for x in [0.0, 1.99e-3] {

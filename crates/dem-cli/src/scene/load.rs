@@ -6,27 +6,33 @@ use super::particles_csv::parse_particles_csv;
 use super::raw::*;
 use super::schema::*;
 use super::validate::{check_materials, fmt3};
+use crate::laws::Laws;
 use crate::toml_place::{line_column, locate_in_table, path_string, span_of_path, Hit};
 use std::ops::Range;
 use std::path::Path;
 use toml::de::DeTable;
 
 /// Read, resolve and validate the scene file at `path`. `particles_csv` is
-/// resolved relative to the scene file's directory. Messages name the file
-/// as given here.
-pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
+/// resolved relative to the scene file's directory.
+/// Messages name the file as given here. `[law]` must name one of `laws`,
+/// and its table must hold that law's parameters.
+pub fn load_scene(path: &Path, laws: &Laws) -> Result<Scene, SceneError> {
     let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io { path: path.to_path_buf(), source })?;
     let base_dir = path.parent().unwrap_or(Path::new(""));
-    parse_scene_str(&text, &path.display().to_string(), base_dir)
+    parse_scene_str(&text, &path.display().to_string(), base_dir, laws)
 }
 
 /// Like [`load_scene`] for a scene held in memory: `file` is the name used in
 /// messages, `base_dir` the directory `particles_csv` is relative to.
-pub fn parse_scene_str(text: &str, file: &str, base_dir: &Path) -> Result<Scene, SceneError> {
+pub fn parse_scene_str(text: &str, file: &str, base_dir: &Path, laws: &Laws) -> Result<Scene, SceneError> {
     let doc = DeTable::parse(text).map_err(|e| toml_error(file, text, None, &e))?;
     let raw: RawScene = toml::from_str(text).map_err(|e| toml_error(file, text, Some(doc.get_ref()), &e))?;
     resolve(raw, file, base_dir)
         .and_then(|scene| scene.validate().map(|()| scene))
+        .and_then(|scene| match laws.check(&scene.law, &scene.materials) {
+            Ok(()) => Ok(scene),
+            Err(e) => Err(SceneError::invalid(file, e.path, e.value, e.reason)),
+        })
         .map_err(|e| attach_line(e, file, text, doc.get_ref()))
 }
 
@@ -236,7 +242,7 @@ fn resolve(raw: RawScene, file: &str, base_dir: &Path) -> Result<Scene, SceneErr
         stress_free: c.stress_free.unwrap_or(false),
         walls: c.walls.unwrap_or(false),
     });
-    let law = resolve_law(file, raw.law.unwrap_or_default())?;
+    let law = raw.law.unwrap_or_default();
     let o = raw.output.unwrap_or_default();
     let output = Output {
         vtk_every: o.vtk_every,
@@ -353,64 +359,4 @@ fn resolve_wall(r: &Resolver<'_>, i: usize, w: RawWall) -> Result<WallSpec, Scen
         remove_at: w.remove_at,
         geometry,
     })
-}
-
-fn resolve_law(file: &str, l: RawLaw) -> Result<Law, SceneError> {
-    let kind = l.kind.unwrap_or(LawKind::CohesiveFrictional);
-    let d = LawSwitches::default();
-    let switches = LawSwitches {
-        friction: l.friction.unwrap_or(d.friction),
-        rolling: l.rolling.unwrap_or(d.rolling),
-        twisting: l.twisting.unwrap_or(d.twisting),
-        cohesion: l.cohesion.unwrap_or(d.cohesion),
-        viscous: l.viscous.unwrap_or(d.viscous),
-    };
-    let params = [
-        ("radius_multiplier", l.radius_multiplier),
-        ("normal_stiffness_per_area", l.normal_stiffness_per_area),
-        ("shear_stiffness_per_area", l.shear_stiffness_per_area),
-        ("tensile_strength", l.tensile_strength),
-        ("shear_strength", l.shear_strength),
-    ];
-    let parallel_bond = match kind {
-        LawKind::CohesiveFrictional => {
-            if let Some((key, Some(v))) = params.iter().find(|(_, v)| v.is_some()) {
-                return Err(SceneError::invalid(
-                    file,
-                    format!("law.{key}"),
-                    Some(format!("{v:?}")),
-                    "only used with kind = \"parallel_bond\"",
-                ));
-            }
-            None
-        }
-        LawKind::ParallelBond => {
-            if let Some(c) = l.cohesion {
-                return Err(SceneError::invalid(
-                    file,
-                    "law.cohesion",
-                    Some(c.to_string()),
-                    "not used with kind = \"parallel_bond\" (the cement is the bond)",
-                ));
-            }
-            let need = |key: &str, v: Option<f64>| {
-                v.ok_or_else(|| {
-                    SceneError::invalid(
-                        file,
-                        format!("law.{key}"),
-                        None,
-                        "missing: required when kind = \"parallel_bond\"",
-                    )
-                })
-            };
-            Some(ParallelBondSpec {
-                radius_multiplier: l.radius_multiplier.unwrap_or(1.0),
-                normal_stiffness_per_area: need("normal_stiffness_per_area", l.normal_stiffness_per_area)?,
-                shear_stiffness_per_area: need("shear_stiffness_per_area", l.shear_stiffness_per_area)?,
-                tensile_strength: need("tensile_strength", l.tensile_strength)?,
-                shear_strength: need("shear_strength", l.shear_strength)?,
-            })
-        }
-    };
-    Ok(Law { kind, switches, parallel_bond })
 }

@@ -24,6 +24,6 @@ mod tests;
 pub use error::SceneError;
 pub use load::{load_scene, parse_scene_str};
 pub use schema::{
-    Cementation, ClumpMember, ClumpSpec, Domain, Law, LawKind, LawSwitches, Material, Output, ParallelBondSpec,
-    ParticleSpec, PlaneBounds, Scene, Simulation, Stop, WallGeometry, WallSpec,
+    Cementation, ClumpMember, ClumpSpec, Domain, Material, Output, ParticleSpec, PlaneBounds, Scene, Simulation, Stop,
+    WallGeometry, WallSpec,
 };

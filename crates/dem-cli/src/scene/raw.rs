@@ -20,7 +20,7 @@ pub(crate) struct RawScene {
     pub walls: Vec<RawWall>,
     pub output: Option<RawOutput>,
     pub stop: Option<RawStop>,
-    pub law: Option<RawLaw>,
+    pub law: Option<crate::laws::LawChoice>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -139,20 +139,4 @@ pub(crate) struct RawOutput {
     pub series_every: Option<f64>,
     pub final_state: Option<bool>,
     pub contacts_in_vtk: Option<bool>,
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(crate) struct RawLaw {
-    pub kind: Option<super::schema::LawKind>,
-    pub friction: Option<bool>,
-    pub rolling: Option<bool>,
-    pub twisting: Option<bool>,
-    pub cohesion: Option<bool>,
-    pub viscous: Option<bool>,
-    pub radius_multiplier: Option<f64>,
-    pub normal_stiffness_per_area: Option<f64>,
-    pub shear_stiffness_per_area: Option<f64>,
-    pub tensile_strength: Option<f64>,
-    pub shear_strength: Option<f64>,
 }

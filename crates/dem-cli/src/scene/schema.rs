@@ -24,8 +24,9 @@ pub struct Scene {
     pub stop: Stop,
     /// Bonding of touching particles at a given time; `None`: no bonds.
     pub cementation: Option<Cementation>,
-    /// The contact law.
-    pub law: Law,
+    /// The contact law: its kind and its own table (checked against the
+    /// registered laws when the scene is loaded).
+    pub law: crate::laws::LawChoice,
     /// What is written to the output directory.
     pub output: Output,
     /// Materials in file order; particles, clumps and walls refer to them by index.
@@ -253,61 +254,6 @@ pub struct Output {
     pub contacts_in_vtk: bool,
 }
 
-/// `[law]`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Law {
-    /// Which law. Default cohesive-frictional.
-    pub kind: LawKind,
-    /// Parts of the cohesive-frictional law; with `ParallelBond` they set the
-    /// frictional contact in parallel with the cement (`cohesion` unused).
-    pub switches: LawSwitches,
-    /// `Some` exactly when `kind` is `ParallelBond`.
-    pub parallel_bond: Option<ParallelBondSpec>,
-}
-
-/// The contact law.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum LawKind {
-    /// YADE's cohesive-frictional law with rolling/twisting resistance.
-    CohesiveFrictional,
-    /// Potyondy & Cundall's parallel bond over a frictional contact.
-    ParallelBond,
-}
-
-/// Switches of the cohesive-frictional law (all default true).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LawSwitches {
-    /// Coulomb friction.
-    pub friction: bool,
-    /// Rolling resistance.
-    pub rolling: bool,
-    /// Twisting resistance.
-    pub twisting: bool,
-    /// Bonds (cementation).
-    pub cohesion: bool,
-    /// Viscous dashpots from the materials' restitution.
-    pub viscous: bool,
-}
-
-/// Parallel-bond cement parameters.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ParallelBondSpec {
-    /// λ̄: cement radius = λ̄ · min(R1, R2) (> 0). Default 1.
-    pub radius_multiplier: f64,
-    /// k̄n, Pa/m (> 0).
-    pub normal_stiffness_per_area: f64,
-    /// k̄s, Pa/m (> 0).
-    pub shear_stiffness_per_area: f64,
-    /// σ̄c, Pa (> 0).
-    pub tensile_strength: f64,
-    /// τ̄c, Pa (> 0).
-    pub shear_strength: f64,
-}
-
 impl Default for Simulation {
     /// Defaults of an empty `[simulation]` (skin 0: the loader sets 0.1 × min radius).
     fn default() -> Self {
@@ -343,18 +289,6 @@ impl Default for Stop {
 impl Default for Cementation {
     fn default() -> Self {
         Cementation { time: 0.0, detection_factor: 1.0, stress_free: false, walls: false }
-    }
-}
-
-impl Default for LawSwitches {
-    fn default() -> Self {
-        LawSwitches { friction: true, rolling: true, twisting: true, cohesion: true, viscous: true }
-    }
-}
-
-impl Default for Law {
-    fn default() -> Self {
-        Law { kind: LawKind::CohesiveFrictional, switches: LawSwitches::default(), parallel_bond: None }
     }
 }
 

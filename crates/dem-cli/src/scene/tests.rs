@@ -1,5 +1,6 @@
 use super::particles_csv::parse_particles_csv;
 use super::*;
+use crate::laws::Laws;
 use std::path::{Path, PathBuf};
 
 fn examples_dir() -> PathBuf {
@@ -36,7 +37,7 @@ material = "sand"
 "#;
 
 fn parse(text: &str) -> Result<Scene, SceneError> {
-    parse_scene_str(text, "scene.toml", Path::new(""))
+    parse_scene_str(text, "scene.toml", Path::new(""), &Laws::builtin())
 }
 
 /// The error text of `text`, which must fail.
@@ -70,7 +71,7 @@ fn base_scene_is_valid() {
     assert_eq!(s.output.series_every, 1e-3);
     assert!(s.output.final_state && s.output.contacts_in_vtk && s.output.vtk_every.is_none());
     assert_eq!(s.stop.check_every, 100);
-    assert_eq!(s.law, Law::default());
+    assert_eq!(s.law, crate::laws::LawChoice::default());
     assert!(s.cementation.is_none());
     // P-wave: r·sqrt(ρ/E) = 1e-3·sqrt(2.5e-4), times 0.5.
     let pw = 1e-3 * (2500.0f64 / 1e7).sqrt();
@@ -80,7 +81,7 @@ fn base_scene_is_valid() {
 
 #[test]
 fn head_on_example_loads() {
-    let s = load_scene(&examples_dir().join("head_on/scene.toml")).unwrap();
+    let s = load_scene(&examples_dir().join("head_on/scene.toml"), &Laws::builtin()).unwrap();
     assert_eq!(s.materials.len(), 1);
     assert_eq!(s.materials[0].name, "glass");
     assert_eq!(s.materials[0].restitution, Some(0.8));
@@ -99,7 +100,7 @@ fn head_on_example_loads() {
 #[test]
 fn features_example_loads() {
     let path = examples_dir().join("features/scene.toml");
-    let s = load_scene(&path).unwrap();
+    let s = load_scene(&path, &Laws::builtin()).unwrap();
     assert_eq!(s.particles.len(), 22);
     assert!(s.particles[0].fixed && s.particles[1].fixed);
     assert_eq!(s.particles[1].velocity, [0.001, 0.0, 0.0]);
@@ -519,22 +520,42 @@ fn fixed_particles_do_not_rotate() {
 
 #[test]
 fn law_section() {
-    let pb = "[law]\nkind = \"parallel_bond\"\nnormal_stiffness_per_area = 1e12\nshear_stiffness_per_area = 5e11\ntensile_strength = 1e6\nshear_strength = 2e6\nrolling = false\n";
+    let pb =
+        "[law]\nkind = \"parallel_bond\"\n[law.parallel_bond.cement.default]\nnormal_stiffness_per_area_pa_m = 1e12\n\
+              shear_stiffness_per_area_pa_m = 5e11\ntensile_strength_pa = 1e6\nshear_strength_pa = 2e6\n\
+              [law.parallel_bond.contact]\nrolling = false\n";
     let s = parse(&format!("{BASE}\n{pb}")).unwrap();
-    assert_eq!(s.law.kind, LawKind::ParallelBond);
-    assert!(!s.law.switches.rolling && s.law.switches.friction);
-    let p = s.law.parallel_bond.unwrap();
-    assert_eq!((p.radius_multiplier, p.tensile_strength), (1.0, 1e6));
-    let msg = err(&format!("{BASE}\n{}", pb.replace("tensile_strength = 1e6\n", "")));
-    assert_contains(&msg, &["law.tensile_strength", "missing", "parallel_bond"]);
-    let msg = err(&format!("{BASE}\n{}", pb.replace("shear_strength = 2e6", "shear_strength = -2e6")));
-    assert_contains(&msg, &["law.shear_strength = -2000000.0", "positive"]);
+    assert_eq!(s.law.kind, "parallel_bond");
+    let law: dem_contact::law::ParallelBond = s.law.build(&s.materials).unwrap();
+    assert!(!law.contact.rolling && law.contact.friction);
+    assert_eq!((law.cement.default.radius_multiplier, law.cement.default.tensile_strength_pa), (1.0, 1e6));
+    let msg = err(&format!("{BASE}\n{}", pb.replace("tensile_strength_pa = 1e6\n", "")));
+    assert_contains(&msg, &["scene.toml line", "law.parallel_bond", "missing field `tensile_strength_pa`"]);
+    let msg = err(&format!("{BASE}\n{}", pb.replace("shear_strength_pa = 2e6", "shear_strength_pa = -2e6")));
+    assert_contains(&msg, &["law.parallel_bond.cement.default.shear_strength_pa = -2000000.0", "positive"]);
+    // A material the per-material table names must exist.
+    let named = pb.replace("[law.parallel_bond.contact]", "[law.parallel_bond.cement.materials.clay]\nnormal_stiffness_per_area_pa_m = 1e12\n\
+        shear_stiffness_per_area_pa_m = 5e11\ntensile_strength_pa = 1e6\nshear_strength_pa = 2e6\n[law.parallel_bond.contact]");
+    assert_contains(
+        &err(&format!("{BASE}\n{named}")),
+        &["law.parallel_bond.cement.materials.clay", "no material is named \"clay\""],
+    );
+    // Old flat keys, tables of another law, unknown keys and kinds.
     let msg = err(&format!("{BASE}\n[law]\ntensile_strength = 1e6\n"));
-    assert_contains(&msg, &["law.tensile_strength = 1000000.0", "only used with kind = \"parallel_bond\""]);
-    let s = parse(&format!("{BASE}\n[law]\nviscous = false\ncohesion = false\n")).unwrap();
-    assert_eq!(s.law.kind, LawKind::CohesiveFrictional);
-    assert!(!s.law.switches.viscous && !s.law.switches.cohesion && s.law.switches.twisting);
-    assert_contains(&err(&format!("{BASE}\n[law]\nkind = \"hertz\"\n")), &["law.kind = \"hertz\""]);
+    assert_contains(&msg, &["law.tensile_strength = 1000000.0", "goes in [law.cohesive_frictional]"]);
+    let msg = err(&format!("{BASE}\n[law]\nkind = \"calcite_bond\"\n[law.parallel_bond.contact]\nrolling = false\n"));
+    assert_contains(&msg, &["law.parallel_bond", "but law.kind = \"calcite_bond\""]);
+    let msg = err(&format!("{BASE}\n[law.cohesive_frictional]\nrolling = false\nroling = true\n"));
+    assert_contains(&msg, &["law.cohesive_frictional", "unknown field `roling`"]);
+    let s = parse(&format!("{BASE}\n[law.cohesive_frictional]\nviscous = false\ncohesion = false\n")).unwrap();
+    let law: dem_contact::law::CohesiveFrictional = s.law.build(&s.materials).unwrap();
+    assert!(!law.viscous && !law.cohesion && law.twisting);
+    assert_contains(
+        &err(&format!("{BASE}\n[law]\nkind = \"hertz\"\n")),
+        &["law.kind = \"hertz\"", "unknown law", "\"calcite_bond\""],
+    );
+    let msg = err(&format!("{BASE}\n[law]\nkind = \"calcite_bond\"\n[law.calcite_bond]\ncalcite = 2.0\n"));
+    assert_contains(&msg, &["line", "law.calcite_bond.calcite = 2.0", "[0, 1]"]);
 }
 
 #[test]
@@ -554,7 +575,7 @@ fn csv_user_columns_are_kept_in_order_and_announced() {
     )
     .unwrap();
     let text = format!("particles_csv = \"grains.csv\"\n{BASE}");
-    let s = parse_scene_str(&text, "scene.toml", &dir).unwrap();
+    let s = parse_scene_str(&text, "scene.toml", &dir, &Laws::builtin()).unwrap();
     assert_eq!(s.user_columns, ["calcite", "moisture"]);
     let from_csv: Vec<&ParticleSpec> = s.particles.iter().filter(|p| p.id.is_some()).collect();
     assert_eq!(from_csv[1].user_values, [0.3, 0.02]);
@@ -630,13 +651,16 @@ fn csv_via_scene_file_and_overlap_naming_rows() {
     let scene = format!("particles_csv = \"pts.csv\"\n{BASE}");
     std::fs::write(dir.join("scene.toml"), &scene).unwrap();
     let path = dir.join("scene.toml");
-    let msg = load_scene(&path).unwrap_err().to_string();
+    let msg = load_scene(&path, &Laws::builtin()).unwrap_err().to_string();
     let csv = dir.join("pts.csv").display().to_string();
     assert_contains(&msg, &[&format!("{csv} line 2 and {csv} line 3 overlap by")]);
     std::fs::write(dir.join("pts.csv"), "id,x,y,z,r\n1,1,0,0,0.001\n").unwrap();
-    assert_contains(&load_scene(&path).unwrap_err().to_string(), &[&format!("{csv} line 2"), "more than one material"]);
+    assert_contains(
+        &load_scene(&path, &Laws::builtin()).unwrap_err().to_string(),
+        &[&format!("{csv} line 2"), "more than one material"],
+    );
     std::fs::remove_file(dir.join("pts.csv")).unwrap();
-    assert_contains(&load_scene(&path).unwrap_err().to_string(), &[&csv, "cannot read"]);
+    assert_contains(&load_scene(&path, &Laws::builtin()).unwrap_err().to_string(), &[&csv, "cannot read"]);
     let _ = std::fs::remove_dir_all(&dir);
     // A CSV particle failing validation in code is named by its row.
     let mut s = parse(BASE).unwrap();
@@ -670,7 +694,7 @@ fn documentation_examples_parse() {
     let s = parse(&sketch).unwrap();
     assert_eq!(s.walls.len(), 3);
     assert_eq!(s.walls[0].names()[5], "container.zmax");
-    assert_eq!(s.law.kind, LawKind::ParallelBond);
+    assert_eq!(s.law.kind, "parallel_bond");
     assert_eq!(s.stop.unbalanced_force, Some(0.01));
     assert_eq!(s.output.series_every, 5e-3);
 }

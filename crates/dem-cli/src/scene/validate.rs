@@ -353,32 +353,6 @@ impl Scene {
             }
         }
 
-        // Law.
-        match (self.law.kind, &self.law.parallel_bond) {
-            (LawKind::CohesiveFrictional, None) => {}
-            (LawKind::CohesiveFrictional, Some(_)) => {
-                return Err(c.err(
-                    "law.kind",
-                    Some("\"cohesive_frictional\"".into()),
-                    "parallel-bond parameters are given: set kind = \"parallel_bond\" or remove them",
-                ))
-            }
-            (LawKind::ParallelBond, None) => {
-                return Err(c.err(
-                    "law.normal_stiffness_per_area",
-                    None,
-                    "missing: required when kind = \"parallel_bond\"",
-                ))
-            }
-            (LawKind::ParallelBond, Some(pb)) => {
-                c.positive("law.radius_multiplier", pb.radius_multiplier)?;
-                c.positive("law.normal_stiffness_per_area", pb.normal_stiffness_per_area)?;
-                c.positive("law.shear_stiffness_per_area", pb.shear_stiffness_per_area)?;
-                c.positive("law.tensile_strength", pb.tensile_strength)?;
-                c.positive("law.shear_strength", pb.shear_strength)?;
-            }
-        }
-
         // Output.
         if let Some(v) = self.output.vtk_every {
             c.positive("output.vtk_every", v)?;

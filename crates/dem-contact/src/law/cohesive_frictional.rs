@@ -57,15 +57,18 @@
 //!   broke in tension also starts its springs from zero, as the fresh
 //!   contact YADE makes when it finds the pair again after erasing it.
 
-use super::{BreakMode, ContactLanes, ContactLaw, LawOutput, LawOutputLanes, PairInfo};
+use super::{BreakMode, ContactLanes, ContactLaw, InvalidLawParameter, LawOutput, LawOutputLanes, NamedLaw, PairInfo};
 use crate::geometry::{carry_into_contact_plane, ContactKinematics, KinematicsOf};
 use crate::lanes::{lanes_array, Lanes, Mask, Real, LANES, V3};
 use crate::material::{damping_ratio_from_restitution, harmonic_mean, Material};
 use crate::math::Vec3;
 use serde::{Deserialize, Serialize};
 
-/// The cohesive-frictional law; each part can be switched off.
+/// The cohesive-frictional law; each part can be switched off. Its table in
+/// a file is `[law.cohesive_frictional]`, every switch true by default; its
+/// parameters are the materials'.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct CohesiveFrictional {
     /// Coulomb friction (off: the shear force is capped at the bond adhesion, or zero).
     pub friction: bool,
@@ -77,6 +80,15 @@ pub struct CohesiveFrictional {
     pub cohesion: bool,
     /// Viscous dashpots from the materials' restitution coefficients.
     pub viscous: bool,
+}
+
+impl NamedLaw for CohesiveFrictional {
+    const KIND: &'static str = "cohesive_frictional";
+
+    /// Switches only: nothing to check (the materials check themselves).
+    fn check(&self, _materials: &[Material]) -> Result<(), InvalidLawParameter> {
+        Ok(())
+    }
 }
 
 impl Default for CohesiveFrictional {
@@ -258,6 +270,11 @@ impl ContactLaw for CohesiveFrictional {
 
     fn is_bonded(&self, state: &CohesiveState) -> bool {
         state.bond == BondStatus::Intact
+    }
+
+    fn set_shear_force(&self, state: &mut CohesiveState, force: Vec3) -> bool {
+        state.shear_force = force;
+        true
     }
 
     fn compute(&self, pair: &PairInfo, kin: &ContactKinematics, state: &mut CohesiveState, dt_s: f64) -> LawOutput {

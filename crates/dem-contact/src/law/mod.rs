@@ -12,11 +12,15 @@
 //! later override `compute_lanes` with a SIMD version written over
 //! [`crate::lanes::Real`], as [`CohesiveFrictional`] does.
 
+pub mod calcite_bond;
 pub mod cohesive_frictional;
 pub mod delegate;
+pub mod named;
 pub mod parallel_bond;
 
+pub use calcite_bond::{Bridge, CalciteBond, CalciteBondState};
 pub use cohesive_frictional::{BondStatus, CohesiveFrictional, CohesiveState, CohesiveStiffness};
+pub use named::{InvalidLawParameter, Mix, NamedLaw, PerMaterial};
 pub use parallel_bond::{ParallelBond, ParallelBondParameters, ParallelBondState};
 
 use crate::geometry::{ContactKinematics, KinematicsOf};
@@ -240,6 +244,15 @@ pub trait ContactLaw: Send + Sync {
     /// overrides it.
     fn keeps_contact(&self, state: &Self::State) -> bool {
         self.is_bonded(state)
+    }
+
+    /// Sets the shear force the contact carries (on body 1, N, in the
+    /// contact plane), e.g. one carried over from the packing the contact
+    /// was made in; the law caps it at its own limit in the next step.
+    /// Returns false, changing nothing, for a law that keeps no shear force
+    /// (the default).
+    fn set_shear_force(&self, _state: &mut Self::State, _force: Vec3) -> bool {
+        false
     }
 
     /// Advance the contact by one time step `dt_s` and return the forces.

@@ -12,17 +12,43 @@
 //! shear when τ ≥ τ̄c, and is then removed. Between touching grains the
 //! frictional part of [`CohesiveFrictional`] (cohesion off) carries the
 //! contact force, before and after the bond fails.
+//!
+//! The cement parameters may differ by material ([`PerMaterial`]): a bond
+//! between two materials takes the smaller radius multiplier and strengths
+//! (the weaker cement fails first) and the harmonic mean 2ab/(a+b) of the
+//! stiffnesses (the two halves act in series). They are fixed when the bond
+//! is made.
+//!
+//! In a file:
+//!
+//! ```toml
+//! [law]
+//! kind = "parallel_bond"
+//! [law.parallel_bond.cement.default]
+//! normal_stiffness_per_area_pa_m = 1.0e12
+//! shear_stiffness_per_area_pa_m = 4.0e11
+//! tensile_strength_pa = 1.0e6
+//! shear_strength_pa = 1.0e6
+//! [law.parallel_bond.contact]      # the frictional part; default: no rolling or twisting resistance
+//! rolling = false
+//! ```
 
-use super::{BreakMode, CohesiveFrictional, CohesiveState, ContactLaw, LawOutput, PairInfo};
+use super::{
+    BreakMode, CohesiveFrictional, CohesiveState, ContactLaw, InvalidLawParameter, LawOutput, Mix, NamedLaw, PairInfo,
+    PerMaterial,
+};
 use crate::geometry::{rotate_into_contact_plane, ContactKinematics};
+use crate::material::{harmonic_mean, Material};
 use crate::math::{tangential_part, Vec3};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 /// Parameters of the parallel bond cement.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ParallelBondParameters {
-    /// Bond radius multiplier λ̄: R̄ = λ̄·min(R1, R2).
+    /// Bond radius multiplier λ̄: R̄ = λ̄·min(R1, R2). Default 1.
+    #[serde(default = "one")]
     pub radius_multiplier: f64,
     /// Normal stiffness per unit area k̄n, Pa/m.
     pub normal_stiffness_per_area_pa_m: f64,
@@ -34,22 +60,66 @@ pub struct ParallelBondParameters {
     pub shear_strength_pa: f64,
 }
 
+fn one() -> f64 {
+    1.0
+}
+
+impl ParallelBondParameters {
+    /// Checks every value, naming the key under `table`.
+    fn check(&self, table: &str) -> Result<(), InvalidLawParameter> {
+        for (key, value) in [
+            ("radius_multiplier", self.radius_multiplier),
+            ("normal_stiffness_per_area_pa_m", self.normal_stiffness_per_area_pa_m),
+            ("shear_stiffness_per_area_pa_m", self.shear_stiffness_per_area_pa_m),
+            ("tensile_strength_pa", self.tensile_strength_pa),
+            ("shear_strength_pa", self.shear_strength_pa),
+        ] {
+            InvalidLawParameter::positive(&format!("{table}.{key}"), value)?;
+        }
+        Ok(())
+    }
+}
+
+impl Mix for ParallelBondParameters {
+    /// Smaller radius multiplier and strengths, harmonic mean of the stiffnesses.
+    fn mix(&self, other: &Self) -> Self {
+        ParallelBondParameters {
+            radius_multiplier: self.radius_multiplier.min(other.radius_multiplier),
+            normal_stiffness_per_area_pa_m: harmonic_mean(
+                self.normal_stiffness_per_area_pa_m,
+                other.normal_stiffness_per_area_pa_m,
+            ),
+            shear_stiffness_per_area_pa_m: harmonic_mean(
+                self.shear_stiffness_per_area_pa_m,
+                other.shear_stiffness_per_area_pa_m,
+            ),
+            tensile_strength_pa: self.tensile_strength_pa.min(other.tensile_strength_pa),
+            shear_strength_pa: self.shear_strength_pa.min(other.shear_strength_pa),
+        }
+    }
+}
+
 /// The parallel-bond law: a cement disc in parallel with a frictional contact.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ParallelBond {
-    /// The cement's parameters.
-    pub parameters: ParallelBondParameters,
-    /// The frictional contact between touching grains (its cohesion is ignored).
+    /// The cement's parameters, by material.
+    pub cement: PerMaterial<ParallelBondParameters>,
+    /// The frictional contact between touching grains (its cohesion is
+    /// ignored). Default: friction and dashpots, no rolling or twisting
+    /// resistance.
+    #[serde(default = "frictional_contact")]
     pub contact: CohesiveFrictional,
 }
 
+fn frictional_contact() -> CohesiveFrictional {
+    CohesiveFrictional { rolling: false, twisting: false, cohesion: false, ..Default::default() }
+}
+
 impl ParallelBond {
-    /// A parallel bond over a frictional contact without rolling resistance.
+    /// A parallel bond of one cement over a frictional contact without rolling resistance.
     pub fn new(parameters: ParallelBondParameters) -> Self {
-        ParallelBond {
-            parameters,
-            contact: CohesiveFrictional { rolling: false, twisting: false, cohesion: false, ..Default::default() },
-        }
+        ParallelBond { cement: PerMaterial::uniform(parameters), contact: frictional_contact() }
     }
 
     fn contact_law(&self) -> CohesiveFrictional {
@@ -60,6 +130,8 @@ impl ParallelBond {
 /// Forces and moments carried by an intact cement disc (on body 1).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Cement {
+    /// The cement's parameters, those of the pair's materials mixed when the bond was made.
+    pub parameters: ParallelBondParameters,
     /// Disc radius R̄, m.
     pub radius_m: f64,
     /// Normal force, N, positive in compression.
@@ -99,6 +171,18 @@ pub struct ParallelBondState {
     pub cement: Option<Cement>,
 }
 
+impl NamedLaw for ParallelBond {
+    const KIND: &'static str = "parallel_bond";
+
+    fn check(&self, materials: &[Material]) -> Result<(), InvalidLawParameter> {
+        self.cement.default.check("cement.default")?;
+        for (name, p) in &self.cement.materials {
+            p.check(&format!("cement.materials.{name}"))?;
+        }
+        self.cement.check_names("cement.materials", materials)
+    }
+}
+
 impl ContactLaw for ParallelBond {
     type State = ParallelBondState;
 
@@ -118,8 +202,10 @@ impl ContactLaw for ParallelBond {
         _stress_free: bool,
     ) {
         // The cement is always created stress-free (P&C 2004).
+        let parameters = self.cement.for_pair(pair.material_1, pair.material_2);
         state.cement = Some(Cement {
-            radius_m: self.parameters.radius_multiplier * pair.min_radius_m(),
+            parameters,
+            radius_m: parameters.radius_multiplier * pair.min_radius_m(),
             normal_force_n: 0.0,
             shear_force: Vec3::zeros(),
             twisting_moment_n_m: 0.0,
@@ -131,6 +217,10 @@ impl ContactLaw for ParallelBond {
         state.cement.is_some()
     }
 
+    fn set_shear_force(&self, state: &mut ParallelBondState, force: Vec3) -> bool {
+        self.contact_law().set_shear_force(&mut state.contact, force)
+    }
+
     fn compute(&self, pair: &PairInfo, kin: &ContactKinematics, state: &mut ParallelBondState, dt_s: f64) -> LawOutput {
         let mut out = if kin.geometry.overlap_m > 0.0 {
             self.contact_law().compute(pair, kin, &mut state.contact, dt_s)
@@ -139,7 +229,7 @@ impl ContactLaw for ParallelBond {
             LawOutput::default()
         };
         if let Some(cement) = state.cement.as_mut() {
-            let p = &self.parameters;
+            let p = cement.parameters;
             let n = kin.geometry.normal;
             let area = cement.area_m2();
             let inertia = cement.second_moment_m4();

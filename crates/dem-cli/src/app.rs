@@ -1,0 +1,155 @@
+//! The `dem` program as a library: the same commands, with the laws one
+//! registers. A crate with a law of its own gets the whole program, every
+//! output, checkpoint and progress bar included, in a few lines:
+//!
+//! ```no_run
+//! # use dem_contact::law::CohesiveFrictional as MyBond;
+//! fn main() -> std::process::ExitCode {
+//!     dem_cli::Dem::new().law::<MyBond>().main()
+//! }
+//! ```
+//!
+//! Scene files and case configs then choose it with `[law] kind = "…"`
+//! (its `NamedLaw::KIND`).
+
+use crate::cases::heap::HeapConfig;
+use crate::cases::repose::ReposeConfig;
+use crate::cases::ucs::{UcsConfig, UcsPreset};
+use crate::cases::{self, CaseArgs};
+use crate::cli::{Cli, Command, RunArgs};
+use crate::error::CliError;
+use crate::laws::{LawChoice, Laws};
+use crate::report::{self, Report};
+use crate::scene;
+use clap::Parser;
+use dem_contact::law::{CohesiveFrictional, NamedLaw};
+use std::process::ExitCode;
+
+/// The `dem` program with a set of laws.
+#[derive(Clone, Default)]
+pub struct Dem {
+    laws: Laws,
+}
+
+impl Dem {
+    /// The program with the built-in laws ([`Laws::builtin`]).
+    pub fn new() -> Self {
+        Dem { laws: Laws::builtin() }
+    }
+
+    /// Adds law `L` (it replaces a built-in law of the same kind).
+    pub fn law<L: NamedLaw>(self) -> Self {
+        Dem { laws: self.laws.with::<L>() }
+    }
+
+    /// The laws runs can name.
+    pub fn laws(&self) -> &Laws {
+        &self.laws
+    }
+
+    /// Parses the process's arguments, runs the command and gives the exit
+    /// code: 0 on success (also when stopped on request), 2 for an error,
+    /// 3 when a run blew up.
+    pub fn main(&self) -> ExitCode {
+        match self.execute(Cli::parse().command) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e @ CliError::Interrupted(_)) => {
+                eprintln!("{e}");
+                ExitCode::SUCCESS
+            }
+            Err(e @ CliError::BlowUp(_)) => {
+                eprintln!("error: {e}");
+                ExitCode::from(3)
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        }
+    }
+
+    /// Runs one command.
+    pub fn execute(&self, command: Command) -> Result<(), CliError> {
+        let laws = &self.laws;
+        match command {
+            Command::Run(args) => self.run_scene(&args),
+            Command::Pack(args) => crate::pack::run(&args).map_err(CliError::Message),
+            Command::Repose(args) => run_case(&args, |a| laws.run_repose(a, ReposeConfig::of_args(a)?)),
+            Command::Heap { triad_fraction, common } => {
+                run_case(&common, |a| laws.run_heap(a, HeapConfig::of_args(a, triad_fraction)?))
+            }
+            Command::Ucs { case, common } => run_case(&common, |a| laws.run_ucs(a, UcsConfig::of_args(a, case)?)),
+            Command::Bench(args) => run_bench(&args),
+            Command::Config { case } => print_config(&case),
+            Command::Laws => {
+                println!("{}", laws.kinds().join("\n"));
+                Ok(())
+            }
+        }
+    }
+
+    fn run_scene(&self, args: &RunArgs) -> Result<(), CliError> {
+        let scene = scene::load_scene(&args.scene, &self.laws)?;
+        let threads = args.threads.or(scene.simulation.threads);
+        let summary = with_threads(threads, || self.laws.run_scene(&scene, args))??;
+        if summary.interrupted {
+            eprintln!("stopped on request; the run continues with --resume from {}", args.out.display());
+            return Ok(());
+        }
+        report::print(&summary, args.json)?;
+        if !args.json {
+            println!("results in {}", args.out.display());
+        }
+        Ok(())
+    }
+}
+
+/// Runs `f` on a pool of `threads` workers (all cores when `None`).
+fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T, CliError> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        if n == 0 {
+            return Err(CliError::Message("--threads = 0: must be at least 1".into()));
+        }
+        builder = builder.num_threads(n);
+    }
+    let pool = builder.build().map_err(|e| CliError::Message(format!("cannot start worker threads: {e}")))?;
+    Ok(pool.install(f))
+}
+
+fn run_case<S: Report + Send>(
+    args: &CaseArgs,
+    case: impl FnOnce(&CaseArgs) -> Result<S, CliError> + Send,
+) -> Result<(), CliError> {
+    let summary = with_threads(args.threads, || case(args))??;
+    report::print(&summary, args.json)?;
+    Ok(())
+}
+
+fn run_bench(args: &crate::bench::BenchArgs) -> Result<(), CliError> {
+    let report = with_threads(Some(args.threads), || crate::bench::run(args))??;
+    let line = serde_json::to_string(&report).map_err(|e| CliError::Message(e.to_string()))?;
+    println!("{line}");
+    Ok(())
+}
+
+/// Prints a case's whole default config, the default law's table written out.
+fn print_config(case: &str) -> Result<(), CliError> {
+    let law = LawChoice::of(&CohesiveFrictional::default()).map_err(CliError::Message)?;
+    let text = match case {
+        "repose" => cases::config::to_toml(&ReposeConfig { law, ..ReposeConfig::default() })?,
+        "heap" => cases::config::to_toml(&HeapConfig { law, ..HeapConfig::default() })?,
+        "ucs-jawad" => cases::config::to_toml(&UcsConfig { law, ..UcsConfig::preset(UcsPreset::Jawad) })?,
+        "ucs-porter" => cases::config::to_toml(&UcsConfig { law, ..UcsConfig::preset(UcsPreset::Porter) })?,
+        "ucs-porter-swapped" => {
+            cases::config::to_toml(&UcsConfig { law, ..UcsConfig::preset(UcsPreset::PorterSwapped) })?
+        }
+        other => {
+            return Err(CliError::Message(format!(
+                "dem config {other}: unknown case (known: repose, heap, ucs-jawad, ucs-porter, ucs-porter-swapped)"
+            )))
+        }
+    };
+    print!("{text}");
+    Ok(())
+}

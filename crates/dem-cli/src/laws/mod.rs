@@ -1,0 +1,150 @@
+//! The contact laws that scene files and case configs can name, and how a
+//! law chosen by name at run time reaches the generic engine.
+//!
+//! Each registered law ([`RegisteredLaw::of`]) holds the scene runner and
+//! the three cases made for its type, so that `World<L>` stays a concrete
+//! type in every run. A built-in law is one file in `dem-contact` (the law
+//! and its [`NamedLaw`] impl) and one line in [`Laws::builtin`]; a law of
+//! one's own crate is added with [`crate::app::Dem::law`].
+
+mod choice;
+
+pub use choice::{LawChoice, LawError, DEFAULT_KIND};
+
+use crate::build;
+use crate::cases::heap::{self, HeapConfig, HeapSummary};
+use crate::cases::repose::{self, ReposeConfig, ReposeSummary};
+use crate::cases::ucs::{self, UcsConfig, UcsSummary};
+use crate::cases::CaseArgs;
+use crate::cli::RunArgs;
+use crate::error::CliError;
+use crate::runner::RunSummary;
+use crate::scene::Scene;
+use dem_contact::law::{CalciteBond, CohesiveFrictional, NamedLaw, ParallelBond};
+use dem_contact::Material;
+
+/// One law, with every run made for its type.
+#[derive(Clone, Copy)]
+pub struct RegisteredLaw {
+    /// Its `kind`.
+    pub kind: &'static str,
+    check: fn(&LawChoice, &[Material]) -> Result<(), LawError>,
+    scene: fn(&Scene, &RunArgs) -> Result<RunSummary, CliError>,
+    repose: fn(&CaseArgs, ReposeConfig) -> Result<ReposeSummary, CliError>,
+    heap: fn(&CaseArgs, HeapConfig) -> Result<HeapSummary, CliError>,
+    ucs: fn(&CaseArgs, UcsConfig) -> Result<UcsSummary, CliError>,
+}
+
+impl RegisteredLaw {
+    /// The entry of law `L`.
+    pub fn of<L: NamedLaw>() -> Self {
+        RegisteredLaw {
+            kind: L::KIND,
+            check: |choice, materials| choice.build::<L>(materials).map(|_| ()),
+            scene: |scene, args| {
+                let law = scene.law.build::<L>(&scene.materials).map_err(|e| scene_law_error(scene, e))?;
+                build::run_with(law, scene, args)
+            },
+            repose: |args, cfg| {
+                let law = case_law::<L>(&cfg.law, &cfg.materials(), args)?;
+                repose::run_with(args, cfg, law)
+            },
+            heap: |args, cfg| {
+                let law = case_law::<L>(&cfg.law, &cfg.materials(), args)?;
+                heap::run_with(args, cfg, law)
+            },
+            ucs: |args, cfg| {
+                let law = case_law::<L>(&cfg.law, &cfg.materials(), args)?;
+                ucs::run_with(args, cfg, law)
+            },
+        }
+    }
+}
+
+/// The laws a run can name.
+#[derive(Clone)]
+pub struct Laws {
+    entries: Vec<RegisteredLaw>,
+}
+
+impl Default for Laws {
+    fn default() -> Self {
+        Laws::builtin()
+    }
+}
+
+impl Laws {
+    /// The built-in laws. A new one is one line here.
+    pub fn builtin() -> Self {
+        Laws { entries: Vec::new() }.with::<CohesiveFrictional>().with::<ParallelBond>().with::<CalciteBond>()
+    }
+
+    /// These laws and `L`, which replaces a law of the same kind.
+    pub fn with<L: NamedLaw>(mut self) -> Self {
+        self.entries.retain(|e| e.kind != L::KIND);
+        self.entries.push(RegisteredLaw::of::<L>());
+        self
+    }
+
+    /// The kinds, in registration order.
+    pub fn kinds(&self) -> Vec<&'static str> {
+        self.entries.iter().map(|e| e.kind).collect()
+    }
+
+    /// The law named by `choice`, or an error listing the known kinds.
+    pub fn find(&self, choice: &LawChoice) -> Result<&RegisteredLaw, LawError> {
+        self.entries.iter().find(|e| e.kind == choice.kind).ok_or_else(|| LawError {
+            path: "law.kind".into(),
+            value: Some(format!("\"{}\"", choice.kind)),
+            reason: format!(
+                "unknown law (known: {})",
+                self.kinds().iter().map(|k| format!("\"{k}\"")).collect::<Vec<_>>().join(", ")
+            ),
+        })
+    }
+
+    /// Checks that `choice` names a law of these, with parameters it
+    /// accepts for `materials`.
+    pub fn check(&self, choice: &LawChoice, materials: &[Material]) -> Result<(), LawError> {
+        (self.find(choice)?.check)(choice, materials)
+    }
+
+    /// Runs `scene` with the law it names.
+    pub fn run_scene(&self, scene: &Scene, args: &RunArgs) -> Result<RunSummary, CliError> {
+        let entry = self.find(&scene.law).map_err(|e| scene_law_error(scene, e))?;
+        (entry.scene)(scene, args)
+    }
+
+    /// Runs case 1 with the law its config names.
+    pub fn run_repose(&self, args: &CaseArgs, cfg: ReposeConfig) -> Result<ReposeSummary, CliError> {
+        let entry = self.find(&cfg.law).map_err(|e| case_law_error(e, args))?;
+        (entry.repose)(args, cfg)
+    }
+
+    /// Runs case 2 with the law its config names.
+    pub fn run_heap(&self, args: &CaseArgs, cfg: HeapConfig) -> Result<HeapSummary, CliError> {
+        let entry = self.find(&cfg.law).map_err(|e| case_law_error(e, args))?;
+        (entry.heap)(args, cfg)
+    }
+
+    /// Runs case 3 with the law its config names.
+    pub fn run_ucs(&self, args: &CaseArgs, cfg: UcsConfig) -> Result<UcsSummary, CliError> {
+        let entry = self.find(&cfg.law).map_err(|e| case_law_error(e, args))?;
+        (entry.ucs)(args, cfg)
+    }
+}
+
+/// The law of a case config, its errors pointed at the config's line.
+fn case_law<L: NamedLaw>(choice: &LawChoice, materials: &[Material], args: &CaseArgs) -> Result<L, CliError> {
+    choice.build::<L>(materials).map_err(|e| case_law_error(e, args))
+}
+
+fn case_law_error(e: LawError, args: &CaseArgs) -> CliError {
+    crate::cases::config::at_line(CliError::Message(format!("config: {e}")), args.config.as_deref())
+}
+
+/// A law error of a scene built in code (a loaded scene's law was checked
+/// with its line by the loader).
+fn scene_law_error(scene: &Scene, e: LawError) -> CliError {
+    crate::scene::SceneError::invalid(&scene.file, e.path, e.value, e.reason).into()
+}
