@@ -78,7 +78,9 @@ impl Dem {
             Command::Heap { triad_fraction, common } => {
                 run_case(&common, |a| laws.run_heap(a, HeapConfig::of_args(a, triad_fraction)?))
             }
-            Command::Ucs { case, common } => run_case(&common, |a| laws.run_ucs(a, UcsConfig::of_args(a, case)?)),
+            Command::Ucs { case, cementation_degree, common } => {
+                run_case(&common, |a| laws.run_ucs(a, UcsConfig::of_args(a, case, cementation_degree)?))
+            }
             Command::Bench(args) => run_bench(&args),
             Command::Config { case } => print_config(&case),
             Command::Laws => {

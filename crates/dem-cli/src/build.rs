@@ -121,6 +121,12 @@ pub fn build_world<L: ContactLaw>(law: L, scene: &Scene) -> Result<World<L>, Cli
             world.set_sphere_id(m as usize, id);
         }
     }
+    if let Some(c) = scene.cementation.as_ref() {
+        if let Some(mean) = c.degree {
+            let degree = dem_core::CementationDegree { mean, spread: c.degree_spread };
+            world.set_cementation_degree(crate::laws::CALCITE_COLUMN, degree, scene.simulation.seed)?;
+        }
+    }
     for spec in &scene.walls {
         for face in expand(spec) {
             let mut wall = Wall::new(&face.name, wall_shape(&face.geometry), face.material_index as u32);

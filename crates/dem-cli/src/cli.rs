@@ -35,6 +35,10 @@ pub enum Command {
         /// Which sample: jawad (Table 2), porter (Table 3 as printed) or porter-swapped.
         #[arg(long, value_enum, default_value = "jawad")]
         case: crate::cases::ucs::UcsPreset,
+        /// Degree of cementation: the grains' mean calcite content, in [0, 1] (overrides the config's
+        /// cementation.degree; needs a law that reads it, `[law] kind = "calcite_bond"`).
+        #[arg(long, value_name = "D", allow_negative_numbers = true)]
+        cementation_degree: Option<f64>,
         /// Common case options.
         #[command(flatten)]
         common: crate::cases::CaseArgs,

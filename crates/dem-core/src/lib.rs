@@ -21,6 +21,7 @@
 #![warn(missing_docs)]
 
 pub mod cementation;
+pub mod cementation_degree;
 pub mod checkpoint;
 pub mod clump;
 pub mod contacts;
@@ -42,6 +43,7 @@ pub mod user_columns;
 pub mod wall;
 pub mod world;
 
+pub use cementation_degree::CementationDegree;
 pub use error::CoreError;
 pub use events::{BondPartner, BreakEvent};
 pub use stop::{StopCriteria, StopReason};

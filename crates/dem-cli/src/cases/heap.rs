@@ -200,11 +200,6 @@ impl Report for HeapSummary {
     }
 }
 
-/// Runs the case with the law its config names, one of `laws`.
-pub fn run(args: &CaseArgs, triad_fraction: Option<f64>, laws: &crate::laws::Laws) -> Result<HeapSummary, CliError> {
-    laws.run_heap(args, HeapConfig::of_args(args, triad_fraction)?)
-}
-
 impl HeapConfig {
     /// The config of `args` and `--triad-fraction` (defaults, the config
     /// file, the options), checked.

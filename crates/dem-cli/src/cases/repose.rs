@@ -274,11 +274,6 @@ impl Report for ReposeSummary {
     }
 }
 
-/// Runs the case with the law its config names, one of `laws`.
-pub fn run(args: &CaseArgs, laws: &crate::laws::Laws) -> Result<ReposeSummary, CliError> {
-    laws.run_repose(args, ReposeConfig::of_args(args)?)
-}
-
 impl ReposeConfig {
     /// The config of `args` (defaults, the config file, the options), checked.
     pub fn of_args(args: &CaseArgs) -> Result<Self, CliError> {

@@ -94,6 +94,12 @@ pub struct CementationConfig {
     pub detection_factor: f64,
     /// Bonds start without force (default: they keep the packing's pre-stress, as YADE's setCohesionNow).
     pub stress_free: bool,
+    /// Degree of cementation: the grains' mean calcite content (calcite
+    /// volume per grain volume, in [0, 1]), for a law that sizes its bonds
+    /// by it (`[law] kind = "calcite_bond"`). `None`: not used.
+    pub degree: Option<f64>,
+    /// Coefficient of variation of the grains' calcite contents (lognormal), ≥ 0.
+    pub degree_spread: f64,
 }
 
 /// Time stepping, stop criteria, loading and outputs of the compression case.
@@ -136,7 +142,7 @@ pub struct UcsRunConfig {
 
 impl Default for CementationConfig {
     fn default() -> Self {
-        CementationConfig { detection_factor: 1.0, stress_free: false }
+        CementationConfig { detection_factor: 1.0, stress_free: false, degree: None, degree_spread: 0.0 }
     }
 }
 
@@ -264,6 +270,10 @@ impl UcsConfig {
         within("porosity", self.porosity, 0.2, 0.9)?;
         within("packing_friction", self.packing_friction, 0.0, 10.0)?;
         within("cementation.detection_factor", self.cementation.detection_factor, 1.0, 2.0)?;
+        if let Some(degree) = self.cementation.degree {
+            within("cementation.degree", degree, 0.0, 1.0)?;
+        }
+        within("cementation.degree_spread", self.cementation.degree_spread, 0.0, 10.0)?;
         within("run.damping", self.run.damping, 0.0, 0.99)?;
         within("run.dt_safety", self.run.dt_safety, 1e-6, 1.0)?;
         positive("run.strain_rate_per_s", self.run.strain_rate_per_s)?;
@@ -284,6 +294,10 @@ impl UcsConfig {
 pub struct UcsSummary {
     /// Preset name.
     pub case: UcsPreset,
+    /// The contact law's kind.
+    pub law: String,
+    /// Degree of cementation (the grains' mean calcite content), if given.
+    pub cementation_degree: Option<f64>,
     /// Peak axial stress, Pa.
     pub peak_stress_pa: f64,
     /// Axial strain at the peak.
@@ -363,15 +377,17 @@ impl UcsSummary {
 
 impl Report for UcsSummary {
     fn headline(&self) -> Vec<String> {
+        let degree = self.cementation_degree.map(|d| format!(" (law {}, cementation degree {d})", self.law));
         vec![
             format!(
-                "peak stress {:.1} kPa at {:.2} % strain, initial modulus {}",
+                "peak stress {:.1} kPa at {:.2} % strain, initial modulus {}{}",
                 1e-3 * self.peak_stress_pa,
                 100.0 * self.strain_at_peak,
                 match self.initial_modulus_pa {
                     e if e.is_finite() => format!("{:.2} MPa", 1e-6 * e),
                     _ => "not defined".to_string(),
-                }
+                },
+                degree.unwrap_or_default()
             ),
             format!(
                 "failure mode {}; {} of {} bonds broken ({} in tension, {} in shear)",
@@ -420,16 +436,10 @@ pub struct Snapshot {
     pub positions: Vec<Vec3>,
 }
 
-/// Runs the case for `preset` (the config file, if given, replaces the
-/// preset) with the law its config names, one of `laws`.
-pub fn run(args: &CaseArgs, preset: UcsPreset, laws: &crate::laws::Laws) -> Result<UcsSummary, CliError> {
-    laws.run_ucs(args, UcsConfig::of_args(args, preset)?)
-}
-
 impl UcsConfig {
     /// The config of `args` for `preset` (the preset, the config file over
-    /// it, the options), checked.
-    pub fn of_args(args: &CaseArgs, preset: UcsPreset) -> Result<Self, CliError> {
+    /// it, the options, `--cementation-degree`), checked.
+    pub fn of_args(args: &CaseArgs, preset: UcsPreset, degree: Option<f64>) -> Result<Self, CliError> {
         // A config file's keys replace those of the preset named by --case (or by
         // the file's own `case` key).
         let base = match args.config.as_deref().map(file_preset).transpose()?.flatten() {
@@ -438,6 +448,9 @@ impl UcsConfig {
         };
         let mut cfg: UcsConfig = load_over(base, args.config.as_deref())?;
         cfg.apply(args);
+        if degree.is_some() {
+            cfg.cementation.degree = degree;
+        }
         let why =
             "fewer grains are so large that the mould is less than about 5 across, too few to pack to the porosity";
         // The packer's world is gone before the sample's is built; the packer's
@@ -539,6 +552,8 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
     let (tensile, shear) = count_breaks(&breaks);
     let summary = UcsSummary {
         case: cfg.case,
+        law: cfg.law.kind.clone(),
+        cementation_degree: cfg.cementation.degree,
         peak_stress_pa: analysis.peak_stress_pa,
         strain_at_peak: analysis.strain_at_peak,
         initial_modulus_pa: analysis.initial_modulus_pa,
@@ -622,6 +637,10 @@ fn prepare<L: NamedLaw>(
     let grain = world.add_material(grain)?;
     let platen_material = world.add_material(platen)?;
     add_packing(&mut world, &packed.packing, grain)?;
+    if let Some(mean) = cfg.cementation.degree {
+        let degree = dem_core::CementationDegree { mean, spread: cfg.cementation.degree_spread };
+        world.set_cementation_degree(crate::laws::CALCITE_COLUMN, degree, cfg.seed)?;
+    }
     let mut mould = Vec::new();
     for wall in container.walls("mould", platen_material) {
         mould.push(world.add_wall(wall)?);

@@ -23,12 +23,15 @@ use crate::scene::Scene;
 use dem_contact::law::{CalciteBond, CohesiveFrictional, NamedLaw, ParallelBond};
 use dem_contact::Material;
 
+/// Checks a law choice against the materials and a degree of cementation.
+type CheckLaw = fn(&LawChoice, &[Material], Option<f64>) -> Result<(), LawError>;
+
 /// One law, with every run made for its type.
 #[derive(Clone, Copy)]
 pub struct RegisteredLaw {
     /// Its `kind`.
     pub kind: &'static str,
-    check: fn(&LawChoice, &[Material]) -> Result<(), LawError>,
+    check: CheckLaw,
     scene: fn(&Scene, &RunArgs) -> Result<RunSummary, CliError>,
     repose: fn(&CaseArgs, ReposeConfig) -> Result<ReposeSummary, CliError>,
     heap: fn(&CaseArgs, HeapConfig) -> Result<HeapSummary, CliError>,
@@ -40,9 +43,14 @@ impl RegisteredLaw {
     pub fn of<L: NamedLaw>() -> Self {
         RegisteredLaw {
             kind: L::KIND,
-            check: |choice, materials| choice.build::<L>(materials).map(|_| ()),
+            check: |choice, materials, degree| {
+                let law = choice.build::<L>(materials)?;
+                check_degree(&law, "cementation.degree", degree)
+            },
             scene: |scene, args| {
                 let law = scene.law.build::<L>(&scene.materials).map_err(|e| scene_law_error(scene, e))?;
+                let degree = scene.cementation.as_ref().and_then(|c| c.degree);
+                check_degree(&law, "cementation.degree", degree).map_err(|e| scene_law_error(scene, e))?;
                 build::run_with(law, scene, args)
             },
             repose: |args, cfg| {
@@ -55,6 +63,8 @@ impl RegisteredLaw {
             },
             ucs: |args, cfg| {
                 let law = case_law::<L>(&cfg.law, &cfg.materials(), args)?;
+                check_degree(&law, "cementation.degree", cfg.cementation.degree)
+                    .map_err(|e| case_law_error(e, args))?;
                 ucs::run_with(args, cfg, law)
             },
         }
@@ -104,9 +114,10 @@ impl Laws {
     }
 
     /// Checks that `choice` names a law of these, with parameters it
-    /// accepts for `materials`.
-    pub fn check(&self, choice: &LawChoice, materials: &[Material]) -> Result<(), LawError> {
-        (self.find(choice)?.check)(choice, materials)
+    /// accepts for `materials`, and one that reads the grains' calcite if a
+    /// degree of cementation is given.
+    pub fn check(&self, choice: &LawChoice, materials: &[Material], degree: Option<f64>) -> Result<(), LawError> {
+        (self.find(choice)?.check)(choice, materials, degree)
     }
 
     /// Runs `scene` with the law it names.
@@ -131,6 +142,26 @@ impl Laws {
     pub fn run_ucs(&self, args: &CaseArgs, cfg: UcsConfig) -> Result<UcsSummary, CliError> {
         let entry = self.find(&cfg.law).map_err(|e| case_law_error(e, args))?;
         (entry.ucs)(args, cfg)
+    }
+}
+
+/// The user column a degree of cementation writes the grains' calcite
+/// contents into.
+pub const CALCITE_COLUMN: &str = "calcite";
+
+/// Refuses a degree of cementation (at key `key`) with a law that does not
+/// read the grains' calcite.
+pub fn check_degree<L: NamedLaw>(law: &L, key: &str, degree: Option<f64>) -> Result<(), LawError> {
+    match degree {
+        Some(d) if !law.user_columns().iter().any(|c| c == CALCITE_COLUMN) => Err(LawError {
+            path: key.to_string(),
+            value: Some(d.to_string()),
+            reason: format!(
+                "law \"{}\" does not read the grains' calcite: set [law] kind = \"calcite_bond\" (or a law of your own that reads the `{CALCITE_COLUMN}` column)",
+                L::KIND
+            ),
+        }),
+        _ => Ok(()),
     }
 }
 

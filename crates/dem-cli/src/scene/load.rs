@@ -29,9 +29,11 @@ pub fn parse_scene_str(text: &str, file: &str, base_dir: &Path, laws: &Laws) -> 
     let raw: RawScene = toml::from_str(text).map_err(|e| toml_error(file, text, Some(doc.get_ref()), &e))?;
     resolve(raw, file, base_dir)
         .and_then(|scene| scene.validate().map(|()| scene))
-        .and_then(|scene| match laws.check(&scene.law, &scene.materials) {
-            Ok(()) => Ok(scene),
-            Err(e) => Err(SceneError::invalid(file, e.path, e.value, e.reason)),
+        .and_then(|scene| {
+            match laws.check(&scene.law, &scene.materials, scene.cementation.as_ref().and_then(|c| c.degree)) {
+                Ok(()) => Ok(scene),
+                Err(e) => Err(SceneError::invalid(file, e.path, e.value, e.reason)),
+            }
         })
         .map_err(|e| attach_line(e, file, text, doc.get_ref()))
 }
@@ -236,12 +238,7 @@ fn resolve(raw: RawScene, file: &str, base_dir: &Path) -> Result<Scene, SceneErr
         kinetic_energy: st.kinetic_energy,
         check_every: st.check_every.unwrap_or(100),
     };
-    let cementation = raw.cementation.map(|c| Cementation {
-        time: c.time.unwrap_or(0.0),
-        detection_factor: c.detection_factor.unwrap_or(1.0),
-        stress_free: c.stress_free.unwrap_or(false),
-        walls: c.walls.unwrap_or(false),
-    });
+    let cementation = raw.cementation;
     let law = raw.law.unwrap_or_default();
     let o = raw.output.unwrap_or_default();
     let output = Output {

@@ -9,7 +9,7 @@ use serde::Deserialize;
 pub(crate) struct RawScene {
     pub particles_csv: Option<String>,
     pub simulation: Option<RawSimulation>,
-    pub cementation: Option<RawCementation>,
+    pub cementation: Option<super::schema::Cementation>,
     #[serde(default)]
     pub materials: Vec<dem_contact::Material>,
     #[serde(default)]
@@ -55,15 +55,6 @@ pub(crate) struct RawStop {
     pub mean_contact_force: Option<f64>,
     pub kinetic_energy: Option<f64>,
     pub check_every: Option<u64>,
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(crate) struct RawCementation {
-    pub time: Option<f64>,
-    pub detection_factor: Option<f64>,
-    pub stress_free: Option<bool>,
-    pub walls: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -110,7 +110,7 @@ pub struct Stop {
 /// `walls`, so does every sphere whose centre is closer to a wall than
 /// `detection_factor` × R.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct Cementation {
     /// When the bonds are made, s (≥ 0). Default 0.
     pub time: f64,
@@ -122,6 +122,15 @@ pub struct Cementation {
     /// `true`: also bond every sphere to each wall whose face its centre is
     /// at most `detection_factor` × R from. Default `false`.
     pub walls: bool,
+    /// Degree of cementation: the grains' mean calcite content (calcite
+    /// volume per grain volume, in [0, 1]), written into the user column
+    /// `calcite` before the bonds are made, for a law that sizes its bonds
+    /// by it (`calcite_bond`). `None` (default): the grains keep the
+    /// particles file's `calcite` column, if any.
+    pub degree: Option<f64>,
+    /// Coefficient of variation of the grains' calcite contents around
+    /// `degree` (lognormal), ≥ 0. Default 0: every grain has `degree`.
+    pub degree_spread: f64,
 }
 
 /// A single sphere.
@@ -288,7 +297,14 @@ impl Default for Stop {
 
 impl Default for Cementation {
     fn default() -> Self {
-        Cementation { time: 0.0, detection_factor: 1.0, stress_free: false, walls: false }
+        Cementation {
+            time: 0.0,
+            detection_factor: 1.0,
+            stress_free: false,
+            walls: false,
+            degree: None,
+            degree_spread: 0.0,
+        }
     }
 }
 

@@ -307,7 +307,7 @@ fn cementation_errors() {
         &["cementation.detection_factor = 0.9", "at least 1.0"],
     );
     let s = parse(&format!("{BASE}\n[cementation]\nstress_free = true\n")).unwrap();
-    assert_eq!(s.cementation, Some(Cementation { time: 0.0, detection_factor: 1.0, stress_free: true, walls: false }));
+    assert_eq!(s.cementation, Some(Cementation { stress_free: true, ..Cementation::default() }));
     let s = parse(&format!("{BASE}\n[cementation]\nwalls = true\n")).unwrap();
     assert!(s.cementation.is_some_and(|c| c.walls));
 }

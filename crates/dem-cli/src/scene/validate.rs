@@ -351,6 +351,17 @@ impl Scene {
                     "must be at least 1.0",
                 ));
             }
+            if let Some(degree) = cem.degree {
+                if !(0.0..=1.0).contains(&degree) {
+                    let reason = "must be a calcite content in [0, 1]";
+                    return Err(c.err("cementation.degree", Some(format!("{degree:?}")), reason));
+                }
+                if self.user_columns.iter().any(|n| n == crate::laws::CALCITE_COLUMN) {
+                    let reason = "the particles file has a `calcite` column already: give one or the other";
+                    return Err(c.err("cementation.degree", Some(format!("{degree:?}")), reason));
+                }
+            }
+            c.non_negative("cementation.degree_spread", cem.degree_spread)?;
         }
 
         // Output.

@@ -236,6 +236,10 @@ impl NamedLaw for CalciteBond {
     fn check(&self, _materials: &[Material]) -> Result<(), InvalidLawParameter> {
         self.validate()
     }
+
+    fn user_columns(&self) -> Vec<String> {
+        vec![self.calcite_column.clone()]
+    }
 }
 
 impl CalciteBond {

@@ -34,6 +34,13 @@ pub trait NamedLaw: ContactLaw + Clone + Serialize + DeserializeOwned + 'static 
     /// Checks the parameters read from the law's table, and that the
     /// materials they name exist among `materials`.
     fn check(&self, materials: &[Material]) -> Result<(), InvalidLawParameter>;
+
+    /// The user columns the law reads when contacts form or are bonded
+    /// (e.g. `calcite`); none by default. A run that writes a column the
+    /// law does not read (a degree of cementation) is refused.
+    fn user_columns(&self) -> Vec<String> {
+        Vec::new()
+    }
 }
 
 /// A law parameter outside its range: the key within the law's table, the
