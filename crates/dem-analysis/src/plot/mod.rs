@@ -11,12 +11,14 @@ mod heap;
 mod pile;
 mod sample;
 mod stress_strain;
+mod xy;
 
 pub use crack_map::plot_crack_map;
 pub use heap::plot_heap_profiles;
 pub use pile::plot_pile;
 pub use sample::{broken_bond_counts, displacement_magnitudes, plot_failed_sample, SampleView};
 pub use stress_strain::{plot_stress_strain, StressStrainCurve};
+pub use xy::{plot_xy, XySeries};
 
 use std::path::Path;
 use std::sync::Once;

@@ -1,0 +1,106 @@
+//! A measured quantity against a parameter: points joined by lines, one
+//! series per quantity (e.g. the peak stress against the degree of
+//! cementation).
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use super::{check_size, draw_legend, draw_note, ensure_font, palette, plot_err, PlotOptions, FAMILY};
+use crate::error::AnalysisError;
+
+/// One series of [`plot_xy`].
+#[derive(Debug, Clone, Copy)]
+pub struct XySeries<'a> {
+    /// Legend label.
+    pub label: &'a str,
+    /// The points (x, y) in display units; non-finite ones are skipped.
+    pub points: &'a [(f64, f64)],
+}
+
+/// Plots `series` as dots joined by lines, with the axis titles `x_label`
+/// and `y_label`, the y axis starting at 0 (or below, for negative values).
+pub fn plot_xy(
+    path: impl AsRef<Path>,
+    series: &[XySeries<'_>],
+    x_label: &str,
+    y_label: &str,
+    opts: &PlotOptions,
+) -> Result<(), AnalysisError> {
+    let path = path.as_ref();
+    check_size(path, opts.width, opts.height)?;
+    ensure_font();
+    let finite = |s: &XySeries<'_>| -> Vec<(f64, f64)> {
+        s.points.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite()).collect()
+    };
+    let all: Vec<(f64, f64)> = series.iter().flat_map(finite).collect();
+    let (mut x0, mut x1) = all.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.0), b.max(p.0)));
+    let (mut y0, mut y1) = all.iter().fold((0.0f64, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    if !(x1 > x0) {
+        (x0, x1) = if x0.is_finite() { (x0 - 1.0, x0 + 1.0) } else { (0.0, 1.0) };
+    }
+    if !(y1 > y0) {
+        (y0, y1) = (y0.min(0.0), y0.max(0.0) + 1.0);
+    }
+    let pad = 0.05 * (x1 - x0);
+    let root = BitMapBackend::new(path, (opts.width, opts.height)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
+    let title = opts.title.clone().unwrap_or_else(|| format!("{y_label} against {x_label}"));
+    let mut chart = ChartBuilder::on(&root)
+        .margin(20)
+        .margin_right(40)
+        .caption(title, (FAMILY, 24))
+        .x_label_area_size(55)
+        .y_label_area_size(90)
+        .build_cartesian_2d(x0 - pad..x1 + pad, y0..y1 + 0.15 * (y1 - y0))
+        .map_err(|e| plot_err(path, e))?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style((FAMILY, 16))
+        .axis_desc_style((FAMILY, 18))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(|e| plot_err(path, e))?;
+    if all.is_empty() {
+        draw_note(&root, "no point").map_err(|e| plot_err(path, e))?;
+    }
+    for (k, s) in series.iter().enumerate() {
+        let colour = palette(k);
+        let points = finite(s);
+        chart
+            .draw_series(LineSeries::new(points.clone(), ShapeStyle::from(&colour).stroke_width(2)))
+            .map_err(|e| plot_err(path, e))?
+            .label(s.label)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], ShapeStyle::from(&colour).stroke_width(3))
+            });
+        chart
+            .draw_series(points.into_iter().map(|p| Circle::new(p, 5, colour.filled())))
+            .map_err(|e| plot_err(path, e))?;
+    }
+    if !series.is_empty() {
+        draw_legend(&mut chart, path)?;
+    }
+    root.present().map_err(|e| plot_err(path, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn writes_a_png_also_without_points() {
+        let dir = std::env::temp_dir().join(format!("dem-xy-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let points = [(0.01, 150.0), (0.05, 300.0), (f64::NAN, 1.0), (0.1, 410.0)];
+        let series = [XySeries { label: "peak stress", points: &points }];
+        let path = dir.join("xy.png");
+        plot_xy(&path, &series, "degree", "UCS (kPa)", &PlotOptions::default()).unwrap();
+        assert!(std::fs::metadata(&path).unwrap().len() > 1000);
+        let empty = dir.join("empty.png");
+        plot_xy(&empty, &[], "x", "y", &PlotOptions::default()).unwrap();
+        assert!(empty.exists());
+    }
+}
