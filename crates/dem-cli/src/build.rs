@@ -116,9 +116,12 @@ pub fn build_world<L: ContactLaw>(law: L, scene: &Scene) -> Result<World<L>, Cli
         let k = world
             .add_clump(&centers, &radii, c.material_index as u32, vec3(&c.velocity), vec3(&c.angular_velocity))
             .map_err(|e| CliError::Message(format!("{}: {}: {e}", scene.file, c.source)))?;
-        for m in world.clumps[k].members.clone() {
+        for (m, member) in world.clumps[k].members.clone().into_iter().zip(&c.members) {
             let id = fresh_id();
             world.set_sphere_id(m as usize, id);
+            for (&k, &v) in columns.iter().zip(&member.user_values).filter(|(_, v)| !v.is_nan()) {
+                world.set_user_value(m as usize, k, v)?;
+            }
         }
     }
     if let Some(c) = scene.cementation.as_ref() {

@@ -169,8 +169,11 @@ fn resolve(raw: RawScene, file: &str, base_dir: &Path) -> Result<Scene, SceneErr
     for (i, c) in raw.clumps.into_iter().enumerate() {
         let at = |k: &str| format!("clumps[{i}].{k}");
         let material_index = r.material(at("material"), c.material.as_ref())?;
-        let mut members: Vec<ClumpMember> =
-            c.members.iter().map(|m| ClumpMember { position: m.position, radius: m.radius }).collect();
+        let mut members: Vec<ClumpMember> = c
+            .members
+            .iter()
+            .map(|m| ClumpMember { position: m.position, radius: m.radius, user_values: Vec::new() })
+            .collect();
         if c.position_is_centroid.unwrap_or(false) {
             let Some(target) = c.position else {
                 return Err(r.err(at("position"), None, "missing: required when position_is_centroid = true"));

@@ -26,7 +26,7 @@ fn expected_columns() -> String {
 pub(crate) struct ParticlesCsv {
     /// The single spheres, each with its user values.
     pub particles: Vec<ParticleSpec>,
-    /// The clumps (their rows' user values are not kept).
+    /// The clumps, each member with its row's user values.
     pub clumps: Vec<ClumpSpec>,
     /// Names of the user columns, in the order of each particle's values.
     pub user_columns: Vec<String>,
@@ -228,7 +228,7 @@ pub(crate) fn parse_particles_csv(text: &str, file: &str, materials: &[Material]
                 velocity,
                 angular_velocity,
             });
-            entry.members.push(ClumpMember { position, radius });
+            entry.members.push(ClumpMember { position, radius, user_values });
             continue;
         }
         out.push(ParticleSpec {

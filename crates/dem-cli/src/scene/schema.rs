@@ -175,13 +175,16 @@ pub struct ClumpSpec {
 }
 
 /// One sphere of a clump.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ClumpMember {
     /// Centre in world coordinates, m.
     pub position: [f64; 3],
     /// Radius, m (> 0).
     pub radius: f64,
+    /// Its values of [`Scene::user_columns`], as [`ParticleSpec::user_values`]
+    /// (empty for a `[[clumps]]` entry).
+    pub user_values: Vec<f64>,
 }
 
 /// A wall.

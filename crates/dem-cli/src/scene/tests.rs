@@ -571,7 +571,8 @@ fn csv_user_columns_are_kept_in_order_and_announced() {
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(
         dir.join("grains.csv"),
-        "id,x,y,z,r,material,calcite,moisture\n1,0,0,0.1,0.01,sand,0.12,\n2,0.05,0,0.1,0.01,sand,0.3,0.02\n",
+        "id,x,y,z,r,material,calcite,moisture,clump\n1,0,0,0.1,0.01,sand,0.12,,-1\n2,0.05,0,0.1,0.01,sand,0.3,0.02,-1\n\
+         3,0.1,0,0.1,0.01,sand,0.07,,0\n4,0.115,0,0.1,0.01,sand,0.09,,0\n",
     )
     .unwrap();
     let text = format!("particles_csv = \"grains.csv\"\n{BASE}");
@@ -588,6 +589,11 @@ fn csv_user_columns_are_kept_in_order_and_announced() {
     let world = crate::build::build_world(dem_contact::law::CohesiveFrictional::default(), &s).unwrap();
     let i = world.spheres.id.iter().position(|&id| id == 2).unwrap();
     assert_eq!(world.spheres.columns.get(i, "calcite"), Some(0.3));
+    // A clump's members keep their rows' values, in row order.
+    assert_eq!(s.clumps[0].members.iter().map(|m| m.user_values[0]).collect::<Vec<_>>(), [0.07, 0.09]);
+    let members = &world.clumps[0].members;
+    let calcite = |m: u32| world.spheres.columns.get(m as usize, "calcite");
+    assert_eq!((calcite(members[0]), calcite(members[1])), (Some(0.07), Some(0.09)));
 }
 
 #[test]
