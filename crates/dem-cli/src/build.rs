@@ -9,7 +9,7 @@ use dem_contact::{ContactLaw, Vec3};
 use dem_core::record::RecorderSettings;
 use dem_core::spheres::Motion;
 use dem_core::wall::Rectangle;
-use dem_core::{Settings, StopCriteria, Wall, WallShape, World};
+use dem_core::{Servo, ServoArea, Settings, StopCriteria, Wall, WallShape, World};
 use serde::{de::DeserializeOwned, Serialize};
 use std::collections::BTreeMap;
 
@@ -138,7 +138,41 @@ pub fn build_world<L: ContactLaw>(law: L, scene: &Scene) -> Result<World<L>, Cli
             world.add_wall(wall)?;
         }
     }
+    add_servos(&mut world, scene)?;
     Ok(world)
+}
+
+/// Puts the walls with a `servo` under stress control (after every wall is
+/// in place, so that an area may name any of them).
+fn add_servos<L: ContactLaw>(world: &mut World<L>, scene: &Scene) -> Result<(), CliError> {
+    let index = |world: &World<L>, name: &str| {
+        world
+            .walls
+            .iter()
+            .position(|w| w.name == name)
+            .ok_or_else(|| CliError::Message(format!("{}: servo: no plane wall named {name:?}", scene.file)))
+    };
+    let min_radius = world.spheres.radius.iter().copied().fold(f64::INFINITY, f64::min);
+    for spec in scene.walls.iter().filter(|w| w.servo.is_some()) {
+        let Some(s) = &spec.servo else { continue };
+        let area = match (&s.area_between, s.area_m2) {
+            (Some([a, b]), _) => ServoArea::BetweenWalls {
+                first: [index(world, &a[0])?, index(world, &a[1])?],
+                second: [index(world, &b[0])?, index(world, &b[1])?],
+            },
+            (None, area) => ServoArea::Fixed { area_m2: area.unwrap_or(f64::NAN) },
+        };
+        let mut servo = Servo::new(s.target_stress_pa, area, min_radius, world.settings.dt_s);
+        servo.gain = s.gain;
+        if let Some(v) = s.max_speed_m_s {
+            servo.max_speed_m_s = v;
+        }
+        let wall = index(world, &spec.name)?;
+        world
+            .set_servo(wall, Some(servo))
+            .map_err(|e| CliError::Message(format!("{}: {}: servo: {e}", scene.file, spec.source)))?;
+    }
+    Ok(())
 }
 
 fn expand(spec: &WallSpec) -> Vec<WallSpec> {

@@ -46,6 +46,7 @@ pub mod world;
 pub use cementation_degree::CementationDegree;
 pub use error::CoreError;
 pub use events::{BondPartner, BreakEvent};
+pub use servo::{Servo, ServoArea};
 pub use stop::{StopCriteria, StopReason};
 pub use wall::{Wall, WallShape};
 pub use world::{Settings, World};

@@ -357,6 +357,7 @@ fn resolve_wall(r: &Resolver<'_>, i: usize, w: RawWall) -> Result<WallSpec, Scen
         material_index: r.material(at("material"), w.material.as_ref())?,
         velocity: w.velocity.unwrap_or([0.0; 3]),
         remove_at: w.remove_at,
+        servo: w.servo,
         geometry,
     })
 }

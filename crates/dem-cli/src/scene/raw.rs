@@ -102,6 +102,7 @@ pub(crate) struct RawWall {
     pub material: Option<String>,
     pub velocity: Option<[f64; 3]>,
     pub remove_at: Option<f64>,
+    pub servo: Option<super::schema::ServoSpec>,
     // plane
     pub point: Option<[f64; 3]>,
     pub normal: Option<[f64; 3]>,

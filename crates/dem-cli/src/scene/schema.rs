@@ -202,8 +202,39 @@ pub struct WallSpec {
     pub velocity: [f64; 3],
     /// The wall disappears at this time, s; `None`: never.
     pub remove_at: Option<f64>,
+    /// Stress control of a plane wall; `None`: it moves at `velocity`.
+    pub servo: Option<ServoSpec>,
     /// Shape and placement.
     pub geometry: WallGeometry,
+}
+
+/// `servo` of a plane wall: every step its velocity along its normal is set
+/// so that the normal stress the particles exert on it approaches
+/// `target_stress_pa` (`dem_core::servo`). The force is divided by
+/// `area_m2`, or by the product of the distances between the two pairs of
+/// walls named in `area_between` (for the top of a box whose sides move).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ServoSpec {
+    /// Normal stress to hold, Pa (compression positive, > 0).
+    pub target_stress_pa: f64,
+    /// A constant area, m² (> 0); give this or `area_between`.
+    #[serde(default)]
+    pub area_m2: Option<f64>,
+    /// Two pairs of parallel plane walls, by name.
+    #[serde(default)]
+    pub area_between: Option<[[String; 2]; 2]>,
+    /// Fraction of the force error closed per step, in (0, 1]. Default 0.25.
+    #[serde(default = "default_servo_gain")]
+    pub gain: f64,
+    /// Largest wall speed, m/s (> 0). Default: 1e-3 × the smallest sphere
+    /// radius per time step.
+    #[serde(default)]
+    pub max_speed_m_s: Option<f64>,
+}
+
+fn default_servo_gain() -> f64 {
+    dem_core::Servo::DEFAULT_GAIN
 }
 
 /// The shape of a wall.

@@ -234,6 +234,9 @@ impl Scene {
             if let Some(t) = w.remove_at {
                 c.non_negative(&at("remove_at"), t)?;
             }
+            if let Some(servo) = &w.servo {
+                self.check_servo(&c, w, servo)?;
+            }
             match &w.geometry {
                 WallGeometry::Plane { point, normal, bounds } => {
                     c.finite3(&at("point"), point)?;
@@ -381,6 +384,39 @@ impl Scene {
     /// material on the smallest sphere: larger steps blow up), and a run
     /// that would need more than [`MAX_PLANNED_STEPS`] steps without saying
     /// so with `stop.max_steps` (a tiny radius makes a tiny step).
+    /// A servo on a plane wall with one area: a constant one, or two pairs
+    /// of other plane walls of this scene.
+    fn check_servo(&self, c: &Check, w: &WallSpec, servo: &ServoSpec) -> Result<(), SceneError> {
+        let at = |f: &str| c.at(&w.source, &format!("servo.{f}")).1;
+        if !matches!(w.geometry, WallGeometry::Plane { .. }) {
+            return Err(c.err(c.at(&w.source, "servo").1, None, "only a plane wall can be stress-controlled"));
+        }
+        c.positive(&at("target_stress_pa"), servo.target_stress_pa)?;
+        if !(servo.gain.is_finite() && servo.gain > 0.0 && servo.gain <= 1.0) {
+            return Err(c.err(at("gain"), Some(format!("{:?}", servo.gain)), "must be in (0, 1]"));
+        }
+        if let Some(v) = servo.max_speed_m_s {
+            c.positive(&at("max_speed_m_s"), v)?;
+        }
+        match (servo.area_m2, &servo.area_between) {
+            (Some(a), None) => c.positive(&at("area_m2"), a),
+            (None, Some(pairs)) => {
+                for name in pairs.iter().flatten() {
+                    let plane = self.walls.iter().flat_map(|s| s.expand_box()).find(|f| &f.name == name);
+                    match plane {
+                        Some(f) if matches!(f.geometry, WallGeometry::Plane { .. }) && f.name != w.name => {}
+                        _ => {
+                            let reason = "must name another plane wall of this scene (a box face is `<box>.xmin` …)";
+                            return Err(c.err(at("area_between"), Some(format!("{name:?}")), reason));
+                        }
+                    }
+                }
+                Ok(())
+            }
+            _ => Err(c.err(at("area_m2"), None, "give exactly one of area_m2 and area_between")),
+        }
+    }
+
     fn check_time_step(&self, c: &Check) -> Result<(), SceneError> {
         let Some(estimate) = self.p_wave_time_step() else { return Ok(()) };
         if let Some(dt) = self.simulation.dt {
