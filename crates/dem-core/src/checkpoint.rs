@@ -239,10 +239,10 @@ mod tests {
     fn other_format_versions_and_files_are_refused() {
         let (_, bytes, path) = saved("format");
         let mut old = bytes.clone();
-        old[6..8].copy_from_slice(b"04");
+        old[6..8].copy_from_slice(b"05");
         std::fs::write(&path, &old).unwrap();
         let e = refusal(&path, &stamp());
-        assert!(e.contains("format version 04") && e.contains("version 05"), "{e}");
+        assert!(e.contains("format version 05") && e.contains("version 06"), "{e}");
         std::fs::write(&path, "id,x,y,z\n").unwrap();
         assert!(refusal(&path, &stamp()).contains("not a checkpoint"));
     }

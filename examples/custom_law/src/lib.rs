@@ -28,6 +28,7 @@
 //! break_force_n = 2.0
 //! ```
 
+use dem_contact::law::delegate::frictional_part;
 use dem_contact::law::{CohesiveFrictional, CohesiveState, InvalidLawParameter, NamedLaw};
 use dem_contact::{BreakMode, ContactKinematics, ContactLaw, LawOutput, Material, PairInfo};
 use serde::{Deserialize, Serialize};
@@ -119,12 +120,7 @@ impl ContactLaw for LinearBond {
 
     fn compute(&self, pair: &PairInfo, kin: &ContactKinematics, state: &mut LinearBondState, dt_s: f64) -> LawOutput {
         let overlap = kin.geometry.overlap_m;
-        let mut out = if overlap > 0.0 {
-            self.contact_law().compute(pair, kin, &mut state.contact, dt_s)
-        } else {
-            state.contact = self.contact_law().new_contact(pair, kin);
-            LawOutput::default()
-        };
+        let mut out = frictional_part(&self.contact_law(), pair, kin, &mut state.contact, dt_s);
         if let Some(bond) = state.bond {
             let tension = self.bond_stiffness_n_m * (bond.rest_overlap_m - overlap);
             if tension >= bond.break_force_n {

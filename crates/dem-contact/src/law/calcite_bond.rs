@@ -109,6 +109,7 @@
 //! it is bonded and kept in [`Bridge`]; a later change of the law's
 //! parameters applies to bridges bonded after it.
 
+use super::delegate::frictional_part;
 use super::{
     BreakMode, CohesiveFrictional, CohesiveState, ContactLaw, InvalidLawParameter, LawOutput, NamedLaw, PairBodies,
     PairInfo,
@@ -371,12 +372,7 @@ impl ContactLaw for CalciteBond {
 
     fn compute(&self, pair: &PairInfo, kin: &ContactKinematics, state: &mut CalciteBondState, dt_s: f64) -> LawOutput {
         let overlap = kin.geometry.overlap_m;
-        let mut out = if overlap > 0.0 {
-            self.contact_law().compute(pair, kin, &mut state.contact, dt_s)
-        } else {
-            state.contact = self.contact_law().new_contact(pair, kin);
-            LawOutput::default()
-        };
+        let mut out = frictional_part(&self.contact_law(), pair, kin, &mut state.contact, dt_s);
         if let Some(bridge) = state.bridge.as_mut() {
             let n = kin.geometry.normal;
             let opening = bridge.bond_overlap_m - overlap;

@@ -32,7 +32,8 @@
 //! `dem-core`'s example `user_law_speed` measures the three ways side by
 //! side on a settled bed (docs/laws.md gives the figures).
 
-use super::{CohesiveFrictional, CohesiveState, ContactLanes, ContactLaw, LawOutputLanes};
+use super::{CohesiveFrictional, CohesiveState, ContactLanes, ContactLaw, LawOutput, LawOutputLanes, PairInfo};
+use crate::geometry::ContactKinematics;
 use arrayvec::ArrayVec;
 
 /// [`CohesiveFrictional::compute_lanes`] on the [`CohesiveState`] that
@@ -49,4 +50,24 @@ pub fn cohesive_frictional_lanes<S>(
         contacts.states.iter_mut().map(|s| part(s)).collect();
     let mut inner = ContactLanes { pairs: contacts.pairs, kinematics: contacts.kinematics, states };
     law.compute_lanes(&mut inner, dt_s)
+}
+
+/// The frictional part of a bond in parallel with a frictional contact, one
+/// contact: `frictional` (give it `cohesion: false`) while the bodies
+/// overlap; apart, `state` becomes a fresh contact's and the part carries
+/// no force (its springs start again from zero at the next touch), as
+/// [`crate::law::ParallelBond`] and [`crate::law::CalciteBond`] use it.
+pub fn frictional_part(
+    frictional: &CohesiveFrictional,
+    pair: &PairInfo,
+    kinematics: &ContactKinematics,
+    state: &mut CohesiveState,
+    dt_s: f64,
+) -> LawOutput {
+    if kinematics.geometry.overlap_m > 0.0 {
+        frictional.compute(pair, kinematics, state, dt_s)
+    } else {
+        *state = frictional.new_contact(pair, kinematics);
+        LawOutput::default()
+    }
 }

@@ -33,6 +33,7 @@
 //! rolling = false
 //! ```
 
+use super::delegate::frictional_part;
 use super::{
     BreakMode, CohesiveFrictional, CohesiveState, ContactLaw, InvalidLawParameter, LawOutput, Mix, NamedLaw, PairInfo,
     PerMaterial,
@@ -222,12 +223,7 @@ impl ContactLaw for ParallelBond {
     }
 
     fn compute(&self, pair: &PairInfo, kin: &ContactKinematics, state: &mut ParallelBondState, dt_s: f64) -> LawOutput {
-        let mut out = if kin.geometry.overlap_m > 0.0 {
-            self.contact_law().compute(pair, kin, &mut state.contact, dt_s)
-        } else {
-            state.contact = self.contact_law().new_contact(pair, kin);
-            LawOutput::default()
-        };
+        let mut out = frictional_part(&self.contact_law(), pair, kin, &mut state.contact, dt_s);
         if let Some(cement) = state.cement.as_mut() {
             let p = cement.parameters;
             let n = kin.geometry.normal;
