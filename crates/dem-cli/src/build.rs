@@ -127,7 +127,7 @@ pub fn build_world<L: ContactLaw>(law: L, scene: &Scene) -> Result<World<L>, Cli
     if let Some(c) = scene.cementation.as_ref() {
         if let Some(mean) = c.degree {
             let degree = dem_core::CementationDegree { mean, spread: c.degree_spread };
-            world.set_cementation_degree(crate::laws::CALCITE_COLUMN, degree, scene.simulation.seed)?;
+            world.set_cementation_degree(crate::law_choice::CALCITE_COLUMN, degree, scene.simulation.seed)?;
         }
     }
     for spec in &scene.walls {

@@ -11,6 +11,7 @@ pub mod build;
 pub mod cases;
 pub mod cli;
 pub mod error;
+pub mod law_choice;
 pub mod laws;
 pub mod pack;
 pub mod progress;

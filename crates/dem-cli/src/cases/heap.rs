@@ -45,7 +45,7 @@ pub struct HeapConfig {
     /// Grain material (as case 1).
     pub material: Material,
     /// The contact law and its own table (default: cohesive-frictional).
-    pub law: crate::laws::LawChoice,
+    pub law: crate::law_choice::LawChoice,
     /// Grain–wall and grain–floor friction angle, degrees (as case 1).
     pub wall_friction_angle_deg: f64,
     /// Side of the square pan, m.

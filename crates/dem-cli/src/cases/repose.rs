@@ -42,7 +42,7 @@ pub struct ReposeConfig {
     /// Bead material (Table 1).
     pub material: Material,
     /// The contact law and its own table (default: cohesive-frictional).
-    pub law: crate::laws::LawChoice,
+    pub law: crate::law_choice::LawChoice,
     /// Bead–wall friction angle, degrees (Table 1's "friction angle 22°").
     pub wall_friction_angle_deg: f64,
     /// The pan and the floor.

@@ -79,7 +79,7 @@ pub struct UcsConfig {
     /// Grain material (Table 2 or 3).
     pub material: Material,
     /// The contact law and its own table (default: cohesive-frictional).
-    pub law: crate::laws::LawChoice,
+    pub law: crate::law_choice::LawChoice,
     /// Cementation.
     pub cementation: CementationConfig,
     /// Time stepping, stop criteria, loading and outputs.
@@ -639,7 +639,7 @@ fn prepare<L: NamedLaw>(
     add_packing(&mut world, &packed.packing, grain)?;
     if let Some(mean) = cfg.cementation.degree {
         let degree = dem_core::CementationDegree { mean, spread: cfg.cementation.degree_spread };
-        world.set_cementation_degree(crate::laws::CALCITE_COLUMN, degree, cfg.seed)?;
+        world.set_cementation_degree(crate::law_choice::CALCITE_COLUMN, degree, cfg.seed)?;
     }
     let mut mould = Vec::new();
     for wall in container.walls("mould", platen_material) {

@@ -7,9 +7,7 @@
 //! and its [`NamedLaw`] impl) and one line in [`Laws::builtin`]; a law of
 //! one's own crate is added with [`crate::app::Dem::law`].
 
-mod choice;
-
-pub use choice::{LawChoice, LawError, DEFAULT_KIND};
+pub use crate::law_choice::{CheckLaw, LawChoice, LawError, CALCITE_COLUMN, DEFAULT_KIND};
 
 use crate::build;
 use crate::cases::heap::{self, HeapConfig, HeapSummary};
@@ -24,14 +22,14 @@ use dem_contact::law::{CalciteBond, CohesiveFrictional, NamedLaw, ParallelBond};
 use dem_contact::Material;
 
 /// Checks a law choice against the materials and a degree of cementation.
-type CheckLaw = fn(&LawChoice, &[Material], Option<f64>) -> Result<(), LawError>;
+type CheckFn = fn(&LawChoice, &[Material], Option<f64>) -> Result<(), LawError>;
 
 /// One law, with every run made for its type.
 #[derive(Clone, Copy)]
 pub struct RegisteredLaw {
     /// Its `kind`.
     pub kind: &'static str,
-    check: CheckLaw,
+    check: CheckFn,
     scene: fn(&Scene, &RunArgs) -> Result<RunSummary, CliError>,
     repose: fn(&CaseArgs, ReposeConfig) -> Result<ReposeSummary, CliError>,
     heap: fn(&CaseArgs, HeapConfig) -> Result<HeapSummary, CliError>,
@@ -113,13 +111,6 @@ impl Laws {
         })
     }
 
-    /// Checks that `choice` names a law of these, with parameters it
-    /// accepts for `materials`, and one that reads the grains' calcite if a
-    /// degree of cementation is given.
-    pub fn check(&self, choice: &LawChoice, materials: &[Material], degree: Option<f64>) -> Result<(), LawError> {
-        (self.find(choice)?.check)(choice, materials, degree)
-    }
-
     /// Runs `scene` with the law it names.
     pub fn run_scene(&self, scene: &Scene, args: &RunArgs) -> Result<RunSummary, CliError> {
         let entry = self.find(&scene.law).map_err(|e| scene_law_error(scene, e))?;
@@ -145,10 +136,6 @@ impl Laws {
     }
 }
 
-/// The user column a degree of cementation writes the grains' calcite
-/// contents into.
-pub const CALCITE_COLUMN: &str = "calcite";
-
 /// Refuses a degree of cementation (at key `key`) with a law that does not
 /// read the grains' calcite.
 pub fn check_degree<L: NamedLaw>(law: &L, key: &str, degree: Option<f64>) -> Result<(), LawError> {
@@ -162,6 +149,12 @@ pub fn check_degree<L: NamedLaw>(law: &L, key: &str, degree: Option<f64>) -> Res
             ),
         }),
         _ => Ok(()),
+    }
+}
+
+impl CheckLaw for Laws {
+    fn check(&self, choice: &LawChoice, materials: &[Material], degree: Option<f64>) -> Result<(), LawError> {
+        (self.find(choice)?.check)(choice, materials, degree)
     }
 }
 

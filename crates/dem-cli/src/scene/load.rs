@@ -6,7 +6,7 @@ use super::particles_csv::parse_particles_csv;
 use super::raw::*;
 use super::schema::*;
 use super::validate::{check_materials, fmt3};
-use crate::laws::Laws;
+use crate::law_choice::CheckLaw;
 use crate::toml_place::{line_column, locate_in_table, path_string, span_of_path, Hit};
 use std::ops::Range;
 use std::path::Path;
@@ -14,9 +14,10 @@ use toml::de::DeTable;
 
 /// Read, resolve and validate the scene file at `path`. `particles_csv` is
 /// resolved relative to the scene file's directory.
-/// Messages name the file as given here. `[law]` must name one of `laws`,
+/// Messages name the file as given here. `[law]` must name one of `laws`
+/// (the registry, [`crate::laws::Laws`]),
 /// and its table must hold that law's parameters.
-pub fn load_scene(path: &Path, laws: &Laws) -> Result<Scene, SceneError> {
+pub fn load_scene(path: &Path, laws: &impl CheckLaw) -> Result<Scene, SceneError> {
     let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io { path: path.to_path_buf(), source })?;
     let base_dir = path.parent().unwrap_or(Path::new(""));
     parse_scene_str(&text, &path.display().to_string(), base_dir, laws)
@@ -24,7 +25,7 @@ pub fn load_scene(path: &Path, laws: &Laws) -> Result<Scene, SceneError> {
 
 /// Like [`load_scene`] for a scene held in memory: `file` is the name used in
 /// messages, `base_dir` the directory `particles_csv` is relative to.
-pub fn parse_scene_str(text: &str, file: &str, base_dir: &Path, laws: &Laws) -> Result<Scene, SceneError> {
+pub fn parse_scene_str(text: &str, file: &str, base_dir: &Path, laws: &impl CheckLaw) -> Result<Scene, SceneError> {
     let doc = DeTable::parse(text).map_err(|e| toml_error(file, text, None, &e))?;
     let raw: RawScene = toml::from_str(text).map_err(|e| toml_error(file, text, Some(doc.get_ref()), &e))?;
     resolve(raw, file, base_dir)

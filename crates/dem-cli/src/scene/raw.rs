@@ -20,7 +20,7 @@ pub(crate) struct RawScene {
     pub walls: Vec<RawWall>,
     pub output: Option<RawOutput>,
     pub stop: Option<RawStop>,
-    pub law: Option<crate::laws::LawChoice>,
+    pub law: Option<crate::law_choice::LawChoice>,
 }
 
 #[derive(Debug, Default, Deserialize)]

@@ -26,7 +26,7 @@ pub struct Scene {
     pub cementation: Option<Cementation>,
     /// The contact law: its kind and its own table (checked against the
     /// registered laws when the scene is loaded).
-    pub law: crate::laws::LawChoice,
+    pub law: crate::law_choice::LawChoice,
     /// What is written to the output directory.
     pub output: Output,
     /// Materials in file order; particles, clumps and walls refer to them by index.

@@ -71,7 +71,7 @@ fn base_scene_is_valid() {
     assert_eq!(s.output.series_every, 1e-3);
     assert!(s.output.final_state && s.output.contacts_in_vtk && s.output.vtk_every.is_none());
     assert_eq!(s.stop.check_every, 100);
-    assert_eq!(s.law, crate::laws::LawChoice::default());
+    assert_eq!(s.law, crate::law_choice::LawChoice::default());
     assert!(s.cementation.is_none());
     // P-wave: r·sqrt(ρ/E) = 1e-3·sqrt(2.5e-4), times 0.5.
     let pw = 1e-3 * (2500.0f64 / 1e7).sqrt();

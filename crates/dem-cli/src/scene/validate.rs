@@ -359,7 +359,7 @@ impl Scene {
                     let reason = "must be a calcite content in [0, 1]";
                     return Err(c.err("cementation.degree", Some(format!("{degree:?}")), reason));
                 }
-                if self.user_columns.iter().any(|n| n == crate::laws::CALCITE_COLUMN) {
+                if self.user_columns.iter().any(|n| n == crate::law_choice::CALCITE_COLUMN) {
                     let reason = "the particles file has a `calcite` column already: give one or the other";
                     return Err(c.err("cementation.degree", Some(format!("{degree:?}")), reason));
                 }

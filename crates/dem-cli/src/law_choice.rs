@@ -5,6 +5,10 @@ use dem_contact::law::NamedLaw;
 use dem_contact::Material;
 use serde::{Deserialize, Serialize};
 
+/// The user column a degree of cementation writes the grains' calcite
+/// contents into.
+pub const CALCITE_COLUMN: &str = "calcite";
+
 /// The law used when `[law]` names none.
 pub const DEFAULT_KIND: &str = "cohesive_frictional";
 
@@ -56,6 +60,15 @@ impl std::fmt::Display for LawError {
             None => write!(f, "{}: {}", self.path, self.reason),
         }
     }
+}
+
+/// What a scene loader asks of the laws it knows ([`crate::laws::Laws`]):
+/// whether `choice` names one of them with parameters it accepts for
+/// `materials`, and one that reads the grains' calcite if a degree of
+/// cementation is given.
+pub trait CheckLaw {
+    /// `Ok` when `choice` can be run.
+    fn check(&self, choice: &LawChoice, materials: &[Material], degree: Option<f64>) -> Result<(), LawError>;
 }
 
 impl LawChoice {
