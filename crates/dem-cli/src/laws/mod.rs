@@ -41,28 +41,22 @@ impl RegisteredLaw {
     pub fn of<L: NamedLaw>() -> Self {
         RegisteredLaw {
             kind: L::KIND,
-            check: |choice, materials, degree| {
-                let law = choice.build::<L>(materials)?;
-                check_degree(&law, "cementation.degree", degree)
-            },
+            check: |choice, materials, degree| law_for::<L>(choice, materials, degree).map(|_| ()),
             scene: |scene, args| {
-                let law = scene.law.build::<L>(&scene.materials).map_err(|e| scene_law_error(scene, e))?;
                 let degree = scene.cementation.as_ref().and_then(|c| c.degree);
-                check_degree(&law, "cementation.degree", degree).map_err(|e| scene_law_error(scene, e))?;
+                let law = law_for::<L>(&scene.law, &scene.materials, degree).map_err(|e| scene_law_error(scene, e))?;
                 build::run_with(law, scene, args)
             },
             repose: |args, cfg| {
-                let law = case_law::<L>(&cfg.law, &cfg.materials(), args)?;
+                let law = case_law::<L>(&cfg.law, &cfg.materials(), None, args)?;
                 repose::run_with(args, cfg, law)
             },
             heap: |args, cfg| {
-                let law = case_law::<L>(&cfg.law, &cfg.materials(), args)?;
+                let law = case_law::<L>(&cfg.law, &cfg.materials(), None, args)?;
                 heap::run_with(args, cfg, law)
             },
             ucs: |args, cfg| {
-                let law = case_law::<L>(&cfg.law, &cfg.materials(), args)?;
-                check_degree(&law, "cementation.degree", cfg.cementation.degree)
-                    .map_err(|e| case_law_error(e, args))?;
+                let law = case_law::<L>(&cfg.law, &cfg.materials(), cfg.cementation.degree, args)?;
                 ucs::run_with(args, cfg, law)
             },
         }
@@ -136,19 +130,21 @@ impl Laws {
     }
 }
 
-/// Refuses a degree of cementation (at key `key`) with a law that does not
-/// read the grains' calcite.
-pub fn check_degree<L: NamedLaw>(law: &L, key: &str, degree: Option<f64>) -> Result<(), LawError> {
+/// The law `L` of `choice` ([`LawChoice::build`]), refused when a degree
+/// of cementation (`cementation.degree`) is given and the law does not read
+/// the grains' calcite: the one check of every run, scene or case.
+fn law_for<L: NamedLaw>(choice: &LawChoice, materials: &[Material], degree: Option<f64>) -> Result<L, LawError> {
+    let law = choice.build::<L>(materials)?;
     match degree {
         Some(d) if !law.user_columns().iter().any(|c| c == CALCITE_COLUMN) => Err(LawError {
-            path: key.to_string(),
+            path: "cementation.degree".to_string(),
             value: Some(d.to_string()),
             reason: format!(
                 "law \"{}\" does not read the grains' calcite: set [law] kind = \"calcite_bond\" (or a law of your own that reads the `{CALCITE_COLUMN}` column)",
                 L::KIND
             ),
         }),
-        _ => Ok(()),
+        _ => Ok(law),
     }
 }
 
@@ -158,9 +154,14 @@ impl CheckLaw for Laws {
     }
 }
 
-/// The law of a case config, its errors pointed at the config's line.
-fn case_law<L: NamedLaw>(choice: &LawChoice, materials: &[Material], args: &CaseArgs) -> Result<L, CliError> {
-    choice.build::<L>(materials).map_err(|e| case_law_error(e, args))
+/// The law of a case config ([`law_for`]), its errors pointed at the config's line.
+fn case_law<L: NamedLaw>(
+    choice: &LawChoice,
+    materials: &[Material],
+    degree: Option<f64>,
+    args: &CaseArgs,
+) -> Result<L, CliError> {
+    law_for::<L>(choice, materials, degree).map_err(|e| case_law_error(e, args))
 }
 
 fn case_law_error(e: LawError, args: &CaseArgs) -> CliError {

@@ -258,9 +258,7 @@ impl CalciteBond {
             ("shear_strength_pa", self.shear_strength_pa),
             ("fracture_energy_j_m2", self.fracture_energy_j_m2),
         ] {
-            if !(v.is_finite() && v > 0.0) {
-                return fail(field, v, "must be a positive number");
-            }
+            InvalidLawParameter::positive(field, v)?;
         }
         if !(0.0..=1.0).contains(&self.calcite) {
             return fail("calcite", self.calcite, "must be a number in [0, 1]");
