@@ -291,7 +291,9 @@ E_init = lsq_slope([r[0] for r in pre], [r[1] for r in pre])
 last = curve[-1] if curve else None
 ipk = max(range(len(curve)), key=lambda i: curve[i][1]) if curve else None
 res = {
-    "case": "ucs", "preset": "jawad", "code": "YADE 2023.02a", "packing": PACK,
+    "case": "ucs", "preset": "jawad", "code": "YADE 2023.02a",
+    # The file's name only: where it lay on the machine that ran this is not a result.
+    "packing": os.path.basename(PACK),
     "n_spheres": len(rows), "d_mean_m": d_mean, "column_mass_kg": mass, "dt": O.dt, "dt_factor": DT_FACTOR,
     "sphere_sphere_contacts_after_step1": n_contacts_ss,
     "bonds_initial": n_bonds0, "bonds_after_standing": bonds_after_stand,
