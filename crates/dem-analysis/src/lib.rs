@@ -13,6 +13,7 @@
 //! | 3 `ucs` | [`analyse_stress_strain`]: peak, strain at peak, modulus, drop | [`stress_strain`] |
 //! | 3 `ucs` | [`crack_map()`]: inter-grain distances on the unrolled surface | [`crack_map`](mod@crack_map) |
 //! | 3 `ucs` | [`classify_failure`]: axial split / shear band / diffuse | [`failure_mode`] |
+//! | `triaxial` | [`fit_mohr_coulomb`]: friction angle and cohesion from failure states | [`mohr_coulomb`] |
 //!
 //! Plots (PNG, no system fonts needed) are in [`plot`].
 //!
@@ -29,6 +30,7 @@ pub mod error;
 pub mod failure_mode;
 pub mod heap;
 pub mod line_fit;
+pub mod mohr_coulomb;
 pub mod plot;
 pub mod profile;
 pub mod stress_strain;
@@ -41,6 +43,7 @@ pub use error::{AnalysisError, Result};
 pub use failure_mode::{classify_failure, FailureMode, FailureModeOptions, FailureModeReport, NormalStats};
 pub use heap::{heap_profile, ConeFit, HeapProfile, HeapProfileOptions, RadialBin};
 pub use line_fit::{fit_line, fit_polynomial, LineFit, PolyFit};
+pub use mohr_coulomb::{fit_mohr_coulomb, mobilised_friction_angle_deg, MohrCoulombFit};
 pub use profile::{
     pile_profile, pile_profile_from_points, Flank, FlankFit, PileProfile, PileProfileOptions, SurfacePoint,
 };

@@ -103,8 +103,8 @@ fn plot(sweep: &Sweep, rows: &[(f64, UcsSummary)]) -> Result<(), CliError> {
     let peaks: Vec<(f64, f64)> = standing().map(|(d, s)| (100.0 * d, 1e-3 * s.peak_stress_pa)).collect();
     let moduli: Vec<(f64, f64)> = standing().map(|(d, s)| (100.0 * d, 1e-4 * s.initial_modulus_pa)).collect();
     let series = [
-        XySeries { label: "unconfined compressive strength (kPa)", points: &peaks },
-        XySeries { label: "initial modulus (10 kPa)", points: &moduli },
+        XySeries { label: "unconfined compressive strength (kPa)", points: &peaks, markers: true },
+        XySeries { label: "initial modulus (10 kPa)", points: &moduli, markers: true },
     ];
     let title = format!(
         "Jawad sample, calcite bridges: strength against degree of cementation{}",

@@ -8,6 +8,7 @@
 
 mod crack_map;
 mod heap;
+mod mohr;
 mod pile;
 mod sample;
 mod stress_strain;
@@ -15,6 +16,7 @@ mod xy;
 
 pub use crack_map::plot_crack_map;
 pub use heap::plot_heap_profiles;
+pub use mohr::plot_mohr_circles;
 pub use pile::plot_pile;
 pub use sample::{broken_bond_counts, displacement_magnitudes, plot_failed_sample, SampleView};
 pub use stress_strain::{plot_stress_strain, StressStrainCurve};

@@ -1,6 +1,6 @@
 //! A measured quantity against a parameter: points joined by lines, one
 //! series per quantity (e.g. the peak stress against the degree of
-//! cementation).
+//! cementation, or one curve per confining pressure).
 
 use std::path::Path;
 
@@ -16,9 +16,12 @@ pub struct XySeries<'a> {
     pub label: &'a str,
     /// The points (x, y) in display units; non-finite ones are skipped.
     pub points: &'a [(f64, f64)],
+    /// Draw a dot at every point (for a few measured points; false for a
+    /// densely sampled curve).
+    pub markers: bool,
 }
 
-/// Plots `series` as dots joined by lines, with the axis titles `x_label`
+/// Plots `series` as lines (with a dot at each point when it asks), with the axis titles `x_label`
 /// and `y_label`, the y axis starting at 0 (or below, for negative values).
 pub fn plot_xy(
     path: impl AsRef<Path>,
@@ -76,9 +79,11 @@ pub fn plot_xy(
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 20, y)], ShapeStyle::from(&colour).stroke_width(3))
             });
-        chart
-            .draw_series(points.into_iter().map(|p| Circle::new(p, 5, colour.filled())))
-            .map_err(|e| plot_err(path, e))?;
+        if s.markers {
+            chart
+                .draw_series(points.into_iter().map(|p| Circle::new(p, 5, colour.filled())))
+                .map_err(|e| plot_err(path, e))?;
+        }
     }
     if !series.is_empty() {
         draw_legend(&mut chart, path)?;
@@ -95,7 +100,7 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("dem-xy-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let points = [(0.01, 150.0), (0.05, 300.0), (f64::NAN, 1.0), (0.1, 410.0)];
-        let series = [XySeries { label: "peak stress", points: &points }];
+        let series = [XySeries { label: "peak stress", points: &points, markers: true }];
         let path = dir.join("xy.png");
         plot_xy(&path, &series, "degree", "UCS (kPa)", &PlotOptions::default()).unwrap();
         assert!(std::fs::metadata(&path).unwrap().len() > 1000);
