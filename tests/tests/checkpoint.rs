@@ -81,3 +81,24 @@ fn reloaded_world_continues_bit_identically() {
     assert_eq!(c.0.orientation, c.1.orientation);
     assert_eq!(world.bond_count(), loaded.bond_count());
 }
+
+/// A clone of a world (one packing tested at several pressures) steps
+/// exactly as the original, as a reloaded checkpoint does.
+#[test]
+fn cloned_world_continues_bit_identically() {
+    let mut world = heap();
+    for _ in 0..3000 {
+        world.step();
+    }
+    world.cement(1.0, false);
+    let mut copy = world.clone();
+    for _ in 0..2000 {
+        world.step();
+        copy.step();
+    }
+    assert_eq!(copy.step_count, world.step_count);
+    let (a, b) = (state_bits(&world), state_bits(&copy));
+    let differing = a.iter().zip(&b).filter(|(x, y)| x != y).count();
+    assert_eq!(differing, 0, "{differing} of {} values differ", a.len());
+    assert_eq!(world.bond_count(), copy.bond_count());
+}

@@ -14,6 +14,7 @@
 
 use crate::cases::heap::HeapConfig;
 use crate::cases::repose::ReposeConfig;
+use crate::cases::triaxial::TriaxialConfig;
 use crate::cases::ucs::{UcsConfig, UcsPreset};
 use crate::cases::{self, CaseArgs};
 use crate::cli::{Cli, Command, RunArgs};
@@ -81,6 +82,9 @@ impl Dem {
             Command::Ucs { case, cementation_degree, common } => {
                 run_case(&common, |a| laws.run_ucs(a, UcsConfig::of_args(a, case, cementation_degree)?))
             }
+            Command::Triaxial { confining, cemented, common } => {
+                run_case(&common, |a| laws.run_triaxial(a, TriaxialConfig::of_args(a, cemented, confining.clone())?))
+            }
             Command::Bench(args) => run_bench(&args),
             Command::Config { case } => print_config(&case),
             Command::Laws => {
@@ -146,9 +150,12 @@ fn print_config(case: &str) -> Result<(), CliError> {
         "ucs-porter-swapped" => {
             cases::config::to_toml(&UcsConfig { law, ..UcsConfig::preset(UcsPreset::PorterSwapped) })?
         }
+        "triaxial" => cases::config::to_toml(&TriaxialConfig { law, ..TriaxialConfig::default() })?,
+        "triaxial-cemented" => cases::config::to_toml(&TriaxialConfig { law, ..TriaxialConfig::cemented() })?,
         other => {
             return Err(CliError::Message(format!(
-                "dem config {other}: unknown case (known: repose, heap, ucs-jawad, ucs-porter, ucs-porter-swapped)"
+                "dem config {other}: unknown case (known: repose, heap, ucs-jawad, ucs-porter, ucs-porter-swapped, \
+                 triaxial, triaxial-cemented)"
             )))
         }
     };

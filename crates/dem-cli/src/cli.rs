@@ -43,13 +43,26 @@ pub enum Command {
         #[command(flatten)]
         common: crate::cases::CaseArgs,
     },
+    /// Drained triaxial compression of the Table 2 sand at one or more confining pressures, and its
+    /// Mohr–Coulomb envelope (docs/validation.md).
+    Triaxial {
+        /// Confining pressures σ3, Pa, comma-separated (default: the config's, 50e3,100e3,200e3).
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true, value_name = "PA")]
+        confining: Option<Vec<f64>>,
+        /// Cement the sample as `dem ucs` does (default: loose sand, unless the config has [cementation]).
+        #[arg(long)]
+        cemented: bool,
+        /// Common case options.
+        #[command(flatten)]
+        common: crate::cases::CaseArgs,
+    },
     /// Time the step loop on a settled bed of spheres and print one JSON line (docs/performance.md).
     Bench(crate::bench::BenchArgs),
     /// List the contact laws that `[law] kind` can name.
     Laws,
     /// Print the full default config of a case as TOML.
     Config {
-        /// One of: repose, heap, ucs-jawad, ucs-porter, ucs-porter-swapped.
+        /// One of: repose, heap, ucs-jawad, ucs-porter, ucs-porter-swapped, triaxial, triaxial-cemented.
         case: String,
     },
 }

@@ -85,6 +85,35 @@ pub struct World<L: ContactLaw> {
     pub timings: StageTimings,
 }
 
+/// A copy of the world as a checkpoint saves it: the state that is stepped,
+/// without the caches that the next step rebuilds (broad phase, adjacency)
+/// or the stage timings. A copy then steps exactly as the original does,
+/// as a resumed run continues exactly (e.g. one packing tested at several
+/// confining pressures).
+impl<L: ContactLaw + Clone> Clone for World<L> {
+    fn clone(&self) -> Self {
+        World {
+            law: self.law.clone(),
+            materials: self.materials.clone(),
+            spheres: self.spheres.clone(),
+            clumps: self.clumps.clone(),
+            walls: self.walls.clone(),
+            settings: self.settings.clone(),
+            time_s: self.time_s,
+            step_count: self.step_count,
+            sphere_pairs: self.sphere_pairs.clone(),
+            wall_pairs: self.wall_pairs.clone(),
+            pending_breaks: self.pending_breaks.clone(),
+            skin: self.skin.clone(),
+            topology_changed: self.topology_changed,
+            adjacency: Adjacency::default(),
+            broad_phase: None,
+            use_avx2: self.use_avx2,
+            timings: StageTimings::default(),
+        }
+    }
+}
+
 impl<L: ContactLaw> World<L> {
     /// An empty world with this law and these settings.
     pub fn new(law: L, settings: Settings) -> Self {

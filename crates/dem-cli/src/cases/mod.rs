@@ -7,6 +7,7 @@ pub mod measure;
 pub mod phase;
 pub mod repose;
 pub mod setup;
+pub mod triaxial;
 pub mod ucs;
 
 use crate::budget;

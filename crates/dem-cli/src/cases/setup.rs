@@ -9,6 +9,7 @@ use dem_core::record::RecorderSettings;
 use dem_core::spheres::Motion;
 use dem_core::{Settings, StopCriteria, World};
 use dem_packing::packing::Packing;
+use dem_packing::PackSpec;
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -231,4 +232,36 @@ impl RunConfig {
         within("run.damping", self.damping, 0.0, 0.99)?;
         within("run.dt_safety", self.dt_safety, 1e-6, 1.0)
     }
+}
+
+/// Sets the shear force of every contact of `world` that the packing had
+/// (same spheres, same indices: the grains were added in packing order);
+/// returns how many were set (none for a law that keeps no shear force,
+/// [`ContactLaw::set_shear_force`]). The law caps them at its own limit in
+/// the next step.
+pub fn carry_shear_forces<L: ContactLaw>(world: &mut World<L>, shear: &[dem_packing::ContactShear]) -> usize {
+    let index: std::collections::HashMap<[u32; 2], usize> =
+        world.sphere_pairs.pairs.iter().enumerate().map(|(k, p)| ([p[0].min(p[1]), p[0].max(p[1])], k)).collect();
+    let mut carried = 0;
+    for c in shear {
+        let Some(&k) = index.get(&c.spheres) else { continue };
+        let sign = if world.sphere_pairs.pairs[k][0] == c.spheres[0] { 1.0 } else { -1.0 };
+        if let Some(state) = world.sphere_pairs.states[k].as_mut() {
+            carried += usize::from(world.law.set_shear_force(state, sign * c.shear_force_n));
+        }
+    }
+    carried
+}
+
+/// Packs the sample of case `case`, showing progress.
+pub fn pack(spec: &PackSpec, case: &str, quiet: bool) -> Result<dem_packing::PackResult, CliError> {
+    let max_steps = spec.densify.max_steps as f64;
+    let progress = crate::progress::Progress::new("pack", quiet);
+    let result = dem_packing::pack(spec, &mut |p| {
+        let message = format!("{}, radius ×{:.4}, unbal. {:.1e}", p.stage, p.radius_factor, p.unbalanced_force);
+        progress.update(p.step as f64 / max_steps, message)
+    })
+    .map_err(|e| CliError::Message(format!("{case}: packing failed: {e}")));
+    progress.finish();
+    result
 }

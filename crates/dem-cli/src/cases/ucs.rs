@@ -11,7 +11,7 @@
 
 use super::config::{at_line, load_over, positive, within};
 use super::phase::{claim_folder, provenance, CaseConfig, CaseRun, PhaseLog};
-use super::setup::{add_packing, check_material, top_height};
+use super::setup::{add_packing, carry_shear_forces, check_material, pack, top_height};
 use super::CaseArgs;
 use crate::budget;
 use crate::error::CliError;
@@ -623,7 +623,7 @@ fn prepare<L: NamedLaw>(
     spec.densify.young_pa = cfg.material.young_pa;
     spec.densify.density_kg_m3 = cfg.material.density_kg_m3;
     spec.densify.friction = cfg.packing_friction;
-    let packed = pack(&spec, args.quiet)?;
+    let packed = pack(&spec, "ucs", args.quiet)?;
     let packing_wall_time_s = started.elapsed().as_secs_f64();
     run_folder::will_write(out, &["packing.csv"])?;
     dem_packing::io::write_packing_csv(&out.join("packing.csv"), &packed.packing)
@@ -683,38 +683,6 @@ fn prepare<L: NamedLaw>(
         final_state: true,
     };
     CaseRun::start(world, recorder_settings, state, cfg, args, out)
-}
-
-/// Sets the shear force of every contact of `world` that the packing had
-/// (same spheres, same indices: the grains were added in packing order);
-/// returns how many were set (none for a law that keeps no shear force,
-/// [`ContactLaw::set_shear_force`]). The law caps them at its own limit in
-/// the next step.
-fn carry_shear_forces<L: ContactLaw>(world: &mut World<L>, shear: &[dem_packing::ContactShear]) -> usize {
-    let index: std::collections::HashMap<[u32; 2], usize> =
-        world.sphere_pairs.pairs.iter().enumerate().map(|(k, p)| ([p[0].min(p[1]), p[0].max(p[1])], k)).collect();
-    let mut carried = 0;
-    for c in shear {
-        let Some(&k) = index.get(&c.spheres) else { continue };
-        let sign = if world.sphere_pairs.pairs[k][0] == c.spheres[0] { 1.0 } else { -1.0 };
-        if let Some(state) = world.sphere_pairs.states[k].as_mut() {
-            carried += usize::from(world.law.set_shear_force(state, sign * c.shear_force_n));
-        }
-    }
-    carried
-}
-
-/// Packs the sample, showing progress.
-fn pack(spec: &PackSpec, quiet: bool) -> Result<dem_packing::PackResult, CliError> {
-    let max_steps = spec.densify.max_steps as f64;
-    let progress = crate::progress::Progress::new("pack", quiet);
-    let result = dem_packing::pack(spec, &mut |p| {
-        let message = format!("{}, radius ×{:.4}, unbal. {:.1e}", p.stage, p.radius_factor, p.unbalanced_force);
-        progress.update(p.step as f64 / max_steps, message)
-    })
-    .map_err(|e| CliError::Message(format!("ucs: packing failed: {e}")));
-    progress.finish();
-    result
 }
 
 /// A horizontal plane at height `z_m`, its normal pointing up (`sign` = 1) or down (−1).

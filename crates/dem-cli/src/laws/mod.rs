@@ -2,7 +2,7 @@
 //! law chosen by name at run time reaches the generic engine.
 //!
 //! Each registered law ([`RegisteredLaw::of`]) holds the scene runner and
-//! the three cases made for its type, so that `World<L>` stays a concrete
+//! the cases made for its type, so that `World<L>` stays a concrete
 //! type in every run. A built-in law is one file in `dem-contact` (the law
 //! and its [`NamedLaw`] impl) and one line in [`Laws::builtin`]; a law of
 //! one's own crate is added with [`crate::app::Dem::law`].
@@ -12,6 +12,7 @@ pub use crate::law_choice::{CheckLaw, LawChoice, LawError, CALCITE_COLUMN, DEFAU
 use crate::build;
 use crate::cases::heap::{self, HeapConfig, HeapSummary};
 use crate::cases::repose::{self, ReposeConfig, ReposeSummary};
+use crate::cases::triaxial::{self, TriaxialConfig, TriaxialSummary};
 use crate::cases::ucs::{self, UcsConfig, UcsSummary};
 use crate::cases::CaseArgs;
 use crate::cli::RunArgs;
@@ -34,6 +35,7 @@ pub struct RegisteredLaw {
     repose: fn(&CaseArgs, ReposeConfig) -> Result<ReposeSummary, CliError>,
     heap: fn(&CaseArgs, HeapConfig) -> Result<HeapSummary, CliError>,
     ucs: fn(&CaseArgs, UcsConfig) -> Result<UcsSummary, CliError>,
+    triaxial: fn(&CaseArgs, TriaxialConfig) -> Result<TriaxialSummary, CliError>,
 }
 
 impl RegisteredLaw {
@@ -58,6 +60,10 @@ impl RegisteredLaw {
             ucs: |args, cfg| {
                 let law = case_law::<L>(&cfg.law, &cfg.materials(), cfg.cementation.degree, args)?;
                 ucs::run_with(args, cfg, law)
+            },
+            triaxial: |args, cfg| {
+                let law = case_law::<L>(&cfg.law, &cfg.materials(), cfg.cementation_degree(), args)?;
+                triaxial::run_with(args, cfg, law)
             },
         }
     }
@@ -127,6 +133,12 @@ impl Laws {
     pub fn run_ucs(&self, args: &CaseArgs, cfg: UcsConfig) -> Result<UcsSummary, CliError> {
         let entry = self.find(&cfg.law).map_err(|e| case_law_error(e, args))?;
         (entry.ucs)(args, cfg)
+    }
+
+    /// Runs the triaxial test with the law its config names.
+    pub fn run_triaxial(&self, args: &CaseArgs, cfg: TriaxialConfig) -> Result<TriaxialSummary, CliError> {
+        let entry = self.find(&cfg.law).map_err(|e| case_law_error(e, args))?;
+        (entry.triaxial)(args, cfg)
     }
 }
 

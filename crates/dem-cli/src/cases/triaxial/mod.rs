@@ -1,0 +1,308 @@
+//! `dem triaxial`: drained triaxial compression of the Table 2 sand, loose
+//! or cemented, at one or several confining pressures, and the
+//! Mohr–Coulomb envelope they give (issue 15).
+//!
+//! The sample is packed once: N grains in a box to a porosity (dem-packing,
+//! sizes scaled to fill it, as `dem ucs` does), then, when `[cementation]`
+//! is given, every pair in contact is bonded. Each confining pressure σ3
+//! then tests its own copy of that sample in a cell of six smooth walls
+//! ([`cell`]), without gravity:
+//!
+//! 1. **consolidate**: all six walls servo-held at σ3 until each is within
+//!    `consolidation_tolerance` of it and the sample is at rest;
+//! 2. **shear**: the bottom platen fixed, the top one moving down at
+//!    `strain_rate_per_s` × H0, the four side walls still held at σ3, to
+//!    `max_axial_strain` ([`shear`]).
+//!
+//! Each test writes its own folder `confining-<σ3>kPa/` (triaxial.csv,
+//! series.csv, VTK frames, summary.json); the top folder has packing.csv,
+//! the plots and summary.json with the envelope
+//! ([`dem_analysis::fit_mohr_coulomb`]) once there are two pressures.
+
+pub mod cell;
+pub mod config;
+pub mod shear;
+mod summary;
+
+pub use config::{TriaxialConfig, TriaxialRunConfig};
+pub use summary::{TestSummary, TriaxialSummary};
+
+use super::phase::{claim_folder, CaseRun};
+use super::setup::{add_packing, carry_shear_forces, pack};
+use super::CaseArgs;
+use crate::error::CliError;
+use crate::run_folder;
+use cell::{Cell, BOTTOM, LATERAL, TOP};
+use dem_contact::law::NamedLaw;
+use dem_contact::ContactLaw;
+use dem_core::output::{Manifest, RunStatus};
+use dem_core::record::RecorderSettings;
+use dem_core::{Settings, StopCriteria, World};
+use dem_packing::{Container, PackSpec};
+use serde::{Deserialize, Serialize};
+use shear::{CurveFigures, Shearing, TriaxialPoint};
+use std::path::Path;
+use std::time::Instant;
+
+/// Checks in a row at which consolidation must hold.
+const CONSOLIDATED_CHECKS: u32 = 3;
+
+/// The packed (and cemented) sample every test starts from.
+struct Sample<L: ContactLaw> {
+    world: World<L>,
+    cell: Cell,
+    info: SampleInfo,
+}
+
+/// What the summary reports of the sample.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct SampleInfo {
+    /// Mean grain diameter, m.
+    pub mean_diameter_m: f64,
+    /// The packing's summary (porosity, overlaps, pressure).
+    pub packing: dem_packing::Summary,
+    /// Wall time of the packing, s (0 when a resumed run did not pack).
+    pub packing_wall_time_s: f64,
+    /// Bonds made at cementation.
+    pub bonds_initial: usize,
+}
+
+/// The state of one test (saved in its checkpoints).
+#[derive(Serialize, Deserialize)]
+struct TestState {
+    cell: Cell,
+    confining_pa: f64,
+    sample: SampleInfo,
+    checks_held: u32,
+    consolidation: Option<Consolidation>,
+    shearing: Option<Shearing>,
+}
+
+/// The consolidated sample, before the loading.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+pub struct Consolidation {
+    /// Porosity inside the walls.
+    pub porosity: f64,
+    /// Love–Weber mean stress of the grains, Pa.
+    pub love_mean_stress_pa: f64,
+    /// Largest departure of a wall's stress from σ3, fraction of σ3.
+    pub max_wall_error: f64,
+    /// Mechanical coordination number.
+    pub mechanical_coordination: f64,
+    /// Edge lengths of the consolidated sample, m.
+    pub size_m: [f64; 3],
+}
+
+/// Runs the case with `cfg` (from [`TriaxialConfig::of_args`]) and `law`.
+pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: TriaxialConfig, law: L) -> Result<TriaxialSummary, CliError> {
+    let started = Instant::now();
+    let out = args.out_dir(if cfg.cementation.is_some() { "triaxial-cemented" } else { "triaxial" });
+    claim_folder(args, &out)?;
+    if args.resume && !out.is_dir() {
+        return Err(CliError::Message(format!("{}: no triaxial run to resume here", out.display())));
+    }
+    let mut sample: Option<Sample<L>> = None;
+    let mut tests = Vec::new();
+    let mut steps_left = args.stop_after_steps;
+    for &confining_pa in &cfg.confining_pa {
+        let dir = out.join(test_folder(confining_pa));
+        if args.resume {
+            if let Some(done) = finished_test(&dir)? {
+                tests.push(done);
+                continue;
+            }
+        }
+        let resuming = args.resume && dir.join(run_folder::CHECKPOINT).is_file();
+        let test_args = CaseArgs { stop_after_steps: steps_left, resume: resuming, ..args.clone() };
+        let test_cfg = TriaxialConfig { confining_pa: vec![confining_pa], ..cfg.clone() };
+        claim_folder(&test_args, &dir)?;
+        let run = if resuming {
+            CaseRun::resume(&law, &test_cfg, &test_args, &dir)?
+        } else {
+            let sample = match sample.as_ref() {
+                Some(s) => s,
+                None => sample.insert(prepare(law.clone(), &cfg, args, &out)?),
+            };
+            let state = TestState {
+                cell: sample.cell,
+                confining_pa,
+                sample: sample.info.clone(),
+                checks_held: 0,
+                consolidation: None,
+                shearing: None,
+            };
+            CaseRun::start(sample.world.clone(), recorder_settings(&cfg), state, &test_cfg, &test_args, &dir)?
+        };
+        let steps_before = run.world.step_count;
+        let (test, steps) = run_test(run, &test_cfg, &dir)?;
+        steps_left = steps_left.map(|n| n.saturating_sub(steps - steps_before));
+        tests.push(test);
+    }
+    let packing_wall_time_s = sample.map_or(0.0, |s| s.info.packing_wall_time_s);
+    summary::finish(&out, cfg, args, tests, packing_wall_time_s, started)
+}
+
+/// The folder of the test at `confining_pa`: `confining-50kPa`, `confining-12.5kPa`.
+pub fn test_folder(confining_pa: f64) -> String {
+    format!("confining-{}kPa", 1e-3 * confining_pa)
+}
+
+/// The test saved in `dir` by an earlier invocation, if it finished there.
+fn finished_test(dir: &Path) -> Result<Option<(TestSummary, Vec<TriaxialPoint>)>, CliError> {
+    let finished = Manifest::read(dir)?.is_some_and(|m| m.status == RunStatus::Finished);
+    if !finished {
+        return Ok(None);
+    }
+    let read = |name: &str| -> Result<String, CliError> {
+        std::fs::read_to_string(dir.join(name))
+            .map_err(|e| CliError::Message(format!("{}: {e}", dir.join(name).display())))
+    };
+    let test: TestSummary = serde_json::from_str(&read("summary.json")?).map_err(|e| {
+        run_folder::cannot_resume(format!("{}: not a triaxial test's summary: {e}", dir.join("summary.json").display()))
+    })?;
+    let points = shear::read_csv(&dir.join(shear::CURVE_FILE), &read(shear::CURVE_FILE)?)?;
+    Ok(Some((test, points)))
+}
+
+/// Packs the sample in its box, adds the cell and cements it.
+fn prepare<L: NamedLaw>(law: L, cfg: &TriaxialConfig, args: &CaseArgs, out: &Path) -> Result<Sample<L>, CliError> {
+    let started = Instant::now();
+    let container = Container::cuboid(cfg.size_m).map_err(|e| CliError::Message(format!("triaxial: {e}")))?;
+    let mut spec = PackSpec::new(container, cfg.psd.clone(), cfg.particles, cfg.porosity);
+    spec.seed = cfg.seed;
+    spec.densify.young_pa = cfg.material.young_pa;
+    spec.densify.density_kg_m3 = cfg.material.density_kg_m3;
+    spec.densify.friction = cfg.packing_friction;
+    let packed = pack(&spec, "triaxial", args.quiet)?;
+    let packing_wall_time_s = started.elapsed().as_secs_f64();
+    run_folder::will_write(out, &["packing.csv"])?;
+    dem_packing::io::write_packing_csv(&out.join("packing.csv"), &packed.packing)
+        .map_err(|e| CliError::Message(format!("triaxial: {e}")))?;
+
+    let settings = Settings {
+        gravity: dem_contact::Vec3::zeros(),
+        damping: cfg.run.damping,
+        relative_velocity: cfg.run.relative_velocity,
+        ..Settings::default()
+    };
+    let mut world = World::new(law, settings);
+    let [grain, wall] = cfg.materials();
+    let grain = world.add_material(grain)?;
+    let wall = world.add_material(wall)?;
+    add_packing(&mut world, &packed.packing, grain)?;
+    if let Some(mean) = cfg.cementation_degree() {
+        let spread = cfg.cementation.as_ref().map_or(0.0, |c| c.degree_spread);
+        let degree = dem_core::CementationDegree { mean, spread };
+        world.set_cementation_degree(crate::law_choice::CALCITE_COLUMN, degree, cfg.seed)?;
+    }
+    let cell = Cell::add(&mut world, cfg.size_m, wall)?;
+    world.settings.dt_s = cfg.run.dt_safety * world.p_wave_time_step_s();
+    let bonds_initial = match &cfg.cementation {
+        Some(c) => {
+            let bonds = world.cement(c.detection_factor, c.stress_free);
+            if !c.stress_free {
+                carry_shear_forces(&mut world, &packed.shear_forces);
+            }
+            bonds
+        }
+        None => 0,
+    };
+    let info = SampleInfo {
+        mean_diameter_m: packed.summary.sizes.d_mean_m,
+        packing: packed.summary,
+        packing_wall_time_s,
+        bonds_initial,
+    };
+    Ok(Sample { world, cell, info })
+}
+
+fn recorder_settings(cfg: &TriaxialConfig) -> RecorderSettings {
+    RecorderSettings {
+        vtk_every_s: Some(cfg.run.vtk_every_s),
+        series_every_s: cfg.run.series_every_s,
+        contacts_in_vtk: true,
+        final_state: true,
+    }
+}
+
+/// Consolidates and shears one test, writes its folder's results; gives
+/// its summary and curve, and the world's step count at the end.
+fn run_test<L: NamedLaw>(
+    mut run: CaseRun<L, TestState>,
+    cfg: &TriaxialConfig,
+    dir: &Path,
+) -> Result<((TestSummary, Vec<TriaxialPoint>), u64), CliError> {
+    let r = &cfg.run;
+    let (cell, confining) = (run.state.cell, run.state.confining_pa);
+    let radius = 0.5 * run.state.sample.mean_diameter_m;
+    let max_speed = r.servo_max_step_radii * radius / run.world.settings.dt_s;
+
+    // (1) Isotropic consolidation to σ3.
+    if run.begins_phase() {
+        cell.hold(&mut run.world, &[0, 1, 2, 3, 4, 5], confining, r.servo_gain, max_speed)?;
+    }
+    let (check_every, tolerance, unbalanced) = (r.check_every.max(1), r.consolidation_tolerance, r.unbalanced_force);
+    let wall_error =
+        move |w: &World<L>| cell.stresses(w).iter().map(|s| (s / confining - 1.0).abs()).fold(0.0, f64::max);
+    let consolidate = StopCriteria { max_time_s: Some(r.consolidation_max_time_s), ..StopCriteria::default() };
+    run.phase(
+        "consolidate",
+        &consolidate,
+        |w, _, s| {
+            if w.step_count.is_multiple_of(check_every) {
+                let held = wall_error(w) < tolerance && w.unbalanced_force_ratio() < unbalanced;
+                s.checks_held = if held { s.checks_held + 1 } else { 0 };
+            }
+            Ok(s.checks_held >= CONSOLIDATED_CHECKS)
+        },
+        |w, _| format!("walls within {:.1} % of σ3", 100.0 * wall_error(w)),
+    )?;
+
+    // (2) Axial loading, the side walls held at σ3.
+    if run.begins_phase() {
+        let (min, max) = cell.corners(&run.world);
+        let measures = run.world.sample_measures(min, max);
+        let size = cell.size(&run.world);
+        run.state.consolidation = Some(Consolidation {
+            porosity: measures.map_or(f64::NAN, |m| m.porosity),
+            love_mean_stress_pa: measures.map_or(f64::NAN, |m| m.mean_stress_pa()),
+            max_wall_error: wall_error(&run.world),
+            mechanical_coordination: measures.map_or(f64::NAN, |m| m.mechanical_coordination),
+            size_m: size.into(),
+        });
+        cell.drive(&mut run.world, BOTTOM, 0.0)?;
+        cell.drive(&mut run.world, TOP, r.strain_rate_per_s * size.z)?;
+        cell.hold(&mut run.world, &LATERAL, confining, r.servo_gain, max_speed)?;
+        let breaks = run.recorder.breaks().len();
+        run.state.shearing = Some(Shearing::start(&run.world, cell, breaks, r.sample_every_strain, r.max_axial_strain));
+    }
+    let duration = 1.2 * r.max_axial_strain / r.strain_rate_per_s;
+    let load = StopCriteria { max_time_s: Some(duration), check_every: r.check_every, ..StopCriteria::default() };
+    run.phase(
+        "shear",
+        &load,
+        |w, rec, s| match s.shearing.as_mut() {
+            Some(shearing) => Ok(shearing.observe(w, rec.breaks().len())),
+            None => Err(CliError::Message("triaxial: the loading began without its bookkeeping".into())),
+        },
+        |_, s| s.shearing.as_ref().map_or_else(String::new, Shearing::figure),
+    )?;
+    let breaks = run.recorder.breaks().len();
+    let (world, state, phases) = run.finish()?;
+    let points = state.shearing.map(|s| s.points).unwrap_or_default();
+    run_folder::will_write(dir, &[shear::CURVE_FILE])?;
+    shear::write_csv(&dir.join(shear::CURVE_FILE), &points)?;
+    let figures = CurveFigures::of(&points, confining, r.critical_state_window);
+    let test = TestSummary::new(
+        confining,
+        figures,
+        state.consolidation,
+        breaks,
+        world.bond_count(),
+        state.sample,
+        phases,
+        world.step_count,
+    );
+    run_folder::write_summary(dir, &test)?;
+    Ok(((test, points), world.step_count))
+}
