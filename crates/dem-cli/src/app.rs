@@ -13,6 +13,7 @@
 //! (its `NamedLaw::KIND`).
 
 use crate::cases::heap::HeapConfig;
+use crate::cases::oedometer::OedometerConfig;
 use crate::cases::repose::ReposeConfig;
 use crate::cases::triaxial::TriaxialConfig;
 use crate::cases::ucs::{UcsConfig, UcsPreset};
@@ -85,6 +86,9 @@ impl Dem {
             Command::Triaxial { confining, cemented, common } => {
                 run_case(&common, |a| laws.run_triaxial(a, TriaxialConfig::of_args(a, cemented, confining.clone())?))
             }
+            Command::Oedometer { cemented, common } => {
+                run_case(&common, |a| laws.run_oedometer(a, OedometerConfig::of_args(a, cemented)?))
+            }
             Command::Bench(args) => run_bench(&args),
             Command::Config { case } => print_config(&case),
             Command::Laws => {
@@ -152,10 +156,12 @@ fn print_config(case: &str) -> Result<(), CliError> {
         }
         "triaxial" => cases::config::to_toml(&TriaxialConfig { law, ..TriaxialConfig::default() })?,
         "triaxial-cemented" => cases::config::to_toml(&TriaxialConfig { law, ..TriaxialConfig::cemented() })?,
+        "oedometer" => cases::config::to_toml(&OedometerConfig { law, ..OedometerConfig::default() })?,
+        "oedometer-cemented" => cases::config::to_toml(&OedometerConfig { law, ..OedometerConfig::cemented() })?,
         other => {
             return Err(CliError::Message(format!(
                 "dem config {other}: unknown case (known: repose, heap, ucs-jawad, ucs-porter, ucs-porter-swapped, \
-                 triaxial, triaxial-cemented)"
+                 triaxial, triaxial-cemented, oedometer, oedometer-cemented)"
             )))
         }
     };

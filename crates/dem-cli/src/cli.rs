@@ -56,13 +56,22 @@ pub enum Command {
         #[command(flatten)]
         common: crate::cases::CaseArgs,
     },
+    /// Oedometric (K0) compression of the Table 2 sand, loaded and unloaded in steps (docs/validation.md).
+    Oedometer {
+        /// Cement the sample as `dem ucs` does (default: loose sand, unless the config has [cementation]).
+        #[arg(long)]
+        cemented: bool,
+        /// Common case options.
+        #[command(flatten)]
+        common: crate::cases::CaseArgs,
+    },
     /// Time the step loop on a settled bed of spheres and print one JSON line (docs/performance.md).
     Bench(crate::bench::BenchArgs),
     /// List the contact laws that `[law] kind` can name.
     Laws,
     /// Print the full default config of a case as TOML.
     Config {
-        /// One of: repose, heap, ucs-jawad, ucs-porter, ucs-porter-swapped, triaxial, triaxial-cemented.
+        /// One of: repose, heap, ucs-jawad, ucs-porter, ucs-porter-swapped, triaxial, triaxial-cemented, oedometer, oedometer-cemented.
         case: String,
     },
 }

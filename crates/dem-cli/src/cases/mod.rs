@@ -1,9 +1,12 @@
 //! The paper's three validation cases (`../shared/cases.md`): `dem repose`,
 //! `dem heap`, `dem ucs`, and `dem config` to print their default configs.
 
+pub mod box_sample;
+pub mod cell;
 pub mod config;
 pub mod heap;
 pub mod measure;
+pub mod oedometer;
 pub mod phase;
 pub mod repose;
 pub mod setup;

@@ -11,6 +11,7 @@ pub use crate::law_choice::{CheckLaw, LawChoice, LawError, CALCITE_COLUMN, DEFAU
 
 use crate::build;
 use crate::cases::heap::{self, HeapConfig, HeapSummary};
+use crate::cases::oedometer::{self, OedometerConfig, OedometerSummary};
 use crate::cases::repose::{self, ReposeConfig, ReposeSummary};
 use crate::cases::triaxial::{self, TriaxialConfig, TriaxialSummary};
 use crate::cases::ucs::{self, UcsConfig, UcsSummary};
@@ -36,6 +37,7 @@ pub struct RegisteredLaw {
     heap: fn(&CaseArgs, HeapConfig) -> Result<HeapSummary, CliError>,
     ucs: fn(&CaseArgs, UcsConfig) -> Result<UcsSummary, CliError>,
     triaxial: fn(&CaseArgs, TriaxialConfig) -> Result<TriaxialSummary, CliError>,
+    oedometer: fn(&CaseArgs, OedometerConfig) -> Result<OedometerSummary, CliError>,
 }
 
 impl RegisteredLaw {
@@ -62,8 +64,14 @@ impl RegisteredLaw {
                 ucs::run_with(args, cfg, law)
             },
             triaxial: |args, cfg| {
-                let law = case_law::<L>(&cfg.law, &cfg.materials(), cfg.cementation_degree(), args)?;
+                let materials = crate::cases::box_sample::cell_materials(&cfg.material);
+                let law = case_law::<L>(&cfg.law, &materials, cfg.cementation_degree(), args)?;
                 triaxial::run_with(args, cfg, law)
+            },
+            oedometer: |args, cfg| {
+                let materials = crate::cases::box_sample::cell_materials(&cfg.material);
+                let law = case_law::<L>(&cfg.law, &materials, cfg.cementation_degree(), args)?;
+                oedometer::run_with(args, cfg, law)
             },
         }
     }
@@ -139,6 +147,12 @@ impl Laws {
     pub fn run_triaxial(&self, args: &CaseArgs, cfg: TriaxialConfig) -> Result<TriaxialSummary, CliError> {
         let entry = self.find(&cfg.law).map_err(|e| case_law_error(e, args))?;
         (entry.triaxial)(args, cfg)
+    }
+
+    /// Runs the oedometer test with the law its config names.
+    pub fn run_oedometer(&self, args: &CaseArgs, cfg: OedometerConfig) -> Result<OedometerSummary, CliError> {
+        let entry = self.find(&cfg.law).map_err(|e| case_law_error(e, args))?;
+        (entry.oedometer)(args, cfg)
     }
 }
 

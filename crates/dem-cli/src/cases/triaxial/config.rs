@@ -2,20 +2,18 @@
 //! porosity, cemented when `[cementation]` is given), the confining
 //! pressures and the loading.
 
+use crate::cases::box_sample::{
+    cell_materials, check_servo_gain, validate_cementation, BoxSample, LabSetup, MIN_GRAINS,
+};
 use crate::cases::config::{at_line, load_over, positive, within};
 use crate::cases::phase::CaseConfig;
 use crate::cases::setup::check_material;
-use crate::cases::ucs::{CementationConfig, UcsConfig, UcsPreset, QUICK_POROSITY};
+use crate::cases::ucs::{CementationConfig, UcsConfig, UcsPreset};
 use crate::cases::CaseArgs;
 use crate::error::CliError;
 use crate::law_choice::LawChoice;
 use dem_contact::{Material, RelativeVelocity};
-use dem_packing::Psd;
 use serde::{Deserialize, Serialize};
-
-/// Fewest grains of a triaxial sample: with fewer, a cube is less than
-/// about 7 grains across, and the walls, not the grains, set its response.
-pub const MIN_GRAINS: usize = 300;
 
 /// Grains of a `--quick` sample.
 const QUICK_GRAINS: usize = 600;
@@ -26,18 +24,8 @@ const QUICK_GRAINS: usize = 600;
 pub struct TriaxialConfig {
     /// Random seed of the packing.
     pub seed: u64,
-    /// Number of spheres.
-    pub particles: usize,
-    /// Size of the box the grains are packed in, x, y, z (z is the axial
-    /// direction), m. The grains are scaled so that `particles` fill it at
-    /// `porosity`; consolidation then shrinks it.
-    pub size_m: [f64; 3],
-    /// Grain size distribution with the paper's nominal sizes.
-    pub psd: Psd,
-    /// Porosity of the packing in the box, before consolidation.
-    pub porosity: f64,
-    /// Friction of the packing's radius growth (0: frictionless, as `dem ucs --case jawad`).
-    pub packing_friction: f64,
+    /// The sample: its grains, box and porosity.
+    pub sample: BoxSample,
     /// Grain material (default: Table 2's, as `dem ucs --case jawad`).
     pub material: Material,
     /// The contact law and its own table (default: cohesive-frictional).
@@ -115,16 +103,10 @@ impl Default for TriaxialRunConfig {
 impl Default for TriaxialConfig {
     /// The Table 2 sand of `dem ucs --case jawad`, loose (uncemented), at 50, 100 and 200 kPa.
     fn default() -> Self {
-        let jawad = UcsConfig::preset(UcsPreset::Jawad);
         TriaxialConfig {
             seed: 1,
-            particles: 5000,
-            // 5000 grains of the ucs sample's size (d ≈ 2.2 mm) fill this cube at 0.3767.
-            size_m: [0.035; 3],
-            psd: jawad.psd,
-            porosity: jawad.porosity,
-            packing_friction: jawad.packing_friction,
-            material: jawad.material,
+            sample: BoxSample::default(),
+            material: UcsConfig::preset(UcsPreset::Jawad).material,
             law: LawChoice::default(),
             cementation: None,
             confining_pa: vec![50e3, 100e3, 200e3],
@@ -162,7 +144,7 @@ impl TriaxialConfig {
         crate::cases::check_particle_count(
             args,
             "triaxial",
-            cfg.particles,
+            cfg.sample.particles,
             MIN_GRAINS,
             why,
             crate::budget::PACK_BYTES_PER_SPHERE,
@@ -176,11 +158,11 @@ impl TriaxialConfig {
         if let Some(seed) = args.seed {
             self.seed = seed;
         }
-        if let Some(n) = args.particles.or(args.quick.then_some(QUICK_GRAINS)) {
-            self.particles = n;
+        if let Some(n) = args.particles {
+            self.sample.particles = n;
         }
         if args.quick {
-            self.porosity = self.porosity.max(QUICK_POROSITY);
+            self.sample.quick(args.particles.unwrap_or(QUICK_GRAINS));
             self.run.max_axial_strain = self.run.max_axial_strain.min(0.06);
             self.run.critical_state_window = self.run.critical_state_window.min(0.015);
             self.run.strain_rate_per_s = self.run.strain_rate_per_s.max(1.0);
@@ -190,19 +172,9 @@ impl TriaxialConfig {
     }
 
     fn validate(&self) -> Result<(), CliError> {
-        for (axis, &size) in ["x", "y", "z"].iter().zip(&self.size_m) {
-            positive(&format!("size_m.{axis}"), size)?;
-        }
+        self.sample.validate()?;
         check_material(&self.material)?;
-        within("porosity", self.porosity, 0.2, 0.9)?;
-        within("packing_friction", self.packing_friction, 0.0, 10.0)?;
-        if let Some(c) = &self.cementation {
-            within("cementation.detection_factor", c.detection_factor, 1.0, 2.0)?;
-            if let Some(degree) = c.degree {
-                within("cementation.degree", degree, 0.0, 1.0)?;
-            }
-            within("cementation.degree_spread", c.degree_spread, 0.0, 10.0)?;
-        }
+        validate_cementation(self.cementation.as_ref())?;
         if self.confining_pa.is_empty() {
             return Err(CliError::Message("config: confining_pa = []: give at least one confining pressure".into()));
         }
@@ -225,13 +197,7 @@ impl TriaxialConfig {
         let r = &self.run;
         within("run.damping", r.damping, 0.0, 0.99)?;
         within("run.dt_safety", r.dt_safety, 1e-6, 1.0)?;
-        if !(r.servo_gain > 0.0 && r.servo_gain <= 1.0) {
-            return Err(CliError::Message(format!(
-                "config: run.servo_gain = {}: must be in (0, 1]; a larger gain overshoots the target every time step \
-                 and the wall control is unstable",
-                r.servo_gain
-            )));
-        }
+        check_servo_gain("run.servo_gain", r.servo_gain)?;
         within("run.servo_max_step_radii", r.servo_max_step_radii, 1e-7, 0.05)?;
         within("run.consolidation_tolerance", r.consolidation_tolerance, 1e-4, 0.5)?;
         positive("run.unbalanced_force", r.unbalanced_force)?;
@@ -244,20 +210,18 @@ impl TriaxialConfig {
         positive("run.series_every_s", r.series_every_s)
     }
 
-    /// The grains' material and the walls' (the same without friction or
-    /// cohesion: the walls of a triaxial cell are smooth, as YADE's, so that
-    /// their normal stress is the sample's principal stress).
-    pub fn materials(&self) -> [Material; 2] {
-        let wall = Material {
-            name: "cell_wall".into(),
-            friction: 0.0,
-            rolling_friction: 0.0,
-            twisting_friction: self.material.twisting_friction.map(|_| 0.0),
-            normal_cohesion_pa: 0.0,
-            shear_cohesion_pa: 0.0,
-            ..self.material.clone()
-        };
-        [self.material.clone(), wall]
+    /// What the shared sample preparation needs.
+    pub fn lab_setup(&self) -> LabSetup<'_> {
+        LabSetup {
+            case: "triaxial",
+            seed: self.seed,
+            sample: &self.sample,
+            materials: cell_materials(&self.material),
+            cementation: self.cementation.as_ref(),
+            damping: self.run.damping,
+            dt_safety: self.run.dt_safety,
+            relative_velocity: self.run.relative_velocity,
+        }
     }
 
     /// The degree of cementation, when cemented with one.
@@ -291,6 +255,6 @@ mod tests {
         assert!(refusal(|c| c.confining_pa.clear()).contains("confining_pa = []"));
         assert!(refusal(|c| c.confining_pa = vec![5e4, 5e4]).contains("given twice"));
         assert!(refusal(|c| c.run.servo_gain = 1.5).contains("run.servo_gain = 1.5"));
-        assert!(refusal(|c| c.size_m[2] = 0.0).contains("size_m.z = 0"));
+        assert!(refusal(|c| c.sample.size_m[2] = 0.0).contains("sample.size_m.z = 0"));
     }
 }

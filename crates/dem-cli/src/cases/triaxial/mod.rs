@@ -2,11 +2,10 @@
 //! or cemented, at one or several confining pressures, and the
 //! Mohr–Coulomb envelope they give (issue 15).
 //!
-//! The sample is packed once: N grains in a box to a porosity (dem-packing,
-//! sizes scaled to fill it, as `dem ucs` does), then, when `[cementation]`
-//! is given, every pair in contact is bonded. Each confining pressure σ3
-//! then tests its own copy of that sample in a cell of six smooth walls
-//! ([`cell`]), without gravity:
+//! The sample is packed once ([`crate::cases::box_sample`]): N grains in a
+//! box to a porosity, bonded when `[cementation]` is given. Each confining
+//! pressure σ3 then tests its own copy of it in a cell of six smooth walls
+//! ([`crate::cases::cell`]), without gravity:
 //!
 //! 1. **consolidate**: all six walls servo-held at σ3 until each is within
 //!    `consolidation_tolerance` of it and the sample is at rest;
@@ -19,7 +18,6 @@
 //! the plots and summary.json with the envelope
 //! ([`dem_analysis::fit_mohr_coulomb`]) once there are two pressures.
 
-pub mod cell;
 pub mod config;
 pub mod shear;
 mod summary;
@@ -27,18 +25,16 @@ mod summary;
 pub use config::{TriaxialConfig, TriaxialRunConfig};
 pub use summary::{TestSummary, TriaxialSummary};
 
+use super::box_sample::{prepare, Sample, SampleInfo};
+use super::cell::{Cell, BOTTOM, LATERAL, TOP};
 use super::phase::{claim_folder, CaseRun};
-use super::setup::{add_packing, carry_shear_forces, pack};
 use super::CaseArgs;
 use crate::error::CliError;
 use crate::run_folder;
-use cell::{Cell, BOTTOM, LATERAL, TOP};
 use dem_contact::law::NamedLaw;
-use dem_contact::ContactLaw;
 use dem_core::output::{Manifest, RunStatus};
 use dem_core::record::RecorderSettings;
-use dem_core::{Settings, StopCriteria, World};
-use dem_packing::{Container, PackSpec};
+use dem_core::{StopCriteria, World};
 use serde::{Deserialize, Serialize};
 use shear::{CurveFigures, Shearing, TriaxialPoint};
 use std::path::Path;
@@ -46,26 +42,6 @@ use std::time::Instant;
 
 /// Checks in a row at which consolidation must hold.
 const CONSOLIDATED_CHECKS: u32 = 3;
-
-/// The packed (and cemented) sample every test starts from.
-struct Sample<L: ContactLaw> {
-    world: World<L>,
-    cell: Cell,
-    info: SampleInfo,
-}
-
-/// What the summary reports of the sample.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct SampleInfo {
-    /// Mean grain diameter, m.
-    pub mean_diameter_m: f64,
-    /// The packing's summary (porosity, overlaps, pressure).
-    pub packing: dem_packing::Summary,
-    /// Wall time of the packing, s (0 when a resumed run did not pack).
-    pub packing_wall_time_s: f64,
-    /// Bonds made at cementation.
-    pub bonds_initial: usize,
-}
 
 /// The state of one test (saved in its checkpoints).
 #[derive(Serialize, Deserialize)]
@@ -121,7 +97,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: TriaxialConfig, law: L) -> Re
         } else {
             let sample = match sample.as_ref() {
                 Some(s) => s,
-                None => sample.insert(prepare(law.clone(), &cfg, args, &out)?),
+                None => sample.insert(prepare(law.clone(), &cfg.lab_setup(), args.quiet, &out)?),
             };
             let state = TestState {
                 cell: sample.cell,
@@ -162,58 +138,6 @@ fn finished_test(dir: &Path) -> Result<Option<(TestSummary, Vec<TriaxialPoint>)>
     })?;
     let points = shear::read_csv(&dir.join(shear::CURVE_FILE), &read(shear::CURVE_FILE)?)?;
     Ok(Some((test, points)))
-}
-
-/// Packs the sample in its box, adds the cell and cements it.
-fn prepare<L: NamedLaw>(law: L, cfg: &TriaxialConfig, args: &CaseArgs, out: &Path) -> Result<Sample<L>, CliError> {
-    let started = Instant::now();
-    let container = Container::cuboid(cfg.size_m).map_err(|e| CliError::Message(format!("triaxial: {e}")))?;
-    let mut spec = PackSpec::new(container, cfg.psd.clone(), cfg.particles, cfg.porosity);
-    spec.seed = cfg.seed;
-    spec.densify.young_pa = cfg.material.young_pa;
-    spec.densify.density_kg_m3 = cfg.material.density_kg_m3;
-    spec.densify.friction = cfg.packing_friction;
-    let packed = pack(&spec, "triaxial", args.quiet)?;
-    let packing_wall_time_s = started.elapsed().as_secs_f64();
-    run_folder::will_write(out, &["packing.csv"])?;
-    dem_packing::io::write_packing_csv(&out.join("packing.csv"), &packed.packing)
-        .map_err(|e| CliError::Message(format!("triaxial: {e}")))?;
-
-    let settings = Settings {
-        gravity: dem_contact::Vec3::zeros(),
-        damping: cfg.run.damping,
-        relative_velocity: cfg.run.relative_velocity,
-        ..Settings::default()
-    };
-    let mut world = World::new(law, settings);
-    let [grain, wall] = cfg.materials();
-    let grain = world.add_material(grain)?;
-    let wall = world.add_material(wall)?;
-    add_packing(&mut world, &packed.packing, grain)?;
-    if let Some(mean) = cfg.cementation_degree() {
-        let spread = cfg.cementation.as_ref().map_or(0.0, |c| c.degree_spread);
-        let degree = dem_core::CementationDegree { mean, spread };
-        world.set_cementation_degree(crate::law_choice::CALCITE_COLUMN, degree, cfg.seed)?;
-    }
-    let cell = Cell::add(&mut world, cfg.size_m, wall)?;
-    world.settings.dt_s = cfg.run.dt_safety * world.p_wave_time_step_s();
-    let bonds_initial = match &cfg.cementation {
-        Some(c) => {
-            let bonds = world.cement(c.detection_factor, c.stress_free);
-            if !c.stress_free {
-                carry_shear_forces(&mut world, &packed.shear_forces);
-            }
-            bonds
-        }
-        None => 0,
-    };
-    let info = SampleInfo {
-        mean_diameter_m: packed.summary.sizes.d_mean_m,
-        packing: packed.summary,
-        packing_wall_time_s,
-        bonds_initial,
-    };
-    Ok(Sample { world, cell, info })
 }
 
 fn recorder_settings(cfg: &TriaxialConfig) -> RecorderSettings {

@@ -9,7 +9,7 @@
 //! same stresses measured from the contacts inside the walls
 //! ([`dem_core::SampleMeasures`]), a check of the walls' figures.
 
-use super::cell::{Cell, BOTTOM, LATERAL, TOP};
+use crate::cases::cell::{Cell, BOTTOM, LATERAL, TOP};
 use crate::error::CliError;
 use dem_contact::ContactLaw;
 use dem_core::World;

@@ -4,7 +4,8 @@
 //! critical state, and the plots.
 
 use super::shear::{CurveFigures, TriaxialPoint};
-use super::{Consolidation, SampleInfo, TriaxialConfig};
+use super::{Consolidation, TriaxialConfig};
+use crate::cases::box_sample::SampleInfo;
 use crate::cases::phase::{provenance, PhaseLog, CONFIG_COPY};
 use crate::cases::CaseArgs;
 use crate::error::CliError;
@@ -232,7 +233,7 @@ pub(super) fn finish(
         predicted_ucs_pa: peak_envelope.map(|f| f.predicted_ucs_pa),
         peak_envelope,
         critical_envelope,
-        particles: cfg.particles,
+        particles: cfg.sample.particles,
         bonds_initial: sample.as_ref().map_or(0, |s| s.bonds_initial),
         packing_porosity: sample.as_ref().map_or(f64::NAN, |s| s.packing.porosity),
         mean_diameter_m,

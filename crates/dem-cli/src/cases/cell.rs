@@ -1,4 +1,4 @@
-//! The triaxial cell: six smooth plane walls around a box of grains, each
+//! The cell of the lab tests (triaxial, oedometer): six smooth plane walls around a box of grains, each
 //! either servo-held at a stress or moved at a set velocity.
 //!
 //! Faces, by index into [`Cell::walls`]: 0 x-min, 1 x-max, 2 y-min, 3
