@@ -226,6 +226,7 @@ fn run_test<L: NamedLaw>(
         state.sample,
         phases,
         world.step_count,
+        r,
     );
     run_folder::write_summary(dir, &test)?;
     Ok(((test, points), world.step_count))

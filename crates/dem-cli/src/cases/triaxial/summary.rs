@@ -4,7 +4,7 @@
 //! critical state, and the plots.
 
 use super::shear::{CurveFigures, TriaxialPoint};
-use super::{Consolidation, TriaxialConfig};
+use super::{Consolidation, TriaxialConfig, TriaxialRunConfig};
 use crate::cases::box_sample::SampleInfo;
 use crate::cases::phase::{provenance, PhaseLog, CONFIG_COPY};
 use crate::cases::CaseArgs;
@@ -75,6 +75,7 @@ impl TestSummary {
         sample: SampleInfo,
         phases: Vec<PhaseLog>,
         steps: u64,
+        run: &TriaxialRunConfig,
     ) -> Self {
         let nan = f64::NAN;
         let c = curve.as_ref();
@@ -98,11 +99,11 @@ impl TestSummary {
             steps,
             warnings: Vec::new(),
         };
-        test.warnings = test.warnings_of();
+        test.warnings = test.warnings_of(run.max_axial_strain, run.critical_state_window);
         test
     }
 
-    fn warnings_of(&self) -> Vec<String> {
+    fn warnings_of(&self, max_axial_strain: f64, critical_state_window: f64) -> Vec<String> {
         let at = format!("σ3 = {:.0} kPa", 1e-3 * self.confining_pa);
         let mut warnings: Vec<String> =
             report::time_cap_warnings(&self.phases).into_iter().map(|w| format!("{at}: {w}")).collect();
@@ -114,6 +115,12 @@ impl TestSummary {
             warnings.push(format!(
                 "{at}: the side walls strayed {:.1} % from σ3 during the loading (servo too slow for the strain rate)",
                 100.0 * curve.max_confining_error
+            ));
+        }
+        if self.axial_strain_at_peak > max_axial_strain - critical_state_window {
+            warnings.push(format!(
+                "{at}: q peaks at the end of the loading ({:.1} % strain): the true peak may lie beyond run.max_axial_strain",
+                100.0 * self.axial_strain_at_peak
             ));
         }
         if curve.critical_dilatancy.abs() > CRITICAL_DILATANCY {
