@@ -12,6 +12,7 @@ use crate::error::CliError;
 use crate::run_folder;
 use dem_contact::law::NamedLaw;
 use dem_contact::{ContactLaw, Material, RelativeVelocity};
+use dem_core::record::RecorderSettings;
 use dem_core::{Settings, World};
 use dem_packing::{Container, PackSpec, Psd};
 use serde::{Deserialize, Serialize};
@@ -72,18 +73,6 @@ impl BoxSample {
     }
 }
 
-/// Refuses a servo gain outside (0, 1], naming `key`: above 1 a wall
-/// overshoots its target every time step and the control is unstable.
-pub fn check_servo_gain(key: &str, gain: f64) -> Result<(), CliError> {
-    if gain > 0.0 && gain <= 1.0 {
-        return Ok(());
-    }
-    Err(CliError::Message(format!(
-        "config: {key} = {gain}: must be in (0, 1]; a larger gain overshoots the target every time step \
-         and the wall control is unstable"
-    )))
-}
-
 /// Refuses a bad `[cementation]` value, naming its key.
 pub fn validate_cementation(cementation: Option<&CementationConfig>) -> Result<(), CliError> {
     let Some(c) = cementation else { return Ok(()) };
@@ -110,6 +99,104 @@ pub fn cell_materials(grain: &Material) -> [Material; 2] {
     [grain.clone(), wall]
 }
 
+/// `[cell]` of a lab test's config: time stepping, the servo control of
+/// the cell's walls, when the sample counts as at rest, and the outputs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CellControl {
+    /// Cundall local damping.
+    pub damping: f64,
+    /// dt = dt_safety × the P-wave estimate.
+    pub dt_safety: f64,
+    /// Fraction of a wall's force error closed per step (`dem_core::Servo`),
+    /// in (0, 1]: above 1 the wall overshoots every step and the control is
+    /// unstable.
+    pub servo_gain: f64,
+    /// Largest servo wall speed, in mean grain radii per time step.
+    pub servo_max_step_radii: f64,
+    /// A servo-held stage (consolidation, a load step) ends when its walls'
+    /// stresses are within this fraction of their target ...
+    pub tolerance: f64,
+    /// ... and the unbalanced-force ratio is below this, at 3 checks in a row.
+    pub unbalanced_force: f64,
+    /// Steps between those checks.
+    pub check_every: u64,
+    /// Simulated seconds between VTK frames.
+    pub vtk_every_s: f64,
+    /// Simulated seconds between rows of series.csv.
+    pub series_every_s: f64,
+    /// Relative velocity of touching spheres: "branch_vectors" (YADE's
+    /// default) or "contact_points".
+    pub relative_velocity: RelativeVelocity,
+}
+
+/// Checks in a row at which a servo-held stage must hold.
+const HELD_CHECKS: u32 = 3;
+
+impl Default for CellControl {
+    fn default() -> Self {
+        CellControl {
+            damping: 0.4,
+            dt_safety: 0.5,
+            servo_gain: dem_core::Servo::DEFAULT_GAIN,
+            servo_max_step_radii: 1e-3,
+            tolerance: 0.01,
+            unbalanced_force: 0.01,
+            check_every: 200,
+            vtk_every_s: 0.02,
+            series_every_s: 0.001,
+            relative_velocity: RelativeVelocity::default(),
+        }
+    }
+}
+
+impl CellControl {
+    /// Refuses a bad value, naming its key under `cell.`.
+    pub fn validate(&self) -> Result<(), CliError> {
+        within("cell.damping", self.damping, 0.0, 0.99)?;
+        within("cell.dt_safety", self.dt_safety, 1e-6, 1.0)?;
+        if !(self.servo_gain > 0.0 && self.servo_gain <= 1.0) {
+            return Err(CliError::Message(format!(
+                "config: cell.servo_gain = {}: must be in (0, 1]; a larger gain overshoots the target every time \
+                 step and the wall control is unstable",
+                self.servo_gain
+            )));
+        }
+        within("cell.servo_max_step_radii", self.servo_max_step_radii, 1e-7, 0.05)?;
+        within("cell.tolerance", self.tolerance, 1e-4, 0.5)?;
+        positive("cell.unbalanced_force", self.unbalanced_force)?;
+        positive("cell.vtk_every_s", self.vtk_every_s)?;
+        positive("cell.series_every_s", self.series_every_s)
+    }
+
+    /// The servo walls' largest speed, m/s, for grains of `mean_diameter_m` and time step `dt_s`.
+    pub fn max_speed_m_s(&self, mean_diameter_m: f64, dt_s: f64) -> f64 {
+        self.servo_max_step_radii * 0.5 * mean_diameter_m / dt_s
+    }
+
+    /// What the run records.
+    pub fn recorder(&self) -> RecorderSettings {
+        RecorderSettings {
+            vtk_every_s: Some(self.vtk_every_s),
+            series_every_s: self.series_every_s,
+            contacts_in_vtk: true,
+            final_state: true,
+        }
+    }
+
+    /// The end test of a servo-held stage, called after every step: every
+    /// `check_every` steps, counts in `held` the checks in a row at which
+    /// `error` (the walls' largest relative stress error) is within
+    /// tolerance and the sample is at rest; true once there are three.
+    pub fn held<L: ContactLaw>(&self, world: &World<L>, error: f64, held: &mut u32) -> bool {
+        if world.step_count.is_multiple_of(self.check_every.max(1)) {
+            let at_rest = error < self.tolerance && world.unbalanced_force_ratio() < self.unbalanced_force;
+            *held = if at_rest { *held + 1 } else { 0 };
+        }
+        *held >= HELD_CHECKS
+    }
+}
+
 /// What [`prepare`] needs of a lab test's config.
 pub struct LabSetup<'a> {
     /// The case's name, for messages.
@@ -122,12 +209,8 @@ pub struct LabSetup<'a> {
     pub materials: [Material; 2],
     /// Cementation, if any.
     pub cementation: Option<&'a CementationConfig>,
-    /// Cundall local damping.
-    pub damping: f64,
-    /// dt = dt_safety × the P-wave estimate.
-    pub dt_safety: f64,
-    /// Relative velocity of touching spheres.
-    pub relative_velocity: RelativeVelocity,
+    /// Time stepping and outputs.
+    pub cell: &'a CellControl,
 }
 
 /// A packed (and cemented) sample in its cell, before any loading.
@@ -171,8 +254,8 @@ pub fn prepare<L: NamedLaw>(law: L, setup: &LabSetup<'_>, quiet: bool, out: &Pat
 
     let settings = Settings {
         gravity: dem_contact::Vec3::zeros(),
-        damping: setup.damping,
-        relative_velocity: setup.relative_velocity,
+        damping: setup.cell.damping,
+        relative_velocity: setup.cell.relative_velocity,
         ..Settings::default()
     };
     let mut world = World::new(law, settings);
@@ -187,7 +270,7 @@ pub fn prepare<L: NamedLaw>(law: L, setup: &LabSetup<'_>, quiet: bool, out: &Pat
         }
     }
     let cell = Cell::add(&mut world, cfg.size_m, wall)?;
-    world.settings.dt_s = setup.dt_safety * world.p_wave_time_step_s();
+    world.settings.dt_s = setup.cell.dt_safety * world.p_wave_time_step_s();
     let bonds_initial = match setup.cementation {
         Some(c) => {
             let bonds = world.cement(c.detection_factor, c.stress_free);

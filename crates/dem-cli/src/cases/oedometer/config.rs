@@ -1,17 +1,16 @@
-//! The config of `dem oedometer`: the sample (as `dem triaxial`'s), the
-//! vertical stress of each load step and how long a step may take.
+//! The config of `dem oedometer`: the sample and its cell (as `dem
+//! triaxial`'s), the vertical stress of each load step and how long a step
+//! may take.
 
-use crate::cases::box_sample::{
-    cell_materials, check_servo_gain, validate_cementation, BoxSample, LabSetup, MIN_GRAINS,
-};
-use crate::cases::config::{at_line, load_over, positive, within};
+use crate::cases::box_sample::{cell_materials, validate_cementation, BoxSample, CellControl, LabSetup, MIN_GRAINS};
+use crate::cases::config::{at_line, load_over, positive};
 use crate::cases::phase::CaseConfig;
 use crate::cases::setup::check_material;
 use crate::cases::ucs::{CementationConfig, UcsConfig, UcsPreset};
 use crate::cases::CaseArgs;
 use crate::error::CliError;
 use crate::law_choice::LawChoice;
-use dem_contact::{Material, RelativeVelocity};
+use dem_contact::Material;
 use serde::{Deserialize, Serialize};
 
 /// Grains of a `--quick` sample.
@@ -34,55 +33,10 @@ pub struct OedometerConfig {
     /// The vertical stress of each step, Pa, in order: rising values load,
     /// falling ones unload.
     pub steps_pa: Vec<f64>,
-    /// Time stepping, servo control and outputs.
-    pub run: OedometerRunConfig,
-}
-
-/// Time stepping, servo control and outputs of the oedometer case.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct OedometerRunConfig {
-    /// Cundall local damping.
-    pub damping: f64,
-    /// dt = dt_safety × the P-wave estimate.
-    pub dt_safety: f64,
-    /// Fraction of the top platen's force error closed per step, in (0, 1].
-    pub servo_gain: f64,
-    /// Largest platen speed, in mean grain radii per time step.
-    pub servo_max_step_radii: f64,
-    /// A step ends when the platen's stress is within this fraction of its target ...
-    pub tolerance: f64,
-    /// ... and the unbalanced-force ratio is below this, at 3 checks in a row.
-    pub unbalanced_force: f64,
-    /// Steps between those checks.
-    pub check_every: u64,
-    /// Cap on the simulated time of one step, s.
+    /// Time stepping, the platen's servo control and outputs.
+    pub cell: CellControl,
+    /// Cap on the simulated time of one load step, s.
     pub step_max_time_s: f64,
-    /// Simulated seconds between VTK frames.
-    pub vtk_every_s: f64,
-    /// Simulated seconds between rows of series.csv.
-    pub series_every_s: f64,
-    /// Relative velocity of touching spheres.
-    pub relative_velocity: RelativeVelocity,
-}
-
-impl Default for OedometerRunConfig {
-    fn default() -> Self {
-        let triaxial = crate::cases::triaxial::TriaxialRunConfig::default();
-        OedometerRunConfig {
-            damping: triaxial.damping,
-            dt_safety: triaxial.dt_safety,
-            servo_gain: triaxial.servo_gain,
-            servo_max_step_radii: triaxial.servo_max_step_radii,
-            tolerance: triaxial.consolidation_tolerance,
-            unbalanced_force: triaxial.unbalanced_force,
-            check_every: triaxial.check_every,
-            step_max_time_s: 0.3,
-            vtk_every_s: 0.05,
-            series_every_s: 0.001,
-            relative_velocity: triaxial.relative_velocity,
-        }
-    }
 }
 
 impl Default for OedometerConfig {
@@ -96,7 +50,8 @@ impl Default for OedometerConfig {
             law: LawChoice::default(),
             cementation: None,
             steps_pa: vec![25e3, 50e3, 100e3, 200e3, 400e3, 800e3, 400e3, 200e3, 100e3, 50e3],
-            run: OedometerRunConfig::default(),
+            cell: CellControl { vtk_every_s: 0.05, ..CellControl::default() },
+            step_max_time_s: 0.3,
         }
     }
 }
@@ -129,7 +84,7 @@ impl OedometerConfig {
         }
         if args.quick {
             cfg.sample.quick(args.particles.unwrap_or(QUICK_GRAINS));
-            cfg.run.step_max_time_s = cfg.run.step_max_time_s.min(0.15);
+            cfg.step_max_time_s = cfg.step_max_time_s.min(0.15);
         }
         let why = "fewer grains are so large that the box is less than about 7 across, and its walls set the response";
         let count = cfg.sample.particles;
@@ -169,16 +124,8 @@ impl OedometerConfig {
                 w[0]
             )));
         }
-        let r = &self.run;
-        within("run.damping", r.damping, 0.0, 0.99)?;
-        within("run.dt_safety", r.dt_safety, 1e-6, 1.0)?;
-        check_servo_gain("run.servo_gain", r.servo_gain)?;
-        within("run.servo_max_step_radii", r.servo_max_step_radii, 1e-7, 0.05)?;
-        within("run.tolerance", r.tolerance, 1e-4, 0.5)?;
-        positive("run.unbalanced_force", r.unbalanced_force)?;
-        positive("run.step_max_time_s", r.step_max_time_s)?;
-        positive("run.vtk_every_s", r.vtk_every_s)?;
-        positive("run.series_every_s", r.series_every_s)
+        self.cell.validate()?;
+        positive("step_max_time_s", self.step_max_time_s)
     }
 
     /// What the shared sample preparation needs.
@@ -189,9 +136,7 @@ impl OedometerConfig {
             sample: &self.sample,
             materials: cell_materials(&self.material),
             cementation: self.cementation.as_ref(),
-            damping: self.run.damping,
-            dt_safety: self.run.dt_safety,
-            relative_velocity: self.run.relative_velocity,
+            cell: &self.cell,
         }
     }
 

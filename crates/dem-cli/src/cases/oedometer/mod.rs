@@ -18,7 +18,7 @@
 
 pub mod config;
 
-pub use config::{OedometerConfig, OedometerRunConfig};
+pub use config::OedometerConfig;
 
 use super::box_sample::{prepare, SampleInfo};
 use super::cell::{Cell, BOTTOM, LATERAL, TOP};
@@ -30,13 +30,9 @@ use crate::report::{self, Report};
 use crate::run_folder;
 use dem_analysis::plot::{plot_xy, PlotOptions, XySeries};
 use dem_contact::law::NamedLaw;
-use dem_core::record::RecorderSettings;
 use dem_core::{StopCriteria, World};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
-
-/// Checks in a row at which a step must hold.
-const HELD_CHECKS: u32 = 3;
 
 /// The state at the end of one load step (a row of oedometer.csv).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -133,27 +129,20 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: OedometerConfig, law: L) -> R
             checks_held: 0,
             steps: Vec::new(),
         };
-        let recorder = RecorderSettings {
-            vtk_every_s: Some(cfg.run.vtk_every_s),
-            series_every_s: cfg.run.series_every_s,
-            contacts_in_vtk: true,
-            final_state: true,
-        };
-        let mut run = CaseRun::start(sample.world, recorder, state, &cfg, args, &out)?;
+        let mut run = CaseRun::start(sample.world, cfg.cell.recorder(), state, &cfg, args, &out)?;
         for face in LATERAL.into_iter().chain([BOTTOM]) {
             run.state.cell.drive(&mut run.world, face, 0.0)?;
         }
         run
     };
-    let r = &cfg.run;
+    let control = &cfg.cell;
     let cell = run.state.cell;
-    let max_speed = r.servo_max_step_radii * 0.5 * run.state.sample.mean_diameter_m / run.world.settings.dt_s;
-    let (check_every, tolerance, unbalanced) = (r.check_every.max(1), r.tolerance, r.unbalanced_force);
-    let criteria = StopCriteria { max_time_s: Some(r.step_max_time_s), ..StopCriteria::default() };
+    let max_speed = control.max_speed_m_s(run.state.sample.mean_diameter_m, run.world.settings.dt_s);
+    let criteria = StopCriteria { max_time_s: Some(cfg.step_max_time_s), ..StopCriteria::default() };
     let mut previous = 0.0;
     for (k, &target) in cfg.steps_pa.iter().enumerate() {
         if run.begins_phase() {
-            cell.hold(&mut run.world, &[TOP], target, r.servo_gain, max_speed)?;
+            cell.hold(&mut run.world, &[TOP], target, control.servo_gain, max_speed)?;
             run.state.checks_held = 0;
         }
         let error = move |w: &World<L>| (cell.stresses(w)[TOP] / target - 1.0).abs();
@@ -161,13 +150,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: OedometerConfig, law: L) -> R
         run.phase(
             &name,
             &criteria,
-            |w, _, s| {
-                if w.step_count.is_multiple_of(check_every) {
-                    let held = error(w) < tolerance && w.unbalanced_force_ratio() < unbalanced;
-                    s.checks_held = if held { s.checks_held + 1 } else { 0 };
-                }
-                Ok(s.checks_held >= HELD_CHECKS)
-            },
+            |w, _, s| Ok(control.held(w, error(w), &mut s.checks_held)),
             |w, _| format!("platen within {:.1} % of {:.0} kPa", 100.0 * error(w), 1e-3 * target),
         )?;
         if run.state.steps.len() == k {

@@ -2,9 +2,7 @@
 //! porosity, cemented when `[cementation]` is given), the confining
 //! pressures and the loading.
 
-use crate::cases::box_sample::{
-    cell_materials, check_servo_gain, validate_cementation, BoxSample, LabSetup, MIN_GRAINS,
-};
+use crate::cases::box_sample::{cell_materials, validate_cementation, BoxSample, CellControl, LabSetup, MIN_GRAINS};
 use crate::cases::config::{at_line, load_over, positive, within};
 use crate::cases::phase::CaseConfig;
 use crate::cases::setup::check_material;
@@ -12,7 +10,7 @@ use crate::cases::ucs::{CementationConfig, UcsConfig, UcsPreset};
 use crate::cases::CaseArgs;
 use crate::error::CliError;
 use crate::law_choice::LawChoice;
-use dem_contact::{Material, RelativeVelocity};
+use dem_contact::Material;
 use serde::{Deserialize, Serialize};
 
 /// Grains of a `--quick` sample.
@@ -35,67 +33,36 @@ pub struct TriaxialConfig {
     pub cementation: Option<CementationConfig>,
     /// The confining pressures σ3, Pa: one test on the same packing for each.
     pub confining_pa: Vec<f64>,
-    /// Time stepping, servo control, loading and outputs.
+    /// Time stepping, the walls' servo control and outputs.
+    pub cell: CellControl,
+    /// The loading.
     pub run: TriaxialRunConfig,
 }
 
-/// Time stepping, servo control, loading and outputs of the triaxial case.
+/// The loading of the triaxial case (`[run]`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TriaxialRunConfig {
-    /// Cundall local damping.
-    pub damping: f64,
-    /// dt = dt_safety × the P-wave estimate.
-    pub dt_safety: f64,
-    /// Fraction of a wall's force error closed per step (`dem_core::Servo`),
-    /// in (0, 1]: above 1 the wall overshoots every step and the control is
-    /// unstable.
-    pub servo_gain: f64,
-    /// Largest servo wall speed, in mean grain radii per time step.
-    pub servo_max_step_radii: f64,
-    /// Consolidation ends when every wall's stress is within this fraction of σ3 ...
-    pub consolidation_tolerance: f64,
-    /// ... and the unbalanced-force ratio is below this, at 3 checks in a row.
-    pub unbalanced_force: f64,
-    /// Steps between those checks.
-    pub check_every: u64,
     /// Cap on the simulated time of consolidation, s.
     pub consolidation_max_time_s: f64,
     /// Axial strain rate of the loading, 1/s (top platen speed = rate × H0).
     pub strain_rate_per_s: f64,
     /// The loading ends at this axial strain.
     pub max_axial_strain: f64,
-    /// The critical state is the mean over the last this much axial strain.
+    /// The end-of-loading (critical) state is the mean over the last this much axial strain.
     pub critical_state_window: f64,
     /// Axial strain between rows of triaxial.csv.
     pub sample_every_strain: f64,
-    /// Simulated seconds between VTK frames.
-    pub vtk_every_s: f64,
-    /// Simulated seconds between rows of series.csv.
-    pub series_every_s: f64,
-    /// Relative velocity of touching spheres: "branch_vectors" (YADE's
-    /// default) or "contact_points".
-    pub relative_velocity: RelativeVelocity,
 }
 
 impl Default for TriaxialRunConfig {
     fn default() -> Self {
         TriaxialRunConfig {
-            damping: 0.4,
-            dt_safety: 0.5,
-            servo_gain: dem_core::Servo::DEFAULT_GAIN,
-            servo_max_step_radii: 1e-3,
-            consolidation_tolerance: 0.01,
-            unbalanced_force: 0.01,
-            check_every: 200,
             consolidation_max_time_s: 0.5,
             strain_rate_per_s: 0.5,
             max_axial_strain: 0.15,
             critical_state_window: 0.03,
             sample_every_strain: 2.5e-4,
-            vtk_every_s: 0.02,
-            series_every_s: 0.001,
-            relative_velocity: RelativeVelocity::default(),
         }
     }
 }
@@ -110,6 +77,7 @@ impl Default for TriaxialConfig {
             law: LawChoice::default(),
             cementation: None,
             confining_pa: vec![50e3, 100e3, 200e3],
+            cell: CellControl::default(),
             run: TriaxialRunConfig::default(),
         }
     }
@@ -167,7 +135,7 @@ impl TriaxialConfig {
             self.run.critical_state_window = self.run.critical_state_window.min(0.015);
             self.run.strain_rate_per_s = self.run.strain_rate_per_s.max(1.0);
             self.run.consolidation_max_time_s = self.run.consolidation_max_time_s.min(0.2);
-            self.run.vtk_every_s = self.run.vtk_every_s.max(0.05);
+            self.cell.vtk_every_s = self.cell.vtk_every_s.max(0.05);
         }
     }
 
@@ -194,20 +162,13 @@ impl TriaxialConfig {
                 w[0]
             )));
         }
+        self.cell.validate()?;
         let r = &self.run;
-        within("run.damping", r.damping, 0.0, 0.99)?;
-        within("run.dt_safety", r.dt_safety, 1e-6, 1.0)?;
-        check_servo_gain("run.servo_gain", r.servo_gain)?;
-        within("run.servo_max_step_radii", r.servo_max_step_radii, 1e-7, 0.05)?;
-        within("run.consolidation_tolerance", r.consolidation_tolerance, 1e-4, 0.5)?;
-        positive("run.unbalanced_force", r.unbalanced_force)?;
         positive("run.consolidation_max_time_s", r.consolidation_max_time_s)?;
         positive("run.strain_rate_per_s", r.strain_rate_per_s)?;
         within("run.max_axial_strain", r.max_axial_strain, 1e-3, 0.5)?;
         within("run.critical_state_window", r.critical_state_window, 1e-4, r.max_axial_strain)?;
-        within("run.sample_every_strain", r.sample_every_strain, 1e-7, 0.1 * r.max_axial_strain)?;
-        positive("run.vtk_every_s", r.vtk_every_s)?;
-        positive("run.series_every_s", r.series_every_s)
+        within("run.sample_every_strain", r.sample_every_strain, 1e-7, 0.1 * r.max_axial_strain)
     }
 
     /// What the shared sample preparation needs.
@@ -218,9 +179,7 @@ impl TriaxialConfig {
             sample: &self.sample,
             materials: cell_materials(&self.material),
             cementation: self.cementation.as_ref(),
-            damping: self.run.damping,
-            dt_safety: self.run.dt_safety,
-            relative_velocity: self.run.relative_velocity,
+            cell: &self.cell,
         }
     }
 
@@ -254,7 +213,7 @@ mod tests {
         assert!(refusal(|c| c.confining_pa = vec![-1.0]).contains("confining_pa = -1"));
         assert!(refusal(|c| c.confining_pa.clear()).contains("confining_pa = []"));
         assert!(refusal(|c| c.confining_pa = vec![5e4, 5e4]).contains("given twice"));
-        assert!(refusal(|c| c.run.servo_gain = 1.5).contains("run.servo_gain = 1.5"));
+        assert!(refusal(|c| c.cell.servo_gain = 1.5).contains("cell.servo_gain = 1.5"));
         assert!(refusal(|c| c.sample.size_m[2] = 0.0).contains("sample.size_m.z = 0"));
     }
 }

@@ -8,7 +8,7 @@
 //! ([`crate::cases::cell`]), without gravity:
 //!
 //! 1. **consolidate**: all six walls servo-held at σ3 until each is within
-//!    `consolidation_tolerance` of it and the sample is at rest;
+//!    `cell.tolerance` of it and the sample is at rest;
 //! 2. **shear**: the bottom platen fixed, the top one moving down at
 //!    `strain_rate_per_s` × H0, the four side walls still held at σ3, to
 //!    `max_axial_strain` ([`shear`]).
@@ -33,15 +33,11 @@ use crate::error::CliError;
 use crate::run_folder;
 use dem_contact::law::NamedLaw;
 use dem_core::output::{Manifest, RunStatus};
-use dem_core::record::RecorderSettings;
 use dem_core::{StopCriteria, World};
 use serde::{Deserialize, Serialize};
 use shear::{CurveFigures, Shearing, TriaxialPoint};
 use std::path::Path;
 use std::time::Instant;
-
-/// Checks in a row at which consolidation must hold.
-const CONSOLIDATED_CHECKS: u32 = 3;
 
 /// The state of one test (saved in its checkpoints).
 #[derive(Serialize, Deserialize)]
@@ -107,7 +103,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: TriaxialConfig, law: L) -> Re
                 consolidation: None,
                 shearing: None,
             };
-            CaseRun::start(sample.world.clone(), recorder_settings(&cfg), state, &test_cfg, &test_args, &dir)?
+            CaseRun::start(sample.world.clone(), cfg.cell.recorder(), state, &test_cfg, &test_args, &dir)?
         };
         let steps_before = run.world.step_count;
         let (test, steps) = run_test(run, &test_cfg, &dir)?;
@@ -140,15 +136,6 @@ fn finished_test(dir: &Path) -> Result<Option<(TestSummary, Vec<TriaxialPoint>)>
     Ok(Some((test, points)))
 }
 
-fn recorder_settings(cfg: &TriaxialConfig) -> RecorderSettings {
-    RecorderSettings {
-        vtk_every_s: Some(cfg.run.vtk_every_s),
-        series_every_s: cfg.run.series_every_s,
-        contacts_in_vtk: true,
-        final_state: true,
-    }
-}
-
 /// Consolidates and shears one test, writes its folder's results; gives
 /// its summary and curve, and the world's step count at the end.
 fn run_test<L: NamedLaw>(
@@ -156,29 +143,21 @@ fn run_test<L: NamedLaw>(
     cfg: &TriaxialConfig,
     dir: &Path,
 ) -> Result<((TestSummary, Vec<TriaxialPoint>), u64), CliError> {
-    let r = &cfg.run;
+    let (r, control) = (&cfg.run, &cfg.cell);
     let (cell, confining) = (run.state.cell, run.state.confining_pa);
-    let radius = 0.5 * run.state.sample.mean_diameter_m;
-    let max_speed = r.servo_max_step_radii * radius / run.world.settings.dt_s;
+    let max_speed = control.max_speed_m_s(run.state.sample.mean_diameter_m, run.world.settings.dt_s);
 
     // (1) Isotropic consolidation to σ3.
     if run.begins_phase() {
-        cell.hold(&mut run.world, &[0, 1, 2, 3, 4, 5], confining, r.servo_gain, max_speed)?;
+        cell.hold(&mut run.world, &[0, 1, 2, 3, 4, 5], confining, control.servo_gain, max_speed)?;
     }
-    let (check_every, tolerance, unbalanced) = (r.check_every.max(1), r.consolidation_tolerance, r.unbalanced_force);
     let wall_error =
         move |w: &World<L>| cell.stresses(w).iter().map(|s| (s / confining - 1.0).abs()).fold(0.0, f64::max);
     let consolidate = StopCriteria { max_time_s: Some(r.consolidation_max_time_s), ..StopCriteria::default() };
     run.phase(
         "consolidate",
         &consolidate,
-        |w, _, s| {
-            if w.step_count.is_multiple_of(check_every) {
-                let held = wall_error(w) < tolerance && w.unbalanced_force_ratio() < unbalanced;
-                s.checks_held = if held { s.checks_held + 1 } else { 0 };
-            }
-            Ok(s.checks_held >= CONSOLIDATED_CHECKS)
-        },
+        |w, _, s| Ok(control.held(w, wall_error(w), &mut s.checks_held)),
         |w, _| format!("walls within {:.1} % of σ3", 100.0 * wall_error(w)),
     )?;
 
@@ -196,12 +175,12 @@ fn run_test<L: NamedLaw>(
         });
         cell.drive(&mut run.world, BOTTOM, 0.0)?;
         cell.drive(&mut run.world, TOP, r.strain_rate_per_s * size.z)?;
-        cell.hold(&mut run.world, &LATERAL, confining, r.servo_gain, max_speed)?;
+        cell.hold(&mut run.world, &LATERAL, confining, control.servo_gain, max_speed)?;
         let breaks = run.recorder.breaks().len();
         run.state.shearing = Some(Shearing::start(&run.world, cell, breaks, r.sample_every_strain, r.max_axial_strain));
     }
     let duration = 1.2 * r.max_axial_strain / r.strain_rate_per_s;
-    let load = StopCriteria { max_time_s: Some(duration), check_every: r.check_every, ..StopCriteria::default() };
+    let load = StopCriteria { max_time_s: Some(duration), check_every: control.check_every, ..StopCriteria::default() };
     run.phase(
         "shear",
         &load,
