@@ -3,12 +3,15 @@
 //! stress is N²·kn·δ / L² on each axis, its fabric one third of the
 //! identity and its coordination 6; a touching array fills π/6 of its box;
 //! rattlers and spheres with a single contact leave the mechanical
-//! coordination number.
+//! coordination number. Through a recorder, the sample between the box's
+//! walls follows a wall that moves.
 
 use dem_contact::law::CohesiveFrictional;
 use dem_contact::Vec3;
-use dem_core::World;
+use dem_core::record::{Recorder, RecorderSettings, SampleRegion};
+use dem_core::{WallShape, World};
 use dem_tests::*;
+use std::collections::HashMap;
 
 const N: usize = 3;
 
@@ -86,4 +89,71 @@ fn rattlers_and_single_contacts_leave_the_mechanical_coordination() {
     let l = 2.0 * RADIUS - overlap;
     assert!(rel_err(m.stress_pa[(0, 0)], 2.0 * f * l / 8.0) < 1e-9, "σ_xx = {}", m.stress_pa[(0, 0)]);
     assert!(m.stress_pa[(1, 1)].abs() < 1e-12 && m.stress_pa[(2, 2)].abs() < 1e-12);
+}
+
+/// The rows of `dir/series.csv`, by column name.
+fn series_rows(dir: &std::path::Path) -> Vec<HashMap<String, f64>> {
+    let text = std::fs::read_to_string(dir.join("series.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    lines
+        .map(|l| header.iter().map(|h| h.to_string()).zip(l.split(',').map(|v| v.parse().unwrap())).collect())
+        .collect()
+}
+
+/// Moves wall `index` of `world` along x by `dx`, m.
+fn shift_wall(world: &mut World<CohesiveFrictional>, index: usize, dx: f64) {
+    let WallShape::Plane { point, normal, bounds } = world.walls[index].shape else { panic!("a plane") };
+    world.place_wall(index, WallShape::Plane { point: point + Vec3::new(dx, 0.0, 0.0), normal, bounds });
+}
+
+#[test]
+fn the_series_sample_between_walls_follows_a_moved_wall() {
+    let delta = 1e-4 * RADIUS;
+    let (mut world, side) = squeezed_array(delta);
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("sample_between_walls");
+    let _ = std::fs::remove_dir_all(&dir);
+    let settings = RecorderSettings {
+        vtk_every_s: None,
+        series_every_s: world.settings.dt_s,
+        contacts_in_vtk: false,
+        final_state: false,
+        sample: Some(SampleRegion::BetweenWalls { walls: [0, 1, 2, 3, 4, 5] }),
+    };
+    let mut recorder = Recorder::start(&dir, settings, &mut world).unwrap();
+    // The x-max wall 0.5 R out, then back.
+    let gap = 0.5 * RADIUS;
+    for dx in [gap, -gap] {
+        shift_wall(&mut world, 1, dx);
+        world.step();
+        recorder.record(&mut world).unwrap();
+    }
+    recorder.finish(&world).unwrap();
+    let rows = series_rows(&dir);
+    assert_eq!(rows.len(), 3);
+    let kn_delta = YOUNG * RADIUS * delta;
+    let squeezed = (N * N) as f64 * kn_delta / (side * side);
+    for row in [&rows[0], &rows[2]] {
+        for column in ["stress_xx_pa", "stress_yy_pa", "stress_zz_pa", "mean_stress_pa"] {
+            assert!(rel_err(row[column], squeezed) < 1e-9, "{column} = {} Pa, applied {squeezed} Pa", row[column]);
+        }
+        assert!(row["deviatoric_stress_pa"].abs() < 1e-6 * squeezed);
+    }
+    // Open on x: the box is L + gap long and the x-max contacts are gone, so
+    // σ_yy = N²·kn·δ·L / V and σ_xx = N²·kn·δ·(L − (R − δ)) / V, with the
+    // x-min wall's force acting R − δ from the centres of its layer.
+    let open = &rows[1];
+    let volume = (side + gap) * side * side;
+    let sigma_xx = (N * N) as f64 * kn_delta * (side - (RADIUS - delta)) / volume;
+    let sigma_yy = (N * N) as f64 * kn_delta * side / volume;
+    assert!(rel_err(open["stress_xx_pa"], sigma_xx) < 1e-9, "σ_xx = {}, expected {sigma_xx}", open["stress_xx_pa"]);
+    for column in ["stress_yy_pa", "stress_zz_pa"] {
+        assert!(rel_err(open[column], sigma_yy) < 1e-9, "{column} = {}, expected {sigma_yy}", open[column]);
+    }
+    let solid = (N * N * N) as f64 * 4.0 / 3.0 * std::f64::consts::PI * RADIUS.powi(3);
+    assert!((open["porosity"] - (1.0 - solid / volume)).abs() < 1e-12, "porosity {}", open["porosity"]);
+    for row in &rows {
+        assert_eq!(row["sample_spheres"], (N * N * N) as f64);
+        assert!((row["fabric_xx"] + row["fabric_yy"] + row["fabric_zz"] - 1.0).abs() < 1e-12);
+    }
 }

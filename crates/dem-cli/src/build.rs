@@ -4,9 +4,9 @@ use crate::cli::RunArgs;
 use crate::error::CliError;
 use crate::provenance::Provenance;
 use crate::runner::{digest, execute, CementationPlan, Invocation, RunPlan, RunSummary};
-use crate::scene::{Scene, WallGeometry, WallSpec};
+use crate::scene::{SampleSpec, Scene, WallGeometry, WallSpec};
 use dem_contact::{ContactLaw, Vec3};
-use dem_core::record::RecorderSettings;
+use dem_core::record::{RecorderSettings, SampleRegion};
 use dem_core::spheres::Motion;
 use dem_core::wall::Rectangle;
 use dem_core::{Servo, ServoArea, Settings, StopCriteria, Wall, WallShape, World};
@@ -36,7 +36,7 @@ where
 {
     check_memory(scene)?;
     let world = build_world(law, scene)?;
-    let plan = run_plan(scene, args)?;
+    let plan = run_plan(scene, args, &world)?;
     let scene_text =
         std::fs::read(&args.scene).map_err(|e| CliError::Message(format!("{}: {e}", args.scene.display())))?;
     let mut inputs = BTreeMap::from([("scene", args.scene.display().to_string())]);
@@ -205,8 +205,9 @@ fn wall_shape(g: &WallGeometry) -> WallShape {
     }
 }
 
-/// Stop criteria, cementation, outputs and checkpoints of `scene` and `args`.
-fn run_plan(scene: &Scene, args: &RunArgs) -> Result<RunPlan, CliError> {
+/// Stop criteria, cementation, outputs and checkpoints of `scene` and `args`
+/// (`world`: the scene's, whose walls the sample may name).
+fn run_plan<L: ContactLaw>(scene: &Scene, args: &RunArgs, world: &World<L>) -> Result<RunPlan, CliError> {
     let stop = StopCriteria {
         duration_s: scene.simulation.duration,
         max_steps: scene.stop.max_steps,
@@ -237,8 +238,29 @@ fn run_plan(scene: &Scene, args: &RunArgs) -> Result<RunPlan, CliError> {
             series_every_s: scene.output.series_every,
             contacts_in_vtk: scene.output.contacts_in_vtk,
             final_state: scene.output.final_state,
+            sample: scene.output.sample.as_ref().map(|s| sample_region(scene, s, world)).transpose()?,
         },
         checkpoint_every_s: args.checkpoint_every,
         input_digest: digest(&fingerprint),
     })
+}
+
+/// The engine's region for `output.sample`, its walls by index in `world`.
+fn sample_region<L: ContactLaw>(
+    scene: &Scene,
+    sample: &SampleSpec,
+    world: &World<L>,
+) -> Result<SampleRegion, CliError> {
+    match sample {
+        SampleSpec::Box { min, max } => Ok(SampleRegion::Box { min: vec3(min), max: vec3(max) }),
+        SampleSpec::BetweenWalls { walls } => {
+            let mut indices = [0; 6];
+            for (index, name) in indices.iter_mut().zip(walls) {
+                *index = world.walls.iter().position(|w| &w.name == name).ok_or_else(|| {
+                    CliError::Message(format!("{}: output.sample.walls: no wall named {name:?}", scene.file))
+                })?;
+            }
+            Ok(SampleRegion::BetweenWalls { walls: indices })
+        }
+    }
 }

@@ -137,6 +137,7 @@ where
         saved
     } else {
         world.validate_settings()?;
+        plan.recorder.check(&world)?;
         run_folder::claim(inv.out, inv.overwrite)?;
         let mut world = world;
         let recorder = Recorder::start(inv.out, plan.recorder.clone(), &mut world)?;

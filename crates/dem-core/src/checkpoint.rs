@@ -28,7 +28,7 @@ use std::path::Path;
 /// First bytes of every checkpoint file, before the format version.
 const MAGIC: &[u8; 6] = b"DEMCKP";
 /// Version of the layout and of the body's encoding, two ASCII digits.
-pub const FORMAT_VERSION: &[u8; 2] = b"06";
+pub const FORMAT_VERSION: &[u8; 2] = b"07";
 /// Bytes before the header: magic, version, checksum, header length.
 const PREAMBLE: usize = 16;
 
@@ -239,10 +239,10 @@ mod tests {
     fn other_format_versions_and_files_are_refused() {
         let (_, bytes, path) = saved("format");
         let mut old = bytes.clone();
-        old[6..8].copy_from_slice(b"05");
+        old[6..8].copy_from_slice(b"06");
         std::fs::write(&path, &old).unwrap();
         let e = refusal(&path, &stamp());
-        assert!(e.contains("format version 05") && e.contains("version 06"), "{e}");
+        assert!(e.contains("format version 06") && e.contains("version 07"), "{e}");
         std::fs::write(&path, "id,x,y,z\n").unwrap();
         assert!(refusal(&path, &stamp()).contains("not a checkpoint"));
     }

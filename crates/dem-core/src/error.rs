@@ -31,6 +31,9 @@ pub enum CoreError {
         /// Which check failed.
         source: crate::checkpoint::CheckpointError,
     },
+    /// Writing an output file failed (see [`crate::output`]).
+    #[error(transparent)]
+    Output(#[from] crate::output::OutputError),
     /// Reading or writing a file failed.
     #[error("{path}: {message}")]
     Io {

@@ -56,6 +56,15 @@ impl SampleMeasures {
     pub fn mean_stress_pa(&self) -> f64 {
         self.stress_pa.trace() / 3.0
     }
+
+    /// Deviatoric stress q = sqrt(3·J₂), Pa, with J₂ = ½ s:s and s the
+    /// deviator of the symmetric part of the stress tensor (for an axial
+    /// test with equal lateral stresses, q = |σ₁ − σ₃|).
+    pub fn deviatoric_stress_pa(&self) -> f64 {
+        let symmetric = 0.5 * (self.stress_pa + self.stress_pa.transpose());
+        let deviator = symmetric - Matrix3::identity() * self.mean_stress_pa();
+        (1.5 * deviator.norm_squared()).sqrt()
+    }
 }
 
 impl<L: ContactLaw> World<L> {

@@ -187,6 +187,7 @@ pub fn settle_then_release<L: ContactLaw + Serialize + DeserializeOwned>(
         series_every_s: run.series_every_s,
         contacts_in_vtk: true,
         final_state: true,
+        sample: None,
     };
     let mut case = if args.resume {
         CaseRun::resume(&world.law, config, args, out)?

@@ -681,6 +681,7 @@ fn prepare<L: NamedLaw>(
         series_every_s: cfg.run.series_every_s,
         contacts_in_vtk: true,
         final_state: true,
+        sample: None,
     };
     CaseRun::start(world, recorder_settings, state, cfg, args, out)
 }

@@ -4,6 +4,7 @@
 use super::error::SceneError;
 use super::particles_csv::parse_particles_csv;
 use super::raw::*;
+use super::sample::resolve_sample;
 use super::schema::*;
 use super::validate::{check_materials, fmt3};
 use crate::law_choice::CheckLaw;
@@ -250,6 +251,7 @@ fn resolve(raw: RawScene, file: &str, base_dir: &Path) -> Result<Scene, SceneErr
         series_every: 0.0, // set below
         final_state: o.final_state.unwrap_or(true),
         contacts_in_vtk: o.contacts_in_vtk.unwrap_or(true),
+        sample: o.sample.map(|s| resolve_sample(file, s)).transpose()?,
     };
 
     let mut scene = Scene {

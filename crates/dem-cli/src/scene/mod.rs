@@ -15,6 +15,7 @@ mod load;
 mod particles_csv;
 mod placement;
 mod raw;
+mod sample;
 mod schema;
 mod validate;
 
@@ -24,6 +25,6 @@ mod tests;
 pub use error::SceneError;
 pub use load::{load_scene, parse_scene_str};
 pub use schema::{
-    Cementation, ClumpMember, ClumpSpec, Domain, Material, Output, ParticleSpec, PlaneBounds, Scene, Simulation, Stop,
-    WallGeometry, WallSpec,
+    Cementation, ClumpMember, ClumpSpec, Domain, Material, Output, ParticleSpec, PlaneBounds, SampleSpec, Scene,
+    Simulation, Stop, WallGeometry, WallSpec,
 };

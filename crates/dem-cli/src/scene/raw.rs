@@ -131,4 +131,14 @@ pub(crate) struct RawOutput {
     pub series_every: Option<f64>,
     pub final_state: Option<bool>,
     pub contacts_in_vtk: Option<bool>,
+    pub sample: Option<RawSample>,
+}
+
+/// `output.sample`: `{ min, max }` or `{ walls }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawSample {
+    pub min: Option<[f64; 3]>,
+    pub max: Option<[f64; 3]>,
+    pub walls: Option<Vec<String>>,
 }

@@ -295,6 +295,32 @@ pub struct Output {
     pub final_state: bool,
     /// Include contacts (force chains) in the VTK frames. Default true.
     pub contacts_in_vtk: bool,
+    /// The sample whose stress, fabric, coordination and porosity
+    /// `series.csv` gets columns for; `None` (default): no such columns.
+    pub sample: Option<SampleSpec>,
+}
+
+/// `output.sample`: the axis-aligned box whose spheres (by centre) make
+/// the sample of the series' stress and fabric columns
+/// (`dem_core::record::SampleRegion`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum SampleSpec {
+    /// A fixed box, `sample = { min = [..], max = [..] }`.
+    Box {
+        /// Lower corner, m.
+        min: [f64; 3],
+        /// Upper corner, m (greater than `min` in every component).
+        max: [f64; 3],
+    },
+    /// The box between six plane walls, `sample = { walls = [..] }`,
+    /// following them as they move.
+    BetweenWalls {
+        /// Wall names in the order x-min, x-max, y-min, y-max, z-min,
+        /// z-max; each a plane whose normal is that axis, pointing into
+        /// the box (a box wall's faces are `<box>.xmin` …).
+        walls: [String; 6],
+    },
 }
 
 impl Default for Simulation {
@@ -345,7 +371,7 @@ impl Default for Cementation {
 impl Default for Output {
     /// Defaults with `series_every` 0 (the loader derives it from the end time).
     fn default() -> Self {
-        Output { vtk_every: None, series_every: 0.0, final_state: true, contacts_in_vtk: true }
+        Output { vtk_every: None, series_every: 0.0, final_state: true, contacts_in_vtk: true, sample: None }
     }
 }
 

@@ -81,7 +81,7 @@ impl Check<'_> {
         }
     }
 
-    fn min_max(&self, prefix: &str, min: &[f64; 3], max: &[f64; 3]) -> Result<(), SceneError> {
+    pub(super) fn min_max(&self, prefix: &str, min: &[f64; 3], max: &[f64; 3]) -> Result<(), SceneError> {
         self.finite3(&format!("{prefix}min"), min)?;
         self.finite3(&format!("{prefix}max"), max)?;
         if (0..3).all(|k| min[k] < max[k]) {
@@ -372,6 +372,9 @@ impl Scene {
             c.positive("output.vtk_every", v)?;
         }
         c.positive("output.series_every", self.output.series_every)?;
+        if let Some(sample) = &self.output.sample {
+            self.check_sample(&c, sample)?;
+        }
 
         self.check_placement()?;
         if self.cementation.is_none() && !self.simulation.accept_initial_overlaps {
@@ -380,10 +383,6 @@ impl Scene {
         Ok(())
     }
 
-    /// Refuses an explicit `dt` above the P-wave estimate (the stiffest
-    /// material on the smallest sphere: larger steps blow up), and a run
-    /// that would need more than [`MAX_PLANNED_STEPS`] steps without saying
-    /// so with `stop.max_steps` (a tiny radius makes a tiny step).
     /// A servo on a plane wall with one area: a constant one, or two pairs
     /// of other plane walls of this scene.
     fn check_servo(&self, c: &Check, w: &WallSpec, servo: &ServoSpec) -> Result<(), SceneError> {
@@ -417,6 +416,10 @@ impl Scene {
         }
     }
 
+    /// Refuses an explicit `dt` above the P-wave estimate (the stiffest
+    /// material on the smallest sphere: larger steps blow up), and a run
+    /// that would need more than [`MAX_PLANNED_STEPS`] steps without saying
+    /// so with `stop.max_steps` (a tiny radius makes a tiny step).
     fn check_time_step(&self, c: &Check) -> Result<(), SceneError> {
         let Some(estimate) = self.p_wave_time_step() else { return Ok(()) };
         if let Some(dt) = self.simulation.dt {

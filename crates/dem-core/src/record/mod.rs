@@ -2,7 +2,9 @@
 //! breaks) and at its end (final state), on top of [`crate::output`].
 //!
 //! Files in the output directory:
-//! - `series.csv`: one row per `series_every` of simulated time (see [`series`]);
+//! - `series.csv`: one row per `series_every` of simulated time (see
+//!   [`series`]), with the stress and fabric of a sample when
+//!   [`RecorderSettings::sample`] names one ([`sample_columns`]);
 //! - `break_events.csv`: every bond failure, between spheres or to a wall
 //!   (time, ids, point, normal, mode; see [`tables::write_break_events`]);
 //! - `final_state.csv`: one row per sphere (id,x,y,z,vx,vy,vz,wx,wy,wz,r,clump);
@@ -18,9 +20,13 @@
 //! (the series up to the checkpoint, the frames so far) are there.
 
 pub mod frames;
+pub mod sample_columns;
 pub mod series;
 pub mod tables;
 
+pub use sample_columns::SampleRegion;
+
+use crate::error::CoreError;
 use crate::events::BreakEvent;
 use crate::output::{Manifest, OutputError, PvdCollection, SeriesWriter};
 use crate::world::World;
@@ -39,6 +45,17 @@ pub struct RecorderSettings {
     pub contacts_in_vtk: bool,
     /// Write `final_state.csv` at the end.
     pub final_state: bool,
+    /// The sample whose stress, fabric, coordination and porosity
+    /// `series.csv` gets columns for ([`series`]); `None`: no such columns.
+    pub sample: Option<SampleRegion>,
+}
+
+impl RecorderSettings {
+    /// Checks the settings against `world`: the sample region, if any
+    /// ([`SampleRegion::check`]).
+    pub fn check<L: ContactLaw>(&self, world: &World<L>) -> Result<(), CoreError> {
+        self.sample.as_ref().map_or(Ok(()), |region| region.check(world))
+    }
 }
 
 /// File names in the output folder.
@@ -67,14 +84,17 @@ pub struct Recorder {
 }
 
 impl Recorder {
-    /// Starts recording `world` into `dir` (created if missing) and records its initial state.
+    /// Starts recording `world` into `dir` (created if missing) and records
+    /// its initial state. Refused, before anything is written, when the
+    /// settings do not fit the world ([`RecorderSettings::check`]).
     pub fn start<L: ContactLaw>(
         dir: &Path,
         settings: RecorderSettings,
         world: &mut World<L>,
-    ) -> Result<Self, OutputError> {
+    ) -> Result<Self, CoreError> {
+        settings.check(world)?;
         std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, e))?;
-        let header = series::header(world);
+        let header = series::header(world, settings.sample.as_ref());
         let header_refs: Vec<&str> = header.iter().map(String::as_str).collect();
         Manifest::add(dir, &[SERIES])?;
         let series = SeriesWriter::create(dir.join(SERIES), &header_refs)?;
@@ -105,7 +125,7 @@ impl Recorder {
                 return Err(OutputError::invalid(&path, "cannot resume: this frame of the run so far is missing"));
             }
         }
-        let header = series::header(world);
+        let header = series::header(world, self.settings.sample.as_ref());
         let header_refs: Vec<&str> = header.iter().map(String::as_str).collect();
         let series = SeriesWriter::resume(dir.join(SERIES), &header_refs, world.time_s)?;
         if series.last_time() != self.last_series_s {
@@ -161,7 +181,7 @@ impl Recorder {
         if world.time_s + tolerance >= self.next_series_s {
             let (sphere_breaks, _) = self.break_counts();
             if let Some(series) = self.series.as_mut() {
-                series.write_row(&series::row(world, sphere_breaks))?;
+                series.write_row(&series::row(world, sphere_breaks, self.settings.sample.as_ref()))?;
                 self.last_series_s = Some(world.time_s);
             }
             self.next_series_s += self.settings.series_every_s.max(world.settings.dt_s);
