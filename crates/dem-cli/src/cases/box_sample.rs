@@ -12,7 +12,7 @@ use crate::error::CliError;
 use crate::run_folder;
 use dem_contact::law::NamedLaw;
 use dem_contact::{ContactLaw, Material, RelativeVelocity};
-use dem_core::record::RecorderSettings;
+use dem_core::record::{RecorderSettings, SampleRegion};
 use dem_core::{Settings, World};
 use dem_packing::{Container, PackSpec, Psd};
 use serde::{Deserialize, Serialize};
@@ -174,13 +174,15 @@ impl CellControl {
         self.servo_max_step_radii * 0.5 * mean_diameter_m / dt_s
     }
 
-    /// What the run records.
-    pub fn recorder(&self) -> RecorderSettings {
+    /// What the run records: series.csv with the measures of the grains
+    /// between the walls of `cell`, VTK frames, the final state.
+    pub fn recorder(&self, cell: &Cell) -> RecorderSettings {
         RecorderSettings {
             vtk_every_s: Some(self.vtk_every_s),
             series_every_s: self.series_every_s,
             contacts_in_vtk: true,
             final_state: true,
+            sample: Some(SampleRegion::BetweenWalls { walls: cell.walls }),
         }
     }
 

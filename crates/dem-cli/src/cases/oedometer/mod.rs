@@ -129,7 +129,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: OedometerConfig, law: L) -> R
             checks_held: 0,
             steps: Vec::new(),
         };
-        let mut run = CaseRun::start(sample.world, cfg.cell.recorder(), state, &cfg, args, &out)?;
+        let mut run = CaseRun::start(sample.world, cfg.cell.recorder(&sample.cell), state, &cfg, args, &out)?;
         for face in LATERAL.into_iter().chain([BOTTOM]) {
             run.state.cell.drive(&mut run.world, face, 0.0)?;
         }

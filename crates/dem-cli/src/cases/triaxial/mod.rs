@@ -103,7 +103,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: TriaxialConfig, law: L) -> Re
                 consolidation: None,
                 shearing: None,
             };
-            CaseRun::start(sample.world.clone(), cfg.cell.recorder(), state, &test_cfg, &test_args, &dir)?
+            CaseRun::start(sample.world.clone(), cfg.cell.recorder(&sample.cell), state, &test_cfg, &test_args, &dir)?
         };
         let steps_before = run.world.step_count;
         let (test, steps) = run_test(run, &test_cfg, &dir)?;
