@@ -122,7 +122,7 @@ fn bad_input_is_refused_by_name() {
     assert!(refusal(&["--particles", "100"]).contains("at least 300"));
     let dir = scratch_dir("dem-triaxial", "config");
     let config = dir.join("gain.toml");
-    std::fs::write(&config, "[run]\nservo_gain = 2.0\n").unwrap();
+    std::fs::write(&config, "[cell]\nservo_gain = 2.0\n").unwrap();
     let e = refusal(&["--config", config.to_str().unwrap()]);
-    assert!(e.contains("gain.toml line 2, column 1: run.servo_gain = 2: must be in (0, 1]"), "{e}");
+    assert!(e.contains("gain.toml line 2, column 1: cell.servo_gain = 2: must be in (0, 1]"), "{e}");
 }
