@@ -49,7 +49,7 @@ pub enum Command {
         /// Confining pressures σ3, Pa, comma-separated (default: the config's, 50e3,100e3,200e3).
         #[arg(long, value_delimiter = ',', allow_negative_numbers = true, value_name = "PA")]
         confining: Option<Vec<f64>>,
-        /// Cement the sample as `dem ucs` does (default: loose sand, unless the config has [cementation]).
+        /// Cement the sample as `dem ucs` does (default: loose sand, unless the config has a `[cementation]` table).
         #[arg(long)]
         cemented: bool,
         /// Common case options.
@@ -58,7 +58,7 @@ pub enum Command {
     },
     /// Oedometric (K0) compression of the Table 2 sand, loaded and unloaded in steps (docs/validation.md).
     Oedometer {
-        /// Cement the sample as `dem ucs` does (default: loose sand, unless the config has [cementation]).
+        /// Cement the sample as `dem ucs` does (default: loose sand, unless the config has a `[cementation]` table).
         #[arg(long)]
         cemented: bool,
         /// Common case options.

@@ -7,7 +7,7 @@
 //! σ1 is the mean of the two platens' stresses, σ3 that of the four lateral
 //! walls, q = σ1 − σ3 and p = (σ1 + 2σ3)/3. The Love–Weber columns are the
 //! same stresses measured from the contacts inside the walls
-//! ([`dem_core::SampleMeasures`]), a check of the walls' figures.
+//! ([`dem_core::sample::SampleMeasures`]), a check of the walls' figures.
 
 use crate::cases::cell::{Cell, BOTTOM, LATERAL, TOP};
 use crate::error::CliError;
