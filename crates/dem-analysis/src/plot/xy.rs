@@ -45,6 +45,10 @@ pub fn plot_xy(
     if !(y1 > y0) {
         (y0, y1) = (y0.min(0.0), y0.max(0.0) + 1.0);
     }
+    if y0 < 0.0 {
+        // Room below the lowest point, as there is above the highest.
+        y0 -= 0.05 * (y1 - y0);
+    }
     let pad = 0.05 * (x1 - x0);
     let root = BitMapBackend::new(path, (opts.width, opts.height)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
