@@ -6,10 +6,9 @@
 
 use super::cell::Cell;
 use super::config::{positive, within};
-use super::setup::{add_packing, carry_shear_forces, pack};
-use super::ucs::{CementationConfig, UcsConfig, UcsPreset, QUICK_POROSITY};
+use super::setup::{add_packing, pack_and_save, CementationConfig};
+use super::ucs::{UcsConfig, UcsPreset, QUICK_POROSITY};
 use crate::error::CliError;
-use crate::run_folder;
 use dem_contact::law::NamedLaw;
 use dem_contact::{ContactLaw, Material, RelativeVelocity};
 use dem_core::record::{RecorderSettings, SampleRegion};
@@ -71,16 +70,6 @@ impl BoxSample {
         within("sample.porosity", self.porosity, 0.2, 0.9)?;
         within("sample.packing_friction", self.packing_friction, 0.0, 10.0)
     }
-}
-
-/// Refuses a bad `[cementation]` value, naming its key.
-pub fn validate_cementation(cementation: Option<&CementationConfig>) -> Result<(), CliError> {
-    let Some(c) = cementation else { return Ok(()) };
-    within("cementation.detection_factor", c.detection_factor, 1.0, 2.0)?;
-    if let Some(degree) = c.degree {
-        within("cementation.degree", degree, 0.0, 1.0)?;
-    }
-    within("cementation.degree_spread", c.degree_spread, 0.0, 10.0)
 }
 
 /// The grains' material and the cell walls' (the same without friction or
@@ -245,14 +234,8 @@ pub fn prepare<L: NamedLaw>(law: L, setup: &LabSetup<'_>, quiet: bool, out: &Pat
     let container = Container::cuboid(cfg.size_m).map_err(|e| CliError::Message(format!("{case}: {e}")))?;
     let mut spec = PackSpec::new(container, cfg.psd.clone(), cfg.particles, cfg.porosity);
     spec.seed = setup.seed;
-    spec.densify.young_pa = setup.materials[0].young_pa;
-    spec.densify.density_kg_m3 = setup.materials[0].density_kg_m3;
-    spec.densify.friction = cfg.packing_friction;
-    let packed = pack(&spec, case, quiet)?;
+    let packed = pack_and_save(spec, &setup.materials[0], cfg.packing_friction, case, quiet, out)?;
     let packing_wall_time_s = started.elapsed().as_secs_f64();
-    run_folder::will_write(out, &["packing.csv"])?;
-    dem_packing::io::write_packing_csv(&out.join("packing.csv"), &packed.packing)
-        .map_err(|e| CliError::Message(format!("{case}: {e}")))?;
 
     let settings = Settings {
         gravity: dem_contact::Vec3::zeros(),
@@ -265,22 +248,10 @@ pub fn prepare<L: NamedLaw>(law: L, setup: &LabSetup<'_>, quiet: bool, out: &Pat
     let grain = world.add_material(grain)?;
     let wall = world.add_material(wall)?;
     add_packing(&mut world, &packed.packing, grain)?;
-    if let Some(c) = setup.cementation {
-        if let Some(mean) = c.degree {
-            let degree = dem_core::CementationDegree { mean, spread: c.degree_spread };
-            world.set_cementation_degree(crate::law_choice::CALCITE_COLUMN, degree, setup.seed)?;
-        }
-    }
     let cell = Cell::add(&mut world, cfg.size_m, wall)?;
     world.settings.dt_s = setup.cell.dt_safety * world.p_wave_time_step_s();
     let bonds_initial = match setup.cementation {
-        Some(c) => {
-            let bonds = world.cement(c.detection_factor, c.stress_free);
-            if !c.stress_free {
-                carry_shear_forces(&mut world, &packed.shear_forces);
-            }
-            bonds
-        }
+        Some(c) => c.cement(&mut world, setup.seed, &packed.shear_forces)?.0,
         None => 0,
     };
     let info = SampleInfo {

@@ -1,6 +1,7 @@
 //! Pieces shared by the cases: materials from config, a world from a
 //! packing, the settle-then-release procedure and the run's totals.
 
+use super::config::within;
 use super::phase::{no_condition, unbalanced_force, CaseConfig, CaseRun, PhaseLog};
 use super::CaseArgs;
 use crate::error::CliError;
@@ -224,7 +225,7 @@ impl RunConfig {
 
     /// Checks every value, naming the key (`run.…`).
     pub fn validate(&self) -> Result<(), CliError> {
-        use super::config::{positive, within};
+        use super::config::positive;
         positive("run.settle_max_time_s", self.settle_max_time_s)?;
         positive("run.flow_max_time_s", self.flow_max_time_s)?;
         positive("run.series_every_s", self.series_every_s)?;
@@ -235,12 +236,68 @@ impl RunConfig {
     }
 }
 
+/// How bonds are made.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CementationConfig {
+    /// Bond pairs closer than this × (R1 + R2).
+    pub detection_factor: f64,
+    /// Bonds start without force (default: they keep the packing's pre-stress, as YADE's setCohesionNow).
+    pub stress_free: bool,
+    /// Degree of cementation: the grains' mean calcite content (calcite
+    /// volume per grain volume, in [0, 1]), for a law that sizes its bonds
+    /// by it (`[law] kind = "calcite_bond"`). `None`: not used.
+    pub degree: Option<f64>,
+    /// Coefficient of variation of the grains' calcite contents (lognormal), ≥ 0.
+    pub degree_spread: f64,
+}
+
+impl Default for CementationConfig {
+    fn default() -> Self {
+        CementationConfig { detection_factor: 1.0, stress_free: false, degree: None, degree_spread: 0.0 }
+    }
+}
+
+impl CementationConfig {
+    /// Refuses a bad value, naming its key under `cementation.`.
+    pub fn validate(&self) -> Result<(), CliError> {
+        within("cementation.detection_factor", self.detection_factor, 1.0, 2.0)?;
+        if let Some(degree) = self.degree {
+            within("cementation.degree", degree, 0.0, 1.0)?;
+        }
+        within("cementation.degree_spread", self.degree_spread, 0.0, 10.0)
+    }
+
+    /// Cements the packed grains of `world`: gives them their calcite
+    /// contents when a degree is set (drawn with `seed`), bonds every pair
+    /// in contact, and unless the bonds start stress-free carries over the
+    /// packing's shear forces `shear`. A bond keeps the force its contact
+    /// carries (cases.md): the normal force through the overlap, and the
+    /// shear force of a frictional packing (without it the packing is out
+    /// of balance and its weak bonds break before any load). Returns the
+    /// bonds made and the shear forces carried.
+    pub fn cement<L: ContactLaw>(
+        &self,
+        world: &mut World<L>,
+        seed: u64,
+        shear: &[dem_packing::ContactShear],
+    ) -> Result<(usize, usize), CliError> {
+        if let Some(mean) = self.degree {
+            let degree = dem_core::CementationDegree { mean, spread: self.degree_spread };
+            world.set_cementation_degree(crate::law_choice::CALCITE_COLUMN, degree, seed)?;
+        }
+        let bonds = world.cement(self.detection_factor, self.stress_free);
+        let carried = if self.stress_free { 0 } else { carry_shear_forces(world, shear) };
+        Ok((bonds, carried))
+    }
+}
+
 /// Sets the shear force of every contact of `world` that the packing had
 /// (same spheres, same indices: the grains were added in packing order);
 /// returns how many were set (none for a law that keeps no shear force,
 /// [`ContactLaw::set_shear_force`]). The law caps them at its own limit in
 /// the next step.
-pub fn carry_shear_forces<L: ContactLaw>(world: &mut World<L>, shear: &[dem_packing::ContactShear]) -> usize {
+fn carry_shear_forces<L: ContactLaw>(world: &mut World<L>, shear: &[dem_packing::ContactShear]) -> usize {
     let index: std::collections::HashMap<[u32; 2], usize> =
         world.sphere_pairs.pairs.iter().enumerate().map(|(k, p)| ([p[0].min(p[1]), p[0].max(p[1])], k)).collect();
     let mut carried = 0;
@@ -254,8 +311,29 @@ pub fn carry_shear_forces<L: ContactLaw>(world: &mut World<L>, shear: &[dem_pack
     carried
 }
 
+/// Packs `spec` for case `case`, densified with the modulus and density of
+/// the `grain` material and growth friction `friction`, showing progress,
+/// and writes the packing to `out/packing.csv`.
+pub fn pack_and_save(
+    mut spec: PackSpec,
+    grain: &Material,
+    friction: f64,
+    case: &str,
+    quiet: bool,
+    out: &Path,
+) -> Result<dem_packing::PackResult, CliError> {
+    spec.densify.young_pa = grain.young_pa;
+    spec.densify.density_kg_m3 = grain.density_kg_m3;
+    spec.densify.friction = friction;
+    let packed = pack(&spec, case, quiet)?;
+    crate::run_folder::will_write(out, &["packing.csv"])?;
+    dem_packing::io::write_packing_csv(&out.join("packing.csv"), &packed.packing)
+        .map_err(|e| CliError::Message(format!("{case}: {e}")))?;
+    Ok(packed)
+}
+
 /// Packs the sample of case `case`, showing progress.
-pub fn pack(spec: &PackSpec, case: &str, quiet: bool) -> Result<dem_packing::PackResult, CliError> {
+fn pack(spec: &PackSpec, case: &str, quiet: bool) -> Result<dem_packing::PackResult, CliError> {
     let max_steps = spec.densify.max_steps as f64;
     let progress = crate::progress::Progress::new("pack", quiet);
     let result = dem_packing::pack(spec, &mut |p| {
@@ -265,4 +343,42 @@ pub fn pack(spec: &PackSpec, case: &str, quiet: bool) -> Result<dem_packing::Pac
     .map_err(|e| CliError::Message(format!("{case}: packing failed: {e}")));
     progress.finish();
     result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two spheres pressed together and bonded: the packing's shear force
+    /// lands on their contact, with the sign of the pair's order.
+    #[test]
+    fn shear_forces_of_the_packing_are_carried_to_the_bonds() {
+        let mut world = World::new(dem_contact::law::CohesiveFrictional::default(), Settings::default());
+        let cfg = crate::cases::ucs::UcsConfig::preset(crate::cases::ucs::UcsPreset::Porter);
+        let m = world.add_material(cfg.material.clone()).unwrap();
+        for x in [0.0, 1.99e-3] {
+            world
+                .add_sphere(
+                    Vec3::new(x, 0.0, 0.0),
+                    1e-3,
+                    m,
+                    Vec3::zeros(),
+                    Vec3::zeros(),
+                    dem_core::spheres::Motion::Free,
+                )
+                .unwrap();
+        }
+        world.settings.dt_s = 1e-7;
+        assert_eq!(world.cement(1.0, false), 1);
+        let f = Vec3::new(0.0, 2e-3, -1e-3);
+        // f acts on sphere 0: on the pair's first sphere it is f or −f.
+        let shear = [dem_packing::ContactShear { spheres: [0, 1], shear_force_n: f }];
+        assert_eq!(carry_shear_forces(&mut world, &shear), 1);
+        let k = world.sphere_pairs.pairs.iter().position(|p| p.contains(&0) && p.contains(&1)).unwrap();
+        let sign = if world.sphere_pairs.pairs[k][0] == 0 { 1.0 } else { -1.0 };
+        assert_eq!(world.sphere_pairs.states[k].as_ref().unwrap().shear_force, sign * f);
+        // A pair the world does not have is skipped.
+        let missing = [dem_packing::ContactShear { spheres: [0, 7], shear_force_n: f }];
+        assert_eq!(carry_shear_forces(&mut world, &missing), 0);
+    }
 }

@@ -11,7 +11,7 @@
 
 use super::config::{at_line, load_over, positive, within};
 use super::phase::{claim_folder, provenance, CaseConfig, CaseRun, PhaseLog};
-use super::setup::{add_packing, carry_shear_forces, check_material, pack, top_height};
+use super::setup::{add_packing, check_material, pack_and_save, top_height, CementationConfig};
 use super::CaseArgs;
 use crate::budget;
 use crate::error::CliError;
@@ -86,22 +86,6 @@ pub struct UcsConfig {
     pub run: UcsRunConfig,
 }
 
-/// How bonds are made.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct CementationConfig {
-    /// Bond pairs closer than this × (R1 + R2).
-    pub detection_factor: f64,
-    /// Bonds start without force (default: they keep the packing's pre-stress, as YADE's setCohesionNow).
-    pub stress_free: bool,
-    /// Degree of cementation: the grains' mean calcite content (calcite
-    /// volume per grain volume, in [0, 1]), for a law that sizes its bonds
-    /// by it (`[law] kind = "calcite_bond"`). `None`: not used.
-    pub degree: Option<f64>,
-    /// Coefficient of variation of the grains' calcite contents (lognormal), ≥ 0.
-    pub degree_spread: f64,
-}
-
 /// Time stepping, stop criteria, loading and outputs of the compression case.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -138,12 +122,6 @@ pub struct UcsRunConfig {
     /// Relative velocity of touching spheres: "branch_vectors" (YADE's
     /// default) or "contact_points".
     pub relative_velocity: RelativeVelocity,
-}
-
-impl Default for CementationConfig {
-    fn default() -> Self {
-        CementationConfig { detection_factor: 1.0, stress_free: false, degree: None, degree_spread: 0.0 }
-    }
 }
 
 impl Default for UcsRunConfig {
@@ -269,11 +247,7 @@ impl UcsConfig {
         check_material(&self.material)?;
         within("porosity", self.porosity, 0.2, 0.9)?;
         within("packing_friction", self.packing_friction, 0.0, 10.0)?;
-        within("cementation.detection_factor", self.cementation.detection_factor, 1.0, 2.0)?;
-        if let Some(degree) = self.cementation.degree {
-            within("cementation.degree", degree, 0.0, 1.0)?;
-        }
-        within("cementation.degree_spread", self.cementation.degree_spread, 0.0, 10.0)?;
+        self.cementation.validate()?;
         within("run.damping", self.run.damping, 0.0, 0.99)?;
         within("run.dt_safety", self.run.dt_safety, 1e-6, 1.0)?;
         positive("run.strain_rate_per_s", self.run.strain_rate_per_s)?;
@@ -620,14 +594,8 @@ fn prepare<L: NamedLaw>(
     let container = Container::cylinder(cfg.diameter_m, cfg.height_m).map_err(|e| CliError::Message(e.to_string()))?;
     let mut spec = PackSpec::new(container, cfg.psd.clone(), cfg.particles, cfg.porosity);
     spec.seed = cfg.seed;
-    spec.densify.young_pa = cfg.material.young_pa;
-    spec.densify.density_kg_m3 = cfg.material.density_kg_m3;
-    spec.densify.friction = cfg.packing_friction;
-    let packed = pack(&spec, "ucs", args.quiet)?;
+    let packed = pack_and_save(spec, &cfg.material, cfg.packing_friction, "ucs", args.quiet, out)?;
     let packing_wall_time_s = started.elapsed().as_secs_f64();
-    run_folder::will_write(out, &["packing.csv"])?;
-    dem_packing::io::write_packing_csv(&out.join("packing.csv"), &packed.packing)
-        .map_err(|e| CliError::Message(format!("ucs: {e}")))?;
 
     // The world: grains, the mould's side, the floor (bottom platen) and the top (top platen).
     let settings =
@@ -637,10 +605,6 @@ fn prepare<L: NamedLaw>(
     let grain = world.add_material(grain)?;
     let platen_material = world.add_material(platen)?;
     add_packing(&mut world, &packed.packing, grain)?;
-    if let Some(mean) = cfg.cementation.degree {
-        let degree = dem_core::CementationDegree { mean, spread: cfg.cementation.degree_spread };
-        world.set_cementation_degree(crate::law_choice::CALCITE_COLUMN, degree, cfg.seed)?;
-    }
     let mut mould = Vec::new();
     for wall in container.walls("mould", platen_material) {
         mould.push(world.add_wall(wall)?);
@@ -651,13 +615,7 @@ fn prepare<L: NamedLaw>(
     world.settings.dt_s = cfg.run.dt_safety * world.p_wave_time_step_s();
 
     // (2) Cementation.
-    let bonds_initial = world.cement(cfg.cementation.detection_factor, cfg.cementation.stress_free);
-    // A bond keeps the force its contact carries (cases.md): the normal
-    // force through the overlap, and the shear force of a frictional
-    // packing, carried over here (without it the packing is out of balance
-    // and its weak bonds break before any load).
-    let shear_forces_carried =
-        if cfg.cementation.stress_free { 0 } else { carry_shear_forces(&mut world, &packed.shear_forces) };
+    let (bonds_initial, shear_forces_carried) = cfg.cementation.cement(&mut world, cfg.seed, &packed.shear_forces)?;
     let area = PI * cfg.diameter_m * cfg.diameter_m / 4.0;
     let state = UcsState {
         side,
@@ -888,39 +846,6 @@ mod tests {
         let j = UcsConfig::preset(UcsPreset::Jawad);
         assert_eq!(j.packing_friction, 0.0);
         assert!(!j.cementation.stress_free);
-    }
-
-    /// Two spheres pressed together and bonded: the packing's shear force
-    /// lands on their contact, with the sign of the pair's order.
-    #[test]
-    fn shear_forces_of_the_packing_are_carried_to_the_bonds() {
-        let mut world = World::new(dem_contact::law::CohesiveFrictional::default(), Settings::default());
-        let cfg = UcsConfig::preset(UcsPreset::Porter);
-        let m = world.add_material(cfg.material.clone()).unwrap();
-        for x in [0.0, 1.99e-3] {
-            world
-                .add_sphere(
-                    Vec3::new(x, 0.0, 0.0),
-                    1e-3,
-                    m,
-                    Vec3::zeros(),
-                    Vec3::zeros(),
-                    dem_core::spheres::Motion::Free,
-                )
-                .unwrap();
-        }
-        world.settings.dt_s = 1e-7;
-        assert_eq!(world.cement(1.0, false), 1);
-        let f = Vec3::new(0.0, 2e-3, -1e-3);
-        // f acts on sphere 0: on the pair's first sphere it is f or −f.
-        let shear = [dem_packing::ContactShear { spheres: [0, 1], shear_force_n: f }];
-        assert_eq!(carry_shear_forces(&mut world, &shear), 1);
-        let k = world.sphere_pairs.pairs.iter().position(|p| p.contains(&0) && p.contains(&1)).unwrap();
-        let sign = if world.sphere_pairs.pairs[k][0] == 0 { 1.0 } else { -1.0 };
-        assert_eq!(world.sphere_pairs.states[k].as_ref().unwrap().shear_force, sign * f);
-        // A pair the world does not have is skipped.
-        let missing = [dem_packing::ContactShear { spheres: [0, 7], shear_force_n: f }];
-        assert_eq!(carry_shear_forces(&mut world, &missing), 0);
     }
 
     #[test]

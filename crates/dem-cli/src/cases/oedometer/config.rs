@@ -2,11 +2,12 @@
 //! triaxial`'s), the vertical stress of each load step and how long a step
 //! may take.
 
-use crate::cases::box_sample::{cell_materials, validate_cementation, BoxSample, CellControl, LabSetup, MIN_GRAINS};
+use crate::cases::box_sample::{cell_materials, BoxSample, CellControl, LabSetup, MIN_GRAINS};
 use crate::cases::config::{at_line, load_over, positive};
 use crate::cases::phase::CaseConfig;
 use crate::cases::setup::check_material;
-use crate::cases::ucs::{CementationConfig, UcsConfig, UcsPreset};
+use crate::cases::setup::CementationConfig;
+use crate::cases::ucs::{UcsConfig, UcsPreset};
 use crate::cases::CaseArgs;
 use crate::error::CliError;
 use crate::law_choice::LawChoice;
@@ -103,7 +104,7 @@ impl OedometerConfig {
     fn validate(&self) -> Result<(), CliError> {
         self.sample.validate()?;
         check_material(&self.material)?;
-        validate_cementation(self.cementation.as_ref())?;
+        self.cementation.as_ref().map_or(Ok(()), CementationConfig::validate)?;
         if self.steps_pa.len() < 2 {
             return Err(CliError::Message(format!(
                 "config: steps_pa has {} value(s): give at least two vertical stresses, Pa",

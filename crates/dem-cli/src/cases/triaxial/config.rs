@@ -2,11 +2,12 @@
 //! porosity, cemented when `[cementation]` is given), the confining
 //! pressures and the loading.
 
-use crate::cases::box_sample::{cell_materials, validate_cementation, BoxSample, CellControl, LabSetup, MIN_GRAINS};
+use crate::cases::box_sample::{cell_materials, BoxSample, CellControl, LabSetup, MIN_GRAINS};
 use crate::cases::config::{at_line, load_over, positive, within};
 use crate::cases::phase::CaseConfig;
 use crate::cases::setup::check_material;
-use crate::cases::ucs::{CementationConfig, UcsConfig, UcsPreset};
+use crate::cases::setup::CementationConfig;
+use crate::cases::ucs::{UcsConfig, UcsPreset};
 use crate::cases::CaseArgs;
 use crate::error::CliError;
 use crate::law_choice::LawChoice;
@@ -142,7 +143,7 @@ impl TriaxialConfig {
     fn validate(&self) -> Result<(), CliError> {
         self.sample.validate()?;
         check_material(&self.material)?;
-        validate_cementation(self.cementation.as_ref())?;
+        self.cementation.as_ref().map_or(Ok(()), CementationConfig::validate)?;
         if self.confining_pa.is_empty() {
             return Err(CliError::Message("config: confining_pa = []: give at least one confining pressure".into()));
         }
