@@ -7,6 +7,7 @@
 //! bulges or the platens close in.
 
 use dem_contact::{ContactLaw, Vec3};
+use dem_core::sample::SampleMeasures;
 use dem_core::{Servo, ServoArea, Wall, WallShape, World};
 use serde::{Deserialize, Serialize};
 
@@ -79,6 +80,21 @@ impl Cell {
             let area = size[(axis + 1) % 3] * size[(axis + 2) % 3];
             world.wall_normal_stress_pa(self.walls[face], area).unwrap_or(f64::NAN)
         })
+    }
+
+    /// The axial stress (the mean of the two platens') and the lateral
+    /// stress (the mean of the four side walls'), Pa.
+    pub fn axial_and_lateral_stress_pa<L: ContactLaw>(&self, world: &World<L>) -> (f64, f64) {
+        let stresses = self.stresses(world);
+        let lateral = LATERAL.iter().map(|&f| stresses[f]).sum::<f64>() / 4.0;
+        (0.5 * (stresses[BOTTOM] + stresses[TOP]), lateral)
+    }
+
+    /// The measures of the grains whose centres lie between the walls
+    /// (`None` when the walls have crossed).
+    pub fn measures<L: ContactLaw>(&self, world: &World<L>) -> Option<SampleMeasures> {
+        let (min, max) = self.corners(world);
+        world.sample_measures(min, max)
     }
 
     /// Servo-holds `faces` at `target_pa` with `gain`, at most `max_speed_m_s`.

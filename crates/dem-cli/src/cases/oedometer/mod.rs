@@ -119,13 +119,12 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: OedometerConfig, law: L) -> R
     } else {
         let sample = prepare(law, &cfg.lab_setup(), args.quiet, &out)?;
         let height0_m = sample.cell.size(&sample.world).z;
-        let (min, max) = sample.cell.corners(&sample.world);
-        let porosity0 = sample.world.sample_measures(min, max).map_or(f64::NAN, |m| m.porosity);
+        let porosity0 = sample.cell.measures(&sample.world).map_or(f64::NAN, |m| m.porosity);
         let state = OedometerState {
             cell: sample.cell,
             sample: sample.info,
             height0_m,
-            void_ratio0: porosity0 / (1.0 - porosity0),
+            void_ratio0: void_ratio(porosity0),
             checks_held: 0,
             steps: Vec::new(),
         };
@@ -139,7 +138,6 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: OedometerConfig, law: L) -> R
     let cell = run.state.cell;
     let max_speed = control.max_speed_m_s(run.state.sample.mean_diameter_m, run.world.settings.dt_s);
     let criteria = StopCriteria { max_time_s: Some(cfg.step_max_time_s), ..StopCriteria::default() };
-    let mut previous = 0.0;
     for (k, &target) in cfg.steps_pa.iter().enumerate() {
         if run.begins_phase() {
             cell.hold(&mut run.world, &[TOP], target, control.servo_gain, max_speed)?;
@@ -154,10 +152,10 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: OedometerConfig, law: L) -> R
             |w, _| format!("platen within {:.1} % of {:.0} kPa", 100.0 * error(w), 1e-3 * target),
         )?;
         if run.state.steps.len() == k {
-            let result = step_result(&run.world, &run.state, target, target > previous, run.recorder.breaks().len());
+            let loading = k == 0 || target > cfg.steps_pa[k - 1];
+            let result = step_result(&run.world, &run.state, target, loading, run.recorder.breaks().len());
             run.state.steps.push(result);
         }
-        previous = target;
     }
     let (world, state, phases) = run.finish()?;
     summarise(&out, cfg, args, state, phases, world.step_count, started)
@@ -171,11 +169,8 @@ fn step_result<L: NamedLaw>(
     loading: bool,
     breaks: usize,
 ) -> StepResult {
-    let stresses = state.cell.stresses(world);
-    let sigma_v = 0.5 * (stresses[BOTTOM] + stresses[TOP]);
-    let sigma_h = LATERAL.iter().map(|&f| stresses[f]).sum::<f64>() / 4.0;
-    let (min, max) = state.cell.corners(world);
-    let measures = world.sample_measures(min, max);
+    let (sigma_v, sigma_h) = state.cell.axial_and_lateral_stress_pa(world);
+    let measures = state.cell.measures(world);
     let porosity = measures.map_or(f64::NAN, |m| m.porosity);
     StepResult {
         target_pa,
@@ -183,11 +178,16 @@ fn step_result<L: NamedLaw>(
         sigma_v_pa: sigma_v,
         sigma_h_pa: sigma_h,
         k0: sigma_h / sigma_v,
-        void_ratio: porosity / (1.0 - porosity),
+        void_ratio: void_ratio(porosity),
         axial_strain: 1.0 - state.cell.size(world).z / state.height0_m,
         mechanical_coordination: measures.map_or(f64::NAN, |m| m.mechanical_coordination),
         bonds_broken: breaks,
     }
+}
+
+/// The void ratio e = n/(1 − n) of porosity `n`.
+fn void_ratio(n: f64) -> f64 {
+    n / (1.0 - n)
 }
 
 /// −de/dlog10 σ_v of `steps`, least squares (NaN with fewer than two).

@@ -106,9 +106,9 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: TriaxialConfig, law: L) -> Re
             CaseRun::start(sample.world.clone(), cfg.cell.recorder(&sample.cell), state, &test_cfg, &test_args, &dir)?
         };
         let steps_before = run.world.step_count;
-        let (test, steps) = run_test(run, &test_cfg, &dir)?;
-        steps_left = steps_left.map(|n| n.saturating_sub(steps - steps_before));
-        tests.push(test);
+        let (test, points) = run_test(run, &test_cfg, &dir)?;
+        steps_left = steps_left.map(|n| n.saturating_sub(test.steps - steps_before));
+        tests.push((test, points));
     }
     let packing_wall_time_s = sample.map_or(0.0, |s| s.info.packing_wall_time_s);
     summary::finish(&out, cfg, args, tests, packing_wall_time_s, started)
@@ -137,12 +137,12 @@ fn finished_test(dir: &Path) -> Result<Option<(TestSummary, Vec<TriaxialPoint>)>
 }
 
 /// Consolidates and shears one test, writes its folder's results; gives
-/// its summary and curve, and the world's step count at the end.
+/// its summary and curve.
 fn run_test<L: NamedLaw>(
     mut run: CaseRun<L, TestState>,
     cfg: &TriaxialConfig,
     dir: &Path,
-) -> Result<((TestSummary, Vec<TriaxialPoint>), u64), CliError> {
+) -> Result<(TestSummary, Vec<TriaxialPoint>), CliError> {
     let (r, control) = (&cfg.run, &cfg.cell);
     let (cell, confining) = (run.state.cell, run.state.confining_pa);
     let max_speed = control.max_speed_m_s(run.state.sample.mean_diameter_m, run.world.settings.dt_s);
@@ -163,8 +163,7 @@ fn run_test<L: NamedLaw>(
 
     // (2) Axial loading, the side walls held at σ3.
     if run.begins_phase() {
-        let (min, max) = cell.corners(&run.world);
-        let measures = run.world.sample_measures(min, max);
+        let measures = cell.measures(&run.world);
         let size = cell.size(&run.world);
         run.state.consolidation = Some(Consolidation {
             porosity: measures.map_or(f64::NAN, |m| m.porosity),
@@ -208,5 +207,5 @@ fn run_test<L: NamedLaw>(
         r,
     );
     run_folder::write_summary(dir, &test)?;
-    Ok(((test, points), world.step_count))
+    Ok((test, points))
 }

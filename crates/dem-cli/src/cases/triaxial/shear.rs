@@ -9,7 +9,7 @@
 //! same stresses measured from the contacts inside the walls
 //! ([`dem_core::sample::SampleMeasures`]), a check of the walls' figures.
 
-use crate::cases::cell::{Cell, BOTTOM, LATERAL, TOP};
+use crate::cases::cell::Cell;
 use crate::error::CliError;
 use dem_contact::ContactLaw;
 use dem_core::World;
@@ -99,13 +99,9 @@ impl Shearing {
     }
 
     fn point<L: ContactLaw>(&self, world: &World<L>, axial_strain: f64, breaks: usize) -> TriaxialPoint {
-        let stresses = self.cell.stresses(world);
-        let sigma1 = 0.5 * (stresses[BOTTOM] + stresses[TOP]);
-        let sigma3 = LATERAL.iter().map(|&f| stresses[f]).sum::<f64>() / 4.0;
+        let (sigma1, sigma3) = self.cell.axial_and_lateral_stress_pa(world);
         let size = self.cell.size(world);
-        let (min, max) = self.cell.corners(world);
-        let sample = world.sample_measures(min, max);
-        let (love_p, love_q, porosity, z_m, anisotropy) = match sample {
+        let (love_p, love_q, porosity, z_m, anisotropy) = match self.cell.measures(world) {
             Some(s) => (
                 s.mean_stress_pa(),
                 s.stress_pa[(2, 2)] - 0.5 * (s.stress_pa[(0, 0)] + s.stress_pa[(1, 1)]),
@@ -172,6 +168,12 @@ pub struct CurveFigures {
 }
 
 impl CurveFigures {
+    /// The end-of-loading state as principal stresses (σ3, σ1) = (p − q/3, p + 2q/3), Pa.
+    pub fn critical_state_pa(&self) -> (f64, f64) {
+        let (p, q) = (self.critical_p_pa, self.critical_q_pa);
+        (p - q / 3.0, p + 2.0 * q / 3.0)
+    }
+
     /// The figures of `points` at confining pressure `confining_pa`; `None`
     /// with fewer rows than the smoothing needs.
     pub fn of(points: &[TriaxialPoint], confining_pa: f64, window: f64) -> Option<Self> {

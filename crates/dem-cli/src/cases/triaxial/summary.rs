@@ -39,7 +39,8 @@ pub struct TestSummary {
     pub peak_friction_angle_deg: f64,
     /// q at the end of the loading (critical state), Pa.
     pub critical_q_pa: f64,
-    /// The friction angle of that state, asin(3M/(6 + M)) with M = q/p, degrees.
+    /// The friction angle that state mobilises, asin((σ1 − σ3)/(σ1 + σ3)) =
+    /// asin(3M/(6 + M)) with M = q/p, degrees.
     pub critical_friction_angle_deg: f64,
     /// Volumetric strain there (compression positive).
     pub critical_volumetric_strain: f64,
@@ -79,7 +80,6 @@ impl TestSummary {
     ) -> Self {
         let nan = f64::NAN;
         let c = curve.as_ref();
-        let critical_m = c.map_or(nan, |c| c.critical_q_pa / c.critical_p_pa);
         let mut test = TestSummary {
             confining_pa,
             peak_q_pa: c.map_or(nan, |c| c.peak_q_pa),
@@ -87,7 +87,10 @@ impl TestSummary {
             peak_friction_angle_deg: c
                 .map_or(nan, |c| mobilised_friction_angle_deg(c.sigma3_at_peak_pa, c.sigma1_at_peak_pa)),
             critical_q_pa: c.map_or(nan, |c| c.critical_q_pa),
-            critical_friction_angle_deg: (3.0 * critical_m / (6.0 + critical_m)).asin().to_degrees(),
+            critical_friction_angle_deg: c.map_or(nan, |c| {
+                let (sigma3, sigma1) = c.critical_state_pa();
+                mobilised_friction_angle_deg(sigma3, sigma1)
+            }),
             critical_volumetric_strain: c.map_or(nan, |c| c.critical_volumetric_strain),
             critical_dilatancy: c.map_or(nan, |c| c.critical_dilatancy),
             curve,
@@ -193,16 +196,10 @@ pub(super) fn finish(
     started: Instant,
 ) -> Result<TriaxialSummary, CliError> {
     run_folder::write_file(out, CONFIG_COPY, crate::cases::config::to_toml(&cfg)?.as_bytes())?;
-    let curves: Vec<&[TriaxialPoint]> = tests.iter().map(|(_, p)| p.as_slice()).collect();
-    let tests: Vec<TestSummary> = tests.iter().map(|(t, _)| t.clone()).collect();
+    let (tests, curves): (Vec<TestSummary>, Vec<Vec<TriaxialPoint>>) = tests.into_iter().unzip();
     let peaks: Vec<(f64, f64)> =
         tests.iter().filter_map(|t| t.curve.map(|c| (c.sigma3_at_peak_pa, c.sigma1_at_peak_pa))).collect();
-    let ends: Vec<(f64, f64)> = tests
-        .iter()
-        .filter_map(|t| {
-            t.curve.map(|c| (c.critical_p_pa - c.critical_q_pa / 3.0, c.critical_p_pa + 2.0 * c.critical_q_pa / 3.0))
-        })
-        .collect();
+    let ends: Vec<(f64, f64)> = tests.iter().filter_map(|t| t.curve.map(|c| c.critical_state_pa())).collect();
     let mut warnings: Vec<String> = tests.iter().flat_map(|t| t.warnings.clone()).collect();
     let envelope = |states: &[(f64, f64)], what: &str, warnings: &mut Vec<String>| {
         if tests.len() < 2 {
@@ -267,7 +264,7 @@ fn label(confining_pa: f64) -> String {
 fn plots(
     out: &Path,
     tests: &[TestSummary],
-    curves: &[&[TriaxialPoint]],
+    curves: &[Vec<TriaxialPoint>],
     peaks: &[(f64, f64)],
     envelope: Option<&MohrCoulombFit>,
 ) -> Result<(), CliError> {
