@@ -72,6 +72,18 @@ impl BoxSample {
     }
 }
 
+/// Refuses a value of the list `key` that is not a positive number of Pa,
+/// naming it as `item` k of the list and saying it must be a positive `quantity`.
+pub fn check_stresses(key: &str, values: &[f64], item: &str, quantity: &str) -> Result<(), CliError> {
+    match values.iter().enumerate().find(|(_, p)| !(p.is_finite() && **p > 0.0)) {
+        Some((k, p)) => Err(CliError::Message(format!(
+            "config: {key} = {p} ({item} {} of the list): {quantity} must be a positive number of Pa",
+            k + 1
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// The grains' material and the cell walls' (the same without friction or
 /// cohesion: smooth walls, as YADE's triaxial cell, so that their normal
 /// stresses are the sample's principal stresses).

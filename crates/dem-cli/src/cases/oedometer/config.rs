@@ -2,7 +2,7 @@
 //! triaxial`'s), the vertical stress of each load step and how long a step
 //! may take.
 
-use crate::cases::box_sample::{cell_materials, BoxSample, CellControl, LabSetup, MIN_GRAINS};
+use crate::cases::box_sample::{cell_materials, check_stresses, BoxSample, CellControl, LabSetup, MIN_GRAINS};
 use crate::cases::config::{at_line, load_over, positive};
 use crate::cases::phase::CaseConfig;
 use crate::cases::setup::check_material;
@@ -111,14 +111,7 @@ impl OedometerConfig {
                 self.steps_pa.len()
             )));
         }
-        for (k, &p) in self.steps_pa.iter().enumerate() {
-            if !(p.is_finite() && p > 0.0) {
-                return Err(CliError::Message(format!(
-                    "config: steps_pa = {p} (step {} of the list): a vertical stress must be a positive number of Pa",
-                    k + 1
-                )));
-            }
-        }
+        check_stresses("steps_pa", &self.steps_pa, "step", "a vertical stress")?;
         if let Some(w) = self.steps_pa.windows(2).find(|w| w[0] == w[1]) {
             return Err(CliError::Message(format!(
                 "config: steps_pa: {} Pa twice in a row: each step changes the load",

@@ -2,7 +2,7 @@
 //! porosity, cemented when `[cementation]` is given), the confining
 //! pressures and the loading.
 
-use crate::cases::box_sample::{cell_materials, BoxSample, CellControl, LabSetup, MIN_GRAINS};
+use crate::cases::box_sample::{cell_materials, check_stresses, BoxSample, CellControl, LabSetup, MIN_GRAINS};
 use crate::cases::config::{at_line, load_over, positive, within};
 use crate::cases::phase::CaseConfig;
 use crate::cases::setup::check_material;
@@ -147,14 +147,7 @@ impl TriaxialConfig {
         if self.confining_pa.is_empty() {
             return Err(CliError::Message("config: confining_pa = []: give at least one confining pressure".into()));
         }
-        for (k, &p) in self.confining_pa.iter().enumerate() {
-            if !(p.is_finite() && p > 0.0) {
-                return Err(CliError::Message(format!(
-                    "config: confining_pa = {p} (pressure {} of the list): a confining pressure must be a positive number of Pa",
-                    k + 1
-                )));
-            }
-        }
+        check_stresses("confining_pa", &self.confining_pa, "pressure", "a confining pressure")?;
         let mut sorted = self.confining_pa.clone();
         sorted.sort_by(f64::total_cmp);
         if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
