@@ -3,16 +3,7 @@
 
 mod common;
 
-use common::{dem_quiet, examples, fresh_path, scratch_dir};
-
-/// The last row of `series.csv`, by column name.
-fn last_row(out: &std::path::Path) -> std::collections::HashMap<String, f64> {
-    let text = std::fs::read_to_string(out.join("series.csv")).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let last: Vec<f64> = lines.last().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
-    header.into_iter().map(String::from).zip(last).collect()
-}
+use common::{dem_quiet, examples, fresh_path, last_series_row as last_row, scratch_dir};
 
 /// At rest, the top wall and the floor each carry σ·A = 1 kPa × (6.3 mm)²
 /// (A between the side walls), to within 0.5 %.

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{dem_quiet, fresh_path, scratch_dir};
+use common::{csv_rows, dem_quiet, fresh_path, scratch_dir};
 use std::path::Path;
 
 fn json(path: &Path) -> serde_json::Value {
@@ -19,14 +19,6 @@ fn triaxial(out: &Path, extra: &[&str]) -> serde_json::Value {
     let run = dem_quiet(&args);
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     json(&out.join("summary.json"))
-}
-
-/// The rows of a test's triaxial.csv, by column name.
-fn curve(dir: &Path) -> Vec<std::collections::HashMap<String, f64>> {
-    let text = std::fs::read_to_string(dir.join("triaxial.csv")).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
-    lines.map(|l| header.iter().cloned().zip(l.split(',').map(|v| v.parse::<f64>().unwrap())).collect()).collect()
 }
 
 #[test]
@@ -46,7 +38,7 @@ fn walls_and_grains_agree_on_stress_and_volume_and_the_envelope_is_fitted() {
         // Held during the loading.
         assert!(t["curve"]["max_confining_error"].as_f64().unwrap() < 0.05, "{t}");
         let dir = out.join(format!("confining-{}kPa", sigma3 / 1e3));
-        let rows = curve(&dir);
+        let rows = csv_rows(&dir.join("triaxial.csv"));
         assert!(rows.len() > 100, "{} rows", rows.len());
         let (first, last) = (&rows[0], rows.last().unwrap());
         // The walls' q against the grains' own deviatoric stress.

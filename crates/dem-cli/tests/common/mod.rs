@@ -2,6 +2,7 @@
 //! file is its own crate and uses only some of them.
 #![allow(dead_code)]
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -29,4 +30,17 @@ pub fn scratch_dir(prefix: &str, name: &str) -> PathBuf {
 /// Runs `dem args --quiet`.
 pub fn dem_quiet(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_dem")).args(args).arg("--quiet").output().expect("dem runs")
+}
+
+/// The rows of the CSV file at `path` (a header, then numbers), each by column name.
+pub fn csv_rows(path: &Path) -> Vec<HashMap<String, f64>> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    lines.map(|l| header.iter().cloned().zip(l.split(',').map(|v| v.parse::<f64>().unwrap())).collect()).collect()
+}
+
+/// The last row of `series.csv` in the output folder `out`, by column name.
+pub fn last_series_row(out: &Path) -> HashMap<String, f64> {
+    csv_rows(&out.join("series.csv")).pop().expect("series.csv has rows")
 }
