@@ -11,7 +11,7 @@ use super::ucs::{UcsConfig, UcsPreset, QUICK_POROSITY};
 use crate::error::CliError;
 use dem_contact::law::NamedLaw;
 use dem_contact::{ContactLaw, Material, RelativeVelocity};
-use dem_core::record::{RecorderSettings, SampleRegion};
+use dem_core::record::RecorderSettings;
 use dem_core::{Settings, World};
 use dem_packing::{Container, PackSpec, Psd};
 use serde::{Deserialize, Serialize};
@@ -183,7 +183,7 @@ impl CellControl {
             series_every_s: self.series_every_s,
             contacts_in_vtk: true,
             final_state: true,
-            sample: Some(SampleRegion::BetweenWalls { walls: cell.walls }),
+            sample: Some(cell.region()),
         }
     }
 

@@ -7,6 +7,7 @@
 //! bulges or the platens close in.
 
 use dem_contact::{ContactLaw, Vec3};
+use dem_core::record::SampleRegion;
 use dem_core::sample::SampleMeasures;
 use dem_core::{Servo, ServoArea, Wall, WallShape, World};
 use serde::{Deserialize, Serialize};
@@ -44,19 +45,16 @@ impl Cell {
         Ok(Cell { walls })
     }
 
-    /// Coordinate of face `face` along its axis, m.
-    fn position<L: ContactLaw>(&self, world: &World<L>, face: usize) -> f64 {
-        match world.walls[self.walls[face]].shape {
-            WallShape::Plane { point, .. } => point[face / 2],
-            // The cell's walls are planes (Cell::add); none is ever reshaped.
-            WallShape::Cylinder { .. } => f64::NAN,
-        }
+    /// The sample region between the walls (what series.csv measures).
+    pub fn region(&self) -> SampleRegion {
+        SampleRegion::BetweenWalls { walls: self.walls }
     }
 
     /// The lower and upper corners of the box the walls enclose, m.
     pub fn corners<L: ContactLaw>(&self, world: &World<L>) -> (Vec3, Vec3) {
-        let at = |face| self.position(world, face);
-        (Vec3::new(at(0), at(2), at(4)), Vec3::new(at(1), at(3), at(5)))
+        // The cell's walls are planes (Cell::add) that are never reshaped.
+        let unknown = Vec3::repeat(f64::NAN);
+        self.region().bounds(world).unwrap_or((unknown, unknown))
     }
 
     /// Edge lengths of the box, m.
