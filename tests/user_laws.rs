@@ -30,10 +30,6 @@ macro_rules! damage_law_basics {
     () => {
         type State = DamageState;
 
-        fn name(&self) -> &'static str {
-            "damage_demo"
-        }
-
         fn new_contact(&self, pair: &PairInfo, kinematics: &ContactKinematics) -> DamageState {
             DamageState { contact: self.0.new_contact(pair, kinematics), damage: 0.0 }
         }

@@ -56,7 +56,7 @@ fn reloaded_world_continues_bit_identically() {
         world.step();
     }
     let path = std::env::temp_dir().join(format!("dem-tests-checkpoint-{}.bin", std::process::id()));
-    let stamp = Stamp { program_version: "test".into(), law: world.law.name().into(), input_digest: 1 };
+    let stamp = Stamp { program_version: "test".into(), law: "cohesive_frictional".into(), input_digest: 1 };
     dem_core::checkpoint::save(&world, &stamp, &path).unwrap();
     let mut loaded: World<CohesiveFrictional> = dem_core::checkpoint::load(&path, &stamp).unwrap();
     std::fs::remove_file(&path).ok();

@@ -30,10 +30,6 @@ struct CalciteState {
 impl ContactLaw for CalciteScaled {
     type State = CalciteState;
 
-    fn name(&self) -> &'static str {
-        "calcite_scaled"
-    }
-
     fn new_contact(&self, pair: &PairInfo, kinematics: &ContactKinematics) -> CalciteState {
         let inner = self.0.new_contact(pair, kinematics);
         CalciteState { inner, strength_factor: 1.0, ids: [0; 2], calcite_seen_at_contact: None }

@@ -20,28 +20,43 @@ use crate::cases::ucs::{UcsConfig, UcsPreset};
 use crate::cases::{self, CaseArgs};
 use crate::cli::{Cli, Command, RunArgs};
 use crate::error::CliError;
-use crate::laws::{LawChoice, Laws};
+use crate::laws::{LawChoice, Laws, DEFAULT_KIND};
 use crate::report::{self, Report};
 use crate::scene;
-use clap::Parser;
-use dem_contact::law::{CohesiveFrictional, NamedLaw};
+use clap::{CommandFactory, FromArgMatches};
+use dem_contact::law::NamedLaw;
 use std::process::ExitCode;
 
 /// The `dem` program with a set of laws.
 #[derive(Clone, Default)]
 pub struct Dem {
     laws: Laws,
+    name: Option<&'static str>,
 }
 
 impl Dem {
     /// The program with the built-in laws ([`Laws::builtin`]).
     pub fn new() -> Self {
-        Dem { laws: Laws::builtin() }
+        Dem { laws: Laws::builtin(), name: None }
+    }
+
+    /// Names the program `name` in its help and usage lines (default `dem`).
+    pub fn name(self, name: &'static str) -> Self {
+        Dem { name: Some(name), ..self }
+    }
+
+    /// The command line the program parses: its subcommands, under its name.
+    pub fn command(&self) -> clap::Command {
+        let command = Cli::command();
+        match self.name {
+            Some(name) => command.name(name).bin_name(name),
+            None => command,
+        }
     }
 
     /// Adds law `L` (it replaces a built-in law of the same kind).
     pub fn law<L: NamedLaw>(self) -> Self {
-        Dem { laws: self.laws.with::<L>() }
+        Dem { laws: self.laws.with::<L>(), ..self }
     }
 
     /// The laws runs can name.
@@ -53,7 +68,8 @@ impl Dem {
     /// code: 0 on success (also when stopped on request), 2 for an error,
     /// 3 when a run blew up.
     pub fn main(&self) -> ExitCode {
-        match self.execute(Cli::parse().command) {
+        let cli = Cli::from_arg_matches(&self.command().get_matches()).unwrap_or_else(|e| e.exit());
+        match self.execute(cli.command) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e @ CliError::Interrupted(_)) => {
                 eprintln!("{e}");
@@ -90,7 +106,7 @@ impl Dem {
                 run_case(&common, |a| laws.run_oedometer(a, OedometerConfig::of_args(a, cemented)?))
             }
             Command::Bench(args) => run_bench(&args),
-            Command::Config { case } => print_config(&case),
+            Command::Config { case, law } => self.print_config(&case, law.as_deref()),
             Command::Laws => {
                 println!("{}", laws.kinds().join("\n"));
                 Ok(())
@@ -102,10 +118,6 @@ impl Dem {
         let scene = scene::load_scene(&args.scene, &self.laws)?;
         let threads = args.threads.or(scene.simulation.threads);
         let summary = with_threads(threads, || self.laws.run_scene(&scene, args))??;
-        if summary.interrupted {
-            eprintln!("stopped on request; the run continues with --resume from {}", args.out.display());
-            return Ok(());
-        }
         report::print(&summary, args.json)?;
         if !args.json {
             println!("results in {}", args.out.display());
@@ -144,8 +156,20 @@ fn run_bench(args: &crate::bench::BenchArgs) -> Result<(), CliError> {
 }
 
 /// Prints a case's whole default config, the default law's table written out.
-fn print_config(case: &str) -> Result<(), CliError> {
-    let law = LawChoice::of(&CohesiveFrictional::default()).map_err(CliError::Message)?;
+impl Dem {
+    /// Prints the default config of `case`, with the defaults of law `kind`
+    /// (default: the default law) as its `[law]` table.
+    fn print_config(&self, case: &str, kind: Option<&str>) -> Result<(), CliError> {
+        let kind = kind.unwrap_or(DEFAULT_KIND);
+        let choice = LawChoice { kind: kind.to_string(), ..LawChoice::default() };
+        let entry = self.laws.find(&choice).map_err(|e| CliError::Message(format!("dem config --law: {e}")))?;
+        let law = entry.default_choice().map_err(|e| CliError::Message(format!("dem config --law {kind}: {e}")))?;
+        print_case_config(case, law)
+    }
+}
+
+/// Prints the default config of `case` with `law` as its `[law]` table.
+fn print_case_config(case: &str, law: LawChoice) -> Result<(), CliError> {
     let text = match case {
         "repose" => cases::config::to_toml(&ReposeConfig { law, ..ReposeConfig::default() })?,
         "heap" => cases::config::to_toml(&HeapConfig { law, ..HeapConfig::default() })?,
@@ -167,4 +191,18 @@ fn print_config(case: &str) -> Result<(), CliError> {
     };
     print!("{text}");
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_program_takes_the_name_it_is_given() {
+        let usage = |dem: &Dem| dem.command().render_usage().to_string();
+        assert!(usage(&Dem::new()).contains("dem <COMMAND>"), "{}", usage(&Dem::new()));
+        let named = Dem::new().name("lab-dem").law::<dem_contact::law::CohesiveFrictional>();
+        assert!(usage(&named).contains("lab-dem <COMMAND>"), "{}", usage(&named));
+        assert_eq!(named.laws().kinds(), Dem::new().laws().kinds(), "adding a law keeps the name and the laws");
+    }
 }

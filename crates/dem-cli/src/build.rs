@@ -3,14 +3,15 @@
 use crate::cli::RunArgs;
 use crate::error::CliError;
 use crate::provenance::Provenance;
-use crate::runner::{digest, execute, CementationPlan, Invocation, RunPlan, RunSummary};
+use crate::run_loop::{self, RunContext};
+use crate::runner::{execute, CementationPlan, Invocation, RunPlan, RunSummary};
 use crate::scene::{SampleSpec, Scene, WallGeometry, WallSpec};
+use dem_contact::law::NamedLaw;
 use dem_contact::{ContactLaw, Vec3};
 use dem_core::record::{RecorderSettings, SampleRegion};
 use dem_core::spheres::Motion;
 use dem_core::wall::Rectangle;
 use dem_core::{Servo, ServoArea, Settings, StopCriteria, Wall, WallShape, World};
-use serde::{de::DeserializeOwned, Serialize};
 use std::collections::BTreeMap;
 
 /// Refuses a scene whose spheres would not fit in memory in the step loop
@@ -32,28 +33,29 @@ fn check_memory(scene: &Scene) -> Result<(), CliError> {
 /// read (the registry in [`crate::laws`] builds `law` from it).
 pub fn run_with<L>(law: L, scene: &Scene, args: &RunArgs) -> Result<RunSummary, CliError>
 where
-    L: ContactLaw + Serialize + DeserializeOwned,
+    L: NamedLaw,
 {
     check_memory(scene)?;
     let world = build_world(law, scene)?;
-    let plan = run_plan(scene, args, &world)?;
+    let plan = run_plan(scene, &world)?;
     let scene_text =
         std::fs::read(&args.scene).map_err(|e| CliError::Message(format!("{}: {e}", args.scene.display())))?;
     let mut inputs = BTreeMap::from([("scene", args.scene.display().to_string())]);
     if let Some(csv) = &scene.particles_csv {
         inputs.insert("particles_csv", csv.display().to_string());
     }
-    let invocation = Invocation {
-        out: &args.out,
-        resume: args.resume,
-        overwrite: args.overwrite,
+    let fingerprint = serde_json::to_vec(scene).map_err(|e| CliError::Message(e.to_string()))?;
+    let context = RunContext {
+        out: args.out.clone(),
+        input_copy_name: SCENE_COPY,
+        input_copy: scene_text,
+        input_digest: run_loop::digest(&fingerprint),
+        provenance: Provenance::of_this_run(scene.simulation.seed, inputs, SCENE_COPY),
+        checkpoint_every_s: run_loop::checkpoint_every(args.checkpoint_every)?,
         stop_after_steps: args.stop_after_steps,
         quiet: args.quiet,
-        input_copy: (SCENE_COPY, &scene_text),
-        provenance: Provenance::of_this_run(scene.simulation.seed, inputs, SCENE_COPY),
-        warnings: scene.warnings(),
     };
-    execute(world, plan, &invocation)
+    execute(world, plan, Invocation { context, resume: args.resume, overwrite: args.overwrite })
 }
 
 /// Name of the copy of the scene file in the output folder.
@@ -205,9 +207,9 @@ fn wall_shape(g: &WallGeometry) -> WallShape {
     }
 }
 
-/// Stop criteria, cementation, outputs and checkpoints of `scene` and `args`
-/// (`world`: the scene's, whose walls the sample may name).
-fn run_plan<L: ContactLaw>(scene: &Scene, args: &RunArgs, world: &World<L>) -> Result<RunPlan, CliError> {
+/// Stop criteria, cementation and outputs of `scene` (`world`: the
+/// scene's, whose walls the sample may name).
+fn run_plan<L: ContactLaw>(scene: &Scene, world: &World<L>) -> Result<RunPlan, CliError> {
     let stop = StopCriteria {
         duration_s: scene.simulation.duration,
         max_steps: scene.stop.max_steps,
@@ -217,14 +219,6 @@ fn run_plan<L: ContactLaw>(scene: &Scene, args: &RunArgs, world: &World<L>) -> R
         kinetic_energy_j: scene.stop.kinetic_energy,
         check_every: scene.stop.check_every,
     };
-    if let Some(every) = args.checkpoint_every {
-        if !(every > 0.0 && every.is_finite()) {
-            return Err(CliError::Message(format!(
-                "--checkpoint-every = {every}: must be a positive number of simulated seconds"
-            )));
-        }
-    }
-    let fingerprint = serde_json::to_vec(scene).map_err(|e| CliError::Message(e.to_string()))?;
     Ok(RunPlan {
         stop,
         cementation: scene.cementation.as_ref().map(|c| CementationPlan {
@@ -240,8 +234,7 @@ fn run_plan<L: ContactLaw>(scene: &Scene, args: &RunArgs, world: &World<L>) -> R
             final_state: scene.output.final_state,
             sample: scene.output.sample.as_ref().map(|s| sample_region(scene, s, world)).transpose()?,
         },
-        checkpoint_every_s: args.checkpoint_every,
-        input_digest: digest(&fingerprint),
+        warnings: scene.warnings(),
     })
 }
 

@@ -73,6 +73,9 @@ pub enum Command {
     Config {
         /// One of: repose, heap, ucs-jawad, ucs-porter, ucs-porter-swapped, triaxial, triaxial-cemented, oedometer, oedometer-cemented.
         case: String,
+        /// The law whose default parameters fill the `[law]` table (see `dem laws`; default cohesive_frictional).
+        #[arg(long, value_name = "KIND")]
+        law: Option<String>,
     },
 }
 

@@ -19,6 +19,7 @@ pub mod provenance;
 pub mod renamed_keys;
 pub mod report;
 pub mod run_folder;
+pub mod run_loop;
 pub mod runner;
 pub mod scene;
 mod toml_place;

@@ -1,20 +1,17 @@
-//! Runs a built world to the end of its stop criteria, with cementation at a
-//! chosen time, recorders, progress, and checkpoints that resume to the same
-//! result as an uninterrupted run.
+//! Runs a scene's world to the end of its stop criteria: one phase of the
+//! run loop ([`crate::run_loop`]), which gives it its recorders, progress
+//! and checkpoints, with cementation at a chosen time.
 
 use crate::error::CliError;
-use crate::progress::Progress;
 use crate::provenance::Provenance;
-use crate::report::Report;
+use crate::report::{self, Report};
 use crate::run_folder;
+use crate::run_loop::{Run, RunContext};
+use dem_contact::law::NamedLaw;
 use dem_contact::ContactLaw;
-use dem_core::checkpoint::Stamp;
-use dem_core::health::{self, BlowUp, HealthLimits};
-use dem_core::record::{Recorder, RecorderSettings};
-use dem_core::stop::{PhaseStart, ProgressGauge};
-use dem_core::{StopCriteria, StopReason, World};
-use serde::{de::DeserializeOwned, Deserialize, Serialize};
-use std::path::Path;
+use dem_core::record::RecorderSettings;
+use dem_core::{StopCriteria, World};
+use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 /// When and how to cement.
@@ -30,8 +27,8 @@ pub struct CementationPlan {
     pub walls: bool,
 }
 
-/// Everything about a run except the world itself.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// Everything about a scene run except the world itself.
+#[derive(Clone, Debug, PartialEq)]
 pub struct RunPlan {
     /// When to stop.
     pub stop: StopCriteria,
@@ -39,21 +36,15 @@ pub struct RunPlan {
     pub cementation: Option<CementationPlan>,
     /// What to record.
     pub recorder: RecorderSettings,
-    /// Simulated seconds between checkpoints.
-    pub checkpoint_every_s: Option<f64>,
-    /// Fingerprint of the input, in the checkpoints' stamp.
-    pub input_digest: u64,
+    /// What the input itself gives warning of (e.g. [`crate::scene::Scene::warnings`]).
+    pub warnings: Vec<String>,
 }
 
 /// How the run ended.
 #[derive(Clone, Debug, Serialize)]
 pub struct RunSummary {
-    /// Why it stopped (`blow_up` when the run blew up).
-    pub stop_reason: &'static str,
-    /// What blew up, where and when (with `stop_reason = "blow_up"`); the
-    /// outputs then stop at that point and are not a result.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub blow_up: Option<BlowUp>,
+    /// Why it stopped: the name of the stop criterion that held.
+    pub stop_reason: String,
     /// Steps done.
     pub steps: u64,
     /// Simulated time reached, s.
@@ -80,8 +71,6 @@ pub struct RunSummary {
     pub stages: String,
     /// False when the run stopped on its time cap.
     pub settled_or_finished: bool,
-    /// True when this invocation stopped early on request (a checkpoint is left).
-    pub interrupted: bool,
     /// Fingerprint of the scene the run was made from (as in its checkpoints), hexadecimal.
     pub input_digest: String,
     /// What to know before trusting the result (see [`crate::report`]).
@@ -90,168 +79,95 @@ pub struct RunSummary {
     pub provenance: Provenance,
 }
 
-#[derive(Serialize, Deserialize)]
-#[serde(bound = "L: Serialize + DeserializeOwned")]
-struct Checkpoint<L: ContactLaw> {
-    plan: RunPlan,
-    world: World<L>,
-    recorder: Recorder,
-    cemented: bool,
-    bonds_initial: usize,
-    wall_bonds_initial: usize,
-    next_checkpoint_s: f64,
+/// What a scene run keeps in its checkpoint besides the world and its
+/// outputs: whether it has cemented, and the bonds made then.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+struct Cementation {
+    done: bool,
+    bonds: usize,
+    wall_bonds: usize,
 }
 
 /// Options of one invocation.
-pub struct Invocation<'a> {
-    /// Output directory.
-    pub out: &'a Path,
+pub struct Invocation {
+    /// Output folder, input and command-line options.
+    pub context: RunContext,
     /// Continue from `out/checkpoint.bin`.
     pub resume: bool,
     /// Replace the outputs of an earlier run in `out` (those its manifest lists).
     pub overwrite: bool,
-    /// Stop (leaving a checkpoint) after this many steps.
-    pub stop_after_steps: Option<u64>,
-    /// No progress bar.
-    pub quiet: bool,
-    /// The input kept beside the outputs: its file name there and its contents.
-    pub input_copy: (&'a str, &'a [u8]),
-    /// Where the result comes from, for summary.json.
-    pub provenance: Provenance,
-    /// What the input itself gives warning of (e.g. [`crate::scene::Scene::warnings`]).
-    pub warnings: Vec<String>,
 }
 
-/// Runs `world` under `plan` (or the run saved in the output directory).
-pub fn execute<L>(world: World<L>, plan: RunPlan, inv: &Invocation) -> Result<RunSummary, CliError>
+/// Runs `world` under `plan` (or the run saved in the output folder, with
+/// `resume`). A run stopped on request ends with [`CliError::Interrupted`],
+/// one that blew up with [`CliError::BlowUp`] (its summary written).
+pub fn execute<L>(world: World<L>, plan: RunPlan, inv: Invocation) -> Result<RunSummary, CliError>
 where
-    L: ContactLaw + Serialize + DeserializeOwned,
+    L: NamedLaw,
 {
     let started = Instant::now();
-    let stamp = run_folder::stamp(world.law.name(), plan.input_digest);
-    let mut state = if inv.resume {
-        let path = run_folder::reopen(inv.out)?;
-        let mut saved: Checkpoint<L> = run_folder::load_checkpoint(&path, &stamp)?;
-        saved.recorder.resume(inv.out, &saved.world).map_err(run_folder::cannot_resume)?;
-        saved.plan = plan;
-        saved
+    let out = inv.context.out.clone();
+    let input_digest = inv.context.input_digest;
+    let provenance = inv.context.provenance.clone();
+    let mut run = if inv.resume {
+        Run::resume(inv.context)?
     } else {
         world.validate_settings()?;
         plan.recorder.check(&world)?;
-        run_folder::claim(inv.out, inv.overwrite)?;
-        let mut world = world;
-        let recorder = Recorder::start(inv.out, plan.recorder.clone(), &mut world)?;
-        let next_checkpoint_s = plan.checkpoint_every_s.unwrap_or(f64::INFINITY);
-        Checkpoint {
-            plan,
-            world,
-            recorder,
-            cemented: false,
-            bonds_initial: 0,
-            wall_bonds_initial: 0,
-            next_checkpoint_s,
-        }
+        run_folder::claim(&out, inv.overwrite)?;
+        Run::start(world, plan.recorder.clone(), Cementation::default(), inv.context)?
     };
-    run_folder::write_file(inv.out, inv.input_copy.0, inv.input_copy.1)?;
-
-    let progress = Progress::new("run", inv.quiet);
-    let start = PhaseStart { time_s: 0.0, step: 0 };
-    let mut gauge = ProgressGauge::new(&state.plan.stop, start);
-    let mut steps_here = 0u64;
-    let mut blow_up = None;
-    let reason = loop {
-        let half_dt = 0.5 * state.world.settings.dt_s;
-        if let Some(c) = state.plan.cementation.as_ref().filter(|_| !state.cemented) {
-            if state.world.time_s + half_dt >= c.time_s {
-                state.bonds_initial = state.world.cement(c.detection_factor, c.stress_free);
-                if c.walls {
-                    state.wall_bonds_initial = state.world.cement_walls(c.detection_factor, c.stress_free);
-                }
-                state.cemented = true;
-            }
-        }
-        if let Some(reason) = state.plan.stop.check(&state.world, &start) {
-            break Some(reason);
-        }
-        if inv.stop_after_steps.is_some_and(|n| steps_here >= n) {
-            save(&mut state, inv.out, &stamp)?;
-            run_folder::interrupted(inv.out)?;
-            break None;
-        }
-        state.world.step();
-        steps_here += 1;
-        state.recorder.record(&mut state.world)?;
-        if state.world.step_count.is_multiple_of(health::CHECK_EVERY_STEPS) {
-            blow_up = state.world.blow_up(&HealthLimits::default());
-            if blow_up.is_some() {
-                break None;
-            }
-        }
-        if state.world.time_s + half_dt >= state.next_checkpoint_s {
-            save(&mut state, inv.out, &stamp)?;
-            state.next_checkpoint_s += state.plan.checkpoint_every_s.unwrap_or(f64::INFINITY);
-        }
-        if steps_here.is_multiple_of(500) {
-            let w = &state.world;
-            let figure = format!("t {:.3e} s, unbal. {:.2e}", w.time_s, w.unbalanced_force_ratio());
-            progress.update(gauge.fraction(w), figure);
-        }
+    let due = plan.cementation.as_ref();
+    cement_if_due(&mut run.world, &mut run.state, due);
+    let cement = |world: &mut World<L>, _: &_, state: &mut Cementation| {
+        cement_if_due(world, state, due);
+        Ok(false)
     };
-    progress.finish();
-    if reason.is_some() {
-        blow_up = state.world.blow_up(&HealthLimits::default());
-    }
-    let reason = reason.filter(|_| blow_up.is_none());
-
-    let world = &state.world;
-    let (bonds_broken, wall_bonds_broken) = state.recorder.break_counts();
-    let stop_reason = match (&blow_up, reason) {
-        (Some(_), _) => "blow_up",
-        (None, reason) => reason.map_or("interrupted", StopReason::as_str),
+    let figure = |w: &World<L>, _: &Cementation| {
+        format!("t {:.3e} s, unbal. {:.2e}", w.time_s, w.unbalanced_force_ratio())
     };
+    run.phase("run", &plan.stop, cement, figure)?;
+    let (bonds_broken, wall_bonds_broken) = run.recorder.break_counts();
+    let wall_time_s = started.elapsed().as_secs_f64();
+    let (world, cemented, phases) = run.finish()?;
+    let mut warnings = plan.warnings;
+    warnings.extend(report::time_cap_warnings(&phases));
+    let phase = &phases[0];
     let summary = RunSummary {
-        stop_reason,
-        blow_up: blow_up.clone(),
+        stop_reason: phase.stop_reason.clone(),
         steps: world.step_count,
         simulated_time_s: world.time_s,
         dt_s: world.settings.dt_s,
         particles: world.spheres.alive_count(),
         clumps: world.clumps.iter().filter(|c| c.alive).count(),
-        bonds_initial: state.bonds_initial,
+        bonds_initial: cemented.bonds,
         bonds_broken,
-        wall_bonds_initial: state.wall_bonds_initial,
+        wall_bonds_initial: cemented.wall_bonds,
         wall_bonds_broken,
-        wall_time_s: started.elapsed().as_secs_f64(),
+        wall_time_s,
         stage_shares: world.timings.shares(),
         stages: world.timings.summary(),
-        settled_or_finished: reason.is_some_and(|r| r != StopReason::TimeCap),
-        interrupted: reason.is_none() && blow_up.is_none(),
-        input_digest: format!("{:016x}", state.plan.input_digest),
-        warnings: run_warnings(&inv.warnings, reason, world.time_s),
-        provenance: inv.provenance.clone(),
+        settled_or_finished: phase.settled,
+        input_digest: format!("{input_digest:016x}"),
+        warnings,
+        provenance,
     };
-    if reason.is_some() || blow_up.is_some() {
-        let Checkpoint { world, mut recorder, .. } = state;
-        recorder.finish(&world)?;
-        run_folder::remove_checkpoint(inv.out)?;
-        if let Some(b) = blow_up {
-            run_folder::write_failed_summary(inv.out, &summary)?;
-            return Err(CliError::BlowUp(Box::new(b)));
-        }
-        run_folder::write_summary(inv.out, &summary)?;
-    }
+    run_folder::write_summary(&out, &summary)?;
     Ok(summary)
 }
 
-/// The input's warnings, and a stop on the time cap.
-fn run_warnings(input: &[String], reason: Option<StopReason>, time_s: f64) -> Vec<String> {
-    let mut warnings = input.to_vec();
-    if reason == Some(StopReason::TimeCap) {
-        warnings.push(format!(
-            "the run stopped on its time cap stop.max_time at t = {time_s:.6e} s, before its settling criterion was met"
-        ));
+/// Cements `world` once its time reaches the plan's (to within half a step).
+fn cement_if_due<L: ContactLaw>(world: &mut World<L>, state: &mut Cementation, plan: Option<&CementationPlan>) {
+    let Some(c) = plan.filter(|_| !state.done) else {
+        return;
+    };
+    if world.time_s + 0.5 * world.settings.dt_s >= c.time_s {
+        state.bonds = world.cement(c.detection_factor, c.stress_free);
+        if c.walls {
+            state.wall_bonds = world.cement_walls(c.detection_factor, c.stress_free);
+        }
+        state.done = true;
     }
-    warnings
 }
 
 impl Report for RunSummary {
@@ -278,18 +194,4 @@ impl Report for RunSummary {
     fn warnings(&self) -> &[String] {
         &self.warnings
     }
-}
-
-fn save<L: ContactLaw + Serialize + DeserializeOwned>(
-    state: &mut Checkpoint<L>,
-    out: &Path,
-    stamp: &Stamp,
-) -> Result<(), CliError> {
-    state.recorder.flush()?;
-    run_folder::save_checkpoint(out, state, stamp)
-}
-
-/// FNV-1a fingerprint of some bytes (to tie a checkpoint to its input).
-pub fn digest(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf29ce484222325u64, |h, b| (h ^ *b as u64).wrapping_mul(0x100000001b3))
 }

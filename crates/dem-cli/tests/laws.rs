@@ -101,3 +101,27 @@ fn the_calcite_ucs_sample_is_stronger_at_a_higher_degree() {
     }
     assert!(peaks[1] > 1.5 * peaks[0], "peaks {peaks:?}");
 }
+
+/// `dem config CASE --law KIND` fills the `[law]` table with that law's
+/// defaults; a law without defaults for every key, and an unknown law,
+/// are refused with the reason.
+#[test]
+fn config_prints_the_defaults_of_the_law_it_is_given() {
+    let config = |args: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_dem")).arg("config").args(args).output().unwrap();
+        (o.status.success(), String::from_utf8(o.stdout).unwrap(), String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let (ok, text, err) = config(&["ucs-jawad", "--law", "calcite_bond"]);
+    assert!(ok, "{err}");
+    let table: toml::Table = text.parse().expect("TOML");
+    assert_eq!(table["law"]["kind"].as_str(), Some("calcite_bond"));
+    let calcite = &table["law"]["calcite_bond"];
+    assert_eq!(calcite["calcite_young_pa"].as_float(), Some(5.0e7), "{calcite}");
+    let (ok, text, _) = config(&["ucs-jawad"]);
+    assert!(ok && text.contains("kind = \"cohesive_frictional\"\n\n[law.cohesive_frictional]"), "{text}");
+
+    let (ok, _, err) = config(&["ucs-jawad", "--law", "parallel_bond"]);
+    assert!(!ok && err.contains("--law parallel_bond") && err.contains("missing field `cement`"), "{err}");
+    let (ok, _, err) = config(&["heap", "--law", "nope"]);
+    assert!(!ok && err.contains("\"nope\": unknown law (known: \"cohesive_frictional\""), "{err}");
+}

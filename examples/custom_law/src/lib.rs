@@ -97,10 +97,6 @@ impl NamedLaw for LinearBond {
 impl ContactLaw for LinearBond {
     type State = LinearBondState;
 
-    fn name(&self) -> &'static str {
-        Self::KIND
-    }
-
     fn new_contact(&self, pair: &PairInfo, kin: &ContactKinematics) -> LinearBondState {
         LinearBondState { contact: self.contact_law().new_contact(pair, kin), bond: None }
     }

@@ -115,5 +115,4 @@ fn non_positive_parameters_are_refused_naming_the_key() {
         assert_eq!(e.key, key, "{e}");
     }
     assert_eq!(LinearBond::KIND, "linear_bond");
-    assert_eq!(LinearBond::default().name(), "linear_bond");
 }

@@ -2,16 +2,18 @@
 //! packing, the settle-then-release procedure and the run's totals.
 
 use super::config::within;
-use super::phase::{no_condition, unbalanced_force, CaseConfig, CaseRun, PhaseLog};
+use super::phase::{context, no_condition, unbalanced_force, CaseConfig, PhaseLog};
+use crate::run_loop::Run;
 use super::CaseArgs;
 use crate::error::CliError;
+use dem_contact::law::NamedLaw;
 use dem_contact::{ContactLaw, Material, RelativeVelocity, Vec3};
 use dem_core::record::RecorderSettings;
 use dem_core::spheres::Motion;
 use dem_core::{Settings, StopCriteria, World};
 use dem_packing::packing::Packing;
 use dem_packing::PackSpec;
-use serde::{de::DeserializeOwned, Deserialize, Serialize};
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
@@ -175,7 +177,7 @@ impl Default for RunConfig {
 /// `flow_name`). With `--resume` the run continues from the checkpoint (made
 /// with the same `config`) instead of `world`. Returns the final world, its
 /// outputs closed, and the phases.
-pub fn settle_then_release<L: ContactLaw + Serialize + DeserializeOwned>(
+pub fn settle_then_release<L: NamedLaw>(
     world: World<L>,
     config: &impl CaseConfig,
     run: &RunConfig,
@@ -192,9 +194,9 @@ pub fn settle_then_release<L: ContactLaw + Serialize + DeserializeOwned>(
         sample: None,
     };
     let mut case = if args.resume {
-        CaseRun::resume(&world.law, config, args, out)?
+        Run::resume(context(config, args, out)?)?
     } else {
-        CaseRun::start(world, settings, (), config, args, out)?
+        Run::start(world, settings, (), context(config, args, out)?)?
     };
     let settle = StopCriteria {
         unbalanced_force: Some(run.unbalanced_force),

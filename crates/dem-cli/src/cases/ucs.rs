@@ -10,7 +10,8 @@
 //! falls below a fraction of its peak after it, or a strain cap.
 
 use super::config::{at_line, load_over, positive, within};
-use super::phase::{claim_folder, provenance, CaseConfig, CaseRun, PhaseLog};
+use super::phase::{claim_folder, context, provenance, CaseConfig, PhaseLog};
+use crate::run_loop::Run;
 use super::setup::{add_packing, check_material, pack_and_save, top_height, CementationConfig};
 use super::CaseArgs;
 use crate::budget;
@@ -454,7 +455,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
     claim_folder(args, &out)?;
 
     // (1) and (2), packing and cementation, unless resuming.
-    let mut case = if args.resume { CaseRun::resume(&law, &cfg, args, &out)? } else { prepare(law, &cfg, args, &out)? };
+    let mut case = if args.resume { Run::resume(context(&cfg, args, &out)?)? } else { prepare(law, &cfg, args, &out)? };
     let (side, floor, top) = (case.state.side, case.state.floor, case.state.top);
 
     // (3) Remove the mould's side and lift the top away; the column stands under gravity.
@@ -588,7 +589,7 @@ fn prepare<L: NamedLaw>(
     cfg: &UcsConfig,
     args: &CaseArgs,
     out: &std::path::Path,
-) -> Result<CaseRun<L, UcsState>, CliError> {
+) -> Result<Run<L, UcsState>, CliError> {
     let started = Instant::now();
     // (1) Packing in the mould.
     let container = Container::cylinder(cfg.diameter_m, cfg.height_m).map_err(|e| CliError::Message(e.to_string()))?;
@@ -641,7 +642,7 @@ fn prepare<L: NamedLaw>(
         final_state: true,
         sample: None,
     };
-    CaseRun::start(world, recorder_settings, state, cfg, args, out)
+    Run::start(world, recorder_settings, state, context(cfg, args, out)?)
 }
 
 /// A horizontal plane at height `z_m`, its normal pointing up (`sign` = 1) or down (−1).

@@ -32,6 +32,7 @@ pub struct RegisteredLaw {
     /// Its `kind`.
     pub kind: &'static str,
     check: CheckFn,
+    defaults: fn() -> Result<LawChoice, String>,
     scene: fn(&Scene, &RunArgs) -> Result<RunSummary, CliError>,
     repose: fn(&CaseArgs, ReposeConfig) -> Result<ReposeSummary, CliError>,
     heap: fn(&CaseArgs, HeapConfig) -> Result<HeapSummary, CliError>,
@@ -46,6 +47,13 @@ impl RegisteredLaw {
         RegisteredLaw {
             kind: L::KIND,
             check: |choice, materials, degree| law_for::<L>(choice, materials, degree).map(|_| ()),
+            defaults: || {
+                let law: L = toml::Value::Table(toml::Table::new()).try_into().map_err(|e: toml::de::Error| {
+                    let kind = L::KIND;
+                    format!("this law has no default for every parameter ({}); write its table [law.{kind}] by hand", e.message())
+                })?;
+                LawChoice::of(&law)
+            },
             scene: |scene, args| {
                 let degree = scene.cementation.as_ref().and_then(|c| c.degree);
                 let law = law_for::<L>(&scene.law, &scene.materials, degree).map_err(|e| scene_law_error(scene, e))?;
@@ -77,6 +85,14 @@ impl RegisteredLaw {
     }
 }
 
+impl RegisteredLaw {
+    /// The `[law]` table of this law with its default parameters (those of
+    /// an empty table), or why it has none.
+    pub fn default_choice(&self) -> Result<LawChoice, String> {
+        (self.defaults)()
+    }
+}
+
 /// The laws a run can name.
 #[derive(Clone)]
 pub struct Laws {
@@ -95,10 +111,13 @@ impl Laws {
         Laws { entries: Vec::new() }.with::<CohesiveFrictional>().with::<ParallelBond>().with::<CalciteBond>()
     }
 
-    /// These laws and `L`, which replaces a law of the same kind.
+    /// These laws and `L`, which replaces a law of the same kind in its place.
     pub fn with<L: NamedLaw>(mut self) -> Self {
-        self.entries.retain(|e| e.kind != L::KIND);
-        self.entries.push(RegisteredLaw::of::<L>());
+        let entry = RegisteredLaw::of::<L>();
+        match self.entries.iter_mut().find(|e| e.kind == L::KIND) {
+            Some(slot) => *slot = entry,
+            None => self.entries.push(entry),
+        }
         self
     }
 

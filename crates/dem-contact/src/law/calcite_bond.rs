@@ -333,10 +333,6 @@ impl CalciteBond {
 impl ContactLaw for CalciteBond {
     type State = CalciteBondState;
 
-    fn name(&self) -> &'static str {
-        "calcite_bond"
-    }
-
     fn new_contact(&self, pair: &PairInfo, kinematics: &ContactKinematics) -> CalciteBondState {
         CalciteBondState { contact: self.contact_law().new_contact(pair, kinematics), bridge: None }
     }
@@ -462,7 +458,7 @@ mod tests {
     #[test]
     fn defaults_and_name() {
         let law = CalciteBond::default();
-        assert_eq!(law.name(), "calcite_bond");
+        assert_eq!(CalciteBond::KIND, "calcite_bond");
         assert_eq!(
             (law.calcite_young_pa, law.stiffness_ratio, law.tensile_strength_pa, law.shear_strength_pa),
             (5.0e7, 0.4, 5.0e5, 1.0e6)

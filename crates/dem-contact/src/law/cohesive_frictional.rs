@@ -242,10 +242,6 @@ impl CohesiveFrictional {
 impl ContactLaw for CohesiveFrictional {
     type State = CohesiveState;
 
-    fn name(&self) -> &'static str {
-        "cohesive_frictional"
-    }
-
     fn new_contact(&self, pair: &PairInfo, _kinematics: &ContactKinematics) -> CohesiveState {
         self.fresh_state(pair)
     }

@@ -195,9 +195,6 @@ pub trait ContactLaw: Send + Sync {
     /// Persistent state of one contact (springs, bond).
     type State: Clone + Send + Sync + std::fmt::Debug + Serialize + DeserializeOwned;
 
-    /// Short name, as written in scene files.
-    fn name(&self) -> &'static str;
-
     /// State of a contact that has just formed.
     fn new_contact(&self, pair: &PairInfo, kinematics: &ContactKinematics) -> Self::State;
 

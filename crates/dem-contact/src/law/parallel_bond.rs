@@ -187,10 +187,6 @@ impl NamedLaw for ParallelBond {
 impl ContactLaw for ParallelBond {
     type State = ParallelBondState;
 
-    fn name(&self) -> &'static str {
-        "parallel_bond"
-    }
-
     fn new_contact(&self, pair: &PairInfo, kinematics: &ContactKinematics) -> ParallelBondState {
         ParallelBondState { contact: self.contact_law().new_contact(pair, kinematics), cement: None }
     }

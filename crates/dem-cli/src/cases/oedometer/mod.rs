@@ -22,7 +22,8 @@ pub use config::OedometerConfig;
 
 use super::box_sample::{prepare, SampleInfo};
 use super::cell::{Cell, BOTTOM, LATERAL, TOP};
-use super::phase::{claim_folder, provenance, CaseRun, PhaseLog};
+use super::phase::{claim_folder, context, provenance, PhaseLog};
+use crate::run_loop::Run;
 use super::CaseArgs;
 use crate::error::CliError;
 use crate::provenance::Provenance;
@@ -115,7 +116,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: OedometerConfig, law: L) -> R
     let out = args.out_dir(if cfg.cementation.is_some() { "oedometer-cemented" } else { "oedometer" });
     claim_folder(args, &out)?;
     let mut run = if args.resume {
-        CaseRun::resume(&law, &cfg, args, &out)?
+        Run::resume(context(&cfg, args, &out)?)?
     } else {
         let sample = prepare(law, &cfg.lab_setup(), args.quiet, &out)?;
         let height0_m = sample.cell.size(&sample.world).z;
@@ -128,7 +129,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: OedometerConfig, law: L) -> R
             checks_held: 0,
             steps: Vec::new(),
         };
-        let mut run = CaseRun::start(sample.world, cfg.cell.recorder(&sample.cell), state, &cfg, args, &out)?;
+        let mut run = Run::start(sample.world, cfg.cell.recorder(&sample.cell), state, context(&cfg, args, &out)?)?;
         for face in LATERAL.into_iter().chain([BOTTOM]) {
             run.state.cell.drive(&mut run.world, face, 0.0)?;
         }

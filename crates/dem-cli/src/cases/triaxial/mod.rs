@@ -27,7 +27,8 @@ pub use summary::{TestSummary, TriaxialSummary};
 
 use super::box_sample::{prepare, Sample, SampleInfo};
 use super::cell::{Cell, BOTTOM, LATERAL, TOP};
-use super::phase::{claim_folder, CaseRun};
+use super::phase::{claim_folder, context};
+use crate::run_loop::Run;
 use super::CaseArgs;
 use crate::error::CliError;
 use crate::run_folder;
@@ -89,7 +90,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: TriaxialConfig, law: L) -> Re
         let test_cfg = TriaxialConfig { confining_pa: vec![confining_pa], ..cfg.clone() };
         claim_folder(&test_args, &dir)?;
         let run = if resuming {
-            CaseRun::resume(&law, &test_cfg, &test_args, &dir)?
+            Run::resume(context(&test_cfg, &test_args, &dir)?)?
         } else {
             let sample = match sample.as_ref() {
                 Some(s) => s,
@@ -103,7 +104,8 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: TriaxialConfig, law: L) -> Re
                 consolidation: None,
                 shearing: None,
             };
-            CaseRun::start(sample.world.clone(), cfg.cell.recorder(&sample.cell), state, &test_cfg, &test_args, &dir)?
+            let context = context(&test_cfg, &test_args, &dir)?;
+            Run::start(sample.world.clone(), cfg.cell.recorder(&sample.cell), state, context)?
         };
         let steps_before = run.world.step_count;
         let (test, points) = run_test(run, &test_cfg, &dir)?;
@@ -139,7 +141,7 @@ fn finished_test(dir: &Path) -> Result<Option<(TestSummary, Vec<TriaxialPoint>)>
 /// Consolidates and shears one test, writes its folder's results; gives
 /// its summary and curve.
 fn run_test<L: NamedLaw>(
-    mut run: CaseRun<L, TestState>,
+    mut run: Run<L, TestState>,
     cfg: &TriaxialConfig,
     dir: &Path,
 ) -> Result<(TestSummary, Vec<TriaxialPoint>), CliError> {

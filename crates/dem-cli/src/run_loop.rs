@@ -1,0 +1,293 @@
+//! The one step loop of every run, `dem run` and the cases alike: a run is
+//! a sequence of phases (settle, flow, load…; a scene run has one), each of
+//! which steps the world until its stop criteria hold or the run's own
+//! condition says so, recording outputs and showing progress. The run can
+//! save itself to `out/checkpoint.bin` and continue from there, in the
+//! output folder given then, to the same result as an uninterrupted run;
+//! every run's checkpoint has the layout of [`Run`].
+
+use crate::error::CliError;
+use crate::progress::Progress;
+use crate::provenance::Provenance;
+use crate::run_folder;
+use dem_contact::law::NamedLaw;
+use dem_contact::ContactLaw;
+use dem_core::checkpoint::Stamp;
+use dem_core::health::{self, BlowUp, HealthLimits};
+use dem_core::record::{Recorder, RecorderSettings};
+use dem_core::stop::{PhaseStart, ProgressGauge};
+use dem_core::{StopCriteria, World};
+use serde::{de::DeserializeOwned, Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// What a phase did.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct PhaseLog {
+    /// Name of the phase.
+    pub name: String,
+    /// Why it ended: a stop criterion's name, or `condition` for the case's own test.
+    pub stop_reason: String,
+    /// False when it ended on its time cap.
+    pub settled: bool,
+    /// Simulated time spent, s.
+    pub simulated_time_s: f64,
+    /// Steps.
+    pub steps: u64,
+}
+
+/// What `summary.json` holds when a run blew up: no headline figures, the
+/// phases done and the diagnosis.
+#[derive(Serialize)]
+struct FailedRun<'a> {
+    stop_reason: &'static str,
+    blow_up: &'a BlowUp,
+    phase: &'a str,
+    phases: &'a [PhaseLog],
+    steps: u64,
+    simulated_time_s: f64,
+    provenance: &'a Provenance,
+}
+
+/// What a run is made from and how this invocation runs it: its output
+/// folder, the copy of its input kept there, the fingerprint that ties its
+/// checkpoints to that input, and the options of the command line. None of
+/// it is saved in the checkpoint.
+#[derive(Debug, Default)]
+pub struct RunContext {
+    /// The output folder.
+    pub out: PathBuf,
+    /// File name of the input's copy in `out` (e.g. `effective_scene.toml`).
+    pub input_copy_name: &'static str,
+    /// The contents of that copy.
+    pub input_copy: Vec<u8>,
+    /// Fingerprint of the input ([`digest`]), in the checkpoints' stamp.
+    pub input_digest: u64,
+    /// Where the result comes from, for summary.json.
+    pub provenance: Provenance,
+    /// Simulated seconds between checkpoints (`--checkpoint-every`).
+    pub checkpoint_every_s: Option<f64>,
+    /// Stop, leaving a checkpoint, after this many steps of this invocation.
+    pub stop_after_steps: Option<u64>,
+    /// No progress bar.
+    pub quiet: bool,
+}
+
+/// The invocation's own counters (not saved).
+#[derive(Debug, Default)]
+struct Control {
+    context: RunContext,
+    /// What this run's checkpoints are stamped with.
+    stamp: Stamp,
+    steps_here: u64,
+    phase_calls: usize,
+}
+
+/// A run in progress: the world, its recorder, the finished phases, the
+/// phase under way and the run's own state `S` (a case's, or the scene's
+/// cementation). All of it but the [`RunContext`] is what `checkpoint.bin`
+/// holds.
+#[derive(Serialize, Deserialize)]
+#[serde(bound = "L: Serialize + DeserializeOwned, S: Serialize + DeserializeOwned")]
+pub struct Run<L: ContactLaw, S> {
+    /// The world.
+    pub world: World<L>,
+    /// Its outputs.
+    pub recorder: Recorder,
+    /// The run's own state.
+    pub state: S,
+    /// The finished phases.
+    pub phases: Vec<PhaseLog>,
+    /// Where the phase under way began.
+    current: Option<PhaseStart>,
+    /// Simulated time of the next checkpoint, s.
+    next_checkpoint_s: f64,
+    #[serde(skip)]
+    control: Control,
+}
+
+impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
+    /// Starts a run on `world`, recording into `context.out` (claimed
+    /// beforehand, see [`run_folder::claim`]). The input's copy is written there.
+    pub fn start(
+        mut world: World<L>,
+        recorder: RecorderSettings,
+        state: S,
+        context: RunContext,
+    ) -> Result<Self, CliError> {
+        let control = Control::new(context, L::KIND);
+        control.write_input_copy()?;
+        let recorder = Recorder::start(&control.context.out, recorder, &mut world)?;
+        let next_checkpoint_s = world.time_s + control.checkpoint_every_s();
+        Ok(Run { world, recorder, state, phases: Vec::new(), current: None, next_checkpoint_s, control })
+    }
+
+    /// Continues the run saved in `context.out/checkpoint.bin`, which must
+    /// come from the same program version, law `L` and input.
+    pub fn resume(context: RunContext) -> Result<Self, CliError> {
+        let path = run_folder::reopen(&context.out)?;
+        let control = Control::new(context, L::KIND);
+        let mut run: Self = run_folder::load_checkpoint(&path, &control.stamp)?;
+        run.recorder.resume(&control.context.out, &run.world).map_err(run_folder::cannot_resume)?;
+        control.write_input_copy()?;
+        if !run.next_checkpoint_s.is_finite() {
+            run.next_checkpoint_s = run.world.time_s + control.checkpoint_every_s();
+        }
+        run.control = control;
+        Ok(run)
+    }
+
+    /// True when the next phase starts now: neither finished nor under way
+    /// in the checkpoint this run resumed from. The setup before a phase
+    /// (removing walls…) is done only then.
+    pub fn begins_phase(&self) -> bool {
+        self.current.is_none() && self.phases.len() == self.control.phase_calls
+    }
+
+    /// Runs the next phase (or skips it when a resumed run has finished it).
+    /// After every step (and its recording) `each_step` may end the phase by
+    /// returning `true`; `figure` gives what the progress line shows (asked
+    /// only when the line is redrawn). Stops with [`CliError::Interrupted`]
+    /// after `--stop-after-steps`, and with [`CliError::BlowUp`] (its outputs
+    /// closed, its summary written, marked as failed) when the run blows up.
+    pub fn phase(
+        &mut self,
+        name: &str,
+        criteria: &StopCriteria,
+        mut each_step: impl FnMut(&mut World<L>, &Recorder, &mut S) -> Result<bool, CliError>,
+        figure: impl Fn(&World<L>, &S) -> String,
+    ) -> Result<(), CliError> {
+        let index = self.control.phase_calls;
+        self.control.phase_calls += 1;
+        if index < self.phases.len() {
+            return Ok(());
+        }
+        let start = *self.current.get_or_insert(PhaseStart { time_s: self.world.time_s, step: self.world.step_count });
+        let progress = Progress::new(name, self.control.context.quiet);
+        let mut gauge = ProgressGauge::new(criteria, start);
+        let (stop_reason, settled) = loop {
+            if let Some(reason) = criteria.check(&self.world, &start) {
+                break (reason.as_str(), reason != dem_core::StopReason::TimeCap);
+            }
+            if self.control.context.stop_after_steps.is_some_and(|n| self.control.steps_here >= n) {
+                progress.finish();
+                self.save()?;
+                run_folder::interrupted(&self.control.context.out)?;
+                return Err(CliError::Interrupted(self.control.context.out.join(run_folder::CHECKPOINT)));
+            }
+            self.world.step();
+            self.control.steps_here += 1;
+            self.recorder.record(&mut self.world)?;
+            if each_step(&mut self.world, &self.recorder, &mut self.state)? {
+                break ("condition", true);
+            }
+            if self.world.step_count.is_multiple_of(health::CHECK_EVERY_STEPS) {
+                if let Some(blow_up) = self.world.blow_up(&HealthLimits::default()) {
+                    progress.finish();
+                    return Err(self.fail(name, blow_up));
+                }
+            }
+            let half_dt = 0.5 * self.world.settings.dt_s;
+            if self.world.time_s + half_dt >= self.next_checkpoint_s {
+                self.save()?;
+                self.next_checkpoint_s += self.control.checkpoint_every_s();
+            }
+            if (self.world.step_count - start.step).is_multiple_of(500) {
+                let figure = figure(&self.world, &self.state);
+                progress.update(gauge.fraction(&self.world), figure);
+            }
+        };
+        progress.finish();
+        if let Some(blow_up) = self.world.blow_up(&HealthLimits::default()) {
+            return Err(self.fail(name, blow_up));
+        }
+        self.current = None;
+        self.phases.push(PhaseLog {
+            name: name.to_string(),
+            stop_reason: stop_reason.to_string(),
+            settled,
+            simulated_time_s: self.world.time_s - start.time_s,
+            steps: self.world.step_count - start.step,
+        });
+        Ok(())
+    }
+
+    /// Closes the outputs and removes the checkpoint; gives back the world,
+    /// the run's state and the phases.
+    pub fn finish(mut self) -> Result<(World<L>, S, Vec<PhaseLog>), CliError> {
+        self.recorder.finish(&self.world)?;
+        run_folder::remove_checkpoint(&self.control.context.out)?;
+        Ok((self.world, self.state, self.phases))
+    }
+
+    /// Ends the run on `blow_up` in phase `phase`: closes the outputs,
+    /// removes the checkpoint and writes the failed run's summary. Returns
+    /// the error the run stops with (or the one that kept it from this).
+    fn fail(&mut self, phase: &str, blow_up: BlowUp) -> CliError {
+        let out = self.control.context.out.clone();
+        let summary = FailedRun {
+            stop_reason: "blow_up",
+            blow_up: &blow_up,
+            phase,
+            phases: &self.phases,
+            steps: self.world.step_count,
+            simulated_time_s: self.world.time_s,
+            provenance: &self.control.context.provenance,
+        };
+        let closed = self
+            .recorder
+            .finish(&self.world)
+            .map_err(CliError::from)
+            .and_then(|()| run_folder::remove_checkpoint(&out))
+            .and_then(|()| run_folder::write_failed_summary(&out, &summary));
+        match closed {
+            Ok(()) => CliError::BlowUp(Box::new(blow_up)),
+            Err(e) => e,
+        }
+    }
+
+    fn save(&mut self) -> Result<(), CliError> {
+        self.recorder.flush()?;
+        run_folder::save_checkpoint(&self.control.context.out, &*self, &self.control.stamp)
+    }
+}
+
+impl Control {
+    fn new(context: RunContext, law: &str) -> Self {
+        let stamp = run_folder::stamp(law, context.input_digest);
+        Control { context, stamp, steps_here: 0, phase_calls: 0 }
+    }
+
+    fn checkpoint_every_s(&self) -> f64 {
+        self.context.checkpoint_every_s.unwrap_or(f64::INFINITY)
+    }
+
+    fn write_input_copy(&self) -> Result<(), CliError> {
+        let c = &self.context;
+        run_folder::write_file(&c.out, c.input_copy_name, &c.input_copy)
+    }
+}
+
+/// `--checkpoint-every`, refused unless a positive number of simulated seconds.
+pub fn checkpoint_every(every: Option<f64>) -> Result<Option<f64>, CliError> {
+    match every {
+        Some(s) if !(s.is_finite() && s > 0.0) => Err(CliError::Message(format!(
+            "--checkpoint-every = {s}: must be a positive number of simulated seconds"
+        ))),
+        every => Ok(every),
+    }
+}
+
+/// FNV-1a fingerprint of some bytes (to tie a checkpoint to its input).
+pub fn digest(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf29ce484222325u64, |h, b| (h ^ *b as u64).wrapping_mul(0x100000001b3))
+}
+
+/// The step hook of a phase that only its stop criteria end.
+pub fn no_condition<L: ContactLaw, S>(_: &mut World<L>, _: &Recorder, _: &mut S) -> Result<bool, CliError> {
+    Ok(false)
+}
+
+/// The progress figure of a settling phase: the unbalanced force.
+pub fn unbalanced_force<L: ContactLaw, S>(world: &World<L>, _: &S) -> String {
+    format!("unbal. {:.2e}", world.unbalanced_force_ratio())
+}
