@@ -6,7 +6,7 @@
 
 use dem_contact::law::delegate::cohesive_frictional_lanes;
 use dem_contact::law::{CohesiveFrictional, CohesiveState};
-use dem_contact::{ContactKinematics, ContactLanes, ContactLaw, LawOutput, LawOutputLanes, PairInfo};
+use dem_contact::{ContactKinematics, ContactLanes, ContactLaw, LawOutput, LawOutputLanes, PairBodies, PairInfo};
 use serde::{Deserialize, Serialize};
 
 /// The state of both laws: the frictional part and a damage variable.
@@ -57,5 +57,53 @@ impl ContactLaw for Delegating {
 
     fn compute_lanes(&self, contacts: &mut ContactLanes<'_, '_, DamageState>, dt_s: f64) -> LawOutputLanes {
         cohesive_frictional_lanes(&self.0, contacts, |s| &mut s.contact, dt_s)
+    }
+}
+
+/// Any law `L` stepped one contact at a time: the engine's default
+/// `compute_lanes`, whatever `L`'s own is. It times a law's four-lane step
+/// against its `compute` (the two must give the same bits).
+pub struct OneAtATime<L>(pub L);
+
+impl<L: ContactLaw> ContactLaw for OneAtATime<L> {
+    type State = L::State;
+
+    fn new_contact(&self, pair: &PairInfo, kinematics: &ContactKinematics) -> L::State {
+        self.0.new_contact(pair, kinematics)
+    }
+
+    fn bond(&self, pair: &PairInfo, kinematics: &ContactKinematics, state: &mut L::State, stress_free: bool) {
+        self.0.bond(pair, kinematics, state, stress_free)
+    }
+
+    fn new_contact_between(&self, pair: &PairInfo, bodies: &PairBodies, kinematics: &ContactKinematics) -> L::State {
+        self.0.new_contact_between(pair, bodies, kinematics)
+    }
+
+    fn bond_between(
+        &self,
+        pair: &PairInfo,
+        bodies: &PairBodies,
+        kinematics: &ContactKinematics,
+        state: &mut L::State,
+        stress_free: bool,
+    ) {
+        self.0.bond_between(pair, bodies, kinematics, state, stress_free)
+    }
+
+    fn is_bonded(&self, state: &L::State) -> bool {
+        self.0.is_bonded(state)
+    }
+
+    fn keeps_contact(&self, state: &L::State) -> bool {
+        self.0.keeps_contact(state)
+    }
+
+    fn set_shear_force(&self, state: &mut L::State, force: dem_contact::Vec3) -> bool {
+        self.0.set_shear_force(state, force)
+    }
+
+    fn compute(&self, pair: &PairInfo, kinematics: &ContactKinematics, state: &mut L::State, dt_s: f64) -> LawOutput {
+        self.0.compute(pair, kinematics, state, dt_s)
     }
 }

@@ -17,13 +17,13 @@
 //! the rounds' ratios. The three must end on the same bits of positions and
 //! velocities (exit 1 if not).
 
-use dem_contact::law::CohesiveFrictional;
+use dem_contact::law::{CalciteBond, CohesiveFrictional};
 use dem_contact::{ContactLaw, Material, Vec3};
 use dem_core::spheres::Motion;
 use dem_core::wall::box_faces;
 use dem_core::{Settings, StopCriteria, World};
 use dem_tests::state_bits;
-use dem_tests::user_laws::{ComputeOnly, Delegating};
+use dem_tests::user_laws::{ComputeOnly, Delegating, OneAtATime};
 use std::time::Instant;
 
 const RADIUS_M: f64 = 1e-3;
@@ -107,25 +107,42 @@ fn main() {
         let mut builtin = world(CohesiveFrictional::default(), &settled, size);
         let mut compute_only = world(ComputeOnly::default(), &settled, size);
         let mut delegating = world(Delegating::default(), &settled, size);
+        let mut calcite = world(CalciteBond::default(), &settled, size);
+        let mut calcite_scalar = world(OneAtATime(CalciteBond::default()), &settled, size);
         time_steps(&mut builtin, 200);
         time_steps(&mut compute_only, 200);
         time_steps(&mut delegating, 200);
-        let (mut ratio_compute_only, mut ratio_delegating, mut builtin_s) = (Vec::new(), Vec::new(), Vec::new());
+        time_steps(&mut calcite, 200);
+        time_steps(&mut calcite_scalar, 200);
+        let bridges = calcite.cement(1.0, true);
+        calcite_scalar.cement(1.0, true);
+        let mut ratios = [(); 4].map(|_| Vec::new());
+        let mut builtin_s = Vec::new();
         for _ in 0..ROUNDS {
             let b = time_steps(&mut builtin, STEPS_PER_ROUND);
-            let c = time_steps(&mut compute_only, STEPS_PER_ROUND);
-            let d = time_steps(&mut delegating, STEPS_PER_ROUND);
-            ratio_compute_only.push(c / b);
-            ratio_delegating.push(d / b);
+            let others = [
+                time_steps(&mut compute_only, STEPS_PER_ROUND),
+                time_steps(&mut delegating, STEPS_PER_ROUND),
+                time_steps(&mut calcite, STEPS_PER_ROUND),
+                time_steps(&mut calcite_scalar, STEPS_PER_ROUND),
+            ];
+            for (ratio, t) in ratios.iter_mut().zip(others) {
+                ratio.push(t / b);
+            }
             builtin_s.push(b);
         }
+        let [ratio_compute_only, ratio_delegating, ratio_calcite, ratio_calcite_scalar] = ratios;
         let contacts = builtin.sphere_pairs.results.iter().filter(|r| r.alive).count();
         let us = median(builtin_s) / (STEPS_PER_ROUND * n) as f64 * 1e6;
         println!("{n} spheres, {contacts} sphere contacts, one thread, {ROUNDS} rounds of {STEPS_PER_ROUND} steps");
         println!("built-in law:               {us:.3} µs per particle-step (median)");
         println!("compute only / built-in:    {:.3} (median of the rounds)", median(ratio_compute_only));
         println!("delegating / built-in:      {:.3} (median of the rounds)", median(ratio_delegating));
-        let same = state_bits(&builtin) == state_bits(&compute_only) && state_bits(&builtin) == state_bits(&delegating);
+        println!("calcite bond ({bridges} bridges), its lanes / built-in:      {:.3}", median(ratio_calcite));
+        println!("calcite bond, one contact at a time / built-in: {:.3}", median(ratio_calcite_scalar));
+        let same = state_bits(&builtin) == state_bits(&compute_only)
+            && state_bits(&builtin) == state_bits(&delegating)
+            && state_bits(&calcite) == state_bits(&calcite_scalar);
         println!("same bits after {} steps: {same}", 200 + ROUNDS * STEPS_PER_ROUND);
         if !same {
             std::process::exit(1);

@@ -1,7 +1,7 @@
 //! Checkpoints: a saved and reloaded world continues bit-identically.
 
 use dem_contact::law::CohesiveFrictional;
-use dem_contact::{ContactLaw, Vec3};
+use dem_contact::Vec3;
 use dem_core::checkpoint::Stamp;
 use dem_core::World;
 use dem_tests::*;

@@ -270,9 +270,9 @@ impl Control {
 /// `--checkpoint-every`, refused unless a positive number of simulated seconds.
 pub fn checkpoint_every(every: Option<f64>) -> Result<Option<f64>, CliError> {
     match every {
-        Some(s) if !(s.is_finite() && s > 0.0) => Err(CliError::Message(format!(
-            "--checkpoint-every = {s}: must be a positive number of simulated seconds"
-        ))),
+        Some(s) if !(s.is_finite() && s > 0.0) => {
+            Err(CliError::Message(format!("--checkpoint-every = {s}: must be a positive number of simulated seconds")))
+        }
         every => Ok(every),
     }
 }

@@ -123,9 +123,8 @@ where
         cement_if_due(world, state, due);
         Ok(false)
     };
-    let figure = |w: &World<L>, _: &Cementation| {
-        format!("t {:.3e} s, unbal. {:.2e}", w.time_s, w.unbalanced_force_ratio())
-    };
+    let figure =
+        |w: &World<L>, _: &Cementation| format!("t {:.3e} s, unbal. {:.2e}", w.time_s, w.unbalanced_force_ratio());
     run.phase("run", &plan.stop, cement, figure)?;
     let (bonds_broken, wall_bonds_broken) = run.recorder.break_counts();
     let wall_time_s = started.elapsed().as_secs_f64();

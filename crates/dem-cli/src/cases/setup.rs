@@ -3,9 +3,9 @@
 
 use super::config::within;
 use super::phase::{context, no_condition, unbalanced_force, CaseConfig, PhaseLog};
-use crate::run_loop::Run;
 use super::CaseArgs;
 use crate::error::CliError;
+use crate::run_loop::Run;
 use dem_contact::law::NamedLaw;
 use dem_contact::{ContactLaw, Material, RelativeVelocity, Vec3};
 use dem_core::record::RecorderSettings;

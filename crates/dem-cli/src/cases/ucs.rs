@@ -11,7 +11,6 @@
 
 use super::config::{at_line, load_over, positive, within};
 use super::phase::{claim_folder, context, provenance, CaseConfig, PhaseLog};
-use crate::run_loop::Run;
 use super::setup::{add_packing, check_material, pack_and_save, top_height, CementationConfig};
 use super::CaseArgs;
 use crate::budget;
@@ -19,6 +18,7 @@ use crate::error::CliError;
 use crate::provenance::Provenance;
 use crate::report::{self, Report};
 use crate::run_folder;
+use crate::run_loop::Run;
 use dem_contact::law::NamedLaw;
 use dem_contact::{BreakMode, ContactLaw, Material, RelativeVelocity, Vec3};
 use dem_core::record::RecorderSettings;

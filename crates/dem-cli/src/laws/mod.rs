@@ -50,7 +50,10 @@ impl RegisteredLaw {
             defaults: || {
                 let law: L = toml::Value::Table(toml::Table::new()).try_into().map_err(|e: toml::de::Error| {
                     let kind = L::KIND;
-                    format!("this law has no default for every parameter ({}); write its table [law.{kind}] by hand", e.message())
+                    format!(
+                        "this law has no default for every parameter ({}); write its table [law.{kind}] by hand",
+                        e.message()
+                    )
                 })?;
                 LawChoice::of(&law)
             },

@@ -109,12 +109,13 @@
 //! it is bonded and kept in [`Bridge`]; a later change of the law's
 //! parameters applies to bridges bonded after it.
 
-use super::delegate::frictional_part;
+use super::delegate::{cohesive_frictional_lanes, frictional_part};
 use super::{
-    BreakMode, CohesiveFrictional, CohesiveState, ContactLaw, InvalidLawParameter, LawOutput, NamedLaw, PairBodies,
-    PairInfo,
+    BreakMode, CohesiveFrictional, CohesiveState, ContactLanes, ContactLaw, InvalidLawParameter, LawOutput,
+    LawOutputLanes, NamedLaw, PairBodies, PairInfo,
 };
 use crate::geometry::{rotate_into_contact_plane, ContactKinematics};
+use crate::lanes::LANES;
 use crate::material::Material;
 use crate::math::{tangential_part, Vec3};
 use serde::{Deserialize, Serialize};
@@ -365,8 +366,39 @@ impl ContactLaw for CalciteBond {
     }
 
     fn compute(&self, pair: &PairInfo, kin: &ContactKinematics, state: &mut CalciteBondState, dt_s: f64) -> LawOutput {
-        let overlap = kin.geometry.overlap_m;
         let mut out = frictional_part(&self.contact_law(), pair, kin, &mut state.contact, dt_s);
+        self.add_bridge(kin, state, dt_s, &mut out);
+        out
+    }
+
+    /// [`ContactLaw::compute`] on four lanes: the frictional part is the
+    /// built-in law's SIMD step ([`cohesive_frictional_lanes`]), the bridge
+    /// is added lane by lane. Each lane gets the same bits as `compute`.
+    fn compute_lanes(&self, contacts: &mut ContactLanes<'_, '_, CalciteBondState>, dt_s: f64) -> LawOutputLanes {
+        let frictional = self.contact_law();
+        let lanes = cohesive_frictional_lanes(&frictional, contacts, |s| &mut s.contact, dt_s);
+        let mut outputs = [LawOutput::default(); LANES];
+        for (l, state) in contacts.states.iter_mut().enumerate() {
+            let kin = contacts.kinematics.lane(l);
+            // Apart, the frictional part starts afresh, as `frictional_part` does.
+            outputs[l] = if kin.geometry.overlap_m > 0.0 {
+                lanes.lane(l)
+            } else {
+                state.contact = frictional.new_contact(&contacts.pairs[l], &kin);
+                LawOutput::default()
+            };
+            self.add_bridge(&kin, state, dt_s, &mut outputs[l]);
+        }
+        LawOutputLanes::from_outputs(&outputs)
+    }
+}
+
+impl CalciteBond {
+    /// Advances the bridge of `state` by `dt_s` (s) and adds its force to
+    /// `out`, the frictional part's output; breaks it (and says so in `out`)
+    /// when it fails. The contact lives on while bonded or touching.
+    fn add_bridge(&self, kin: &ContactKinematics, state: &mut CalciteBondState, dt_s: f64, out: &mut LawOutput) {
+        let overlap = kin.geometry.overlap_m;
         if let Some(bridge) = state.bridge.as_mut() {
             let n = kin.geometry.normal;
             let opening = bridge.bond_overlap_m - overlap;
@@ -395,7 +427,6 @@ impl ContactLaw for CalciteBond {
             }
         }
         out.alive = state.bridge.is_some() || overlap > 0.0;
-        out
     }
 }
 
@@ -750,5 +781,90 @@ mod tests {
         let edges = CalciteBond { calcite: 1.0, contacts_per_grain: 1.0, ..CalciteBond::default() };
         assert_eq!(edges.validate(), Ok(()));
         assert_eq!(CalciteBond { calcite: 0.0, ..CalciteBond::default() }.validate(), Ok(()));
+    }
+
+    /// The four-lane step (the built-in law's SIMD frictional part, the
+    /// bridge lane by lane) gives each lane the bits of `compute`, for
+    /// random contacts that touch or gap, bonded or not, whose bridges hold,
+    /// soften, or break in tension or in shear.
+    #[test]
+    fn lanes_give_the_bits_of_compute() {
+        use crate::geometry::{BodyMotionOf, KinematicsOf, RelativeVelocity};
+        use crate::lanes::{Lanes, Real};
+        use arrayvec::ArrayVec;
+        use rand::{RngExt, SeedableRng};
+
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let law = CalciteBond::default();
+        let material = sand();
+        let pair = pair(&material, R1_M, R2_M);
+        let mut seen = std::collections::BTreeSet::new();
+        for _ in 0..2000 {
+            let real = rng.random_range(1..=LANES);
+            let mut contacts = Vec::new();
+            let mut states = Vec::new();
+            for _ in 0..real {
+                let (overlap_m, bonded_at_m) = (rng.random_range(-1.2e-4..3e-5), rng.random_range(0.0..2e-5));
+                let bond_it = rng.random_range(0..3) > 0;
+                let mut v = |scale: f64| Vec3::from_fn(|_, _| rng.random_range(-1.0..1.0)) * scale;
+                let direction = v(1.0).normalize();
+                let body_1 = BodyMotion { center: v(1e-2), velocity: v(0.5), angular_velocity: v(50.0) };
+                let place = |overlap_m: f64| body_1.center + direction * (R1_M + R2_M - overlap_m);
+                let body_2 = BodyMotion { center: place(overlap_m), velocity: v(0.5), angular_velocity: v(50.0) };
+                let (bridge_shear, contact_shear) = (v(0.3), v(1e-3));
+                let at_bond = BodyMotion { center: place(bonded_at_m), ..body_2 };
+                let g = sphere_sphere(&body_1.center, R1_M, &at_bond.center, R2_M).unwrap();
+                let kin = ContactKinematics::new(g, &body_1, &at_bond);
+                let mut state = law.new_contact(&pair, &kin);
+                if bond_it {
+                    law.bond(&pair, &kin, &mut state, true);
+                    if let Some(bridge) = state.bridge.as_mut() {
+                        bridge.shear_force = tangential_part(&bridge_shear, &g.normal);
+                    }
+                }
+                law.set_shear_force(&mut state, tangential_part(&contact_shear, &g.normal));
+                contacts.push((body_1, body_2));
+                states.push(state);
+            }
+            let mut scalar_states = states.clone();
+            let last = |l: usize| contacts[l.min(real - 1)];
+            let body = |side: usize| BodyMotionOf::<Lanes>::from_fn(|l| if side == 0 { last(l).0 } else { last(l).1 });
+            let kinematics = KinematicsOf::sphere_pair(
+                &body(0),
+                Lanes::splat(R1_M),
+                &body(1),
+                Lanes::splat(R2_M),
+                RelativeVelocity::ContactPoints,
+            );
+            // Three steps at the same geometry: springs and damage build up.
+            for _ in 0..3 {
+                let scalar: Vec<LawOutput> = (0..real)
+                    .map(|l| {
+                        let (b1, b2) = contacts[l];
+                        let g = sphere_sphere(&b1.center, R1_M, &b2.center, R2_M).unwrap();
+                        let was_bonded = scalar_states[l].bridge.is_some();
+                        let out = law.compute(&pair, &ContactKinematics::new(g, &b1, &b2), &mut scalar_states[l], DT_S);
+                        seen.insert(match (out.broke, was_bonded, g.overlap_m > 0.0) {
+                            (Some(BreakMode::Tensile), ..) => "tensile break",
+                            (Some(BreakMode::Shear), ..) => "shear break",
+                            (None, true, _) if out.normal_force_n < 0.0 => "bridge in tension",
+                            (None, true, _) => "bridge in compression",
+                            (None, false, true) => "touching",
+                            (None, false, false) => "apart",
+                        });
+                        out
+                    })
+                    .collect();
+                let lanes: ArrayVec<_, LANES> = states.iter_mut().collect();
+                let out = law.compute_lanes(
+                    &mut ContactLanes { pairs: [pair; LANES], kinematics: &kinematics, states: lanes },
+                    DT_S,
+                );
+                let outputs: Vec<LawOutput> = (0..real).map(|l| out.lane(l)).collect();
+                assert_eq!(format!("{outputs:?}"), format!("{scalar:?}"));
+                assert_eq!(format!("{states:?}"), format!("{scalar_states:?}"));
+            }
+        }
+        assert_eq!(seen.len(), 6, "outcomes seen: {seen:?}");
     }
 }
