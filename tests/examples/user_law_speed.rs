@@ -119,7 +119,7 @@ fn main() {
             ratio_delegating.push(d / b);
             builtin_s.push(b);
         }
-        let contacts = builtin.sphere_pairs.results.iter().filter(|r| r.alive).count();
+        let contacts = builtin.sphere_pairs.results().iter().filter(|r| r.alive).count();
         let us = median(builtin_s) / (STEPS_PER_ROUND * n) as f64 * 1e6;
         println!("{n} spheres, {contacts} sphere contacts, one thread, {ROUNDS} rounds of {STEPS_PER_ROUND} steps");
         println!("built-in law:               {us:.3} µs per particle-step (median)");

@@ -31,11 +31,11 @@ fn bonded_pair() -> World<CohesiveFrictional> {
 
 /// The pair's result of the last step, if its contact is alive.
 fn contact<L: ContactLaw>(world: &World<L>) -> Option<dem_core::contacts::ContactResult> {
-    world.sphere_pairs.results.iter().copied().find(|r| r.alive)
+    world.sphere_pairs.results().iter().copied().find(|r| r.alive)
 }
 
 fn has_state<L: ContactLaw>(world: &World<L>) -> bool {
-    world.sphere_pairs.states.iter().any(|s| s.is_some())
+    world.sphere_pairs.states().iter().any(|s| s.is_some())
 }
 
 /// Moves sphere 1 radially (positive: away from sphere 0) at `speed` until

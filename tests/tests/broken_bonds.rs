@@ -47,12 +47,12 @@ fn overlap(world: &World<CohesiveFrictional>) -> f64 {
 
 /// The rest overlap δ0 of the pair's (only) contact, m.
 fn rest_overlap(world: &World<CohesiveFrictional>) -> f64 {
-    world.sphere_pairs.states.iter().flatten().next().expect("a contact").rest_overlap_m
+    world.sphere_pairs.states().iter().flatten().next().expect("a contact").rest_overlap_m
 }
 
 fn contact(world: &World<CohesiveFrictional>) -> Option<(ContactResult, CohesiveState)> {
-    let k = world.sphere_pairs.results.iter().position(|r| r.alive)?;
-    Some((world.sphere_pairs.results[k], world.sphere_pairs.states[k].clone().expect("an alive contact has state")))
+    let k = world.sphere_pairs.results().iter().position(|r| r.alive)?;
+    Some((world.sphere_pairs.results()[k], world.sphere_pairs.states()[k].clone().expect("an alive contact has state")))
 }
 
 /// Steps with sphere 1 at `velocity` until the bond breaks; returns the mode

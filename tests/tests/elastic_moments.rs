@@ -42,9 +42,9 @@ fn sign_changes(samples: &[(f64, f64)]) -> Vec<f64> {
 
 /// The floor contact's (normal force, rolling moment, twisting moment).
 fn floor_contact(world: &World<CohesiveFrictional>) -> (f64, f64, f64) {
-    let k = world.wall_pairs.results.iter().position(|r| r.alive).expect("on the floor");
-    let s = world.wall_pairs.states[k].as_ref().expect("state");
-    (world.wall_pairs.results[k].normal_force_n, s.rolling_moment.norm(), s.twisting_moment.abs())
+    let k = world.wall_pairs.results().iter().position(|r| r.alive).expect("on the floor");
+    let s = world.wall_pairs.states()[k].as_ref().expect("state");
+    (world.wall_pairs.results()[k].normal_force_n, s.rolling_moment.norm(), s.twisting_moment.abs())
 }
 
 #[test]

@@ -21,14 +21,14 @@ fn gas_material() -> dem_contact::Material {
 fn elastic_energy(world: &World<CohesiveFrictional>) -> f64 {
     let s = &world.spheres;
     let mut energy = 0.0;
-    for (p, r) in world.sphere_pairs.pairs.iter().zip(&world.sphere_pairs.results) {
+    for (p, r) in world.sphere_pairs.pairs().iter().zip(world.sphere_pairs.results()) {
         if r.alive && r.overlap_m > 0.0 {
             let (i, j) = (p[0] as usize, p[1] as usize);
             let kn = pair_kn(YOUNG, s.radius[i], YOUNG, s.radius[j]);
             energy += 0.5 * kn * r.overlap_m * r.overlap_m;
         }
     }
-    for (p, r) in world.wall_pairs.pairs.iter().zip(&world.wall_pairs.results) {
+    for (p, r) in world.wall_pairs.pairs().iter().zip(world.wall_pairs.results()) {
         if r.alive && r.overlap_m > 0.0 {
             let kn = YOUNG * s.radius[p[0] as usize];
             energy += 0.5 * kn * r.overlap_m * r.overlap_m;
@@ -40,7 +40,7 @@ fn elastic_energy(world: &World<CohesiveFrictional>) -> f64 {
 /// Checks the stiffness the law actually uses against `pair_kn`.
 fn check_stiffnesses(world: &World<CohesiveFrictional>) {
     let s = &world.spheres;
-    for (p, st) in world.sphere_pairs.pairs.iter().zip(&world.sphere_pairs.states) {
+    for (p, st) in world.sphere_pairs.pairs().iter().zip(world.sphere_pairs.states()) {
         if let Some(st) = st {
             let (i, j) = (p[0] as usize, p[1] as usize);
             let kn = pair_kn(YOUNG, s.radius[i], YOUNG, s.radius[j]);
@@ -101,9 +101,9 @@ fn boxed_gas_conserves_energy() {
         }
         // Count sphere–sphere collisions (contacts that start) between rebuilds.
         if in_contact.len() != world.sphere_pairs.len() {
-            in_contact = world.sphere_pairs.results.iter().map(|r| r.alive).collect();
+            in_contact = world.sphere_pairs.results().iter().map(|r| r.alive).collect();
         } else {
-            for (flag, r) in in_contact.iter_mut().zip(&world.sphere_pairs.results) {
+            for (flag, r) in in_contact.iter_mut().zip(world.sphere_pairs.results()) {
                 if r.alive && !*flag {
                     collisions += 1;
                 }

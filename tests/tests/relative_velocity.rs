@@ -31,7 +31,7 @@ fn pair(rule: RelativeVelocity) -> World<CohesiveFrictional> {
 }
 
 fn shear_force(world: &World<CohesiveFrictional>) -> Vec3 {
-    world.sphere_pairs.states.iter().flatten().next().expect("in contact").shear_force
+    world.sphere_pairs.states().iter().flatten().next().expect("in contact").shear_force
 }
 
 /// Runs one leg: sphere 1 at `velocity` and `spin` for [`STEPS`] steps.
@@ -44,7 +44,7 @@ fn leg(world: &mut World<CohesiveFrictional>, velocity: Vec3, spin: Vec3) -> Vec
     let first = shear_force(world) - before;
     for _ in 1..STEPS {
         world.step();
-        let r = world.sphere_pairs.results.iter().find(|r| r.alive).expect("in contact");
+        let r = world.sphere_pairs.results().iter().find(|r| r.alive).expect("in contact");
         assert!(r.shear_force_n < 0.5 * r.normal_force_n, "the cycle stays elastic");
     }
     first

@@ -38,9 +38,9 @@ fn rolling_sphere_decelerates_at_five_sevenths_eta_g() {
     let (mut slips, mut max_mobilised) = (Vec::new(), 0.0f64);
     while world.time_s < 0.8 * stop_time {
         world.step();
-        let k = world.wall_pairs.results.iter().position(|r| r.alive).expect("in contact");
-        let r = &world.wall_pairs.results[k];
-        let rolling_moment = world.wall_pairs.states[k].as_ref().expect("a contact holds state").rolling_moment;
+        let k = world.wall_pairs.results().iter().position(|r| r.alive).expect("in contact");
+        let r = &world.wall_pairs.results()[k];
+        let rolling_moment = world.wall_pairs.states()[k].as_ref().expect("a contact holds state").rolling_moment;
         let limit = ETA * RADIUS * r.normal_force_n.abs();
         let at_limit = rolling_moment.norm() >= limit * (1.0 - 1e-9);
         if at_limit && plastic_from.is_none() {

@@ -30,7 +30,7 @@ fn sphere_resting_on_floor_carries_its_weight() {
     let world = settled_column(1);
     let weight = sphere_mass(RADIUS, DENSITY) * G;
     let wall = world.walls[0].force;
-    let contact = world.wall_pairs.results.iter().find(|r| r.alive).expect("resting contact");
+    let contact = world.wall_pairs.results().iter().find(|r| r.alive).expect("resting contact");
     let (e_wall, e_contact) = (rel_err(-wall.z, weight), rel_err(contact.normal_force_n, weight));
     println!(
         "one sphere: wall force {:.9e} N, contact Fn {:.9e} N, m g = {weight:.9e} N (rel. err. {e_wall:.1e}, \
@@ -55,9 +55,9 @@ fn column_of_three_puts_three_weights_on_the_floor() {
     // Sphere–sphere contacts: (0,1) carries 2 m g, (1,2) carries m g.
     let mut loads: Vec<([u32; 2], f64)> = world
         .sphere_pairs
-        .pairs
+        .pairs()
         .iter()
-        .zip(&world.sphere_pairs.results)
+        .zip(world.sphere_pairs.results())
         .filter(|(_, r)| r.alive)
         .map(|(p, r)| (*p, r.normal_force_n))
         .collect();

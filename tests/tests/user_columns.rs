@@ -133,7 +133,7 @@ fn the_hooks_see_the_ids_and_the_columns_of_both_spheres() {
     world.set_user_value(a, calcite, 0.2).unwrap();
     for _ in 0..10_000 {
         world.step();
-        if let Some(state) = world.sphere_pairs.states.iter().flatten().next() {
+        if let Some(state) = world.sphere_pairs.states().iter().flatten().next() {
             assert_eq!(state.ids, [40, 41]);
             let (c_a, c_b) = state.calcite_seen_at_contact.expect("the column is there");
             assert_eq!(c_a, 0.2);

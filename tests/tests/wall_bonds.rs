@@ -54,7 +54,7 @@ fn drive_floor(world: &mut World<CohesiveFrictional>, velocity: Vec3, steps: f64
         world.step();
         events.extend(world.take_break_events());
         if events.is_empty() {
-            let r = world.wall_pairs.results.iter().find(|r| r.alive).expect("the bond holds");
+            let r = world.wall_pairs.results().iter().find(|r| r.alive).expect("the bond holds");
             tension = tension.max(-r.normal_force_n);
             shear = shear.max(r.shear_force_n);
         }
@@ -76,7 +76,7 @@ fn check_break(world: &World<CohesiveFrictional>, events: &[BreakEvent], expecte
     assert_eq!(e.sphere_ids(), None);
     assert!((e.normal - (-Vec3::z())).norm() < 1e-12, "normal from the sphere to the floor: {:?}", e.normal);
     assert!(e.position.x.abs() < 1e-9 && e.position.y.abs() < 1e-9, "under the sphere: {:?}", e.position);
-    assert!(world.wall_pairs.states.iter().all(|s| s.is_none()), "the broken contact has ended");
+    assert!(world.wall_pairs.states().iter().all(|s| s.is_none()), "the broken contact has ended");
     assert_eq!(world.walls[1].force, Vec3::zeros());
 }
 

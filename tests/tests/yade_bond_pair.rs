@@ -105,8 +105,8 @@ fn our_rows(s: &Scenario) -> Vec<Row> {
 }
 
 fn row(world: &World<CohesiveFrictional>) -> Row {
-    let result = world.sphere_pairs.results.iter().find(|r| r.alive);
-    let state = world.sphere_pairs.states.iter().flatten().next();
+    let result = world.sphere_pairs.results().iter().find(|r| r.alive);
+    let state = world.sphere_pairs.states().iter().flatten().next();
     match (result, state) {
         (Some(r), Some(s)) => Row {
             overlap_m: r.overlap_m,

@@ -32,16 +32,28 @@ pub struct ContactResult {
     pub alive: bool,
 }
 
-/// Candidate pairs with their contact states, sorted by (first, second).
+/// Candidate pairs with their contact states.
+///
+/// The list keeps two invariants, which only the engine can change:
+///
+/// * the pairs are sorted ascending by (first, second) and unique: the
+///   broad phase lists them so, and [`PairList::rebuild`] merges in order
+///   (so [`PairList::find`] is a binary search). A sphere–sphere pair is
+///   `[i, j]` with `i < j`; a sphere–wall pair is `[sphere, wall]`;
+/// * slot k of the pairs, the states and the results is pair k: the three
+///   arrays are of equal length, and only a rebuild changes it.
+///
+/// Outside dem-core they are read through [`PairList::pairs`],
+/// [`PairList::states`] and [`PairList::results`].
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct PairList<S> {
     /// Pair k: [sphere, sphere] or [sphere, wall].
-    pub pairs: Vec<[u32; 2]>,
+    pub(crate) pairs: Vec<[u32; 2]>,
     /// Law state of pair k while in contact.
-    pub states: Vec<Option<S>>,
+    pub(crate) states: Vec<Option<S>>,
     /// Result of pair k in the last step (saved, so measures taken right
     /// after a resume match those of an uninterrupted run).
-    pub results: Vec<ContactResult>,
+    pub(crate) results: Vec<ContactResult>,
 }
 
 impl<S> Default for PairList<S> {
@@ -59,6 +71,27 @@ impl<S> PairList<S> {
     /// True when there are no candidate pairs.
     pub fn is_empty(&self) -> bool {
         self.pairs.is_empty()
+    }
+
+    /// The pairs, sorted: pair k is `[sphere, sphere]` (`i < j`) or `[sphere, wall]`.
+    pub fn pairs(&self) -> &[[u32; 2]] {
+        &self.pairs
+    }
+
+    /// The law state of each pair (`None`: the pair does not touch).
+    pub fn states(&self) -> &[Option<S>] {
+        &self.states
+    }
+
+    /// The result of each pair in the last step (zero for a pair not in contact).
+    pub fn results(&self) -> &[ContactResult] {
+        &self.results
+    }
+
+    /// The slot of `pair` (`[i, j]`, `i < j`, or `[sphere, wall]`), if it is
+    /// a candidate: a binary search of the sorted pairs.
+    pub fn find(&self, pair: [u32; 2]) -> Option<usize> {
+        self.pairs.binary_search(&pair).ok()
     }
 
     /// Calls `chunk(pairs, states, results)` on consecutive runs of `size`
@@ -135,9 +168,9 @@ impl AdjacencyEntry {
 #[derive(Clone, Debug, Default)]
 pub struct Adjacency {
     /// Entries of sphere i are `entries[offsets[i]..offsets[i + 1]]`.
-    pub offsets: Vec<u32>,
+    pub(crate) offsets: Vec<u32>,
     /// The pairs of each sphere, row after row.
-    pub entries: Vec<AdjacencyEntry>,
+    pub(crate) entries: Vec<AdjacencyEntry>,
 }
 
 impl Adjacency {
@@ -187,6 +220,7 @@ mod tests {
         assert_eq!(list.pairs, vec![[0, 1], [2, 3]]);
         assert_eq!(list.states, vec![Some(7), None]);
         assert_eq!(list.results, vec![ContactResult::default(); 2]);
+        assert_eq!((list.find([2, 3]), list.find([1, 3]), list.find([3, 2])), (Some(1), None, None));
     }
 
     #[test]

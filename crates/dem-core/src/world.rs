@@ -361,6 +361,20 @@ impl<L: ContactLaw> World<L> {
         Ok(())
     }
 
+    /// Sets the shear force (on the pair's first sphere, N, in the contact
+    /// plane) of the contact in slot `k` of the sphere pairs
+    /// ([`PairList::find`] gives the slot of a pair) through the law,
+    /// [`ContactLaw::set_shear_force`]: e.g. one carried over from the
+    /// packing the contact was made in; the law caps it at its own limit in
+    /// the next step. Returns false, changing nothing, when the pair holds
+    /// no contact state or the law keeps no shear force.
+    pub fn set_sphere_pair_shear_force(&mut self, k: usize, force_n: Vec3) -> bool {
+        match self.sphere_pairs.states.get_mut(k) {
+            Some(Some(state)) => self.law.set_shear_force(state, force_n),
+            _ => false,
+        }
+    }
+
     /// Takes the bond breaks recorded since the last call.
     pub fn take_break_events(&mut self) -> Vec<BreakEvent> {
         std::mem::take(&mut self.pending_breaks)

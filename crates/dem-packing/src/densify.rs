@@ -255,7 +255,7 @@ pub(crate) fn measure(world: &World<CohesiveFrictional>, lateral: &[bool]) -> Wo
     let s = &world.spheres;
     let mut m = WorldMeasures::default();
     let mut sum = 0.0;
-    for (p, r) in world.sphere_pairs.pairs.iter().zip(&world.sphere_pairs.results) {
+    for (p, r) in world.sphere_pairs.pairs().iter().zip(world.sphere_pairs.results()) {
         if r.alive && r.overlap_m > 0.0 {
             let rel = r.overlap_m / s.radius[p[0] as usize].min(s.radius[p[1] as usize]);
             sum += rel;
@@ -266,7 +266,7 @@ pub(crate) fn measure(world: &World<CohesiveFrictional>, lateral: &[bool]) -> Wo
     if m.contacts > 0 {
         m.mean_overlap_rel = sum / m.contacts as f64;
     }
-    for (p, r) in world.wall_pairs.pairs.iter().zip(&world.wall_pairs.results) {
+    for (p, r) in world.wall_pairs.pairs().iter().zip(world.wall_pairs.results()) {
         if r.alive && r.overlap_m > 0.0 {
             m.wall_contacts += 1;
             m.wall_max_overlap_rel = m.wall_max_overlap_rel.max(r.overlap_m / s.radius[p[0] as usize]);
@@ -296,13 +296,13 @@ pub(crate) fn unbalanced(world: &World<CohesiveFrictional>) -> f64 {
 pub(crate) fn mean_stress(world: &World<CohesiveFrictional>, volume_m3: f64) -> f64 {
     let s = &world.spheres;
     let mut sum = 0.0;
-    for (p, r) in world.sphere_pairs.pairs.iter().zip(&world.sphere_pairs.results) {
+    for (p, r) in world.sphere_pairs.pairs().iter().zip(world.sphere_pairs.results()) {
         if r.alive {
             let l = (s.position[p[0] as usize] - s.position[p[1] as usize]).norm();
             sum += r.normal_force_n * l;
         }
     }
-    for (p, r) in world.wall_pairs.pairs.iter().zip(&world.wall_pairs.results) {
+    for (p, r) in world.wall_pairs.pairs().iter().zip(world.wall_pairs.results()) {
         if r.alive {
             sum += r.normal_force_n * (s.radius[p[0] as usize] - r.overlap_m);
         }
@@ -761,9 +761,9 @@ fn densify_once(
     let w = &g.world;
     let shear_forces = w
         .sphere_pairs
-        .pairs
+        .pairs()
         .iter()
-        .zip(w.sphere_pairs.results.iter().zip(&w.sphere_pairs.states))
+        .zip(w.sphere_pairs.results().iter().zip(w.sphere_pairs.states()))
         .filter_map(|(p, (r, st))| {
             let st = st.as_ref().filter(|st| r.alive && st.shear_force != Vec3::zeros())?;
             let (spheres, sign) = if p[0] < p[1] { (*p, 1.0) } else { ([p[1], p[0]], -1.0) };

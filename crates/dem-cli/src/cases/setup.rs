@@ -293,19 +293,16 @@ impl CementationConfig {
 }
 
 /// Sets the shear force of every contact of `world` that the packing had
-/// (same spheres, same indices: the grains were added in packing order);
-/// returns how many were set (none for a law that keeps no shear force,
-/// [`ContactLaw::set_shear_force`]). The law caps them at its own limit in
-/// the next step.
+/// (same spheres, same indices: the grains were added in packing order, and
+/// both list a pair smaller index first, so the force is on the same
+/// sphere); returns how many were set (none for a law that keeps no shear
+/// force, [`ContactLaw::set_shear_force`]). The law caps them at its own
+/// limit in the next step.
 fn carry_shear_forces<L: ContactLaw>(world: &mut World<L>, shear: &[dem_packing::ContactShear]) -> usize {
-    let index: std::collections::HashMap<[u32; 2], usize> =
-        world.sphere_pairs.pairs.iter().enumerate().map(|(k, p)| ([p[0].min(p[1]), p[0].max(p[1])], k)).collect();
     let mut carried = 0;
     for c in shear {
-        let Some(&k) = index.get(&c.spheres) else { continue };
-        let sign = if world.sphere_pairs.pairs[k][0] == c.spheres[0] { 1.0 } else { -1.0 };
-        if let Some(state) = world.sphere_pairs.states[k].as_mut() {
-            carried += usize::from(world.law.set_shear_force(state, sign * c.shear_force_n));
+        if let Some(k) = world.sphere_pairs.find(c.spheres) {
+            carried += usize::from(world.set_sphere_pair_shear_force(k, c.shear_force_n));
         }
     }
     carried
@@ -350,7 +347,7 @@ mod tests {
     use super::*;
 
     /// Two spheres pressed together and bonded: the packing's shear force
-    /// lands on their contact, with the sign of the pair's order.
+    /// lands on their contact.
     #[test]
     fn shear_forces_of_the_packing_are_carried_to_the_bonds() {
         let mut world = World::new(dem_contact::law::CohesiveFrictional::default(), Settings::default());
@@ -371,12 +368,11 @@ mod tests {
         world.settings.dt_s = 1e-7;
         assert_eq!(world.cement(1.0, false), 1);
         let f = Vec3::new(0.0, 2e-3, -1e-3);
-        // f acts on sphere 0: on the pair's first sphere it is f or −f.
+        // f acts on sphere 0, the pair's first sphere.
         let shear = [dem_packing::ContactShear { spheres: [0, 1], shear_force_n: f }];
         assert_eq!(carry_shear_forces(&mut world, &shear), 1);
-        let k = world.sphere_pairs.pairs.iter().position(|p| p.contains(&0) && p.contains(&1)).unwrap();
-        let sign = if world.sphere_pairs.pairs[k][0] == 0 { 1.0 } else { -1.0 };
-        assert_eq!(world.sphere_pairs.states[k].as_ref().unwrap().shear_force, sign * f);
+        let k = world.sphere_pairs.find([0, 1]).unwrap();
+        assert_eq!(world.sphere_pairs.states()[k].as_ref().unwrap().shear_force, f);
         // A pair the world does not have is skipped.
         let missing = [dem_packing::ContactShear { spheres: [0, 7], shear_force_n: f }];
         assert_eq!(carry_shear_forces(&mut world, &missing), 0);

@@ -653,9 +653,9 @@ fn horizontal_plane(z_m: f64, sign: f64) -> WallShape {
 fn bonded_pairs<L: ContactLaw>(world: &World<L>) -> Vec<[u32; 2]> {
     let pairs = &world.sphere_pairs;
     pairs
-        .pairs
+        .pairs()
         .iter()
-        .zip(&pairs.states)
+        .zip(pairs.states())
         .filter(|(_, s)| s.as_ref().is_some_and(|s| world.law.is_bonded(s)))
         .map(|(p, _)| *p)
         .collect()
