@@ -125,10 +125,10 @@ pub fn contact_window(samples: &[(f64, f64)]) -> Option<(f64, f64)> {
 /// Bit patterns of every sphere's position, velocity and angular velocity.
 pub fn state_bits<L: ContactLaw>(world: &World<L>) -> Vec<u64> {
     let s = &world.spheres;
-    s.position
+    s.position()
         .iter()
-        .chain(&s.velocity)
-        .chain(&s.angular_velocity)
+        .chain(s.velocity())
+        .chain(s.angular_velocity())
         .flat_map(|v| v.iter().map(|c| c.to_bits()).collect::<Vec<_>>())
         .collect()
 }

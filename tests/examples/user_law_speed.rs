@@ -103,7 +103,7 @@ fn main() {
             ..StopCriteria::default()
         };
         settling.run(&settle, |_| {});
-        let settled = settling.spheres.position.clone();
+        let settled = settling.spheres.position().to_vec();
         let mut builtin = world(CohesiveFrictional::default(), &settled, size);
         let mut compute_only = world(ComputeOnly::default(), &settled, size);
         let mut delegating = world(Delegating::default(), &settled, size);

@@ -42,7 +42,7 @@ fn bonded_pair(
 }
 
 fn overlap(world: &World<CohesiveFrictional>) -> f64 {
-    2.0 * RADIUS - (world.spheres.position[1] - world.spheres.position[0]).norm()
+    2.0 * RADIUS - (world.spheres.position()[1] - world.spheres.position()[0]).norm()
 }
 
 /// The rest overlap δ0 of the pair's (only) contact, m.
@@ -62,11 +62,11 @@ fn run_until_break(
     velocity: impl Fn(&World<CohesiveFrictional>) -> Vec3,
 ) -> (BreakMode, f64) {
     for _ in 0..100_000 {
-        world.spheres.velocity[1] = velocity(world);
+        world.spheres.velocity_mut()[1] = velocity(world);
         let before = overlap(world);
         world.step();
         if let Some(event) = world.take_break_events().first() {
-            world.spheres.velocity[1] = Vec3::zeros();
+            world.spheres.velocity_mut()[1] = Vec3::zeros();
             return (event.mode, before);
         }
     }
@@ -79,8 +79,8 @@ fn run_until_break(
 fn check_frictional_along(world: &mut World<CohesiveFrictional>, rest: f64, per_step: f64, done: impl Fn(f64) -> bool) {
     let speed = per_step / world.settings.dt_s;
     while !done(overlap(world)) {
-        let d = (world.spheres.position[1] - world.spheres.position[0]).normalize();
-        world.spheres.velocity[1] = d * speed;
+        let d = (world.spheres.position()[1] - world.spheres.position()[0]).normalize();
+        world.spheres.velocity_mut()[1] = d * speed;
         let delta = overlap(world);
         world.step();
         match contact(world) {
@@ -97,7 +97,7 @@ fn check_frictional_along(world: &mut World<CohesiveFrictional>, rest: f64, per_
             None => assert!(delta <= 0.0, "the contact ended while the spheres overlap by {delta:e}"),
         }
     }
-    world.spheres.velocity[1] = Vec3::zeros();
+    world.spheres.velocity_mut()[1] = Vec3::zeros();
 }
 
 #[test]
@@ -137,10 +137,10 @@ fn a_bond_formed_across_a_gap_and_broken_in_shear_pushes_with_kn_delta_only() {
     let per_step = STRETCH / 500.0;
     let speed = per_step / world.settings.dt_s;
     while overlap(&world) < gap - 0.5 * per_step {
-        world.spheres.velocity[1] = Vec3::new(-speed, 0.0, 0.0);
+        world.spheres.velocity_mut()[1] = Vec3::new(-speed, 0.0, 0.0);
         world.step();
     }
-    world.spheres.velocity[1] = Vec3::zeros();
+    world.spheres.velocity_mut()[1] = Vec3::zeros();
     world.step();
     let (r, s) = contact(&world).expect("bonded");
     assert!((s.rest_overlap_m + gap).abs() < 1e-12 * gap, "δ0 = {:e}", s.rest_overlap_m);
@@ -148,7 +148,7 @@ fn a_bond_formed_across_a_gap_and_broken_in_shear_pushes_with_kn_delta_only() {
     assert!((r.normal_force_n - KN * (delta + gap)).abs() < 1e-9 * KN * gap, "bonded Fn = {}", r.normal_force_n);
     // Orbit until the bond fails in shear (a_s + μ·Fn).
     let orbit = |w: &World<CohesiveFrictional>| {
-        let d = w.spheres.position[1] - w.spheres.position[0];
+        let d = w.spheres.position()[1] - w.spheres.position()[0];
         Vec3::z().cross(&d).normalize() * speed
     };
     let (mode, _) = run_until_break(&mut world, orbit);
@@ -198,7 +198,7 @@ fn a_bond_broken_in_shear_under_tension_carries_no_normal_force_in_that_step() {
     let mut world = bonded_pair(3.0 * STRETCH, 1.0, true, None);
     let rest = rest_overlap(&world);
     let dt = world.settings.dt_s;
-    world.spheres.velocity[1] = Vec3::new(0.5 * STRETCH / (100.0 * dt), 0.0, 0.0);
+    world.spheres.velocity_mut()[1] = Vec3::new(0.5 * STRETCH / (100.0 * dt), 0.0, 0.0);
     for _ in 0..100 {
         world.step();
     }
@@ -207,7 +207,7 @@ fn a_bond_broken_in_shear_under_tension_carries_no_normal_force_in_that_step() {
     assert!(rel_err(-r.normal_force_n, 0.495 * CN * RADIUS * RADIUS) < 1e-9, "Fn = {}", r.normal_force_n);
     let speed = STRETCH / (500.0 * dt);
     let orbit = |w: &World<CohesiveFrictional>| {
-        let d = w.spheres.position[1] - w.spheres.position[0];
+        let d = w.spheres.position()[1] - w.spheres.position()[0];
         Vec3::z().cross(&d).normalize() * speed
     };
     let (mode, at_break) = run_until_break(&mut world, orbit);

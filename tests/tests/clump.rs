@@ -28,7 +28,7 @@ fn rotational_energy(world: &World<CohesiveFrictional>) -> f64 {
 
 /// Member distances (all pairs).
 fn distances(world: &World<CohesiveFrictional>) -> Vec<f64> {
-    let x = &world.spheres.position;
+    let x = &world.spheres.position();
     let mut d = Vec::new();
     for i in 0..x.len() {
         for j in i + 1..x.len() {

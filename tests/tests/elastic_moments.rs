@@ -62,7 +62,7 @@ fn negative_twisting_friction_gives_an_elastic_twisting_spring() {
         largest_moment = largest_moment.max(twist);
         normal_force = fn_;
         // Angular velocities are at half steps.
-        spin.push((world.time_s - 0.5 * world.settings.dt_s, world.spheres.angular_velocity[0].z));
+        spin.push((world.time_s - 0.5 * world.settings.dt_s, world.spheres.angular_velocity()[0].z));
     }
     let crossings = sign_changes(&spin);
     assert!(crossings.len() >= 4, "the spin oscillates: {} sign changes", crossings.len());
@@ -97,7 +97,7 @@ fn negative_rolling_friction_gives_an_elastic_rolling_spring() {
         let (fn_, rolling, _) = floor_contact(&world);
         largest_moment = largest_moment.max(rolling);
         normal_force = fn_;
-        velocity.push((world.time_s - 0.5 * world.settings.dt_s, world.spheres.velocity[0].x));
+        velocity.push((world.time_s - 0.5 * world.settings.dt_s, world.spheres.velocity()[0].x));
     }
     let crossings = sign_changes(&velocity);
     assert!(crossings.len() >= 4, "the sphere rocks: {} sign changes", crossings.len());

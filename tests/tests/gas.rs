@@ -24,13 +24,13 @@ fn elastic_energy(world: &World<CohesiveFrictional>) -> f64 {
     for (p, r) in world.sphere_pairs.pairs().iter().zip(world.sphere_pairs.results()) {
         if r.alive && r.overlap_m > 0.0 {
             let (i, j) = (p[0] as usize, p[1] as usize);
-            let kn = pair_kn(YOUNG, s.radius[i], YOUNG, s.radius[j]);
+            let kn = pair_kn(YOUNG, s.radius()[i], YOUNG, s.radius()[j]);
             energy += 0.5 * kn * r.overlap_m * r.overlap_m;
         }
     }
     for (p, r) in world.wall_pairs.pairs().iter().zip(world.wall_pairs.results()) {
         if r.alive && r.overlap_m > 0.0 {
-            let kn = YOUNG * s.radius[p[0] as usize];
+            let kn = YOUNG * s.radius()[p[0] as usize];
             energy += 0.5 * kn * r.overlap_m * r.overlap_m;
         }
     }
@@ -43,7 +43,7 @@ fn check_stiffnesses(world: &World<CohesiveFrictional>) {
     for (p, st) in world.sphere_pairs.pairs().iter().zip(world.sphere_pairs.states()) {
         if let Some(st) = st {
             let (i, j) = (p[0] as usize, p[1] as usize);
-            let kn = pair_kn(YOUNG, s.radius[i], YOUNG, s.radius[j]);
+            let kn = pair_kn(YOUNG, s.radius()[i], YOUNG, s.radius()[j]);
             assert!(rel_err(st.stiffness.kn, kn) < 1e-14);
         }
     }
@@ -123,7 +123,7 @@ fn boxed_gas_conserves_energy() {
     assert!(wall_contacts > 0);
     assert!(max_dev < 0.01, "energy deviation {max_dev}");
     // Nobody escaped through the walls.
-    assert!(world.spheres.position.iter().all(|x| x.iter().all(|c| *c > 0.0 && *c < side)));
+    assert!(world.spheres.position().iter().all(|x| x.iter().all(|c| *c > 0.0 && *c < side)));
 }
 
 #[test]
@@ -137,11 +137,11 @@ fn free_gas_conserves_linear_momentum() {
     let centre = Vec3::repeat(0.5 * side);
     let drift = Vec3::new(0.3, -0.1, 0.2);
     for i in 0..N {
-        let x = world.spheres.position[i];
-        world.spheres.velocity[i] += (centre - x) * 5.0 + drift;
+        let x = world.spheres.position()[i];
+        world.spheres.velocity_mut()[i] += (centre - x) * 5.0 + drift;
     }
     let p0 = world.linear_momentum();
-    let scale: f64 = (0..N).map(|i| world.spheres.mass[i] * world.spheres.velocity[i].norm()).sum();
+    let scale: f64 = (0..N).map(|i| world.spheres.mass()[i] * world.spheres.velocity()[i].norm()).sum();
     let e0 = world.kinetic_energy_j();
     let mut contacts = 0;
     let mut max_dp: f64 = 0.0;

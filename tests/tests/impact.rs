@@ -12,18 +12,18 @@ type W = World<CohesiveFrictional>;
 /// Overlap of the impact, from the positions alone, m.
 fn overlap(w: &W, against_wall: bool) -> f64 {
     if against_wall {
-        RADIUS - w.spheres.position[0].z
+        RADIUS - w.spheres.position()[0].z
     } else {
-        2.0 * RADIUS - (w.spheres.position[1] - w.spheres.position[0]).norm()
+        2.0 * RADIUS - (w.spheres.position()[1] - w.spheres.position()[0]).norm()
     }
 }
 
 /// Approach velocity, m/s.
 fn approach(w: &W, against_wall: bool) -> f64 {
     if against_wall {
-        -w.spheres.velocity[0].z
+        -w.spheres.velocity()[0].z
     } else {
-        w.spheres.velocity[0].x - w.spheres.velocity[1].x
+        w.spheres.velocity()[0].x - w.spheres.velocity()[1].x
     }
 }
 

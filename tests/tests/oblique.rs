@@ -80,9 +80,9 @@ fn oblique(tan_theta: f64, stiffness_ratio: f64, restitution: Option<f64>) -> Re
     assert!(world.wall_pairs.results().iter().all(|r| !r.alive), "still in contact");
     let s = &world.spheres;
     Rebound {
-        vt: s.velocity[0].x,
-        vn: s.velocity[0].z,
-        spin: s.angular_velocity[0].y,
+        vt: s.velocity()[0].x,
+        vn: s.velocity()[0].z,
+        spin: s.angular_velocity()[0].y,
         impulse_t: -impulse.x,
         impulse_n: impulse.z,
         slid_every_step: every,

@@ -48,7 +48,7 @@ struct Sample {
 fn drive(world: &mut World<CohesiveFrictional>, per_step: f64, steps: usize) -> (Vec<Sample>, Option<BreakMode>) {
     let mut samples = Vec::new();
     for _ in 0..steps {
-        world.spheres.velocity[1] = Vec3::new(per_step / world.settings.dt_s, 0.0, 0.0);
+        world.spheres.velocity_mut()[1] = Vec3::new(per_step / world.settings.dt_s, 0.0, 0.0);
         world.step();
         let broke = world.take_break_events().first().map(|e| e.mode);
         let k = world.sphere_pairs.results().iter().position(|r| r.alive);
@@ -136,12 +136,12 @@ fn plastic_bond_slides_at_its_shear_strength_without_breaking() {
     // Press to Fn = a_s/μ (strength a_s + μ·Fn = 2·a_s).
     let press = CS * RADIUS * RADIUS / MU / KN;
     drive(&mut world, -PER_STEP, (press / PER_STEP).round() as usize + 1);
-    world.spheres.velocity[1] = Vec3::zeros();
+    world.spheres.velocity_mut()[1] = Vec3::zeros();
     let speed = STRETCH / (100.0 * world.settings.dt_s);
     let mut sliding_steps = 0;
     for _ in 0..3000 {
-        let d = world.spheres.position[1] - world.spheres.position[0];
-        world.spheres.velocity[1] = Vec3::z().cross(&d).normalize() * speed;
+        let d = world.spheres.position()[1] - world.spheres.position()[0];
+        world.spheres.velocity_mut()[1] = Vec3::z().cross(&d).normalize() * speed;
         world.step();
         assert!(world.take_break_events().is_empty(), "a non-fragile bond never breaks in shear");
         let k = world.sphere_pairs.results().iter().position(|r| r.alive).expect("bonded");

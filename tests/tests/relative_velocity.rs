@@ -37,8 +37,8 @@ fn shear_force(world: &World<CohesiveFrictional>) -> Vec3 {
 /// Runs one leg: sphere 1 at `velocity` and `spin` for [`STEPS`] steps.
 /// Returns the shear force after the first step of the leg.
 fn leg(world: &mut World<CohesiveFrictional>, velocity: Vec3, spin: Vec3) -> Vec3 {
-    world.spheres.velocity[1] = velocity;
-    world.spheres.angular_velocity[1] = spin;
+    world.spheres.velocity_mut()[1] = velocity;
+    world.spheres.angular_velocity_mut()[1] = spin;
     let before = shear_force(world);
     world.step();
     let first = shear_force(world) - before;

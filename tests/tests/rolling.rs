@@ -50,9 +50,9 @@ fn rolling_sphere_decelerates_at_five_sevenths_eta_g() {
             assert!(at_limit, "rolling spring left its plastic limit at t = {}", world.time_s);
             // Velocities are at half steps.
             t.push(world.time_s - 0.5 * dt);
-            v.push(world.spheres.velocity[0].x);
+            v.push(world.spheres.velocity()[0].x);
             let s = &world.spheres;
-            slips.push((s.velocity[0].x - s.angular_velocity[0].y * (RADIUS - r.overlap_m)) / s.velocity[0].x);
+            slips.push((s.velocity()[0].x - s.angular_velocity()[0].y * (RADIUS - r.overlap_m)) / s.velocity()[0].x);
             max_mobilised = max_mobilised.max(r.shear_force_n / (0.5 * r.normal_force_n));
         }
     }

@@ -37,13 +37,13 @@ fn sphere_resting_on_floor_carries_its_weight() {
          {e_contact:.1e}); sphere force + weight = {:.1e} N; overlap {:.6e} m vs m g/kn = {:.6e} m",
         -wall.z,
         contact.normal_force_n,
-        (world.spheres.force[0] + gravity() * sphere_mass(RADIUS, DENSITY)).norm(),
+        (world.spheres.force()[0] + gravity() * sphere_mass(RADIUS, DENSITY)).norm(),
         contact.overlap_m,
         weight / (YOUNG * RADIUS)
     );
     assert!(e_wall < 1e-6 && e_contact < 1e-6);
     assert!(wall.x.abs() + wall.y.abs() < 1e-9 * weight);
-    assert!(rel_err(world.spheres.force[0].z, weight) < 1e-6);
+    assert!(rel_err(world.spheres.force()[0].z, weight) < 1e-6);
     assert!(world.unbalanced_force_ratio() < 1e-6);
 }
 

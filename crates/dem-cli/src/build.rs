@@ -152,7 +152,7 @@ fn add_servos<L: ContactLaw>(world: &mut World<L>, scene: &Scene) -> Result<(), 
             .position(|w| w.name == name)
             .ok_or_else(|| CliError::Message(format!("{}: servo: no plane wall named {name:?}", scene.file)))
     };
-    let min_radius = world.spheres.radius.iter().copied().fold(f64::INFINITY, f64::min);
+    let min_radius = world.spheres.radius().iter().copied().fold(f64::INFINITY, f64::min);
     for (spec, s) in scene.walls.iter().filter_map(|w| w.servo.as_ref().map(|s| (w, s))) {
         let area = match (&s.area_between, s.area_m2) {
             (Some([a, b]), _) => ServoArea::BetweenWalls {

@@ -15,7 +15,7 @@
 //! world.add_sphere(Vec3::new(0.0, 0.0, 0.01), 0.001, glass, Vec3::zeros(), Vec3::zeros(), Motion::Free).unwrap();
 //! world.settings.dt_s = 0.5 * world.p_wave_time_step_s();
 //! for _ in 0..100 { world.step(); }
-//! assert!(world.spheres.velocity[0].z < 0.0); // falling
+//! assert!(world.spheres.velocity()[0].z < 0.0); // falling
 //! ```
 
 #![warn(missing_docs)]

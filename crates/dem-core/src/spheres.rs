@@ -18,40 +18,46 @@ pub enum Motion {
 }
 
 /// All spheres of a world; index i of every array is sphere i.
+///
+/// The arrays are of equal length, the number of spheres: only the world
+/// adds a sphere (to every array at once). Outside dem-core they are read
+/// as slices, and the per-sphere state a user may set (position, velocity,
+/// angular velocity) is written through slices too, which cannot change
+/// their length.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Spheres {
     /// User-facing identifier (from the input), unique.
-    pub id: Vec<u64>,
+    pub(crate) id: Vec<u64>,
     /// Centre, m.
-    pub position: Vec<Vec3>,
+    pub(crate) position: Vec<Vec3>,
     /// Velocity of the centre, m/s (at the half step, leapfrog).
-    pub velocity: Vec<Vec3>,
+    pub(crate) velocity: Vec<Vec3>,
     /// Angular velocity, rad/s.
-    pub angular_velocity: Vec<Vec3>,
+    pub(crate) angular_velocity: Vec<Vec3>,
     /// Sum of contact forces of the last step, N.
-    pub force: Vec<Vec3>,
+    pub(crate) force: Vec<Vec3>,
     /// Sum of contact torques about the centre of the last step, N·m.
-    pub torque: Vec<Vec3>,
+    pub(crate) torque: Vec<Vec3>,
     /// Radius, m.
-    pub radius: Vec<f64>,
+    pub(crate) radius: Vec<f64>,
     /// Mass of the sphere itself, kg.
-    pub mass: Vec<f64>,
+    pub(crate) mass: Vec<f64>,
     /// Mass of the rigid body it belongs to (its clump's for a member), kg.
-    pub body_mass: Vec<f64>,
+    pub(crate) body_mass: Vec<f64>,
     /// Moment of inertia (2/5·m·r²), kg·m².
-    pub inertia: Vec<f64>,
+    pub(crate) inertia: Vec<f64>,
     /// Index into the world's materials.
-    pub material: Vec<u32>,
+    pub(crate) material: Vec<u32>,
     /// Index of its clump, or [`NO_CLUMP`].
-    pub clump: Vec<u32>,
+    pub(crate) clump: Vec<u32>,
     /// Its place among its clump's members (0 for a sphere of no clump).
-    pub member_slot: Vec<u32>,
+    pub(crate) member_slot: Vec<u32>,
     /// How it moves.
-    pub motion: Vec<Motion>,
+    pub(crate) motion: Vec<Motion>,
     /// False once deleted (left the domain).
-    pub alive: Vec<bool>,
+    pub(crate) alive: Vec<bool>,
     /// Named user data, one value per sphere and column (e.g. `calcite`).
-    pub columns: UserColumns,
+    pub(crate) columns: UserColumns,
 }
 
 impl Spheres {
@@ -63,6 +69,106 @@ impl Spheres {
     /// True when there are no spheres.
     pub fn is_empty(&self) -> bool {
         self.position.is_empty()
+    }
+
+    /// Each sphere's user-facing identifier (from the input), unique.
+    pub fn id(&self) -> &[u64] {
+        &self.id
+    }
+
+    /// Each sphere's centre, m.
+    pub fn position(&self) -> &[Vec3] {
+        &self.position
+    }
+
+    /// Each sphere's centre, m, to set (a jump: the broad phase's skin test
+    /// sees it). A clump member goes back where its clump puts it at the
+    /// next step.
+    pub fn position_mut(&mut self) -> &mut [Vec3] {
+        &mut self.position
+    }
+
+    /// Each sphere's velocity of the centre, m/s (at the half step, leapfrog).
+    pub fn velocity(&self) -> &[Vec3] {
+        &self.velocity
+    }
+
+    /// Each sphere's velocity of the centre, m/s, to set (for a prescribed
+    /// sphere, the velocity it moves at). A clump member takes its clump's
+    /// at the next step.
+    pub fn velocity_mut(&mut self) -> &mut [Vec3] {
+        &mut self.velocity
+    }
+
+    /// Each sphere's angular velocity, rad/s.
+    pub fn angular_velocity(&self) -> &[Vec3] {
+        &self.angular_velocity
+    }
+
+    /// Each sphere's angular velocity, rad/s, to set. A clump member takes
+    /// its clump's at the next step.
+    pub fn angular_velocity_mut(&mut self) -> &mut [Vec3] {
+        &mut self.angular_velocity
+    }
+
+    /// Each sphere's sum of contact forces of the last step, N.
+    pub fn force(&self) -> &[Vec3] {
+        &self.force
+    }
+
+    /// Each sphere's sum of contact torques about its centre of the last step, N·m.
+    pub fn torque(&self) -> &[Vec3] {
+        &self.torque
+    }
+
+    /// Each sphere's radius, m.
+    pub fn radius(&self) -> &[f64] {
+        &self.radius
+    }
+
+    /// Each sphere's own mass, kg.
+    pub fn mass(&self) -> &[f64] {
+        &self.mass
+    }
+
+    /// Mass of the rigid body each sphere belongs to (its clump's for a member), kg.
+    pub fn body_mass(&self) -> &[f64] {
+        &self.body_mass
+    }
+
+    /// Each sphere's moment of inertia (2/5·m·r²), kg·m².
+    pub fn inertia(&self) -> &[f64] {
+        &self.inertia
+    }
+
+    /// Each sphere's index into the world's materials.
+    pub fn material(&self) -> &[u32] {
+        &self.material
+    }
+
+    /// Each sphere's clump index, or [`NO_CLUMP`].
+    pub fn clump(&self) -> &[u32] {
+        &self.clump
+    }
+
+    /// Each sphere's place among its clump's members (0 for a sphere of no clump).
+    pub fn member_slot(&self) -> &[u32] {
+        &self.member_slot
+    }
+
+    /// How each sphere moves.
+    pub fn motion(&self) -> &[Motion] {
+        &self.motion
+    }
+
+    /// False for each sphere deleted (left the domain).
+    pub fn alive(&self) -> &[bool] {
+        &self.alive
+    }
+
+    /// Named user data, one value per sphere and column (e.g. `calcite`).
+    pub fn columns(&self) -> &UserColumns {
+        &self.columns
     }
 
     /// Number of spheres not deleted.

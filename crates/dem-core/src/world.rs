@@ -226,6 +226,29 @@ impl<L: ContactLaw> World<L> {
         self.spheres.id[index] = id;
     }
 
+    /// Gives sphere `index` the radius `radius_m` and the mass `mass_kg`
+    /// (its body's too), with the moment of inertia 2/5·m·r² of a solid
+    /// sphere: e.g. a packing grown in place. The candidate pairs are not
+    /// rebuilt (the skin test watches motion, not growth): the caller calls
+    /// [`World::rebuild_pairs`] before the growth since the last rebuild
+    /// uses up the skin.
+    ///
+    /// # Panics
+    ///
+    /// If there is no sphere `index`, if it is a clump member (its clump's
+    /// mass and inertia would not follow), or if the radius or the mass is
+    /// not a positive number.
+    pub fn set_sphere_size(&mut self, index: usize, radius_m: f64, mass_kg: f64) {
+        let s = &mut self.spheres;
+        assert!(s.clump[index] == NO_CLUMP, "sphere {index} is a clump member: its size is its clump's");
+        let positive = |v: f64| v > 0.0 && v.is_finite();
+        assert!(positive(radius_m) && positive(mass_kg), "sphere {index}: radius {radius_m} m, mass {mass_kg} kg");
+        s.radius[index] = radius_m;
+        s.mass[index] = mass_kg;
+        s.body_mass[index] = mass_kg;
+        s.inertia[index] = 0.4 * mass_kg * radius_m * radius_m;
+    }
+
     /// Adds a rigid clump of spheres at the given world positions and returns
     /// its index; members never interact with each other.
     pub fn add_clump(

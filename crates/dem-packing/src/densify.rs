@@ -257,7 +257,7 @@ pub(crate) fn measure(world: &World<CohesiveFrictional>, lateral: &[bool]) -> Wo
     let mut sum = 0.0;
     for (p, r) in world.sphere_pairs.pairs().iter().zip(world.sphere_pairs.results()) {
         if r.alive && r.overlap_m > 0.0 {
-            let rel = r.overlap_m / s.radius[p[0] as usize].min(s.radius[p[1] as usize]);
+            let rel = r.overlap_m / s.radius()[p[0] as usize].min(s.radius()[p[1] as usize]);
             sum += rel;
             m.max_overlap_rel = m.max_overlap_rel.max(rel);
             m.contacts += 1;
@@ -269,7 +269,7 @@ pub(crate) fn measure(world: &World<CohesiveFrictional>, lateral: &[bool]) -> Wo
     for (p, r) in world.wall_pairs.pairs().iter().zip(world.wall_pairs.results()) {
         if r.alive && r.overlap_m > 0.0 {
             m.wall_contacts += 1;
-            m.wall_max_overlap_rel = m.wall_max_overlap_rel.max(r.overlap_m / s.radius[p[0] as usize]);
+            m.wall_max_overlap_rel = m.wall_max_overlap_rel.max(r.overlap_m / s.radius()[p[0] as usize]);
             if lateral.get(p[1] as usize).copied().unwrap_or(false) {
                 m.lateral_force_n += r.normal_force_n;
             } else {
@@ -298,13 +298,13 @@ pub(crate) fn mean_stress(world: &World<CohesiveFrictional>, volume_m3: f64) -> 
     let mut sum = 0.0;
     for (p, r) in world.sphere_pairs.pairs().iter().zip(world.sphere_pairs.results()) {
         if r.alive {
-            let l = (s.position[p[0] as usize] - s.position[p[1] as usize]).norm();
+            let l = (s.position()[p[0] as usize] - s.position()[p[1] as usize]).norm();
             sum += r.normal_force_n * l;
         }
     }
     for (p, r) in world.wall_pairs.pairs().iter().zip(world.wall_pairs.results()) {
         if r.alive {
-            sum += r.normal_force_n * (s.radius[p[0] as usize] - r.overlap_m);
+            sum += r.normal_force_n * (s.radius()[p[0] as usize] - r.overlap_m);
         }
     }
     sum / (3.0 * volume_m3)
@@ -336,14 +336,9 @@ impl Grower<'_> {
         let old = self.factor;
         self.factor = factor;
         let rho = self.options.density_kg_m3;
-        let s = &mut self.world.spheres;
-        for i in 0..s.len() {
-            let r = self.final_radii[i] * factor;
-            let m = 4.0 / 3.0 * PI * r * r * r * rho;
-            s.radius[i] = r;
-            s.mass[i] = m;
-            s.body_mass[i] = m;
-            s.inertia[i] = 0.4 * m * r * r;
+        for (i, final_radius) in self.final_radii.iter().enumerate() {
+            let r = final_radius * factor;
+            self.world.set_sphere_size(i, r, 4.0 / 3.0 * PI * r * r * r * rho);
         }
         self.grown_since_rebuild_m += ((factor - old) * self.r_max_final).max(0.0);
         self.world.settings.dt_s = self.options.time_step_factor * self.world.p_wave_time_step_s();
@@ -351,7 +346,7 @@ impl Grower<'_> {
 
     fn rebuild(&mut self) {
         self.world.rebuild_pairs();
-        self.reference.clone_from(&self.world.spheres.position);
+        self.reference = self.world.spheres.position().to_vec();
         self.grown_since_rebuild_m = 0.0;
         self.rebuilds_seen = self.world.timings.rebuilds;
     }
@@ -359,14 +354,14 @@ impl Grower<'_> {
     fn advance(&mut self) {
         if self.world.timings.rebuilds != self.rebuilds_seen {
             // The engine rebuilt on its own (its skin test): new reference.
-            self.reference.clone_from(&self.world.spheres.position);
+            self.reference = self.world.spheres.position().to_vec();
             self.grown_since_rebuild_m = 0.0;
             self.rebuilds_seen = self.world.timings.rebuilds;
         }
         let moved = self
             .world
             .spheres
-            .position
+            .position()
             .iter()
             .zip(&self.reference)
             .map(|(x, x0)| (x - x0).norm_squared())
@@ -513,7 +508,7 @@ impl Grower<'_> {
 
     fn packing(&self) -> Packing {
         let s = &self.world.spheres;
-        Packing { positions: s.position.clone(), radii: s.radius.clone(), clump: vec![-1; s.len()] }
+        Packing { positions: s.position().to_vec(), radii: s.radius().to_vec(), clump: vec![-1; s.len()] }
     }
 }
 
@@ -730,7 +725,7 @@ fn densify_once(
     }
     let n = g.world.spheres.len() as f64;
     let z = g.world.coordination_numbers();
-    let volume = |i: usize| g.world.spheres.radius[i].powi(3);
+    let volume = |i: usize| g.world.spheres.radius()[i].powi(3);
     let skeleton: f64 = (0..z.len()).filter(|&i| z[i] >= 3).map(volume).sum();
     let load_bearing_fraction = skeleton / (0..z.len()).map(volume).sum::<f64>();
     let not_rattlers: Vec<u32> = z.iter().copied().filter(|&k| k >= 2).collect();

@@ -172,9 +172,9 @@ pub fn deposit(
 
     let s = &world.spheres;
     let packing = Packing {
-        positions: s.position.clone(),
-        radii: s.radius.clone(),
-        clump: s.clump.iter().map(|&c| if c == NO_CLUMP { -1 } else { c as i64 }).collect(),
+        positions: s.position().to_vec(),
+        radii: s.radius().to_vec(),
+        clump: s.clump().iter().map(|&c| if c == NO_CLUMP { -1 } else { c as i64 }).collect(),
     };
     let top = packing.positions.iter().zip(&packing.radii).map(|(x, r)| x.z + r).fold(f64::NEG_INFINITY, f64::max);
     if top > z1 + 1e-9 {

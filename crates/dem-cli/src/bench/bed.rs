@@ -69,7 +69,7 @@ pub fn world_from_positions(positions: &[Vec3], size_m: [f64; 3], order: Order) 
 /// Centres of the spheres of `world` still alive, m.
 pub fn centres(world: &World<CohesiveFrictional>) -> Vec<Vec3> {
     let s = &world.spheres;
-    (0..s.len()).filter(|&i| s.alive[i]).map(|i| s.position[i]).collect()
+    (0..s.len()).filter(|&i| s.alive()[i]).map(|i| s.position()[i]).collect()
 }
 
 /// `copies` × `copies` copies of the bed at `positions` (box base side

@@ -126,7 +126,7 @@ impl RunTotals {
 /// Largest height of a sphere top, m.
 pub fn top_height<L: ContactLaw>(world: &World<L>) -> f64 {
     let s = &world.spheres;
-    (0..s.len()).filter(|&i| s.alive[i]).map(|i| s.position[i].z + s.radius[i]).fold(f64::NEG_INFINITY, f64::max)
+    (0..s.len()).filter(|&i| s.alive()[i]).map(|i| s.position()[i].z + s.radius()[i]).fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// Time step, damping, stop criteria and outputs of the heap cases (settle, then flow).

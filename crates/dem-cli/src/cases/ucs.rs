@@ -467,7 +467,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
     // unbalanced force is small too: at rest means on the floor with its weight
     // carried, and balanced.
     let stand = StopCriteria { max_time_s: Some(cfg.run.stand_max_time_s), ..StopCriteria::default() };
-    let weight = case.world.spheres.mass.iter().sum::<f64>() * case.world.settings.gravity.norm();
+    let weight = case.world.spheres.mass().iter().sum::<f64>() * case.world.settings.gravity.norm();
     let (check_every, tolerance) = (cfg.run.check_every.max(1), cfg.run.unbalanced_force);
     let carried = |w: &World<L>| -w.walls[floor].force.z / weight;
     case.phase(
@@ -516,10 +516,10 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
             snapshots: &loading.snapshots,
             bonded_pairs: &state.bonded_pairs,
             initial_positions: &state.initial_positions,
-            radii: &world.spheres.radius,
+            radii: world.spheres.radius(),
             breaks: &breaks,
             sample_radius_m: 0.5 * cfg.diameter_m,
-            final_positions: &world.spheres.position,
+            final_positions: world.spheres.position(),
         },
         &out,
     )?;
@@ -627,7 +627,7 @@ fn prepare<L: NamedLaw>(
         bonds_initial,
         shear_forces_carried,
         bonded_pairs: bonded_pairs(&world),
-        initial_positions: world.spheres.position.clone(),
+        initial_positions: world.spheres.position().to_vec(),
         height_before_m: 0.0,
         height_loss: 0.0,
         speed_m_s: 0.0,
@@ -739,7 +739,7 @@ impl Loading {
         let stress = 0.5 * (top_force + bottom_force) / self.area_m2;
         self.last_figure = (strain, stress);
         if strain >= self.next_snapshot {
-            self.snapshots.push(Snapshot { strain, positions: w.spheres.position.clone() });
+            self.snapshots.push(Snapshot { strain, positions: w.spheres.position().to_vec() });
             self.next_snapshot += self.run.snapshot_every_strain;
         }
         if strain < self.next_sample {
