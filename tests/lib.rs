@@ -124,7 +124,7 @@ pub fn contact_window(samples: &[(f64, f64)]) -> Option<(f64, f64)> {
 
 /// Bit patterns of every sphere's position, velocity and angular velocity.
 pub fn state_bits<L: ContactLaw>(world: &World<L>) -> Vec<u64> {
-    let s = &world.spheres;
+    let s = world.spheres();
     s.position()
         .iter()
         .chain(s.velocity())

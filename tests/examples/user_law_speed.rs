@@ -50,7 +50,7 @@ fn world<L: ContactLaw>(law: L, centres: &[Vec3], size: Vec3) -> World<L> {
     for wall in box_faces("box", &Vec3::zeros(), &size, mat) {
         world.add_wall(wall).expect("valid wall");
     }
-    world.settings.dt_s = 0.5 * world.p_wave_time_step_s();
+    world.set_time_step(0.5 * world.p_wave_time_step_s());
     world
 }
 
@@ -103,7 +103,7 @@ fn main() {
             ..StopCriteria::default()
         };
         settling.run(&settle, |_| {});
-        let settled = settling.spheres.position().to_vec();
+        let settled = settling.spheres().position().to_vec();
         let mut builtin = world(CohesiveFrictional::default(), &settled, size);
         let mut compute_only = world(ComputeOnly::default(), &settled, size);
         let mut delegating = world(Delegating::default(), &settled, size);
@@ -119,7 +119,7 @@ fn main() {
             ratio_delegating.push(d / b);
             builtin_s.push(b);
         }
-        let contacts = builtin.sphere_pairs.results().iter().filter(|r| r.alive).count();
+        let contacts = builtin.sphere_pairs().results().iter().filter(|r| r.alive).count();
         let us = median(builtin_s) / (STEPS_PER_ROUND * n) as f64 * 1e6;
         println!("{n} spheres, {contacts} sphere contacts, one thread, {ROUNDS} rounds of {STEPS_PER_ROUND} steps");
         println!("built-in law:               {us:.3} µs per particle-step (median)");

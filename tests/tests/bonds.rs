@@ -31,11 +31,11 @@ fn bonded_pair() -> World<CohesiveFrictional> {
 
 /// The pair's result of the last step, if its contact is alive.
 fn contact<L: ContactLaw>(world: &World<L>) -> Option<dem_core::contacts::ContactResult> {
-    world.sphere_pairs.results().iter().copied().find(|r| r.alive)
+    world.sphere_pairs().results().iter().copied().find(|r| r.alive)
 }
 
 fn has_state<L: ContactLaw>(world: &World<L>) -> bool {
-    world.sphere_pairs.states().iter().any(|s| s.is_some())
+    world.sphere_pairs().states().iter().any(|s| s.is_some())
 }
 
 /// Moves sphere 1 radially (positive: away from sphere 0) at `speed` until
@@ -47,8 +47,8 @@ fn move_radially(
 ) -> usize {
     let mut steps = 0;
     while !done(world) {
-        let d = (world.spheres.position()[1] - world.spheres.position()[0]).normalize();
-        world.spheres.velocity_mut()[1] = d * speed;
+        let d = (world.spheres().position()[1] - world.spheres().position()[0]).normalize();
+        world.spheres_mut().velocity_mut()[1] = d * speed;
         world.step();
         steps += 1;
         assert!(steps < 100_000, "prescribed motion never finished");
@@ -57,12 +57,12 @@ fn move_radially(
         }
         assert!(world.take_break_events().is_empty());
     }
-    world.spheres.velocity_mut()[1] = Vec3::zeros();
+    world.spheres_mut().velocity_mut()[1] = Vec3::zeros();
     steps
 }
 
 fn overlap<L: ContactLaw>(world: &World<L>) -> f64 {
-    2.0 * RADIUS - (world.spheres.position()[1] - world.spheres.position()[0]).norm()
+    2.0 * RADIUS - (world.spheres().position()[1] - world.spheres().position()[0]).norm()
 }
 
 /// Push–pull after a break: compress to 2× the rest overlap, separate, and
@@ -81,7 +81,7 @@ fn push_pull(world: &mut World<CohesiveFrictional>, speed: f64) {
 /// Pulls sphere 1 away along x at `speed` (m/s) until the bond breaks;
 /// returns the largest tension the bond carried (N) and the break events.
 fn pull_until_break<L: ContactLaw>(world: &mut World<L>, speed: f64) -> (f64, Vec<dem_core::BreakEvent>) {
-    world.spheres.velocity_mut()[1] = Vec3::new(speed, 0.0, 0.0);
+    world.spheres_mut().velocity_mut()[1] = Vec3::new(speed, 0.0, 0.0);
     let mut max_tension: f64 = 0.0;
     loop {
         world.step();
@@ -91,7 +91,7 @@ fn pull_until_break<L: ContactLaw>(world: &mut World<L>, speed: f64) -> (f64, Ve
         }
         let r = contact(world).expect("the bond holds across the gap");
         max_tension = max_tension.max(-r.normal_force_n);
-        assert!(world.step_count < 2 * STEPS_TO_FAILURE as u64, "never broke");
+        assert!(world.step_count() < 2 * STEPS_TO_FAILURE as u64, "never broke");
     }
 }
 
@@ -100,13 +100,14 @@ fn bond_breaks_in_tension_at_cn_r2() {
     let mut world = bonded_pair();
     let strength = CN * RADIUS * RADIUS;
     let kn = YOUNG * RADIUS;
-    let speed = strength / kn / (STEPS_TO_FAILURE * world.settings.dt_s);
+    let speed = strength / kn / (STEPS_TO_FAILURE * world.settings().dt_s);
     let (max_tension, events) = pull_until_break(&mut world, speed);
     let err = rel_err(max_tension, strength);
     println!(
         "tensile break after {} steps: largest tension {max_tension:.6} N, C_n R² = {strength:.6} N \
          (rel. err. {err:.2e}); mode {:?}",
-        world.step_count, events[0].mode
+        world.step_count(),
+        events[0].mode
     );
     assert_eq!(events.len(), 1);
     assert_eq!(events[0].mode, BreakMode::Tensile);
@@ -115,7 +116,7 @@ fn bond_breaks_in_tension_at_cn_r2() {
     assert_eq!(world.bond_count(), 0);
     // Broken across a gap: the contact is gone at once.
     assert!(!has_state(&world));
-    world.spheres.velocity_mut()[1] = Vec3::zeros();
+    world.spheres_mut().velocity_mut()[1] = Vec3::zeros();
     push_pull(&mut world, speed);
 }
 
@@ -124,15 +125,15 @@ fn bond_breaks_in_shear_at_cs_r2_plus_mu_fn() {
     let mut world = bonded_pair();
     let kn = YOUNG * RADIUS;
     let ks = 0.3 * kn;
-    let dt = world.settings.dt_s;
+    let dt = world.settings().dt_s;
     // Press by a prescribed extra overlap: Fn = kn·Δ with μ·Fn = a_s.
     let adhesion = CS * RADIUS * RADIUS;
     let fn_target = adhesion / MU;
     let delta = fn_target / kn;
     move_radially(&mut world, -delta / (200.0 * dt), |w| overlap(w) - OVERLAP0 >= delta);
     // Correct the last step's overshoot exactly.
-    let d = world.spheres.position()[1] - world.spheres.position()[0];
-    world.spheres.position_mut()[1] = d.normalize() * (2.0 * RADIUS - OVERLAP0 - delta);
+    let d = world.spheres().position()[1] - world.spheres().position()[0];
+    world.spheres_mut().position_mut()[1] = d.normalize() * (2.0 * RADIUS - OVERLAP0 - delta);
     world.step();
     let fn_pressed = contact(&world).unwrap().normal_force_n;
     assert!(rel_err(fn_pressed, fn_target) < 1e-9, "Fn = {fn_pressed}");
@@ -142,8 +143,8 @@ fn bond_breaks_in_shear_at_cs_r2_plus_mu_fn() {
     let speed = strength / ks / (STEPS_TO_FAILURE * dt);
     let (mut max_shear, mut fn_at_max) = (0.0f64, 0.0);
     let events = loop {
-        let d = world.spheres.position()[1] - world.spheres.position()[0];
-        world.spheres.velocity_mut()[1] = Vec3::z().cross(&d).normalize() * speed;
+        let d = world.spheres().position()[1] - world.spheres().position()[0];
+        world.spheres_mut().velocity_mut()[1] = Vec3::z().cross(&d).normalize() * speed;
         world.step();
         let events = world.take_break_events();
         if !events.is_empty() {
@@ -154,9 +155,9 @@ fn bond_breaks_in_shear_at_cs_r2_plus_mu_fn() {
             max_shear = r.shear_force_n;
             fn_at_max = r.normal_force_n;
         }
-        assert!(world.step_count < 3 * STEPS_TO_FAILURE as u64, "never broke");
+        assert!(world.step_count() < 3 * STEPS_TO_FAILURE as u64, "never broke");
     };
-    world.spheres.velocity_mut()[1] = Vec3::zeros();
+    world.spheres_mut().velocity_mut()[1] = Vec3::zeros();
     let at_failure = adhesion + MU * fn_at_max;
     let err = rel_err(max_shear, strength);
     println!(

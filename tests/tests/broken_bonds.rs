@@ -42,17 +42,20 @@ fn bonded_pair(
 }
 
 fn overlap(world: &World<CohesiveFrictional>) -> f64 {
-    2.0 * RADIUS - (world.spheres.position()[1] - world.spheres.position()[0]).norm()
+    2.0 * RADIUS - (world.spheres().position()[1] - world.spheres().position()[0]).norm()
 }
 
 /// The rest overlap δ0 of the pair's (only) contact, m.
 fn rest_overlap(world: &World<CohesiveFrictional>) -> f64 {
-    world.sphere_pairs.states().iter().flatten().next().expect("a contact").rest_overlap_m
+    world.sphere_pairs().states().iter().flatten().next().expect("a contact").rest_overlap_m
 }
 
 fn contact(world: &World<CohesiveFrictional>) -> Option<(ContactResult, CohesiveState)> {
-    let k = world.sphere_pairs.results().iter().position(|r| r.alive)?;
-    Some((world.sphere_pairs.results()[k], world.sphere_pairs.states()[k].clone().expect("an alive contact has state")))
+    let k = world.sphere_pairs().results().iter().position(|r| r.alive)?;
+    Some((
+        world.sphere_pairs().results()[k],
+        world.sphere_pairs().states()[k].clone().expect("an alive contact has state"),
+    ))
 }
 
 /// Steps with sphere 1 at `velocity` until the bond breaks; returns the mode
@@ -62,11 +65,11 @@ fn run_until_break(
     velocity: impl Fn(&World<CohesiveFrictional>) -> Vec3,
 ) -> (BreakMode, f64) {
     for _ in 0..100_000 {
-        world.spheres.velocity_mut()[1] = velocity(world);
+        world.spheres_mut().velocity_mut()[1] = velocity(world);
         let before = overlap(world);
         world.step();
         if let Some(event) = world.take_break_events().first() {
-            world.spheres.velocity_mut()[1] = Vec3::zeros();
+            world.spheres_mut().velocity_mut()[1] = Vec3::zeros();
             return (event.mode, before);
         }
     }
@@ -77,10 +80,10 @@ fn run_until_break(
 /// `done`, checking after every step that the contact force is
 /// kn·max(δ − rest, 0) (or that the contact has ended once separated).
 fn check_frictional_along(world: &mut World<CohesiveFrictional>, rest: f64, per_step: f64, done: impl Fn(f64) -> bool) {
-    let speed = per_step / world.settings.dt_s;
+    let speed = per_step / world.settings().dt_s;
     while !done(overlap(world)) {
-        let d = (world.spheres.position()[1] - world.spheres.position()[0]).normalize();
-        world.spheres.velocity_mut()[1] = d * speed;
+        let d = (world.spheres().position()[1] - world.spheres().position()[0]).normalize();
+        world.spheres_mut().velocity_mut()[1] = d * speed;
         let delta = overlap(world);
         world.step();
         match contact(world) {
@@ -97,7 +100,7 @@ fn check_frictional_along(world: &mut World<CohesiveFrictional>, rest: f64, per_
             None => assert!(delta <= 0.0, "the contact ended while the spheres overlap by {delta:e}"),
         }
     }
-    world.spheres.velocity_mut()[1] = Vec3::zeros();
+    world.spheres_mut().velocity_mut()[1] = Vec3::zeros();
 }
 
 #[test]
@@ -106,7 +109,7 @@ fn a_stress_free_bond_broken_in_tension_keeps_its_rest_overlap_and_creates_no_en
     let mut world = bonded_pair(3.0 * STRETCH, 1.0, true, None);
     let rest = rest_overlap(&world);
     let per_step = STRETCH / 500.0;
-    let speed = per_step / world.settings.dt_s;
+    let speed = per_step / world.settings().dt_s;
     let (mode, at_break) = run_until_break(&mut world, |_| Vec3::new(speed, 0.0, 0.0));
     assert_eq!(mode, BreakMode::Tensile);
     assert!((at_break - (rest - STRETCH)).abs() <= 1.01 * per_step, "broke at δ = {at_break:e}");
@@ -135,12 +138,12 @@ fn a_bond_formed_across_a_gap_and_broken_in_shear_pushes_with_kn_delta_only() {
     let gap = 0.5 * STRETCH;
     let mut world = bonded_pair(-gap, 1.0 + gap / RADIUS, false, None);
     let per_step = STRETCH / 500.0;
-    let speed = per_step / world.settings.dt_s;
+    let speed = per_step / world.settings().dt_s;
     while overlap(&world) < gap - 0.5 * per_step {
-        world.spheres.velocity_mut()[1] = Vec3::new(-speed, 0.0, 0.0);
+        world.spheres_mut().velocity_mut()[1] = Vec3::new(-speed, 0.0, 0.0);
         world.step();
     }
-    world.spheres.velocity_mut()[1] = Vec3::zeros();
+    world.spheres_mut().velocity_mut()[1] = Vec3::zeros();
     world.step();
     let (r, s) = contact(&world).expect("bonded");
     assert!((s.rest_overlap_m + gap).abs() < 1e-12 * gap, "δ0 = {:e}", s.rest_overlap_m);
@@ -148,7 +151,7 @@ fn a_bond_formed_across_a_gap_and_broken_in_shear_pushes_with_kn_delta_only() {
     assert!((r.normal_force_n - KN * (delta + gap)).abs() < 1e-9 * KN * gap, "bonded Fn = {}", r.normal_force_n);
     // Orbit until the bond fails in shear (a_s + μ·Fn).
     let orbit = |w: &World<CohesiveFrictional>| {
-        let d = w.spheres.position()[1] - w.spheres.position()[0];
+        let d = w.spheres().position()[1] - w.spheres().position()[0];
         Vec3::z().cross(&d).normalize() * speed
     };
     let (mode, _) = run_until_break(&mut world, orbit);
@@ -174,12 +177,12 @@ fn the_tensile_break_compares_the_spring_force_without_the_dashpot() {
     // With e = 0.3 and this speed the dashpot force c·v is half the
     // adhesion: counted, the bond would break at half its strength.
     let mut world = bonded_pair(0.0, 1.0, true, Some(0.3));
-    world.settings.dt_s /= 50.0;
+    world.set_time_step(world.settings().dt_s / 50.0);
     let m = sphere_mass(RADIUS, DENSITY);
     let c = 2.0 * zeta(0.3) * (KN * 0.5 * m).sqrt();
     let adhesion = CN * RADIUS * RADIUS;
     let speed = 0.5 * adhesion / c;
-    let per_step = speed * world.settings.dt_s;
+    let per_step = speed * world.settings().dt_s;
     assert!(per_step < 0.01 * STRETCH, "the pull resolves the break to 1 %");
     let (mode, at_break) = run_until_break(&mut world, |_| Vec3::new(speed, 0.0, 0.0));
     assert_eq!(mode, BreakMode::Tensile);
@@ -197,8 +200,8 @@ fn a_bond_broken_in_shear_under_tension_carries_no_normal_force_in_that_step() {
     // (still overlapping), then orbited until it fails in shear.
     let mut world = bonded_pair(3.0 * STRETCH, 1.0, true, None);
     let rest = rest_overlap(&world);
-    let dt = world.settings.dt_s;
-    world.spheres.velocity_mut()[1] = Vec3::new(0.5 * STRETCH / (100.0 * dt), 0.0, 0.0);
+    let dt = world.settings().dt_s;
+    world.spheres_mut().velocity_mut()[1] = Vec3::new(0.5 * STRETCH / (100.0 * dt), 0.0, 0.0);
     for _ in 0..100 {
         world.step();
     }
@@ -207,7 +210,7 @@ fn a_bond_broken_in_shear_under_tension_carries_no_normal_force_in_that_step() {
     assert!(rel_err(-r.normal_force_n, 0.495 * CN * RADIUS * RADIUS) < 1e-9, "Fn = {}", r.normal_force_n);
     let speed = STRETCH / (500.0 * dt);
     let orbit = |w: &World<CohesiveFrictional>| {
-        let d = w.spheres.position()[1] - w.spheres.position()[0];
+        let d = w.spheres().position()[1] - w.spheres().position()[0];
         Vec3::z().cross(&d).normalize() * speed
     };
     let (mode, at_break) = run_until_break(&mut world, orbit);

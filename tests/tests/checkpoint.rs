@@ -56,7 +56,7 @@ fn reloaded_world_continues_bit_identically() {
         world.step();
     }
     let path = std::env::temp_dir().join(format!("dem-tests-checkpoint-{}.bin", std::process::id()));
-    let stamp = Stamp { program_version: "test".into(), law: world.law.name().into(), input_digest: 1 };
+    let stamp = Stamp { program_version: "test".into(), law: world.law().name().into(), input_digest: 1 };
     dem_core::checkpoint::save(&world, &stamp, &path).unwrap();
     let mut loaded: World<CohesiveFrictional> = dem_core::checkpoint::load(&path, &stamp).unwrap();
     std::fs::remove_file(&path).ok();
@@ -71,12 +71,12 @@ fn reloaded_world_continues_bit_identically() {
         world.bond_count()
     );
     assert!(bonds > 20 && contacts > 20, "too little contact state to test");
-    assert_eq!(loaded.step_count, world.step_count);
-    assert_eq!(loaded.time_s.to_bits(), world.time_s.to_bits());
+    assert_eq!(loaded.step_count(), world.step_count());
+    assert_eq!(loaded.time_s().to_bits(), world.time_s().to_bits());
     let (a, b) = (state_bits(&world), state_bits(&loaded));
     let differing = a.iter().zip(&b).filter(|(x, y)| x != y).count();
     assert_eq!(differing, 0, "{differing} of {} values differ", a.len());
-    let c = (&world.clumps[0], &loaded.clumps[0]);
+    let c = (&world.clumps()[0], &loaded.clumps()[0]);
     assert_eq!(c.0.angular_momentum, c.1.angular_momentum);
     assert_eq!(c.0.orientation, c.1.orientation);
     assert_eq!(world.bond_count(), loaded.bond_count());
@@ -96,7 +96,7 @@ fn cloned_world_continues_bit_identically() {
         world.step();
         copy.step();
     }
-    assert_eq!(copy.step_count, world.step_count);
+    assert_eq!(copy.step_count(), world.step_count());
     let (a, b) = (state_bits(&world), state_bits(&copy));
     let differing = a.iter().zip(&b).filter(|(x, y)| x != y).count();
     assert_eq!(differing, 0, "{differing} of {} values differ", a.len());

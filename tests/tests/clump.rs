@@ -22,13 +22,13 @@ fn spinning_clump(dt: f64) -> World<CohesiveFrictional> {
 }
 
 fn rotational_energy(world: &World<CohesiveFrictional>) -> f64 {
-    let c = &world.clumps[0];
+    let c = &world.clumps()[0];
     0.5 * c.angular_velocity.dot(&c.angular_momentum)
 }
 
 /// Member distances (all pairs).
 fn distances(world: &World<CohesiveFrictional>) -> Vec<f64> {
-    let x = &world.spheres.position();
+    let x = world.spheres().position();
     let mut d = Vec::new();
     for i in 0..x.len() {
         for j in i + 1..x.len() {
@@ -42,18 +42,18 @@ fn distances(world: &World<CohesiveFrictional>) -> Vec<f64> {
 /// rotational energy from its initial value.
 fn energy_drift(dt: f64, duration: f64, check_rigidity: bool) -> f64 {
     let mut world = spinning_clump(dt);
-    let l0 = world.clumps[0].angular_momentum;
+    let l0 = world.clumps()[0].angular_momentum;
     let e0 = rotational_energy(&world);
     let d0 = distances(&world);
-    let v0 = world.clumps[0].velocity;
-    let x0 = world.clumps[0].position;
+    let v0 = world.clumps()[0].velocity;
+    let x0 = world.clumps()[0].position;
     let steps = (duration / dt).round() as u64;
     let mut max_dev: f64 = 0.0;
     for k in 0..steps {
         world.step();
         max_dev = max_dev.max(rel_err(rotational_energy(&world), e0));
         if check_rigidity && k % 97 == 0 {
-            let c = &world.clumps[0];
+            let c = &world.clumps()[0];
             let dl = (c.angular_momentum - l0).norm() / l0.norm();
             assert!(dl < 1e-12, "angular momentum drift {dl}");
             for (a, b) in distances(&world).iter().zip(&d0) {
@@ -62,11 +62,11 @@ fn energy_drift(dt: f64, duration: f64, check_rigidity: bool) -> f64 {
             assert!((c.orientation.quaternion().norm() - 1.0).abs() < 1e-12);
         }
     }
-    let c = &world.clumps[0];
+    let c = &world.clumps()[0];
     let dl = (c.angular_momentum - l0).norm() / l0.norm();
     assert!(dl < 1e-12, "angular momentum drift {dl}");
     assert_eq!(c.velocity, v0, "no force: the velocity is unchanged");
-    let dx = (c.position - (x0 + v0 * world.time_s)).norm();
+    let dx = (c.position - (x0 + v0 * world.time_s())).norm();
     assert!(dx < 1e-12, "centroid off its straight line by {dx} m");
     assert_eq!(world.contact_counts(), (0, 0), "members of a clump do not interact");
     if check_rigidity {
@@ -82,7 +82,7 @@ fn energy_drift(dt: f64, duration: f64, check_rigidity: bool) -> f64 {
 #[test]
 fn free_clump_conserves_angular_momentum_and_energy() {
     let world = spinning_clump(1e-5);
-    let c = &world.clumps[0];
+    let c = &world.clumps()[0];
     // The initial spin is not along a principal axis: L is not parallel to ω.
     let cos = c.angular_momentum.normalize().dot(&c.angular_velocity.normalize());
     assert!(cos < 0.999, "ω is (nearly) principal: cos = {cos}");

@@ -44,6 +44,6 @@ fn delegating_and_compute_only_laws_give_the_built_in_bits() {
             assert_eq!(bits, state_bits(&compute_only), "compute-only law, step {step}");
         }
     }
-    let contacts = builtin.sphere_pairs.results().iter().filter(|r| r.alive).count();
+    let contacts = builtin.sphere_pairs().results().iter().filter(|r| r.alive).count();
     assert!(contacts > 100, "the bed has settled into contact ({contacts} contacts)");
 }

@@ -51,7 +51,7 @@ fn run(threads: usize, spheres: usize, steps: usize) -> (Vec<u64>, usize) {
             contacts += s + w;
         }
         let mut bits = state_bits(&world);
-        bits.extend(world.walls.iter().flat_map(|w| w.force.iter().map(|c| c.to_bits()).collect::<Vec<_>>()));
+        bits.extend(world.walls().iter().flat_map(|w| w.force.iter().map(|c| c.to_bits()).collect::<Vec<_>>()));
         (bits, contacts)
     })
 }

@@ -42,9 +42,9 @@ fn sign_changes(samples: &[(f64, f64)]) -> Vec<f64> {
 
 /// The floor contact's (normal force, rolling moment, twisting moment).
 fn floor_contact(world: &World<CohesiveFrictional>) -> (f64, f64, f64) {
-    let k = world.wall_pairs.results().iter().position(|r| r.alive).expect("on the floor");
-    let s = world.wall_pairs.states()[k].as_ref().expect("state");
-    (world.wall_pairs.results()[k].normal_force_n, s.rolling_moment.norm(), s.twisting_moment.abs())
+    let k = world.wall_pairs().results().iter().position(|r| r.alive).expect("on the floor");
+    let s = world.wall_pairs().states()[k].as_ref().expect("state");
+    (world.wall_pairs().results()[k].normal_force_n, s.rolling_moment.norm(), s.twisting_moment.abs())
 }
 
 #[test]
@@ -56,13 +56,13 @@ fn negative_twisting_friction_gives_an_elastic_twisting_spring() {
     let ktw = BETA * NU * YOUNG * RADIUS * RADIUS * RADIUS;
     let period = 2.0 * std::f64::consts::PI * (inertia / ktw).sqrt();
     let (mut spin, mut largest_moment, mut normal_force) = (Vec::new(), 0.0f64, 0.0);
-    while world.time_s < 2.5 * period {
+    while world.time_s() < 2.5 * period {
         world.step();
         let (fn_, _, twist) = floor_contact(&world);
         largest_moment = largest_moment.max(twist);
         normal_force = fn_;
         // Angular velocities are at half steps.
-        spin.push((world.time_s - 0.5 * world.settings.dt_s, world.spheres.angular_velocity()[0].z));
+        spin.push((world.time_s() - 0.5 * world.settings().dt_s, world.spheres().angular_velocity()[0].z));
     }
     let crossings = sign_changes(&spin);
     assert!(crossings.len() >= 4, "the spin oscillates: {} sign changes", crossings.len());
@@ -92,12 +92,12 @@ fn negative_rolling_friction_gives_an_elastic_rolling_spring() {
     let lambda = (b - (b * b - 4.0 * m * inertia * ks * kr).sqrt()) / (2.0 * m * inertia);
     let period = 2.0 * std::f64::consts::PI / lambda.sqrt();
     let (mut velocity, mut largest_moment, mut normal_force) = (Vec::new(), 0.0f64, 0.0);
-    while world.time_s < 2.5 * period {
+    while world.time_s() < 2.5 * period {
         world.step();
         let (fn_, rolling, _) = floor_contact(&world);
         largest_moment = largest_moment.max(rolling);
         normal_force = fn_;
-        velocity.push((world.time_s - 0.5 * world.settings.dt_s, world.spheres.velocity()[0].x));
+        velocity.push((world.time_s() - 0.5 * world.settings().dt_s, world.spheres().velocity()[0].x));
     }
     let crossings = sign_changes(&velocity);
     assert!(crossings.len() >= 4, "the sphere rocks: {} sign changes", crossings.len());

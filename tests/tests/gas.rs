@@ -19,16 +19,16 @@ fn gas_material() -> dem_contact::Material {
 
 /// Elastic energy of all contacts of the last step, J.
 fn elastic_energy(world: &World<CohesiveFrictional>) -> f64 {
-    let s = &world.spheres;
+    let s = world.spheres();
     let mut energy = 0.0;
-    for (p, r) in world.sphere_pairs.pairs().iter().zip(world.sphere_pairs.results()) {
+    for (p, r) in world.sphere_pairs().pairs().iter().zip(world.sphere_pairs().results()) {
         if r.alive && r.overlap_m > 0.0 {
             let (i, j) = (p[0] as usize, p[1] as usize);
             let kn = pair_kn(YOUNG, s.radius()[i], YOUNG, s.radius()[j]);
             energy += 0.5 * kn * r.overlap_m * r.overlap_m;
         }
     }
-    for (p, r) in world.wall_pairs.pairs().iter().zip(world.wall_pairs.results()) {
+    for (p, r) in world.wall_pairs().pairs().iter().zip(world.wall_pairs().results()) {
         if r.alive && r.overlap_m > 0.0 {
             let kn = YOUNG * s.radius()[p[0] as usize];
             energy += 0.5 * kn * r.overlap_m * r.overlap_m;
@@ -39,8 +39,8 @@ fn elastic_energy(world: &World<CohesiveFrictional>) -> f64 {
 
 /// Checks the stiffness the law actually uses against `pair_kn`.
 fn check_stiffnesses(world: &World<CohesiveFrictional>) {
-    let s = &world.spheres;
-    for (p, st) in world.sphere_pairs.pairs().iter().zip(world.sphere_pairs.states()) {
+    let s = world.spheres();
+    for (p, st) in world.sphere_pairs().pairs().iter().zip(world.sphere_pairs().states()) {
         if let Some(st) = st {
             let (i, j) = (p[0] as usize, p[1] as usize);
             let kn = pair_kn(YOUNG, s.radius()[i], YOUNG, s.radius()[j]);
@@ -73,7 +73,7 @@ fn random_gas(world: &mut World<CohesiveFrictional>, mat: u32, side: f64, v: f64
             }
         }
     }
-    assert_eq!(world.spheres.len(), N);
+    assert_eq!(world.spheres().len(), N);
 }
 
 #[test]
@@ -87,7 +87,7 @@ fn boxed_gas_conserves_energy() {
     let e0 = world.kinetic_energy_j();
     let steps = 30_000;
     let (mut max_dev, mut sphere_contacts, mut wall_contacts) = (0.0f64, 0usize, 0usize);
-    let mut in_contact = vec![false; world.sphere_pairs.len()];
+    let mut in_contact = vec![false; world.sphere_pairs().len()];
     let mut collisions = 0usize;
     for k in 0..steps {
         world.step();
@@ -100,10 +100,10 @@ fn boxed_gas_conserves_energy() {
             check_stiffnesses(&world);
         }
         // Count sphere–sphere collisions (contacts that start) between rebuilds.
-        if in_contact.len() != world.sphere_pairs.len() {
-            in_contact = world.sphere_pairs.results().iter().map(|r| r.alive).collect();
+        if in_contact.len() != world.sphere_pairs().len() {
+            in_contact = world.sphere_pairs().results().iter().map(|r| r.alive).collect();
         } else {
-            for (flag, r) in in_contact.iter_mut().zip(world.sphere_pairs.results()) {
+            for (flag, r) in in_contact.iter_mut().zip(world.sphere_pairs().results()) {
                 if r.alive && !*flag {
                     collisions += 1;
                 }
@@ -123,7 +123,7 @@ fn boxed_gas_conserves_energy() {
     assert!(wall_contacts > 0);
     assert!(max_dev < 0.01, "energy deviation {max_dev}");
     // Nobody escaped through the walls.
-    assert!(world.spheres.position().iter().all(|x| x.iter().all(|c| *c > 0.0 && *c < side)));
+    assert!(world.spheres().position().iter().all(|x| x.iter().all(|c| *c > 0.0 && *c < side)));
 }
 
 #[test]
@@ -137,11 +137,11 @@ fn free_gas_conserves_linear_momentum() {
     let centre = Vec3::repeat(0.5 * side);
     let drift = Vec3::new(0.3, -0.1, 0.2);
     for i in 0..N {
-        let x = world.spheres.position()[i];
-        world.spheres.velocity_mut()[i] += (centre - x) * 5.0 + drift;
+        let x = world.spheres().position()[i];
+        world.spheres_mut().velocity_mut()[i] += (centre - x) * 5.0 + drift;
     }
     let p0 = world.linear_momentum();
-    let scale: f64 = (0..N).map(|i| world.spheres.mass()[i] * world.spheres.velocity()[i].norm()).sum();
+    let scale: f64 = (0..N).map(|i| world.spheres().mass()[i] * world.spheres().velocity()[i].norm()).sum();
     let e0 = world.kinetic_energy_j();
     let mut contacts = 0;
     let mut max_dp: f64 = 0.0;

@@ -12,18 +12,18 @@ type W = World<CohesiveFrictional>;
 /// Overlap of the impact, from the positions alone, m.
 fn overlap(w: &W, against_wall: bool) -> f64 {
     if against_wall {
-        RADIUS - w.spheres.position()[0].z
+        RADIUS - w.spheres().position()[0].z
     } else {
-        2.0 * RADIUS - (w.spheres.position()[1] - w.spheres.position()[0]).norm()
+        2.0 * RADIUS - (w.spheres().position()[1] - w.spheres().position()[0]).norm()
     }
 }
 
 /// Approach velocity, m/s.
 fn approach(w: &W, against_wall: bool) -> f64 {
     if against_wall {
-        -w.spheres.velocity()[0].z
+        -w.spheres().velocity()[0].z
     } else {
-        w.spheres.velocity()[0].x - w.spheres.velocity()[1].x
+        w.spheres().velocity()[0].x - w.spheres().velocity()[1].x
     }
 }
 
@@ -58,11 +58,11 @@ fn impact(e: f64, against_wall: bool) -> Impact {
         add_free(&mut world, Vec3::new(RADIUS + gap, 0.0, 0.0), RADIUS, mat, Vec3::new(-V0, 0.0, 0.0), Vec3::zeros());
     }
     let v_in = approach(&world, against_wall);
-    let mut samples = vec![(world.time_s, overlap(&world, against_wall))];
+    let mut samples = vec![(world.time_s(), overlap(&world, against_wall))];
     let total = (3.0 * STEPS_PER_CONTACT) as usize;
     for _ in 0..total {
         world.step();
-        samples.push((world.time_s, overlap(&world, against_wall)));
+        samples.push((world.time_s(), overlap(&world, against_wall)));
     }
     assert!(samples.last().unwrap().1 < 0.0, "still in contact");
     let (start, end) = contact_window(&samples).expect("an impact");

@@ -63,7 +63,7 @@ fn oblique(tan_theta: f64, stiffness_ratio: f64, restitution: Option<f64>) -> Re
     let (mut every, mut some, mut max_mob, mut steps_in_contact) = (true, false, 0.0f64, 0);
     for _ in 0..1200 {
         world.step();
-        let Some(r) = world.wall_pairs.results().iter().find(|r| r.alive) else {
+        let Some(r) = world.wall_pairs().results().iter().find(|r| r.alive) else {
             continue;
         };
         steps_in_contact += 1;
@@ -77,8 +77,8 @@ fn oblique(tan_theta: f64, stiffness_ratio: f64, restitution: Option<f64>) -> Re
     // Spring and dashpot together never exceed the Coulomb limit.
     assert!(max_mob <= 1.0 + 1e-9, "friction above the Coulomb limit: |Fs|/(μ Fn) = {max_mob}");
     assert!(steps_in_contact > 100, "contact resolved in {steps_in_contact} steps");
-    assert!(world.wall_pairs.results().iter().all(|r| !r.alive), "still in contact");
-    let s = &world.spheres;
+    assert!(world.wall_pairs().results().iter().all(|r| !r.alive), "still in contact");
+    let s = world.spheres();
     Rebound {
         vt: s.velocity()[0].x,
         vn: s.velocity()[0].z,

@@ -48,13 +48,13 @@ struct Sample {
 fn drive(world: &mut World<CohesiveFrictional>, per_step: f64, steps: usize) -> (Vec<Sample>, Option<BreakMode>) {
     let mut samples = Vec::new();
     for _ in 0..steps {
-        world.spheres.velocity_mut()[1] = Vec3::new(per_step / world.settings.dt_s, 0.0, 0.0);
+        world.spheres_mut().velocity_mut()[1] = Vec3::new(per_step / world.settings().dt_s, 0.0, 0.0);
         world.step();
         let broke = world.take_break_events().first().map(|e| e.mode);
-        let k = world.sphere_pairs.results().iter().position(|r| r.alive);
+        let k = world.sphere_pairs().results().iter().position(|r| r.alive);
         if let Some(k) = k {
-            let r = &world.sphere_pairs.results()[k];
-            let s = world.sphere_pairs.states()[k].as_ref().expect("state");
+            let r = &world.sphere_pairs().results()[k];
+            let s = world.sphere_pairs().states()[k].as_ref().expect("state");
             samples.push(Sample {
                 overlap_m: r.overlap_m,
                 normal_force_n: r.normal_force_n,
@@ -117,7 +117,7 @@ fn plastic_bond_yields_in_tension_unloads_elastically_and_breaks_at_its_largest_
     // Broken across a gap: the contact is gone.
     assert_eq!(world.bond_count(), 0);
     world.step();
-    assert!(world.sphere_pairs.states().iter().all(|s| s.is_none()));
+    assert!(world.sphere_pairs().states().iter().all(|s| s.is_none()));
 }
 
 #[test]
@@ -136,16 +136,16 @@ fn plastic_bond_slides_at_its_shear_strength_without_breaking() {
     // Press to Fn = a_s/μ (strength a_s + μ·Fn = 2·a_s).
     let press = CS * RADIUS * RADIUS / MU / KN;
     drive(&mut world, -PER_STEP, (press / PER_STEP).round() as usize + 1);
-    world.spheres.velocity_mut()[1] = Vec3::zeros();
-    let speed = STRETCH / (100.0 * world.settings.dt_s);
+    world.spheres_mut().velocity_mut()[1] = Vec3::zeros();
+    let speed = STRETCH / (100.0 * world.settings().dt_s);
     let mut sliding_steps = 0;
     for _ in 0..3000 {
-        let d = world.spheres.position()[1] - world.spheres.position()[0];
-        world.spheres.velocity_mut()[1] = Vec3::z().cross(&d).normalize() * speed;
+        let d = world.spheres().position()[1] - world.spheres().position()[0];
+        world.spheres_mut().velocity_mut()[1] = Vec3::z().cross(&d).normalize() * speed;
         world.step();
         assert!(world.take_break_events().is_empty(), "a non-fragile bond never breaks in shear");
-        let k = world.sphere_pairs.results().iter().position(|r| r.alive).expect("bonded");
-        let r = &world.sphere_pairs.results()[k];
+        let k = world.sphere_pairs().results().iter().position(|r| r.alive).expect("bonded");
+        let r = &world.sphere_pairs().results()[k];
         let strength = CS * RADIUS * RADIUS + MU * r.normal_force_n;
         assert!(r.shear_force_n <= strength * (1.0 + 1e-12));
         if r.shear_force_n >= strength * (1.0 - 1e-12) {
@@ -153,6 +153,6 @@ fn plastic_bond_slides_at_its_shear_strength_without_breaking() {
         }
     }
     assert!(sliding_steps > 1000, "it slid at its strength for {sliding_steps} steps");
-    let s = world.sphere_pairs.states().iter().flatten().next().unwrap();
+    let s = world.sphere_pairs().states().iter().flatten().next().unwrap();
     assert_eq!(s.bond, BondStatus::Intact);
 }

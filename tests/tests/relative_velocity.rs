@@ -31,20 +31,20 @@ fn pair(rule: RelativeVelocity) -> World<CohesiveFrictional> {
 }
 
 fn shear_force(world: &World<CohesiveFrictional>) -> Vec3 {
-    world.sphere_pairs.states().iter().flatten().next().expect("in contact").shear_force
+    world.sphere_pairs().states().iter().flatten().next().expect("in contact").shear_force
 }
 
 /// Runs one leg: sphere 1 at `velocity` and `spin` for [`STEPS`] steps.
 /// Returns the shear force after the first step of the leg.
 fn leg(world: &mut World<CohesiveFrictional>, velocity: Vec3, spin: Vec3) -> Vec3 {
-    world.spheres.velocity_mut()[1] = velocity;
-    world.spheres.angular_velocity_mut()[1] = spin;
+    world.spheres_mut().velocity_mut()[1] = velocity;
+    world.spheres_mut().angular_velocity_mut()[1] = spin;
     let before = shear_force(world);
     world.step();
     let first = shear_force(world) - before;
     for _ in 1..STEPS {
         world.step();
-        let r = world.sphere_pairs.results().iter().find(|r| r.alive).expect("in contact");
+        let r = world.sphere_pairs().results().iter().find(|r| r.alive).expect("in contact");
         assert!(r.shear_force_n < 0.5 * r.normal_force_n, "the cycle stays elastic");
     }
     first
@@ -54,7 +54,7 @@ fn leg(world: &mut World<CohesiveFrictional>, velocity: Vec3, spin: Vec3) -> Vec
 fn cycle(rule: RelativeVelocity) -> (f64, f64) {
     let mut world = pair(rule);
     world.step();
-    let dt = world.settings.dt_s;
+    let dt = world.settings().dt_s;
     let speed = DX / (STEPS as f64 * dt);
     let spin = ANGLE / (STEPS as f64 * dt);
     leg(&mut world, Vec3::new(-speed, 0.0, 0.0), Vec3::zeros());
@@ -67,7 +67,7 @@ fn cycle(rule: RelativeVelocity) -> (f64, f64) {
 #[test]
 fn branch_vectors_leave_no_shear_force_after_a_closed_cycle() {
     let (left, first_turn) = cycle(RelativeVelocity::BranchVectors);
-    let dt = pair(RelativeVelocity::BranchVectors).settings.dt_s;
+    let dt = pair(RelativeVelocity::BranchVectors).settings().dt_s;
     let spin = ANGLE / (STEPS as f64 * dt);
     let peak = KS * ANGLE * RADIUS;
     println!("branch vectors: {left:.3e} N left after the cycle (peak {peak:.3e} N)");
@@ -79,7 +79,7 @@ fn branch_vectors_leave_no_shear_force_after_a_closed_cycle() {
 #[test]
 fn contact_points_leave_ks_a_dx_over_2_after_a_closed_cycle() {
     let (left, first_turn) = cycle(RelativeVelocity::ContactPoints);
-    let dt = pair(RelativeVelocity::ContactPoints).settings.dt_s;
+    let dt = pair(RelativeVelocity::ContactPoints).settings().dt_s;
     let spin = ANGLE / (STEPS as f64 * dt);
     let expected = KS * ANGLE * DX / 2.0;
     println!("contact points: {left:.6e} N left after the cycle, ks·a·dx/2 = {expected:.6e} N");

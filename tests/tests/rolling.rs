@@ -36,22 +36,22 @@ fn rolling_sphere_decelerates_at_five_sevenths_eta_g() {
     let stop_time = V0 / expected;
     let (mut t, mut v, mut plastic_from) = (Vec::new(), Vec::new(), None);
     let (mut slips, mut max_mobilised) = (Vec::new(), 0.0f64);
-    while world.time_s < 0.8 * stop_time {
+    while world.time_s() < 0.8 * stop_time {
         world.step();
-        let k = world.wall_pairs.results().iter().position(|r| r.alive).expect("in contact");
-        let r = &world.wall_pairs.results()[k];
-        let rolling_moment = world.wall_pairs.states()[k].as_ref().expect("a contact holds state").rolling_moment;
+        let k = world.wall_pairs().results().iter().position(|r| r.alive).expect("in contact");
+        let r = &world.wall_pairs().results()[k];
+        let rolling_moment = world.wall_pairs().states()[k].as_ref().expect("a contact holds state").rolling_moment;
         let limit = ETA * RADIUS * r.normal_force_n.abs();
         let at_limit = rolling_moment.norm() >= limit * (1.0 - 1e-9);
         if at_limit && plastic_from.is_none() {
-            plastic_from = Some(world.time_s);
+            plastic_from = Some(world.time_s());
         }
         if plastic_from.is_some() {
-            assert!(at_limit, "rolling spring left its plastic limit at t = {}", world.time_s);
+            assert!(at_limit, "rolling spring left its plastic limit at t = {}", world.time_s());
             // Velocities are at half steps.
-            t.push(world.time_s - 0.5 * dt);
-            v.push(world.spheres.velocity()[0].x);
-            let s = &world.spheres;
+            t.push(world.time_s() - 0.5 * dt);
+            v.push(world.spheres().velocity()[0].x);
+            let s = world.spheres();
             slips.push((s.velocity()[0].x - s.angular_velocity()[0].y * (RADIUS - r.overlap_m)) / s.velocity()[0].x);
             max_mobilised = max_mobilised.max(r.shear_force_n / (0.5 * r.normal_force_n));
         }

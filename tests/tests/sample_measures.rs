@@ -103,7 +103,7 @@ fn series_rows(dir: &std::path::Path) -> Vec<HashMap<String, f64>> {
 
 /// Moves wall `index` of `world` along x by `dx`, m.
 fn shift_wall(world: &mut World<CohesiveFrictional>, index: usize, dx: f64) {
-    let WallShape::Plane { point, normal, bounds } = world.walls[index].shape else { panic!("a plane") };
+    let WallShape::Plane { point, normal, bounds } = world.walls()[index].shape else { panic!("a plane") };
     world.place_wall(index, WallShape::Plane { point: point + Vec3::new(dx, 0.0, 0.0), normal, bounds });
 }
 
@@ -115,7 +115,7 @@ fn the_series_sample_between_walls_follows_a_moved_wall() {
     let _ = std::fs::remove_dir_all(&dir);
     let settings = RecorderSettings {
         vtk_every_s: None,
-        series_every_s: world.settings.dt_s,
+        series_every_s: world.settings().dt_s,
         contacts_in_vtk: false,
         final_state: false,
         sample: Some(SampleRegion::BetweenWalls { walls: [0, 1, 2, 3, 4, 5] }),

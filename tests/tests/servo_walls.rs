@@ -19,7 +19,7 @@ fn wall_stresses(world: &World<CohesiveFrictional>, walls: &[usize]) -> Vec<f64>
     walls
         .iter()
         .map(|&w| {
-            let servo = world.walls[w].servo.expect("a servo wall");
+            let servo = world.walls()[w].servo.expect("a servo wall");
             let area = world.servo_area_m2(&servo.area).unwrap();
             world.wall_normal_stress_pa(w, area).unwrap()
         })
@@ -27,7 +27,7 @@ fn wall_stresses(world: &World<CohesiveFrictional>, walls: &[usize]) -> Vec<f64>
 }
 
 fn corners(world: &World<CohesiveFrictional>, walls: &[usize]) -> (Vec3, Vec3) {
-    let at = |w: usize| match world.walls[walls[w]].shape {
+    let at = |w: usize| match world.walls()[walls[w]].shape {
         WallShape::Plane { point, .. } => point,
         WallShape::Cylinder { .. } => unreachable!("box faces are planes"),
     };
@@ -74,7 +74,7 @@ fn six_servo_walls_hold_an_isotropic_stress_and_the_love_stress_agrees() {
     for _ in 0..50 {
         (0..100).for_each(|_| world.step());
         for (face, s) in wall_stresses(&world, &walls).iter().enumerate() {
-            assert!((s / TARGET_PA - 1.0).abs() < 0.01, "wall {face}: {s} Pa at step {}", world.step_count);
+            assert!((s / TARGET_PA - 1.0).abs() < 0.01, "wall {face}: {s} Pa at step {}", world.step_count());
         }
     }
     let (min, max) = corners(&world, &walls);

@@ -29,21 +29,21 @@ fn settled_column(n: usize) -> World<CohesiveFrictional> {
 fn sphere_resting_on_floor_carries_its_weight() {
     let world = settled_column(1);
     let weight = sphere_mass(RADIUS, DENSITY) * G;
-    let wall = world.walls[0].force;
-    let contact = world.wall_pairs.results().iter().find(|r| r.alive).expect("resting contact");
+    let wall = world.walls()[0].force;
+    let contact = world.wall_pairs().results().iter().find(|r| r.alive).expect("resting contact");
     let (e_wall, e_contact) = (rel_err(-wall.z, weight), rel_err(contact.normal_force_n, weight));
     println!(
         "one sphere: wall force {:.9e} N, contact Fn {:.9e} N, m g = {weight:.9e} N (rel. err. {e_wall:.1e}, \
          {e_contact:.1e}); sphere force + weight = {:.1e} N; overlap {:.6e} m vs m g/kn = {:.6e} m",
         -wall.z,
         contact.normal_force_n,
-        (world.spheres.force()[0] + gravity() * sphere_mass(RADIUS, DENSITY)).norm(),
+        (world.spheres().force()[0] + gravity() * sphere_mass(RADIUS, DENSITY)).norm(),
         contact.overlap_m,
         weight / (YOUNG * RADIUS)
     );
     assert!(e_wall < 1e-6 && e_contact < 1e-6);
     assert!(wall.x.abs() + wall.y.abs() < 1e-9 * weight);
-    assert!(rel_err(world.spheres.force()[0].z, weight) < 1e-6);
+    assert!(rel_err(world.spheres().force()[0].z, weight) < 1e-6);
     assert!(world.unbalanced_force_ratio() < 1e-6);
 }
 
@@ -51,13 +51,13 @@ fn sphere_resting_on_floor_carries_its_weight() {
 fn column_of_three_puts_three_weights_on_the_floor() {
     let world = settled_column(3);
     let weight = sphere_mass(RADIUS, DENSITY) * G;
-    let floor = -world.walls[0].force.z;
+    let floor = -world.walls()[0].force.z;
     // Sphere–sphere contacts: (0,1) carries 2 m g, (1,2) carries m g.
     let mut loads: Vec<([u32; 2], f64)> = world
-        .sphere_pairs
+        .sphere_pairs()
         .pairs()
         .iter()
-        .zip(world.sphere_pairs.results())
+        .zip(world.sphere_pairs().results())
         .filter(|(_, r)| r.alive)
         .map(|(p, r)| (*p, r.normal_force_n))
         .collect();

@@ -93,9 +93,9 @@ fn pull_apart(c1: f64, c2: f64) -> (World<CalciteScaled>, f64) {
     world.set_user_value(b, calcite, c2).unwrap();
     assert_eq!(world.cement(1.0, false), 1);
     let per_step = 1e-4 * CN * RADIUS * RADIUS / KN;
-    world.spheres.velocity_mut()[b] = Vec3::new(per_step / dt, 0.0, 0.0);
+    world.spheres_mut().velocity_mut()[b] = Vec3::new(per_step / dt, 0.0, 0.0);
     for _ in 0..100_000 {
-        let gap = (world.spheres.position()[b] - world.spheres.position()[a]).norm() - 2.0 * RADIUS;
+        let gap = (world.spheres().position()[b] - world.spheres().position()[a]).norm() - 2.0 * RADIUS;
         world.step();
         if !world.take_break_events().is_empty() {
             return (world, gap);
@@ -133,7 +133,7 @@ fn the_hooks_see_the_ids_and_the_columns_of_both_spheres() {
     world.set_user_value(a, calcite, 0.2).unwrap();
     for _ in 0..10_000 {
         world.step();
-        if let Some(state) = world.sphere_pairs.states().iter().flatten().next() {
+        if let Some(state) = world.sphere_pairs().states().iter().flatten().next() {
             assert_eq!(state.ids, [40, 41]);
             let (c_a, c_b) = state.calcite_seen_at_contact.expect("the column is there");
             assert_eq!(c_a, 0.2);
@@ -153,5 +153,5 @@ fn user_columns_refuse_duplicates_and_non_finite_values() {
     assert!(world.set_user_value(a, k, f64::INFINITY).unwrap_err().to_string().contains("finite"));
     assert!(world.set_user_value(a + 1, k, 0.1).is_err());
     world.set_user_value(a, k, 0.1).unwrap();
-    assert_eq!(world.spheres.columns().get(a, "calcite"), Some(0.1));
+    assert_eq!(world.spheres().columns().get(a, "calcite"), Some(0.1));
 }

@@ -48,13 +48,13 @@ fn bonded_to_floor(half_size_m: Option<f64>) -> World<CohesiveFrictional> {
 /// break event and the largest normal and shear forces the contact carried
 /// before the break (N, tension positive).
 fn drive_floor(world: &mut World<CohesiveFrictional>, velocity: Vec3, steps: f64) -> (Vec<BreakEvent>, f64, f64) {
-    world.walls[1].velocity = velocity;
+    world.set_wall_velocity(1, velocity);
     let (mut events, mut tension, mut shear) = (Vec::new(), 0.0_f64, 0.0_f64);
     for _ in 0..(2.0 * steps) as usize {
         world.step();
         events.extend(world.take_break_events());
         if events.is_empty() {
-            let r = world.wall_pairs.results().iter().find(|r| r.alive).expect("the bond holds");
+            let r = world.wall_pairs().results().iter().find(|r| r.alive).expect("the bond holds");
             tension = tension.max(-r.normal_force_n);
             shear = shear.max(r.shear_force_n);
         }
@@ -66,7 +66,7 @@ fn drive_floor(world: &mut World<CohesiveFrictional>, velocity: Vec3, steps: f64
 /// moved at its speed from t = 0) within one step of `expected_s`, in
 /// `mode`, naming the sphere and the floor; the contact is gone after it.
 fn check_break(world: &World<CohesiveFrictional>, events: &[BreakEvent], expected_s: f64, mode: BreakMode) {
-    let dt = world.settings.dt_s;
+    let dt = world.settings().dt_s;
     assert_eq!(events.len(), 1, "one break, recorded once: {events:?}");
     let e = &events[0];
     println!("{mode:?} break at t = {:.6e} s, analytic {expected_s:.6e} s (dt = {dt:.3e} s)", e.time_s);
@@ -76,8 +76,8 @@ fn check_break(world: &World<CohesiveFrictional>, events: &[BreakEvent], expecte
     assert_eq!(e.sphere_ids(), None);
     assert!((e.normal - (-Vec3::z())).norm() < 1e-12, "normal from the sphere to the floor: {:?}", e.normal);
     assert!(e.position.x.abs() < 1e-9 && e.position.y.abs() < 1e-9, "under the sphere: {:?}", e.position);
-    assert!(world.wall_pairs.states().iter().all(|s| s.is_none()), "the broken contact has ended");
-    assert_eq!(world.walls[1].force, Vec3::zeros());
+    assert!(world.wall_pairs().states().iter().all(|s| s.is_none()), "the broken contact has ended");
+    assert_eq!(world.walls()[1].force, Vec3::zeros());
 }
 
 #[test]
@@ -85,14 +85,14 @@ fn wall_bond_breaks_in_tension_at_cn_r2_once_beyond_the_skin() {
     let mut world = bonded_to_floor(None);
     let strength = CN * RADIUS * RADIUS;
     let kn = YOUNG * RADIUS;
-    let dt = world.settings.dt_s;
+    let dt = world.settings().dt_s;
     let speed = strength / kn / (STEPS_TO_FAILURE * dt);
     let (events, tension, _) = drive_floor(&mut world, Vec3::new(0.0, 0.0, -speed), STEPS_TO_FAILURE);
     check_break(&world, &events, strength / (kn * speed), BreakMode::Tensile);
     let err = rel_err(tension, strength);
     println!("largest tension {tension:.6} N, C_n R² = {strength:.6} N (rel. err. {err:.2e})");
     assert!(tension <= strength && err < 1e-3);
-    assert!(world.timings.rebuilds > 5, "the gap passed the skin: {} rebuilds", world.timings.rebuilds);
+    assert!(world.timings().rebuilds > 5, "the gap passed the skin: {} rebuilds", world.timings().rebuilds);
 }
 
 #[test]
@@ -104,7 +104,7 @@ fn wall_bond_breaks_in_shear_at_cs_r2_on_and_beyond_a_bounded_plane() {
     // way to the break: the bond holds to the plane extended.
     for half_size in [None, Some(0.25 * strength / ks)] {
         let mut world = bonded_to_floor(half_size);
-        let dt = world.settings.dt_s;
+        let dt = world.settings().dt_s;
         let speed = strength / ks / (STEPS_TO_FAILURE * dt);
         let (events, tension, shear) = drive_floor(&mut world, Vec3::new(speed, 0.0, 0.0), STEPS_TO_FAILURE);
         check_break(&world, &events, strength / (ks * speed), BreakMode::Shear);
@@ -124,6 +124,6 @@ fn wall_cementation_reaches_the_detection_factor_times_the_radius() {
         add_floor(&mut world, 0.0, mat);
         assert_eq!(world.cement_walls(factor, false), bonds, "detection factor {factor}");
         world.step();
-        assert_eq!(world.wall_pairs.active_count(), bonds, "a bond across the gap holds");
+        assert_eq!(world.wall_pairs().active_count(), bonds, "a bond across the gap holds");
     }
 }

@@ -91,8 +91,8 @@ fn our_rows(s: &Scenario) -> Vec<Row> {
     let mut rows = Vec::new();
     for &(motion, steps) in s.phases {
         for _ in 0..steps {
-            let d = (world.spheres.position()[1] - world.spheres.position()[0]).normalize();
-            world.spheres.velocity_mut()[1] = match motion {
+            let d = (world.spheres().position()[1] - world.spheres().position()[0]).normalize();
+            world.spheres_mut().velocity_mut()[1] = match motion {
                 Move::Pull => d * (NORMAL_STEP / DT),
                 Move::Push => -d * (NORMAL_STEP / DT),
                 Move::Orbit => Vec3::z().cross(&d) * (ORBIT_STEP / DT),
@@ -105,8 +105,8 @@ fn our_rows(s: &Scenario) -> Vec<Row> {
 }
 
 fn row(world: &World<CohesiveFrictional>) -> Row {
-    let result = world.sphere_pairs.results().iter().find(|r| r.alive);
-    let state = world.sphere_pairs.states().iter().flatten().next();
+    let result = world.sphere_pairs().results().iter().find(|r| r.alive);
+    let state = world.sphere_pairs().states().iter().flatten().next();
     match (result, state) {
         (Some(r), Some(s)) => Row {
             overlap_m: r.overlap_m,

@@ -116,7 +116,7 @@ pub fn build_world<L: ContactLaw>(law: L, scene: &Scene) -> Result<World<L>, Cli
         let k = world
             .add_clump(&centers, &radii, c.material_index as u32, vec3(&c.velocity), vec3(&c.angular_velocity))
             .map_err(|e| CliError::Message(format!("{}: {}: {e}", scene.file, c.source)))?;
-        for (m, member) in world.clumps[k].members.clone().into_iter().zip(&c.members) {
+        for (m, member) in world.clumps()[k].members.clone().into_iter().zip(&c.members) {
             let id = fresh_id();
             world.set_sphere_id(m as usize, id);
             for (&k, &v) in columns.iter().zip(&member.user_values).filter(|(_, v)| !v.is_nan()) {
@@ -147,12 +147,12 @@ pub fn build_world<L: ContactLaw>(law: L, scene: &Scene) -> Result<World<L>, Cli
 fn add_servos<L: ContactLaw>(world: &mut World<L>, scene: &Scene) -> Result<(), CliError> {
     let index = |world: &World<L>, name: &str| {
         world
-            .walls
+            .walls()
             .iter()
             .position(|w| w.name == name)
             .ok_or_else(|| CliError::Message(format!("{}: servo: no plane wall named {name:?}", scene.file)))
     };
-    let min_radius = world.spheres.radius().iter().copied().fold(f64::INFINITY, f64::min);
+    let min_radius = world.spheres().radius().iter().copied().fold(f64::INFINITY, f64::min);
     for (spec, s) in scene.walls.iter().filter_map(|w| w.servo.as_ref().map(|s| (w, s))) {
         let area = match (&s.area_between, s.area_m2) {
             (Some([a, b]), _) => ServoArea::BetweenWalls {
@@ -161,7 +161,7 @@ fn add_servos<L: ContactLaw>(world: &mut World<L>, scene: &Scene) -> Result<(), 
             },
             (None, area) => ServoArea::Fixed { area_m2: area.unwrap_or(f64::NAN) },
         };
-        let mut servo = Servo::new(s.target_stress_pa, area, min_radius, world.settings.dt_s);
+        let mut servo = Servo::new(s.target_stress_pa, area, min_radius, world.settings().dt_s);
         servo.gain = s.gain;
         if let Some(v) = s.max_speed_m_s {
             servo.max_speed_m_s = v;
@@ -256,7 +256,7 @@ fn sample_region<L: ContactLaw>(
         SampleSpec::BetweenWalls { walls } => {
             let mut indices = [0; 6];
             for (index, name) in indices.iter_mut().zip(walls) {
-                *index = world.walls.iter().position(|w| &w.name == name).ok_or_else(|| {
+                *index = world.walls().iter().position(|w| &w.name == name).ok_or_else(|| {
                     CliError::Message(format!("{}: output.sample.walls: no wall named {name:?}", scene.file))
                 })?;
             }

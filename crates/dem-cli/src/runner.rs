@@ -128,7 +128,7 @@ where
     L: ContactLaw + Serialize + DeserializeOwned,
 {
     let started = Instant::now();
-    let stamp = run_folder::stamp(world.law.name(), plan.input_digest);
+    let stamp = run_folder::stamp(world.law().name(), plan.input_digest);
     let mut state = if inv.resume {
         let path = run_folder::reopen(inv.out)?;
         let mut saved: Checkpoint<L> = run_folder::load_checkpoint(&path, &stamp)?;
@@ -160,9 +160,9 @@ where
     let mut steps_here = 0u64;
     let mut blow_up = None;
     let reason = loop {
-        let half_dt = 0.5 * state.world.settings.dt_s;
+        let half_dt = 0.5 * state.world.settings().dt_s;
         if let Some(c) = state.plan.cementation.as_ref().filter(|_| !state.cemented) {
-            if state.world.time_s + half_dt >= c.time_s {
+            if state.world.time_s() + half_dt >= c.time_s {
                 state.bonds_initial = state.world.cement(c.detection_factor, c.stress_free);
                 if c.walls {
                     state.wall_bonds_initial = state.world.cement_walls(c.detection_factor, c.stress_free);
@@ -181,19 +181,19 @@ where
         state.world.step();
         steps_here += 1;
         state.recorder.record(&mut state.world)?;
-        if state.world.step_count.is_multiple_of(health::CHECK_EVERY_STEPS) {
+        if state.world.step_count().is_multiple_of(health::CHECK_EVERY_STEPS) {
             blow_up = state.world.blow_up(&HealthLimits::default());
             if blow_up.is_some() {
                 break None;
             }
         }
-        if state.world.time_s + half_dt >= state.next_checkpoint_s {
+        if state.world.time_s() + half_dt >= state.next_checkpoint_s {
             save(&mut state, inv.out, &stamp)?;
             state.next_checkpoint_s += state.plan.checkpoint_every_s.unwrap_or(f64::INFINITY);
         }
         if steps_here.is_multiple_of(500) {
             let w = &state.world;
-            let figure = format!("t {:.3e} s, unbal. {:.2e}", w.time_s, w.unbalanced_force_ratio());
+            let figure = format!("t {:.3e} s, unbal. {:.2e}", w.time_s(), w.unbalanced_force_ratio());
             progress.update(gauge.fraction(w), figure);
         }
     };
@@ -212,22 +212,22 @@ where
     let summary = RunSummary {
         stop_reason,
         blow_up: blow_up.clone(),
-        steps: world.step_count,
-        simulated_time_s: world.time_s,
-        dt_s: world.settings.dt_s,
-        particles: world.spheres.alive_count(),
-        clumps: world.clumps.iter().filter(|c| c.alive).count(),
+        steps: world.step_count(),
+        simulated_time_s: world.time_s(),
+        dt_s: world.settings().dt_s,
+        particles: world.spheres().alive_count(),
+        clumps: world.clumps().iter().filter(|c| c.alive).count(),
         bonds_initial: state.bonds_initial,
         bonds_broken,
         wall_bonds_initial: state.wall_bonds_initial,
         wall_bonds_broken,
         wall_time_s: started.elapsed().as_secs_f64(),
-        stage_shares: world.timings.shares(),
-        stages: world.timings.summary(),
+        stage_shares: world.timings().shares(),
+        stages: world.timings().summary(),
         settled_or_finished: reason.is_some_and(|r| r != StopReason::TimeCap),
         interrupted: reason.is_none() && blow_up.is_none(),
         input_digest: format!("{:016x}", state.plan.input_digest),
-        warnings: run_warnings(&inv.warnings, reason, world.time_s),
+        warnings: run_warnings(&inv.warnings, reason, world.time_s()),
         provenance: inv.provenance.clone(),
     };
     if reason.is_some() || blow_up.is_some() {

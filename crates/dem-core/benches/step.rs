@@ -38,7 +38,7 @@ fn settled_bed(n: usize) -> World<CohesiveFrictional> {
     {
         world.add_wall(wall).expect("valid wall");
     }
-    world.settings.dt_s = 0.5 * world.p_wave_time_step_s();
+    world.set_time_step(0.5 * world.p_wave_time_step_s());
     for _ in 0..3000 {
         world.step();
     }

@@ -13,9 +13,9 @@
 //! let mut world = World::new(CohesiveFrictional::default(), Settings::default());
 //! let glass = world.add_material(Material::frictional("glass", 2500.0, 1e7, 0.3, 0.5)).unwrap();
 //! world.add_sphere(Vec3::new(0.0, 0.0, 0.01), 0.001, glass, Vec3::zeros(), Vec3::zeros(), Motion::Free).unwrap();
-//! world.settings.dt_s = 0.5 * world.p_wave_time_step_s();
+//! world.set_time_step(0.5 * world.p_wave_time_step_s());
 //! for _ in 0..100 { world.step(); }
-//! assert!(world.spheres.velocity()[0].z < 0.0); // falling
+//! assert!(world.spheres().velocity()[0].z < 0.0); // falling
 //! ```
 
 #![warn(missing_docs)]

@@ -45,31 +45,39 @@ impl Default for Settings {
 }
 
 /// A simulation: everything that is stepped, saved and measured.
+///
+/// Its parts are read through methods of the same names ([`World::spheres`],
+/// [`World::walls`], [`World::sphere_pairs`], ...) and changed only through
+/// methods that keep them consistent: the sphere arrays of equal length,
+/// the pair lists sorted and of one length with their states and results,
+/// the per-sphere rows of pairs built from the pairs, and the candidate
+/// pairs rebuilt at the next step after a sphere or a wall is added,
+/// deleted, placed or removed.
 #[derive(Serialize, Deserialize)]
 #[serde(bound = "L: Serialize + DeserializeOwned")]
 pub struct World<L: ContactLaw> {
     /// The contact law.
-    pub law: L,
+    pub(crate) law: L,
     /// Materials, referred to by index.
-    pub materials: Vec<Material>,
+    pub(crate) materials: Vec<Material>,
     /// All spheres, clump members included.
-    pub spheres: Spheres,
+    pub(crate) spheres: Spheres,
     /// Rigid clumps of spheres.
-    pub clumps: Vec<Clump>,
+    pub(crate) clumps: Vec<Clump>,
     /// Walls.
-    pub walls: Vec<Wall>,
+    pub(crate) walls: Vec<Wall>,
     /// Gravity, damping, time step, skin, domain.
-    pub settings: Settings,
+    pub(crate) settings: Settings,
     /// Simulated time, s.
-    pub time_s: f64,
+    pub(crate) time_s: f64,
     /// Steps done.
-    pub step_count: u64,
+    pub(crate) step_count: u64,
     /// Candidate sphere–sphere pairs and their contacts.
-    pub sphere_pairs: PairList<L::State>,
+    pub(crate) sphere_pairs: PairList<L::State>,
     /// Candidate sphere–wall pairs ([sphere, wall]) and their contacts.
-    pub wall_pairs: PairList<L::State>,
+    pub(crate) wall_pairs: PairList<L::State>,
     /// Bond breaks not yet taken by [`World::take_break_events`].
-    pub pending_breaks: Vec<BreakEvent>,
+    pub(crate) pending_breaks: Vec<BreakEvent>,
     pub(crate) skin: SkinTracker,
     pub(crate) topology_changed: bool,
     #[serde(skip)]
@@ -82,7 +90,7 @@ pub struct World<L: ContactLaw> {
     pub(crate) use_avx2: bool,
     /// Wall-clock time spent in each stage of the step.
     #[serde(skip)]
-    pub timings: StageTimings,
+    pub(crate) timings: StageTimings,
 }
 
 /// A copy of the world as a checkpoint saves it: the state that is stepped,
@@ -138,6 +146,90 @@ impl<L: ContactLaw> World<L> {
         }
     }
 
+    /// The contact law.
+    pub fn law(&self) -> &L {
+        &self.law
+    }
+
+    /// The materials, by index.
+    pub fn materials(&self) -> &[Material] {
+        &self.materials
+    }
+
+    /// All spheres, clump members included.
+    pub fn spheres(&self) -> &Spheres {
+        &self.spheres
+    }
+
+    /// All spheres, to set their positions and velocities
+    /// ([`Spheres::velocity_mut`], ...); none can be added or removed there.
+    pub fn spheres_mut(&mut self) -> &mut Spheres {
+        &mut self.spheres
+    }
+
+    /// The rigid clumps of spheres.
+    pub fn clumps(&self) -> &[Clump] {
+        &self.clumps
+    }
+
+    /// The walls, by index.
+    pub fn walls(&self) -> &[Wall] {
+        &self.walls
+    }
+
+    /// Gravity, damping, time step, skin, domain.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// Simulated time, s.
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// Steps done.
+    pub fn step_count(&self) -> u64 {
+        self.step_count
+    }
+
+    /// Candidate sphere–sphere pairs and their contacts.
+    pub fn sphere_pairs(&self) -> &PairList<L::State> {
+        &self.sphere_pairs
+    }
+
+    /// Candidate sphere–wall pairs ([sphere, wall]) and their contacts.
+    pub fn wall_pairs(&self) -> &PairList<L::State> {
+        &self.wall_pairs
+    }
+
+    /// Wall-clock time spent in each stage of the step since the world was
+    /// made, loaded or copied, or since [`World::reset_timings`].
+    pub fn timings(&self) -> &StageTimings {
+        &self.timings
+    }
+
+    /// Starts the stage timings again from zero.
+    pub fn reset_timings(&mut self) {
+        self.timings = StageTimings::default();
+    }
+
+    /// Sets the time step, s (checked by [`World::validate_settings`]).
+    pub fn set_time_step(&mut self, dt_s: f64) {
+        self.settings.dt_s = dt_s;
+    }
+
+    /// Sets the Verlet skin of the broad phase, m (0: 0.1 × the smallest
+    /// radius); the next rebuild of the candidate pairs uses it.
+    pub fn set_skin(&mut self, skin_m: f64) {
+        self.settings.skin_m = skin_m;
+    }
+
+    /// Sets the box [min, max], m, out of which a sphere's centre is
+    /// deleted (`None`: no box).
+    pub fn set_domain(&mut self, domain: Option<[Vec3; 2]>) {
+        self.settings.domain = domain;
+    }
+
     /// Runs the AVX2 versions of the hot loops (four f64 per instruction,
     /// the default) if `on` and the CPU has AVX2; otherwise the SSE2
     /// versions, which give the same bits. Returns whether AVX2 is used.
@@ -154,11 +246,21 @@ impl<L: ContactLaw> World<L> {
 
     /// Adds a material and returns its index.
     pub fn add_material(&mut self, material: Material) -> Result<u32, CoreError> {
-        if let Err(e) = material.validate() {
-            return Err(CoreError::invalid(format!("material `{}` {}", material.name, e.field), e.value, e.expected));
-        }
+        validate_material(&material)?;
         self.materials.push(material);
         Ok(self.materials.len() as u32 - 1)
+    }
+
+    /// Sets the friction coefficient of material `material`. A law that
+    /// reads the materials at every step (the built-in ones) caps the shear
+    /// force of existing contacts at the new limit in their next step.
+    pub fn set_material_friction(&mut self, material: u32, friction: f64) -> Result<(), CoreError> {
+        self.check_material(material, "friction")?;
+        let mut changed = self.materials[material as usize].clone();
+        changed.friction = friction;
+        validate_material(&changed)?;
+        self.materials[material as usize] = changed;
+        Ok(())
     }
 
     fn check_material(&self, material: u32, what: &str) -> Result<(), CoreError> {
@@ -311,6 +413,14 @@ impl<L: ContactLaw> World<L> {
         }
     }
 
+    /// Sets the prescribed velocity of wall `index`, m/s (a servo wall
+    /// ignores it while under stress control).
+    pub fn set_wall_velocity(&mut self, index: usize, velocity_m_s: Vec3) {
+        if let Some(w) = self.walls.get_mut(index) {
+            w.velocity = velocity_m_s;
+        }
+    }
+
     /// Removes wall `index` now (its contacts end).
     pub fn remove_wall(&mut self, index: usize) {
         if let Some(w) = self.walls.get_mut(index) {
@@ -402,4 +512,11 @@ impl<L: ContactLaw> World<L> {
     pub fn take_break_events(&mut self) -> Vec<BreakEvent> {
         std::mem::take(&mut self.pending_breaks)
     }
+}
+
+/// [`Material::validate`], the error naming the material.
+fn validate_material(material: &Material) -> Result<(), CoreError> {
+    material
+        .validate()
+        .map_err(|e| CoreError::invalid(format!("material `{}` {}", material.name, e.field), e.value, e.expected))
 }

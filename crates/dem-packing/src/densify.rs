@@ -252,10 +252,10 @@ pub(crate) struct WorldMeasures {
 }
 
 pub(crate) fn measure(world: &World<CohesiveFrictional>, lateral: &[bool]) -> WorldMeasures {
-    let s = &world.spheres;
+    let s = world.spheres();
     let mut m = WorldMeasures::default();
     let mut sum = 0.0;
-    for (p, r) in world.sphere_pairs.pairs().iter().zip(world.sphere_pairs.results()) {
+    for (p, r) in world.sphere_pairs().pairs().iter().zip(world.sphere_pairs().results()) {
         if r.alive && r.overlap_m > 0.0 {
             let rel = r.overlap_m / s.radius()[p[0] as usize].min(s.radius()[p[1] as usize]);
             sum += rel;
@@ -266,7 +266,7 @@ pub(crate) fn measure(world: &World<CohesiveFrictional>, lateral: &[bool]) -> Wo
     if m.contacts > 0 {
         m.mean_overlap_rel = sum / m.contacts as f64;
     }
-    for (p, r) in world.wall_pairs.pairs().iter().zip(world.wall_pairs.results()) {
+    for (p, r) in world.wall_pairs().pairs().iter().zip(world.wall_pairs().results()) {
         if r.alive && r.overlap_m > 0.0 {
             m.wall_contacts += 1;
             m.wall_max_overlap_rel = m.wall_max_overlap_rel.max(r.overlap_m / s.radius()[p[0] as usize]);
@@ -294,15 +294,15 @@ pub(crate) fn unbalanced(world: &World<CohesiveFrictional>) -> f64 {
 /// centre to contact point against a wall; only the normal force has a
 /// trace).
 pub(crate) fn mean_stress(world: &World<CohesiveFrictional>, volume_m3: f64) -> f64 {
-    let s = &world.spheres;
+    let s = world.spheres();
     let mut sum = 0.0;
-    for (p, r) in world.sphere_pairs.pairs().iter().zip(world.sphere_pairs.results()) {
+    for (p, r) in world.sphere_pairs().pairs().iter().zip(world.sphere_pairs().results()) {
         if r.alive {
             let l = (s.position()[p[0] as usize] - s.position()[p[1] as usize]).norm();
             sum += r.normal_force_n * l;
         }
     }
-    for (p, r) in world.wall_pairs.pairs().iter().zip(world.wall_pairs.results()) {
+    for (p, r) in world.wall_pairs().pairs().iter().zip(world.wall_pairs().results()) {
         if r.alive {
             sum += r.normal_force_n * (s.radius()[p[0] as usize] - r.overlap_m);
         }
@@ -341,26 +341,26 @@ impl Grower<'_> {
             self.world.set_sphere_size(i, r, 4.0 / 3.0 * PI * r * r * r * rho);
         }
         self.grown_since_rebuild_m += ((factor - old) * self.r_max_final).max(0.0);
-        self.world.settings.dt_s = self.options.time_step_factor * self.world.p_wave_time_step_s();
+        self.world.set_time_step(self.options.time_step_factor * self.world.p_wave_time_step_s());
     }
 
     fn rebuild(&mut self) {
         self.world.rebuild_pairs();
-        self.reference = self.world.spheres.position().to_vec();
+        self.reference = self.world.spheres().position().to_vec();
         self.grown_since_rebuild_m = 0.0;
-        self.rebuilds_seen = self.world.timings.rebuilds;
+        self.rebuilds_seen = self.world.timings().rebuilds;
     }
 
     fn advance(&mut self) {
-        if self.world.timings.rebuilds != self.rebuilds_seen {
+        if self.world.timings().rebuilds != self.rebuilds_seen {
             // The engine rebuilt on its own (its skin test): new reference.
-            self.reference = self.world.spheres.position().to_vec();
+            self.reference = self.world.spheres().position().to_vec();
             self.grown_since_rebuild_m = 0.0;
-            self.rebuilds_seen = self.world.timings.rebuilds;
+            self.rebuilds_seen = self.world.timings().rebuilds;
         }
         let moved = self
             .world
-            .spheres
+            .spheres()
             .position()
             .iter()
             .zip(&self.reference)
@@ -376,11 +376,12 @@ impl Grower<'_> {
     /// Sets the friction coefficient of the materials: the law takes it from
     /// them at every step, so existing contacts cap their shear force at the
     /// new limit in their next step.
-    fn set_friction(&mut self, mu: f64) {
+    fn set_friction(&mut self, mu: f64) -> Result<()> {
         self.friction = mu;
-        for m in &mut self.world.materials {
-            m.friction = mu;
+        for m in 0..self.world.materials().len() {
+            self.world.set_material_friction(m as u32, mu)?;
         }
+        Ok(())
     }
 
     fn report(&self, stage: &'static str, mean_overlap_rel: f64, unbalanced_force: f64) -> Progress {
@@ -413,7 +414,7 @@ impl Grower<'_> {
         let o = self.options;
         let p_target = o.compaction_stress_rel * o.young_pa;
         let volume = container.volume();
-        let n = self.world.spheres.len() as f64;
+        let n = self.world.spheres().len() as f64;
         let mut last_lowering = self.steps();
         while self.factor < 1.0 {
             let (contacts, wall_contacts) = self.world.contact_counts();
@@ -433,10 +434,10 @@ impl Grower<'_> {
             if self.steps() - last_lowering >= o.friction_interval && (p / p_target - 1.0).abs() < 0.1 {
                 let mu = self.friction * o.friction_decay;
                 if mu < o.min_friction {
-                    self.set_friction(0.0);
+                    self.set_friction(0.0)?;
                     return Ok(false);
                 }
-                self.set_friction(mu);
+                self.set_friction(mu)?;
                 last_lowering = self.steps();
             }
             if self.steps() % 1000 < 10 {
@@ -447,12 +448,12 @@ impl Grower<'_> {
                 return Err(self.not_stable());
             }
         }
-        self.set_friction(o.friction);
+        self.set_friction(o.friction)?;
         Ok(true)
     }
 
     fn steps(&self) -> u64 {
-        self.world.step_count
+        self.world.step_count()
     }
 
     fn measures(&self) -> WorldMeasures {
@@ -507,7 +508,7 @@ impl Grower<'_> {
     }
 
     fn packing(&self) -> Packing {
-        let s = &self.world.spheres;
+        let s = self.world.spheres();
         Packing { positions: s.position().to_vec(), radii: s.radius().to_vec(), clump: vec![-1; s.len()] }
     }
 }
@@ -629,7 +630,7 @@ fn densify_once(
     let start_factor = cloud.radii.iter().zip(final_radii).map(|(a, b)| a / b).fold(f64::INFINITY, f64::min).min(1.0);
     // The skin: a tenth of the largest radius (at least a fifth of the smallest).
     let skin_m = (0.1 * r_max_final).max(0.2 * r_min_final) * start_factor;
-    world.settings.skin_m = skin_m;
+    world.set_skin(skin_m);
     let mut g = Grower {
         world,
         final_radii: final_radii.to_vec(),
@@ -682,7 +683,7 @@ fn densify_once(
     // given back here too.
     let mut porosity = f64::NAN;
     if !gave_up {
-        g.set_friction(options.friction);
+        g.set_friction(options.friction)?;
         for attempt in 0..4 {
             let stage = if attempt == 0 { "settle" } else { "correct" };
             match g.settle(stage, attempt == 0, progress) {
@@ -723,9 +724,9 @@ fn densify_once(
             ),
         });
     }
-    let n = g.world.spheres.len() as f64;
+    let n = g.world.spheres().len() as f64;
     let z = g.world.coordination_numbers();
-    let volume = |i: usize| g.world.spheres.radius()[i].powi(3);
+    let volume = |i: usize| g.world.spheres().radius()[i].powi(3);
     let skeleton: f64 = (0..z.len()).filter(|&i| z[i] >= 3).map(volume).sum();
     let load_bearing_fraction = skeleton / (0..z.len()).map(volume).sum::<f64>();
     let not_rattlers: Vec<u32> = z.iter().copied().filter(|&k| k >= 2).collect();
@@ -755,10 +756,10 @@ fn densify_once(
     };
     let w = &g.world;
     let shear_forces = w
-        .sphere_pairs
+        .sphere_pairs()
         .pairs()
         .iter()
-        .zip(w.sphere_pairs.results().iter().zip(w.sphere_pairs.states()))
+        .zip(w.sphere_pairs().results().iter().zip(w.sphere_pairs().states()))
         .filter_map(|(p, (r, st))| {
             let st = st.as_ref().filter(|st| r.alive && st.shear_force != Vec3::zeros())?;
             let (spheres, sign) = if p[0] < p[1] { (*p, 1.0) } else { ([p[1], p[0]], -1.0) };

@@ -135,9 +135,9 @@ pub fn deposit(
     for wall in fill.walls("container", mat) {
         world.add_wall(wall)?;
     }
-    world.settings.dt_s = options.time_step_factor * world.p_wave_time_step_s();
+    world.set_time_step(options.time_step_factor * world.p_wave_time_step_s());
     let lateral = container.wall_is_lateral();
-    let max_steps = (options.max_time_s / world.settings.dt_s).ceil() as u64;
+    let max_steps = (options.max_time_s / world.settings().dt_s).ceil() as u64;
     let mut uf;
     loop {
         for _ in 0..200 {
@@ -145,11 +145,11 @@ pub fn deposit(
         }
         uf = unbalanced(&world);
         let (contacts, _) = world.contact_counts();
-        if world.step_count.is_multiple_of(4000) {
+        if world.step_count().is_multiple_of(4000) {
             let m = measure(&world, &lateral);
             progress(&Progress {
                 stage: "deposit",
-                step: world.step_count,
+                step: world.step_count(),
                 radius_factor: 1.0,
                 mean_overlap_rel: m.mean_overlap_rel,
                 unbalanced_force: uf,
@@ -159,10 +159,10 @@ pub fn deposit(
         if contacts > 0 && uf < options.unbalanced_force {
             break;
         }
-        if world.step_count >= max_steps {
+        if world.step_count() >= max_steps {
             return Err(PackError::NotStable {
                 stage: "deposit".into(),
-                steps: world.step_count,
+                steps: world.step_count(),
                 unbalanced: uf,
                 limit: options.unbalanced_force,
                 hint: format!("raise the time cap (now {} s) or the damping", options.max_time_s),
@@ -170,7 +170,7 @@ pub fn deposit(
         }
     }
 
-    let s = &world.spheres;
+    let s = world.spheres();
     let packing = Packing {
         positions: s.position().to_vec(),
         radii: s.radius().to_vec(),
@@ -191,8 +191,8 @@ pub fn deposit(
     let report = DepositReport {
         porosity: packing.porosity(&bed),
         bed_height_m: surface - z0,
-        steps: world.step_count,
-        simulated_time_s: world.time_s,
+        steps: world.step_count(),
+        simulated_time_s: world.time_s(),
         unbalanced_force: uf,
         mean_overlap_rel: m.mean_overlap_rel,
         max_overlap_rel: m.max_overlap_rel,

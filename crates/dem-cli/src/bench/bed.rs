@@ -62,13 +62,13 @@ pub fn world_from_positions(positions: &[Vec3], size_m: [f64; 3], order: Order) 
     for wall in box_faces("box", &Vec3::zeros(), &Vec3::new(lx, ly, lz), mat) {
         world.add_wall(wall).expect("the box walls are valid");
     }
-    world.settings.dt_s = 0.5 * world.p_wave_time_step_s();
+    world.set_time_step(0.5 * world.p_wave_time_step_s());
     world
 }
 
 /// Centres of the spheres of `world` still alive, m.
 pub fn centres(world: &World<CohesiveFrictional>) -> Vec<Vec3> {
-    let s = &world.spheres;
+    let s = world.spheres();
     (0..s.len()).filter(|&i| s.alive()[i]).map(|i| s.position()[i]).collect()
 }
 
@@ -121,7 +121,7 @@ pub fn settle(
         ..StopCriteria::default()
     };
     world.run(&criteria, |w| {
-        if w.step_count.is_multiple_of(200) {
+        if w.step_count().is_multiple_of(200) {
             each_check(w);
         }
     })

@@ -13,7 +13,7 @@ pub const HEADER: [&str; 4] = ["x_m", "y_m", "z_m", "radius_m"];
 
 /// Writes the spheres of `world` to `path` (atomically).
 pub fn write(path: &Path, world: &World<CohesiveFrictional>) -> Result<(), CliError> {
-    let s = &world.spheres;
+    let s = world.spheres();
     let rows = (0..s.len()).filter(|&i| s.alive()[i]).map(|i| {
         let x = s.position()[i];
         [x.x, x.y, x.z, s.radius()[i]]

@@ -174,7 +174,7 @@ pub fn run(args: &BenchArgs) -> Result<BenchReport, CliError> {
         world.step();
     }
     let settle_unbalanced_force = world.unbalanced_force_ratio();
-    world.timings = Default::default();
+    world.reset_timings();
     let start = Instant::now();
     for _ in 0..args.steps {
         world.step();
@@ -194,14 +194,14 @@ fn settled_tile(args: &BenchArgs, side: f64) -> Result<(Vec<dem_contact::Vec3>, 
 
 /// Settles `world` as the arguments say, showing progress; returns the steps taken.
 fn settle(args: &BenchArgs, world: &mut World<CohesiveFrictional>, phase: &str) -> u64 {
-    let start = world.step_count;
+    let start = world.step_count();
     let bar = crate::progress::Progress::new(phase, args.quiet);
     bed::settle(world, args.settle_unbalanced_force, args.settle_max_steps, |w| {
-        let message = format!("step {}, unbal. {:.3}", w.step_count - start, w.unbalanced_force_ratio());
-        bar.update((w.step_count - start) as f64 / args.settle_max_steps as f64, message);
+        let message = format!("step {}, unbal. {:.3}", w.step_count() - start, w.unbalanced_force_ratio());
+        bar.update((w.step_count() - start) as f64 / args.settle_max_steps as f64, message);
     });
     bar.finish();
-    world.step_count - start
+    world.step_count() - start
 }
 
 fn report(
@@ -213,7 +213,7 @@ fn report(
     settle_unbalanced_force: f64,
 ) -> BenchReport {
     let particle_steps = args.particles as f64 * args.steps as f64;
-    let t = &world.timings;
+    let t = world.timings();
     let [broad_phase, contacts, integration, other] = t.shares();
     let peak_rss_bytes = memory::peak_rss_bytes();
     BenchReport {
@@ -224,13 +224,13 @@ fn report(
         particle_steps_per_s: particle_steps / wall_time_s,
         us_per_particle_step: 1e6 * wall_time_s / particle_steps,
         wall_time_s,
-        contacts: world.sphere_pairs.active_count(),
-        wall_contacts: world.wall_pairs.active_count(),
-        candidate_pairs: world.sphere_pairs.len(),
+        contacts: world.sphere_pairs().active_count(),
+        wall_contacts: world.wall_pairs().active_count(),
+        candidate_pairs: world.sphere_pairs().len(),
         rebuilds: t.rebuilds,
         peak_rss_bytes,
         peak_rss_bytes_per_particle: peak_rss_bytes.map(|b| b as f64 / args.particles as f64),
-        dt_s: world.settings.dt_s,
+        dt_s: world.settings().dt_s,
         box_m: size_m,
         settle_steps,
         order: args.order,

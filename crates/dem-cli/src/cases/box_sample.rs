@@ -192,7 +192,7 @@ impl CellControl {
     /// `error` (the walls' largest relative stress error) is within
     /// tolerance and the sample is at rest; true once there are three.
     pub fn held<L: ContactLaw>(&self, world: &World<L>, error: f64, held: &mut u32) -> bool {
-        if world.step_count.is_multiple_of(self.check_every.max(1)) {
+        if world.step_count().is_multiple_of(self.check_every.max(1)) {
             let at_rest = error < self.tolerance && world.unbalanced_force_ratio() < self.unbalanced_force;
             *held = if at_rest { *held + 1 } else { 0 };
         }
@@ -261,7 +261,7 @@ pub fn prepare<L: NamedLaw>(law: L, setup: &LabSetup<'_>, quiet: bool, out: &Pat
     let wall = world.add_material(wall)?;
     add_packing(&mut world, &packed.packing, grain)?;
     let cell = Cell::add(&mut world, cfg.size_m, wall)?;
-    world.settings.dt_s = setup.cell.dt_safety * world.p_wave_time_step_s();
+    world.set_time_step(setup.cell.dt_safety * world.p_wave_time_step_s());
     let bonds_initial = match setup.cementation {
         Some(c) => c.cement(&mut world, setup.seed, &packed.shear_forces)?.0,
         None => 0,

@@ -19,7 +19,7 @@ pub const BOTTOM: usize = 4;
 /// The top platen.
 pub const TOP: usize = 5;
 
-/// The six walls of a triaxial cell (indices into `world.walls`).
+/// The six walls of a triaxial cell (indices into [`World::walls`]).
 #[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct Cell {
     /// Wall index of each face, in the order of the module documentation.
@@ -121,7 +121,7 @@ impl Cell {
     ) -> Result<(), dem_core::CoreError> {
         let wall = self.walls[face];
         world.set_servo(wall, None)?;
-        world.walls[wall].velocity = Vec3::ith(face / 2, inward_sign(face) * speed_m_s);
+        world.set_wall_velocity(wall, Vec3::ith(face / 2, inward_sign(face) * speed_m_s));
         Ok(())
     }
 }

@@ -15,7 +15,7 @@ fn analysis_error(what: &str, e: impl std::fmt::Display) -> CliError {
 
 /// Positions (as arrays) and radii of the spheres alive.
 fn alive_spheres<L: ContactLaw>(world: &World<L>) -> (Vec<[f64; 3]>, Vec<f64>) {
-    let s = &world.spheres;
+    let s = world.spheres();
     (0..s.len())
         .filter(|&i| s.alive()[i])
         .map(|i| ([s.position()[i].x, s.position()[i].y, s.position()[i].z], s.radius()[i]))

@@ -104,10 +104,10 @@ impl<L: ContactLaw + Serialize + DeserializeOwned, S: Serialize + DeserializeOwn
         args: &CaseArgs,
         out: &Path,
     ) -> Result<Self, CliError> {
-        let control = Control::new(args, out, config, run_folder::stamp(world.law.name(), digest(config)?))?;
+        let control = Control::new(args, out, config, run_folder::stamp(world.law().name(), digest(config)?))?;
         run_folder::write_file(out, CONFIG_COPY, super::config::to_toml(config)?.as_bytes())?;
         let recorder = Recorder::start(out, recorder, &mut world)?;
-        let next_checkpoint_s = world.time_s + control.every_s.unwrap_or(f64::INFINITY);
+        let next_checkpoint_s = world.time_s() + control.every_s.unwrap_or(f64::INFINITY);
         Ok(CaseRun { world, recorder, state, phases: Vec::new(), current: None, next_checkpoint_s, control })
     }
 
@@ -120,7 +120,7 @@ impl<L: ContactLaw + Serialize + DeserializeOwned, S: Serialize + DeserializeOwn
         run.recorder.resume(out, &run.world).map_err(run_folder::cannot_resume)?;
         run_folder::write_file(out, CONFIG_COPY, super::config::to_toml(config)?.as_bytes())?;
         if !run.next_checkpoint_s.is_finite() {
-            run.next_checkpoint_s = run.world.time_s + control.every_s.unwrap_or(f64::INFINITY);
+            run.next_checkpoint_s = run.world.time_s() + control.every_s.unwrap_or(f64::INFINITY);
         }
         run.control = control;
         Ok(run)
@@ -151,7 +151,8 @@ impl<L: ContactLaw + Serialize + DeserializeOwned, S: Serialize + DeserializeOwn
         if index < self.phases.len() {
             return Ok(());
         }
-        let start = *self.current.get_or_insert(PhaseStart { time_s: self.world.time_s, step: self.world.step_count });
+        let start =
+            *self.current.get_or_insert(PhaseStart { time_s: self.world.time_s(), step: self.world.step_count() });
         let progress = Progress::new(name, self.control.quiet);
         let mut gauge = ProgressGauge::new(criteria, start);
         let (stop_reason, settled) = loop {
@@ -170,18 +171,18 @@ impl<L: ContactLaw + Serialize + DeserializeOwned, S: Serialize + DeserializeOwn
             if each_step(&mut self.world, &self.recorder, &mut self.state)? {
                 break ("condition", true);
             }
-            if self.world.step_count.is_multiple_of(health::CHECK_EVERY_STEPS) {
+            if self.world.step_count().is_multiple_of(health::CHECK_EVERY_STEPS) {
                 if let Some(blow_up) = self.world.blow_up(&HealthLimits::default()) {
                     progress.finish();
                     return Err(self.fail(name, blow_up));
                 }
             }
-            let half_dt = 0.5 * self.world.settings.dt_s;
-            if self.world.time_s + half_dt >= self.next_checkpoint_s {
+            let half_dt = 0.5 * self.world.settings().dt_s;
+            if self.world.time_s() + half_dt >= self.next_checkpoint_s {
                 self.save()?;
                 self.next_checkpoint_s += self.control.every_s.unwrap_or(f64::INFINITY);
             }
-            if (self.world.step_count - start.step).is_multiple_of(500) {
+            if (self.world.step_count() - start.step).is_multiple_of(500) {
                 let figure = figure(&self.world, &self.state);
                 progress.update(gauge.fraction(&self.world), figure);
             }
@@ -195,8 +196,8 @@ impl<L: ContactLaw + Serialize + DeserializeOwned, S: Serialize + DeserializeOwn
             name: name.to_string(),
             stop_reason: stop_reason.to_string(),
             settled,
-            simulated_time_s: self.world.time_s - start.time_s,
-            steps: self.world.step_count - start.step,
+            simulated_time_s: self.world.time_s() - start.time_s,
+            steps: self.world.step_count() - start.step,
         });
         Ok(())
     }
@@ -219,8 +220,8 @@ impl<L: ContactLaw + Serialize + DeserializeOwned, S: Serialize + DeserializeOwn
             blow_up: &blow_up,
             phase,
             phases: &self.phases,
-            steps: self.world.step_count,
-            simulated_time_s: self.world.time_s,
+            steps: self.world.step_count(),
+            simulated_time_s: self.world.time_s(),
             provenance: &self.control.provenance,
         };
         let closed = self

@@ -308,10 +308,10 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: ReposeConfig, law: L) -> Resu
     let (mut world, glass_wall) = flow_world(law, cfg.materials(), &cfg.run, &packing)?;
     let walls = build_pan(&mut world, &cfg, glass_wall)?;
     let margin = 2.0 * cfg.diameter_m;
-    world.settings.domain = Some([
+    world.set_domain(Some([
         Vec3::new(cfg.pan.floor_x_min_m - margin, -margin, -margin),
         Vec3::new(cfg.pan.floor_x_max_m + margin, cfg.pan.thickness_m + margin, 10.0 * cfg.pan.fill_height_m),
-    ]);
+    ]));
 
     let (world, phases) = settle_then_release(world, &cfg, &cfg.run, &walls.short, "flow", args, &out)?;
 
@@ -330,7 +330,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: ReposeConfig, law: L) -> Resu
         angle_right_deg: fit.right_deg,
         pile_height_m: pile_height,
         particles: cfg.particles,
-        particles_remaining: world.spheres.alive_count(),
+        particles_remaining: world.spheres().alive_count(),
         warnings: ReposeSummary::warnings_of(&fit, &run),
         run,
         reference_angle_deg: 37.0,

@@ -78,7 +78,7 @@ pub fn flow_world<L: ContactLaw>(
     let grain = world.add_material(grain)?;
     let wall = world.add_material(wall)?;
     add_packing(&mut world, packing, grain)?;
-    world.settings.dt_s = run.dt_safety * world.p_wave_time_step_s();
+    world.set_time_step(run.dt_safety * world.p_wave_time_step_s());
     Ok((world, wall))
 }
 
@@ -113,11 +113,11 @@ impl RunTotals {
     /// The totals of `world` at the end of a run started at `started`.
     pub fn of<L: ContactLaw>(world: &World<L>, started: Instant, phases: Vec<PhaseLog>) -> Self {
         RunTotals {
-            steps: world.step_count,
-            simulated_time_s: world.time_s,
+            steps: world.step_count(),
+            simulated_time_s: world.time_s(),
             wall_time_s: started.elapsed().as_secs_f64(),
             settled: phases.iter().all(|p| p.settled),
-            dt_s: world.settings.dt_s,
+            dt_s: world.settings().dt_s,
             phases,
         }
     }
@@ -125,7 +125,7 @@ impl RunTotals {
 
 /// Largest height of a sphere top, m.
 pub fn top_height<L: ContactLaw>(world: &World<L>) -> f64 {
-    let s = &world.spheres;
+    let s = world.spheres();
     (0..s.len()).filter(|&i| s.alive()[i]).map(|i| s.position()[i].z + s.radius()[i]).fold(f64::NEG_INFINITY, f64::max)
 }
 
@@ -192,7 +192,7 @@ pub fn settle_then_release<L: ContactLaw + Serialize + DeserializeOwned>(
         sample: None,
     };
     let mut case = if args.resume {
-        CaseRun::resume(&world.law, config, args, out)?
+        CaseRun::resume(world.law(), config, args, out)?
     } else {
         CaseRun::start(world, settings, (), config, args, out)?
     };
@@ -301,7 +301,7 @@ impl CementationConfig {
 fn carry_shear_forces<L: ContactLaw>(world: &mut World<L>, shear: &[dem_packing::ContactShear]) -> usize {
     let mut carried = 0;
     for c in shear {
-        if let Some(k) = world.sphere_pairs.find(c.spheres) {
+        if let Some(k) = world.sphere_pairs().find(c.spheres) {
             carried += usize::from(world.set_sphere_pair_shear_force(k, c.shear_force_n));
         }
     }
@@ -365,14 +365,14 @@ mod tests {
                 )
                 .unwrap();
         }
-        world.settings.dt_s = 1e-7;
+        world.set_time_step(1e-7);
         assert_eq!(world.cement(1.0, false), 1);
         let f = Vec3::new(0.0, 2e-3, -1e-3);
         // f acts on sphere 0, the pair's first sphere.
         let shear = [dem_packing::ContactShear { spheres: [0, 1], shear_force_n: f }];
         assert_eq!(carry_shear_forces(&mut world, &shear), 1);
-        let k = world.sphere_pairs.find([0, 1]).unwrap();
-        assert_eq!(world.sphere_pairs.states()[k].as_ref().unwrap().shear_force, f);
+        let k = world.sphere_pairs().find([0, 1]).unwrap();
+        assert_eq!(world.sphere_pairs().states()[k].as_ref().unwrap().shear_force, f);
         // A pair the world does not have is skipped.
         let missing = [dem_packing::ContactShear { spheres: [0, 7], shear_force_n: f }];
         assert_eq!(carry_shear_forces(&mut world, &missing), 0);

@@ -467,14 +467,14 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
     // unbalanced force is small too: at rest means on the floor with its weight
     // carried, and balanced.
     let stand = StopCriteria { max_time_s: Some(cfg.run.stand_max_time_s), ..StopCriteria::default() };
-    let weight = case.world.spheres.mass().iter().sum::<f64>() * case.world.settings.gravity.norm();
+    let weight = case.world.spheres().mass().iter().sum::<f64>() * case.world.settings().gravity.norm();
     let (check_every, tolerance) = (cfg.run.check_every.max(1), cfg.run.unbalanced_force);
-    let carried = |w: &World<L>| -w.walls[floor].force.z / weight;
+    let carried = |w: &World<L>| -w.walls()[floor].force.z / weight;
     case.phase(
         "stand",
         &stand,
         |w, _, s| {
-            if w.step_count.is_multiple_of(check_every) {
+            if w.step_count().is_multiple_of(check_every) {
                 let balanced = (0.9..1.1).contains(&carried(w)) && w.unbalanced_force_ratio() < tolerance;
                 s.checks_at_rest = if balanced { s.checks_at_rest + 1 } else { 0 };
             }
@@ -491,7 +491,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
         s.height_loss = (s.height_before_m - height_after) / s.height_before_m;
         s.speed_m_s = cfg.run.strain_rate_per_s * height_after;
         case.world.place_wall(top, horizontal_plane(height_after + gap, -1.0));
-        case.world.walls[top].velocity = Vec3::new(0.0, 0.0, -s.speed_m_s);
+        case.world.set_wall_velocity(top, Vec3::new(0.0, 0.0, -s.speed_m_s));
     }
     let speed = case.state.speed_m_s;
     let duration = 1.5 * cfg.run.max_strain / cfg.run.strain_rate_per_s + gap / speed;
@@ -516,10 +516,10 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
             snapshots: &loading.snapshots,
             bonded_pairs: &state.bonded_pairs,
             initial_positions: &state.initial_positions,
-            radii: world.spheres.radius(),
+            radii: world.spheres().radius(),
             breaks: &breaks,
             sample_radius_m: 0.5 * cfg.diameter_m,
-            final_positions: world.spheres.position(),
+            final_positions: world.spheres().position(),
         },
         &out,
     )?;
@@ -533,7 +533,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
         initial_modulus_pa: analysis.initial_modulus_pa,
         porosity: state.packing.porosity,
         scale_factor: state.packing.scale_factor,
-        particles: world.spheres.alive_count(),
+        particles: world.spheres().alive_count(),
         bonds_initial: state.bonds_initial,
         shear_forces_carried: state.shear_forces_carried,
         bonds_broken_tensile: tensile,
@@ -541,11 +541,11 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
         column_stands: state.height_loss < 0.01,
         height_loss: state.height_loss,
         failure_mode: analysis.failure_mode.clone(),
-        steps: world.step_count,
+        steps: world.step_count(),
         wall_time_s: started.elapsed().as_secs_f64(),
         packing_wall_time_s: state.packing_wall_time_s,
         packing: state.packing.clone(),
-        dt_s: world.settings.dt_s,
+        dt_s: world.settings().dt_s,
         platen_speed_m_s: speed,
         loading_stop: loading.stop.clone().unwrap_or_else(|| "time_cap".into()),
         phases,
@@ -605,14 +605,15 @@ fn prepare<L: NamedLaw>(
     let grain = world.add_material(grain)?;
     let platen_material = world.add_material(platen)?;
     add_packing(&mut world, &packed.packing, grain)?;
+    let mut walls = container.walls("mould", platen_material);
+    walls[1].name = "bottom_platen".into();
+    walls[2].name = "top_platen".into();
     let mut mould = Vec::new();
-    for wall in container.walls("mould", platen_material) {
+    for wall in walls {
         mould.push(world.add_wall(wall)?);
     }
     let (side, floor, top) = (mould[0], mould[1], mould[2]);
-    world.walls[floor].name = "bottom_platen".into();
-    world.walls[top].name = "top_platen".into();
-    world.settings.dt_s = cfg.run.dt_safety * world.p_wave_time_step_s();
+    world.set_time_step(cfg.run.dt_safety * world.p_wave_time_step_s());
 
     // (2) Cementation.
     let (bonds_initial, shear_forces_carried) = cfg.cementation.cement(&mut world, cfg.seed, &packed.shear_forces)?;
@@ -627,12 +628,12 @@ fn prepare<L: NamedLaw>(
         bonds_initial,
         shear_forces_carried,
         bonded_pairs: bonded_pairs(&world),
-        initial_positions: world.spheres.position().to_vec(),
+        initial_positions: world.spheres().position().to_vec(),
         height_before_m: 0.0,
         height_loss: 0.0,
         speed_m_s: 0.0,
         checks_at_rest: 0,
-        loading: Loading::new(&cfg.run, area, world.walls[floor].shape),
+        loading: Loading::new(&cfg.run, area, world.walls()[floor].shape),
     };
     let recorder_settings = RecorderSettings {
         vtk_every_s: Some(cfg.run.vtk_every_s),
@@ -651,12 +652,12 @@ fn horizontal_plane(z_m: f64, sign: f64) -> WallShape {
 
 /// The pairs holding an intact bond.
 fn bonded_pairs<L: ContactLaw>(world: &World<L>) -> Vec<[u32; 2]> {
-    let pairs = &world.sphere_pairs;
+    let pairs = world.sphere_pairs();
     pairs
         .pairs()
         .iter()
         .zip(pairs.states())
-        .filter(|(_, s)| s.as_ref().is_some_and(|s| world.law.is_bonded(s)))
+        .filter(|(_, s)| s.as_ref().is_some_and(|s| world.law().is_bonded(s)))
         .map(|(p, _)| *p)
         .collect()
 }
@@ -720,9 +721,9 @@ impl Loading {
 
     /// Takes the state after a step; true when the loading should end.
     fn observe<L: ContactLaw>(&mut self, w: &World<L>, breaks: &[BreakEvent], top: usize, floor: usize) -> bool {
-        let top_force = w.walls[top].force.z;
-        let bottom_force = -w.walls[floor].force.z;
-        let platen_z = match w.walls[top].shape {
+        let top_force = w.walls()[top].force.z;
+        let bottom_force = -w.walls()[floor].force.z;
+        let platen_z = match w.walls()[top].shape {
             WallShape::Plane { point, .. } => point.z,
             WallShape::Cylinder { z_max_m, .. } => z_max_m,
         };
@@ -739,7 +740,7 @@ impl Loading {
         let stress = 0.5 * (top_force + bottom_force) / self.area_m2;
         self.last_figure = (strain, stress);
         if strain >= self.next_snapshot {
-            self.snapshots.push(Snapshot { strain, positions: w.spheres.position().to_vec() });
+            self.snapshots.push(Snapshot { strain, positions: w.spheres().position().to_vec() });
             self.next_snapshot += self.run.snapshot_every_strain;
         }
         if strain < self.next_sample {

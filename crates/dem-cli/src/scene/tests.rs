@@ -587,12 +587,12 @@ fn csv_user_columns_are_kept_in_order_and_announced() {
     assert!(warnings.iter().any(|w| w.contains("`calcite`, `moisture`") && w.contains("user columns")), "{warnings:?}");
     // The built world holds them.
     let world = crate::build::build_world(dem_contact::law::CohesiveFrictional::default(), &s).unwrap();
-    let i = world.spheres.id().iter().position(|&id| id == 2).unwrap();
-    assert_eq!(world.spheres.columns().get(i, "calcite"), Some(0.3));
+    let i = world.spheres().id().iter().position(|&id| id == 2).unwrap();
+    assert_eq!(world.spheres().columns().get(i, "calcite"), Some(0.3));
     // A clump's members keep their rows' values, in row order.
     assert_eq!(s.clumps[0].members.iter().map(|m| m.user_values[0]).collect::<Vec<_>>(), [0.07, 0.09]);
-    let members = &world.clumps[0].members;
-    let calcite = |m: u32| world.spheres.columns().get(m as usize, "calcite");
+    let members = &world.clumps()[0].members;
+    let calcite = |m: u32| world.spheres().columns().get(m as usize, "calcite");
     assert_eq!((calcite(members[0]), calcite(members[1])), (Some(0.07), Some(0.09)));
 }
 

@@ -115,7 +115,7 @@ impl Recorder {
     }
 
     /// Continues, in `dir`, a recorder restored from a checkpoint taken at
-    /// `world.time_s`: reopens the series there and keeps its frames up to
+    /// [`World::time_s`]: reopens the series there and keeps its frames up to
     /// that time. Refused when the series or a frame of the run so far is
     /// missing from `dir`, or the series ends before the checkpoint.
     pub fn resume<L: ContactLaw>(&mut self, dir: &Path, world: &World<L>) -> Result<(), OutputError> {

@@ -136,7 +136,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: OedometerConfig, law: L) -> R
     };
     let control = &cfg.cell;
     let cell = run.state.cell;
-    let max_speed = control.max_speed_m_s(run.state.sample.mean_diameter_m, run.world.settings.dt_s);
+    let max_speed = control.max_speed_m_s(run.state.sample.mean_diameter_m, run.world.settings().dt_s);
     let criteria = StopCriteria { max_time_s: Some(cfg.step_max_time_s), ..StopCriteria::default() };
     for (k, &target) in cfg.steps_pa.iter().enumerate() {
         if run.begins_phase() {
@@ -158,7 +158,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: OedometerConfig, law: L) -> R
         }
     }
     let (world, state, phases) = run.finish()?;
-    summarise(&out, cfg, args, state, phases, world.step_count, started)
+    summarise(&out, cfg, args, state, phases, world.step_count(), started)
 }
 
 /// The state at the end of a step toward `target_pa`.

@@ -105,7 +105,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: TriaxialConfig, law: L) -> Re
             };
             CaseRun::start(sample.world.clone(), cfg.cell.recorder(&sample.cell), state, &test_cfg, &test_args, &dir)?
         };
-        let steps_before = run.world.step_count;
+        let steps_before = run.world.step_count();
         let (test, points) = run_test(run, &test_cfg, &dir)?;
         steps_left = steps_left.map(|n| n.saturating_sub(test.steps - steps_before));
         tests.push((test, points));
@@ -145,7 +145,7 @@ fn run_test<L: NamedLaw>(
 ) -> Result<(TestSummary, Vec<TriaxialPoint>), CliError> {
     let (r, control) = (&cfg.run, &cfg.cell);
     let (cell, confining) = (run.state.cell, run.state.confining_pa);
-    let max_speed = control.max_speed_m_s(run.state.sample.mean_diameter_m, run.world.settings.dt_s);
+    let max_speed = control.max_speed_m_s(run.state.sample.mean_diameter_m, run.world.settings().dt_s);
 
     // (1) Isotropic consolidation to σ3.
     if run.begins_phase() {
@@ -203,7 +203,7 @@ fn run_test<L: NamedLaw>(
         world.bond_count(),
         state.sample,
         phases,
-        world.step_count,
+        world.step_count(),
         r,
     );
     run_folder::write_summary(dir, &test)?;
