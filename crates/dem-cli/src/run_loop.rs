@@ -117,7 +117,7 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
         let control = Control::new(context, L::KIND);
         control.write_input_copy()?;
         let recorder = Recorder::start(&control.context.out, recorder, &mut world)?;
-        let next_checkpoint_s = world.time_s + control.checkpoint_every_s();
+        let next_checkpoint_s = world.time_s() + control.checkpoint_every_s();
         Ok(Run { world, recorder, state, phases: Vec::new(), current: None, next_checkpoint_s, control })
     }
 
@@ -130,7 +130,7 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
         run.recorder.resume(&control.context.out, &run.world).map_err(run_folder::cannot_resume)?;
         control.write_input_copy()?;
         if !run.next_checkpoint_s.is_finite() {
-            run.next_checkpoint_s = run.world.time_s + control.checkpoint_every_s();
+            run.next_checkpoint_s = run.world.time_s() + control.checkpoint_every_s();
         }
         run.control = control;
         Ok(run)
@@ -161,7 +161,8 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
         if index < self.phases.len() {
             return Ok(());
         }
-        let start = *self.current.get_or_insert(PhaseStart { time_s: self.world.time_s, step: self.world.step_count });
+        let start =
+            *self.current.get_or_insert(PhaseStart { time_s: self.world.time_s(), step: self.world.step_count() });
         let progress = Progress::new(name, self.control.context.quiet);
         let mut gauge = ProgressGauge::new(criteria, start);
         let (stop_reason, settled) = loop {
@@ -180,18 +181,18 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
             if each_step(&mut self.world, &self.recorder, &mut self.state)? {
                 break ("condition", true);
             }
-            if self.world.step_count.is_multiple_of(health::CHECK_EVERY_STEPS) {
+            if self.world.step_count().is_multiple_of(health::CHECK_EVERY_STEPS) {
                 if let Some(blow_up) = self.world.blow_up(&HealthLimits::default()) {
                     progress.finish();
                     return Err(self.fail(name, blow_up));
                 }
             }
-            let half_dt = 0.5 * self.world.settings.dt_s;
-            if self.world.time_s + half_dt >= self.next_checkpoint_s {
+            let half_dt = 0.5 * self.world.settings().dt_s;
+            if self.world.time_s() + half_dt >= self.next_checkpoint_s {
                 self.save()?;
                 self.next_checkpoint_s += self.control.checkpoint_every_s();
             }
-            if (self.world.step_count - start.step).is_multiple_of(500) {
+            if (self.world.step_count() - start.step).is_multiple_of(500) {
                 let figure = figure(&self.world, &self.state);
                 progress.update(gauge.fraction(&self.world), figure);
             }
@@ -205,8 +206,8 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
             name: name.to_string(),
             stop_reason: stop_reason.to_string(),
             settled,
-            simulated_time_s: self.world.time_s - start.time_s,
-            steps: self.world.step_count - start.step,
+            simulated_time_s: self.world.time_s() - start.time_s,
+            steps: self.world.step_count() - start.step,
         });
         Ok(())
     }
@@ -229,8 +230,8 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
             blow_up: &blow_up,
             phase,
             phases: &self.phases,
-            steps: self.world.step_count,
-            simulated_time_s: self.world.time_s,
+            steps: self.world.step_count(),
+            simulated_time_s: self.world.time_s(),
             provenance: &self.control.context.provenance,
         };
         let closed = self

@@ -124,7 +124,7 @@ where
         Ok(false)
     };
     let figure =
-        |w: &World<L>, _: &Cementation| format!("t {:.3e} s, unbal. {:.2e}", w.time_s, w.unbalanced_force_ratio());
+        |w: &World<L>, _: &Cementation| format!("t {:.3e} s, unbal. {:.2e}", w.time_s(), w.unbalanced_force_ratio());
     run.phase("run", &plan.stop, cement, figure)?;
     let (bonds_broken, wall_bonds_broken) = run.recorder.break_counts();
     let wall_time_s = started.elapsed().as_secs_f64();
@@ -134,18 +134,18 @@ where
     let phase = &phases[0];
     let summary = RunSummary {
         stop_reason: phase.stop_reason.clone(),
-        steps: world.step_count,
-        simulated_time_s: world.time_s,
-        dt_s: world.settings.dt_s,
-        particles: world.spheres.alive_count(),
-        clumps: world.clumps.iter().filter(|c| c.alive).count(),
+        steps: world.step_count(),
+        simulated_time_s: world.time_s(),
+        dt_s: world.settings().dt_s,
+        particles: world.spheres().alive_count(),
+        clumps: world.clumps().iter().filter(|c| c.alive).count(),
         bonds_initial: cemented.bonds,
         bonds_broken,
         wall_bonds_initial: cemented.wall_bonds,
         wall_bonds_broken,
         wall_time_s,
-        stage_shares: world.timings.shares(),
-        stages: world.timings.summary(),
+        stage_shares: world.timings().shares(),
+        stages: world.timings().summary(),
         settled_or_finished: phase.settled,
         input_digest: format!("{input_digest:016x}"),
         warnings,
@@ -160,7 +160,7 @@ fn cement_if_due<L: ContactLaw>(world: &mut World<L>, state: &mut Cementation, p
     let Some(c) = plan.filter(|_| !state.done) else {
         return;
     };
-    if world.time_s + 0.5 * world.settings.dt_s >= c.time_s {
+    if world.time_s() + 0.5 * world.settings().dt_s >= c.time_s {
         state.bonds = world.cement(c.detection_factor, c.stress_free);
         if c.walls {
             state.wall_bonds = world.cement_walls(c.detection_factor, c.stress_free);
