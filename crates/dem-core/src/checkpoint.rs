@@ -239,10 +239,11 @@ mod tests {
     fn other_format_versions_and_files_are_refused() {
         let (_, bytes, path) = saved("format");
         let mut old = bytes.clone();
-        old[6..8].copy_from_slice(b"06");
+        old[6..8].copy_from_slice(b"07");
         std::fs::write(&path, &old).unwrap();
         let e = refusal(&path, &stamp());
-        assert!(e.contains("format version 06") && e.contains("version 07"), "{e}");
+        let ours = std::str::from_utf8(FORMAT_VERSION).unwrap();
+        assert!(e.contains("format version 07") && e.contains(&format!("reads version {ours}")), "{e}");
         std::fs::write(&path, "id,x,y,z\n").unwrap();
         assert!(refusal(&path, &stamp()).contains("not a checkpoint"));
     }
