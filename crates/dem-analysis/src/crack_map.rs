@@ -10,20 +10,21 @@
 //! direction, vertical z along the axis from the axis point) and a value:
 //! the current centre-to-centre distance (default) or gap
 //! |x_i − x_j| − r_i − r_j. The separation threshold is, by default, the
-//! mean of the same value over the drawn pairs in the initial state ("red
-//! beyond the initial mean inter-grain distance = separation"). The colour
-//! scale runs by default from blue at the smallest value to red at the
-//! largest current value, never below the threshold (so red is always
-//! beyond the initial mean); [`ColorRange::MinToThreshold`] saturates at the
-//! threshold instead.
+//! mean d̄₀ of the same value over the drawn pairs in the initial state
+//! ("red beyond the initial mean inter-grain distance = separation").
 //!
 //! A pair is counted as *separated* when its value is above the threshold
 //! **and** it has opened since the initial state by more than `min_opening`
 //! (default 1% of r_i + r_j). The second condition matters: the initial
 //! distances are spread (overlaps differ, bonds may span small gaps), so
-//! about half of the pairs are above the initial mean before any load; they
-//! are coloured as such, but only pairs that actually moved apart count as
-//! cracks.
+//! about half of the pairs are above the initial mean before any load; only
+//! pairs that actually moved apart count as cracks.
+//!
+//! The colour scale is by default fixed by the initial state alone
+//! ([`ColorRange::InitialMeanToSeparation`]): blue at d̄₀ and below, red at
+//! the separation distance (threshold + mean minimum opening) and beyond.
+//! Maps of one run at different strains therefore share one scale, and no
+//! outlier pair can stretch it.
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -135,12 +136,15 @@ pub enum SeparationThreshold {
 /// The colour scale of the map.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 pub enum ColorRange {
-    /// Blue at the smallest value (initial or current), red at the largest
-    /// current value but never below the separation threshold: "blue is the
-    /// smallest and red the largest distance", and red is always beyond
-    /// the initial mean. Once a crack opens, intact pairs are blue and the
-    /// crack red.
+    /// Blue at the initial mean d̄₀ (and below), red at the separation
+    /// distance [`CrackMap::separation`] (and beyond, saturated). Set by the
+    /// initial state only: the same for every strain of a run, whatever the
+    /// largest current value.
     #[default]
+    InitialMeanToSeparation,
+    /// Blue at the smallest value (initial or current), red at the largest
+    /// current value but never below the separation threshold. Changes with
+    /// the strain, and one outlying pair sets the whole scale.
     MinToMax,
     /// Blue at the smallest initial value, red at the threshold (saturated
     /// above it). Literal, but intact pairs longer than the mean are red
@@ -194,6 +198,26 @@ pub struct CrackSegment {
     pub theta: f64,
 }
 
+impl CrackSegment {
+    /// The pieces to draw on the unrolled surface of width `circumference`
+    /// (m), each from one point (s, z) to another, in m. A segment that
+    /// crosses the θ = 0 seam (`wraps`) is cut where it meets the seam: one
+    /// piece ends on the edge at s = 0 or 2πR, the other starts on the
+    /// opposite edge at the same z, so nothing is drawn across the map.
+    pub fn pieces(&self, circumference: f64) -> Vec<[[f64; 2]; 2]> {
+        let (a, b) = (self.a, self.b);
+        if !self.wraps || !(circumference > 0.0) {
+            return vec![[a, b]];
+        }
+        // b lies past one edge; the seam is that edge.
+        let (edge, other) = if b[0] >= circumference { (circumference, 0.0) } else { (0.0, circumference) };
+        let ds = b[0] - a[0];
+        let f = if ds != 0.0 { (edge - a[0]) / ds } else { 0.0 };
+        let z = a[1] + f * (b[1] - a[1]);
+        vec![[a, [edge, z]], [[other, z], [b[0] + other - edge, b[1]]]]
+    }
+}
+
 /// Result of [`crack_map`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CrackMap {
@@ -205,7 +229,11 @@ pub struct CrackMap {
     pub initial_mean: f64,
     /// Separation threshold, in m.
     pub threshold: f64,
-    /// Colour scale (blue, red), in m.
+    /// Separation distance, in m: the threshold plus the mean minimum
+    /// opening of the drawn pairs, the value at which a pair that starts at
+    /// the initial mean counts as separated (red on the default scale).
+    pub separation: f64,
+    /// Lower end of the colour scale (blue), in m.
     pub color_min: f64,
     /// Upper end of the colour scale (red), in m.
     pub color_max: f64,
@@ -222,6 +250,18 @@ pub struct CrackMap {
 }
 
 impl CrackMap {
+    /// Position of `value` (m) on the colour scale: 0 at [`Self::color_min`]
+    /// (blue), 1 at [`Self::color_max`] (red), clamped to [0, 1] beyond
+    /// them; NaN stays NaN (drawn grey).
+    pub fn color_fraction(&self, value: f64) -> f64 {
+        let t = (value - self.color_min) / (self.color_max - self.color_min);
+        if t.is_nan() {
+            t
+        } else {
+            t.clamp(0.0, 1.0)
+        }
+    }
+
     /// Fraction of drawn segments that are separated (0 when none drawn).
     pub fn separated_fraction(&self) -> f64 {
         if self.segments.is_empty() {
@@ -348,12 +388,16 @@ pub fn crack_map(
         }
     }
     let mut n_separated = 0;
+    let mut opening_sum = 0.0;
     for s in &mut segments {
         let min_opening = opts.min_opening.unwrap_or(0.01 * (radii[s.i] + radii[s.j]));
+        opening_sum += min_opening;
         s.separated = s.value > threshold && s.value - s.initial_value > min_opening;
         n_separated += s.separated as usize;
     }
+    let separation = threshold + opening_sum / m;
     let (mut cmin, mut cmax) = match opts.color_range {
+        ColorRange::InitialMeanToSeparation => (initial_mean.min(threshold), separation),
         ColorRange::MinToThreshold => {
             (segments.iter().map(|s| s.initial_value).fold(f64::INFINITY, f64::min), threshold)
         }
@@ -384,6 +428,7 @@ pub fn crack_map(
         measure: opts.measure,
         initial_mean,
         threshold,
+        separation,
         color_min: cmin,
         color_max: cmax,
         n_separated,

@@ -4,7 +4,8 @@
 mod common;
 
 use common::Rng;
-use dem_analysis::{crack_map, AnalysisError, CrackMapOptions, Cylinder, DistanceMeasure};
+use dem_analysis::plot::colormap;
+use dem_analysis::{crack_map, AnalysisError, ColorRange, CrackMapOptions, Cylinder, DistanceMeasure};
 use std::f64::consts::TAU;
 
 pub const R: f64 = 18.5e-3;
@@ -143,4 +144,83 @@ fn crack_map_bad_inputs() {
     // No pairs: an empty map, not an error.
     let m = crack_map(&[], &p, &p, &r, &cyl, &o).unwrap();
     assert!(m.segments.is_empty() && m.n_separated == 0);
+}
+
+#[test]
+fn fixed_scale_runs_from_the_initial_mean_to_separation_whatever_the_strain() {
+    // The shell opened by a 1 mm wedge at 100°, with grain k (on the
+    // surface) thrown 25 mm off it: a crack and one outlier.
+    let mut rng = Rng::new(7);
+    let (pos0, radii, pairs, _) = shell(&mut rng);
+    let mut pos = open_wedge(&pos0, 100f64.to_radians(), 1e-3);
+    let k = 5;
+    pos[k] = [pos[k][0] * 2.35, pos[k][1] * 2.35, pos[k][2]];
+    let cyl = Cylinder::vertical(0.0, 0.0, 0.0, R);
+    let o = CrackMapOptions::default();
+    let before = crack_map(&pairs, &pos0, &pos0, &radii, &cyl, &o).unwrap();
+    let after = crack_map(&pairs, &pos0, &pos, &radii, &cyl, &o).unwrap();
+    // Blue at the initial mean, red at the threshold plus 1 % of r_i + r_j (= D here).
+    for m in [&before, &after] {
+        assert_eq!(m.color_min, m.initial_mean);
+        assert!((m.separation - (m.threshold + 0.01 * D)).abs() < 1e-15);
+        assert_eq!(m.color_max, m.separation);
+    }
+    // The same scale before and after, though one pair is now 25 mm long.
+    let outlier = after.segments.iter().filter(|s| s.i == k || s.j == k).map(|s| s.value).fold(0.0, f64::max);
+    assert!(outlier > 20e-3, "outlier pair {outlier} m");
+    assert_eq!((before.color_min, before.color_max), (after.color_min, after.color_max));
+    // Value → colour: dark blue at and below the threshold (the initial
+    // mean), green half way, dark red at separation, saturated beyond.
+    let colour = |v: f64| colormap(after.color_fraction(v));
+    assert_eq!(colour(after.threshold), (0, 0, 128));
+    assert_eq!(colour(after.threshold - 1e-3), (0, 0, 128));
+    assert_eq!(colour(0.5 * (after.color_min + after.color_max)), (128, 255, 128));
+    assert_eq!(colour(after.separation), (128, 0, 0));
+    assert_eq!(colour(outlier), (128, 0, 0));
+    assert_eq!(colour(f64::NAN), (128, 128, 128));
+    // The crack's pairs (opened by 1 mm) are red.
+    assert!(after.n_separated > 0);
+    assert!(after.segments.iter().filter(|s| s.separated).all(|s| after.color_fraction(s.value) == 1.0));
+    // The old per-map scale, for contrast: the outlier sets its red end.
+    let per_map = CrackMapOptions { color_range: ColorRange::MinToMax, ..o };
+    assert_eq!(crack_map(&pairs, &pos0, &pos, &radii, &cyl, &per_map).unwrap().color_max, outlier);
+}
+
+#[test]
+fn a_pair_across_the_seam_is_cut_at_both_edges() {
+    let cyl = Cylinder::vertical(0.0, 0.0, 0.0, R);
+    let rho = R - 0.5 * D;
+    let at = |deg: f64, z: f64| {
+        let t = deg.to_radians();
+        [rho * t.cos(), rho * t.sin(), z]
+    };
+    // Grains 1° either side of θ = 0 at z = 10 and 12 mm, and a pair away from the seam.
+    let pos = [at(-1.0, 10e-3), at(1.0, 12e-3), at(90.0, 10e-3), at(92.0, 12e-3)];
+    let radii = [0.5 * D; 4];
+    let pairs = [[0, 1], [1, 0], [2, 3]];
+    let map = crack_map(&pairs, &pos, &pos, &radii, &cyl, &CrackMapOptions::default()).unwrap();
+    let c = map.circumference;
+    let step = 1f64.to_radians() * R;
+    assert_eq!(map.segments.iter().map(|s| s.wraps).collect::<Vec<_>>(), [true, true, false]);
+    for s in &map.segments[..2] {
+        let pieces = s.pieces(c);
+        assert_eq!(pieces.len(), 2, "{s:?}");
+        // Each piece stays on the map and is as short as the pair: none
+        // runs across the map.
+        for [a, b] in &pieces {
+            for p in [a, b] {
+                assert!((0.0..=c).contains(&p[0]), "{pieces:?}");
+            }
+            assert!((b[0] - a[0]).abs() <= step + 1e-12, "{pieces:?}");
+        }
+        // They meet the seam at the middle height, one on each edge.
+        let seam: Vec<[f64; 2]> = vec![pieces[0][1], pieces[1][0]];
+        assert!(seam.iter().all(|p| (p[1] - 11e-3).abs() < 1e-12));
+        assert_eq!((seam[0][0] + seam[1][0]).to_bits(), c.to_bits());
+        // And the two pieces add up to the segment.
+        let ds: f64 = pieces.iter().map(|[a, b]| (b[0] - a[0]).abs()).sum();
+        assert!((ds - 2.0 * step).abs() < 1e-12);
+    }
+    let s = &map.segments[2];
+    assert_eq!(s.pieces(c), vec![[s.a, s.b]]);
 }

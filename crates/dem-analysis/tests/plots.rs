@@ -5,12 +5,13 @@ mod common;
 
 use common::{check_png, png_dir, Rng};
 use dem_analysis::plot::{
-    broken_bond_counts, displacement_magnitudes, plot_crack_map, plot_failed_sample, plot_heap_profiles, plot_pile,
-    plot_stress_strain, PlotOptions, SampleView, StressStrainCurve,
+    broken_bond_counts, displacement_magnitudes, plot_crack_map, plot_crack_maps, plot_failed_sample,
+    plot_heap_profiles, plot_pile, plot_stress_strain, CrackPanel, PlotOptions, SampleView, StressStrainCurve,
 };
 use dem_analysis::{
-    analyse_stress_strain, classify_failure, crack_map, heap_profile, pile_profile, CrackMapOptions, Cylinder,
-    FailureMode, FailureModeOptions, HeapProfileOptions, PileProfileOptions, StressStrainOptions,
+    analyse_stress_strain, classify_failure, crack_map, heap_profile, pile_profile, AnalysisError, ColorRange,
+    CrackMapOptions, Cylinder, FailureMode, FailureModeOptions, HeapProfileOptions, PileProfileOptions,
+    StressStrainOptions,
 };
 use std::f64::consts::TAU;
 
@@ -146,6 +147,7 @@ fn crack_map_plots_at_three_stages() {
     let (pos0, radii, pairs) = shell(&mut rng, radius, height);
     let cyl = Cylinder::vertical(0.0, 0.0, 0.0, radius);
     let th0 = 130f64.to_radians();
+    let mut maps = Vec::new();
     for (name, gap, noise) in [
         ("crack_map_pre_peak", 0.0, 0.002e-3),
         ("crack_map_peak", 0.2e-3, 0.004e-3),
@@ -172,7 +174,19 @@ fn crack_map_plots_at_three_stages() {
         plot_crack_map(&f, &map, &PlotOptions::default()).unwrap();
         check_png(&f, 1000, 500);
         println!("{name}: {} of {} separated", map.n_separated, map.segments.len());
+        maps.push((name, map));
     }
+    // The three in a row on their one scale.
+    let panels: Vec<CrackPanel> = maps.iter().map(|(caption, map)| CrackPanel { caption, map }).collect();
+    let f = png_dir().join("crack_map_row.png");
+    plot_crack_maps(&f, &panels, &PlotOptions { width: 1600, ..Default::default() }).unwrap();
+    assert_eq!(check_png(&f, 1600, 200).0, 1600);
+    // Maps on different scales cannot share the bar; no map, no figure.
+    let per_map = CrackMapOptions { color_range: ColorRange::MinToMax, ..Default::default() };
+    let other = crack_map(&pairs, &pos0, &pos0, &radii, &cyl, &per_map).unwrap();
+    let mixed = [panels[0], CrackPanel { caption: "per-map scale", map: &other }];
+    assert!(matches!(plot_crack_maps(&f, &mixed, &PlotOptions::default()), Err(AnalysisError::Plot { .. })));
+    assert!(matches!(plot_crack_maps(&f, &[], &PlotOptions::default()), Err(AnalysisError::Plot { .. })));
 }
 
 #[test]

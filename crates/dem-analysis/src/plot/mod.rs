@@ -14,7 +14,7 @@ mod sample;
 mod stress_strain;
 mod xy;
 
-pub use crack_map::plot_crack_map;
+pub use crack_map::{plot_crack_map, plot_crack_maps, CrackPanel};
 pub use heap::plot_heap_profiles;
 pub use mohr::plot_mohr_circles;
 pub use pile::plot_pile;
@@ -25,8 +25,10 @@ pub use xy::{plot_xy, XySeries};
 use std::path::Path;
 use std::sync::Once;
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{register_font, FontStyle};
 
 use crate::error::AnalysisError;
@@ -133,13 +135,13 @@ pub(crate) fn check_size(path: &Path, w: u32, h: u32) -> Result<(), AnalysisErro
 
 /// Draws a vertical colour bar into `area`: values from `vmin` to `vmax`
 /// (already in display units), labelled `label`.
-/// `marker`, if given, is a value drawn as a black line with its label.
+/// Each of `markers` is a value drawn as a black line with its label.
 pub(crate) fn draw_colorbar<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     vmin: f64,
     vmax: f64,
     label: &str,
-    marker: Option<(f64, &str)>,
+    markers: &[(f64, &str)],
 ) -> Result<(), String> {
     let (lo, hi) = if vmax > vmin { (vmin, vmax) } else { (vmin, vmin + 1.0) };
     let step = (hi - lo) / 8.0;
@@ -176,21 +178,54 @@ pub(crate) fn draw_colorbar<DB: DrawingBackend>(
             Rectangle::new([(0.0, a), (1.0, b)], cmap((k as f64 + 0.5) / steps as f64).filled())
         }))
         .map_err(|e| e.to_string())?;
-    if let Some((v, text)) = marker {
-        if v.is_finite() && v >= lo && v <= hi {
-            chart
-                .draw_series([PathElement::new(vec![(0.0, v), (1.0, v)], ShapeStyle::from(&BLACK).stroke_width(3))])
-                .map_err(|e| e.to_string())?;
-            // Label on a white box just above the line (below it at the top).
-            let hbox = 0.04 * (hi - lo);
-            let (b0, b1) = if v + hbox <= hi { (v, v + hbox) } else { (v - hbox, v) };
-            chart.draw_series([Rectangle::new([(0.03, b0), (0.97, b1)], WHITE.filled())]).map_err(|e| e.to_string())?;
-            chart
-                .draw_series([Text::new(text.to_string(), (0.08, b1), (FAMILY, 14).into_font().color(&BLACK))])
-                .map_err(|e| e.to_string())?;
+    for &(v, text) in markers {
+        if !(v.is_finite() && v >= lo && v <= hi) {
+            continue;
         }
+        chart
+            .draw_series([PathElement::new(vec![(0.0, v), (1.0, v)], ShapeStyle::from(&BLACK).stroke_width(3))])
+            .map_err(|e| e.to_string())?;
+        // Label on a white box 20 px high just above the line (below it at the top).
+        let bar_px = chart.plotting_area().get_pixel_range().1.len().max(1) as f64;
+        let hbox = (hi - lo) * (20.0 / bar_px).min(0.5);
+        let (b0, b1) = if v + hbox <= hi { (v, v + hbox) } else { (v - hbox, v) };
+        chart.draw_series([Rectangle::new([(0.03, b0), (0.97, b1)], WHITE.filled())]).map_err(|e| e.to_string())?;
+        draw_label(&chart, text, (0.0, 0.5 * (b0 + b1)), 6, 14, VPos::Center)?;
     }
     Ok(())
+}
+
+/// Draws `text` (font size `size` px) beside the data point `at` of
+/// `chart`: starting `gap` pixels to its right, or, if it would not fit
+/// there, ending `gap` pixels to its left; vertically aligned at `at` as `v`
+/// says; then moved as little as needed to stay inside the plotting area.
+/// Every annotation goes through here, so none is cut at an edge.
+pub(crate) fn draw_label<DB: DrawingBackend>(
+    chart: &ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    text: &str,
+    at: (f64, f64),
+    gap: i32,
+    size: u32,
+    v: VPos,
+) -> Result<(), String> {
+    let area = chart.plotting_area();
+    let style = TextStyle::from((FAMILY, size).into_font()).color(&BLACK);
+    let (w, h) = area.estimate_text_size(text, &style).map_err(|e| e.to_string())?;
+    let (w, h) = (w as i32, h as i32);
+    let (xr, yr) = area.get_pixel_range();
+    let (px, py) = area.map_coordinate(&at);
+    let pad = 3;
+    let right = px + gap;
+    let left = if right + w <= xr.end - pad { right } else { px - gap - w };
+    let top = match v {
+        VPos::Top => py,
+        VPos::Center => py - h / 2,
+        VPos::Bottom => py - h,
+    };
+    let x = left.min(xr.end - w - pad).max(xr.start + pad);
+    let y = top.min(yr.end - h - pad).max(yr.start + pad);
+    let style = style.pos(Pos::new(HPos::Left, VPos::Top));
+    area.use_screen_coord().draw(&Text::new(text.to_string(), (x, y), style)).map_err(|e| e.to_string())
 }
 
 /// Tick label with a sensible number of digits.
@@ -254,4 +289,40 @@ pub(crate) fn draw_note<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, text:
         (FAMILY, 22).into_font().color(&BLACK),
     ))
     .map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Draws `text` beside a point at the right edge of a chart in memory
+    /// and returns the image and the chart's pixel range.
+    fn label_at_the_edge(text: &str, at: (f64, f64)) -> (Vec<u8>, (std::ops::Range<i32>, std::ops::Range<i32>)) {
+        ensure_font();
+        let (w, h) = (400u32, 200u32);
+        let mut buf = vec![255u8; (w * h * 3) as usize];
+        let range = {
+            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            let chart = ChartBuilder::on(&root).margin(40).build_cartesian_2d(0.0..1.0, 0.0..1.0).unwrap();
+            draw_label(&chart, text, at, 8, 16, VPos::Center).unwrap();
+            let range = chart.plotting_area().get_pixel_range();
+            root.present().unwrap();
+            range
+        };
+        (buf, range)
+    }
+
+    #[test]
+    fn labels_stay_inside_the_plotting_area() {
+        // A point at the right edge and one at the top: the labels would
+        // run 40 px and more past the plotting area if not moved.
+        for at in [(0.98, 0.5), (0.5, 1.0), (1.0, 0.0)] {
+            let (buf, (xr, yr)) = label_at_the_edge("peak 383.4 kPa, ε = 6.22%", at);
+            let ink = |x: i32, y: i32| buf[((y * 400 + x) * 3) as usize] < 128;
+            let inked: Vec<(i32, i32)> =
+                (0..200).flat_map(|y| (0..400).map(move |x| (x, y))).filter(|&(x, y)| ink(x, y)).collect();
+            assert!(inked.len() > 100, "the label is drawn at {at:?}");
+            assert!(inked.iter().all(|(x, y)| xr.contains(x) && yr.contains(y)), "ink outside the area at {at:?}");
+        }
+    }
 }

@@ -175,7 +175,7 @@ pub fn plot_failed_sample(
             ])
             .map_err(|e| plot_err(path, e))?;
     }
-    draw_colorbar(&bar, vmin, vmax, &view.value_label, None).map_err(|e| plot_err(path, e))?;
+    draw_colorbar(&bar, vmin, vmax, &view.value_label, &[]).map_err(|e| plot_err(path, e))?;
     root.present().map_err(|e| plot_err(path, e))?;
     Ok(())
 }

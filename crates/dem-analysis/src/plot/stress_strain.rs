@@ -4,9 +4,11 @@
 use std::path::Path;
 
 use plotters::prelude::*;
+use plotters::style::text_anchor::VPos;
 
 use super::{
-    check_size, draw_legend, draw_note, ensure_font, palette, plot_err, pressure_unit, sig, PlotOptions, FAMILY,
+    check_size, draw_label, draw_legend, draw_note, ensure_font, palette, plot_err, pressure_unit, sig, PlotOptions,
+    FAMILY,
 };
 use crate::error::{check_len, AnalysisError};
 use crate::stress_strain::StressStrainSummary;
@@ -144,23 +146,14 @@ pub fn plot_stress_strain(
                 Circle::new(peak, 11, ShapeStyle::from(&BLACK).stroke_width(2)),
             ])
             .map_err(|e| plot_err(path, e))?;
-        chart
-            .draw_series([Text::new(
-                format!("peak {} {unit}, ε = {}%", sig(s.peak_stress / div, 4), sig(s.strain_at_peak * pct, 3)),
-                (peak.0 + 0.01 * span * pct, peak.1 + 0.06 * smax / div),
-                (FAMILY, 17).into_font().color(&BLACK),
-            )])
+        let text = format!("peak {} {unit}, ε = {}%", sig(s.peak_stress / div, 4), sig(s.strain_at_peak * pct, 3));
+        draw_label(&chart, &text, (peak.0, peak.1 + 0.06 * smax / div), 8, 17, VPos::Top)
             .map_err(|e| plot_err(path, e))?;
         if let (Some(de), Some(ds)) = (s.drop_strain, s.drop_stress) {
             chart
                 .draw_series([Cross::new((de * pct, ds / div), 8, ShapeStyle::from(&col).stroke_width(3))])
                 .map_err(|e| plot_err(path, e))?;
-            chart
-                .draw_series([Text::new(
-                    "post-peak drop".to_string(),
-                    (de * pct + 0.01 * span * pct, ds / div),
-                    (FAMILY, 15).into_font().color(&BLACK),
-                )])
+            draw_label(&chart, "post-peak drop", (de * pct, ds / div), 14, 15, VPos::Center)
                 .map_err(|e| plot_err(path, e))?;
         }
     }
