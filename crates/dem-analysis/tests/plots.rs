@@ -6,11 +6,12 @@ mod common;
 use common::{check_png, png_dir, Rng};
 use dem_analysis::plot::{
     broken_bond_counts, displacement_magnitudes, plot_crack_map, plot_crack_maps, plot_failed_sample,
-    plot_heap_profiles, plot_pile, plot_stress_strain, CrackPanel, PlotOptions, SampleView, StressStrainCurve,
+    plot_heap_profiles, plot_mean_force, plot_pile, plot_stress_strain, CrackPanel, PlotOptions, SampleView,
+    StressStrainCurve,
 };
 use dem_analysis::{
-    analyse_stress_strain, classify_failure, crack_map, heap_profile, pile_profile, AnalysisError, ColorRange,
-    CrackMapOptions, Cylinder, FailureMode, FailureModeOptions, HeapProfileOptions, PileProfileOptions,
+    analyse_stress_strain, classify_failure, crack_map, force_trend, heap_profile, pile_profile, AnalysisError,
+    ColorRange, CrackMapOptions, Cylinder, FailureMode, FailureModeOptions, HeapProfileOptions, PileProfileOptions,
     StressStrainOptions,
 };
 use std::f64::consts::TAU;
@@ -280,4 +281,19 @@ fn plot_errors_name_the_file() {
     let e =
         plot_heap_profiles(png_dir().join("x.png"), &[], &PlotOptions { width: 5, ..Default::default() }).unwrap_err();
     assert!(e.to_string().contains("x.png"), "{e}");
+}
+
+#[test]
+fn mean_force_plot() {
+    let strain: Vec<f64> = (0..=50).map(|k| k as f64 * 1e-3).collect();
+    let force: Vec<f64> =
+        strain.iter().map(|&e| if e <= 0.04 { 0.1 + 10.0 * e } else { 0.5 - 20.0 * (e - 0.04) }).collect();
+    let trend = force_trend(&strain, &force, 0.04).unwrap();
+    let f = png_dir().join("mean_force.png");
+    plot_mean_force(&f, &strain, &force, 0.04, &trend, &PlotOptions::default()).unwrap();
+    check_png(&f, 1000, 600);
+    assert!(matches!(
+        plot_mean_force(&f, &strain, &force[1..], 0.04, &trend, &PlotOptions::default()),
+        Err(AnalysisError::LengthMismatch { what: "force_n", .. })
+    ));
 }

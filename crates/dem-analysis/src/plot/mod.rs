@@ -8,6 +8,7 @@
 
 mod crack_map;
 mod heap;
+mod mean_force;
 mod mohr;
 mod pile;
 mod sample;
@@ -16,6 +17,7 @@ mod xy;
 
 pub use crack_map::{plot_crack_map, plot_crack_maps, CrackPanel};
 pub use heap::plot_heap_profiles;
+pub use mean_force::plot_mean_force;
 pub use mohr::plot_mohr_circles;
 pub use pile::plot_pile;
 pub use sample::{broken_bond_counts, displacement_magnitudes, plot_failed_sample, SampleView};
