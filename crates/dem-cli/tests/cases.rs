@@ -178,11 +178,41 @@ fn cemented_column_stands_peaks_and_fails_with_growing_breaks() {
             "crack_map_before_peak.png",
             "crack_map_at_peak.png",
             "crack_map_after_peak.png",
+            "crack_maps_by_strain.png",
+            "mean_contact_force.png",
             "failed_sample.png",
             "frames.pvd",
         ],
     );
     check_folder_and_provenance(&out, &s);
+    check_crack_maps_and_mean_force(&s["analysis"], &rows);
+}
+
+/// The row of crack maps runs from before the peak to the end of the test
+/// on the three maps' one colour scale, and the mean-force trend reads the
+/// curve's column.
+fn check_crack_maps_and_mean_force(analysis: &Value, rows: &[Vec<f64>]) {
+    let maps = |key: &str| analysis[key].as_array().unwrap_or_else(|| panic!("{key}")).clone();
+    let (three, row) = (maps("crack_maps"), maps("crack_map_row"));
+    let stages: Vec<&str> = row.iter().map(|m| m["stage"].as_str().unwrap()).collect();
+    assert_eq!(stages, ["before_peak", "before_peak", "at_peak", "after_peak", "after_peak", "after_peak"]);
+    let strains: Vec<f64> = row.iter().map(|m| number(m, "strain")).collect();
+    assert!(strains.windows(2).all(|w| w[1] > w[0]), "{strains:?}");
+    let (last_strain, last_force) = (rows.last().unwrap()[0], rows.last().unwrap()[5]);
+    assert_eq!(strains[5], last_strain, "the last map is at the end of the test");
+    assert_eq!(three[2]["strain"], row[5]["strain"]);
+    for m in three.iter().chain(&row) {
+        assert_eq!(m["color_scale_m"], three[0]["color_scale_m"], "one colour scale for every map");
+        assert_eq!(m["threshold_m"], three[0]["threshold_m"]);
+        assert_eq!(number(m, "separated_fraction"), number(m, "separated") / number(m, "pairs"));
+    }
+    let scale = &three[0]["color_scale_m"];
+    assert_eq!(scale[0], three[0]["threshold_m"], "blue at the initial mean");
+    assert!(number(&row[5], "separated_fraction") > number(&row[0], "separated_fraction"));
+    let force = &analysis["mean_contact_force"];
+    assert_eq!(number(force, "end_n"), last_force);
+    assert_eq!(number(force, "start_n"), rows[0][5]);
+    assert!(number(force, "max_n") >= number(force, "at_peak_n"));
 }
 
 #[test]

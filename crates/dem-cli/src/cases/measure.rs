@@ -243,8 +243,27 @@ pub struct CrackMapInfo {
     pub pairs: usize,
     /// Pairs beyond the separation threshold.
     pub separated: usize,
+    /// `separated / pairs`.
+    pub separated_fraction: f64,
     /// The separation threshold (initial mean centre distance), m.
     pub threshold_m: f64,
+    /// The colour scale (blue, red), m: the same for every map of the run.
+    pub color_scale_m: [f64; 2],
+}
+
+impl CrackMapInfo {
+    fn new(stage: dem_analysis::Stage, strain: f64, file: &str, map: &dem_analysis::CrackMap) -> Self {
+        CrackMapInfo {
+            stage: stage.name(),
+            strain,
+            file: file.to_string(),
+            pairs: map.segments.len(),
+            separated: map.n_separated,
+            separated_fraction: map.separated_fraction(),
+            threshold_m: map.threshold,
+            color_scale_m: [map.color_min, map.color_max],
+        }
+    }
 }
 
 /// What the compression case measured.
@@ -262,8 +281,12 @@ pub struct UcsAnalysis {
     pub failure_mode: String,
     /// The numbers behind the label.
     pub failure: Option<dem_analysis::FailureModeReport>,
-    /// The crack maps (paper Fig. 10).
+    /// The crack maps (paper Fig. 10), before, at and after the peak.
     pub crack_maps: Vec<CrackMapInfo>,
+    /// The maps of the row figure, from before the peak to the end.
+    pub crack_map_row: Vec<CrackMapInfo>,
+    /// The mean contact force around and after the peak (None without a peak).
+    pub mean_contact_force: Option<dem_analysis::ForceTrend>,
 }
 
 fn arrays(v: &[dem_contact::Vec3]) -> Vec<[f64; 3]> {
@@ -271,8 +294,9 @@ fn arrays(v: &[dem_contact::Vec3]) -> Vec<[f64; 3]> {
 }
 
 /// Analyses a compression test: the curve (stress_strain.png), crack maps at
-/// three strains (crack_map_*.png), the failure mode and the failed sample
-/// (failed_sample.png).
+/// three strains (crack_map_*.png) and a row of them (crack_maps_by_strain.png),
+/// the mean contact force (mean_contact_force.png), the failure mode and the
+/// failed sample (failed_sample.png).
 pub fn ucs(inputs: &UcsInputs, out: &Path) -> Result<UcsAnalysis, CliError> {
     let strain: Vec<f64> = inputs.samples.iter().map(|s| s.strain).collect();
     let stress: Vec<f64> = inputs.samples.iter().map(|s| s.stress_pa).collect();
@@ -299,48 +323,9 @@ pub fn ucs(inputs: &UcsInputs, out: &Path) -> Result<UcsAnalysis, CliError> {
     let (peak, strain_at_peak) = curve.as_ref().map_or((f64::NAN, f64::NAN), |c| (c.peak_stress, c.strain_at_peak));
     let modulus = curve.as_ref().and_then(|c| c.modulus.as_ref()).map_or(f64::NAN, |m| m.tangent_modulus);
 
-    // Crack maps before, at and after the peak.
-    let pairs: Vec<[usize; 2]> = inputs.bonded_pairs.iter().map(|p| [p[0] as usize, p[1] as usize]).collect();
-    let initial = arrays(inputs.initial_positions);
-    let cylinder = dem_analysis::Cylinder::vertical(0.0, 0.0, 0.0, inputs.sample_radius_m);
-    let mut crack_maps = Vec::new();
-    if let (Some(last), true) = (inputs.snapshots.last(), strain_at_peak.is_finite()) {
-        let targets = [("before_peak", 0.5 * strain_at_peak), ("at_peak", strain_at_peak), ("after_peak", last.strain)];
-        for (stage, target) in targets {
-            let Some(snap) =
-                inputs.snapshots.iter().min_by(|a, b| (a.strain - target).abs().total_cmp(&(b.strain - target).abs()))
-            else {
-                continue;
-            };
-            let map = dem_analysis::crack_map(
-                &pairs,
-                &initial,
-                &arrays(&snap.positions),
-                inputs.radii,
-                &cylinder,
-                &Default::default(),
-            )
-            .map_err(|e| analysis_error("ucs: crack map", e))?;
-            let file = format!("crack_map_{stage}.png");
-            let title = format!(
-                "Inter-grain distance on the unrolled surface, strain {:.2}% ({})",
-                100.0 * snap.strain,
-                stage.replace('_', " ")
-            );
-            let opts = dem_analysis::plot::PlotOptions { title: Some(title), ..plot_opts.clone() };
-            run_folder::will_write(out, &[&file])?;
-            dem_analysis::plot::plot_crack_map(out.join(&file), &map, &opts)
-                .map_err(|e| analysis_error("ucs: crack map png", e))?;
-            crack_maps.push(CrackMapInfo {
-                stage,
-                strain: snap.strain,
-                file,
-                pairs: map.segments.len(),
-                separated: map.n_separated,
-                threshold_m: map.threshold,
-            });
-        }
-    }
+    let (crack_maps, crack_map_row) = crack_maps(inputs, strain_at_peak, out)?;
+    let force: Vec<f64> = inputs.samples.iter().map(|s| s.mean_contact_force_n).collect();
+    let mean_contact_force = mean_force(&strain, &force, strain_at_peak, out)?;
 
     // Failure mode from the breaks between grains (a bond to a platen is not a crack in the sample).
     let grain_breaks = || inputs.breaks.iter().filter(|e| e.sphere_ids().is_some());
@@ -379,7 +364,90 @@ pub fn ucs(inputs: &UcsInputs, out: &Path) -> Result<UcsAnalysis, CliError> {
         failure_mode,
         failure: Some(failure),
         crack_maps,
+        crack_map_row,
+        mean_contact_force,
     })
+}
+
+/// Maps in the row figure.
+const ROW_MAPS: usize = 6;
+/// The row figure.
+const ROW_FILE: &str = "crack_maps_by_strain.png";
+
+/// The crack maps (paper Fig. 10) on the run's one colour scale: one file
+/// each before, at and after the peak, and a row of [`ROW_MAPS`] from
+/// before the peak to the end. None without a peak.
+fn crack_maps(
+    inputs: &UcsInputs,
+    strain_at_peak: f64,
+    out: &Path,
+) -> Result<(Vec<CrackMapInfo>, Vec<CrackMapInfo>), CliError> {
+    if !strain_at_peak.is_finite() {
+        return Ok((Vec::new(), Vec::new()));
+    }
+    let pairs: Vec<[usize; 2]> = inputs.bonded_pairs.iter().map(|p| [p[0] as usize, p[1] as usize]).collect();
+    let initial = arrays(inputs.initial_positions);
+    let cylinder = dem_analysis::Cylinder::vertical(0.0, 0.0, 0.0, inputs.sample_radius_m);
+    let map_at = |index: usize| {
+        let positions = arrays(&inputs.snapshots[index].positions);
+        dem_analysis::crack_map(&pairs, &initial, &positions, inputs.radii, &cylinder, &Default::default())
+            .map_err(|e| analysis_error("ucs: crack map", e))
+    };
+    let strains: Vec<f64> = inputs.snapshots.iter().map(|s| s.strain).collect();
+    let stages = |count| {
+        dem_analysis::pick_stages(&strains, strain_at_peak, count).map_err(|e| analysis_error("ucs: crack maps", e))
+    };
+    let caption = |strain: f64, stage: dem_analysis::Stage| {
+        format!("strain {:.2}% ({})", 100.0 * strain, stage.name().replace('_', " "))
+    };
+    let mut three = Vec::new();
+    for (index, stage) in stages(3)? {
+        let (map, strain) = (map_at(index)?, strains[index]);
+        let file = format!("crack_map_{}.png", stage.name());
+        let title = format!("Inter-grain distance on the unrolled surface, {}", caption(strain, stage));
+        let opts = dem_analysis::plot::PlotOptions { title: Some(title), ..Default::default() };
+        run_folder::will_write(out, &[&file])?;
+        dem_analysis::plot::plot_crack_map(out.join(&file), &map, &opts)
+            .map_err(|e| analysis_error("ucs: crack map png", e))?;
+        three.push(CrackMapInfo::new(stage, strain, &file, &map));
+    }
+    let mut row = Vec::new();
+    let mut maps = Vec::new();
+    for (index, stage) in stages(ROW_MAPS)? {
+        let map = map_at(index)?;
+        row.push(CrackMapInfo::new(stage, strains[index], ROW_FILE, &map));
+        let text = format!("{}, {:.1}% separated", caption(strains[index], stage), 100.0 * map.separated_fraction());
+        maps.push((text, map));
+    }
+    if !maps.is_empty() {
+        let panels: Vec<_> =
+            maps.iter().map(|(caption, map)| dem_analysis::plot::CrackPanel { caption, map }).collect();
+        let opts = dem_analysis::plot::PlotOptions { width: 470 * panels.len() as u32 + 170, ..Default::default() };
+        run_folder::will_write(out, &[ROW_FILE])?;
+        dem_analysis::plot::plot_crack_maps(out.join(ROW_FILE), &panels, &opts)
+            .map_err(|e| analysis_error("ucs: crack map row png", e))?;
+    }
+    Ok((three, row))
+}
+
+/// The mean contact force against strain (mean_contact_force.png) and its
+/// trend; None without a peak.
+fn mean_force(
+    strain: &[f64],
+    force: &[f64],
+    strain_at_peak: f64,
+    out: &Path,
+) -> Result<Option<dem_analysis::ForceTrend>, CliError> {
+    if !strain_at_peak.is_finite() {
+        return Ok(None);
+    }
+    let trend =
+        dem_analysis::force_trend(strain, force, strain_at_peak).map_err(|e| analysis_error("ucs: mean force", e))?;
+    run_folder::will_write(out, &["mean_contact_force.png"])?;
+    let (path, opts) = (out.join("mean_contact_force.png"), Default::default());
+    dem_analysis::plot::plot_mean_force(path, strain, force, strain_at_peak, &trend, &opts)
+        .map_err(|e| analysis_error("ucs: mean_contact_force.png", e))?;
+    Ok(Some(trend))
 }
 
 /// Snake-case name of a failure mode.

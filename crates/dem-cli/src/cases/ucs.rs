@@ -113,7 +113,8 @@ pub struct UcsRunConfig {
     pub max_strain: f64,
     /// Axial strain between rows of stress_strain.csv.
     pub sample_every_strain: f64,
-    /// Axial strain between the position snapshots used for crack maps.
+    /// Axial strain between the position snapshots used for crack maps (the
+    /// end of the loading is one too).
     pub snapshot_every_strain: f64,
     /// Simulated seconds between VTK frames.
     pub vtk_every_s: f64,
@@ -138,7 +139,7 @@ impl Default for UcsRunConfig {
             min_strain_for_stop: 0.005,
             max_strain: 0.10,
             sample_every_strain: 2.0e-4,
-            snapshot_every_strain: 2.5e-3,
+            snapshot_every_strain: 1.0e-3,
             vtk_every_s: 0.02,
             series_every_s: 0.001,
             relative_velocity: RelativeVelocity::default(),
@@ -739,7 +740,7 @@ impl Loading {
         let stress = 0.5 * (top_force + bottom_force) / self.area_m2;
         self.last_figure = (strain, stress);
         if strain >= self.next_snapshot {
-            self.snapshots.push(Snapshot { strain, positions: w.spheres.position.clone() });
+            self.snapshot(strain, w);
             self.next_snapshot += self.run.snapshot_every_strain;
         }
         if strain < self.next_sample {
@@ -770,7 +771,17 @@ impl Loading {
         } else if strain >= self.run.max_strain {
             self.stop = Some("max_strain".into());
         }
-        self.stop.is_some()
+        let stopped = self.stop.is_some();
+        if stopped && self.snapshots.last().is_none_or(|s| s.strain < strain) {
+            // The end of the loading is the last crack map.
+            self.snapshot(strain, w);
+        }
+        stopped
+    }
+
+    /// Keeps the positions at `strain` for the crack maps.
+    fn snapshot<L: ContactLaw>(&mut self, strain: f64, w: &World<L>) {
+        self.snapshots.push(Snapshot { strain, positions: w.spheres.position.clone() });
     }
 
     fn figure(&self) -> String {
