@@ -1,5 +1,5 @@
 //! The mean contact force along a compression test, and whether it rises
-//! at the end (the paper reads a rise "at the end" as the sign of collapse).
+//! at the end (the paper reads a late rise as the sign of collapse).
 
 use serde::{Deserialize, Serialize};
 
