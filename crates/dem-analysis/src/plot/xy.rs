@@ -4,6 +4,7 @@
 
 use std::path::Path;
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{check_size, draw_legend, draw_note, ensure_font, palette, plot_err, PlotOptions, FAMILY};
@@ -21,6 +22,15 @@ pub struct XySeries<'a> {
     pub markers: bool,
 }
 
+/// One panel of [`plot_xy_panels`]: its series and the title of its y axis.
+#[derive(Debug, Clone, Copy)]
+pub struct XyPanel<'a> {
+    /// The series drawn in the panel.
+    pub series: &'a [XySeries<'a>],
+    /// Title of the panel's y axis.
+    pub y_label: &'a str,
+}
+
 /// Plots `series` as lines (with a dot at each point when it asks), with the axis titles `x_label`
 /// and `y_label`, the y axis starting at 0 (or below, for negative values).
 pub fn plot_xy(
@@ -30,9 +40,49 @@ pub fn plot_xy(
     y_label: &str,
     opts: &PlotOptions,
 ) -> Result<(), AnalysisError> {
+    let title = opts.title.clone().unwrap_or_else(|| format!("{y_label} against {x_label}"));
+    plot_xy_panels(path, &[XyPanel { series, y_label }], x_label, &PlotOptions { title: Some(title), ..opts.clone() })
+}
+
+/// Plots `panels` one above the other, each as [`plot_xy`] draws its
+/// series, against the same x quantity `x_label`; the title (default: the
+/// panels' y titles against `x_label`) is above the first one. The image's
+/// height is shared equally among the panels.
+pub fn plot_xy_panels(
+    path: impl AsRef<Path>,
+    panels: &[XyPanel<'_>],
+    x_label: &str,
+    opts: &PlotOptions,
+) -> Result<(), AnalysisError> {
     let path = path.as_ref();
     check_size(path, opts.width, opts.height)?;
     ensure_font();
+    let root = BitMapBackend::new(path, (opts.width, opts.height)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
+    let title = opts.title.clone().unwrap_or_else(|| {
+        let ys: Vec<&str> = panels.iter().map(|p| p.y_label).collect();
+        format!("{} against {x_label}", ys.join(", "))
+    });
+    let areas = root.split_evenly((panels.len().max(1), 1));
+    for (k, (panel, area)) in panels.iter().zip(&areas).enumerate() {
+        let caption = if k == 0 { Some(title.as_str()) } else { None };
+        draw_panel(path, area, panel, x_label, caption)?;
+    }
+    if panels.is_empty() {
+        draw_note(&root, "no point").map_err(|e| plot_err(path, e))?;
+    }
+    root.present().map_err(|e| plot_err(path, e))
+}
+
+/// Draws one panel into `area`, with `caption` above it when given.
+fn draw_panel(
+    path: &Path,
+    area: &DrawingArea<BitMapBackend<'_>, Shift>,
+    panel: &XyPanel<'_>,
+    x_label: &str,
+    caption: Option<&str>,
+) -> Result<(), AnalysisError> {
+    let series = panel.series;
     let finite = |s: &XySeries<'_>| -> Vec<(f64, f64)> {
         s.points.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite()).collect()
     };
@@ -50,28 +100,24 @@ pub fn plot_xy(
         y0 -= 0.05 * (y1 - y0);
     }
     let pad = 0.05 * (x1 - x0);
-    let root = BitMapBackend::new(path, (opts.width, opts.height)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
-    let title = opts.title.clone().unwrap_or_else(|| format!("{y_label} against {x_label}"));
-    let mut chart = ChartBuilder::on(&root)
-        .margin(20)
-        .margin_right(40)
-        .caption(title, (FAMILY, 24))
-        .x_label_area_size(55)
-        .y_label_area_size(90)
-        .build_cartesian_2d(x0 - pad..x1 + pad, y0..y1 + 0.15 * (y1 - y0))
-        .map_err(|e| plot_err(path, e))?;
+    let mut builder = ChartBuilder::on(area);
+    builder.margin(20).margin_right(40).x_label_area_size(55).y_label_area_size(90);
+    if let Some(caption) = caption {
+        builder.caption(caption, (FAMILY, 24));
+    }
+    let mut chart =
+        builder.build_cartesian_2d(x0 - pad..x1 + pad, y0..y1 + 0.15 * (y1 - y0)).map_err(|e| plot_err(path, e))?;
     chart
         .configure_mesh()
         .x_desc(x_label)
-        .y_desc(y_label)
+        .y_desc(panel.y_label)
         .label_style((FAMILY, 16))
         .axis_desc_style((FAMILY, 18))
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(|e| plot_err(path, e))?;
     if all.is_empty() {
-        draw_note(&root, "no point").map_err(|e| plot_err(path, e))?;
+        draw_note(area, "no point").map_err(|e| plot_err(path, e))?;
     }
     for (k, s) in series.iter().enumerate() {
         let colour = palette(k);
@@ -92,7 +138,7 @@ pub fn plot_xy(
     if !series.is_empty() {
         draw_legend(&mut chart, path)?;
     }
-    root.present().map_err(|e| plot_err(path, e))
+    Ok(())
 }
 
 #[cfg(test)]
@@ -111,5 +157,9 @@ mod tests {
         let empty = dir.join("empty.png");
         plot_xy(&empty, &[], "x", "y", &PlotOptions::default()).unwrap();
         assert!(empty.exists());
+        let panels = [XyPanel { series: &series, y_label: "UCS (kPa)" }, XyPanel { series: &[], y_label: "none" }];
+        let stacked = dir.join("panels.png");
+        plot_xy_panels(&stacked, &panels, "degree", &PlotOptions::default()).unwrap();
+        assert!(std::fs::metadata(&stacked).unwrap().len() > 1000);
     }
 }
