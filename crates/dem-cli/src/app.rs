@@ -93,7 +93,10 @@ impl Dem {
             Command::Run(args) => self.run_scene(&args),
             Command::Pack(args) => crate::pack::run(&args).map_err(CliError::Message),
             Command::Repose(args) => run_case(&args, |a| laws.run_repose(a, ReposeConfig::of_args(a)?)),
-            Command::Heap { triad_fraction, common } => {
+            Command::Heap { triad_fractions: Some(fractions), common, .. } => {
+                run_case(&common, |a| cases::heap_sweep::run(laws, a, &fractions))
+            }
+            Command::Heap { triad_fraction, common, .. } => {
                 run_case(&common, |a| laws.run_heap(a, HeapConfig::of_args(a, triad_fraction)?))
             }
             Command::Ucs { case, cementation_degree, common } => {

@@ -26,6 +26,16 @@ pub enum Command {
         /// Fraction of the spheres in triads, in [0, 1] (default: the config's, 1).
         #[arg(long, allow_negative_numbers = true)]
         triad_fraction: Option<f64>,
+        /// Run one heap per fraction, comma-separated, each in OUT/triad-fraction-<f>/, and plot H, the
+        /// cone angle and n against f (OUT/triad_sweep.csv, triad_sweep.png).
+        #[arg(
+            long,
+            value_delimiter = ',',
+            allow_negative_numbers = true,
+            value_name = "F",
+            conflicts_with = "triad_fraction"
+        )]
+        triad_fractions: Option<Vec<f64>>,
         /// Common case options.
         #[command(flatten)]
         common: crate::cases::CaseArgs,

@@ -5,6 +5,7 @@ pub mod box_sample;
 pub mod cell;
 pub mod config;
 pub mod heap;
+pub mod heap_sweep;
 pub mod measure;
 pub mod oedometer;
 pub mod phase;
