@@ -26,7 +26,7 @@ pub enum Command {
         /// Fraction of the spheres in triads, in [0, 1] (default: the config's, 1).
         #[arg(long, allow_negative_numbers = true)]
         triad_fraction: Option<f64>,
-        /// Run one heap per fraction, comma-separated, each in OUT/triad-fraction-<f>/, and plot H, the
+        /// Run one heap per fraction, comma-separated, each in OUT/triad-fraction-F/, and plot H, the
         /// cone angle and n against f (OUT/triad_sweep.csv, triad_sweep.png).
         #[arg(
             long,

@@ -38,7 +38,7 @@ const PREAMBLE: usize = 16;
 pub struct Stamp {
     /// Version of the program that wrote it (`CARGO_PKG_VERSION`).
     pub program_version: String,
-    /// Name of the contact law ([`dem_contact::ContactLaw::name`]).
+    /// Name of the contact law ([`dem_contact::law::NamedLaw::KIND`]).
     pub law: String,
     /// Fingerprint of the scene or config the run was made from.
     pub input_digest: u64,
