@@ -151,6 +151,20 @@ pub fn write_failed_summary(dir: &Path, summary: &impl Serialize) -> Result<(), 
     Ok(())
 }
 
+/// True when the run in `dir` ended normally ([`write_summary`]): with
+/// `--resume`, a finished part of a larger run is read back, not run again.
+pub fn is_finished(dir: &Path) -> Result<bool, CliError> {
+    Ok(Manifest::read(dir)?.is_some_and(|m| m.status == RunStatus::Finished))
+}
+
+/// The `summary.json` in `dir`, read as `T`; a file that is not one is
+/// refused as a folder to resume from (`what`: what it should have been).
+pub fn read_summary<T: DeserializeOwned>(dir: &Path, what: &str) -> Result<T, CliError> {
+    let path = dir.join("summary.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?;
+    serde_json::from_str(&text).map_err(|e| cannot_resume(format!("{}: not {what}: {e}", path.display())))
+}
+
 /// Marks the run in `dir` as ended normally, its results complete.
 pub fn finished(dir: &Path) -> Result<(), CliError> {
     Manifest::set_status(dir, RunStatus::Finished)?;

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 /// When and how to cement.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct CementationPlan {
     /// Simulated time of cementation, s.
     pub time_s: f64,

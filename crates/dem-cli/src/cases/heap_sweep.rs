@@ -20,7 +20,6 @@ use crate::report::Report;
 use crate::run_folder;
 use dem_analysis::plot::{plot_xy_panels, PlotOptions, XyPanel, XySeries};
 use dem_analysis::{fit_line, LineFit};
-use dem_core::output::{Manifest, RunStatus};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::time::Instant;
@@ -86,14 +85,6 @@ pub struct SweepHeap {
 }
 
 impl SweepHeap {
-    /// The heap's summary.json in `dir` (NaN figures are written as null).
-    fn read(dir: &Path) -> Result<Self, CliError> {
-        let path = dir.join("summary.json");
-        let text = std::fs::read_to_string(&path).map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?;
-        serde_json::from_str(&text)
-            .map_err(|e| run_folder::cannot_resume(format!("{}: not a heap's summary: {e}", path.display())))
-    }
-
     /// The row of [`CSV_FILE`].
     fn row(&self) -> [f64; 7] {
         let v = |x: Option<f64>| x.unwrap_or(f64::NAN);
@@ -214,7 +205,7 @@ pub fn run(laws: &Laws, args: &CaseArgs, fractions: &[f64]) -> Result<HeapSweepS
                 eprintln!("heap {}/{} (triad fraction {f}): {what} {}", k + 1, fractions.len(), dir.display());
             }
         };
-        let finished = args.resume && Manifest::read(&dir)?.is_some_and(|m| m.status == RunStatus::Finished);
+        let finished = args.resume && run_folder::is_finished(&dir)?;
         if finished {
             say("finished earlier, read back from");
         } else {
@@ -226,7 +217,9 @@ pub fn run(laws: &Laws, args: &CaseArgs, fractions: &[f64]) -> Result<HeapSweepS
             // A resumed heap's steps include those before: this may stop the next one early, never late.
             steps_left = steps_left.map(|n| n.saturating_sub(summary.run.steps));
         }
-        heaps.push(SweepHeap { folder, reused: finished, ..SweepHeap::read(&dir)? });
+        // NaN figures are written as null in the heap's summary.json.
+        let heap: SweepHeap = run_folder::read_summary(&dir, "a heap's summary")?;
+        heaps.push(SweepHeap { folder, reused: finished, ..heap });
     }
     heaps.sort_by(|a, b| a.triad_fraction.total_cmp(&b.triad_fraction));
     finish(&out, args, fractions, heaps, started)

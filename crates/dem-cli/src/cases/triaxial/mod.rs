@@ -33,7 +33,6 @@ use crate::error::CliError;
 use crate::run_folder;
 use crate::run_loop::Run;
 use dem_contact::law::NamedLaw;
-use dem_core::output::{Manifest, RunStatus};
 use dem_core::{StopCriteria, World};
 use serde::{Deserialize, Serialize};
 use shear::{CurveFigures, Shearing, TriaxialPoint};
@@ -123,18 +122,13 @@ pub fn test_folder(confining_pa: f64) -> String {
 
 /// The test saved in `dir` by an earlier invocation, if it finished there.
 fn finished_test(dir: &Path) -> Result<Option<(TestSummary, Vec<TriaxialPoint>)>, CliError> {
-    let finished = Manifest::read(dir)?.is_some_and(|m| m.status == RunStatus::Finished);
-    if !finished {
+    if !run_folder::is_finished(dir)? {
         return Ok(None);
     }
-    let read = |name: &str| -> Result<String, CliError> {
-        std::fs::read_to_string(dir.join(name))
-            .map_err(|e| CliError::Message(format!("{}: {e}", dir.join(name).display())))
-    };
-    let test: TestSummary = serde_json::from_str(&read("summary.json")?).map_err(|e| {
-        run_folder::cannot_resume(format!("{}: not a triaxial test's summary: {e}", dir.join("summary.json").display()))
-    })?;
-    let points = shear::read_csv(&dir.join(shear::CURVE_FILE), &read(shear::CURVE_FILE)?)?;
+    let test: TestSummary = run_folder::read_summary(dir, "a triaxial test's summary")?;
+    let curve = dir.join(shear::CURVE_FILE);
+    let text = std::fs::read_to_string(&curve).map_err(|e| CliError::Message(format!("{}: {e}", curve.display())))?;
+    let points = shear::read_csv(&curve, &text)?;
     Ok(Some((test, points)))
 }
 
