@@ -48,12 +48,11 @@ impl RegisteredLaw {
             kind: L::KIND,
             check: |choice, materials, degree| law_for::<L>(choice, materials, degree).map(|_| ()),
             defaults: || {
-                let law: L = toml::Value::Table(toml::Table::new()).try_into().map_err(|e: toml::de::Error| {
+                // The law of an empty table, as a file without [law.<kind>] gets it; no material to name.
+                let empty = LawChoice { kind: L::KIND.to_string(), tables: toml::Table::new() };
+                let law = empty.build::<L>(&[]).map_err(|e| {
                     let kind = L::KIND;
-                    format!(
-                        "this law has no default for every parameter ({}); write its table [law.{kind}] by hand",
-                        e.message()
-                    )
+                    format!("this law has no default for every parameter ({e}); write its table [law.{kind}] by hand")
                 })?;
                 LawChoice::of(&law)
             },
