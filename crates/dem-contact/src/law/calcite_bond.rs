@@ -109,13 +109,12 @@
 //! it is bonded and kept in [`Bridge`]; a later change of the law's
 //! parameters applies to bridges bonded after it.
 
-use super::delegate::{cohesive_frictional_lanes, frictional_part};
+use super::delegate::{frictional_part, frictional_part_lanes};
 use super::{
     BreakMode, CohesiveFrictional, CohesiveState, ContactLanes, ContactLaw, InvalidLawParameter, LawOutput,
     LawOutputLanes, NamedLaw, PairBodies, PairInfo,
 };
 use crate::geometry::{rotate_into_contact_plane, ContactKinematics};
-use crate::lanes::LANES;
 use crate::material::Material;
 use crate::math::{tangential_part, Vec3};
 use serde::{Deserialize, Serialize};
@@ -372,22 +371,12 @@ impl ContactLaw for CalciteBond {
     }
 
     /// [`ContactLaw::compute`] on four lanes: the frictional part is the
-    /// built-in law's SIMD step ([`cohesive_frictional_lanes`]), the bridge
-    /// is added lane by lane. Each lane gets the same bits as `compute`.
+    /// built-in SIMD step ([`frictional_part_lanes`]), the bridge is added
+    /// lane by lane. Each lane gets the same bits as `compute`.
     fn compute_lanes(&self, contacts: &mut ContactLanes<'_, '_, CalciteBondState>, dt_s: f64) -> LawOutputLanes {
-        let frictional = self.contact_law();
-        let lanes = cohesive_frictional_lanes(&frictional, contacts, |s| &mut s.contact, dt_s);
-        let mut outputs = [LawOutput::default(); LANES];
+        let mut outputs = frictional_part_lanes(&self.contact_law(), contacts, |s| &mut s.contact, dt_s);
         for (l, state) in contacts.states.iter_mut().enumerate() {
-            let kin = contacts.kinematics.lane(l);
-            // Apart, the frictional part starts afresh, as `frictional_part` does.
-            outputs[l] = if kin.geometry.overlap_m > 0.0 {
-                lanes.lane(l)
-            } else {
-                state.contact = frictional.new_contact(&contacts.pairs[l], &kin);
-                LawOutput::default()
-            };
-            self.add_bridge(&kin, state, dt_s, &mut outputs[l]);
+            self.add_bridge(&contacts.kinematics.lane(l), state, dt_s, &mut outputs[l]);
         }
         LawOutputLanes::from_outputs(&outputs)
     }
@@ -790,7 +779,7 @@ mod tests {
     #[test]
     fn lanes_give_the_bits_of_compute() {
         use crate::geometry::{BodyMotionOf, KinematicsOf, RelativeVelocity};
-        use crate::lanes::{Lanes, Real};
+        use crate::lanes::{Lanes, Real, LANES};
         use arrayvec::ArrayVec;
         use rand::{RngExt, SeedableRng};
 

@@ -34,6 +34,7 @@
 
 use super::{CohesiveFrictional, CohesiveState, ContactLanes, ContactLaw, LawOutput, LawOutputLanes, PairInfo};
 use crate::geometry::ContactKinematics;
+use crate::lanes::LANES;
 use arrayvec::ArrayVec;
 
 /// [`CohesiveFrictional::compute_lanes`] on the [`CohesiveState`] that
@@ -46,10 +47,32 @@ pub fn cohesive_frictional_lanes<S>(
     part: fn(&mut S) -> &mut CohesiveState,
     dt_s: f64,
 ) -> LawOutputLanes {
-    let states: ArrayVec<&mut CohesiveState, { crate::lanes::LANES }> =
-        contacts.states.iter_mut().map(|s| part(s)).collect();
+    let states: ArrayVec<&mut CohesiveState, LANES> = contacts.states.iter_mut().map(|s| part(s)).collect();
     let mut inner = ContactLanes { pairs: contacts.pairs, kinematics: contacts.kinematics, states };
     law.compute_lanes(&mut inner, dt_s)
+}
+
+/// [`frictional_part`] on the lanes of `contacts`, for a law whose state
+/// holds the part that `part` picks: the built-in SIMD step on the lanes
+/// whose bodies overlap, a fresh contact without force on the others.
+/// Lane `l` of the result is what `frictional_part` gives lane `l`.
+pub fn frictional_part_lanes<S>(
+    frictional: &CohesiveFrictional,
+    contacts: &mut ContactLanes<'_, '_, S>,
+    part: fn(&mut S) -> &mut CohesiveState,
+    dt_s: f64,
+) -> [LawOutput; LANES] {
+    let lanes = cohesive_frictional_lanes(frictional, contacts, part, dt_s);
+    let mut outputs = [LawOutput::default(); LANES];
+    for (l, state) in contacts.states.iter_mut().enumerate() {
+        let kinematics = contacts.kinematics.lane(l);
+        if kinematics.geometry.overlap_m > 0.0 {
+            outputs[l] = lanes.lane(l);
+        } else {
+            *part(state) = frictional.new_contact(&contacts.pairs[l], &kinematics);
+        }
+    }
+    outputs
 }
 
 /// The frictional part of a bond in parallel with a frictional contact, one
