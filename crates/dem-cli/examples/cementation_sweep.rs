@@ -13,7 +13,7 @@
 //! `examples/cases/ucs_calcite.toml` (or `--config`).
 
 use clap::Parser;
-use dem_analysis::plot::{plot_xy, PlotOptions, XySeries};
+use dem_analysis::plot::{plot_xy, PlotOptions, XySeries, XyStyle};
 use dem_cli::cases::ucs::{UcsConfig, UcsPreset, UcsSummary};
 use dem_cli::cases::CaseArgs;
 use dem_cli::error::CliError;
@@ -103,8 +103,8 @@ fn plot(sweep: &Sweep, rows: &[(f64, UcsSummary)]) -> Result<(), CliError> {
     let peaks: Vec<(f64, f64)> = standing().map(|(d, s)| (100.0 * d, 1e-3 * s.peak_stress_pa)).collect();
     let moduli: Vec<(f64, f64)> = standing().map(|(d, s)| (100.0 * d, 1e-4 * s.initial_modulus_pa)).collect();
     let series = [
-        XySeries { label: "unconfined compressive strength (kPa)", points: &peaks, markers: true },
-        XySeries { label: "initial modulus (10 kPa)", points: &moduli, markers: true },
+        XySeries { label: "unconfined compressive strength (kPa)", points: &peaks, style: XyStyle::LineAndDots },
+        XySeries { label: "initial modulus (10 kPa)", points: &moduli, style: XyStyle::LineAndDots },
     ];
     let title = format!(
         "Jawad sample, calcite bridges: strength against degree of cementation{}",

@@ -16,7 +16,7 @@ use crate::cases::heap::HeapConfig;
 use crate::cases::oedometer::OedometerConfig;
 use crate::cases::repose::ReposeConfig;
 use crate::cases::triaxial::TriaxialConfig;
-use crate::cases::ucs::{UcsConfig, UcsPreset};
+use crate::cases::ucs::UcsConfig;
 use crate::cases::{self, CaseArgs};
 use crate::cli::{Cli, Command, RunArgs};
 use crate::error::CliError;
@@ -108,6 +108,10 @@ impl Dem {
             Command::Oedometer { cemented, common } => {
                 run_case(&common, |a| laws.run_oedometer(a, OedometerConfig::of_args(a, cemented)?))
             }
+            Command::Calibrate(args) => {
+                let summary = crate::calibrate::run(laws, &args)?;
+                report::print(&summary, args.json)
+            }
             Command::Bench(args) => run_bench(&args),
             Command::Config { case, law } => self.print_config(&case, law.as_deref()),
             Command::Laws => {
@@ -173,25 +177,7 @@ impl Dem {
 
 /// Prints the default config of `case` with `law` as its `[law]` table.
 fn print_case_config(case: &str, law: LawChoice) -> Result<(), CliError> {
-    let text = match case {
-        "repose" => cases::config::to_toml(&ReposeConfig { law, ..ReposeConfig::default() })?,
-        "heap" => cases::config::to_toml(&HeapConfig { law, ..HeapConfig::default() })?,
-        "ucs-jawad" => cases::config::to_toml(&UcsConfig { law, ..UcsConfig::preset(UcsPreset::Jawad) })?,
-        "ucs-porter" => cases::config::to_toml(&UcsConfig { law, ..UcsConfig::preset(UcsPreset::Porter) })?,
-        "ucs-porter-swapped" => {
-            cases::config::to_toml(&UcsConfig { law, ..UcsConfig::preset(UcsPreset::PorterSwapped) })?
-        }
-        "triaxial" => cases::config::to_toml(&TriaxialConfig { law, ..TriaxialConfig::default() })?,
-        "triaxial-cemented" => cases::config::to_toml(&TriaxialConfig { law, ..TriaxialConfig::cemented() })?,
-        "oedometer" => cases::config::to_toml(&OedometerConfig { law, ..OedometerConfig::default() })?,
-        "oedometer-cemented" => cases::config::to_toml(&OedometerConfig { law, ..OedometerConfig::cemented() })?,
-        other => {
-            return Err(CliError::Message(format!(
-                "dem config {other}: unknown case (known: repose, heap, ucs-jawad, ucs-porter, ucs-porter-swapped, \
-                 triaxial, triaxial-cemented, oedometer, oedometer-cemented)"
-            )))
-        }
-    };
+    let text = cases::named::CaseName::parse(case, "dem config")?.default_config_toml(law)?;
     print!("{text}");
     Ok(())
 }

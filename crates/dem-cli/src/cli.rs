@@ -75,6 +75,9 @@ pub enum Command {
         #[command(flatten)]
         common: crate::cases::CaseArgs,
     },
+    /// Find config values that make a case reproduce measured figures, with their uncertainty
+    /// (Bayesian optimisation over several seeds; docs/calibration.md).
+    Calibrate(crate::calibrate::CalibrateArgs),
     /// Time the step loop on a settled bed of spheres and print one JSON line (docs/performance.md).
     Bench(crate::bench::BenchArgs),
     /// List the contact laws that `[law] kind` can name.

@@ -8,6 +8,7 @@ pub mod app;
 pub mod bench;
 pub mod budget;
 pub mod build;
+pub mod calibrate;
 pub mod cases;
 pub mod cli;
 pub mod error;

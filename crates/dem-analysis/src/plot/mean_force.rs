@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use super::{plot_xy, PlotOptions, XySeries};
+use super::{plot_xy, PlotOptions, XySeries, XyStyle};
 use crate::error::{check_len, AnalysisError};
 use crate::force_trend::ForceTrend;
 
@@ -25,8 +25,8 @@ pub fn plot_mean_force(
     let points: Vec<(f64, f64)> = strain.iter().zip(force_n).map(|(e, f)| (100.0 * e, *f)).collect();
     let peak = [(100.0 * strain_at_peak, trend.at_peak_n)];
     let series = [
-        XySeries { label: "mean contact force", points: &points, markers: false },
-        XySeries { label: "at the peak stress", points: &peak, markers: true },
+        XySeries { label: "mean contact force", points: &points, style: XyStyle::Line },
+        XySeries { label: "at the peak stress", points: &peak, style: XyStyle::LineAndDots },
     ];
     let title = opts.title.clone().unwrap_or_else(|| {
         format!(

@@ -22,7 +22,7 @@ pub use mohr::plot_mohr_circles;
 pub use pile::plot_pile;
 pub use sample::{broken_bond_counts, displacement_magnitudes, plot_failed_sample, SampleView};
 pub use stress_strain::{plot_stress_strain, StressStrainCurve};
-pub use xy::{plot_xy, plot_xy_panels, XyPanel, XySeries};
+pub use xy::{plot_xy, plot_xy_panels, XyPanel, XySeries, XyStyle};
 
 use std::path::Path;
 use std::sync::Once;

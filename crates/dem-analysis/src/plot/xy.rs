@@ -17,9 +17,19 @@ pub struct XySeries<'a> {
     pub label: &'a str,
     /// The points (x, y) in display units; non-finite ones are skipped.
     pub points: &'a [(f64, f64)],
-    /// Draw a dot at every point (for a few measured points; false for a
-    /// densely sampled curve).
-    pub markers: bool,
+    /// How the points are drawn.
+    pub style: XyStyle,
+}
+
+/// How an [`XySeries`] is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum XyStyle {
+    /// Points joined by a line (a densely sampled curve).
+    Line,
+    /// Joined, with a dot at each point (a few measured points in order).
+    LineAndDots,
+    /// Dots alone (points in no order, e.g. the evaluations of a calibration).
+    Dots,
 }
 
 /// One panel of [`plot_xy_panels`]: its series and the title of its y axis.
@@ -122,14 +132,15 @@ fn draw_panel(
     for (k, s) in series.iter().enumerate() {
         let colour = palette(k);
         let points = finite(s);
+        let line = if s.style == XyStyle::Dots { vec![] } else { points.clone() };
         chart
-            .draw_series(LineSeries::new(points.clone(), ShapeStyle::from(&colour).stroke_width(2)))
+            .draw_series(LineSeries::new(line, ShapeStyle::from(&colour).stroke_width(2)))
             .map_err(|e| plot_err(path, e))?
             .label(s.label)
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 20, y)], ShapeStyle::from(&colour).stroke_width(3))
             });
-        if s.markers {
+        if s.style != XyStyle::Line {
             chart
                 .draw_series(points.into_iter().map(|p| Circle::new(p, 5, colour.filled())))
                 .map_err(|e| plot_err(path, e))?;
@@ -150,7 +161,7 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("dem-xy-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let points = [(0.01, 150.0), (0.05, 300.0), (f64::NAN, 1.0), (0.1, 410.0)];
-        let series = [XySeries { label: "peak stress", points: &points, markers: true }];
+        let series = [XySeries { label: "peak stress", points: &points, style: XyStyle::LineAndDots }];
         let path = dir.join("xy.png");
         plot_xy(&path, &series, "degree", "UCS (kPa)", &PlotOptions::default()).unwrap();
         assert!(std::fs::metadata(&path).unwrap().len() > 1000);

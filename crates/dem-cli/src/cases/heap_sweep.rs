@@ -18,7 +18,7 @@ use crate::laws::Laws;
 use crate::provenance::Provenance;
 use crate::report::Report;
 use crate::run_folder;
-use dem_analysis::plot::{plot_xy_panels, PlotOptions, XyPanel, XySeries};
+use dem_analysis::plot::{plot_xy_panels, PlotOptions, XyPanel, XySeries, XyStyle};
 use dem_analysis::{fit_line, LineFit};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -242,9 +242,9 @@ fn finish(
     let angle = against_f(|h| h.slope_angle_deg, 1.0);
     let exponent = against_f(|h| h.profile_exponent, 1.0);
     let series = [
-        [XySeries { label: "heap height H", points: &height, markers: true }],
-        [XySeries { label: "cone angle (15–85 % of H)", points: &angle, markers: true }],
-        [XySeries { label: "exponent n of H(1 − (r/R)^n)", points: &exponent, markers: true }],
+        [XySeries { label: "heap height H", points: &height, style: XyStyle::LineAndDots }],
+        [XySeries { label: "cone angle (15–85 % of H)", points: &angle, style: XyStyle::LineAndDots }],
+        [XySeries { label: "exponent n of H(1 − (r/R)^n)", points: &exponent, style: XyStyle::LineAndDots }],
     ];
     let panels = [
         XyPanel { series: &series[0], y_label: "H (mm)" },

@@ -7,6 +7,7 @@ pub mod config;
 pub mod heap;
 pub mod heap_sweep;
 pub mod measure;
+pub mod named;
 pub mod oedometer;
 pub mod phase;
 pub mod repose;

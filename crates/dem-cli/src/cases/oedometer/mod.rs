@@ -29,7 +29,7 @@ use crate::provenance::Provenance;
 use crate::report::{self, Report};
 use crate::run_folder;
 use crate::run_loop::Run;
-use dem_analysis::plot::{plot_xy, PlotOptions, XySeries};
+use dem_analysis::plot::{plot_xy, PlotOptions, XySeries, XyStyle};
 use dem_contact::law::NamedLaw;
 use dem_core::{StopCriteria, World};
 use serde::{Deserialize, Serialize};
@@ -279,8 +279,8 @@ fn write_outputs(out: &std::path::Path, steps: &[StepResult]) -> Result<(), CliE
     };
     let (load, unload) = (branch(true), branch(false));
     let series = [
-        XySeries { label: "loading", points: &load, markers: true },
-        XySeries { label: "unloading", points: &unload, markers: true },
+        XySeries { label: "loading", points: &load, style: XyStyle::LineAndDots },
+        XySeries { label: "unloading", points: &unload, style: XyStyle::LineAndDots },
     ];
     let opts = PlotOptions {
         title: Some("Oedometric compression: void ratio against vertical stress".into()),

@@ -12,7 +12,7 @@ use crate::error::CliError;
 use crate::provenance::Provenance;
 use crate::report::{self, Report};
 use crate::run_folder;
-use dem_analysis::plot::{plot_mohr_circles, plot_xy, PlotOptions, XySeries};
+use dem_analysis::plot::{plot_mohr_circles, plot_xy, PlotOptions, XySeries, XyStyle};
 use dem_analysis::{fit_mohr_coulomb, mobilised_friction_angle_deg, MohrCoulombFit};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -276,7 +276,7 @@ fn plots(
     };
     let draw = |file: &str, points: &[Vec<(f64, f64)>], y_label: &str, title: &str| {
         let series: Vec<XySeries> =
-            labels.iter().zip(points).map(|(label, points)| XySeries { label, points, markers: false }).collect();
+            labels.iter().zip(points).map(|(label, points)| XySeries { label, points, style: XyStyle::Line }).collect();
         let opts = PlotOptions { title: Some(title.into()), ..PlotOptions::default() };
         plot_xy(out.join(file), &series, "axial strain ε_a (%)", y_label, &opts)
             .map_err(|e| CliError::Message(e.to_string()))
