@@ -117,16 +117,8 @@ fn a_calibration_agrees_with_its_runs_and_resumes_to_the_same_evaluations() {
 fn bad_options_are_refused_before_any_run() {
     let out = fresh_path("dem-calibrate", "refused");
     let refusal = |target: &str, param: &str| {
-        let run = dem_quiet(&[
-            "calibrate",
-            "repose",
-            "--target",
-            target,
-            "--param",
-            param,
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let run =
+            dem_quiet(&["calibrate", "repose", "--target", target, "--param", param, "--out", out.to_str().unwrap()]);
         assert_eq!(run.status.code(), Some(2), "{target} {param}");
         assert!(!out.exists(), "{target} {param}: something ran");
         String::from_utf8_lossy(&run.stderr).to_string()

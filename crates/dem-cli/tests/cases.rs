@@ -96,6 +96,7 @@ fn check_folder_and_provenance(out: &Path, summary: &Value) {
 fn repose_angle_is_physical_and_both_flanks_agree() {
     let out = scratch("repose");
     let s = run_case(&["repose"], &out);
+    common::assert_calibration_targets(&s, "repose");
     let (left, right, mean) =
         (number(&s, "angle_left_deg"), number(&s, "angle_right_deg"), number(&s, "angle_of_repose_deg"));
     assert!((20.0..60.0).contains(&mean), "angle of repose {mean}°");
@@ -124,6 +125,7 @@ fn triad_heap_is_steeper_than_loose_heap() {
     assert!(a1 > a0, "triad heap {a1}° not steeper than loose heap {a0}°");
     assert!(number(&triads, "heap_height_m") > number(&loose, "heap_height_m"));
     for s in [&loose, &triads] {
+        common::assert_calibration_targets(s, "heap");
         for key in ["base_radius_m", "profile_exponent", "profile_r2", "steps", "wall_time_s", "triad_fraction"] {
             number(s, key);
         }
@@ -141,6 +143,7 @@ fn triad_heap_is_steeper_than_loose_heap() {
 fn cemented_column_stands_peaks_and_fails_with_growing_breaks() {
     let out = scratch("ucs");
     let s = run_case(&["ucs", "--case", "jawad"], &out);
+    common::assert_calibration_targets(&s, "ucs-jawad");
     assert_eq!(s["column_stands"], Value::Bool(true), "height loss {}", s["height_loss"]);
     let peak = number(&s, "peak_stress_pa");
     assert!(peak > 0.0);

@@ -19,6 +19,7 @@ fn run(out: &Path, extra: &[&str]) -> serde_json::Value {
 fn loading_compacts_unloading_swells_less_and_the_grains_keep_their_volume() {
     let out = fresh_path("dem-oedometer", "loose");
     let s = run(&out, &[]);
+    common::assert_calibration_targets(&s, "oedometer");
     let steps = s["steps"].as_array().unwrap();
     let f = |step: &serde_json::Value, key: &str| step[key].as_f64().unwrap();
     let e0 = s["initial_void_ratio"].as_f64().unwrap();

@@ -25,6 +25,7 @@ fn triaxial(out: &Path, extra: &[&str]) -> serde_json::Value {
 fn walls_and_grains_agree_on_stress_and_volume_and_the_envelope_is_fitted() {
     let out = fresh_path("dem-triaxial", "two");
     let s = triaxial(&out, &["--confining", "40e3,120e3"]);
+    common::assert_calibration_targets(&s, "triaxial");
     let tests = s["tests"].as_array().unwrap();
     assert_eq!(tests.len(), 2);
     for t in tests {

@@ -100,7 +100,12 @@ impl Runner<'_> {
                     }
                     let (_, _, seed, config, dir) = &runs[i];
                     match self.run_one(config, *seed, dir, say) {
-                        Ok(figures) => results.lock().expect("no worker panics holding it")[i] = Some(figures),
+                        Ok(figures) => {
+                            let mut results = results.lock().expect("no worker panics holding it");
+                            let done = results.iter().filter(|r| r.is_some()).count() + 1;
+                            say(&self.run_line(dir, &figures, done, runs.len()));
+                            results[i] = Some(figures);
+                        }
                         Err(e) => {
                             stop.store(true, Ordering::SeqCst);
                             first_error.lock().expect("no worker panics holding it").get_or_insert(e);
@@ -122,6 +127,19 @@ impl Runner<'_> {
         Ok(figures.into_iter().map(|per_target| per_target.into_iter().map(Figure::of).collect()).collect())
     }
 
+    /// The progress line of a run in `dir` that ended with `figures`, the
+    /// `done`-th of `of`: `eval-03/seed-2: angle_of_repose_deg = 41.23 (4/18 runs)`.
+    fn run_line(&self, dir: &Path, figures: &[Option<f64>], done: usize, of: usize) -> String {
+        let name = dir.strip_prefix(self.out).unwrap_or(dir).display();
+        let values: Vec<String> = self
+            .targets
+            .iter()
+            .zip(figures)
+            .map(|(t, v)| v.map_or(format!("{} not measured", t.key), |v| format!("{} = {v:.4}", t.key)))
+            .collect();
+        format!("  {name}: {} ({done}/{of} runs)", values.join(", "))
+    }
+
     /// The config file of `job`: the user's keys with the parameters set.
     fn write_config(&self, job: &Job) -> Result<PathBuf, CliError> {
         let mut table = self.base_config.clone();
@@ -139,7 +157,13 @@ impl Runner<'_> {
 
     /// One run of the case with `config` and `seed` in `dir`: the target
     /// figures of its summary (`None` each when it blew up).
-    fn run_one(&self, config: &Path, seed: u64, dir: &Path, say: &(dyn Fn(&str) + Sync)) -> Result<Vec<Option<f64>>, CliError> {
+    fn run_one(
+        &self,
+        config: &Path,
+        seed: u64,
+        dir: &Path,
+        say: &(dyn Fn(&str) + Sync),
+    ) -> Result<Vec<Option<f64>>, CliError> {
         let finished = self.resume && run_folder::is_finished(dir)?;
         if !finished {
             let resume = self.resume && dir.join(run_folder::CHECKPOINT).is_file();

@@ -197,6 +197,7 @@ pub fn run(laws: &Laws, args: &CalibrateArgs) -> Result<output::CalibrationSumma
     let mut evaluations: Vec<Evaluation> = Vec::new();
     let mut batch_points = design;
     let mut batch = 0;
+    let mut notes = Vec::new();
     loop {
         let jobs: Vec<Job> = batch_points
             .iter()
@@ -208,7 +209,8 @@ pub fn run(laws: &Laws, args: &CalibrateArgs) -> Result<output::CalibrationSumma
             .collect();
         let figures = runner.run(&jobs, &seeds, &say)?;
         for ((job, u), figures) in jobs.into_iter().zip(&batch_points).zip(figures) {
-            let evaluation = Evaluation::new(evaluations.len() + 1, batch, u.clone(), job, &parameters, &targets, figures);
+            let evaluation =
+                Evaluation::new(evaluations.len() + 1, batch, u.clone(), job, &parameters, &targets, figures);
             say(&evaluation.progress_line(args.evaluations, &targets));
             evaluations.push(evaluation);
         }
@@ -219,22 +221,43 @@ pub fn run(laws: &Laws, args: &CalibrateArgs) -> Result<output::CalibrationSumma
         batch += 1;
         let aims = aims(&targets, &evaluations, seeds.len());
         let points = surrogate_points(&evaluations);
-        batch_points = match Surrogate::fit(&points, &aims) {
-            Some(surrogate) => surrogate.next_points(left.min(args.batch), first_seed ^ (batch as u64) << 32),
-            None => surrogate::latin_hypercube(left.min(args.batch), dims, first_seed + batch as u64),
+        let count = left.min(args.batch);
+        // The Gaussian-process crate asserts on what it cannot factor: a batch of random points then.
+        let proposal = std::panic::catch_unwind(|| {
+            Surrogate::fit(&points, &aims).map(|s| s.next_points(count, first_seed ^ (batch as u64) << 32))
+        });
+        batch_points = match proposal {
+            Ok(Some(points)) => points,
+            Ok(None) => surrogate::latin_hypercube(count, dims, first_seed + batch as u64),
+            Err(_) => {
+                notes.push(format!(
+                    "batch {batch}: the surrogates could not be fitted; its points were drawn at random"
+                ));
+                surrogate::latin_hypercube(count, dims, first_seed + batch as u64)
+            }
         };
     }
 
     let aims = aims(&targets, &evaluations, seeds.len());
-    let best = evaluations.iter().filter(|e| e.objective.is_some()).min_by(|a, b| {
-        a.objective.unwrap_or(f64::INFINITY).total_cmp(&b.objective.unwrap_or(f64::INFINITY))
-    });
+    let best = evaluations
+        .iter()
+        .filter(|e| e.objective.is_some())
+        .min_by(|a, b| a.objective.unwrap_or(f64::INFINITY).total_cmp(&b.objective.unwrap_or(f64::INFINITY)));
     let best = best.cloned().ok_or_else(|| {
-        CliError::Message(format!("dem calibrate: no evaluation measured every target; see the runs in {}", out.display()))
+        CliError::Message(format!(
+            "dem calibrate: no evaluation measured every target; see the runs in {}",
+            out.display()
+        ))
     })?;
-    let interval = Surrogate::fit(&surrogate_points(&evaluations), &aims).map(|s| {
-        let posterior = s.posterior(dims, first_seed.wrapping_add(0x9e37_79b9));
-        Interval::of(&posterior, &parameters, INTERVAL)
+    let interval = std::panic::catch_unwind(|| {
+        Surrogate::fit(&surrogate_points(&evaluations), &aims).map(|s| {
+            let posterior = s.posterior(dims, first_seed.wrapping_add(0x9e37_79b9));
+            Interval::of(&posterior, &parameters, INTERVAL)
+        })
+    });
+    let interval = interval.unwrap_or_else(|_| {
+        notes.push("the surrogates could not be fitted to every evaluation: no posterior interval".into());
+        None
     });
     let check = if check_seeds.is_empty() {
         None
@@ -253,6 +276,7 @@ pub fn run(laws: &Laws, args: &CalibrateArgs) -> Result<output::CalibrationSumma
         interval,
         check,
         evaluations,
+        notes,
         wall_time_s: started.elapsed().as_secs_f64(),
         provenance: Provenance::of_this_run(first_seed, inputs(args), PLAN_FILE),
     });
@@ -278,7 +302,8 @@ fn aims(targets: &[Target], evaluations: &[Evaluation], seeds: usize) -> Vec<Aim
         .enumerate()
         .map(|(k, t)| {
             let variances: Vec<f64> = evaluations.iter().filter_map(|e| e.figures[k].std).map(|s| s * s).collect();
-            let pooled = if variances.is_empty() { 0.0 } else { variances.iter().sum::<f64>() / variances.len() as f64 };
+            let pooled =
+                if variances.is_empty() { 0.0 } else { variances.iter().sum::<f64>() / variances.len() as f64 };
             Aim { value: t.value, tolerance: t.tolerance, mean_variance: pooled / seeds as f64 }
         })
         .collect()
@@ -310,7 +335,11 @@ fn check_corners(
         let mut table = base.clone();
         for p in parameters {
             let v = p.value_at(u);
-            spec::set(&mut table, &p.key, if p.integer { toml::Value::Integer(v as i64) } else { toml::Value::Float(v) });
+            spec::set(
+                &mut table,
+                &p.key,
+                if p.integer { toml::Value::Integer(v as i64) } else { toml::Value::Float(v) },
+            );
         }
         let path = std::env::temp_dir().join(format!("dem-calibrate-{}-{corner}.toml", std::process::id()));
         let text = toml::to_string(&table).map_err(|e| CliError::Message(format!("config: {e}")))?;

@@ -167,6 +167,8 @@ pub struct Parts<'a> {
     pub check: Option<Check>,
     /// Every evaluation.
     pub evaluations: Vec<Evaluation>,
+    /// What went wrong on the way (a surrogate that could not be fitted).
+    pub notes: Vec<String>,
     /// Wall time of this invocation, s.
     pub wall_time_s: f64,
     /// Where the result came from.
@@ -210,7 +212,7 @@ impl CalibrationSummary {
     /// The summary of `parts`, with its warnings.
     pub fn new(parts: Parts<'_>) -> Self {
         let target_met = met(&parts.targets, &parts.best.figures);
-        let mut warnings = Vec::new();
+        let mut warnings = parts.notes;
         if !target_met {
             warnings.push("no evaluation has every target within its tolerance: widen the ranges, add evaluations, or the model cannot reach the targets".into());
         }
@@ -219,7 +221,9 @@ impl CalibrationSummary {
         }
         let failed: usize = parts.evaluations.iter().filter(|e| e.objective.is_none()).count();
         if failed > 0 {
-            warnings.push(format!("{failed} evaluation(s) measured no value of some target (their runs blew up or did not measure it)"));
+            warnings.push(format!(
+                "{failed} evaluation(s) measured no value of some target (their runs blew up or did not measure it)"
+            ));
         }
         if parts.check.as_ref().is_some_and(|c| !c.target_met) {
             warnings.push("on the fresh seeds the best values miss a target: the seed scatter is larger than the tolerance allows".into());
@@ -273,7 +277,8 @@ impl CalibrationSummary {
     /// One panel per parameter: log10(1 + misfit) of each evaluation against its value, the best one apart.
     fn plot(&self, path: &Path) -> Result<(), CliError> {
         let score = |e: &Evaluation| e.objective.map_or(f64::NAN, |j| (1.0 + j).log10());
-        let points: Vec<(Vec<(f64, f64)>, Vec<(f64, f64)>)> = self
+        type Points = Vec<(f64, f64)>;
+        let points: Vec<(Points, Points)> = self
             .parameters
             .iter()
             .map(|p| {
@@ -291,11 +296,13 @@ impl CalibrationSummary {
                 ]
             })
             .collect();
-        let labels: Vec<String> = self.parameters.iter().map(|p| format!("log10(1 + misfit) against {}", p.key)).collect();
+        let labels: Vec<String> =
+            self.parameters.iter().map(|p| format!("log10(1 + misfit) against {}", p.key)).collect();
         let panels: Vec<XyPanel<'_>> =
             series.iter().zip(&labels).map(|(s, label)| XyPanel { series: s, y_label: label }).collect();
         let keys: Vec<&str> = self.targets.iter().map(|t| t.key.as_str()).collect();
-        let title = format!("Calibration of {} to {}: {} evaluations", self.case, keys.join(", "), self.evaluations.len());
+        let title =
+            format!("Calibration of {} to {}: {} evaluations", self.case, keys.join(", "), self.evaluations.len());
         let opts = PlotOptions { width: 1000, height: 500 * panels.len() as u32, title: Some(title) };
         let x_label = "parameter value (each panel: the parameter its y axis names)";
         plot_xy_panels(path, &panels, x_label, &opts).map_err(|e| CliError::Message(e.to_string()))
@@ -319,7 +326,10 @@ impl Report for CalibrationSummary {
         if let Some(interval) = &self.interval {
             let q = interval.quantiles.map(|q| (100.0 * q).round());
             for (k, [lo, hi]) in &interval.bounds {
-                lines.push(format!("posterior {}–{} %: {k} in {lo:.4} … {hi:.4} (mean {:.4})", q[0], q[1], interval.mean[k]));
+                lines.push(format!(
+                    "posterior {}–{} %: {k} in {lo:.4} … {hi:.4} (mean {:.4})",
+                    q[0], q[1], interval.mean[k]
+                ));
             }
         }
         if let Some(check) = &self.check {

@@ -49,8 +49,9 @@ pub fn parse_target(text: &str) -> Result<Target, CliError> {
     let refuse = |why: &str| CliError::Message(format!("--target {text}: {why}"));
     let (key, rest) =
         text.split_once('=').ok_or_else(|| refuse("expected KEY=VALUE:TOL, e.g. angle_of_repose_deg=37:1"))?;
-    let (value, tolerance) =
-        rest.split_once(':').ok_or_else(|| refuse("no tolerance: expected KEY=VALUE:TOL, e.g. angle_of_repose_deg=37:1"))?;
+    let (value, tolerance) = rest
+        .split_once(':')
+        .ok_or_else(|| refuse("no tolerance: expected KEY=VALUE:TOL, e.g. angle_of_repose_deg=37:1"))?;
     let value = number(value).ok_or_else(|| refuse(&format!("the value {value:?} is not a finite number")))?;
     let tolerance =
         number(tolerance).ok_or_else(|| refuse(&format!("the tolerance {tolerance:?} is not a finite number")))?;
@@ -65,11 +66,12 @@ pub fn parse_parameter(text: &str) -> Result<Parameter, CliError> {
     let refuse = |why: &str| CliError::Message(format!("--param {text}: {why}"));
     let (key, range) =
         text.split_once('=').ok_or_else(|| refuse("expected KEY=LOW:HIGH, e.g. material.rolling_friction=0:0.1"))?;
-    let (low, high) =
-        range.split_once(':').ok_or_else(|| refuse("expected a range LOW:HIGH, e.g. material.rolling_friction=0:0.1"))?;
+    let (low, high) = range
+        .split_once(':')
+        .ok_or_else(|| refuse("expected a range LOW:HIGH, e.g. material.rolling_friction=0:0.1"))?;
     let low = number(low).ok_or_else(|| refuse(&format!("the lower end {low:?} is not a finite number")))?;
     let high = number(high).ok_or_else(|| refuse(&format!("the upper end {high:?} is not a finite number")))?;
-    if !(high > low) {
+    if high <= low {
         return Err(refuse(&format!("the range {low}:{high} is empty: the upper end must be above the lower")));
     }
     Ok(Parameter { key: key.trim().to_string(), low, high, integer: false })
@@ -97,7 +99,9 @@ pub fn check(
         )));
     }
     if parameters.is_empty() {
-        return Err(CliError::Message("dem calibrate: no --param given (e.g. --param material.friction=0.2:0.6)".into()));
+        return Err(CliError::Message(
+            "dem calibrate: no --param given (e.g. --param material.friction=0.2:0.6)".into(),
+        ));
     }
     for (k, target) in targets.iter().enumerate() {
         if !case.targets().contains(&target.key.as_str()) {
@@ -188,7 +192,8 @@ mod tests {
     #[test]
     fn keys_are_checked_against_the_case_and_its_config() {
         let case = CaseName::Repose;
-        let config: toml::Table = toml::from_str("particles = 2000\n[material]\nfriction = 0.5\nname = \"glass\"").unwrap();
+        let config: toml::Table =
+            toml::from_str("particles = 2000\n[material]\nfriction = 0.5\nname = \"glass\"").unwrap();
         let target = |key: &str| Target { key: key.into(), value: 1.0, tolerance: 0.1 };
         let param = |key: &str| parse_parameter(&format!("{key}=0:1")).unwrap();
         let refusal = |targets: &[Target], params: &mut [Parameter]| {

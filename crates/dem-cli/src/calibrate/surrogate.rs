@@ -207,10 +207,11 @@ impl Surrogate {
                 candidates.push(near);
             }
             let improvement = self.expected_improvement(&candidates, &draws);
-            let (best, _) = improvement
-                .iter()
-                .enumerate()
-                .fold((0, f64::NEG_INFINITY), |acc, (i, &ei)| if ei > acc.1 { (i, ei) } else { acc });
+            let (best, _) =
+                improvement
+                    .iter()
+                    .enumerate()
+                    .fold((0, f64::NEG_INFINITY), |acc, (i, &ei)| if ei > acc.1 { (i, ei) } else { acc });
             let point = candidates.swap_remove(best);
             let predicted = self.predict(&vec![point.clone()]);
             for (model, (mean, _)) in self.models.iter_mut().zip(predicted) {

@@ -76,9 +76,7 @@ impl CaseName {
     pub fn targets(self) -> &'static [&'static str] {
         match self {
             CaseName::Repose => &["angle_of_repose_deg", "angle_left_deg", "angle_right_deg", "pile_height_m"],
-            CaseName::Heap => {
-                &["slope_angle_deg", "heap_height_m", "base_radius_m", "profile_exponent", "profile_r2"]
-            }
+            CaseName::Heap => &["slope_angle_deg", "heap_height_m", "base_radius_m", "profile_exponent", "profile_r2"],
             CaseName::Ucs(_) => &[
                 "peak_stress_pa",
                 "strain_at_peak",
@@ -112,12 +110,8 @@ impl CaseName {
             CaseName::Ucs(preset) => to_toml(&UcsConfig { law, ..UcsConfig::preset(preset) }),
             CaseName::Triaxial { cemented: false } => to_toml(&TriaxialConfig { law, ..TriaxialConfig::default() }),
             CaseName::Triaxial { cemented: true } => to_toml(&TriaxialConfig { law, ..TriaxialConfig::cemented() }),
-            CaseName::Oedometer { cemented: false } => {
-                to_toml(&OedometerConfig { law, ..OedometerConfig::default() })
-            }
-            CaseName::Oedometer { cemented: true } => {
-                to_toml(&OedometerConfig { law, ..OedometerConfig::cemented() })
-            }
+            CaseName::Oedometer { cemented: false } => to_toml(&OedometerConfig { law, ..OedometerConfig::default() }),
+            CaseName::Oedometer { cemented: true } => to_toml(&OedometerConfig { law, ..OedometerConfig::cemented() }),
         }
     }
 

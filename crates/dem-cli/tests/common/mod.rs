@@ -44,3 +44,13 @@ pub fn csv_rows(path: &Path) -> Vec<HashMap<String, f64>> {
 pub fn last_series_row(out: &Path) -> HashMap<String, f64> {
     csv_rows(&out.join("series.csv")).pop().expect("series.csv has rows")
 }
+
+/// Every figure that `dem calibrate` may aim at for `case` (by the names of
+/// `dem config`) is a number in the case's `summary`.
+pub fn assert_calibration_targets(summary: &serde_json::Value, case: &str) {
+    let case = dem_cli::cases::named::CaseName::parse(case, "test").unwrap();
+    for key in case.targets() {
+        let value = key.split('.').fold(summary, |v, part| &v[part]);
+        assert!(value.is_number(), "{}: calibration target {key} is {value} in summary.json", case.name());
+    }
+}
