@@ -128,7 +128,7 @@ fn bad_options_are_refused_before_any_run() {
     assert!(message.contains("--target peak_stress_pa: the repose case does not write this figure"), "{message}");
     assert!(message.contains("angle_of_repose_deg"), "the refusal lists the figures: {message}");
     let message = refusal("angle_of_repose_deg=37:1", "material.rolling_frction=0:0.1");
-    assert!(message.contains("--param material.rolling_frction: the defaults of the repose case has no such key"));
+    assert!(message.contains("--param material.rolling_frction: no such key in the defaults of the repose case"));
     let message = refusal("angle_of_repose_deg=37:1", "material.rolling_friction=0.1:0.1");
     assert!(message.contains("the range 0.1:0.1 is empty"), "{message}");
     let message = refusal("angle_of_repose_deg=37:0", ok_param);

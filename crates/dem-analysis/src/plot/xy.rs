@@ -39,6 +39,8 @@ pub struct XyPanel<'a> {
     pub series: &'a [XySeries<'a>],
     /// Title of the panel's y axis.
     pub y_label: &'a str,
+    /// Title of the panel's own x axis (`None`: the one all panels share).
+    pub x_label: Option<&'a str>,
 }
 
 /// Plots `series` as lines (with a dot at each point when it asks), with the axis titles `x_label`
@@ -51,7 +53,12 @@ pub fn plot_xy(
     opts: &PlotOptions,
 ) -> Result<(), AnalysisError> {
     let title = opts.title.clone().unwrap_or_else(|| format!("{y_label} against {x_label}"));
-    plot_xy_panels(path, &[XyPanel { series, y_label }], x_label, &PlotOptions { title: Some(title), ..opts.clone() })
+    plot_xy_panels(
+        path,
+        &[XyPanel { series, y_label, x_label: None }],
+        x_label,
+        &PlotOptions { title: Some(title), ..opts.clone() },
+    )
 }
 
 /// Plots `panels` one above the other, each as [`plot_xy`] draws its
@@ -76,7 +83,7 @@ pub fn plot_xy_panels(
     let areas = root.split_evenly((panels.len().max(1), 1));
     for (k, (panel, area)) in panels.iter().zip(&areas).enumerate() {
         let caption = if k == 0 { Some(title.as_str()) } else { None };
-        draw_panel(path, area, panel, x_label, caption)?;
+        draw_panel(path, area, panel, panel.x_label.unwrap_or(x_label), caption)?;
     }
     if panels.is_empty() {
         draw_note(&root, "no point").map_err(|e| plot_err(path, e))?;
@@ -168,7 +175,10 @@ mod tests {
         let empty = dir.join("empty.png");
         plot_xy(&empty, &[], "x", "y", &PlotOptions::default()).unwrap();
         assert!(empty.exists());
-        let panels = [XyPanel { series: &series, y_label: "UCS (kPa)" }, XyPanel { series: &[], y_label: "none" }];
+        let panels = [
+            XyPanel { series: &series, y_label: "UCS (kPa)", x_label: None },
+            XyPanel { series: &[], y_label: "none", x_label: Some("nothing") },
+        ];
         let stacked = dir.join("panels.png");
         plot_xy_panels(&stacked, &panels, "degree", &PlotOptions::default()).unwrap();
         assert!(std::fs::metadata(&stacked).unwrap().len() > 1000);

@@ -224,7 +224,7 @@ pub fn run(laws: &Laws, args: &CalibrateArgs) -> Result<output::CalibrationSumma
         let count = left.min(args.batch);
         // The Gaussian-process crate asserts on what it cannot factor: a batch of random points then.
         let proposal = std::panic::catch_unwind(|| {
-            Surrogate::fit(&points, &aims).map(|s| s.next_points(count, first_seed ^ (batch as u64) << 32))
+            Surrogate::fit(&points, &aims).map(|s| s.next_points(count, first_seed ^ ((batch as u64) << 32)))
         });
         batch_points = match proposal {
             Ok(Some(points)) => points,

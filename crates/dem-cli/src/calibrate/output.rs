@@ -296,16 +296,16 @@ impl CalibrationSummary {
                 ]
             })
             .collect();
-        let labels: Vec<String> =
-            self.parameters.iter().map(|p| format!("log10(1 + misfit) against {}", p.key)).collect();
-        let panels: Vec<XyPanel<'_>> =
-            series.iter().zip(&labels).map(|(s, label)| XyPanel { series: s, y_label: label }).collect();
+        let panels: Vec<XyPanel<'_>> = series
+            .iter()
+            .zip(&self.parameters)
+            .map(|(s, p)| XyPanel { series: s, y_label: "log10(1 + misfit)", x_label: Some(&p.key) })
+            .collect();
         let keys: Vec<&str> = self.targets.iter().map(|t| t.key.as_str()).collect();
         let title =
             format!("Calibration of {} to {}: {} evaluations", self.case, keys.join(", "), self.evaluations.len());
         let opts = PlotOptions { width: 1000, height: 500 * panels.len() as u32, title: Some(title) };
-        let x_label = "parameter value (each panel: the parameter its y axis names)";
-        plot_xy_panels(path, &panels, x_label, &opts).map_err(|e| CliError::Message(e.to_string()))
+        plot_xy_panels(path, &panels, "parameter", &opts).map_err(|e| CliError::Message(e.to_string()))
     }
 }
 

@@ -123,7 +123,7 @@ pub fn check(
         }
         let value = lookup(config, &key).ok_or_else(|| {
             CliError::Message(format!(
-                "--param {key}: {config_name} of the {} case has no such key (print them with `dem config {}`)",
+                "--param {key}: no such key in {config_name} of the {} case (print them with `dem config {}`)",
                 case.name(),
                 case.name()
             ))
@@ -205,7 +205,7 @@ mod tests {
         let message = refusal(&[target("peak_stress_pa")], &mut [param("material.friction")]);
         assert!(message.contains("--target peak_stress_pa: the repose case does not write this figure"), "{message}");
         let message = refusal(&[target("angle_of_repose_deg")], &mut [param("material.frction")]);
-        assert!(message.contains("--param material.frction: the defaults of the repose case has no such key"));
+        assert!(message.contains("--param material.frction: no such key in the defaults of the repose case"));
         let message = refusal(&[target("angle_of_repose_deg")], &mut [param("material.name")]);
         assert!(message.contains("holds a string there"), "{message}");
         let twice = refusal(&[target("angle_of_repose_deg"), target("angle_of_repose_deg")], &mut [param("particles")]);

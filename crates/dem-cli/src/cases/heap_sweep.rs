@@ -247,9 +247,9 @@ fn finish(
         [XySeries { label: "exponent n of H(1 − (r/R)^n)", points: &exponent, style: XyStyle::LineAndDots }],
     ];
     let panels = [
-        XyPanel { series: &series[0], y_label: "H (mm)" },
-        XyPanel { series: &series[1], y_label: "cone angle (°)" },
-        XyPanel { series: &series[2], y_label: "n (1: a cone)" },
+        XyPanel { series: &series[0], y_label: "H (mm)", x_label: None },
+        XyPanel { series: &series[1], y_label: "cone angle (°)", x_label: None },
+        XyPanel { series: &series[2], y_label: "n (1: a cone)", x_label: None },
     ];
     let title = "Heap against the triad fraction f (degree of aggregation)".to_string();
     let opts = PlotOptions { width: 1000, height: 1400, title: Some(title) };
