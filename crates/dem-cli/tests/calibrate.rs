@@ -90,6 +90,19 @@ fn a_calibration_agrees_with_its_runs_and_resumes_to_the_same_evaluations() {
         let strip = |v: &Value| v.to_string();
         assert_eq!(strip(&again[key]), strip(&summary[key]), "{key} differs after resuming");
     }
+    // A finished calibration resumed reads every run back; a run that used
+    // another config than the calibration gives it is refused.
+    let run = calibrate(&resumed, &["--resume"]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert_eq!(json(&resumed.join("calibration.json"))["evaluations"], summary["evaluations"]);
+    let copy = resumed.join("eval-01/seed-1/effective_config.toml");
+    let text = std::fs::read_to_string(&copy).unwrap();
+    let changed = text.replace("rolling_friction = ", "rolling_friction = 1");
+    assert_ne!(changed, text);
+    std::fs::write(&copy, changed).unwrap();
+    let run = calibrate(&resumed, &["--resume"]);
+    let message = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success() && message.contains("this run used another config"), "{message}");
     // Resuming with another target is refused, naming it.
     let other = dem_quiet(&[
         "calibrate",

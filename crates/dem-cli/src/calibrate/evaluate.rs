@@ -127,6 +127,24 @@ impl Runner<'_> {
         Ok(figures.into_iter().map(|per_target| per_target.into_iter().map(Figure::of).collect()).collect())
     }
 
+    /// Refuses to read back the finished run in `dir` when it ran another
+    /// config than `args` gives now (the calibration's proposals, or the
+    /// program, changed since).
+    fn check_finished_run(&self, dir: &Path, args: &CaseArgs) -> Result<(), CliError> {
+        let copy = dir.join(crate::cases::phase::CONFIG_COPY);
+        let text = std::fs::read_to_string(&copy).map_err(|e| CliError::Message(format!("{}: {e}", copy.display())))?;
+        let ran: toml::Table = toml::from_str(&text)
+            .map_err(|e| run_folder::cannot_resume(format!("{}: {}", copy.display(), e.message().trim())))?;
+        if ran != self.case.config_table(args)? {
+            return Err(run_folder::cannot_resume(format!(
+                "{}: this run used another config than the calibration now gives it (its proposals or the \
+                 program changed since it ran)",
+                dir.display()
+            )));
+        }
+        Ok(())
+    }
+
     /// The progress line of a run in `dir` that ended with `figures`, the
     /// `done`-th of `of`: `eval-03/seed-2: angle_of_repose_deg = 41.23 (4/18 runs)`.
     fn run_line(&self, dir: &Path, figures: &[Option<f64>], done: usize, of: usize) -> String {
@@ -165,20 +183,22 @@ impl Runner<'_> {
         say: &(dyn Fn(&str) + Sync),
     ) -> Result<Vec<Option<f64>>, CliError> {
         let finished = self.resume && run_folder::is_finished(dir)?;
-        if !finished {
-            let resume = self.resume && dir.join(run_folder::CHECKPOINT).is_file();
-            let args = CaseArgs {
-                config: Some(config.to_path_buf()),
-                seed: Some(seed),
-                threads: Some(self.threads_per_run),
-                out: Some(dir.to_path_buf()),
-                quiet: true,
-                json: false,
-                resume,
-                // A folder without a finished run or a checkpoint holds what a killed run left.
-                overwrite: self.case_args.overwrite || (self.resume && !resume),
-                ..self.case_args.clone()
-            };
+        let resume = self.resume && !finished && dir.join(run_folder::CHECKPOINT).is_file();
+        let args = CaseArgs {
+            config: Some(config.to_path_buf()),
+            seed: Some(seed),
+            threads: Some(self.threads_per_run),
+            out: Some(dir.to_path_buf()),
+            quiet: true,
+            json: false,
+            resume,
+            // A folder without a finished run or a checkpoint holds what a killed run left.
+            overwrite: self.case_args.overwrite || (self.resume && !resume),
+            ..self.case_args.clone()
+        };
+        if finished {
+            self.check_finished_run(dir, &args)?;
+        } else {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(self.threads_per_run)
                 .build()

@@ -9,7 +9,8 @@
 //!   estimated with one fixed set of normal draws so that it is a smooth,
 //!   repeatable function of the point). A batch of several points is chosen
 //!   one at a time, each taking the surrogates' mean at the ones before as
-//!   if measured ("kriging believer").
+//!   if measured ("kriging believer"), and no point is proposed within
+//!   `MIN_SEPARATION` of one evaluated or chosen before it.
 //! - **The posterior** of the parameters, uniform prior over the box, has
 //!   the likelihood Πₖ N(tₖ; μₖ(θ), tolₖ² + σₖ(θ)² + sₖ²/S): the
 //!   tolerance as the target's standard uncertainty, σₖ the surrogate's own
@@ -37,6 +38,10 @@ const POSTERIOR_POINTS: usize = 20_000;
 /// Candidates closer than this (box units) to an evaluation whose every
 /// seed failed are not proposed again.
 const FAILED_EXCLUSION: f64 = 0.05;
+/// Candidates closer than this (box units) to a point already evaluated or
+/// chosen for the batch are not proposed: with the same seeds, a point next
+/// to one run adds next to nothing.
+const MIN_SEPARATION: f64 = 0.03;
 
 /// One evaluation as the surrogates see it.
 #[derive(Clone, Debug)]
@@ -124,6 +129,7 @@ pub struct Surrogate {
     models: Vec<Model>,
     aims: Vec<Aim>,
     failed: Vec<Vec<f64>>,
+    taken: Vec<Vec<f64>>,
     best_misfit: f64,
     best_points: Vec<Vec<f64>>,
 }
@@ -146,6 +152,7 @@ impl Surrogate {
             models,
             aims: aims.to_vec(),
             failed: points.iter().filter(|p| p.means.is_none()).map(|p| p.u.clone()).collect(),
+            taken: points.iter().map(|p| p.u.clone()).collect(),
             best_misfit: by_misfit[0].0,
             best_points: by_misfit.iter().take(3).map(|(_, u)| (*u).clone()).collect(),
         })
@@ -162,7 +169,8 @@ impl Surrogate {
         let predictions = self.predict(points);
         (0..points.len())
             .map(|i| {
-                if self.failed.iter().any(|f| distance(f, &points[i]) < FAILED_EXCLUSION) {
+                let near = |others: &[Vec<f64>], radius: f64| others.iter().any(|o| distance(o, &points[i]) < radius);
+                if near(&self.failed, FAILED_EXCLUSION) || near(&self.taken, MIN_SEPARATION) {
                     return 0.0;
                 }
                 let total: f64 = (0..IMPROVEMENT_DRAWS)
@@ -217,6 +225,7 @@ impl Surrogate {
             for (model, (mean, _)) in self.models.iter_mut().zip(predicted) {
                 model.believe(&point, mean[0]);
             }
+            self.taken.push(point.clone());
             chosen.push(point);
         }
         chosen
@@ -319,8 +328,9 @@ mod tests {
             let next = Surrogate::fit(&points, &aims).unwrap().next_points(1, round);
             points.push(Point { u: next[0].clone(), means: Some(vec![line(next[0][0])]) });
         }
-        let last = points.last().unwrap().u[0];
-        assert!((last - 0.35).abs() < 0.02, "the proposals reach the root: {last}");
+        let proposed: Vec<f64> = points[4..].iter().map(|p| p.u[0]).collect();
+        let closest = proposed.iter().map(|u| (u - 0.35).abs()).fold(f64::INFINITY, f64::min);
+        assert!(closest < 0.01, "the proposals reach the root: {proposed:?}");
         let posterior = Surrogate::fit(&points, &aims).unwrap().posterior(1, 9);
         let (mean, lo, hi) = (posterior.mean(0), posterior.quantile(0, 0.05), posterior.quantile(0, 0.95));
         assert!((mean - 0.35).abs() < 0.01, "posterior mean {mean}");
@@ -343,6 +353,9 @@ mod tests {
         for p in &next {
             assert!((p[0] - 0.35).abs() >= FAILED_EXCLUSION, "{p:?}");
         }
-        assert_ne!(next[0], next[1], "a batch's second point is another one");
+        assert!((next[0][0] - next[1][0]).abs() >= MIN_SEPARATION, "a batch's second point is another one: {next:?}");
+        for p in &next {
+            assert!(points.iter().all(|e| (e.u[0] - p[0]).abs() >= MIN_SEPARATION), "{p:?} next to an evaluation");
+        }
     }
 }
