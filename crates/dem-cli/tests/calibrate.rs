@@ -16,6 +16,11 @@ fn json(path: &Path) -> Value {
 
 /// `dem calibrate repose` on 300 beads, 5 evaluations of 2 seeds, into `out`.
 fn calibrate(out: &Path, extra: &[&str]) -> std::process::Output {
+    calibrate_to("angle_of_repose_deg=33:3", out, extra)
+}
+
+/// [`calibrate`] with the target `target`.
+fn calibrate_to(target: &str, out: &Path, extra: &[&str]) -> std::process::Output {
     let args = [
         "calibrate",
         "repose",
@@ -23,7 +28,7 @@ fn calibrate(out: &Path, extra: &[&str]) -> std::process::Output {
         "--particles",
         "300",
         "--target",
-        "angle_of_repose_deg=33:3",
+        target,
         "--param",
         "material.rolling_friction=0:0.1",
         "--evaluations",
@@ -104,24 +109,7 @@ fn a_calibration_agrees_with_its_runs_and_resumes_to_the_same_evaluations() {
     let message = String::from_utf8_lossy(&run.stderr);
     assert!(!run.status.success() && message.contains("this run used another config"), "{message}");
     // Resuming with another target is refused, naming it.
-    let other = dem_quiet(&[
-        "calibrate",
-        "repose",
-        "--quick",
-        "--particles",
-        "300",
-        "--target",
-        "angle_of_repose_deg=30:3",
-        "--param",
-        "material.rolling_friction=0:0.1",
-        "--evaluations",
-        "5",
-        "--seeds",
-        "2",
-        "--resume",
-        "--out",
-        resumed.to_str().unwrap(),
-    ]);
+    let other = calibrate_to("angle_of_repose_deg=30:3", &resumed, &["--resume"]);
     let message = String::from_utf8_lossy(&other.stderr);
     assert!(!other.status.success() && message.contains("other options (--target differ)"), "{message}");
 }
