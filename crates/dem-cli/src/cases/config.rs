@@ -102,6 +102,15 @@ pub fn positive(key: &str, value: f64) -> Result<(), CliError> {
     }
 }
 
+/// Refuses a negative or non-finite value, naming the key.
+pub fn non_negative(key: &str, value: f64) -> Result<(), CliError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(CliError::Message(format!("config: {key} = {value}: must be a finite number ≥ 0")))
+    }
+}
+
 /// Refuses a value outside [lo, hi], naming the key.
 pub fn within(key: &str, value: f64, lo: f64, hi: f64) -> Result<(), CliError> {
     if value.is_finite() && (lo..=hi).contains(&value) {

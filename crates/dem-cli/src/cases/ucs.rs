@@ -9,7 +9,7 @@
 //! the bottom fixed, the top moving down at constant speed, until the stress
 //! falls below a fraction of its peak after it, or a strain cap.
 
-use super::config::{at_line, load_over, positive, within};
+use super::config::{at_line, load_over, non_negative, positive, within};
 use super::phase::{claim_folder, context, provenance, CaseConfig, PhaseLog};
 use super::setup::{add_packing, check_material, pack_and_save, top_height, CementationConfig};
 use super::CaseArgs;
@@ -77,6 +77,13 @@ pub struct UcsConfig {
     /// graded sample looser than its frictionless jammed packing is jammed
     /// at the target (dem-packing `DensifyOptions::friction`).
     pub packing_friction: f64,
+    /// Friction coefficient μ = tan φ of the platens (and of the mould, which
+    /// is removed before any step), ≥ 0. Absent (the default): the grains'
+    /// `material.friction`, as Tables 2 and 3 give none. A grain–platen
+    /// contact takes the smaller of the two coefficients, so a value above
+    /// the grains' acts as theirs; 0 is a smooth (lubricated) platen.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub platen_friction: Option<f64>,
     /// Grain material (Table 2 or 3).
     pub material: Material,
     /// The contact law and its own table (default: cohesive-frictional).
@@ -181,6 +188,7 @@ impl UcsConfig {
             psd: Psd::Mono { diameter_m: dem_packing::psd::PAPER_DIAMETER_M },
             porosity: 0.3767,
             packing_friction: 0.0,
+            platen_friction: None,
             material: base,
             law: Default::default(),
             cementation: CementationConfig::default(),
@@ -249,6 +257,9 @@ impl UcsConfig {
         check_material(&self.material)?;
         within("porosity", self.porosity, 0.2, 0.9)?;
         within("packing_friction", self.packing_friction, 0.0, 10.0)?;
+        if let Some(mu) = self.platen_friction {
+            non_negative("platen_friction", mu)?;
+        }
         self.cementation.validate()?;
         within("run.damping", self.run.damping, 0.0, 0.99)?;
         within("run.dt_safety", self.run.dt_safety, 1e-6, 1.0)?;
@@ -437,10 +448,11 @@ impl UcsConfig {
     }
 
     /// The grains' material and the platens' (the same without cohesion, so
-    /// that no bond is made to a platen).
+    /// that no bond is made to a platen, and with `platen_friction` if given).
     pub fn materials(&self) -> [Material; 2] {
         let platen = Material {
             name: "platen".into(),
+            friction: self.platen_friction.unwrap_or(self.material.friction),
             normal_cohesion_pa: 0.0,
             shear_cohesion_pa: 0.0,
             ..self.material.clone()
