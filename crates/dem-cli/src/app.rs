@@ -176,11 +176,9 @@ fn print_case_config(case: &str, law: LawChoice) -> Result<(), CliError> {
     let text = match case {
         "repose" => cases::config::to_toml(&ReposeConfig { law, ..ReposeConfig::default() })?,
         "heap" => cases::config::to_toml(&HeapConfig { law, ..HeapConfig::default() })?,
-        "ucs-jawad" => cases::config::to_toml(&UcsConfig { law, ..UcsConfig::preset(UcsPreset::Jawad) })?,
-        "ucs-porter" => cases::config::to_toml(&UcsConfig { law, ..UcsConfig::preset(UcsPreset::Porter) })?,
-        "ucs-porter-swapped" => {
-            cases::config::to_toml(&UcsConfig { law, ..UcsConfig::preset(UcsPreset::PorterSwapped) })?
-        }
+        "ucs-jawad" => ucs_config_text(law, UcsPreset::Jawad)?,
+        "ucs-porter" => ucs_config_text(law, UcsPreset::Porter)?,
+        "ucs-porter-swapped" => ucs_config_text(law, UcsPreset::PorterSwapped)?,
         "triaxial" => cases::config::to_toml(&TriaxialConfig { law, ..TriaxialConfig::default() })?,
         "triaxial-cemented" => cases::config::to_toml(&TriaxialConfig { law, ..TriaxialConfig::cemented() })?,
         "oedometer" => cases::config::to_toml(&OedometerConfig { law, ..OedometerConfig::default() })?,
@@ -194,6 +192,17 @@ fn print_case_config(case: &str, law: LawChoice) -> Result<(), CliError> {
     };
     print!("{text}");
     Ok(())
+}
+
+/// A compression preset's config, with the optional `platen_friction`
+/// (absent by default: the grains' friction) shown as a comment where it goes.
+fn ucs_config_text(law: LawChoice, preset: UcsPreset) -> Result<String, CliError> {
+    let text = cases::config::to_toml(&UcsConfig { law, ..UcsConfig::preset(preset) })?;
+    let hint = "# platen_friction = 0.0  # the platens' friction coefficient; absent: material.friction (0: smooth)\n";
+    Ok(match text.find("\n[") {
+        Some(end_of_top_keys) => format!("{}{hint}\n{}", &text[..end_of_top_keys], &text[end_of_top_keys + 1..]),
+        None => text + hint,
+    })
 }
 
 #[cfg(test)]

@@ -51,3 +51,14 @@ fn smooth_platens_give_a_different_finite_result() {
     assert!(peak(&zero).is_finite() && peak(&zero) > 0.0, "{}", zero["peak_stress_pa"]);
     assert_ne!(peak(&zero), peak(&default), "platen friction 0 changes the peak");
 }
+
+#[test]
+fn dem_config_shows_the_key_as_a_comment() {
+    for case in ["ucs-jawad", "ucs-porter", "ucs-porter-swapped"] {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_dem")).args(["config", case]).output().unwrap();
+        let text = String::from_utf8(o.stdout).unwrap();
+        assert!(o.status.success() && text.contains("\n# platen_friction = "), "{case}: {text}");
+        let table: toml::Table = text.parse().unwrap_or_else(|e| panic!("{case}: {e}"));
+        assert!(!table.contains_key("platen_friction"), "{case}: absent by default");
+    }
+}
