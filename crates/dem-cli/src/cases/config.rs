@@ -76,16 +76,28 @@ fn place_of(text: &str, key_path: &str) -> Option<String> {
     span_of_path(doc.get_ref(), key_path).map(|span| line_and_column(text, span.start))
 }
 
-/// Deep merge: tables are merged key by key, anything else replaces.
+/// Deep merge: tables are merged key by key, anything else replaces. A
+/// table of one variant (one key whose value is a table, as an enum such as
+/// `[psd.Mono]` is written) is replaced by another variant in the file
+/// (`[psd.Uniform]`) instead of merged into two.
 fn merge(into: &mut toml::Table, from: toml::Table) {
     for (key, value) in from {
         match (into.get_mut(&key), value) {
-            (Some(toml::Value::Table(a)), toml::Value::Table(b)) => merge(a, b),
+            (Some(toml::Value::Table(a)), toml::Value::Table(b)) if !is_other_variant(a, &b) => merge(a, b),
             (_, value) => {
                 into.insert(key, value);
             }
         }
     }
+}
+
+/// `base` and `file` each hold one key, a table, and not the same key.
+fn is_other_variant(base: &toml::Table, file: &toml::Table) -> bool {
+    let variant = |t: &toml::Table| match t.iter().next() {
+        Some((name, toml::Value::Table(_))) if t.len() == 1 => Some(name.clone()),
+        _ => None,
+    };
+    matches!((variant(base), variant(file)), (Some(a), Some(b)) if a != b)
 }
 
 /// The config as TOML text.
@@ -138,6 +150,18 @@ mod tests {
         let mut expected = ReposeConfig::default();
         expected.pan.thickness_m = 0.04;
         assert_eq!(cfg, expected);
+    }
+
+    #[test]
+    fn another_size_distribution_replaces_the_presets() {
+        use crate::cases::ucs::{UcsConfig, UcsPreset};
+        use dem_packing::psd::Psd;
+        let path = write("psd", "[psd.Uniform]\nd_min_m = 8e-5\nd_max_m = 1.2e-4\n");
+        let cfg = load_over(UcsConfig::preset(UcsPreset::Jawad), Some(&path)).unwrap();
+        assert_eq!(cfg.psd, Psd::Uniform { d_min_m: 8e-5, d_max_m: 1.2e-4 });
+        let path = write("psd-same", "[psd.Mono]\ndiameter_m = 2e-4\n");
+        let cfg = load_over(UcsConfig::preset(UcsPreset::Jawad), Some(&path)).unwrap();
+        assert_eq!(cfg.psd, Psd::Mono { diameter_m: 2e-4 });
     }
 
     #[test]
