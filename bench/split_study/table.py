@@ -10,7 +10,8 @@ from pathlib import Path
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "/work/split-runs")
 order = ["default", "smooth_platens", "slow_rate", "moments_off", "moments_elastic",
-         "detection_1_2", "parallel_bond", "size_spread"]
+         "moments_elastic_to_20pct", "detection_1_2", "detection_1_2_to_20pct", "parallel_bond",
+         "size_spread", "parallel_bond_smooth_platens"]
 
 
 def end_share(run):
@@ -26,8 +27,8 @@ print("| run | peak kPa | strain at peak % | bonds made | broken (tension / shea
 print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
 for name in order:
     path = out / name / "summary.json"
-    if not path.exists():
-        print(f"| `{name}` | not run | | | | | | | |")
+    if not path.exists() or "peak_stress_pa" not in json.loads(path.read_text()):
+        print(f"| `{name}` | not run or failed | | | | | | | |")
         continue
     s = json.loads(path.read_text())
     f = s["analysis"]["failure"]
