@@ -20,7 +20,11 @@ if [ ${#names[@]} -eq 0 ]; then
 fi
 for name in "${names[@]}"; do
   echo "== $name ($(date -u +%H:%M:%S))"
-  "$dem" ucs --config "$here/$name.toml" --out "$out/$name" --threads 1 --quiet --overwrite
+  if ! "$dem" ucs --config "$here/$name.toml" --out "$out/$name" --threads 1 --quiet --overwrite; then
+    # detection_1_2_to_20pct blows up in its collapse (docs/validation.md): no figures.
+    echo "$name: the run failed; its outputs so far are in $out/$name" >&2
+    continue
+  fi
   cp "$out/$name/failed_sample.png" "$repo/docs/figures/ucs_split_${name}_failed_sample.png"
   cp "$out/$name/crack_maps_by_strain.png" "$repo/docs/figures/ucs_split_${name}_crack_maps.png"
 done

@@ -11,7 +11,7 @@ from pathlib import Path
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "/work/split-runs")
 order = ["default", "smooth_platens", "slow_rate", "moments_off", "moments_elastic",
          "moments_elastic_to_20pct", "detection_1_2", "detection_1_2_to_20pct", "parallel_bond",
-         "size_spread", "parallel_bond_smooth_platens"]
+         "size_spread", "parallel_bond_smooth_platens", "parallel_bond_smooth_platens_seed2"]
 
 
 def end_share(run):
