@@ -107,7 +107,7 @@ impl CaseName {
         match self {
             CaseName::Repose => to_toml(&ReposeConfig { law, ..ReposeConfig::default() }),
             CaseName::Heap => to_toml(&HeapConfig { law, ..HeapConfig::default() }),
-            CaseName::Ucs(preset) => to_toml(&UcsConfig { law, ..UcsConfig::preset(preset) }),
+            CaseName::Ucs(preset) => ucs_config_text(law, preset),
             CaseName::Triaxial { cemented: false } => to_toml(&TriaxialConfig { law, ..TriaxialConfig::default() }),
             CaseName::Triaxial { cemented: true } => to_toml(&TriaxialConfig { law, ..TriaxialConfig::cemented() }),
             CaseName::Oedometer { cemented: false } => to_toml(&OedometerConfig { law, ..OedometerConfig::default() }),
@@ -145,4 +145,15 @@ impl CaseName {
             }
         }
     }
+}
+
+/// A compression preset's config, with the optional `platen_friction`
+/// (absent by default: the grains' friction) shown as a comment where it goes.
+fn ucs_config_text(law: LawChoice, preset: UcsPreset) -> Result<String, CliError> {
+    let text = super::config::to_toml(&UcsConfig { law, ..UcsConfig::preset(preset) })?;
+    let hint = "# platen_friction = 0.0  # the platens' friction coefficient; absent: material.friction (0: smooth)\n";
+    Ok(match text.find("\n[") {
+        Some(end_of_top_keys) => format!("{}{hint}\n{}", &text[..end_of_top_keys], &text[end_of_top_keys + 1..]),
+        None => text + hint,
+    })
 }
