@@ -7,12 +7,12 @@
 #   bench/split_study/run.sh [NAME ...]    (default: every config here)
 #
 # Environment: DEM (the binary; default target/release/dem, or
-# $CARGO_TARGET_DIR/release/dem), OUT (default /work/split-runs).
+# $CARGO_TARGET_DIR/release/dem), OUT (default out/split-study).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 repo="$(cd "$here/../.." && pwd)"
 dem="${DEM:-${CARGO_TARGET_DIR:-$repo/target}/release/dem}"
-out="${OUT:-/work/split-runs}"
+out="${OUT:-out/split-study}"
 mkdir -p "$out"
 names=("$@")
 if [ ${#names[@]} -eq 0 ]; then

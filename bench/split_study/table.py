@@ -1,14 +1,14 @@
 #!/usr/bin/env python3
 """The split study's table from each run's summary.json (docs/validation.md).
 
-    bench/split_study/table.py [OUT]   (default /work/split-runs)
+    bench/split_study/table.py [OUT]   (default out/split-study)
 """
 import csv
 import json
 import sys
 from pathlib import Path
 
-out = Path(sys.argv[1] if len(sys.argv) > 1 else "/work/split-runs")
+out = Path(sys.argv[1] if len(sys.argv) > 1 else "out/split-study")
 order = ["default", "smooth_platens", "slow_rate", "moments_off", "moments_elastic",
          "moments_elastic_to_20pct", "detection_1_2", "detection_1_2_to_20pct", "parallel_bond",
          "size_spread", "parallel_bond_smooth_platens", "parallel_bond_smooth_platens_seed2"]
