@@ -139,6 +139,30 @@ fn triad_heap_is_steeper_than_loose_heap() {
     check_folder_and_provenance(&root.join("heap_f1"), &triads);
 }
 
+/// The quick porter samples (800 graded grains, the largest 13.8 mm in the
+/// 30 mm mould) used to blow up as soon as the mould was removed: their
+/// frictional compaction grew fast at several times its compaction stress
+/// and left a small grain wedged into a large one by half its radius. Both
+/// readings now pack within a few percent of R and load to the end.
+#[test]
+fn quick_porter_columns_pack_without_deep_overlaps_and_load_to_the_end() {
+    for case in ["porter", "porter-swapped"] {
+        let out = scratch(&format!("ucs-{case}"));
+        let s = run_case(&["ucs", "--case", case, "--threads", "1"], &out);
+        let peak = number(&s, "peak_stress_pa");
+        assert!(peak.is_finite() && peak > 0.0, "{case}: peak {peak} Pa");
+        assert!(s["failure_mode"].is_string(), "{case}: failure_mode {}", s["failure_mode"]);
+        // The blow-up check refuses an overlap of half the smaller radius;
+        // the packing stays far from it, at the wall too.
+        let packing = &s["packing"];
+        for key in ["max_overlap_rel", "wall_max_overlap_rel"] {
+            let overlap = number(packing, key);
+            assert!(overlap < 0.2, "{case}: packing {key} {overlap}");
+        }
+        assert!(number(&s, "bonds_initial") > 0.0);
+    }
+}
+
 #[test]
 fn cemented_column_stands_peaks_and_fails_with_growing_breaks() {
     let out = scratch("ucs");

@@ -228,6 +228,20 @@ pub struct Progress {
 /// peak.
 const FLOATING_STRESS_DROP: f64 = 0.1;
 
+/// The frictional compaction grows at [`DensifyOptions::fast_growth`] only
+/// while the grains' mean stress is below this fraction of the compaction
+/// stress (and they have fewer than one contact each). Measured on the quick
+/// `porter` sample (800 grains, d_max = 13.8 mm in a 30 mm mould): with the
+/// contact count alone, half its grains rattling, the fast growth went on at
+/// 2–8 times the compaction stress, the servo never held it there, and the
+/// packing ended at 5.6 times that stress with a small grain wedged between a
+/// large one and the mould by 51 % of its radius (85 % into the mould). One
+/// check's fast growth (1 % in radius) raises the stress of a jammed packing
+/// by about a third of the compaction stress (that sample's log: 6.8 to
+/// 26.6 kPa over 8 % of growth, the compaction stress 8.5 kPa), so starting
+/// the servo at a tenth keeps the overshoot below the compaction stress.
+const GAS_STRESS_FRACTION: f64 = 0.1;
+
 /// How a settle ended.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Settled {
@@ -419,9 +433,13 @@ impl Grower<'_> {
         while self.factor < 1.0 {
             let (contacts, wall_contacts) = self.world.contact_counts();
             let p = mean_stress(&self.world, volume);
-            // A gas of grains (less than one contact per grain) grows fast;
-            // once they touch, the rate follows the stress error.
-            let rate = if ((2 * contacts + wall_contacts) as f64) < n {
+            // A gas of grains (less than one contact per grain, carrying
+            // almost no stress) grows fast; once they touch, the rate follows
+            // the stress error. The stress test matters for a coarse graded
+            // sample: its large grains jam with so few contacts, the small
+            // ones rattling in their voids, that the count alone called it a
+            // gas at several times the compaction stress.
+            let rate = if ((2 * contacts + wall_contacts) as f64) < n && p < GAS_STRESS_FRACTION * p_target {
                 o.fast_growth
             } else {
                 o.compaction_growth * (1.0 - p / p_target).clamp(-1.0, 1.0)
