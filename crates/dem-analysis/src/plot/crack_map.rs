@@ -83,8 +83,12 @@ pub fn plot_crack_maps(
         });
     }
     let title = opts.title.clone().unwrap_or_else(|| {
+        let what = match first.measure {
+            DistanceMeasure::CentreDistance => "Inter-grain distance",
+            DistanceMeasure::Gap => "Inter-grain gap",
+        };
         format!(
-            "Inter-grain distance on the unrolled surface: blue ≤ initial mean {:.3} mm, red ≥ separation {:.3} mm",
+            "{what} on the unrolled surface: blue ≤ initial mean {:.3} mm, red ≥ separation {:.3} mm",
             first.color_min * MM,
             first.color_max * MM
         )

@@ -374,6 +374,20 @@ const ROW_MAPS: usize = 6;
 /// The row figure.
 const ROW_FILE: &str = "crack_maps_by_strain.png";
 
+/// What the crack maps draw for grains of `radii` (m): the centre-to-centre
+/// distance for one size, as the paper's Fig. 10; the surface gap for a
+/// graded sample, where the centre distance is mostly the two grains' sizes
+/// (every pair with a large grain would be red, "separated", from the
+/// start). For one size the two give the same colours, shifted by 2r.
+fn map_measure(radii: &[f64]) -> dem_analysis::DistanceMeasure {
+    let (small, large) = radii.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)));
+    if large > 1.01 * small {
+        dem_analysis::DistanceMeasure::Gap
+    } else {
+        dem_analysis::DistanceMeasure::CentreDistance
+    }
+}
+
 /// The crack maps (paper Fig. 10) on the run's one colour scale: one file
 /// each before, at and after the peak, and a row of [`ROW_MAPS`] from
 /// before the peak to the end. None without a peak.
@@ -388,9 +402,10 @@ fn crack_maps(
     let pairs: Vec<[usize; 2]> = inputs.bonded_pairs.iter().map(|p| [p[0] as usize, p[1] as usize]).collect();
     let initial = arrays(inputs.initial_positions);
     let cylinder = dem_analysis::Cylinder::vertical(0.0, 0.0, 0.0, inputs.sample_radius_m);
+    let options = dem_analysis::CrackMapOptions { measure: map_measure(inputs.radii), ..Default::default() };
     let map_at = |index: usize| {
         let positions = arrays(&inputs.snapshots[index].positions);
-        dem_analysis::crack_map(&pairs, &initial, &positions, inputs.radii, &cylinder, &Default::default())
+        dem_analysis::crack_map(&pairs, &initial, &positions, inputs.radii, &cylinder, &options)
             .map_err(|e| analysis_error("ucs: crack map", e))
     };
     let strains: Vec<f64> = inputs.snapshots.iter().map(|s| s.strain).collect();
@@ -404,7 +419,11 @@ fn crack_maps(
     for (index, stage) in stages(3)? {
         let (map, strain) = (map_at(index)?, strains[index]);
         let file = format!("crack_map_{}.png", stage.name());
-        let title = format!("Inter-grain distance on the unrolled surface, {}", caption(strain, stage));
+        let what = match options.measure {
+            dem_analysis::DistanceMeasure::CentreDistance => "Inter-grain distance",
+            dem_analysis::DistanceMeasure::Gap => "Inter-grain gap",
+        };
+        let title = format!("{what} on the unrolled surface, {}", caption(strain, stage));
         let opts = dem_analysis::plot::PlotOptions { title: Some(title), ..Default::default() };
         run_folder::will_write(out, &[&file])?;
         dem_analysis::plot::plot_crack_map(out.join(&file), &map, &opts)
@@ -474,4 +493,17 @@ fn broken_pairs(inputs: &UcsInputs) -> Vec<[usize; 2]> {
         .filter(|ids| ids[0] < n && ids[1] < n)
         .map(|ids| [ids[0] as usize, ids[1] as usize])
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn graded_samples_are_mapped_by_their_gaps_one_size_by_centre_distance() {
+        use dem_analysis::DistanceMeasure::{CentreDistance, Gap};
+        assert_eq!(map_measure(&[1e-3; 4]), CentreDistance);
+        assert_eq!(map_measure(&[1e-3, 1.005e-3]), CentreDistance, "within 1 %: one size");
+        assert_eq!(map_measure(&[1e-3, 6e-3, 2e-3]), Gap);
+    }
 }
