@@ -160,11 +160,7 @@ impl Runner<'_> {
 
     /// The config file of `job`: the user's keys with the parameters set.
     fn write_config(&self, job: &Job) -> Result<PathBuf, CliError> {
-        let mut table = self.base_config.clone();
-        for (p, &v) in self.parameters.iter().zip(&job.values) {
-            let value = if p.integer { toml::Value::Integer(v as i64) } else { toml::Value::Float(v) };
-            spec::set(&mut table, &p.key, value);
-        }
+        let table = spec::with_values(self.base_config, self.parameters, &job.values);
         let text = toml::to_string_pretty(&table).map_err(|e| CliError::Message(format!("config: {e}")))?;
         let dir = self.out.join(&job.folder);
         std::fs::create_dir_all(&dir).map_err(|e| CliError::Message(format!("{}: {e}", dir.display())))?;

@@ -318,9 +318,10 @@ fn surrogate_points(evaluations: &[Evaluation]) -> Vec<Point> {
 
 /// The keys of the user's config file (an empty table without one).
 fn user_config(path: Option<&Path>) -> Result<toml::Table, CliError> {
-    let Some(path) = path else { return Ok(toml::Table::new()) };
-    let text = std::fs::read_to_string(path).map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?;
-    toml::from_str(&text).map_err(|e| CliError::Message(format!("{}: {}", path.display(), e.message().trim())))
+    match path {
+        Some(path) => Ok(crate::cases::config::read_table(path)?.1),
+        None => Ok(toml::Table::new()),
+    }
 }
 
 /// Checks the case's config at the lower and the upper ends of every range
@@ -332,15 +333,8 @@ fn check_corners(
     case_args: &CaseArgs,
 ) -> Result<(), CliError> {
     for (corner, u) in [("lower", 0.0), ("upper", 1.0)] {
-        let mut table = base.clone();
-        for p in parameters {
-            let v = p.value_at(u);
-            spec::set(
-                &mut table,
-                &p.key,
-                if p.integer { toml::Value::Integer(v as i64) } else { toml::Value::Float(v) },
-            );
-        }
+        let values: Vec<f64> = parameters.iter().map(|p| p.value_at(u)).collect();
+        let table = spec::with_values(base, parameters, &values);
         let path = std::env::temp_dir().join(format!("dem-calibrate-{}-{corner}.toml", std::process::id()));
         let text = toml::to_string(&table).map_err(|e| CliError::Message(format!("config: {e}")))?;
         std::fs::write(&path, text).map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?;

@@ -152,9 +152,20 @@ fn lookup<'a>(table: &'a toml::Table, key: &str) -> Option<&'a toml::Value> {
     Some(value)
 }
 
+/// The config table `base` with each of `parameters` set to its value of
+/// `values` (an integer where the config holds one).
+pub fn with_values(base: &toml::Table, parameters: &[Parameter], values: &[f64]) -> toml::Table {
+    let mut table = base.clone();
+    for (p, &v) in parameters.iter().zip(values) {
+        let value = if p.integer { toml::Value::Integer(v as i64) } else { toml::Value::Float(v) };
+        set(&mut table, &p.key, value);
+    }
+    table
+}
+
 /// Sets dotted path `key` of `table` to `value`, creating the tables on
 /// the way (the file a run reads is its config file's keys and these).
-pub fn set(table: &mut toml::Table, key: &str, value: toml::Value) {
+fn set(table: &mut toml::Table, key: &str, value: toml::Value) {
     let mut parts: Vec<&str> = key.split('.').collect();
     let last = parts.pop().unwrap_or(key);
     let mut here = table;

@@ -17,11 +17,7 @@ pub fn load<T: Serialize + DeserializeOwned + Default>(path: Option<&Path>) -> R
 /// naming the file, the line and column, and the key.
 pub fn load_over<T: Serialize + DeserializeOwned>(base: T, path: Option<&Path>) -> Result<T, CliError> {
     let Some(path) = path else { return Ok(base) };
-    let text = std::fs::read_to_string(path).map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?;
-    let file: toml::Table = toml::from_str(&text).map_err(|e| {
-        let place = e.span().map(|s| line_and_column(&text, s.start)).unwrap_or_default();
-        CliError::Message(format!("{}{place}: {}", path.display(), e.message().trim()))
-    })?;
+    let (text, file) = read_table(path)?;
     let mut merged = toml::Table::try_from(&base).map_err(|e| CliError::Message(format!("config: {e}")))?;
     merge(&mut merged, file);
     // Read back from text, so that an error carries a span: its key path in
@@ -40,6 +36,17 @@ pub fn load_over<T: Serialize + DeserializeOwned>(base: T, path: Option<&Path>) 
         };
         CliError::Message(format!("{}{place}: {key_path}: {message}{renamed}", path.display()))
     })
+}
+
+/// The text of the config file at `path` and its keys as a table; a file
+/// that is not TOML is refused naming the file, the line and column.
+pub fn read_table(path: &Path) -> Result<(String, toml::Table), CliError> {
+    let text = std::fs::read_to_string(path).map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?;
+    let table = toml::from_str(&text).map_err(|e| {
+        let place = e.span().map(|s| line_and_column(&text, s.start)).unwrap_or_default();
+        CliError::Message(format!("{}{place}: {}", path.display(), e.message().trim()))
+    })?;
+    Ok((text, table))
 }
 
 /// Points an error of a config's checks (`config: material.young_pa = -3.0:
