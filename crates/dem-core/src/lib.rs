@@ -25,6 +25,7 @@ pub mod cementation_degree;
 pub mod checkpoint;
 pub mod clump;
 pub mod contacts;
+pub mod domain;
 pub mod error;
 pub mod events;
 pub mod health;
