@@ -122,15 +122,64 @@ fn lane_result(out: &LawOutputLanes, torques: &[V3<Lanes>; 2], overlap_m: Lanes,
     }
 }
 
+/// Where the step of one part of a decomposed world meets the other parts
+/// (see [`crate::domain`]): whether to rebuild the pairs (any part may need
+/// it), how (with the spheres that moved between parts), the walls' forces
+/// (summed over all parts) and the bodies' new motion (sent to the parts
+/// that hold copies). [`OneWorld`], the links of a world on its own, does
+/// what [`World::step`] has always done.
+pub(crate) trait StepLinks<L: ContactLaw> {
+    /// What a link can fail with.
+    type Error;
+    /// True when the pairs are rebuilt this step; `here` says whether this part needs it.
+    fn rebuild_due(&mut self, here: bool) -> Result<bool, Self::Error>;
+    /// Rebuilds the candidate pairs.
+    fn rebuild(&mut self, world: &mut World<L>) -> Result<(), Self::Error>;
+    /// Called once the forces on spheres and walls are summed.
+    fn walls_summed(&mut self, world: &mut World<L>) -> Result<(), Self::Error>;
+    /// Called once the bodies have moved.
+    fn bodies_moved(&mut self, world: &mut World<L>) -> Result<(), Self::Error>;
+}
+
+/// The links of a world that is not part of a decomposed one.
+pub(crate) struct OneWorld;
+
+impl<L: ContactLaw> StepLinks<L> for OneWorld {
+    type Error = std::convert::Infallible;
+    fn rebuild_due(&mut self, here: bool) -> Result<bool, Self::Error> {
+        Ok(here)
+    }
+    fn rebuild(&mut self, world: &mut World<L>) -> Result<(), Self::Error> {
+        world.rebuild_pairs();
+        Ok(())
+    }
+    fn walls_summed(&mut self, _: &mut World<L>) -> Result<(), Self::Error> {
+        Ok(())
+    }
+    fn bodies_moved(&mut self, _: &mut World<L>) -> Result<(), Self::Error> {
+        Ok(())
+    }
+}
+
 impl<L: ContactLaw> World<L> {
     /// Advances the world by one time step.
     pub fn step(&mut self) {
+        match self.step_with(&mut OneWorld) {
+            Ok(()) => {}
+            Err(never) => match never {},
+        }
+    }
+
+    /// [`World::step`], with the links of a world that is one part of a
+    /// decomposed one ([`crate::domain`]) at the points where the parts meet.
+    pub(crate) fn step_with<K: StepLinks<L>>(&mut self, links: &mut K) -> Result<(), K::Error> {
         let mut mark = Instant::now();
         let mut timings = self.timings;
         self.remove_due_walls();
-        if self.needs_rebuild() {
+        let rebuild_here = self.needs_rebuild();
+        if links.rebuild_due(rebuild_here)? {
             lap(&mut mark, &mut timings.other);
-            self.rebuild_pairs();
+            links.rebuild(self)?;
             timings.rebuilds += 1;
             lap(&mut mark, &mut timings.broad_phase);
         } else {
@@ -141,7 +190,9 @@ impl<L: ContactLaw> World<L> {
         self.compute_wall_contacts();
         lap(&mut mark, &mut timings.contacts);
         self.sum_forces();
+        links.walls_summed(self)?;
         integrate::advance_bodies(self);
+        links.bodies_moved(self)?;
         lap(&mut mark, &mut timings.integration);
         self.drive_servo_walls();
         let dt = self.settings.dt_s;
@@ -153,6 +204,7 @@ impl<L: ContactLaw> World<L> {
         self.step_count += 1;
         lap(&mut mark, &mut timings.other);
         self.timings = timings;
+        Ok(())
     }
 
     fn remove_due_walls(&mut self) {
@@ -193,6 +245,13 @@ impl<L: ContactLaw> World<L> {
 
     /// Rebuilds the candidate pairs (sphere–sphere and sphere–wall), keeping contact state.
     pub fn rebuild_pairs(&mut self) {
+        self.rebuild_pairs_of(None);
+    }
+
+    /// [`World::rebuild_pairs`], keeping only the pairs of at least one
+    /// sphere that `wanted` marks (all, when `None`): a part of a decomposed
+    /// world needs no pair between two copies of other parts' spheres.
+    pub(crate) fn rebuild_pairs_of(&mut self, wanted: Option<&[bool]>) {
         let skin = self.skin_m();
         if self.skin.skin_m() != skin {
             self.skin = dem_contact::broad_phase::SkinTracker::new(skin);
@@ -203,12 +262,22 @@ impl<L: ContactLaw> World<L> {
         self.adjacency = Adjacency::default();
         let mut pairs = Vec::new();
         self.find_sphere_pairs(skin, &mut pairs);
+        let wanted_sphere = |i: u32| wanted.is_none_or(|w| w[i as usize]);
+        if wanted.is_some() {
+            pairs.retain(|p| wanted_sphere(p[0]) || wanted_sphere(p[1]));
+        }
         let alive = &self.spheres.alive;
-        self.sphere_pairs.rebuild(pairs, |p| alive[p[0] as usize] && alive[p[1] as usize]);
+        self.sphere_pairs.rebuild(pairs, |p| {
+            alive[p[0] as usize] && alive[p[1] as usize] && (wanted_sphere(p[0]) || wanted_sphere(p[1]))
+        });
 
-        let wall_pairs = self.find_wall_pairs(skin);
+        let mut wall_pairs = self.find_wall_pairs(skin);
+        if wanted.is_some() {
+            wall_pairs.retain(|p| wanted_sphere(p[0]));
+        }
         let walls = &self.walls;
-        self.wall_pairs.rebuild(wall_pairs, |p| alive[p[0] as usize] && walls[p[1] as usize].active);
+        self.wall_pairs
+            .rebuild(wall_pairs, |p| alive[p[0] as usize] && walls[p[1] as usize].active && wanted_sphere(p[0]));
 
         self.adjacency = Adjacency::build(self.spheres.len(), &self.sphere_pairs.pairs);
         self.skin.record(&self.spheres.position);

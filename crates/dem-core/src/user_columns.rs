@@ -40,6 +40,17 @@ impl UserColumns {
         self.values.extend(std::iter::repeat_n(f64::NAN, self.names.len()));
     }
 
+    /// A row of these values for a new sphere (one per column).
+    pub(crate) fn push_values(&mut self, values: &[f64]) {
+        debug_assert_eq!(values.len(), self.names.len());
+        self.values.extend_from_slice(values);
+    }
+
+    /// The same columns without rows.
+    pub(crate) fn without_rows(&self) -> UserColumns {
+        UserColumns { names: self.names.clone(), values: Vec::new() }
+    }
+
     /// Appends the column `name` (NaN for the `spheres` spheres already
     /// stored) and returns its index.
     pub(crate) fn add_column(&mut self, name: &str, spheres: usize) -> usize {

@@ -1,5 +1,500 @@
 //! Domain decomposition: one world split over several ranks (MPI processes,
 //! or threads standing in for them), each stepping the spheres it owns with
-//! ghost copies of their neighbours, with the same bits as one world.
+//! ghost copies of their neighbours, to the same bits as the whole world
+//! stepped on its own.
+//!
+//! How the bits stay the same:
+//!
+//! * each rank's part is a [`World`] of its own spheres and ghost copies of
+//!   every other sphere within a ghost layer of them, **in the order of the
+//!   whole world** (each sphere keeps its index there). A sphere's pairs, and
+//!   so the order in which its contact forces are summed, are then those of
+//!   the whole world;
+//! * a pair with spheres on two ranks is computed on both, from the same
+//!   inputs, so its state evolves identically on both (no forces are sent
+//!   back); pairs of two ghosts are not computed at all;
+//! * after each integration the owners send their spheres' new motion to
+//!   the ranks holding copies, so every copy is exact at the next step;
+//! * the pairs are rebuilt on every rank when any rank needs it; spheres
+//!   then move to the rank whose slab holds their centre, each taking its
+//!   contact states along (those it is the first body of), and the ghost
+//!   copies are sent anew. A check counts the states of each sphere before
+//!   and after: a bond stretched beyond the ghost layer is refused;
+//! * the walls' forces are summed over all ranks in the whole world's order
+//!   (by sphere, then wall), and each bond break is reported once, by the
+//!   rank that owns its first sphere.
+//!
+//! Clumps are not decomposed yet: a world with clumps is refused.
 
 pub mod comm;
+mod record;
+mod slabs;
+
+use crate::contacts::{Adjacency, PairList};
+use crate::events::{BondPartner, BreakEvent};
+use crate::spheres::Spheres;
+use crate::step::StepLinks;
+use crate::world::World;
+use comm::{Comm, CommError};
+use dem_contact::broad_phase::SkinTracker;
+use dem_contact::{ContactLaw, Vec3};
+use record::{PairsTaken, RecordSource, SphereRecord};
+use serde::{de::DeserializeOwned, Serialize};
+use slabs::Slabs;
+use std::collections::HashMap;
+use thiserror::Error;
+
+/// Why a decomposed run cannot go on.
+#[derive(Debug, Error)]
+pub enum DomainError {
+    /// The transport failed (a rank stopped).
+    #[error(transparent)]
+    Comm(#[from] CommError),
+    /// More ranks than slabs at least one ghost layer thick fit in the domain.
+    #[error(
+        "{ranks} ranks: the spheres span {extent_m:.4e} m along their longest side, which holds at most \
+         {most} slabs as thick as the ghost layer ({ghost_layer_m:.4e} m); run on {most} ranks or fewer"
+    )]
+    TooManyRanks {
+        /// Ranks asked for.
+        ranks: usize,
+        /// Length of the longest side of the spheres' box, m.
+        extent_m: f64,
+        /// Thickness of the ghost layer, m.
+        ghost_layer_m: f64,
+        /// The most ranks that fit.
+        most: usize,
+    },
+    /// The world has clumps, which are not decomposed yet.
+    #[error("the world has {0} clumps: clumps do not run on several ranks yet (run on one rank)")]
+    Clumps(usize),
+    /// A contact (a bond) reaches beyond the ghost layer.
+    #[error(
+        "sphere {id}: a contact reaches beyond the ghost layer ({ghost_layer_m:.4e} m) at step {step}; \
+         run on fewer ranks"
+    )]
+    BeyondGhostLayer {
+        /// The sphere's id.
+        id: u64,
+        /// Thickness of the ghost layer, m.
+        ghost_layer_m: f64,
+        /// Step of the rebuild.
+        step: u64,
+    },
+    /// A message could not be read (a transport fault).
+    #[error("rank {rank}: a message from another rank could not be read: {message}")]
+    Message {
+        /// The rank that read it.
+        rank: usize,
+        /// What failed.
+        message: String,
+    },
+}
+
+/// A world stepped on several ranks: this rank's part of it.
+pub struct DomainWorld<L: ContactLaw, C: Comm> {
+    part: World<L>,
+    links: Links<C>,
+}
+
+/// What joins this rank's part to the others.
+struct Links<C> {
+    comm: C,
+    slabs: Slabs,
+    /// Ghost layer, m: every sphere within it of this rank's spheres is here.
+    ghost_layer_m: f64,
+    /// The whole world's skin setting (the parts set the skin it gives).
+    skin_setting_m: f64,
+    /// Index in the whole world of each sphere of the part.
+    global: Vec<u64>,
+    /// True for the spheres this rank owns.
+    owned: Vec<bool>,
+    /// Per rank, the owned spheres it holds copies of (indices in the part).
+    copies_sent: Vec<Vec<u32>>,
+    /// Per rank, the copies of its spheres held here, in its order.
+    copies_held: Vec<Vec<u32>>,
+    /// Index in the whole world of each sphere of the part, by id.
+    global_of_id: HashMap<u64, u64>,
+    /// Breaks found here and reported by this rank, with their order in the whole world.
+    breaks: Vec<(BreakKey, BreakEvent)>,
+}
+
+/// Where a break comes in the whole world's list: by step, spheres before
+/// walls, then by pair.
+type BreakKey = (u64, u8, u64, u64);
+
+fn encode<T: Serialize>(value: &T) -> Vec<u8> {
+    postcard::to_stdvec(value).expect("engine data serialises")
+}
+
+impl<C: Comm> Links<C> {
+    fn decode<T: DeserializeOwned>(&self, bytes: &[u8]) -> Result<T, DomainError> {
+        postcard::from_bytes(bytes).map_err(|e| DomainError::Message { rank: self.comm.rank(), message: e.to_string() })
+    }
+
+    /// Every rank's value, by rank.
+    fn gather<T: Serialize + DeserializeOwned>(&self, value: &T) -> Result<Vec<T>, DomainError> {
+        self.comm.all_gather(encode(value))?.iter().map(|b| self.decode(b)).collect()
+    }
+
+    /// Sends `outgoing[r]` to rank `r`; what each rank sent here, by rank.
+    fn exchange<T: Serialize + DeserializeOwned>(&self, outgoing: &[T]) -> Result<Vec<T>, DomainError> {
+        let bytes = self.comm.exchange(outgoing.iter().map(encode).collect())?;
+        bytes.iter().map(|b| self.decode(b)).collect()
+    }
+
+    /// Puts together this rank's part from the records of the spheres it
+    /// owns (sorted by index in the whole world): sends copies to the ranks
+    /// whose spheres are within the ghost layer, receives theirs, and
+    /// rebuilds the pairs.
+    fn settle<L: ContactLaw>(
+        &mut self,
+        part: &mut World<L>,
+        owned: Vec<SphereRecord<L::State>>,
+    ) -> Result<(), DomainError> {
+        let ranks = self.comm.size();
+        let here = self.comm.rank();
+        let mut lo = Vec3::repeat(f64::INFINITY);
+        let mut hi = Vec3::repeat(f64::NEG_INFINITY);
+        for r in owned.iter().filter(|r| r.alive) {
+            lo = lo.inf(&r.position);
+            hi = hi.sup(&r.position);
+        }
+        let layer = Vec3::repeat(self.ghost_layer_m);
+        let boxes = self.gather(&[lo - layer, hi + layer])?;
+        let inside = |x: &Vec3, b: &[Vec3; 2]| (0..3).all(|k| x[k] >= b[0][k] && x[k] <= b[1][k]);
+        let mut outgoing: Vec<Vec<SphereRecord<L::State>>> = vec![Vec::new(); ranks];
+        let mut sent_globals: Vec<Vec<u64>> = vec![Vec::new(); ranks];
+        for r in owned.iter().filter(|r| r.alive) {
+            for (rank, b) in boxes.iter().enumerate().filter(|&(rank, _)| rank != here) {
+                if inside(&r.position, b) {
+                    outgoing[rank].push(r.clone());
+                    sent_globals[rank].push(r.global);
+                }
+            }
+        }
+        let incoming = self.exchange(&outgoing)?;
+        drop(outgoing);
+        let mut records: Vec<(SphereRecord<L::State>, Option<usize>)> = owned.into_iter().map(|r| (r, None)).collect();
+        for (from, copies) in incoming.into_iter().enumerate() {
+            records.extend(copies.into_iter().map(|r| (r, Some(from))));
+        }
+        records.sort_by_key(|(r, _)| r.global);
+
+        self.global = records.iter().map(|(r, _)| r.global).collect();
+        self.owned = records.iter().map(|(_, from)| from.is_none()).collect();
+        self.global_of_id = records.iter().map(|(r, _)| (r.id, r.global)).collect();
+        self.copies_held = vec![Vec::new(); ranks];
+        for (i, (_, from)) in records.iter().enumerate() {
+            if let Some(from) = from {
+                self.copies_held[*from].push(i as u32);
+            }
+        }
+        self.copies_sent = sent_globals
+            .iter()
+            .map(|globals| {
+                globals
+                    .iter()
+                    .map(|g| self.global.binary_search(g).expect("an owned sphere is in the part") as u32)
+                    .collect()
+            })
+            .collect();
+        let records: Vec<SphereRecord<L::State>> = records.into_iter().map(|(r, _)| r).collect();
+        part.spheres = record::spheres_of(&records, &part.spheres.columns);
+        (part.sphere_pairs, part.wall_pairs) = record::pair_lists_of(&records);
+        part.adjacency = Adjacency::default();
+        part.rebuild_pairs_of(Some(&self.owned));
+        self.check_states_kept(part, &records)
+    }
+
+    /// Refuses a part in which an owned sphere holds fewer states than it
+    /// did before the spheres moved (a partner beyond the ghost layer).
+    fn check_states_kept<L: ContactLaw>(
+        &self,
+        part: &World<L>,
+        records: &[SphereRecord<L::State>],
+    ) -> Result<(), DomainError> {
+        let held = record::states_held(part.spheres.len(), &part.sphere_pairs, &part.wall_pairs);
+        for (i, r) in records.iter().enumerate() {
+            if self.owned[i] && held[i] < r.states_held {
+                return Err(DomainError::BeyondGhostLayer {
+                    id: r.id,
+                    ghost_layer_m: self.ghost_layer_m,
+                    step: part.step_count,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Records of the owned spheres of `part`, with the pairs `taken`.
+    fn owned_records<L: ContactLaw>(&self, part: &World<L>, taken: PairsTaken) -> Vec<SphereRecord<L::State>> {
+        let n = part.spheres.len();
+        let sphere_rows = record::first_body_rows(n, &part.sphere_pairs.pairs);
+        let wall_rows = record::first_body_rows(n, &part.wall_pairs.pairs);
+        let states_held = record::states_held(n, &part.sphere_pairs, &part.wall_pairs);
+        let source = RecordSource {
+            spheres: &part.spheres,
+            sphere_pairs: &part.sphere_pairs,
+            wall_pairs: &part.wall_pairs,
+            sphere_rows: &sphere_rows,
+            wall_rows: &wall_rows,
+            global: &self.global,
+            states_held: &states_held,
+        };
+        (0..n).filter(|&i| self.owned[i]).map(|i| source.record(i, taken)).collect()
+    }
+
+    /// Cuts the slabs anew when one rank owns more than 10 % above the mean.
+    fn rebalance<L: ContactLaw>(&mut self, part: &World<L>) -> Result<(), DomainError> {
+        let ranks = self.comm.size();
+        let alive_owned = |i: &usize| self.owned[*i] && part.spheres.alive[*i];
+        let count = (0..part.spheres.len()).filter(alive_owned).count() as u64;
+        let counts = self.gather(&count)?;
+        let total: u64 = counts.iter().sum();
+        let most = counts.iter().copied().max().unwrap_or(0);
+        if ranks < 2 || (most as f64) * (ranks as f64) <= 1.1 * total as f64 {
+            return Ok(());
+        }
+        let axis = self.slabs.axis;
+        let coordinates: Vec<f64> =
+            (0..part.spheres.len()).filter(alive_owned).map(|i| part.spheres.position[i][axis]).collect();
+        let all = self.gather(&coordinates)?.concat();
+        self.slabs = Slabs::balanced(axis, all, ranks);
+        Ok(())
+    }
+}
+
+impl<L: ContactLaw, C: Comm> StepLinks<L> for Links<C> {
+    type Error = DomainError;
+
+    fn rebuild_due(&mut self, here: bool) -> Result<bool, DomainError> {
+        Ok(self.gather(&here)?.into_iter().any(|due| due))
+    }
+
+    fn rebuild(&mut self, part: &mut World<L>) -> Result<(), DomainError> {
+        self.rebalance(part)?;
+        let mut outgoing: Vec<Vec<SphereRecord<L::State>>> = vec![Vec::new(); self.comm.size()];
+        for r in self.owned_records(part, PairsTaken::WithState) {
+            outgoing[self.slabs.owner(&r.position)].push(r);
+        }
+        part.spheres = Spheres { columns: part.spheres.columns.without_rows(), ..Spheres::default() };
+        part.sphere_pairs = PairList::default();
+        part.wall_pairs = PairList::default();
+        let mut owned = self.exchange(&outgoing)?.concat();
+        drop(outgoing);
+        owned.sort_by_key(|r| r.global);
+        self.settle(part, owned)
+    }
+
+    fn walls_summed(&mut self, part: &mut World<L>) -> Result<(), DomainError> {
+        if part.walls.is_empty() {
+            return Ok(());
+        }
+        let mut mine: Vec<(u64, u32, Vec3)> = Vec::new();
+        for (pair, r) in part.wall_pairs.pairs.iter().zip(&part.wall_pairs.results) {
+            let i = pair[0] as usize;
+            if r.alive && self.owned[i] {
+                mine.push((self.global[i], pair[1], r.force_on_1));
+            }
+        }
+        let mut all = self.gather(&mine)?.concat();
+        all.sort_by_key(|&(g, w, _)| (g, w));
+        for w in &mut part.walls {
+            w.force = Vec3::zeros();
+        }
+        for (_, w, f) in all {
+            part.walls[w as usize].force -= f;
+        }
+        Ok(())
+    }
+
+    fn bodies_moved(&mut self, part: &mut World<L>) -> Result<(), DomainError> {
+        let s = &part.spheres;
+        let outgoing: Vec<Vec<u8>> = self
+            .copies_sent
+            .iter()
+            .map(|list| {
+                let mut bytes = Vec::with_capacity(list.len() * MOTION_BYTES);
+                for &i in list {
+                    let i = i as usize;
+                    for v in [&s.position[i], &s.velocity[i], &s.angular_velocity[i]] {
+                        for x in v.iter() {
+                            bytes.extend_from_slice(&x.to_le_bytes());
+                        }
+                    }
+                    bytes.push(s.alive[i] as u8);
+                }
+                bytes
+            })
+            .collect();
+        let incoming = self.comm.exchange(outgoing)?;
+        let s = &mut part.spheres;
+        for (from, bytes) in incoming.iter().enumerate() {
+            let held = &self.copies_held[from];
+            if bytes.len() != held.len() * MOTION_BYTES {
+                return Err(DomainError::Message {
+                    rank: self.comm.rank(),
+                    message: format!("{} bytes of motion from rank {from} for {} copies", bytes.len(), held.len()),
+                });
+            }
+            for (chunk, &i) in bytes.chunks_exact(MOTION_BYTES).zip(held) {
+                let i = i as usize;
+                let value = |k: usize| f64::from_le_bytes(chunk[8 * k..8 * k + 8].try_into().expect("8 bytes"));
+                s.position[i] = Vec3::new(value(0), value(1), value(2));
+                s.velocity[i] = Vec3::new(value(3), value(4), value(5));
+                s.angular_velocity[i] = Vec3::new(value(6), value(7), value(8));
+                s.alive[i] = chunk[72] != 0;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Bytes of one sphere's motion in a message: position, velocity, angular
+/// velocity (nine f64) and whether it is alive.
+const MOTION_BYTES: usize = 9 * 8 + 1;
+
+/// The part of the whole world that is not per sphere nor per pair.
+fn frame_of<L: ContactLaw + Clone>(world: &World<L>) -> World<L> {
+    World {
+        law: world.law.clone(),
+        materials: world.materials.clone(),
+        spheres: Spheres { columns: world.spheres.columns.without_rows(), ..Spheres::default() },
+        clumps: Vec::new(),
+        walls: world.walls.clone(),
+        settings: world.settings.clone(),
+        time_s: world.time_s,
+        step_count: world.step_count,
+        sphere_pairs: PairList::default(),
+        wall_pairs: PairList::default(),
+        pending_breaks: Vec::new(),
+        skin: SkinTracker::new(0.0),
+        topology_changed: true,
+        adjacency: Adjacency::default(),
+        broad_phase: None,
+        use_avx2: world.use_avx2,
+        timings: Default::default(),
+    }
+}
+
+impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
+    /// This rank's part of `whole`, which every rank passes the same (each
+    /// built it from the same input). Refused when `whole` has clumps or
+    /// when the ranks are too many for the domain's length.
+    pub fn scatter(whole: World<L>, comm: C) -> Result<Self, DomainError> {
+        if !whole.clumps.is_empty() {
+            return Err(DomainError::Clumps(whole.clumps.len()));
+        }
+        let ranks = comm.size();
+        let skin_m = whole.skin_m();
+        let ghost_layer_m = 2.5 * whole.max_radius_m() + skin_m;
+        let alive_centres =
+            || (0..whole.spheres.len()).filter(|&i| whole.spheres.alive[i]).map(|i| &whole.spheres.position[i]);
+        let (axis, extent_m) = slabs::longest_side(alive_centres());
+        let most = ((extent_m / ghost_layer_m).floor() as usize).max(1);
+        if ranks > most {
+            return Err(DomainError::TooManyRanks { ranks, extent_m, ghost_layer_m, most });
+        }
+        let slabs = Slabs::balanced(axis, alive_centres().map(|x| x[axis]).collect(), ranks);
+        let mut links = Links {
+            comm,
+            slabs,
+            ghost_layer_m,
+            skin_setting_m: whole.settings.skin_m,
+            global: (0..whole.spheres.len() as u64).collect(),
+            owned: vec![true; whole.spheres.len()],
+            copies_sent: Vec::new(),
+            copies_held: Vec::new(),
+            global_of_id: HashMap::new(),
+            breaks: Vec::new(),
+        };
+        let here = links.comm.rank();
+        let mine: Vec<SphereRecord<L::State>> = links
+            .owned_records(&whole, PairsTaken::WithState)
+            .into_iter()
+            .filter(|r| links.slabs.owner(&r.position) == here)
+            .collect();
+        let mut part = frame_of(&whole);
+        part.settings.skin_m = skin_m;
+        part.pending_breaks = whole.pending_breaks.clone();
+        drop(whole);
+        links.settle(&mut part, mine)?;
+        Ok(DomainWorld { part, links })
+    }
+
+    /// Advances the whole world by one time step (collective).
+    pub fn step(&mut self) -> Result<(), DomainError> {
+        self.part.step_with(&mut self.links)?;
+        let links = &mut self.links;
+        let step = self.part.step_count - 1;
+        for event in self.part.pending_breaks.drain(..) {
+            let Some(&first) = links.global_of_id.get(&event.id) else { continue };
+            let i = links.global.binary_search(&first).expect("a sphere of the part");
+            if !links.owned[i] {
+                continue;
+            }
+            let key = match event.partner {
+                BondPartner::Sphere(id) => (step, 0, first, links.global_of_id.get(&id).copied().unwrap_or(u64::MAX)),
+                BondPartner::Wall(w) => (step, 1, first, w as u64),
+            };
+            links.breaks.push((key, event));
+        }
+        Ok(())
+    }
+
+    /// The bond breaks since the last call, of every rank, in the whole
+    /// world's order (collective).
+    pub fn take_break_events(&mut self) -> Result<Vec<BreakEvent>, DomainError> {
+        let mine = std::mem::take(&mut self.links.breaks);
+        let mut all = self.links.gather(&mine)?.concat();
+        all.sort_by_key(|(key, _)| *key);
+        Ok(all.into_iter().map(|(_, e)| e).collect())
+    }
+
+    /// The whole world as it stands, on every rank (collective): the same
+    /// spheres in the same order, pairs, states and last results as the
+    /// world stepped on its own. Its pairs are rebuilt at its next step, and
+    /// its bond breaks are those of [`DomainWorld::take_break_events`].
+    pub fn whole(&self) -> Result<World<L>, DomainError> {
+        let mine = self.links.owned_records(&self.part, PairsTaken::All);
+        let mut all = self.links.gather(&mine)?.concat();
+        all.sort_by_key(|r| r.global);
+        let mut whole = frame_of(&self.part);
+        whole.settings.skin_m = self.links.skin_setting_m;
+        whole.spheres = record::spheres_of(&all, &self.part.spheres.columns);
+        (whole.sphere_pairs, whole.wall_pairs) = record::pair_lists_of(&all);
+        Ok(whole)
+    }
+
+    /// This rank's part: its spheres and the ghost copies, and the pairs of
+    /// at least one of its spheres.
+    pub fn part(&self) -> &World<L> {
+        &self.part
+    }
+
+    /// True when this rank owns sphere `i` of its part (false: a ghost copy).
+    pub fn owns(&self, i: usize) -> bool {
+        self.links.owned[i]
+    }
+
+    /// The transport.
+    pub fn comm(&self) -> &C {
+        &self.links.comm
+    }
+
+    /// Spheres this rank owns (deleted ones included).
+    pub fn owned_count(&self) -> usize {
+        self.links.owned.iter().filter(|&&o| o).count()
+    }
+
+    /// Ghost copies held here.
+    pub fn ghost_count(&self) -> usize {
+        self.links.owned.len() - self.owned_count()
+    }
+
+    /// Bytes of motion this rank sends per step (the ghosts' owners' side).
+    pub fn motion_bytes_sent_per_step(&self) -> usize {
+        self.links.copies_sent.iter().map(|l| l.len() * MOTION_BYTES).sum()
+    }
+}

@@ -1,0 +1,189 @@
+//! A sphere as it travels between ranks: every per-sphere quantity of
+//! [`Spheres`], its index in the whole world, and the pairs it is the first
+//! body of, with their contact states (and, when the whole world is put
+//! together, their last results).
+
+use crate::contacts::{ContactResult, PairList};
+use crate::spheres::{Motion, Spheres};
+use crate::user_columns::UserColumns;
+use dem_contact::Vec3;
+use serde::{Deserialize, Serialize};
+
+/// One pair of a travelling sphere: the partner (the other sphere's index
+/// in the whole world, or the wall's index), the state and the last result.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub(crate) struct PairRecord<S> {
+    pub partner: u64,
+    pub state: Option<S>,
+    pub result: ContactResult,
+}
+
+/// One sphere and the pairs it is body 1 of.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub(crate) struct SphereRecord<S> {
+    /// Index in the whole world (the order of every per-sphere sum).
+    pub global: u64,
+    pub id: u64,
+    pub position: Vec3,
+    pub velocity: Vec3,
+    pub angular_velocity: Vec3,
+    pub force: Vec3,
+    pub torque: Vec3,
+    pub radius: f64,
+    pub mass: f64,
+    pub body_mass: f64,
+    pub inertia: f64,
+    pub material: u32,
+    pub motion: Motion,
+    pub alive: bool,
+    pub columns: Vec<f64>,
+    /// Sphere pairs [this, partner], partner after this one in the whole world.
+    pub sphere_pairs: Vec<PairRecord<S>>,
+    /// Wall pairs [this, wall].
+    pub wall_pairs: Vec<PairRecord<S>>,
+    /// Pairs with a state that this sphere is either body of (a check that
+    /// none is lost on the way: see [`crate::domain`]).
+    pub states_held: u32,
+}
+
+/// Which pairs a record takes along.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum PairsTaken {
+    /// Those with a state (enough to go on stepping).
+    WithState,
+    /// All candidates, with their results (for the whole world's copy).
+    All,
+}
+
+/// The pairs of `list` whose first body is `i`, from `rows[i]` (the slots of
+/// those pairs), with partners renamed by `partner_name`.
+fn pairs_of<S: Clone>(
+    list: &PairList<S>,
+    slots: &[usize],
+    taken: PairsTaken,
+    partner_name: impl Fn(u32) -> u64,
+) -> Vec<PairRecord<S>> {
+    slots
+        .iter()
+        .filter(|&&k| taken == PairsTaken::All || list.states[k].is_some())
+        .map(|&k| PairRecord {
+            partner: partner_name(list.pairs[k][1]),
+            state: list.states[k].clone(),
+            result: if taken == PairsTaken::All { list.results[k] } else { ContactResult::default() },
+        })
+        .collect()
+}
+
+/// For each sphere of `count`, the slots of the pairs of `pairs` it is the first body of.
+pub(crate) fn first_body_rows(count: usize, pairs: &[[u32; 2]]) -> Vec<Vec<usize>> {
+    let mut rows = vec![Vec::new(); count];
+    for (k, p) in pairs.iter().enumerate() {
+        rows[p[0] as usize].push(k);
+    }
+    rows
+}
+
+/// What a record of sphere `i` is made from.
+pub(crate) struct RecordSource<'a, S> {
+    pub spheres: &'a Spheres,
+    pub sphere_pairs: &'a PairList<S>,
+    pub wall_pairs: &'a PairList<S>,
+    pub sphere_rows: &'a [Vec<usize>],
+    pub wall_rows: &'a [Vec<usize>],
+    /// Index in the whole world of each sphere of `spheres`.
+    pub global: &'a [u64],
+    /// Pairs with state each sphere is a body of.
+    pub states_held: &'a [u32],
+}
+
+impl<S: Clone> RecordSource<'_, S> {
+    /// The record of sphere `i`.
+    pub fn record(&self, i: usize, taken: PairsTaken) -> SphereRecord<S> {
+        let s = self.spheres;
+        SphereRecord {
+            global: self.global[i],
+            id: s.id[i],
+            position: s.position[i],
+            velocity: s.velocity[i],
+            angular_velocity: s.angular_velocity[i],
+            force: s.force[i],
+            torque: s.torque[i],
+            radius: s.radius[i],
+            mass: s.mass[i],
+            body_mass: s.body_mass[i],
+            inertia: s.inertia[i],
+            material: s.material[i],
+            motion: s.motion[i],
+            alive: s.alive[i],
+            columns: s.columns.row(i).to_vec(),
+            sphere_pairs: pairs_of(self.sphere_pairs, &self.sphere_rows[i], taken, |j| self.global[j as usize]),
+            wall_pairs: pairs_of(self.wall_pairs, &self.wall_rows[i], taken, u64::from),
+            states_held: self.states_held[i],
+        }
+    }
+}
+
+/// Pairs with a state that each sphere of `count` is a body of.
+pub(crate) fn states_held<S>(count: usize, sphere_pairs: &PairList<S>, wall_pairs: &PairList<S>) -> Vec<u32> {
+    let mut held = vec![0u32; count];
+    for (p, state) in sphere_pairs.pairs.iter().zip(&sphere_pairs.states) {
+        if state.is_some() {
+            held[p[0] as usize] += 1;
+            held[p[1] as usize] += 1;
+        }
+    }
+    for (p, state) in wall_pairs.pairs.iter().zip(&wall_pairs.states) {
+        if state.is_some() {
+            held[p[0] as usize] += 1;
+        }
+    }
+    held
+}
+
+/// Spheres made of `records` (in their order), with `columns`' names.
+pub(crate) fn spheres_of<S>(records: &[SphereRecord<S>], columns: &UserColumns) -> Spheres {
+    let mut s = Spheres { columns: columns.without_rows(), ..Spheres::default() };
+    for r in records {
+        s.id.push(r.id);
+        s.position.push(r.position);
+        s.velocity.push(r.velocity);
+        s.angular_velocity.push(r.angular_velocity);
+        s.force.push(r.force);
+        s.torque.push(r.torque);
+        s.radius.push(r.radius);
+        s.mass.push(r.mass);
+        s.body_mass.push(r.body_mass);
+        s.inertia.push(r.inertia);
+        s.material.push(r.material);
+        s.clump.push(crate::spheres::NO_CLUMP);
+        s.member_slot.push(0);
+        s.motion.push(r.motion);
+        s.alive.push(r.alive);
+        s.columns.push_values(&r.columns);
+    }
+    s
+}
+
+/// The pair lists of spheres made of `records` (sorted by `global`, which
+/// gives each record's index in the whole world): every pair a record
+/// takes along whose partner is among them.
+pub(crate) fn pair_lists_of<S: Clone>(records: &[SphereRecord<S>]) -> (PairList<S>, PairList<S>) {
+    let globals: Vec<u64> = records.iter().map(|r| r.global).collect();
+    let mut spheres = PairList::default();
+    let mut walls = PairList::default();
+    for (i, r) in records.iter().enumerate() {
+        for p in &r.sphere_pairs {
+            if let Ok(j) = globals.binary_search(&p.partner) {
+                spheres.pairs.push([i as u32, j as u32]);
+                spheres.states.push(p.state.clone());
+                spheres.results.push(p.result);
+            }
+        }
+        for p in &r.wall_pairs {
+            walls.pairs.push([i as u32, p.partner as u32]);
+            walls.states.push(p.state.clone());
+            walls.results.push(p.result);
+        }
+    }
+    (spheres, walls)
+}

@@ -1,0 +1,253 @@
+//! Domain decomposition: a world split over P ranks (threads standing in for
+//! MPI processes, `dem_core::domain::comm::LocalCluster`) steps to the same
+//! bits as the world stepped on its own: positions, velocities, spins, wall
+//! forces, contact states and bond breaks, for P = 1, 2 and 3.
+
+use dem_contact::law::CohesiveFrictional;
+use dem_contact::Vec3;
+use dem_core::domain::comm::{Comm, LocalCluster, SingleRank};
+use dem_core::domain::{DomainError, DomainWorld};
+use dem_core::{BreakEvent, World};
+use dem_tests::*;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// `n` spheres falling in a tall narrow box (z the longest side, so the
+/// slabs are cut along z and the spheres fall through several of them),
+/// with friction, rolling resistance and dashpots.
+fn falling_down_a_chimney(n: usize) -> World<CohesiveFrictional> {
+    let mut mat = material(0.3, 0.5);
+    mat.rolling_friction = 0.1;
+    mat.rolling_stiffness = 1.0;
+    mat.restitution = Some(0.5);
+    let dt = 0.2 * mat.p_wave_time_s(0.7 * RADIUS);
+    let (mut world, mat) = cf_world(settings(gravity(), 0.2, dt), mat);
+    let pitch = 2.4 * RADIUS;
+    let per_layer = 9;
+    let layers = n.div_ceil(per_layer);
+    let side = 3.0 * pitch;
+    add_box(&mut world, Vec3::zeros(), Vec3::new(side, side, (layers as f64 + 2.0) * pitch), mat);
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    for k in 0..n {
+        let (layer, cell) = (k / per_layer, k % per_layer);
+        let x = Vec3::new(
+            (0.5 + (cell % 3) as f64) * pitch,
+            (0.5 + (cell / 3) as f64) * pitch,
+            (0.5 + layer as f64) * pitch,
+        ) + Vec3::from_fn(|_, _| rng.random_range(-0.1 * pitch..0.1 * pitch));
+        let r = RADIUS * rng.random_range(0.7..1.0);
+        let v = Vec3::new(0.0, 0.0, -rng.random_range(0.0..2.0));
+        add_free(&mut world, x, r, mat, v, Vec3::from_fn(|_, _| rng.random_range(-10.0..10.0)));
+    }
+    world
+}
+
+/// `n` spheres flying to and fro along a long box (x its longest side)
+/// at 4–8 m/s without gravity, colliding with each other and the ends:
+/// each crosses the whole box, through every rank, several times.
+fn gas_in_a_tube(n: usize) -> World<CohesiveFrictional> {
+    let mut mat = material(0.3, 0.3);
+    mat.restitution = Some(0.9);
+    let dt = 0.2 * mat.p_wave_time_s(0.7 * RADIUS);
+    let (mut world, mat) = cf_world(settings(Vec3::zeros(), 0.0, dt), mat);
+    let pitch = 2.4 * RADIUS;
+    let length = 24.0 * pitch;
+    add_box(&mut world, Vec3::zeros(), Vec3::new(length, 3.0 * pitch, 3.0 * pitch), mat);
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    for k in 0..n {
+        let (row, cell) = (k / 9, k % 9);
+        let x = Vec3::new(
+            (0.5 + 8.0 * row as f64) * pitch,
+            (0.5 + (cell % 3) as f64) * pitch,
+            (0.5 + (cell / 3) as f64) * pitch,
+        );
+        let speed = rng.random_range(4.0..8.0) * if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+        let v = Vec3::new(speed, rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5));
+        add_free(&mut world, x, RADIUS * rng.random_range(0.7..1.0), mat, v, Vec3::zeros());
+    }
+    world
+}
+
+/// A cemented column of 3 × 3 × `layers` touching spheres, its bottom layer
+/// and top layers pulled apart at 0.5 m/s each: the tensile waves from
+/// the two ends meet in the middle, where the column breaks (across the
+/// boundary of two ranks).
+fn pulled_column(layers: usize) -> World<CohesiveFrictional> {
+    let mut mat = material(0.3, 0.5);
+    mat.normal_cohesion_pa = 2e5;
+    mat.shear_cohesion_pa = 2e5;
+    let dt = 0.2 * mat.p_wave_time_s(RADIUS);
+    let (mut world, mat) = cf_world(settings(Vec3::zeros(), 0.1, dt), mat);
+    let pitch = 1.98 * RADIUS;
+    for layer in 0..layers {
+        for cell in 0..9 {
+            let x = Vec3::new((cell % 3) as f64 * pitch, (cell / 3) as f64 * pitch, layer as f64 * pitch);
+            if layer == 0 {
+                add_prescribed(&mut world, x, RADIUS, mat, Vec3::new(0.0, 0.0, -0.5));
+            } else if layer == layers - 1 {
+                add_prescribed(&mut world, x, RADIUS, mat, Vec3::new(0.0, 0.0, 0.5));
+            } else {
+                add_free(&mut world, x, RADIUS, mat, Vec3::zeros(), Vec3::zeros());
+            }
+        }
+    }
+    assert!(world.cement(1.05, true) > 9 * layers, "the column is bonded");
+    world
+}
+
+/// What is compared: every sphere's position, velocity and spin, every
+/// wall's force, every contact state (as text) and every result.
+fn fingerprint(world: &World<CohesiveFrictional>) -> (Vec<u64>, Vec<String>) {
+    let mut bits = state_bits(world);
+    bits.extend(world.walls().iter().flat_map(|w| w.force.iter().map(|c| c.to_bits()).collect::<Vec<_>>()));
+    let pairs = world.sphere_pairs();
+    let states = pairs
+        .pairs()
+        .iter()
+        .zip(pairs.states())
+        .zip(pairs.results())
+        .filter(|((_, s), _)| s.is_some())
+        .map(|((p, s), r)| format!("{p:?} {s:?} {r:?}"))
+        .collect();
+    (bits, states)
+}
+
+/// The world of `build` stepped `steps` times on its own: its fingerprint and breaks.
+fn alone(build: fn() -> World<CohesiveFrictional>, steps: usize) -> ((Vec<u64>, Vec<String>), Vec<BreakEvent>) {
+    let mut world = build();
+    let mut breaks = Vec::new();
+    for _ in 0..steps {
+        world.step();
+        breaks.extend(world.take_break_events());
+    }
+    (fingerprint(&world), breaks)
+}
+
+/// The same on `ranks` ranks (threads): the whole world put together at
+/// the end, its breaks, and the largest number of ranks any sphere visited.
+fn decomposed(
+    build: fn() -> World<CohesiveFrictional>,
+    steps: usize,
+    ranks: usize,
+) -> ((Vec<u64>, Vec<String>), Vec<BreakEvent>, usize) {
+    let threads: Vec<_> = LocalCluster::ranks(ranks)
+        .into_iter()
+        .map(|comm| {
+            std::thread::spawn(move || {
+                let mut world = DomainWorld::scatter(build(), comm).expect("the world splits");
+                let mut breaks = Vec::new();
+                let owner_log = |w: &DomainWorld<_, LocalCluster>| -> Vec<u64> {
+                    let part = w.part();
+                    (0..part.spheres().len()).filter(|&i| w.owns(i)).map(|i| part.spheres().id()[i]).collect()
+                };
+                let mut owners: Vec<Vec<u64>> = vec![owner_log(&world)];
+                for _ in 0..steps {
+                    world.step().expect("a step");
+                    breaks.extend(world.take_break_events().expect("the breaks"));
+                    owners.push(owner_log(&world));
+                }
+                (fingerprint(&world.whole().expect("the whole world")), breaks, world.comm().rank(), owners)
+            })
+        })
+        .collect();
+    let results: Vec<_> = threads.into_iter().map(|t| t.join().expect("a rank")).collect();
+    // Ranks each sphere id was owned by, over the run.
+    let mut ranks_of: std::collections::HashMap<u64, std::collections::BTreeSet<usize>> = Default::default();
+    for (_, _, rank, owners) in &results {
+        for ids in owners {
+            for id in ids {
+                ranks_of.entry(*id).or_default().insert(*rank);
+            }
+        }
+    }
+    let most = ranks_of.values().map(|r| r.len()).max().unwrap_or(0);
+    let (fingerprint, breaks, _, _) = results.into_iter().next().expect("rank 0");
+    (fingerprint, breaks, most)
+}
+
+#[test]
+fn spheres_falling_down_a_chimney_on_three_ranks_step_as_on_one() {
+    let build = || falling_down_a_chimney(270);
+    let steps = 8000;
+    let (expected, _) = alone(build, steps);
+    for ranks in [1, 2, 3] {
+        let (got, _, most) = decomposed(build, steps, ranks);
+        assert!(got.0 == expected.0, "{ranks} ranks: positions, velocities, spins or wall forces differ");
+        assert!(got.1 == expected.1, "{ranks} ranks: contact states differ");
+        assert!(most <= ranks);
+    }
+    assert!(expected.1.len() > 100, "the spheres touch: {} contacts", expected.1.len());
+}
+
+#[test]
+fn spheres_crossing_every_rank_step_as_on_one() {
+    let build = || gas_in_a_tube(27);
+    let steps = 8000;
+    let (expected, _) = alone(build, steps);
+    let (got, _, most) = decomposed(build, steps, 3);
+    assert!(got.0 == expected.0, "positions, velocities, spins or wall forces differ");
+    assert!(got.1 == expected.1, "contact states differ");
+    assert_eq!(most, 3, "some sphere was owned by each of the three ranks");
+}
+
+#[test]
+fn a_bonded_column_breaks_across_ranks_as_on_one() {
+    let build = || pulled_column(12);
+    let steps = 5000;
+    let (expected, expected_breaks) = alone(build, steps);
+    let middle = 5.5 * 1.98 * RADIUS;
+    let near_middle = expected_breaks.iter().filter(|b| (b.position.z - middle).abs() < 2.0 * RADIUS).count();
+    assert!(near_middle >= 9, "the column breaks in the middle: {near_middle} of {} breaks", expected_breaks.len());
+    for ranks in [2, 3] {
+        let (got, breaks, _) = decomposed(build, steps, ranks);
+        assert!(got.0 == expected.0, "{ranks} ranks: positions, velocities or spins differ");
+        assert!(got.1 == expected.1, "{ranks} ranks: bond states differ");
+        assert_eq!(breaks, expected_breaks, "{ranks} ranks: the breaks differ");
+    }
+}
+
+#[test]
+fn the_whole_world_of_one_rank_steps_on_as_the_original() {
+    // A world put together from its parts (pairs rebuilt at its next step)
+    // continues to the same bits as the original: what a checkpoint of a
+    // decomposed run relies on.
+    let build = || pulled_column(8);
+    let (expected, expected_breaks) = alone(build, 1200);
+    let mut world = DomainWorld::scatter(build(), SingleRank).unwrap();
+    let mut breaks = Vec::new();
+    for _ in 0..600 {
+        world.step().unwrap();
+        breaks.extend(world.take_break_events().unwrap());
+    }
+    let mut whole = world.whole().unwrap();
+    for _ in 0..600 {
+        whole.step();
+        breaks.extend(whole.take_break_events());
+    }
+    assert!(fingerprint(&whole) == expected);
+    assert_eq!(breaks, expected_breaks);
+}
+
+#[test]
+fn too_many_ranks_for_the_domain_are_refused() {
+    let comms = LocalCluster::ranks(40);
+    let refusals: Vec<_> = comms
+        .into_iter()
+        .map(|c| {
+            std::thread::spawn(move || match DomainWorld::scatter(pulled_column(12), c) {
+                Err(DomainError::TooManyRanks { most, .. }) => Ok(most),
+                Err(e) => Err(e.to_string()),
+                Ok(_) => Err("accepted".to_string()),
+            })
+        })
+        .collect();
+    for t in refusals {
+        let most = t.join().unwrap().expect("refused as too many");
+        assert!((2..40).contains(&most), "at most {most} ranks");
+    }
+    let mut clumped = pulled_column(3);
+    let m = clumped.materials().len() as u32 - 1;
+    let centres = [Vec3::new(1.0, 0.0, 0.0), Vec3::new(1.0 + RADIUS, 0.0, 0.0)];
+    clumped.add_clump(&centres, &[RADIUS, RADIUS], m, Vec3::zeros(), Vec3::zeros()).unwrap();
+    assert!(matches!(DomainWorld::scatter(clumped, SingleRank), Err(DomainError::Clumps(1))));
+}
