@@ -130,11 +130,36 @@ fn decomposed(
     steps: usize,
     ranks: usize,
 ) -> ((Vec<u64>, Vec<String>), Vec<BreakEvent>, usize) {
+    decomposed_from(build, steps, ranks, Start::EveryRank)
+}
+
+/// Where the ranks' world comes from.
+#[derive(Clone, Copy, PartialEq)]
+enum Start {
+    /// Each rank builds it and keeps its part.
+    EveryRank,
+    /// Rank 0 builds it and sends each rank its part (and gets the whole back at the end).
+    RankZero,
+}
+
+fn decomposed_from(
+    build: fn() -> World<CohesiveFrictional>,
+    steps: usize,
+    ranks: usize,
+    start: Start,
+) -> ((Vec<u64>, Vec<String>), Vec<BreakEvent>, usize) {
     let threads: Vec<_> = LocalCluster::ranks(ranks)
         .into_iter()
         .map(|comm| {
             std::thread::spawn(move || {
-                let mut world = DomainWorld::scatter(build(), comm).expect("the world splits");
+                let mut world = match start {
+                    Start::EveryRank => DomainWorld::scatter(build(), comm),
+                    Start::RankZero => {
+                        let whole = (comm.rank() == 0).then(build);
+                        DomainWorld::scatter_from_root(whole, comm)
+                    }
+                }
+                .expect("the world splits");
                 let mut breaks = Vec::new();
                 let owner_log = |w: &DomainWorld<_, LocalCluster>| -> Vec<u64> {
                     let part = w.part();
@@ -146,7 +171,13 @@ fn decomposed(
                     breaks.extend(world.take_break_events().expect("the breaks"));
                     owners.push(owner_log(&world));
                 }
-                (fingerprint(&world.whole().expect("the whole world")), breaks, world.comm().rank(), owners)
+                let whole = match start {
+                    Start::EveryRank => Some(world.whole().expect("the whole world")),
+                    Start::RankZero => world.gather_whole().expect("the whole world"),
+                };
+                let rank = world.comm().rank();
+                assert_eq!(whole.is_some(), start == Start::EveryRank || rank == 0);
+                (whole.map(|w| fingerprint(&w)).unwrap_or_default(), breaks, rank, owners)
             })
         })
         .collect();
@@ -204,6 +235,9 @@ fn a_bonded_column_breaks_across_ranks_as_on_one() {
         assert!(got.1 == expected.1, "{ranks} ranks: bond states differ");
         assert_eq!(breaks, expected_breaks, "{ranks} ranks: the breaks differ");
     }
+    let (got, breaks, _) = decomposed_from(build, steps, 3, Start::RankZero);
+    assert!(got == expected, "shared out by rank 0: the results differ");
+    assert_eq!(breaks, expected_breaks);
 }
 
 #[test]

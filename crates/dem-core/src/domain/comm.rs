@@ -39,6 +39,22 @@ pub trait Comm {
     fn all_gather(&self, bytes: Vec<u8>) -> Result<Vec<Vec<u8>>, CommError>;
 }
 
+/// A borrowed transport is a transport (e.g. one set up once per process).
+impl<T: Comm + ?Sized> Comm for &T {
+    fn rank(&self) -> usize {
+        (**self).rank()
+    }
+    fn size(&self) -> usize {
+        (**self).size()
+    }
+    fn exchange(&self, outgoing: Vec<Vec<u8>>) -> Result<Vec<Vec<u8>>, CommError> {
+        (**self).exchange(outgoing)
+    }
+    fn all_gather(&self, bytes: Vec<u8>) -> Result<Vec<Vec<u8>>, CommError> {
+        (**self).all_gather(bytes)
+    }
+}
+
 /// The transport of a run on one rank: every collective is the identity.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct SingleRank;

@@ -81,6 +81,9 @@ pub enum DomainError {
         /// Step of the rebuild.
         step: u64,
     },
+    /// Rank 0 refused the world it was to share out (its own error says why).
+    #[error("rank 0 refused to share out the world: {0}")]
+    RefusedByRoot(String),
     /// A message could not be read (a transport fault).
     #[error("rank {rank}: a message from another rank could not be read: {message}")]
     Message {
@@ -374,8 +377,74 @@ fn frame_of<L: ContactLaw + Clone>(world: &World<L>) -> World<L> {
         adjacency: Adjacency::default(),
         broad_phase: None,
         use_avx2: world.use_avx2,
-        timings: Default::default(),
+        timings: world.timings,
     }
+}
+
+/// How a world is shared out: the slabs, the ghost layer and the skin.
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
+struct Layout {
+    slabs: Slabs,
+    ghost_layer_m: f64,
+    /// The skin the parts use, m (the whole world's [`World::skin_m`]).
+    skin_m: f64,
+    /// The whole world's skin setting, m (0: derived), given back to it when put together.
+    skin_setting_m: f64,
+}
+
+impl Layout {
+    /// The layout of `whole` on `ranks` ranks; refused with clumps or too many ranks.
+    fn of<L: ContactLaw>(whole: &World<L>, ranks: usize) -> Result<Layout, DomainError> {
+        if !whole.clumps.is_empty() {
+            return Err(DomainError::Clumps(whole.clumps.len()));
+        }
+        let skin_m = whole.skin_m();
+        let ghost_layer_m = 2.5 * whole.max_radius_m() + skin_m;
+        let s = &whole.spheres;
+        let alive_centres = || (0..s.len()).filter(|&i| s.alive[i]).map(|i| &s.position[i]);
+        let (axis, extent_m) = slabs::longest_side(alive_centres());
+        let most = ((extent_m / ghost_layer_m).floor() as usize).max(1);
+        if ranks > most {
+            return Err(DomainError::TooManyRanks { ranks, extent_m, ghost_layer_m, most });
+        }
+        let slabs = Slabs::balanced(axis, alive_centres().map(|x| x[axis]).collect(), ranks);
+        Ok(Layout { slabs, ghost_layer_m, skin_m, skin_setting_m: whole.settings.skin_m })
+    }
+
+    /// Links of this layout before any sphere is placed.
+    fn links<C: Comm>(self, comm: C) -> Links<C> {
+        Links {
+            comm,
+            slabs: self.slabs,
+            ghost_layer_m: self.ghost_layer_m,
+            skin_setting_m: self.skin_setting_m,
+            global: Vec::new(),
+            owned: Vec::new(),
+            copies_sent: Vec::new(),
+            copies_held: Vec::new(),
+            global_of_id: HashMap::new(),
+            breaks: Vec::new(),
+        }
+    }
+}
+
+/// Records of every sphere of `whole`, with the pairs that have a state.
+fn all_records<L: ContactLaw>(whole: &World<L>) -> Vec<SphereRecord<L::State>> {
+    let n = whole.spheres.len();
+    let sphere_rows = record::first_body_rows(n, &whole.sphere_pairs.pairs);
+    let wall_rows = record::first_body_rows(n, &whole.wall_pairs.pairs);
+    let states_held = record::states_held(n, &whole.sphere_pairs, &whole.wall_pairs);
+    let global: Vec<u64> = (0..n as u64).collect();
+    let source = RecordSource {
+        spheres: &whole.spheres,
+        sphere_pairs: &whole.sphere_pairs,
+        wall_pairs: &whole.wall_pairs,
+        sphere_rows: &sphere_rows,
+        wall_rows: &wall_rows,
+        global: &global,
+        states_held: &states_held,
+    };
+    (0..n).map(|i| source.record(i, PairsTaken::WithState)).collect()
 }
 
 impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
@@ -383,42 +452,54 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
     /// built it from the same input). Refused when `whole` has clumps or
     /// when the ranks are too many for the domain's length.
     pub fn scatter(whole: World<L>, comm: C) -> Result<Self, DomainError> {
-        if !whole.clumps.is_empty() {
-            return Err(DomainError::Clumps(whole.clumps.len()));
-        }
-        let ranks = comm.size();
-        let skin_m = whole.skin_m();
-        let ghost_layer_m = 2.5 * whole.max_radius_m() + skin_m;
-        let alive_centres =
-            || (0..whole.spheres.len()).filter(|&i| whole.spheres.alive[i]).map(|i| &whole.spheres.position[i]);
-        let (axis, extent_m) = slabs::longest_side(alive_centres());
-        let most = ((extent_m / ghost_layer_m).floor() as usize).max(1);
-        if ranks > most {
-            return Err(DomainError::TooManyRanks { ranks, extent_m, ghost_layer_m, most });
-        }
-        let slabs = Slabs::balanced(axis, alive_centres().map(|x| x[axis]).collect(), ranks);
-        let mut links = Links {
-            comm,
-            slabs,
-            ghost_layer_m,
-            skin_setting_m: whole.settings.skin_m,
-            global: (0..whole.spheres.len() as u64).collect(),
-            owned: vec![true; whole.spheres.len()],
-            copies_sent: Vec::new(),
-            copies_held: Vec::new(),
-            global_of_id: HashMap::new(),
-            breaks: Vec::new(),
-        };
-        let here = links.comm.rank();
-        let mine: Vec<SphereRecord<L::State>> = links
-            .owned_records(&whole, PairsTaken::WithState)
-            .into_iter()
-            .filter(|r| links.slabs.owner(&r.position) == here)
-            .collect();
+        let layout = Layout::of(&whole, comm.size())?;
         let mut part = frame_of(&whole);
-        part.settings.skin_m = skin_m;
+        part.settings.skin_m = layout.skin_m;
         part.pending_breaks = whole.pending_breaks.clone();
+        let mut links = layout.links(comm);
+        let here = links.comm.rank();
+        let mine: Vec<SphereRecord<L::State>> =
+            all_records(&whole).into_iter().filter(|r| links.slabs.owner(&r.position) == here).collect();
         drop(whole);
+        links.settle(&mut part, mine)?;
+        Ok(DomainWorld { part, links })
+    }
+
+    /// This rank's part of the world that rank 0 passes (`Some` there,
+    /// `None` elsewhere) and sends out: its layout, its frame (law,
+    /// materials, walls, settings, clock) and each rank's spheres. When rank
+    /// 0 refuses the world, every rank returns an error.
+    pub fn scatter_from_root(whole: Option<World<L>>, comm: C) -> Result<Self, DomainError>
+    where
+        L: Serialize + DeserializeOwned,
+    {
+        let ranks = comm.size();
+        let planned = whole.as_ref().map(|w| Layout::of(w, ranks));
+        let announcement: Option<Result<(Layout, World<L>), String>> = match (&planned, &whole) {
+            (Some(Ok(layout)), Some(w)) => Some(Ok((layout.clone(), frame_of(w)))),
+            (Some(Err(e)), _) => Some(Err(e.to_string())),
+            _ => None,
+        };
+        let bytes = comm.all_gather(announcement.as_ref().map(encode).unwrap_or_default())?;
+        drop(announcement);
+        let root_said: Result<(Layout, World<L>), String> = postcard::from_bytes(&bytes[0])
+            .map_err(|e| DomainError::Message { rank: comm.rank(), message: e.to_string() })?;
+        let (layout, mut part) = match (planned, root_said) {
+            (Some(Err(e)), _) => return Err(e),
+            (_, Err(message)) => return Err(DomainError::RefusedByRoot(message)),
+            (_, Ok(said)) => said,
+        };
+        part.settings.skin_m = layout.skin_m;
+        let mut links = layout.links(comm);
+        let mut outgoing: Vec<Vec<SphereRecord<L::State>>> = vec![Vec::new(); ranks];
+        if let Some(whole) = whole {
+            part.pending_breaks = whole.pending_breaks.clone();
+            for r in all_records(&whole) {
+                outgoing[links.slabs.owner(&r.position)].push(r);
+            }
+        }
+        let mine = links.exchange(&outgoing)?.concat();
+        drop(outgoing);
         links.settle(&mut part, mine)?;
         Ok(DomainWorld { part, links })
     }
@@ -458,13 +539,27 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
     /// its bond breaks are those of [`DomainWorld::take_break_events`].
     pub fn whole(&self) -> Result<World<L>, DomainError> {
         let mine = self.links.owned_records(&self.part, PairsTaken::All);
-        let mut all = self.links.gather(&mine)?.concat();
+        Ok(self.assemble(self.links.gather(&mine)?.concat()))
+    }
+
+    /// [`DomainWorld::whole`] on rank 0 only (`None` elsewhere), which alone
+    /// holds it (collective).
+    pub fn gather_whole(&self) -> Result<Option<World<L>>, DomainError> {
+        let mine = self.links.owned_records(&self.part, PairsTaken::All);
+        let mut outgoing = vec![Vec::new(); self.links.comm.size()];
+        outgoing[0] = mine;
+        let received = self.links.exchange(&outgoing)?;
+        Ok((self.links.comm.rank() == 0).then(|| self.assemble(received.concat())))
+    }
+
+    /// The whole world of these records (every rank's owned spheres).
+    fn assemble(&self, mut all: Vec<SphereRecord<L::State>>) -> World<L> {
         all.sort_by_key(|r| r.global);
         let mut whole = frame_of(&self.part);
         whole.settings.skin_m = self.links.skin_setting_m;
         whole.spheres = record::spheres_of(&all, &self.part.spheres.columns);
         (whole.sphere_pairs, whole.wall_pairs) = record::pair_lists_of(&all);
-        Ok(whole)
+        whole
     }
 
     /// This rank's part: its spheres and the ghost copies, and the pairs of

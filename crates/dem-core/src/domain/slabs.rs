@@ -2,9 +2,10 @@
 //! about as many spheres as the others.
 
 use dem_contact::Vec3;
+use serde::{Deserialize, Serialize};
 
 /// Slabs along `axis`: rank k owns the centres with `cuts[k-1] <= x < cuts[k]`.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub(crate) struct Slabs {
     /// 0, 1 or 2 (x, y, z).
     pub axis: usize,
