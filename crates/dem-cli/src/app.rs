@@ -21,6 +21,7 @@ use crate::cases::{self, CaseArgs};
 use crate::cli::{Cli, Command, RunArgs};
 use crate::error::CliError;
 use crate::laws::{LawChoice, Laws, DEFAULT_KIND};
+use crate::ranks;
 use crate::report::{self, Report};
 use crate::scene;
 use clap::{CommandFactory, FromArgMatches};
@@ -69,26 +70,39 @@ impl Dem {
     /// 3 when a run blew up.
     pub fn main(&self) -> ExitCode {
         let cli = Cli::from_arg_matches(&self.command().get_matches()).unwrap_or_else(|e| e.exit());
-        match self.execute(cli.command) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e @ CliError::Interrupted(_)) => {
-                eprintln!("{e}");
-                ExitCode::SUCCESS
-            }
-            Err(e @ CliError::BlowUp(_)) => {
-                eprintln!("error: {e}");
-                ExitCode::from(3)
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::from(2)
-            }
+        let result = self.execute(cli.command);
+        let code = match &result {
+            Ok(()) | Err(CliError::Interrupted(_)) => 0,
+            Err(CliError::BlowUp(_)) => 3,
+            Err(CliError::Released(code)) => *code,
+            Err(_) => 2,
+        };
+        // On several ranks, rank 0 reports; the others only what went wrong
+        // in their own part (and then every rank is ended at once).
+        let reports = !ranks::is_follower() || matches!(result, Err(CliError::Ranks(_)));
+        match &result {
+            Err(e @ CliError::Interrupted(_)) if reports => eprintln!("{e}"),
+            Err(CliError::Released(_)) | Ok(()) | Err(CliError::Interrupted(_)) => {}
+            Err(e) if reports => eprintln!("error: {e}"),
+            Err(_) => {}
         }
+        if matches!(result, Err(CliError::Ranks(_))) {
+            ranks::abort(code as i32);
+        }
+        ranks::release_followers(code);
+        ExitCode::from(code)
     }
 
     /// Runs one command.
     pub fn execute(&self, command: Command) -> Result<(), CliError> {
         let laws = &self.laws;
+        if ranks::transport().is_some() && !matches!(command, Command::Run(_)) {
+            return Err(CliError::Message(
+                "only `dem run SCENE.toml` runs on several ranks so far: start this command without mpirun \
+                 (or with one rank)"
+                    .into(),
+            ));
+        }
         match command {
             Command::Run(args) => self.run_scene(&args),
             Command::Pack(args) => crate::pack::run(&args).map_err(CliError::Message),

@@ -38,6 +38,9 @@ where
     check_memory(scene)?;
     let world = build_world(law, scene)?;
     let plan = run_plan(scene, &world)?;
+    if let Some(released) = crate::ranks::part_ways::<L>() {
+        return Err(released);
+    }
     let scene_text =
         std::fs::read(&args.scene).map_err(|e| CliError::Message(format!("{}: {e}", args.scene.display())))?;
     let mut inputs = BTreeMap::from([("scene", args.scene.display().to_string())]);

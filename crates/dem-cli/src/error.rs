@@ -20,6 +20,14 @@ pub enum CliError {
     /// A case stopped on `--stop-after-steps`, leaving this checkpoint (not a failure).
     #[error("stopped on request; the run continues with --resume from {}", .0.display())]
     Interrupted(std::path::PathBuf),
+    /// A run on several ranks failed in its transport or its decomposition
+    /// (the ranks are ended at once, see [`crate::ranks::abort`]).
+    #[error("{0}")]
+    Ranks(String),
+    /// A rank other than 0 was released by rank 0, which reports the run;
+    /// the exit code it gave.
+    #[error("released by rank 0 with exit code {0}")]
+    Released(u8),
     /// Anything else, already worded for the user.
     #[error("{0}")]
     Message(String),

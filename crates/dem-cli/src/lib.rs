@@ -17,6 +17,7 @@ pub mod laws;
 pub mod pack;
 pub mod progress;
 pub mod provenance;
+pub mod ranks;
 pub mod renamed_keys;
 pub mod report;
 pub mod run_folder;

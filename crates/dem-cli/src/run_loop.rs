@@ -9,6 +9,7 @@
 use crate::error::CliError;
 use crate::progress::Progress;
 use crate::provenance::Provenance;
+use crate::ranks::Root;
 use crate::run_folder;
 use dem_contact::law::NamedLaw;
 use dem_contact::ContactLaw;
@@ -103,6 +104,20 @@ pub struct Run<L: ContactLaw, S> {
     next_checkpoint_s: f64,
     #[serde(skip)]
     control: Control,
+    /// The ranks, when the run is on several ([`crate::ranks`]): `world` is
+    /// then rank 0's copy of the whole world, brought up to date when read.
+    #[serde(skip)]
+    ranks: Option<Root<L>>,
+}
+
+/// A change to the world that a phase makes after the first step at which
+/// `due` holds (read from the clock and the run's state): on several ranks
+/// the whole world is put together for it and shared out again after.
+pub struct Edit<'a, L: ContactLaw, S> {
+    /// True when the change is to be made now.
+    pub due: &'a dyn Fn(&World<L>, &S) -> bool,
+    /// The change.
+    pub apply: &'a dyn Fn(&mut World<L>, &mut S),
 }
 
 impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
@@ -118,7 +133,7 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
         control.write_input_copy()?;
         let recorder = Recorder::start(&control.context.out, recorder, &mut world)?;
         let next_checkpoint_s = world.time_s() + control.checkpoint_every_s();
-        Ok(Run { world, recorder, state, phases: Vec::new(), current: None, next_checkpoint_s, control })
+        Ok(Run { world, recorder, state, phases: Vec::new(), current: None, next_checkpoint_s, control, ranks: None })
     }
 
     /// Continues the run saved in `context.out/checkpoint.bin`, which must
@@ -143,6 +158,36 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
         self.current.is_none() && self.phases.len() == self.control.phase_calls
     }
 
+    /// Shares the world out to the ranks when the run is on several
+    /// ([`crate::ranks`]); from then on every step is taken by all of them.
+    pub fn share_out(&mut self) -> Result<(), CliError> {
+        self.ranks = Root::share(&self.world)?;
+        Ok(())
+    }
+
+    fn step_world(&mut self) -> Result<(), CliError> {
+        match self.ranks.as_mut() {
+            None => self.world.step(),
+            Some(ranks) => ranks.step(&mut self.world)?,
+        }
+        Ok(())
+    }
+
+    /// Brings the world up to date from the ranks (nothing on one rank).
+    fn sync(&mut self) -> Result<(), CliError> {
+        match self.ranks.as_mut() {
+            None => Ok(()),
+            Some(ranks) => ranks.sync(&mut self.world),
+        }
+    }
+
+    fn blow_up(&mut self) -> Result<Option<BlowUp>, CliError> {
+        match self.ranks.as_mut() {
+            None => Ok(self.world.blow_up(&HealthLimits::default())),
+            Some(ranks) => ranks.blow_up(),
+        }
+    }
+
     /// Runs the next phase (or skips it when a resumed run has finished it).
     /// After every step (and its recording) `each_step` may end the phase by
     /// returning `true`; `figure` gives what the progress line shows (asked
@@ -153,8 +198,22 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
         &mut self,
         name: &str,
         criteria: &StopCriteria,
+        each_step: impl FnMut(&mut World<L>, &Recorder, &mut S) -> Result<bool, CliError>,
+        figure: impl Fn(&World<L>, &S) -> String,
+    ) -> Result<(), CliError> {
+        self.phase_editing(name, criteria, each_step, figure, None)
+    }
+
+    /// [`Run::phase`], making `edit` when it is due. On several ranks,
+    /// `each_step` and `figure` see the world as last brought up to date
+    /// (its clock and walls are always current).
+    pub fn phase_editing(
+        &mut self,
+        name: &str,
+        criteria: &StopCriteria,
         mut each_step: impl FnMut(&mut World<L>, &Recorder, &mut S) -> Result<bool, CliError>,
         figure: impl Fn(&World<L>, &S) -> String,
+        edit: Option<Edit<'_, L, S>>,
     ) -> Result<(), CliError> {
         let index = self.control.phase_calls;
         self.control.phase_calls += 1;
@@ -166,6 +225,9 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
         let progress = Progress::new(name, self.control.context.quiet);
         let mut gauge = ProgressGauge::new(criteria, start);
         let (stop_reason, settled) = loop {
+            if criteria.measures_due(&self.world, &start) {
+                self.sync()?;
+            }
             if let Some(reason) = criteria.check(&self.world, &start) {
                 break (reason.as_str(), reason != dem_core::StopReason::TimeCap);
             }
@@ -175,14 +237,24 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
                 run_folder::interrupted(&self.control.context.out)?;
                 return Err(CliError::Interrupted(self.control.context.out.join(run_folder::CHECKPOINT)));
             }
-            self.world.step();
+            self.step_world()?;
             self.control.steps_here += 1;
+            if self.recorder.is_due(&self.world) {
+                self.sync()?;
+            }
             self.recorder.record(&mut self.world)?;
             if each_step(&mut self.world, &self.recorder, &mut self.state)? {
                 break ("condition", true);
             }
+            if let Some(edit) = edit.as_ref().filter(|e| (e.due)(&self.world, &self.state)) {
+                self.sync()?;
+                (edit.apply)(&mut self.world, &mut self.state);
+                if let Some(ranks) = self.ranks.as_mut() {
+                    ranks.reshare(&self.world)?;
+                }
+            }
             if self.world.step_count().is_multiple_of(health::CHECK_EVERY_STEPS) {
-                if let Some(blow_up) = self.world.blow_up(&HealthLimits::default()) {
+                if let Some(blow_up) = self.blow_up()? {
                     progress.finish();
                     return Err(self.fail(name, blow_up));
                 }
@@ -193,12 +265,15 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
                 self.next_checkpoint_s += self.control.checkpoint_every_s();
             }
             if (self.world.step_count() - start.step).is_multiple_of(500) {
+                if !self.control.context.quiet {
+                    self.sync()?;
+                }
                 let figure = figure(&self.world, &self.state);
                 progress.update(gauge.fraction(&self.world), figure);
             }
         };
         progress.finish();
-        if let Some(blow_up) = self.world.blow_up(&HealthLimits::default()) {
+        if let Some(blow_up) = self.blow_up()? {
             return Err(self.fail(name, blow_up));
         }
         self.current = None;
@@ -215,6 +290,7 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
     /// Closes the outputs and removes the checkpoint; gives back the world,
     /// the run's state and the phases.
     pub fn finish(mut self) -> Result<(World<L>, S, Vec<PhaseLog>), CliError> {
+        self.sync()?;
         self.recorder.finish(&self.world)?;
         run_folder::remove_checkpoint(&self.control.context.out)?;
         Ok((self.world, self.state, self.phases))
@@ -224,6 +300,9 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
     /// removes the checkpoint and writes the failed run's summary. Returns
     /// the error the run stops with (or the one that kept it from this).
     fn fail(&mut self, phase: &str, blow_up: BlowUp) -> CliError {
+        if let Err(e) = self.sync() {
+            return e;
+        }
         let out = self.control.context.out.clone();
         let summary = FailedRun {
             stop_reason: "blow_up",
@@ -247,6 +326,7 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
     }
 
     fn save(&mut self) -> Result<(), CliError> {
+        self.sync()?;
         self.recorder.flush()?;
         run_folder::save_checkpoint(&self.control.context.out, &*self, &self.control.stamp)
     }

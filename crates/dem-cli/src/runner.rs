@@ -6,7 +6,7 @@ use crate::error::CliError;
 use crate::provenance::Provenance;
 use crate::report::{self, Report};
 use crate::run_folder;
-use crate::run_loop::{Run, RunContext};
+use crate::run_loop::{self, Edit, Run, RunContext};
 use dem_contact::law::NamedLaw;
 use dem_contact::ContactLaw;
 use dem_core::record::RecorderSettings;
@@ -119,13 +119,14 @@ where
     };
     let due = plan.cementation.as_ref();
     cement_if_due(&mut run.world, &mut run.state, due);
-    let cement = |world: &mut World<L>, _: &_, state: &mut Cementation| {
-        cement_if_due(world, state, due);
-        Ok(false)
+    run.share_out()?;
+    let cementation = Edit {
+        due: &|world: &World<L>, state: &Cementation| cementation_due(world, state, due),
+        apply: &|world: &mut World<L>, state: &mut Cementation| cement_if_due(world, state, due),
     };
     let figure =
         |w: &World<L>, _: &Cementation| format!("t {:.3e} s, unbal. {:.2e}", w.time_s(), w.unbalanced_force_ratio());
-    run.phase("run", &plan.stop, cement, figure)?;
+    run.phase_editing("run", &plan.stop, run_loop::no_condition, figure, Some(cementation))?;
     let (bonds_broken, wall_bonds_broken) = run.recorder.break_counts();
     let wall_time_s = started.elapsed().as_secs_f64();
     let (world, cemented, phases) = run.finish()?;
@@ -155,12 +156,18 @@ where
     Ok(summary)
 }
 
+/// True when `world`'s time has reached the plan's (to within half a step)
+/// and it has not cemented yet.
+fn cementation_due<L: ContactLaw>(world: &World<L>, state: &Cementation, plan: Option<&CementationPlan>) -> bool {
+    plan.is_some_and(|c| !state.done && world.time_s() + 0.5 * world.settings().dt_s >= c.time_s)
+}
+
 /// Cements `world` once its time reaches the plan's (to within half a step).
 fn cement_if_due<L: ContactLaw>(world: &mut World<L>, state: &mut Cementation, plan: Option<&CementationPlan>) {
     let Some(c) = plan.filter(|_| !state.done) else {
         return;
     };
-    if world.time_s() + 0.5 * world.settings().dt_s >= c.time_s {
+    if cementation_due(world, state, plan) {
         state.bonds = world.cement(c.detection_factor, c.stress_free);
         if c.walls {
             state.wall_bonds = world.cement_walls(c.detection_factor, c.stress_free);

@@ -89,6 +89,16 @@ impl StopCriteria {
         self.duration_s.is_none() && self.max_steps.is_none() && self.max_time_s.is_none()
     }
 
+    /// True when [`StopCriteria::check`] measures the world now (a
+    /// threshold on the unbalanced force, contact force or kinetic energy
+    /// is due); otherwise it reads only the clock.
+    pub fn measures_due<L: ContactLaw>(&self, world: &World<L>, start: &PhaseStart) -> bool {
+        let steps = world.step_count - start.step;
+        let thresholds =
+            self.unbalanced_force.is_some() || self.mean_contact_force_n.is_some() || self.kinetic_energy_j.is_some();
+        thresholds && steps > 0 && steps.is_multiple_of(self.check_every.max(1))
+    }
+
     /// The reason to stop now, if any.
     pub fn check<L: ContactLaw>(&self, world: &World<L>, start: &PhaseStart) -> Option<StopReason> {
         let elapsed = world.time_s - start.time_s;

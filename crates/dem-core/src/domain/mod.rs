@@ -524,6 +524,23 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
         Ok(())
     }
 
+    /// [`DomainWorld::step`] then [`DomainWorld::take_break_events`] (collective).
+    pub fn advance(&mut self) -> Result<Vec<BreakEvent>, DomainError> {
+        self.step()?;
+        self.take_break_events()
+    }
+
+    /// Brings `view`, a copy of the whole world, up to this step where it
+    /// is cheap: its clock, walls and stage timings, and these `breaks` to be
+    /// taken. Its spheres and pairs are as they were ([`DomainWorld::gather_whole`]).
+    pub fn update_view(&self, view: &mut World<L>, breaks: Vec<BreakEvent>) {
+        view.time_s = self.part.time_s;
+        view.step_count = self.part.step_count;
+        view.walls.clone_from(&self.part.walls);
+        view.timings = self.part.timings;
+        view.pending_breaks.extend(breaks);
+    }
+
     /// The bond breaks since the last call, of every rank, in the whole
     /// world's order (collective).
     pub fn take_break_events(&mut self) -> Result<Vec<BreakEvent>, DomainError> {
@@ -550,6 +567,17 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
         outgoing[0] = mine;
         let received = self.links.exchange(&outgoing)?;
         Ok((self.links.comm.rank() == 0).then(|| self.assemble(received.concat())))
+    }
+
+    /// [`DomainWorld::gather_whole`] into rank 0's `view` (a copy of the
+    /// whole world kept with [`DomainWorld::update_view`]), which keeps the
+    /// bond breaks it holds; the other ranks pass `None` (collective).
+    pub fn gather_into(&self, view: Option<&mut World<L>>) -> Result<(), DomainError> {
+        if let (Some(view), Some(mut whole)) = (view, self.gather_whole()?) {
+            whole.pending_breaks = std::mem::take(&mut view.pending_breaks);
+            *view = whole;
+        }
+        Ok(())
     }
 
     /// The whole world of these records (every rank's owned spheres).

@@ -169,6 +169,15 @@ impl Recorder {
         (self.breaks.len() - self.wall_breaks, self.wall_breaks)
     }
 
+    /// True when [`Recorder::record`] writes a series row or a VTK frame
+    /// after this step (it reads the whole world then; bond breaks it
+    /// takes after every step).
+    pub fn is_due<L: ContactLaw>(&self, world: &World<L>) -> bool {
+        let tolerance = 0.5 * world.settings.dt_s;
+        let frame_due = self.settings.vtk_every_s.is_some() && world.time_s + tolerance >= self.next_frame_s;
+        world.time_s + tolerance >= self.next_series_s || frame_due
+    }
+
     /// Records what is due after a step: bond breaks always, a series row
     /// and a VTK frame when their time has come. The series counts the
     /// bonds between spheres (`bonds`, `broken_bonds`); `break_events.csv`

@@ -1,0 +1,216 @@
+//! `mpirun -n P dem run SCENE.toml`: a run on several ranks.
+//!
+//! Rank 0 runs the run loop of [`crate::run_loop`] as on one rank, with a
+//! copy of the whole world (the *view*) that it brings up to date from the
+//! ranks' parts ([`dem_core::domain`]) only when something reads it: a
+//! series row or VTK frame, a stop threshold, the progress line, a
+//! checkpoint, the end. Each step it orders the other ranks to step with
+//! it; they do nothing but follow its orders ([`follow`]) until it
+//! releases them. Only rank 0 reads and writes the output folder.
+//!
+//! The transport is installed once per process ([`install`], by the MPI
+//! build of the binary); without it, or on one rank, runs are as ever.
+
+use crate::error::CliError;
+use dem_contact::law::NamedLaw;
+use dem_contact::ContactLaw;
+use dem_core::domain::comm::Comm;
+use dem_core::domain::{DomainError, DomainWorld};
+use dem_core::health::{BlowUp, HealthLimits};
+use dem_core::World;
+use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::OnceLock;
+
+/// A transport that any thread may use (MPI initialised for that).
+pub type Transport = dyn Comm + Send + Sync;
+
+/// The process's transport and how to end every rank at once.
+struct Installed {
+    transport: Box<Transport>,
+    abort: Box<dyn Fn(i32) + Send + Sync>,
+}
+
+static INSTALLED: OnceLock<Installed> = OnceLock::new();
+
+/// Installs this process's transport, and `abort`, which ends every rank
+/// with an exit code (MPI_Abort); once, before any command runs.
+pub fn install(transport: Box<Transport>, abort: Box<dyn Fn(i32) + Send + Sync>) {
+    if INSTALLED.set(Installed { transport, abort }).is_err() {
+        panic!("the transport is installed once");
+    }
+}
+
+/// The transport, when this process is one of several ranks.
+pub fn transport() -> Option<&'static Transport> {
+    INSTALLED.get().map(|i| &*i.transport).filter(|t| t.size() > 1)
+}
+
+/// True on every rank but 0 of a run on several ranks.
+pub fn is_follower() -> bool {
+    transport().is_some_and(|t| t.rank() != 0)
+}
+
+/// Ends every rank with `code` (an error that a rank cannot report to the others).
+pub fn abort(code: i32) {
+    if let Some(installed) = INSTALLED.get().filter(|i| i.transport.size() > 1) {
+        (installed.abort)(code);
+    }
+}
+
+/// What rank 0 orders the others to do next (each order is one collective
+/// operation of every rank).
+#[derive(Debug, Serialize, Deserialize)]
+enum Order {
+    /// Take your part of the world rank 0 sends ([`DomainWorld::scatter_from_root`]).
+    Share,
+    /// One step ([`DomainWorld::advance`]).
+    Step,
+    /// Send your spheres to rank 0 ([`DomainWorld::gather_whole`]).
+    Gather,
+    /// Look for a blow-up in your part and send what you found.
+    Health,
+    /// Stop, with this exit code.
+    Release(u8),
+}
+
+fn send_order(t: &Transport, order: &Order) -> Result<(), CliError> {
+    let bytes = serde_json::to_vec(order).expect("an order serialises");
+    t.all_gather(bytes).map_err(|e| CliError::Ranks(e.to_string()))?;
+    Ok(())
+}
+
+fn receive_order(t: &Transport) -> Result<Order, CliError> {
+    let bytes = t.all_gather(Vec::new()).map_err(|e| CliError::Ranks(e.to_string()))?;
+    serde_json::from_slice(&bytes[0])
+        .map_err(|e| CliError::Ranks(format!("rank {}: an order of rank 0: {e}", t.rank())))
+}
+
+impl From<DomainError> for CliError {
+    fn from(e: DomainError) -> Self {
+        CliError::Ranks(e.to_string())
+    }
+}
+
+/// Set on rank 0 once the other ranks follow its orders.
+static FOLLOWED: AtomicBool = AtomicBool::new(false);
+
+/// Where rank 0 and the others part: rank 0 goes on (`None`) and the
+/// others follow its orders until released (their [`follow`] result). Every
+/// rank calls it at the same point, once the input is read and checked the
+/// same way on all (an error before it is every rank's, reported by rank 0).
+pub fn part_ways<L: NamedLaw>() -> Option<CliError> {
+    let t = transport()?;
+    if t.rank() == 0 {
+        FOLLOWED.store(true, Ordering::SeqCst);
+        return None;
+    }
+    Some(follow::<L>())
+}
+
+/// Releases the other ranks with `code` when this is rank 0 of several and
+/// they follow its orders. Errors are not reported: the ranks are stopping.
+pub fn release_followers(code: u8) {
+    if let Some(t) = transport().filter(|t| t.rank() == 0) {
+        if FOLLOWED.swap(false, Ordering::SeqCst) {
+            let _ = send_order(t, &Order::Release(code));
+        }
+    }
+}
+
+/// The part of rank 0 in a run on several ranks.
+pub struct Root<L: ContactLaw> {
+    domain: DomainWorld<L, &'static Transport>,
+    /// The view matches the parts (nothing has stepped since the last gather).
+    view_current: bool,
+}
+
+impl<L: NamedLaw> Root<L> {
+    /// Shares `view` out to the ranks (when there are several).
+    pub fn share(view: &World<L>) -> Result<Option<Self>, CliError> {
+        let Some(t) = transport() else { return Ok(None) };
+        send_order(t, &Order::Share)?;
+        let domain = DomainWorld::scatter_from_root(Some(view.clone()), t)?;
+        Ok(Some(Root { domain, view_current: true }))
+    }
+
+    /// One step of every rank; `view` gets the clock, walls and breaks.
+    pub fn step(&mut self, view: &mut World<L>) -> Result<(), CliError> {
+        send_order(self.domain.comm(), &Order::Step)?;
+        let breaks = self.domain.advance()?;
+        self.domain.update_view(view, breaks);
+        self.view_current = false;
+        Ok(())
+    }
+
+    /// Brings `view` up to date: every sphere and pair as the parts have them.
+    pub fn sync(&mut self, view: &mut World<L>) -> Result<(), CliError> {
+        if self.view_current {
+            return Ok(());
+        }
+        send_order(self.domain.comm(), &Order::Gather)?;
+        self.domain.gather_into(Some(view))?;
+        self.view_current = true;
+        Ok(())
+    }
+
+    /// Shares `view` out again after it was changed (e.g. cemented).
+    pub fn reshare(&mut self, view: &World<L>) -> Result<(), CliError> {
+        send_order(self.domain.comm(), &Order::Share)?;
+        let t: &'static Transport = *self.domain.comm();
+        self.domain = DomainWorld::scatter_from_root(Some(view.clone()), t)?;
+        self.view_current = true;
+        Ok(())
+    }
+
+    /// The first blow-up any rank finds in its part (by rank).
+    pub fn blow_up(&mut self) -> Result<Option<BlowUp>, CliError> {
+        send_order(self.domain.comm(), &Order::Health)?;
+        health_of(&self.domain)
+    }
+}
+
+/// Every rank's finding of a blow-up, gathered; the first by rank.
+fn health_of<L: NamedLaw>(domain: &DomainWorld<L, &'static Transport>) -> Result<Option<BlowUp>, CliError> {
+    let found = domain.part().blow_up(&HealthLimits::default());
+    let bytes = serde_json::to_vec(&found).expect("a finding serialises");
+    let all = domain.comm().all_gather(bytes).map_err(|e| CliError::Ranks(e.to_string()))?;
+    for b in all {
+        let found: Option<BlowUp> = serde_json::from_slice(&b).map_err(|e| CliError::Ranks(e.to_string()))?;
+        if found.is_some() {
+            return Ok(found);
+        }
+    }
+    Ok(None)
+}
+
+/// The loop of every rank but 0: follows rank 0's orders until released;
+/// ends with [`CliError::Released`] and the exit code rank 0 gave.
+fn follow<L: NamedLaw>() -> CliError {
+    let Some(t) = transport() else { return CliError::Message("no ranks to follow".into()) };
+    match follow_orders::<L>(t) {
+        Ok(code) => CliError::Released(code),
+        Err(CliError::Ranks(message)) => CliError::Ranks(format!("rank {}: {message}", t.rank())),
+        Err(e) => e,
+    }
+}
+
+fn follow_orders<L: NamedLaw>(t: &'static Transport) -> Result<u8, CliError> {
+    let mut domain: Option<DomainWorld<L, &'static Transport>> = None;
+    let no_part = || CliError::Ranks("an order before the world was shared out".into());
+    loop {
+        match receive_order(t)? {
+            Order::Share => domain = Some(DomainWorld::scatter_from_root(None, t)?),
+            Order::Step => {
+                domain.as_mut().ok_or_else(no_part)?.advance()?;
+            }
+            Order::Gather => {
+                domain.as_ref().ok_or_else(no_part)?.gather_into(None)?;
+            }
+            Order::Health => {
+                health_of(domain.as_ref().ok_or_else(no_part)?)?;
+            }
+            Order::Release(code) => return Ok(code),
+        }
+    }
+}
