@@ -96,9 +96,9 @@ impl Dem {
     /// Runs one command.
     pub fn execute(&self, command: Command) -> Result<(), CliError> {
         let laws = &self.laws;
-        if ranks::transport().is_some() && !matches!(command, Command::Run(_)) {
+        if ranks::transport().is_some() && !matches!(command, Command::Run(_) | Command::Bench(_)) {
             return Err(CliError::Message(
-                "only `dem run SCENE.toml` runs on several ranks so far: start this command without mpirun \
+                "only `dem run SCENE.toml` and `dem bench` run on several ranks so far: start this command without mpirun \
                  (or with one rank)"
                     .into(),
             ));

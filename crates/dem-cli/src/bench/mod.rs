@@ -4,6 +4,7 @@
 pub mod bed;
 pub mod bed_file;
 pub mod memory;
+pub mod ranks;
 
 use crate::error::CliError;
 use clap::Args;
@@ -117,6 +118,9 @@ pub struct BenchReport {
     pub settle_unbalanced_force: f64,
     /// Where the time of the timed steps went.
     pub stage_shares: StageShares,
+    /// On several ranks (`mpirun -n P dem bench`): what each rank held and sent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ranks: Option<ranks::RankCounts>,
 }
 
 /// Runs `dem bench` on the current thread pool and returns its report.
@@ -170,20 +174,31 @@ pub fn run(args: &BenchArgs) -> Result<BenchReport, CliError> {
     if let Some(path) = &args.bed_out {
         bed_file::write(path, &world)?;
     }
-    for _ in 0..args.warmup_steps {
-        world.step();
+    match crate::ranks::transport() {
+        None => {
+            for _ in 0..args.warmup_steps {
+                world.step();
+            }
+            let settle_unbalanced_force = world.unbalanced_force_ratio();
+            world.reset_timings();
+            let start = Instant::now();
+            for _ in 0..args.steps {
+                world.step();
+            }
+            let wall_time_s = start.elapsed().as_secs_f64();
+            Ok(report(args, &world, size, wall_time_s, settle_steps, settle_unbalanced_force))
+        }
+        Some(transport) => {
+            let settle_unbalanced_force = world.unbalanced_force_ratio();
+            let (whole, wall_time_s, ranks) = ranks::time_steps(world, transport, args.warmup_steps, args.steps)?;
+            let Some(whole) = whole else { return Err(CliError::Released(0)) };
+            let mut report = report(args, &whole, size, wall_time_s, settle_steps, settle_unbalanced_force);
+            report.ranks = Some(ranks);
+            Ok(report)
+        }
     }
-    let settle_unbalanced_force = world.unbalanced_force_ratio();
-    world.reset_timings();
-    let start = Instant::now();
-    for _ in 0..args.steps {
-        world.step();
-    }
-    let wall_time_s = start.elapsed().as_secs_f64();
-    Ok(report(args, &world, size, wall_time_s, settle_steps, settle_unbalanced_force))
 }
 
-/// Centres of the settled bed of N/K² spheres, and the steps it took.
 fn settled_tile(args: &BenchArgs, side: f64) -> Result<(Vec<dem_contact::Vec3>, u64), CliError> {
     let n = args.particles / (args.replicate * args.replicate);
     let cloud = bed::random_cloud(n, args.seed).map_err(CliError::Message)?;
@@ -237,5 +252,6 @@ fn report(
         replicate: args.replicate,
         settle_unbalanced_force,
         stage_shares: StageShares { broad_phase, contacts, integration, other },
+        ranks: None,
     }
 }

@@ -596,6 +596,11 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
         &self.part
     }
 
+    /// Clears this rank's stage timings ([`World::reset_timings`]).
+    pub fn reset_timings(&mut self) {
+        self.part.reset_timings();
+    }
+
     /// True when this rank owns sphere `i` of its part (false: a ghost copy).
     pub fn owns(&self, i: usize) -> bool {
         self.links.owned[i]
