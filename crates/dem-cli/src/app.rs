@@ -118,6 +118,8 @@ impl Dem {
                 println!("{}", laws.kinds().join("\n"));
                 Ok(())
             }
+            #[cfg(feature = "mpi")]
+            Command::MpiSelftest(args) => crate::mpi_selftest::run(&args),
         }
     }
 

@@ -90,6 +90,11 @@ pub enum Command {
         #[arg(long, value_name = "KIND")]
         law: Option<String>,
     },
+    /// Check the MPI transport under mpirun: every byte of exchanges and all-gathers, optionally the
+    /// latency and bandwidth between ranks 0 and 1 (for CI, .ci/mpi.sh; feature `mpi`).
+    #[cfg(feature = "mpi")]
+    #[command(hide = true)]
+    MpiSelftest(crate::mpi_selftest::MpiSelftestArgs),
 }
 
 /// Arguments of `dem run`.

@@ -14,6 +14,10 @@ pub mod cli;
 pub mod error;
 pub mod law_choice;
 pub mod laws;
+#[cfg(feature = "mpi")]
+pub mod mpi_comm;
+#[cfg(feature = "mpi")]
+pub mod mpi_selftest;
 pub mod pack;
 pub mod progress;
 pub mod provenance;
