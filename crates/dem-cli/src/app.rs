@@ -132,6 +132,8 @@ impl Dem {
                 println!("{}", laws.kinds().join("\n"));
                 Ok(())
             }
+            #[cfg(feature = "mpi")]
+            Command::MpiSelftest(args) => crate::mpi_selftest::run(&args),
         }
     }
 
