@@ -70,6 +70,11 @@ impl Dem {
     /// 3 when a run blew up.
     pub fn main(&self) -> ExitCode {
         let cli = Cli::from_arg_matches(&self.command().get_matches()).unwrap_or_else(|e| e.exit());
+        #[cfg(feature = "mpi")]
+        if let Err(e) = crate::mpi_comm::install() {
+            eprintln!("error: MPI: {e}");
+            return ExitCode::from(2);
+        }
         let result = self.execute(cli.command);
         let code = match &result {
             Ok(()) | Err(CliError::Interrupted(_)) => 0,
@@ -90,13 +95,15 @@ impl Dem {
             ranks::abort(code as i32);
         }
         ranks::release_followers(code);
+        #[cfg(feature = "mpi")]
+        crate::mpi_comm::finish();
         ExitCode::from(code)
     }
 
     /// Runs one command.
     pub fn execute(&self, command: Command) -> Result<(), CliError> {
         let laws = &self.laws;
-        if ranks::transport().is_some() && !matches!(command, Command::Run(_) | Command::Bench(_)) {
+        if ranks::transport().is_some() && !runs_on_ranks(&command) {
             return Err(CliError::Message(
                 "only `dem run SCENE.toml` and `dem bench` run on several ranks so far: start this command without mpirun \
                  (or with one rank)"
@@ -147,6 +154,15 @@ impl Dem {
         }
         Ok(())
     }
+}
+
+/// True for the commands that run on several ranks.
+fn runs_on_ranks(command: &Command) -> bool {
+    #[cfg(feature = "mpi")]
+    if matches!(command, Command::MpiSelftest(_)) {
+        return true;
+    }
+    matches!(command, Command::Run(_) | Command::Bench(_))
 }
 
 /// Runs `f` on a pool of `threads` workers (all cores when `None`).

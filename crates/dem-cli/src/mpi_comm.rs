@@ -12,8 +12,8 @@
 //! so no rank waits for ever (`.ci/mpi.sh` checks this; with Open MPI 4.1
 //! on shared memory, `mpirun` ends the job about 1 s after the rank left and
 //! exits with that rank's code, 2 for a `dem` error, 137 for a `kill -9`).
-//! That is also why [`MpiComm`] does not call `MPI_Finalize` when it is
-//! dropped, only in [`MpiComm::finish`]: in Open MPI, `MPI_Finalize` waits
+//! That is also why `MPI_Finalize` is called only by [`finish`], after a
+//! run that every rank ended normally: in Open MPI, `MPI_Finalize` waits
 //! for every rank, so a rank that finalised on its way out on an error would
 //! wait there, for ever, with the others blocked in their collective (tried:
 //! the job hung until killed).
@@ -27,50 +27,80 @@ use mpi::environment::Universe;
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 use mpi::{Count, Threading};
-use std::marker::PhantomData;
-use std::mem::ManuallyDrop;
+use std::sync::{Mutex, OnceLock};
 
 /// The MPI transport: this process's rank in MPI's world communicator.
 ///
-/// There is one per process ([`MpiComm::init`] succeeds once). It is neither
-/// `Send` nor `Sync` (whatever the MPI library's handle types): every MPI
-/// call is made on the thread that initialised MPI, which is all that the
-/// threading level MPI is asked for (funneled) allows. Call [`MpiComm::finish`] at the end of a successful run; a value
-/// dropped without it (an error, a panic) leaves MPI unfinalised on purpose,
-/// see the module's documentation.
+/// There is one per process, made by [`install`] and then reached through
+/// [`comm`] (and, as the engine's transport, [`crate::ranks::transport`]).
+/// MPI is asked for the threading level *serialized*: any thread may call
+/// it, one at a time. The run loop makes every call from the one thread it
+/// runs on (a worker of its rayon pool, not the main thread), and never from
+/// inside a parallel loop, which is why [`MpiComm`] may be `Send` and `Sync`.
 pub struct MpiComm {
     /// `MPI_COMM_WORLD`.
     world: SimpleCommunicator,
-    /// The MPI environment; dropping it calls `MPI_Finalize`, which only
-    /// [`MpiComm::finish`] does.
-    universe: ManuallyDrop<Universe>,
     /// This rank, `0..size`.
     rank: usize,
     /// Number of ranks in the world.
     size: usize,
-    /// Keeps `MpiComm` on its thread (neither `Send` nor `Sync`).
-    _on_one_thread: PhantomData<*const ()>,
+}
+
+// SAFETY: MPI runs at the serialized threading level (checked in `install`)
+// and the program makes one MPI call at a time (see the type's documentation).
+unsafe impl Send for MpiComm {}
+// SAFETY: as for `Send`.
+unsafe impl Sync for MpiComm {}
+
+/// The MPI environment, kept until [`finish`]: dropping it calls `MPI_Finalize`.
+struct Environment {
+    _universe: Universe,
+}
+
+// SAFETY: only [`finish`] touches it, once, after the last MPI call.
+unsafe impl Send for Environment {}
+
+static ENVIRONMENT: Mutex<Option<Environment>> = Mutex::new(None);
+static COMM: OnceLock<MpiComm> = OnceLock::new();
+
+/// Initialises MPI (threading level serialized) and installs its world
+/// communicator as the engine's transport ([`crate::ranks::install`]).
+/// Works under `mpirun`/`mpiexec` and without it (a singleton of one rank).
+/// Fails when MPI was already initialised in this process, or when the
+/// library cannot give the serialized level.
+pub fn install() -> Result<(), String> {
+    let (universe, threading) = mpi::initialize_with_threading(Threading::Serialized)
+        .ok_or_else(|| "MPI is already initialised in this process".to_string())?;
+    let world = universe.world();
+    // Kept before any return, so that an early error does not finalise.
+    *ENVIRONMENT.lock().map_err(|_| "MPI environment poisoned".to_string())? =
+        Some(Environment { _universe: universe });
+    if threading < Threading::Serialized {
+        return Err(format!("the MPI library gives threading level {threading:?}, serialized is needed"));
+    }
+    let rank = usize::try_from(world.rank()).map_err(|_| "negative MPI rank".to_string())?;
+    let size = usize::try_from(world.size()).map_err(|_| "negative MPI size".to_string())?;
+    let comm = COMM.get_or_init(|| MpiComm { world, rank, size });
+    crate::ranks::install(Box::new(comm), Box::new(|code| comm.world.abort(code)));
+    Ok(())
+}
+
+/// This process's MPI transport, once [`install`]ed.
+pub fn comm() -> Option<&'static MpiComm> {
+    COMM.get()
+}
+
+/// Ends MPI after a run that every rank ended normally: `MPI_Finalize`,
+/// which waits for every rank (collective). After an error that one rank
+/// alone met, the ranks are ended with [`crate::ranks::abort`] instead:
+/// finalising then would wait for ever (see the module's documentation).
+pub fn finish() {
+    if let Ok(mut environment) = ENVIRONMENT.lock() {
+        drop(environment.take());
+    }
 }
 
 impl MpiComm {
-    /// Initialises MPI (threading level funneled) and takes its world
-    /// communicator. Works under `mpirun`/`mpiexec` and without it (a
-    /// singleton of one rank). Fails when MPI was already initialised in this
-    /// process, or when the library cannot give the funneled level.
-    pub fn init() -> Result<MpiComm, String> {
-        let (universe, threading) = mpi::initialize_with_threading(Threading::Funneled)
-            .ok_or_else(|| "MPI is already initialised in this process (one MpiComm per process)".to_string())?;
-        // Held before any return, so that an early error does not finalise.
-        let universe = ManuallyDrop::new(universe);
-        if threading < Threading::Funneled {
-            return Err(format!("the MPI library gives threading level {threading:?}, funneled is needed"));
-        }
-        let world = universe.world();
-        let rank = usize::try_from(world.rank()).map_err(|_| "negative MPI rank".to_string())?;
-        let size = usize::try_from(world.size()).map_err(|_| "negative MPI size".to_string())?;
-        Ok(MpiComm { world, universe, rank, size, _on_one_thread: PhantomData })
-    }
-
     /// MPI's world communicator, for what [`Comm`] does not offer (the
     /// point-to-point messages of `dem mpi-selftest --ping-pong`).
     pub fn world(&self) -> &SimpleCommunicator {
@@ -80,15 +110,6 @@ impl MpiComm {
     /// MPI's wall clock (`MPI_Wtime`), s since an arbitrary origin.
     pub fn time(&self) -> f64 {
         mpi::time()
-    }
-
-    /// Ends MPI on a successful run: `MPI_Finalize`, which waits for every
-    /// rank. Collective: every rank calls it, after its last collective.
-    pub fn finish(self) {
-        let MpiComm { world, universe, .. } = self;
-        // The communicator first: dropping the universe finalises MPI.
-        drop(world);
-        drop(ManuallyDrop::into_inner(universe));
     }
 
     fn error(&self, message: impl Into<String>) -> CommError {

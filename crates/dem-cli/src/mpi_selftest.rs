@@ -107,7 +107,7 @@ fn check(got: &[u8], want_len: usize, round: usize, src: usize, dst: usize, what
 /// (and, with `--ping-pong`, the timings on rank 0). An error when a byte
 /// was wrong on any rank, or on rank 1 at `--die-at-round`.
 pub fn run(args: &MpiSelftestArgs) -> Result<(), CliError> {
-    let comm = MpiComm::init().map_err(CliError::Message)?;
+    let comm = crate::mpi_comm::comm().ok_or_else(|| CliError::Message("MPI is not initialised".into()))?;
     let (rank, size) = (comm.rank(), comm.size());
     if args.die_at_round.is_some() && size < 2 {
         return Err(CliError::Message("mpi-selftest --die-at-round needs at least 2 ranks (rank 1 dies)".into()));
@@ -120,7 +120,7 @@ pub fn run(args: &MpiSelftestArgs) -> Result<(), CliError> {
     for round in 0..args.rounds {
         if args.die_at_round == Some(round) && rank == 1 {
             let _ = std::io::stdout().flush();
-            return Err(CliError::Message(format!(
+            return Err(CliError::Ranks(format!(
                 "mpi-selftest: rank 1 of {size} leaves at round {round} as asked (--die-at-round), \
                  while the other ranks are in the collectives"
             )));
@@ -169,9 +169,8 @@ pub fn run(args: &MpiSelftestArgs) -> Result<(), CliError> {
     let _ = std::io::stdout().flush();
 
     if args.ping_pong {
-        ping_pong(&comm);
+        ping_pong(comm);
     }
-    comm.finish();
     if wrong_anywhere > 0 {
         return Err(CliError::Message(format!("mpi-selftest: {wrong_anywhere} wrong bytes over all ranks")));
     }

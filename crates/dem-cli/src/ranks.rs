@@ -120,6 +120,7 @@ pub fn release_followers(code: u8) {
 
 /// The part of rank 0 in a run on several ranks.
 pub struct Root<L: ContactLaw> {
+    transport: &'static Transport,
     domain: DomainWorld<L, &'static Transport>,
     /// The view matches the parts (nothing has stepped since the last gather).
     view_current: bool,
@@ -131,12 +132,12 @@ impl<L: NamedLaw> Root<L> {
         let Some(t) = transport() else { return Ok(None) };
         send_order(t, &Order::Share)?;
         let domain = DomainWorld::scatter_from_root(Some(view.clone()), t)?;
-        Ok(Some(Root { domain, view_current: true }))
+        Ok(Some(Root { transport: t, domain, view_current: true }))
     }
 
     /// One step of every rank; `view` gets the clock, walls and breaks.
     pub fn step(&mut self, view: &mut World<L>) -> Result<(), CliError> {
-        send_order(self.domain.comm(), &Order::Step)?;
+        send_order(self.transport, &Order::Step)?;
         let breaks = self.domain.advance()?;
         self.domain.update_view(view, breaks);
         self.view_current = false;
@@ -148,7 +149,7 @@ impl<L: NamedLaw> Root<L> {
         if self.view_current {
             return Ok(());
         }
-        send_order(self.domain.comm(), &Order::Gather)?;
+        send_order(self.transport, &Order::Gather)?;
         self.domain.gather_into(Some(view))?;
         self.view_current = true;
         Ok(())
@@ -156,16 +157,15 @@ impl<L: NamedLaw> Root<L> {
 
     /// Shares `view` out again after it was changed (e.g. cemented).
     pub fn reshare(&mut self, view: &World<L>) -> Result<(), CliError> {
-        send_order(self.domain.comm(), &Order::Share)?;
-        let t: &'static Transport = *self.domain.comm();
-        self.domain = DomainWorld::scatter_from_root(Some(view.clone()), t)?;
+        send_order(self.transport, &Order::Share)?;
+        self.domain = DomainWorld::scatter_from_root(Some(view.clone()), self.transport)?;
         self.view_current = true;
         Ok(())
     }
 
     /// The first blow-up any rank finds in its part (by rank).
     pub fn blow_up(&mut self) -> Result<Option<BlowUp>, CliError> {
-        send_order(self.domain.comm(), &Order::Health)?;
+        send_order(self.transport, &Order::Health)?;
         health_of(&self.domain)
     }
 }

@@ -141,9 +141,20 @@ impl<C: Comm> Links<C> {
     }
 
     /// Sends `outgoing[r]` to rank `r`; what each rank sent here, by rank.
-    fn exchange<T: Serialize + DeserializeOwned>(&self, outgoing: &[T]) -> Result<Vec<T>, DomainError> {
-        let bytes = self.comm.exchange(outgoing.iter().map(encode).collect())?;
-        bytes.iter().map(|b| self.decode(b)).collect()
+    /// What this rank sends itself stays in memory (at a rebuild, most
+    /// spheres stay where they are).
+    fn exchange<T: Serialize + DeserializeOwned>(&self, mut outgoing: Vec<Vec<T>>) -> Result<Vec<Vec<T>>, DomainError> {
+        let here = self.comm.rank();
+        let kept = std::mem::take(&mut outgoing[here]);
+        let bytes =
+            self.comm.exchange(outgoing.iter().map(|o| if o.is_empty() { Vec::new() } else { encode(o) }).collect())?;
+        drop(outgoing);
+        let mut received = bytes
+            .iter()
+            .map(|b| if b.is_empty() { Ok(Vec::new()) } else { self.decode(b) })
+            .collect::<Result<Vec<Vec<T>>, _>>()?;
+        received[here] = kept;
+        Ok(received)
     }
 
     /// Puts together this rank's part from the records of the spheres it
@@ -176,8 +187,7 @@ impl<C: Comm> Links<C> {
                 }
             }
         }
-        let incoming = self.exchange(&outgoing)?;
-        drop(outgoing);
+        let incoming = self.exchange(outgoing)?;
         let mut records: Vec<(SphereRecord<L::State>, Option<usize>)> = owned.into_iter().map(|r| (r, None)).collect();
         for (from, copies) in incoming.into_iter().enumerate() {
             records.extend(copies.into_iter().map(|r| (r, Some(from))));
@@ -284,8 +294,7 @@ impl<L: ContactLaw, C: Comm> StepLinks<L> for Links<C> {
         part.spheres = Spheres { columns: part.spheres.columns.without_rows(), ..Spheres::default() };
         part.sphere_pairs = PairList::default();
         part.wall_pairs = PairList::default();
-        let mut owned = self.exchange(&outgoing)?.concat();
-        drop(outgoing);
+        let mut owned = self.exchange(outgoing)?.into_iter().flatten().collect::<Vec<_>>();
         owned.sort_by_key(|r| r.global);
         self.settle(part, owned)
     }
@@ -498,8 +507,7 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
                 outgoing[links.slabs.owner(&r.position)].push(r);
             }
         }
-        let mine = links.exchange(&outgoing)?.concat();
-        drop(outgoing);
+        let mine = links.exchange(outgoing)?.into_iter().flatten().collect();
         links.settle(&mut part, mine)?;
         Ok(DomainWorld { part, links })
     }
@@ -556,7 +564,7 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
     /// its bond breaks are those of [`DomainWorld::take_break_events`].
     pub fn whole(&self) -> Result<World<L>, DomainError> {
         let mine = self.links.owned_records(&self.part, PairsTaken::All);
-        Ok(self.assemble(self.links.gather(&mine)?.concat()))
+        Ok(self.assemble(self.links.gather(&mine)?.into_iter().flatten().collect()))
     }
 
     /// [`DomainWorld::whole`] on rank 0 only (`None` elsewhere), which alone
@@ -565,8 +573,8 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
         let mine = self.links.owned_records(&self.part, PairsTaken::All);
         let mut outgoing = vec![Vec::new(); self.links.comm.size()];
         outgoing[0] = mine;
-        let received = self.links.exchange(&outgoing)?;
-        Ok((self.links.comm.rank() == 0).then(|| self.assemble(received.concat())))
+        let received = self.links.exchange(outgoing)?;
+        Ok((self.links.comm.rank() == 0).then(|| self.assemble(received.into_iter().flatten().collect())))
     }
 
     /// [`DomainWorld::gather_whole`] into rank 0's `view` (a copy of the
