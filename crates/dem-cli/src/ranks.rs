@@ -131,7 +131,8 @@ impl<L: NamedLaw> Root<L> {
     pub fn share(view: &World<L>) -> Result<Option<Self>, CliError> {
         let Some(t) = transport() else { return Ok(None) };
         send_order(t, &Order::Share)?;
-        let domain = DomainWorld::scatter_from_root(Some(view.clone()), t)?;
+        let mut domain = DomainWorld::scatter_from_root(Some(view.clone()), t)?;
+        domain.continue_timings(*view.timings());
         Ok(Some(Root { transport: t, domain, view_current: true }))
     }
 
@@ -159,6 +160,7 @@ impl<L: NamedLaw> Root<L> {
     pub fn reshare(&mut self, view: &World<L>) -> Result<(), CliError> {
         send_order(self.transport, &Order::Share)?;
         self.domain = DomainWorld::scatter_from_root(Some(view.clone()), self.transport)?;
+        self.domain.continue_timings(*view.timings());
         self.view_current = true;
         Ok(())
     }

@@ -604,6 +604,12 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
         &self.part
     }
 
+    /// Goes on counting from `timings` (those of the world this part was
+    /// shared out from, which a copy of a world does not keep).
+    pub fn continue_timings(&mut self, timings: crate::timing::StageTimings) {
+        self.part.timings = timings;
+    }
+
     /// Clears this rank's stage timings ([`World::reset_timings`]).
     pub fn reset_timings(&mut self) {
         self.part.reset_timings();

@@ -1,0 +1,129 @@
+//! `dem run` on several MPI ranks (feature `mpi`; needs `mpirun` on the
+//! PATH, as `.ci/mpi.sh` installs it): the same output files, byte for byte,
+//! on 1, 2 and 3 ranks; a run stopped on 2 ranks and resumed on 3 ends where
+//! the uninterrupted one does; and what cannot run on several ranks is
+//! refused with a message, never a hang.
+#![cfg(feature = "mpi")]
+
+mod common;
+
+use common::{examples, fresh_path};
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+/// What no run may take longer than (a hang fails the test instead).
+const LIMIT: Duration = Duration::from_secs(300);
+
+/// `dem args` on `ranks` ranks: under `mpirun` (two or more), or alone.
+fn dem_on(ranks: usize, args: &[&str]) -> Output {
+    let dem = env!("CARGO_BIN_EXE_dem");
+    let mut command = if ranks == 1 {
+        Command::new(dem)
+    } else {
+        let mut c = Command::new("mpirun");
+        // Root in CI containers; more ranks than cores on a 2-core machine.
+        c.args(["--allow-run-as-root", "--oversubscribe", "-n", &ranks.to_string(), dem]);
+        c
+    };
+    command.args(args).args(["--quiet", "--threads", "1"]);
+    let mut child = command.stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("mpirun or dem starts");
+    let started = Instant::now();
+    while child.try_wait().expect("the run").is_none() {
+        if started.elapsed() > LIMIT {
+            let _ = child.kill();
+            panic!("{ranks} ranks, {args:?}: no end after {LIMIT:?}");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    child.wait_with_output().expect("the run's output")
+}
+
+fn ok(output: Output, what: &str) -> Output {
+    assert!(output.status.success(), "{what}: {}\n{}", output.status, String::from_utf8_lossy(&output.stderr));
+    output
+}
+
+/// The files of a run that must be the same whatever the ranks (the
+/// summary holds the wall time and the manifest the file list only).
+const SAME_FILES: [&str; 8] = [
+    "series.csv",
+    "final_state.csv",
+    "break_events.csv",
+    "frames.pvd",
+    "vtk/particles_000001.vtp",
+    "vtk/contacts_000002.vtp",
+    "vtk/particles_000003.vtp",
+    "vtk/walls_000003.vtp",
+];
+
+fn assert_same_files(a: &Path, b: &Path, what: &str) {
+    for f in SAME_FILES {
+        let (x, y) = (std::fs::read(a.join(f)), std::fs::read(b.join(f)));
+        let (x, y) = (x.unwrap_or_else(|e| panic!("{f}: {e}")), y.unwrap_or_else(|e| panic!("{what}: {f}: {e}")));
+        assert!(x == y, "{what}: {f} differs from the run on one rank");
+    }
+}
+
+fn summary(out: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(out.join("summary.json")).expect("summary.json")).expect("JSON")
+}
+
+#[test]
+fn a_crushed_column_gives_the_same_files_on_one_two_and_three_ranks() {
+    let scene = examples().join("mpi/column.toml");
+    let scene = scene.to_str().unwrap();
+    let one = fresh_path("mpi", "one");
+    ok(dem_on(1, &["run", scene, "--out", one.to_str().unwrap()]), "one rank");
+    let s = summary(&one);
+    assert!(s["bonds_broken"].as_u64().unwrap() > 50, "bonds break: {s}");
+    for ranks in [2, 3] {
+        let out = fresh_path("mpi", &format!("ranks{ranks}"));
+        ok(dem_on(ranks, &["run", scene, "--out", out.to_str().unwrap()]), &format!("{ranks} ranks"));
+        assert_same_files(&one, &out, &format!("{ranks} ranks"));
+        let t = summary(&out);
+        assert_eq!(t["bonds_broken"], s["bonds_broken"]);
+        assert_eq!(t["bonds_initial"], s["bonds_initial"]);
+        assert_eq!(t["steps"], s["steps"]);
+    }
+
+    // Stopped on 2 ranks after cementation, with a checkpoint of the whole
+    // world, and resumed on 3: the same files as the uninterrupted run.
+    let resumed = fresh_path("mpi", "resumed");
+    let r = resumed.to_str().unwrap();
+    let stopped = ok(dem_on(2, &["run", scene, "--out", r, "--stop-after-steps", "2500"]), "stopped");
+    assert!(String::from_utf8_lossy(&stopped.stderr).contains("--resume"), "told how to go on");
+    ok(dem_on(3, &["run", scene, "--out", r, "--resume"]), "resumed on 3 ranks");
+    assert_same_files(&one, &resumed, "stopped on 2 ranks, resumed on 3");
+}
+
+#[test]
+fn what_cannot_run_on_several_ranks_is_refused() {
+    // Two spheres 2 mm apart: no room for two slabs of the ghost layer.
+    let head_on = examples().join("head_on/scene.toml");
+    let out = fresh_path("mpi", "head_on");
+    let refused = dem_on(2, &["run", head_on.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(!refused.status.success());
+    let message = String::from_utf8_lossy(&refused.stderr);
+    assert!(message.contains("2 ranks") && message.contains("at most 1"), "{message}");
+
+    // Clumps are not decomposed yet.
+    let features = examples().join("features/scene.toml");
+    let out = fresh_path("mpi", "features");
+    let refused = dem_on(2, &["run", features.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(!refused.status.success());
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("clumps"), "{refused:?}");
+
+    // The cases run on one rank only, so far.
+    let refused = dem_on(2, &["repose", "--quick", "--out", fresh_path("mpi", "repose").to_str().unwrap()]);
+    assert!(!refused.status.success());
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("several ranks"), "{refused:?}");
+}
+
+#[test]
+fn without_mpirun_the_mpi_build_runs_as_one_rank() {
+    let head_on = examples().join("head_on/scene.toml");
+    let out = fresh_path("mpi", "alone");
+    ok(dem_on(1, &["run", head_on.to_str().unwrap(), "--out", out.to_str().unwrap()]), "one rank");
+    assert_eq!(summary(&out)["particles"], 2);
+}
