@@ -9,7 +9,9 @@
 #   - the dead-rank check: rank 1 leaves with an error at round 3 while the
 #     others wait in a collective; mpirun must then end the job with a
 #     non-zero code, in seconds, not hang (timeout 60 s).
-# mpirun runs as root here (CI), hence --allow-run-as-root.
+# Then lints and documents the feature's code and runs tests/mpi_runs.rs
+# (`dem run` on 1, 2 and 3 ranks). mpirun runs as root here (CI), hence
+# --allow-run-as-root.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root="$(pwd)"
@@ -50,3 +52,10 @@ if [ "$code" -eq 0 ] || [ "$code" -eq 124 ] || [ "$code" -eq 137 ] \
 fi
 echo "dead-rank check: mpirun stopped every rank, exit code $code, after $elapsed s"
 echo "mpi: selftest passed on 1, 2 and 3 ranks"
+
+# The code behind the feature is linted and documented like the rest, and
+# `dem run` on 1, 2 and 3 ranks gives the same files (tests/mpi_runs.rs).
+cargo clippy -p dem-cli --features mpi --all-targets -- -D warnings
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps -p dem-cli --features mpi
+cargo test --release -p dem-cli --features mpi --lib mpi
+cargo test --release -p dem-cli --features mpi --test mpi_runs

@@ -5,7 +5,7 @@
 //! ranks' parts ([`dem_core::domain`]) only when something reads it: a
 //! series row or VTK frame, a stop threshold, the progress line, a
 //! checkpoint, the end. Each step it orders the other ranks to step with
-//! it; they do nothing but follow its orders ([`follow`]) until it
+//! it; they do nothing but follow its orders ([`part_ways`]) until it
 //! releases them. Only rank 0 reads and writes the output folder.
 //!
 //! The transport is installed once per process ([`install`], by the MPI
@@ -96,7 +96,7 @@ impl From<DomainError> for CliError {
 static FOLLOWED: AtomicBool = AtomicBool::new(false);
 
 /// Where rank 0 and the others part: rank 0 goes on (`None`) and the
-/// others follow its orders until released (their [`follow`] result). Every
+/// others follow its orders until released (the result they end with). Every
 /// rank calls it at the same point, once the input is read and checked the
 /// same way on all (an error before it is every rank's, reported by rank 0).
 pub fn part_ways<L: NamedLaw>() -> Option<CliError> {
