@@ -36,11 +36,13 @@ where
     L: NamedLaw,
 {
     check_memory(scene)?;
-    let world = build_world(law, scene)?;
-    let plan = run_plan(scene, &world)?;
+    // On several ranks the others build nothing: rank 0 shares its world
+    // out (and releases them, should it fail to build it).
     if let Some(released) = crate::ranks::part_ways::<L>() {
         return Err(released);
     }
+    let world = build_world(law, scene)?;
+    let plan = run_plan(scene, &world)?;
     let scene_text =
         std::fs::read(&args.scene).map_err(|e| CliError::Message(format!("{}: {e}", args.scene.display())))?;
     let mut inputs = BTreeMap::from([("scene", args.scene.display().to_string())]);
