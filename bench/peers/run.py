@@ -102,10 +102,13 @@ def ensure_peers(codes, no_install):
             raise RuntimeError("%s still not found after apt-get" % c)
 
 
-def ensure_dem(build, nice):
-    if build or not os.path.exists(DEM):
-        log("building %s (cargo build --release -p dem-cli) ..." % DEM)
-        subprocess.run(nice_prefix(nice) + ["cargo", "build", "--release", "-p", "dem-cli"], cwd=ROOT, check=True)
+def ensure_dem(build, nice, ranks=1):
+    # Several ranks need the MPI build (feature `mpi`), which runs on one rank as well.
+    features = ["--features", "mpi"] if ranks > 1 else []
+    if build or ranks > 1 or not os.path.exists(DEM):
+        log("building %s (cargo build --release -p dem-cli %s) ..." % (DEM, " ".join(features)))
+        subprocess.run(nice_prefix(nice) + ["cargo", "build", "--release", "-p", "dem-cli"] + features, cwd=ROOT,
+                       check=True)
     help_text = run([DEM, "bench", "--help"], check=False)
     if "--bed-out" not in help_text:
         raise RuntimeError("%s has no `bench --bed-out` (dem bench not in this tree yet?)" % DEM)
@@ -137,9 +140,17 @@ def last_json_line(text):
     raise RuntimeError("no JSON line in output:\n" + text[-2000:])
 
 
-def run_dem(n, steps, work, nice, bed_in=None, bed_out=None, tag="dem"):
-    cmd = nice_prefix(nice) + [DEM, "bench", "--particles", str(n), "--steps", str(steps), "--threads", "1",
-                               "--quiet"]
+def mpirun_prefix(ranks):
+    """`mpirun -n P` for P > 1 ranks (as root, with --allow-run-as-root); nothing for one."""
+    if ranks <= 1:
+        return []
+    root = ["--allow-run-as-root"] if os.geteuid() == 0 else []
+    return ["mpirun"] + root + ["-n", str(ranks)]
+
+
+def run_dem(n, steps, work, nice, bed_in=None, bed_out=None, tag="dem", ranks=1):
+    cmd = nice_prefix(nice) + mpirun_prefix(ranks) + [DEM, "bench", "--particles", str(n), "--steps", str(steps),
+                                                      "--threads", "1", "--quiet"]
     if bed_out:
         cmd += ["--bed-out", bed_out]
     if bed_in:
@@ -178,19 +189,19 @@ def parse_peers_line(text, key):
             "translational_ke_J": d["ke_J"], "rotational_ke_J": d["erot_J"], "max_speed_m_s": d["vmax"]}
 
 
-def run_liggghts(n, steps, warmup, bed, box, dt, work, nice, skin, rollfric, ke_rest, settle_max):
+def run_liggghts(n, steps, warmup, bed, box, dt, work, nice, skin, rollfric, ke_rest, settle_max, ranks=1):
     data = os.path.join(work, "bed_%d.data" % n)
     run([sys.executable, os.path.join(HERE, "csv_to_liggghts.py"), bed, repr(box[0]), repr(box[1]), repr(box[2]),
          repr(DENSITY), data])
-    logf = os.path.join(work, "liggghts_%d.log" % n)
-    cmd = nice_prefix(nice) + ["liggghts", "-in", os.path.join(HERE, "liggghts_bed.in"), "-echo", "none",
+    logf = os.path.join(work, "liggghts_%d_%d.log" % (n, ranks))
+    cmd = nice_prefix(nice) + mpirun_prefix(ranks) + ["liggghts", "-in", os.path.join(HERE, "liggghts_bed.in"), "-echo", "none",
                                "-screen", "none", "-nocite", "-log", logf,
                                "-var", "data", data, "-var", "lx", repr(box[0]), "-var", "ly", repr(box[1]),
                                "-var", "dt", repr(dt), "-var", "warmup", str(warmup), "-var", "steps", str(steps),
                                "-var", "radius", repr(RADIUS), "-var", "skin", repr(skin),
                                "-var", "rollfric", repr(rollfric), "-var", "kerest", repr(ke_rest * n),
-                               "-var", "settlemax", str(settle_max)]
-    run(cmd, cwd=work, stdout_path=os.path.join(work, "liggghts_%d.txt" % n))
+                               "-var", "settlemax", str(settle_max), "-var", "px", str(ranks)]
+    run(cmd, cwd=work, stdout_path=os.path.join(work, "liggghts_%d_%d.txt" % (n, ranks)))
     with open(logf) as f:
         text = f.read()
     loops = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", text)
@@ -208,7 +219,7 @@ def run_liggghts(n, steps, warmup, bed, box, dt, work, nice, skin, rollfric, ke_
     after_warmup = parse_peers_line(text, "after_warmup")
     after_timed = parse_peers_line(text, "after_timed")
     builds = re.findall(r"Neighbor list builds = (\d+)", text)
-    return {"code": "liggghts", "particles": n, "steps": steps, "warmup_steps": warmup, "threads": 1,
+    return {"code": "liggghts", "particles": n, "steps": steps, "warmup_steps": warmup, "threads": 1, "ranks": ranks,
             "dt_s": dt, "box_m": box, "skin_m": skin, "wall_s": wall,
             "particle_steps_per_s": n * steps / wall, "us_per_particle_step": 1e6 * wall / (n * steps),
             "contacts": after_timed["contacts_sphere_sphere"],
@@ -247,7 +258,7 @@ def sanity(n, rows):
     lines, flags = [], []
     ref = rows.get("dem")
     ref_ss = ref["contacts_sphere_sphere"] if ref else None
-    for key in ("dem", "dem_from_csv", "yade", "liggghts"):
+    for key in ("dem", "dem_from_csv", "dem_ranks", "yade", "liggghts", "liggghts_ranks"):
         r = rows.get(key)
         if not r:
             continue
@@ -287,17 +298,19 @@ def fmt_rate(x):
 
 
 def table(results):
-    hdr = ("code", "particles", "threads", "particle_steps_per_s", "us_per_particle_step", "contacts",
+    hdr = ("code", "particles", "threads x ranks", "particle_steps_per_s", "us_per_particle_step", "contacts",
            "wall_contacts", "ours/this")
     rows = []
     for res in results:
         ours = res["codes"].get("dem", {}).get("particle_steps_per_s")
-        for key in ("dem", "dem_from_csv", "yade", "liggghts"):
+        for key in ("dem", "dem_from_csv", "dem_ranks", "yade", "liggghts", "liggghts_ranks"):
             r = res["codes"].get(key)
             if not r:
                 continue
             rate = r["particle_steps_per_s"]
-            rows.append((key, str(res["particles"]), "1", fmt_rate(rate), "%.4f" % (1e6 / rate),
+            ranks = r.get("ranks", 1)
+            ranks = ranks["ranks"] if isinstance(ranks, dict) else ranks
+            rows.append((key, str(res["particles"]), "1 x %s" % ranks, fmt_rate(rate), "%.4f" % (1e6 / rate),
                          str(r.get("contacts_sphere_sphere")), str(r.get("contacts_sphere_wall")),
                          "%.2f" % (ours / rate) if ours else "-"))
     w = [max(len(h), *(len(r[k]) for r in rows)) if rows else len(h) for k, h in enumerate(hdr)]
@@ -345,6 +358,9 @@ def main():
     ap.add_argument("--settle-max", type=int, default=60000, help="at most this many LIGGGHTS re-settling steps")
     ap.add_argument("--nice", type=int, default=0, help="run every code under nice -n NICE (0 = not)")
     ap.add_argument("--build", action="store_true", help="rebuild target/release/dem first")
+    ap.add_argument("--ranks", type=int, default=1,
+                    help="also time dem and LIGGGHTS under mpirun -n RANKS, one thread each (rows dem_ranks, "
+                         "liggghts_ranks); builds dem with --features mpi")
     ap.add_argument("--no-install", action="store_true", help="do not apt-get missing yade/liggghts")
     ap.add_argument("--out-dir", default=os.path.join(HERE, "results"))
     a = ap.parse_args()
@@ -359,11 +375,11 @@ def main():
 
     ensure_peers(codes, a.no_install)
     if "dem" in codes or not a.bed:
-        ensure_dem(a.build, a.nice)
+        ensure_dem(a.build, a.nice, a.ranks)
     stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
     work_root = os.path.join(a.out_dir, "work_" + stamp)
     os.makedirs(work_root, exist_ok=True)
-    meta = {"stamp": stamp, "host": os.uname().nodename, "cpus": os.cpu_count(),
+    meta = {"stamp": stamp, "ranks": a.ranks, "host": os.uname().nodename, "cpus": os.cpu_count(),
             "loadavg_start": list(os.getloadavg()), "versions": versions(codes, work_root),
             "steps": a.steps, "warmup": a.warmup, "repeat": a.repeat, "skin_m": a.skin,
             "yade_verlet_m": a.yade_verlet, "nice": a.nice, "liggghts_rolling_friction": a.liggghts_rolling,
@@ -403,6 +419,15 @@ def main():
             rows["liggghts"] = best([run_liggghts(n, a.steps, a.warmup, bed, box, dt, work, a.nice, a.skin,
                                                   a.liggghts_rolling, a.rest_ke, a.settle_max)
                                      for _ in range(a.repeat)])
+        if a.ranks > 1 and "dem" in codes:
+            log("[%d] dem bench --bed on %d ranks ..." % (n, a.ranks))
+            rows["dem_ranks"] = best([run_dem(n, a.steps, work, a.nice, bed_in=bed, tag="dem_ranks", ranks=a.ranks)
+                                      for _ in range(a.repeat)])
+        if a.ranks > 1 and "liggghts" in codes:
+            log("[%d] LIGGGHTS on %d ranks ..." % (n, a.ranks))
+            rows["liggghts_ranks"] = best([run_liggghts(n, a.steps, a.warmup, bed, box, dt, work, a.nice, a.skin,
+                                                        a.liggghts_rolling, a.rest_ke, a.settle_max, a.ranks)
+                                           for _ in range(a.repeat)])
         # The bed's path relative to the repository, so results hold no machine's paths.
         res = {"particles": n, "steps": a.steps, "warmup": a.warmup, "bed_csv": os.path.relpath(bed, ROOT),
                "box_m": box, "dt_s": dt,
@@ -411,6 +436,9 @@ def main():
         if ours:
             res["ratios"] = {"ours_over_%s" % k: ours / rows[k]["particle_steps_per_s"]
                              for k in ("liggghts", "yade") if k in rows}
+        if "dem_ranks" in rows and "liggghts_ranks" in rows:
+            res.setdefault("ratios", {})["ours_ranks_over_liggghts_ranks"] = (
+                rows["dem_ranks"]["particle_steps_per_s"] / rows["liggghts_ranks"]["particle_steps_per_s"])
         lines, flags = sanity(n, rows)
         res["sanity"] = {"lines": lines, "flags": flags}
         all_flags += ["[%d] %s" % (n, f) for f in flags]
