@@ -36,7 +36,6 @@ use crate::spheres::Spheres;
 use crate::step::StepLinks;
 use crate::world::World;
 use comm::{Comm, CommError};
-use dem_contact::broad_phase::SkinTracker;
 use dem_contact::{ContactLaw, Vec3};
 use record::{PairsTaken, RecordSource, SphereRecord};
 use serde::{de::DeserializeOwned, Serialize};
@@ -369,25 +368,15 @@ const MOTION_BYTES: usize = 9 * 8 + 1;
 
 /// The part of the whole world that is not per sphere nor per pair.
 fn frame_of<L: ContactLaw + Clone>(world: &World<L>) -> World<L> {
-    World {
-        law: world.law.clone(),
-        materials: world.materials.clone(),
-        spheres: Spheres { columns: world.spheres.columns.without_rows(), ..Spheres::default() },
-        clumps: Vec::new(),
-        walls: world.walls.clone(),
-        settings: world.settings.clone(),
-        time_s: world.time_s,
-        step_count: world.step_count,
-        sphere_pairs: PairList::default(),
-        wall_pairs: PairList::default(),
-        pending_breaks: Vec::new(),
-        skin: SkinTracker::new(0.0),
-        topology_changed: true,
-        adjacency: Adjacency::default(),
-        broad_phase: None,
-        use_avx2: world.use_avx2,
-        timings: world.timings,
-    }
+    let mut frame = World::new(world.law.clone(), world.settings.clone());
+    frame.materials.clone_from(&world.materials);
+    frame.spheres.columns = world.spheres.columns.without_rows();
+    frame.walls.clone_from(&world.walls);
+    frame.time_s = world.time_s;
+    frame.step_count = world.step_count;
+    frame.use_avx2 = world.use_avx2;
+    frame.timings = world.timings;
+    frame
 }
 
 /// How a world is shared out: the slabs, the ghost layer and the skin.
