@@ -1,7 +1,8 @@
 //! Domain decomposition: a world split over P ranks (threads standing in for
 //! MPI processes, `dem_core::domain::comm::LocalCluster`) steps to the same
 //! bits as the world stepped on its own: positions, velocities, spins, wall
-//! forces, contact states and bond breaks, for P = 1, 2 and 3.
+//! forces, contact states and bond breaks, for P = 1, 2 and 3, with spheres
+//! and triads (clumps) moving through the ranks.
 
 use dem_contact::law::CohesiveFrictional;
 use dem_contact::Vec3;
@@ -68,6 +69,46 @@ fn gas_in_a_tube(n: usize) -> World<CohesiveFrictional> {
     world
 }
 
+/// `n` spheres and `n / 3` triads (three-sphere clumps, as the paper's
+/// aggregated grains) falling down a tall box (z the longest side) with
+/// spin, through the slabs of the ranks, onto a floor where they pile up.
+fn triads_down_a_chimney(n: usize) -> World<CohesiveFrictional> {
+    let mut mat = material(0.3, 0.5);
+    mat.rolling_friction = 0.05;
+    mat.rolling_stiffness = 1.0;
+    mat.restitution = Some(0.5);
+    let dt = 0.2 * mat.p_wave_time_s(0.5 * RADIUS);
+    let (mut world, mat) = cf_world(settings(gravity(), 0.2, dt), mat);
+    let pitch = 3.0 * RADIUS;
+    let layers = n.div_ceil(4);
+    let side = 2.0 * pitch;
+    add_box(&mut world, Vec3::zeros(), Vec3::new(side, side, (layers as f64 + 2.0) * pitch), mat);
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for k in 0..n {
+        let (layer, cell) = (k / 4, k % 4);
+        let x = Vec3::new(
+            (0.5 + (cell % 2) as f64) * pitch,
+            (0.5 + (cell / 2) as f64) * pitch,
+            (0.5 + layer as f64) * pitch,
+        );
+        let v = Vec3::new(0.0, 0.0, -rng.random_range(1.0..3.0));
+        let w = Vec3::from_fn(|_, _| rng.random_range(-20.0..20.0));
+        if k % 2 == 0 {
+            // A triad: three spheres of 0.45 R in a bent row about x.
+            let r = 0.45 * RADIUS;
+            let centres = [
+                x + Vec3::new(-0.8 * r, -0.4 * r, 0.0),
+                x + Vec3::new(0.0, 0.4 * r, 0.0),
+                x + Vec3::new(0.8 * r, -0.4 * r, 0.0),
+            ];
+            world.add_clump(&centres, &[r, r, r], mat, v, w).expect("a triad");
+        } else {
+            add_free(&mut world, x, RADIUS * rng.random_range(0.5..0.9), mat, v, w);
+        }
+    }
+    world
+}
+
 /// A cemented column of 3 × 3 × `layers` touching spheres, its bottom layer
 /// and top layers pulled apart at 0.5 m/s each: the tensile waves from
 /// the two ends meet in the middle, where the column breaks (across the
@@ -114,17 +155,29 @@ fn fingerprint(world: &World<CohesiveFrictional>) -> (Vec<u64>, Vec<String>) {
 
 /// The world of `build` stepped `steps` times on its own: its fingerprint and breaks.
 fn alone(build: fn() -> World<CohesiveFrictional>, steps: usize) -> ((Vec<u64>, Vec<String>), Vec<BreakEvent>) {
+    let (fingerprint, breaks, _) = alone_counting(build, steps);
+    (fingerprint, breaks)
+}
+
+/// [`alone`], with the number of sphere contacts summed over the steps.
+fn alone_counting(
+    build: fn() -> World<CohesiveFrictional>,
+    steps: usize,
+) -> ((Vec<u64>, Vec<String>), Vec<BreakEvent>, usize) {
     let mut world = build();
     let mut breaks = Vec::new();
+    let mut contact_steps = 0;
     for _ in 0..steps {
         world.step();
         breaks.extend(world.take_break_events());
+        contact_steps += world.contact_counts().0;
     }
-    (fingerprint(&world), breaks)
+    (fingerprint(&world), breaks, contact_steps)
 }
 
 /// The same on `ranks` ranks (threads): the whole world put together at
-/// the end, its breaks, and the largest number of ranks any sphere visited.
+/// the end, its breaks, and the largest number of ranks any sphere (any
+/// clump member, when there are clumps) was owned by.
 fn decomposed(
     build: fn() -> World<CohesiveFrictional>,
     steps: usize,
@@ -161,11 +214,13 @@ fn decomposed_from(
                 }
                 .expect("the world splits");
                 let mut breaks = Vec::new();
-                let owner_log = |w: &DomainWorld<_, LocalCluster>| -> Vec<u64> {
-                    let part = w.part();
-                    (0..part.spheres().len()).filter(|&i| w.owns(i)).map(|i| part.spheres().id()[i]).collect()
+                // The owned spheres' ids, each marked when it is a clump's member.
+                let owner_log = |w: &DomainWorld<_, LocalCluster>| -> Vec<(u64, bool)> {
+                    let s = w.part().spheres();
+                    let member = |i: usize| s.clump()[i] != dem_core::spheres::NO_CLUMP;
+                    (0..s.len()).filter(|&i| w.owns(i)).map(|i| (s.id()[i], member(i))).collect()
                 };
-                let mut owners: Vec<Vec<u64>> = vec![owner_log(&world)];
+                let mut owners: Vec<Vec<(u64, bool)>> = vec![owner_log(&world)];
                 for _ in 0..steps {
                     world.step().expect("a step");
                     breaks.extend(world.take_break_events().expect("the breaks"));
@@ -182,11 +237,13 @@ fn decomposed_from(
         })
         .collect();
     let results: Vec<_> = threads.into_iter().map(|t| t.join().expect("a rank")).collect();
-    // Ranks each sphere id was owned by, over the run.
+    // Ranks each sphere id was owned by, over the run (clump members only,
+    // when there are any).
     let mut ranks_of: std::collections::HashMap<u64, std::collections::BTreeSet<usize>> = Default::default();
+    let any_member = results.iter().any(|r| r.3.iter().flatten().any(|(_, member)| *member));
     for (_, _, rank, owners) in &results {
-        for ids in owners {
-            for id in ids {
+        for (id, member) in owners.iter().flatten() {
+            if *member || !any_member {
                 ranks_of.entry(*id).or_default().insert(*rank);
             }
         }
@@ -208,6 +265,22 @@ fn spheres_falling_down_a_chimney_on_three_ranks_step_as_on_one() {
         assert!(most <= ranks);
     }
     assert!(expected.1.len() > 100, "the spheres touch: {} contacts", expected.1.len());
+}
+
+#[test]
+fn triads_falling_through_three_ranks_step_as_on_one() {
+    let build = || triads_down_a_chimney(120);
+    let steps = 12_000;
+    let (expected, _, contact_steps) = alone_counting(build, steps);
+    assert!(contact_steps > 20_000, "the bodies touch: {contact_steps} contact-steps");
+    for ranks in [2, 3] {
+        let (got, _, most) = decomposed(build, steps, ranks);
+        assert!(got.0 == expected.0, "{ranks} ranks: positions, velocities, spins or wall forces differ");
+        assert!(got.1 == expected.1, "{ranks} ranks: contact states differ");
+        assert!(most >= 2, "some triad crossed from one rank to another");
+    }
+    let (got, _, _) = decomposed_from(build, steps, 3, Start::RankZero);
+    assert!(got == expected, "shared out by rank 0: the results differ");
 }
 
 #[test]
@@ -279,9 +352,4 @@ fn too_many_ranks_for_the_domain_are_refused() {
         let most = t.join().unwrap().expect("refused as too many");
         assert!((2..40).contains(&most), "at most {most} ranks");
     }
-    let mut clumped = pulled_column(3);
-    let m = clumped.materials().len() as u32 - 1;
-    let centres = [Vec3::new(1.0, 0.0, 0.0), Vec3::new(1.0 + RADIUS, 0.0, 0.0)];
-    clumped.add_clump(&centres, &[RADIUS, RADIUS], m, Vec3::zeros(), Vec3::zeros()).unwrap();
-    assert!(matches!(DomainWorld::scatter(clumped, SingleRank), Err(DomainError::Clumps(1))));
 }

@@ -1,8 +1,9 @@
 //! `dem run` on several MPI ranks (feature `mpi`; needs `mpirun` on the
 //! PATH, as `.ci/mpi.sh` installs it): the same output files, byte for byte,
-//! on 1, 2 and 3 ranks; a run stopped on 2 ranks and resumed on 3 ends where
-//! the uninterrupted one does; and what cannot run on several ranks is
-//! refused with a message, never a hang.
+//! on 1, 2 and 3 ranks (a cemented column, and a scene with a clump); a run
+//! stopped on 2 ranks and resumed on 3 ends where the uninterrupted one
+//! does; and what cannot run on several ranks is refused with a message,
+//! never a hang.
 #![cfg(feature = "mpi")]
 
 mod common;
@@ -107,17 +108,25 @@ fn what_cannot_run_on_several_ranks_is_refused() {
     let message = String::from_utf8_lossy(&refused.stderr);
     assert!(message.contains("2 ranks") && message.contains("at most 1"), "{message}");
 
-    // Clumps are not decomposed yet.
-    let features = examples().join("features/scene.toml");
-    let out = fresh_path("mpi", "features");
-    let refused = dem_on(2, &["run", features.to_str().unwrap(), "--out", out.to_str().unwrap()]);
-    assert!(!refused.status.success());
-    assert!(String::from_utf8_lossy(&refused.stderr).contains("clumps"), "{refused:?}");
-
     // The cases run on one rank only, so far.
     let refused = dem_on(2, &["repose", "--quick", "--out", fresh_path("mpi", "repose").to_str().unwrap()]);
     assert!(!refused.status.success());
     assert!(String::from_utf8_lossy(&refused.stderr).contains("several ranks"), "{refused:?}");
+}
+
+#[test]
+fn a_scene_with_a_clump_and_a_wall_removed_gives_the_same_files_on_two_ranks() {
+    // examples/features: a spinning triad, two held spheres bonded at t = 0
+    // and pulled apart, a wall removed at 0.2 s, a cloud from a CSV file.
+    let scene = examples().join("features/scene.toml");
+    let (one, two) = (fresh_path("mpi", "features1"), fresh_path("mpi", "features2"));
+    ok(dem_on(1, &["run", scene.to_str().unwrap(), "--out", one.to_str().unwrap()]), "one rank");
+    ok(dem_on(2, &["run", scene.to_str().unwrap(), "--out", two.to_str().unwrap()]), "two ranks");
+    for f in ["series.csv", "final_state.csv", "break_events.csv", "vtk/particles_000005.vtp"] {
+        let (a, b) = (std::fs::read(one.join(f)).expect(f), std::fs::read(two.join(f)).expect(f));
+        assert!(a == b, "{f} differs between one and two ranks");
+    }
+    assert_eq!(summary(&two)["clumps"], 1);
 }
 
 #[test]

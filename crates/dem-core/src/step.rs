@@ -137,7 +137,7 @@ pub(crate) trait StepLinks<L: ContactLaw> {
     fn rebuild(&mut self, world: &mut World<L>) -> Result<(), Self::Error>;
     /// Called once the forces on spheres and walls are summed.
     fn walls_summed(&mut self, world: &mut World<L>) -> Result<(), Self::Error>;
-    /// Called once the bodies have moved.
+    /// Called once the bodies have moved and the spheres that left the domain are deleted.
     fn bodies_moved(&mut self, world: &mut World<L>) -> Result<(), Self::Error>;
 }
 
@@ -192,7 +192,6 @@ impl<L: ContactLaw> World<L> {
         self.sum_forces();
         links.walls_summed(self)?;
         integrate::advance_bodies(self);
-        links.bodies_moved(self)?;
         lap(&mut mark, &mut timings.integration);
         self.drive_servo_walls();
         let dt = self.settings.dt_s;
@@ -200,6 +199,11 @@ impl<L: ContactLaw> World<L> {
             w.advance(dt);
         }
         self.delete_escaped();
+        // After the deletions: a clump's owner deletes all its members when
+        // one leaves the domain, which a rank holding a copy of another
+        // member cannot see.
+        links.bodies_moved(self)?;
+        lap(&mut mark, &mut timings.other);
         self.time_s += dt;
         self.step_count += 1;
         lap(&mut mark, &mut timings.other);

@@ -24,7 +24,9 @@
 //!   (by sphere, then wall), and each bond break is reported once, by the
 //!   rank that owns its first sphere.
 //!
-//! Clumps are not decomposed yet: a world with clumps is refused.
+//! A clump and all its members belong to the rank whose slab holds the
+//! clump's centre, wherever the members are; other ranks hold copies of
+//! the members near their spheres, as of any sphere.
 
 pub mod comm;
 mod record;
@@ -33,11 +35,12 @@ mod slabs;
 use crate::contacts::{Adjacency, PairList};
 use crate::events::{BondPartner, BreakEvent};
 use crate::spheres::Spheres;
+use crate::spheres::NO_CLUMP;
 use crate::step::StepLinks;
 use crate::world::World;
 use comm::{Comm, CommError};
 use dem_contact::{ContactLaw, Vec3};
-use record::{PairsTaken, RecordSource, SphereRecord};
+use record::{ClumpRecord, PairsTaken, RecordSource, SphereRecord};
 use serde::{de::DeserializeOwned, Serialize};
 use slabs::Slabs;
 use std::collections::HashMap;
@@ -64,9 +67,6 @@ pub enum DomainError {
         /// The most ranks that fit.
         most: usize,
     },
-    /// The world has clumps, which are not decomposed yet.
-    #[error("the world has {0} clumps: clumps do not run on several ranks yet (run on one rank)")]
-    Clumps(usize),
     /// A contact (a bond) reaches beyond the ghost layer.
     #[error(
         "sphere {id}: a contact reaches beyond the ghost layer ({ghost_layer_m:.4e} m) at step {step}; \
@@ -111,6 +111,8 @@ struct Links<C> {
     global: Vec<u64>,
     /// True for the spheres this rank owns.
     owned: Vec<bool>,
+    /// Index in the whole world of each clump of the part (all owned here).
+    clump_global: Vec<u32>,
     /// Per rank, the owned spheres it holds copies of (indices in the part).
     copies_sent: Vec<Vec<u32>>,
     /// Per rank, the copies of its spheres held here, in its order.
@@ -119,6 +121,54 @@ struct Links<C> {
     global_of_id: HashMap<u64, u64>,
     /// Breaks found here and reported by this rank, with their order in the whole world.
     breaks: Vec<(BreakKey, BreakEvent)>,
+}
+
+/// The spheres and clumps a rank owns, or sends to a rank that is to own them.
+#[derive(Serialize, serde::Deserialize)]
+#[serde(bound = "S: Serialize + DeserializeOwned")]
+struct Owned<S> {
+    spheres: Vec<SphereRecord<S>>,
+    clumps: Vec<ClumpRecord>,
+}
+
+impl<S> Default for Owned<S> {
+    fn default() -> Self {
+        Owned { spheres: Vec::new(), clumps: Vec::new() }
+    }
+}
+
+impl<S> Owned<S> {
+    /// All of `parts`, each sorted by index in the whole world.
+    fn merged(parts: Vec<Owned<S>>) -> Owned<S> {
+        let mut all = Owned::default();
+        for part in parts {
+            all.spheres.extend(part.spheres);
+            all.clumps.extend(part.clumps);
+        }
+        all.spheres.sort_by_key(|r| r.global);
+        all.clumps.sort_by_key(|r| r.global);
+        all
+    }
+
+    /// These spheres and clumps by the rank that is to own them: a clump
+    /// and its members that of the clump's centre, any other sphere that of
+    /// its own centre.
+    fn by_owner(self, slabs: &Slabs, ranks: usize) -> Vec<Owned<S>> {
+        let clump_rank: HashMap<u32, usize> =
+            self.clumps.iter().map(|c| (c.global, slabs.owner(&c.clump.position))).collect();
+        let mut out: Vec<Owned<S>> = (0..ranks).map(|_| Owned::default()).collect();
+        for r in self.spheres {
+            let rank = match r.clump {
+                NO_CLUMP => slabs.owner(&r.position),
+                c => clump_rank[&c],
+            };
+            out[rank].spheres.push(r);
+        }
+        for c in self.clumps {
+            out[clump_rank[&c.global]].clumps.push(c);
+        }
+        out
+    }
 }
 
 /// Where a break comes in the whole world's list: by step, spheres before
@@ -142,29 +192,22 @@ impl<C: Comm> Links<C> {
     /// Sends `outgoing[r]` to rank `r`; what each rank sent here, by rank.
     /// What this rank sends itself stays in memory (at a rebuild, most
     /// spheres stay where they are).
-    fn exchange<T: Serialize + DeserializeOwned>(&self, mut outgoing: Vec<Vec<T>>) -> Result<Vec<Vec<T>>, DomainError> {
+    fn exchange<T: Serialize + DeserializeOwned + Default>(&self, mut outgoing: Vec<T>) -> Result<Vec<T>, DomainError> {
         let here = self.comm.rank();
         let kept = std::mem::take(&mut outgoing[here]);
-        let bytes =
-            self.comm.exchange(outgoing.iter().map(|o| if o.is_empty() { Vec::new() } else { encode(o) }).collect())?;
+        let bytes = self.comm.exchange(outgoing.iter().map(encode).collect())?;
         drop(outgoing);
-        let mut received = bytes
-            .iter()
-            .map(|b| if b.is_empty() { Ok(Vec::new()) } else { self.decode(b) })
-            .collect::<Result<Vec<Vec<T>>, _>>()?;
+        let mut received = bytes.iter().map(|b| self.decode(b)).collect::<Result<Vec<T>, _>>()?;
         received[here] = kept;
         Ok(received)
     }
 
-    /// Puts together this rank's part from the records of the spheres it
-    /// owns (sorted by index in the whole world): sends copies to the ranks
-    /// whose spheres are within the ghost layer, receives theirs, and
-    /// rebuilds the pairs.
-    fn settle<L: ContactLaw>(
-        &mut self,
-        part: &mut World<L>,
-        owned: Vec<SphereRecord<L::State>>,
-    ) -> Result<(), DomainError> {
+    /// Puts together this rank's part from the records of the spheres and
+    /// clumps it owns (sorted by index in the whole world): sends copies of
+    /// the spheres to the ranks whose spheres are within the ghost layer,
+    /// receives theirs, and rebuilds the pairs.
+    fn settle<L: ContactLaw>(&mut self, part: &mut World<L>, owned: Owned<L::State>) -> Result<(), DomainError> {
+        let Owned { spheres: owned, clumps } = owned;
         let ranks = self.comm.size();
         let here = self.comm.rank();
         let mut lo = Vec3::repeat(f64::INFINITY);
@@ -212,7 +255,10 @@ impl<C: Comm> Links<C> {
             })
             .collect();
         let records: Vec<SphereRecord<L::State>> = records.into_iter().map(|(r, _)| r).collect();
-        part.spheres = record::spheres_of(&records, &part.spheres.columns);
+        (part.clumps, self.clump_global) = record::clumps_of(clumps, &self.global);
+        let clump_global = &self.clump_global;
+        let local_clump = |g: u32| clump_global.binary_search(&g).ok().map(|k| k as u32);
+        part.spheres = record::spheres_of(&records, &part.spheres.columns, local_clump);
         (part.sphere_pairs, part.wall_pairs) = record::pair_lists_of(&records);
         part.adjacency = Adjacency::default();
         part.rebuild_pairs_of(Some(&self.owned));
@@ -239,8 +285,8 @@ impl<C: Comm> Links<C> {
         Ok(())
     }
 
-    /// Records of the owned spheres of `part`, with the pairs `taken`.
-    fn owned_records<L: ContactLaw>(&self, part: &World<L>, taken: PairsTaken) -> Vec<SphereRecord<L::State>> {
+    /// Records of the owned spheres of `part`, with the pairs `taken`, and of its clumps.
+    fn owned<L: ContactLaw>(&self, part: &World<L>, taken: PairsTaken) -> Owned<L::State> {
         let n = part.spheres.len();
         let sphere_rows = record::first_body_rows(n, &part.sphere_pairs.pairs);
         let wall_rows = record::first_body_rows(n, &part.wall_pairs.pairs);
@@ -252,9 +298,14 @@ impl<C: Comm> Links<C> {
             sphere_rows: &sphere_rows,
             wall_rows: &wall_rows,
             global: &self.global,
+            clump_global: &self.clump_global,
             states_held: &states_held,
         };
-        (0..n).filter(|&i| self.owned[i]).map(|i| source.record(i, taken)).collect()
+        let spheres = (0..n).filter(|&i| self.owned[i]).map(|i| source.record(i, taken)).collect();
+        let clumps = (part.clumps.iter().zip(&self.clump_global))
+            .map(|(c, &g)| record::clump_record(g, c, |m| self.global[m as usize]))
+            .collect();
+        Owned { spheres, clumps }
     }
 
     /// Cuts the slabs anew when one rank owns more than 10 % above the mean.
@@ -286,15 +337,12 @@ impl<L: ContactLaw, C: Comm> StepLinks<L> for Links<C> {
 
     fn rebuild(&mut self, part: &mut World<L>) -> Result<(), DomainError> {
         self.rebalance(part)?;
-        let mut outgoing: Vec<Vec<SphereRecord<L::State>>> = vec![Vec::new(); self.comm.size()];
-        for r in self.owned_records(part, PairsTaken::WithState) {
-            outgoing[self.slabs.owner(&r.position)].push(r);
-        }
+        let outgoing = self.owned(part, PairsTaken::WithState).by_owner(&self.slabs, self.comm.size());
         part.spheres = Spheres { columns: part.spheres.columns.without_rows(), ..Spheres::default() };
         part.sphere_pairs = PairList::default();
         part.wall_pairs = PairList::default();
-        let mut owned = self.exchange(outgoing)?.into_iter().flatten().collect::<Vec<_>>();
-        owned.sort_by_key(|r| r.global);
+        part.clumps = Vec::new();
+        let owned = Owned::merged(self.exchange(outgoing)?);
         self.settle(part, owned)
     }
 
@@ -391,11 +439,8 @@ struct Layout {
 }
 
 impl Layout {
-    /// The layout of `whole` on `ranks` ranks; refused with clumps or too many ranks.
+    /// The layout of `whole` on `ranks` ranks; refused with too many ranks.
     fn of<L: ContactLaw>(whole: &World<L>, ranks: usize) -> Result<Layout, DomainError> {
-        if !whole.clumps.is_empty() {
-            return Err(DomainError::Clumps(whole.clumps.len()));
-        }
         let skin_m = whole.skin_m();
         let ghost_layer_m = 2.5 * whole.max_radius_m() + skin_m;
         let s = &whole.spheres;
@@ -418,6 +463,7 @@ impl Layout {
             skin_setting_m: self.skin_setting_m,
             global: Vec::new(),
             owned: Vec::new(),
+            clump_global: Vec::new(),
             copies_sent: Vec::new(),
             copies_held: Vec::new(),
             global_of_id: HashMap::new(),
@@ -426,13 +472,15 @@ impl Layout {
     }
 }
 
-/// Records of every sphere of `whole`, with the pairs that have a state.
-fn all_records<L: ContactLaw>(whole: &World<L>) -> Vec<SphereRecord<L::State>> {
+/// Records of every sphere of `whole`, with the pairs that have a state,
+/// and of every clump (indices in `whole` are those of the whole world).
+fn all_owned<L: ContactLaw>(whole: &World<L>) -> Owned<L::State> {
     let n = whole.spheres.len();
     let sphere_rows = record::first_body_rows(n, &whole.sphere_pairs.pairs);
     let wall_rows = record::first_body_rows(n, &whole.wall_pairs.pairs);
     let states_held = record::states_held(n, &whole.sphere_pairs, &whole.wall_pairs);
     let global: Vec<u64> = (0..n as u64).collect();
+    let clump_global: Vec<u32> = (0..whole.clumps.len() as u32).collect();
     let source = RecordSource {
         spheres: &whole.spheres,
         sphere_pairs: &whole.sphere_pairs,
@@ -440,9 +488,13 @@ fn all_records<L: ContactLaw>(whole: &World<L>) -> Vec<SphereRecord<L::State>> {
         sphere_rows: &sphere_rows,
         wall_rows: &wall_rows,
         global: &global,
+        clump_global: &clump_global,
         states_held: &states_held,
     };
-    (0..n).map(|i| source.record(i, PairsTaken::WithState)).collect()
+    let spheres = (0..n).map(|i| source.record(i, PairsTaken::WithState)).collect();
+    let clumps =
+        (whole.clumps.iter().zip(&clump_global)).map(|(c, &g)| record::clump_record(g, c, u64::from)).collect();
+    Owned { spheres, clumps }
 }
 
 impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
@@ -456,8 +508,7 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
         part.pending_breaks = whole.pending_breaks.clone();
         let mut links = layout.links(comm);
         let here = links.comm.rank();
-        let mine: Vec<SphereRecord<L::State>> =
-            all_records(&whole).into_iter().filter(|r| links.slabs.owner(&r.position) == here).collect();
+        let mine = all_owned(&whole).by_owner(&links.slabs, links.comm.size()).swap_remove(here);
         drop(whole);
         links.settle(&mut part, mine)?;
         Ok(DomainWorld { part, links })
@@ -489,14 +540,12 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
         };
         part.settings.skin_m = layout.skin_m;
         let mut links = layout.links(comm);
-        let mut outgoing: Vec<Vec<SphereRecord<L::State>>> = vec![Vec::new(); ranks];
+        let mut outgoing: Vec<Owned<L::State>> = (0..ranks).map(|_| Owned::default()).collect();
         if let Some(whole) = whole {
             part.pending_breaks = whole.pending_breaks.clone();
-            for r in all_records(&whole) {
-                outgoing[links.slabs.owner(&r.position)].push(r);
-            }
+            outgoing = all_owned(&whole).by_owner(&links.slabs, ranks);
         }
-        let mine = links.exchange(outgoing)?.into_iter().flatten().collect();
+        let mine = Owned::merged(links.exchange(outgoing)?);
         links.settle(&mut part, mine)?;
         Ok(DomainWorld { part, links })
     }
@@ -552,18 +601,18 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
     /// world stepped on its own. Its pairs are rebuilt at its next step, and
     /// its bond breaks are those of [`DomainWorld::take_break_events`].
     pub fn whole(&self) -> Result<World<L>, DomainError> {
-        let mine = self.links.owned_records(&self.part, PairsTaken::All);
-        Ok(self.assemble(self.links.gather(&mine)?.into_iter().flatten().collect()))
+        let mine = self.links.owned(&self.part, PairsTaken::All);
+        Ok(self.assemble(Owned::merged(self.links.gather(&mine)?)))
     }
 
     /// [`DomainWorld::whole`] on rank 0 only (`None` elsewhere), which alone
     /// holds it (collective).
     pub fn gather_whole(&self) -> Result<Option<World<L>>, DomainError> {
-        let mine = self.links.owned_records(&self.part, PairsTaken::All);
-        let mut outgoing = vec![Vec::new(); self.links.comm.size()];
+        let mine = self.links.owned(&self.part, PairsTaken::All);
+        let mut outgoing: Vec<Owned<L::State>> = (0..self.links.comm.size()).map(|_| Owned::default()).collect();
         outgoing[0] = mine;
         let received = self.links.exchange(outgoing)?;
-        Ok((self.links.comm.rank() == 0).then(|| self.assemble(received.into_iter().flatten().collect())))
+        Ok((self.links.comm.rank() == 0).then(|| self.assemble(Owned::merged(received))))
     }
 
     /// [`DomainWorld::gather_whole`] into rank 0's `view` (a copy of the
@@ -577,13 +626,16 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
         Ok(())
     }
 
-    /// The whole world of these records (every rank's owned spheres).
-    fn assemble(&self, mut all: Vec<SphereRecord<L::State>>) -> World<L> {
-        all.sort_by_key(|r| r.global);
+    /// The whole world of these records (every rank's owned spheres and clumps).
+    fn assemble(&self, all: Owned<L::State>) -> World<L> {
         let mut whole = frame_of(&self.part);
         whole.settings.skin_m = self.links.skin_setting_m;
-        whole.spheres = record::spheres_of(&all, &self.part.spheres.columns);
-        (whole.sphere_pairs, whole.wall_pairs) = record::pair_lists_of(&all);
+        let globals: Vec<u64> = all.spheres.iter().map(|r| r.global).collect();
+        let clump_global;
+        (whole.clumps, clump_global) = record::clumps_of(all.clumps, &globals);
+        let local_clump = |g: u32| clump_global.binary_search(&g).ok().map(|k| k as u32);
+        whole.spheres = record::spheres_of(&all.spheres, &self.part.spheres.columns, local_clump);
+        (whole.sphere_pairs, whole.wall_pairs) = record::pair_lists_of(&all.spheres);
         whole
     }
 

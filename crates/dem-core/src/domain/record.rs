@@ -3,8 +3,9 @@
 //! body of, with their contact states (and, when the whole world is put
 //! together, their last results).
 
+use crate::clump::Clump;
 use crate::contacts::{ContactResult, PairList};
-use crate::spheres::{Motion, Spheres};
+use crate::spheres::{Motion, Spheres, NO_CLUMP};
 use crate::user_columns::UserColumns;
 use dem_contact::Vec3;
 use serde::{Deserialize, Serialize};
@@ -34,6 +35,9 @@ pub(crate) struct SphereRecord<S> {
     pub body_mass: f64,
     pub inertia: f64,
     pub material: u32,
+    /// Index in the whole world of its clump, or [`NO_CLUMP`].
+    pub clump: u32,
+    pub member_slot: u32,
     pub motion: Motion,
     pub alive: bool,
     pub columns: Vec<f64>,
@@ -44,6 +48,15 @@ pub(crate) struct SphereRecord<S> {
     /// Pairs with a state that this sphere is either body of (a check that
     /// none is lost on the way: see [`crate::domain`]).
     pub states_held: u32,
+}
+
+/// A clump as it travels with its members (they always go to the clump's
+/// rank): its index in the whole world, and the clump with the members
+/// named by their indices in the whole world.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub(crate) struct ClumpRecord {
+    pub global: u32,
+    pub clump: Clump,
 }
 
 /// Which pairs a record takes along.
@@ -92,6 +105,8 @@ pub(crate) struct RecordSource<'a, S> {
     pub wall_rows: &'a [Vec<usize>],
     /// Index in the whole world of each sphere of `spheres`.
     pub global: &'a [u64],
+    /// Index in the whole world of each clump (by the index in `spheres.clump`).
+    pub clump_global: &'a [u32],
     /// Pairs with state each sphere is a body of.
     pub states_held: &'a [u32],
 }
@@ -113,6 +128,11 @@ impl<S: Clone> RecordSource<'_, S> {
             body_mass: s.body_mass[i],
             inertia: s.inertia[i],
             material: s.material[i],
+            clump: match s.clump[i] {
+                NO_CLUMP => NO_CLUMP,
+                c => self.clump_global[c as usize],
+            },
+            member_slot: s.member_slot[i],
             motion: s.motion[i],
             alive: s.alive[i],
             columns: s.columns.row(i).to_vec(),
@@ -140,8 +160,14 @@ pub(crate) fn states_held<S>(count: usize, sphere_pairs: &PairList<S>, wall_pair
     held
 }
 
-/// Spheres made of `records` (in their order), with `columns`' names.
-pub(crate) fn spheres_of<S>(records: &[SphereRecord<S>], columns: &UserColumns) -> Spheres {
+/// Spheres made of `records` (in their order), with `columns`' names;
+/// `local_clump` gives the index here of a clump by its index in the whole
+/// world (`None`: the clump is not here, as for a ghost member).
+pub(crate) fn spheres_of<S>(
+    records: &[SphereRecord<S>],
+    columns: &UserColumns,
+    local_clump: impl Fn(u32) -> Option<u32>,
+) -> Spheres {
     let mut s = Spheres { columns: columns.without_rows(), ..Spheres::default() };
     for r in records {
         s.id.push(r.id);
@@ -155,8 +181,9 @@ pub(crate) fn spheres_of<S>(records: &[SphereRecord<S>], columns: &UserColumns) 
         s.body_mass.push(r.body_mass);
         s.inertia.push(r.inertia);
         s.material.push(r.material);
-        s.clump.push(crate::spheres::NO_CLUMP);
-        s.member_slot.push(0);
+        let clump = if r.clump == NO_CLUMP { None } else { local_clump(r.clump) };
+        s.clump.push(clump.unwrap_or(NO_CLUMP));
+        s.member_slot.push(if clump.is_some() { r.member_slot } else { 0 });
         s.motion.push(r.motion);
         s.alive.push(r.alive);
         s.columns.push_values(&r.columns);
@@ -186,4 +213,32 @@ pub(crate) fn pair_lists_of<S: Clone>(records: &[SphereRecord<S>]) -> (PairList<
         }
     }
     (spheres, walls)
+}
+
+/// The clumps of `records` (sorted by index in the whole world), their
+/// members renamed from indices in the whole world to indices among the
+/// spheres of `globals` (sorted), where every member is.
+pub(crate) fn clumps_of(records: Vec<ClumpRecord>, globals: &[u64]) -> (Vec<Clump>, Vec<u32>) {
+    let mut clump_global = Vec::with_capacity(records.len());
+    let clumps = records
+        .into_iter()
+        .map(|mut r| {
+            clump_global.push(r.global);
+            for m in &mut r.clump.members {
+                *m = globals.binary_search(&u64::from(*m)).expect("a clump's members are on its rank") as u32;
+            }
+            r.clump
+        })
+        .collect();
+    (clumps, clump_global)
+}
+
+/// The record of `clump`, its index in the whole world `global`, its
+/// members renamed by `global_of` (index here to index in the whole world).
+pub(crate) fn clump_record(global: u32, clump: &Clump, global_of: impl Fn(u32) -> u64) -> ClumpRecord {
+    let mut clump = clump.clone();
+    for m in &mut clump.members {
+        *m = global_of(*m) as u32;
+    }
+    ClumpRecord { global, clump }
 }
