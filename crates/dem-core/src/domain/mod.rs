@@ -138,16 +138,12 @@ impl<S> Default for Owned<S> {
 }
 
 impl<S> Owned<S> {
-    /// All of `parts`, each sorted by index in the whole world.
+    /// All of `parts` (each sorted by index in the whole world), so sorted.
     fn merged(parts: Vec<Owned<S>>) -> Owned<S> {
-        let mut all = Owned::default();
-        for part in parts {
-            all.spheres.extend(part.spheres);
-            all.clumps.extend(part.clumps);
-        }
-        all.spheres.sort_by_key(|r| r.global);
-        all.clumps.sort_by_key(|r| r.global);
-        all
+        let (spheres, clumps): (Vec<_>, Vec<_>) = parts.into_iter().map(|p| (p.spheres, p.clumps)).unzip();
+        let mut clumps: Vec<ClumpRecord> = clumps.into_iter().flatten().collect();
+        clumps.sort_by_key(|r| r.global);
+        Owned { spheres: record::merge_sorted(spheres, |r| r.global), clumps }
     }
 
     /// These spheres and clumps by the rank that is to own them: a clump
@@ -230,11 +226,12 @@ impl<C: Comm> Links<C> {
             }
         }
         let incoming = self.exchange(outgoing)?;
-        let mut records: Vec<(SphereRecord<L::State>, Option<usize>)> = owned.into_iter().map(|r| (r, None)).collect();
+        let mut lists: Vec<Vec<(SphereRecord<L::State>, Option<usize>)>> =
+            vec![owned.into_iter().map(|r| (r, None)).collect()];
         for (from, copies) in incoming.into_iter().enumerate() {
-            records.extend(copies.into_iter().map(|r| (r, Some(from))));
+            lists.push(copies.into_iter().map(|r| (r, Some(from))).collect());
         }
-        records.sort_by_key(|(r, _)| r.global);
+        let records = record::merge_sorted(lists, |(r, _)| r.global);
 
         self.global = records.iter().map(|(r, _)| r.global).collect();
         self.owned = records.iter().map(|(_, from)| from.is_none()).collect();

@@ -242,3 +242,40 @@ pub(crate) fn clump_record(global: u32, clump: &Clump, global_of: impl Fn(u32) -
     }
     ClumpRecord { global, clump }
 }
+
+/// The items of `lists`, each sorted by `key`, merged into one list sorted
+/// by `key`, each item moved once (records are large: sorting them would
+/// move each many times). Of equal keys, the earlier list's come first.
+pub(crate) fn merge_sorted<T>(lists: Vec<Vec<T>>, key: impl Fn(&T) -> u64) -> Vec<T> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    let total = lists.iter().map(Vec::len).sum();
+    let mut sources: Vec<std::iter::Peekable<std::vec::IntoIter<T>>> =
+        lists.into_iter().map(|l| l.into_iter().peekable()).collect();
+    let mut heads: BinaryHeap<Reverse<(u64, usize)>> = BinaryHeap::new();
+    for (k, source) in sources.iter_mut().enumerate() {
+        if let Some(item) = source.peek() {
+            heads.push(Reverse((key(item), k)));
+        }
+    }
+    let mut merged = Vec::with_capacity(total);
+    while let Some(Reverse((_, k))) = heads.pop() {
+        let item = sources[k].next().expect("a head");
+        merged.push(item);
+        if let Some(next) = sources[k].peek() {
+            heads.push(Reverse((key(next), k)));
+        }
+    }
+    merged
+}
+
+#[cfg(test)]
+mod tests {
+    use super::merge_sorted;
+
+    #[test]
+    fn sorted_lists_merge_in_order() {
+        let merged = merge_sorted(vec![vec![1, 4, 9], vec![], vec![2, 3, 10], vec![4, 5]], |&x| x);
+        assert_eq!(merged, vec![1, 2, 3, 4, 4, 5, 9, 10]);
+    }
+}
