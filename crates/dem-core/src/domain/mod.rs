@@ -226,8 +226,9 @@ impl<C: Comm> Links<C> {
             }
         }
         let incoming = self.exchange(outgoing)?;
-        let mut lists: Vec<Vec<(SphereRecord<L::State>, Option<usize>)>> =
-            vec![owned.into_iter().map(|r| (r, None)).collect()];
+        // Each record with the rank it came from (`None`: owned here).
+        type FromRank<S> = (SphereRecord<S>, Option<usize>);
+        let mut lists: Vec<Vec<FromRank<L::State>>> = vec![owned.into_iter().map(|r| (r, None)).collect()];
         for (from, copies) in incoming.into_iter().enumerate() {
             lists.push(copies.into_iter().map(|r| (r, Some(from))).collect());
         }
