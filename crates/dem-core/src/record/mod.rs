@@ -173,9 +173,17 @@ impl Recorder {
     /// after this step (it reads the whole world then; bond breaks it
     /// takes after every step).
     pub fn is_due<L: ContactLaw>(&self, world: &World<L>) -> bool {
-        let tolerance = 0.5 * world.settings.dt_s;
-        let frame_due = self.settings.vtk_every_s.is_some() && world.time_s + tolerance >= self.next_frame_s;
-        world.time_s + tolerance >= self.next_series_s || frame_due
+        self.series_due(world) || self.frame_due(world)
+    }
+
+    /// True when a series row is due (to within half a step).
+    fn series_due<L: ContactLaw>(&self, world: &World<L>) -> bool {
+        world.time_s + 0.5 * world.settings.dt_s >= self.next_series_s
+    }
+
+    /// True when a VTK frame is due (to within half a step), if frames are written.
+    fn frame_due<L: ContactLaw>(&self, world: &World<L>) -> bool {
+        self.settings.vtk_every_s.is_some() && world.time_s + 0.5 * world.settings.dt_s >= self.next_frame_s
     }
 
     /// Records what is due after a step: bond breaks always, a series row
@@ -186,8 +194,7 @@ impl Recorder {
         let events = world.take_break_events();
         self.wall_breaks += events.iter().filter(|e| e.sphere_ids().is_none()).count();
         self.breaks.extend(events);
-        let tolerance = 0.5 * world.settings.dt_s;
-        if world.time_s + tolerance >= self.next_series_s {
+        if self.series_due(world) {
             let (sphere_breaks, _) = self.break_counts();
             if let Some(series) = self.series.as_mut() {
                 series.write_row(&series::row(world, sphere_breaks, self.settings.sample.as_ref()))?;
@@ -198,13 +205,11 @@ impl Recorder {
                 self.next_series_s += self.settings.series_every_s.max(world.settings.dt_s);
             }
         }
-        if let Some(every) = self.settings.vtk_every_s {
-            if world.time_s + tolerance >= self.next_frame_s {
-                self.write_frame(world)?;
+        if let Some(every) = self.settings.vtk_every_s.filter(|_| self.frame_due(world)) {
+            self.write_frame(world)?;
+            self.next_frame_s += every.max(world.settings.dt_s);
+            while self.next_frame_s <= world.time_s {
                 self.next_frame_s += every.max(world.settings.dt_s);
-                while self.next_frame_s <= world.time_s {
-                    self.next_frame_s += every.max(world.settings.dt_s);
-                }
             }
         }
         Ok(())
