@@ -203,7 +203,6 @@ impl<L: ContactLaw> World<L> {
         // one leaves the domain, which a rank holding a copy of another
         // member cannot see.
         links.bodies_moved(self)?;
-        lap(&mut mark, &mut timings.other);
         self.time_s += dt;
         self.step_count += 1;
         lap(&mut mark, &mut timings.other);

@@ -285,25 +285,7 @@ impl<C: Comm> Links<C> {
 
     /// Records of the owned spheres of `part`, with the pairs `taken`, and of its clumps.
     fn owned<L: ContactLaw>(&self, part: &World<L>, taken: PairsTaken) -> Owned<L::State> {
-        let n = part.spheres.len();
-        let sphere_rows = record::first_body_rows(n, &part.sphere_pairs.pairs);
-        let wall_rows = record::first_body_rows(n, &part.wall_pairs.pairs);
-        let states_held = record::states_held(n, &part.sphere_pairs, &part.wall_pairs);
-        let source = RecordSource {
-            spheres: &part.spheres,
-            sphere_pairs: &part.sphere_pairs,
-            wall_pairs: &part.wall_pairs,
-            sphere_rows: &sphere_rows,
-            wall_rows: &wall_rows,
-            global: &self.global,
-            clump_global: &self.clump_global,
-            states_held: &states_held,
-        };
-        let spheres = (0..n).filter(|&i| self.owned[i]).map(|i| source.record(i, taken)).collect();
-        let clumps = (part.clumps.iter().zip(&self.clump_global))
-            .map(|(c, &g)| record::clump_record(g, c, |m| self.global[m as usize]))
-            .collect();
-        Owned { spheres, clumps }
+        records_of(part, &self.global, &self.clump_global, |i| self.owned[i], taken)
     }
 
     /// Cuts the slabs anew when one rank owns more than 10 % above the mean.
@@ -473,32 +455,34 @@ impl Layout {
 /// Records of every sphere of `whole`, with the pairs that have a state,
 /// and of every clump (indices in `whole` are those of the whole world).
 fn all_owned<L: ContactLaw>(whole: &World<L>) -> Owned<L::State> {
-    let n = whole.spheres.len();
-    let sphere_rows = record::first_body_rows(n, &whole.sphere_pairs.pairs);
-    let wall_rows = record::first_body_rows(n, &whole.wall_pairs.pairs);
-    let states_held = record::states_held(n, &whole.sphere_pairs, &whole.wall_pairs);
-    let global: Vec<u64> = (0..n as u64).collect();
+    let global: Vec<u64> = (0..whole.spheres.len() as u64).collect();
     let clump_global: Vec<u32> = (0..whole.clumps.len() as u32).collect();
-    let source = RecordSource {
-        spheres: &whole.spheres,
-        sphere_pairs: &whole.sphere_pairs,
-        wall_pairs: &whole.wall_pairs,
-        sphere_rows: &sphere_rows,
-        wall_rows: &wall_rows,
-        global: &global,
-        clump_global: &clump_global,
-        states_held: &states_held,
-    };
-    let spheres = (0..n).map(|i| source.record(i, PairsTaken::WithState)).collect();
-    let clumps =
-        (whole.clumps.iter().zip(&clump_global)).map(|(c, &g)| record::clump_record(g, c, u64::from)).collect();
+    records_of(whole, &global, &clump_global, |_| true, PairsTaken::WithState)
+}
+
+/// Records of the spheres of `world` that `mine` picks, with the pairs
+/// `taken`, and of all its clumps (those of a part are all its own);
+/// `global` and `clump_global` give each sphere's and clump's index in the
+/// whole world.
+fn records_of<L: ContactLaw>(
+    world: &World<L>,
+    global: &[u64],
+    clump_global: &[u32],
+    mine: impl Fn(usize) -> bool,
+    taken: PairsTaken,
+) -> Owned<L::State> {
+    let source = RecordSource::new(&world.spheres, &world.sphere_pairs, &world.wall_pairs, global, clump_global);
+    let spheres = (0..world.spheres.len()).filter(|&i| mine(i)).map(|i| source.record(i, taken)).collect();
+    let clumps = (world.clumps.iter().zip(clump_global))
+        .map(|(c, &g)| record::clump_record(g, c, |m| global[m as usize]))
+        .collect();
     Owned { spheres, clumps }
 }
 
 impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
     /// This rank's part of `whole`, which every rank passes the same (each
-    /// built it from the same input). Refused when `whole` has clumps or
-    /// when the ranks are too many for the domain's length.
+    /// built it from the same input). Refused when the ranks are too many
+    /// for the domain's length.
     pub fn scatter(whole: World<L>, comm: C) -> Result<Self, DomainError> {
         let layout = Layout::of(&whole, comm.size())?;
         let mut part = frame_of(&whole);

@@ -68,18 +68,17 @@ pub(crate) enum PairsTaken {
     All,
 }
 
-/// The pairs of `list` whose first body is `i`, from `rows[i]` (the slots of
-/// those pairs), with partners renamed by `partner_name`.
+/// The pairs of `list` in `slots` (those of one first body), with partners
+/// renamed by `partner_name`.
 fn pairs_of<S: Clone>(
     list: &PairList<S>,
-    slots: &[usize],
+    slots: std::ops::Range<usize>,
     taken: PairsTaken,
     partner_name: impl Fn(u32) -> u64,
 ) -> Vec<PairRecord<S>> {
     slots
-        .iter()
-        .filter(|&&k| taken == PairsTaken::All || list.states[k].is_some())
-        .map(|&k| PairRecord {
+        .filter(|&k| taken == PairsTaken::All || list.states[k].is_some())
+        .map(|k| PairRecord {
             partner: partner_name(list.pairs[k][1]),
             state: list.states[k].clone(),
             result: if taken == PairsTaken::All { list.results[k] } else { ContactResult::default() },
@@ -87,34 +86,63 @@ fn pairs_of<S: Clone>(
         .collect()
 }
 
-/// For each sphere of `count`, the slots of the pairs of `pairs` it is the first body of.
-pub(crate) fn first_body_rows(count: usize, pairs: &[[u32; 2]]) -> Vec<Vec<usize>> {
-    let mut rows = vec![Vec::new(); count];
-    for (k, p) in pairs.iter().enumerate() {
-        rows[p[0] as usize].push(k);
+/// Where the pairs of each sphere of `count` as first body start in
+/// `pairs` (sorted, so they are consecutive): sphere i's are the slots
+/// `starts[i]..starts[i + 1]`.
+fn first_body_starts(count: usize, pairs: &[[u32; 2]]) -> Vec<usize> {
+    let mut starts = vec![0; count + 1];
+    for p in pairs {
+        starts[p[0] as usize + 1] += 1;
     }
-    rows
+    for i in 0..count {
+        starts[i + 1] += starts[i];
+    }
+    starts
 }
 
-/// What a record of sphere `i` is made from.
+/// What the records of a world's spheres are made from.
 pub(crate) struct RecordSource<'a, S> {
-    pub spheres: &'a Spheres,
-    pub sphere_pairs: &'a PairList<S>,
-    pub wall_pairs: &'a PairList<S>,
-    pub sphere_rows: &'a [Vec<usize>],
-    pub wall_rows: &'a [Vec<usize>],
+    spheres: &'a Spheres,
+    sphere_pairs: &'a PairList<S>,
+    wall_pairs: &'a PairList<S>,
+    sphere_starts: Vec<usize>,
+    wall_starts: Vec<usize>,
     /// Index in the whole world of each sphere of `spheres`.
-    pub global: &'a [u64],
+    global: &'a [u64],
     /// Index in the whole world of each clump (by the index in `spheres.clump`).
-    pub clump_global: &'a [u32],
+    clump_global: &'a [u32],
     /// Pairs with state each sphere is a body of.
-    pub states_held: &'a [u32],
+    states_held: Vec<u32>,
 }
 
-impl<S: Clone> RecordSource<'_, S> {
+impl<'a, S: Clone> RecordSource<'a, S> {
+    /// The source of records of the spheres of these lists, whose indices
+    /// in the whole world `global` and `clump_global` give.
+    pub fn new(
+        spheres: &'a Spheres,
+        sphere_pairs: &'a PairList<S>,
+        wall_pairs: &'a PairList<S>,
+        global: &'a [u64],
+        clump_global: &'a [u32],
+    ) -> Self {
+        let n = spheres.len();
+        RecordSource {
+            spheres,
+            sphere_pairs,
+            wall_pairs,
+            sphere_starts: first_body_starts(n, &sphere_pairs.pairs),
+            wall_starts: first_body_starts(n, &wall_pairs.pairs),
+            global,
+            clump_global,
+            states_held: states_held(n, sphere_pairs, wall_pairs),
+        }
+    }
+
     /// The record of sphere `i`.
     pub fn record(&self, i: usize, taken: PairsTaken) -> SphereRecord<S> {
         let s = self.spheres;
+        let sphere_slots = self.sphere_starts[i]..self.sphere_starts[i + 1];
+        let wall_slots = self.wall_starts[i]..self.wall_starts[i + 1];
         SphereRecord {
             global: self.global[i],
             id: s.id[i],
@@ -136,8 +164,8 @@ impl<S: Clone> RecordSource<'_, S> {
             motion: s.motion[i],
             alive: s.alive[i],
             columns: s.columns.row(i).to_vec(),
-            sphere_pairs: pairs_of(self.sphere_pairs, &self.sphere_rows[i], taken, |j| self.global[j as usize]),
-            wall_pairs: pairs_of(self.wall_pairs, &self.wall_rows[i], taken, u64::from),
+            sphere_pairs: pairs_of(self.sphere_pairs, sphere_slots, taken, |j| self.global[j as usize]),
+            wall_pairs: pairs_of(self.wall_pairs, wall_slots, taken, u64::from),
             states_held: self.states_held[i],
         }
     }
