@@ -105,8 +105,8 @@ impl Dem {
         let laws = &self.laws;
         if ranks::transport().is_some() && !runs_on_ranks(&command) {
             return Err(CliError::Message(
-                "only `dem run SCENE.toml` and `dem bench` run on several ranks so far: start this command without mpirun \
-                 (or with one rank)"
+                "only `dem run`, `dem bench` and the cases `repose`, `heap` (one triad fraction), `ucs`, `triaxial` and \
+                 `oedometer` run on several ranks so far: start this command without mpirun (or with one rank)"
                     .into(),
             ));
         }
@@ -162,7 +162,16 @@ fn runs_on_ranks(command: &Command) -> bool {
     if matches!(command, Command::MpiSelftest(_)) {
         return true;
     }
-    matches!(command, Command::Run(_) | Command::Bench(_))
+    matches!(
+        command,
+        Command::Run(_)
+            | Command::Bench(_)
+            | Command::Repose(_)
+            | Command::Heap { triad_fractions: None, .. }
+            | Command::Ucs { .. }
+            | Command::Triaxial { .. }
+            | Command::Oedometer { .. }
+    )
 }
 
 /// Runs `f` on a pool of `threads` workers (all cores when `None`).

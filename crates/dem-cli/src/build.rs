@@ -38,9 +38,7 @@ where
     check_memory(scene)?;
     // On several ranks the others build nothing: rank 0 shares its world
     // out (and releases them, should it fail to build it).
-    if let Some(released) = crate::ranks::part_ways::<L>() {
-        return Err(released);
-    }
+    crate::ranks::part_ways::<L>()?;
     let world = build_world(law, scene)?;
     let plan = run_plan(scene, &world)?;
     let scene_text =

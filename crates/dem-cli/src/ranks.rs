@@ -95,17 +95,19 @@ impl From<DomainError> for CliError {
 /// Set on rank 0 once the other ranks follow its orders.
 static FOLLOWED: AtomicBool = AtomicBool::new(false);
 
-/// Where rank 0 and the others part: rank 0 goes on (`None`) and the
-/// others follow its orders until released (the result they end with). Every
-/// rank calls it at the same point, once the input is read and checked the
-/// same way on all (an error before it is every rank's, reported by rank 0).
-pub fn part_ways<L: NamedLaw>() -> Option<CliError> {
-    let t = transport()?;
+/// Where rank 0 and the others part: rank 0 goes on (`Ok`), alone to build
+/// the world and to touch the output folder, and the others follow its
+/// orders until released (the error they end with, [`CliError::Released`]).
+/// Every rank calls it at the same point, once the input is read and
+/// checked the same way on all (an error before it is every rank's,
+/// reported by rank 0). On one rank it does nothing.
+pub fn part_ways<L: NamedLaw>() -> Result<(), CliError> {
+    let Some(t) = transport() else { return Ok(()) };
     if t.rank() == 0 {
         FOLLOWED.store(true, Ordering::SeqCst);
-        return None;
+        return Ok(());
     }
-    Some(follow::<L>())
+    Err(follow::<L>())
 }
 
 /// Releases the other ranks with `code` when this is rank 0 of several and

@@ -90,8 +90,9 @@ struct Control {
 #[derive(Serialize, Deserialize)]
 #[serde(bound = "L: Serialize + DeserializeOwned, S: Serialize + DeserializeOwned")]
 pub struct Run<L: ContactLaw, S> {
-    /// The world.
-    pub world: World<L>,
+    /// The world: on several ranks, rank 0's copy of the whole world
+    /// (its *view*), brought up to date when read ([`Run::world`]).
+    world: World<L>,
     /// Its outputs.
     pub recorder: Recorder,
     /// The run's own state.
@@ -104,10 +105,39 @@ pub struct Run<L: ContactLaw, S> {
     next_checkpoint_s: f64,
     #[serde(skip)]
     control: Control,
-    /// The ranks, when the run is on several ([`crate::ranks`]): `world` is
-    /// then rank 0's copy of the whole world, brought up to date when read.
+    /// The ranks, once the world is shared out to them ([`crate::ranks`]),
+    /// at the first step on several ranks.
     #[serde(skip)]
     ranks: Option<Root<L>>,
+    /// The view was changed ([`Run::world_mut`]) since it was shared out:
+    /// it is shared out again before the next step.
+    #[serde(skip)]
+    edited: bool,
+}
+
+/// The world as a phase's step hook sees it after a step. On one rank it is
+/// the world itself. On several, its clock, settings and walls (with their
+/// forces and servos) are always current, but its spheres and pairs are as
+/// last brought up to date: [`Live::whole`] does that first.
+pub struct Live<'a, L: ContactLaw> {
+    view: &'a mut World<L>,
+    ranks: Option<&'a mut Root<L>>,
+}
+
+impl<L: NamedLaw> Live<'_, L> {
+    /// The clock, settings and walls. Do not read spheres or pairs from it
+    /// (they may be some steps old on several ranks): see [`Live::whole`].
+    pub fn clock_and_walls(&self) -> &World<L> {
+        self.view
+    }
+
+    /// The whole world, up to date (gathered from the ranks when on several).
+    pub fn whole(&mut self) -> Result<&World<L>, CliError> {
+        if let Some(ranks) = self.ranks.as_mut() {
+            ranks.sync(self.view)?;
+        }
+        Ok(self.view)
+    }
 }
 
 /// A change to the world that a phase makes after the first step at which
@@ -133,7 +163,8 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
         control.write_input_copy()?;
         let recorder = Recorder::start(&control.context.out, recorder, &mut world)?;
         let next_checkpoint_s = world.time_s() + control.checkpoint_every_s();
-        Ok(Run { world, recorder, state, phases: Vec::new(), current: None, next_checkpoint_s, control, ranks: None })
+        let phases = Vec::new();
+        Ok(Run { world, recorder, state, phases, current: None, next_checkpoint_s, control, ranks: None, edited: false })
     }
 
     /// Continues the run saved in `context.out/checkpoint.bin`, which must
@@ -158,17 +189,49 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
         self.current.is_none() && self.phases.len() == self.control.phase_calls
     }
 
-    /// Shares the world out to the ranks when the run is on several
-    /// ([`crate::ranks`]); from then on every step is taken by all of them.
-    pub fn share_out(&mut self) -> Result<(), CliError> {
-        self.ranks = Root::share(&self.world)?;
-        Ok(())
+    /// The world, up to date (on several ranks, gathered from them first).
+    pub fn world(&mut self) -> Result<&World<L>, CliError> {
+        self.sync()?;
+        Ok(&self.world)
     }
 
+    /// The world to change (walls placed, removed or driven, servos set…):
+    /// on several ranks it is gathered first and shared out again before
+    /// the next step.
+    pub fn world_mut(&mut self) -> Result<&mut World<L>, CliError> {
+        self.sync()?;
+        self.edited = true;
+        Ok(&mut self.world)
+    }
+
+    /// What `read` makes of the world, up to date ([`Run::world`]), and the run's state.
+    pub fn read<R>(&mut self, read: impl FnOnce(&World<L>, &S) -> R) -> Result<R, CliError> {
+        self.sync()?;
+        Ok(read(&self.world, &self.state))
+    }
+
+    /// Changes the world and the run's state with `change` ([`Run::world_mut`]).
+    pub fn edit<R>(&mut self, change: impl FnOnce(&mut World<L>, &mut S) -> R) -> Result<R, CliError> {
+        self.sync()?;
+        self.edited = true;
+        Ok(change(&mut self.world, &mut self.state))
+    }
+
+    /// One step: on several ranks, of every rank, the world shared out to
+    /// them first at the run's first step and after every change.
     fn step_world(&mut self) -> Result<(), CliError> {
+        if self.ranks.is_none() {
+            self.ranks = Root::share(&self.world)?;
+            self.edited = false;
+        }
         match self.ranks.as_mut() {
             None => self.world.step(),
-            Some(ranks) => ranks.step(&mut self.world)?,
+            Some(ranks) => {
+                if std::mem::take(&mut self.edited) {
+                    ranks.reshare(&self.world)?;
+                }
+                ranks.step(&mut self.world)?
+            }
         }
         Ok(())
     }
@@ -198,20 +261,19 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
         &mut self,
         name: &str,
         criteria: &StopCriteria,
-        each_step: impl FnMut(&mut World<L>, &Recorder, &mut S) -> Result<bool, CliError>,
+        each_step: impl FnMut(&mut Live<'_, L>, &Recorder, &mut S) -> Result<bool, CliError>,
         figure: impl Fn(&World<L>, &S) -> String,
     ) -> Result<(), CliError> {
         self.phase_editing(name, criteria, each_step, figure, None)
     }
 
-    /// [`Run::phase`], making `edit` when it is due. On several ranks,
-    /// `each_step` and `figure` see the world as last brought up to date
-    /// (its clock and walls are always current).
+    /// [`Run::phase`], making `edit` when it is due. `each_step` sees the
+    /// world as a [`Live`]; `figure` sees it up to date unless `--quiet`.
     pub fn phase_editing(
         &mut self,
         name: &str,
         criteria: &StopCriteria,
-        mut each_step: impl FnMut(&mut World<L>, &Recorder, &mut S) -> Result<bool, CliError>,
+        mut each_step: impl FnMut(&mut Live<'_, L>, &Recorder, &mut S) -> Result<bool, CliError>,
         figure: impl Fn(&World<L>, &S) -> String,
         edit: Option<Edit<'_, L, S>>,
     ) -> Result<(), CliError> {
@@ -243,15 +305,12 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
                 self.sync()?;
             }
             self.recorder.record(&mut self.world)?;
-            if each_step(&mut self.world, &self.recorder, &mut self.state)? {
+            let mut live = Live { view: &mut self.world, ranks: self.ranks.as_mut() };
+            if each_step(&mut live, &self.recorder, &mut self.state)? {
                 break ("condition", true);
             }
             if let Some(edit) = edit.as_ref().filter(|e| (e.due)(&self.world, &self.state)) {
-                self.sync()?;
-                (edit.apply)(&mut self.world, &mut self.state);
-                if let Some(ranks) = self.ranks.as_mut() {
-                    ranks.reshare(&self.world)?;
-                }
+                self.edit(edit.apply)?;
             }
             if self.world.step_count().is_multiple_of(health::CHECK_EVERY_STEPS) {
                 if let Some(blow_up) = self.blow_up()? {
@@ -364,7 +423,7 @@ pub fn digest(bytes: &[u8]) -> u64 {
 }
 
 /// The step hook of a phase that only its stop criteria end.
-pub fn no_condition<L: ContactLaw, S>(_: &mut World<L>, _: &Recorder, _: &mut S) -> Result<bool, CliError> {
+pub fn no_condition<L: ContactLaw, S>(_: &mut Live<'_, L>, _: &Recorder, _: &mut S) -> Result<bool, CliError> {
     Ok(false)
 }
 

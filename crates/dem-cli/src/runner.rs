@@ -118,8 +118,7 @@ where
         Run::start(world, plan.recorder.clone(), Cementation::default(), inv.context)?
     };
     let due = plan.cementation.as_ref();
-    cement_if_due(&mut run.world, &mut run.state, due);
-    run.share_out()?;
+    run.edit(|world, state| cement_if_due(world, state, due))?;
     let cementation = Edit {
         due: &|world: &World<L>, state: &Cementation| cementation_due(world, state, due),
         apply: &|world: &mut World<L>, state: &mut Cementation| cement_if_due(world, state, due),

@@ -136,20 +136,23 @@ impl<L: ContactLaw> World<L> {
         Some(-self.walls[w].force.dot(&normal) / area_m2)
     }
 
-    /// Sets the velocity of every servo wall from the forces of this step.
-    pub(crate) fn drive_servo_walls(&mut self) {
-        if self.walls.iter().all(|w| w.servo.is_none()) {
-            return;
-        }
-        let mut stiffness = vec![0.0; self.walls.len()];
-        for (k, r) in self.wall_pairs.results.iter().enumerate() {
-            let [i, w] = self.wall_pairs.pairs[k].map(|v| v as usize);
-            if r.alive && self.walls[w].servo.is_some() {
-                let e_sphere = self.materials[self.spheres.material[i] as usize].young_pa;
-                let e_wall = self.materials[self.walls[w].material as usize].young_pa;
-                stiffness[w] += 2.0 * e_sphere * e_wall / (e_sphere + e_wall) * self.spheres.radius[i];
-            }
-        }
+    /// The terms of the servo walls' stiffness: for each live contact of a
+    /// servo wall, in the order of the sphere–wall pairs, (sphere, wall,
+    /// stiffness in N/m: 2 E_s E_w / (E_s + E_w) × the sphere's radius).
+    pub(crate) fn servo_stiffness_terms(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+        let pairs = self.wall_pairs.pairs.iter().zip(&self.wall_pairs.results);
+        pairs.filter(|(_, r)| r.alive).filter_map(|(pair, _)| {
+            let [i, w] = pair.map(|v| v as usize);
+            self.walls[w].servo?;
+            let e_sphere = self.materials[self.spheres.material[i] as usize].young_pa;
+            let e_wall = self.materials[self.walls[w].material as usize].young_pa;
+            Some((i, w, 2.0 * e_sphere * e_wall / (e_sphere + e_wall) * self.spheres.radius[i]))
+        })
+    }
+
+    /// Sets the velocity of every servo wall from the forces of this step
+    /// and each wall's `stiffness` (N/m, [`World::servo_stiffness_terms`] summed).
+    pub(crate) fn drive_servo_walls(&mut self, stiffness: &[f64]) {
         let dt = self.settings.dt_s;
         let force_errors: Vec<Option<f64>> = (0..self.walls.len())
             .map(|w| {
@@ -158,7 +161,7 @@ impl<L: ContactLaw> World<L> {
                 Some((servo.target_stress_pa - self.wall_normal_stress_pa(w, area)?) * area)
             })
             .collect();
-        for ((wall, k), force_error) in self.walls.iter_mut().zip(stiffness).zip(force_errors) {
+        for ((wall, &k), force_error) in self.walls.iter_mut().zip(stiffness).zip(force_errors) {
             let (Some(servo), Some(force_error), Some((_, normal))) = (wall.servo, force_error, plane(wall)) else {
                 continue;
             };

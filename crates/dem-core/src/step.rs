@@ -125,7 +125,8 @@ fn lane_result(out: &LawOutputLanes, torques: &[V3<Lanes>; 2], overlap_m: Lanes,
 /// Where the step of one part of a decomposed world meets the other parts
 /// (see [`crate::domain`]): whether to rebuild the pairs (any part may need
 /// it), how (with the spheres that moved between parts), the walls' forces
-/// (summed over all parts) and the bodies' new motion (sent to the parts
+/// and the stiffness of servo walls' contacts (summed over all parts) and
+/// the bodies' new motion (sent to the parts
 /// that hold copies). [`OneWorld`], the links of a world on its own, does
 /// what [`World::step`] has always done.
 pub(crate) trait StepLinks<L: ContactLaw> {
@@ -137,6 +138,10 @@ pub(crate) trait StepLinks<L: ContactLaw> {
     fn rebuild(&mut self, world: &mut World<L>) -> Result<(), Self::Error>;
     /// Called once the forces on spheres and walls are summed.
     fn walls_summed(&mut self, world: &mut World<L>) -> Result<(), Self::Error>;
+    /// Each wall's servo stiffness, N/m ([`World::servo_stiffness_terms`],
+    /// summed in the order of the sphere–wall pairs); asked only when a wall
+    /// has a servo.
+    fn servo_stiffness(&mut self, world: &World<L>) -> Result<Vec<f64>, Self::Error>;
     /// Called once the bodies have moved and the spheres that left the domain are deleted.
     fn bodies_moved(&mut self, world: &mut World<L>) -> Result<(), Self::Error>;
 }
@@ -155,6 +160,13 @@ impl<L: ContactLaw> StepLinks<L> for OneWorld {
     }
     fn walls_summed(&mut self, _: &mut World<L>) -> Result<(), Self::Error> {
         Ok(())
+    }
+    fn servo_stiffness(&mut self, world: &World<L>) -> Result<Vec<f64>, Self::Error> {
+        let mut stiffness = vec![0.0; world.walls.len()];
+        for (_, w, k) in world.servo_stiffness_terms() {
+            stiffness[w] += k;
+        }
+        Ok(stiffness)
     }
     fn bodies_moved(&mut self, _: &mut World<L>) -> Result<(), Self::Error> {
         Ok(())
@@ -193,7 +205,10 @@ impl<L: ContactLaw> World<L> {
         links.walls_summed(self)?;
         integrate::advance_bodies(self);
         lap(&mut mark, &mut timings.integration);
-        self.drive_servo_walls();
+        if self.walls.iter().any(|w| w.active && w.servo.is_some()) {
+            let stiffness = links.servo_stiffness(self)?;
+            self.drive_servo_walls(&stiffness);
+        }
         let dt = self.settings.dt_s;
         for w in self.walls.iter_mut().filter(|w| w.active) {
             w.advance(dt);

@@ -9,6 +9,7 @@ use super::config::{positive, within};
 use super::setup::{add_packing, pack_and_save, CementationConfig};
 use super::ucs::{UcsConfig, UcsPreset, QUICK_POROSITY};
 use crate::error::CliError;
+use crate::run_loop::Live;
 use dem_contact::law::NamedLaw;
 use dem_contact::{ContactLaw, Material, RelativeVelocity};
 use dem_core::record::RecorderSettings;
@@ -191,12 +192,12 @@ impl CellControl {
     /// `check_every` steps, counts in `held` the checks in a row at which
     /// `error` (the walls' largest relative stress error) is within
     /// tolerance and the sample is at rest; true once there are three.
-    pub fn held<L: ContactLaw>(&self, world: &World<L>, error: f64, held: &mut u32) -> bool {
-        if world.step_count().is_multiple_of(self.check_every.max(1)) {
-            let at_rest = error < self.tolerance && world.unbalanced_force_ratio() < self.unbalanced_force;
+    pub fn held<L: NamedLaw>(&self, live: &mut Live<'_, L>, error: f64, held: &mut u32) -> Result<bool, CliError> {
+        if live.clock_and_walls().step_count().is_multiple_of(self.check_every.max(1)) {
+            let at_rest = error < self.tolerance && live.whole()?.unbalanced_force_ratio() < self.unbalanced_force;
             *held = if at_rest { *held + 1 } else { 0 };
         }
-        *held >= HELD_CHECKS
+        Ok(*held >= HELD_CHECKS)
     }
 }
 

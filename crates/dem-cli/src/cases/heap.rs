@@ -222,6 +222,7 @@ impl HeapConfig {
 pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: HeapConfig, law: L) -> Result<HeapSummary, CliError> {
     let started = Instant::now();
     let out = args.out_dir("heap");
+    crate::ranks::part_ways::<L>()?;
     claim_folder(args, &out)?;
     let (side, height) = (cfg.pan_side_m, cfg.fill_height_m.max(cfg.pan_height_m));
 

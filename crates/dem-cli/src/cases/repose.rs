@@ -295,6 +295,7 @@ impl ReposeConfig {
 pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: ReposeConfig, law: L) -> Result<ReposeSummary, CliError> {
     let started = Instant::now();
     let out = args.out_dir("repose");
+    crate::ranks::part_ways::<L>()?;
     claim_folder(args, &out)?;
     let r = 0.5 * cfg.diameter_m;
 

@@ -206,8 +206,9 @@ pub fn settle_then_release<L: NamedLaw>(
     };
     case.phase("settle", &settle, no_condition, unbalanced_force)?;
     if case.begins_phase() {
+        let world = case.world_mut()?;
         for &w in release {
-            case.world.remove_wall(w);
+            world.remove_wall(w);
         }
     }
     let flow = StopCriteria { max_time_s: Some(run.flow_max_time_s), ..settle };

@@ -18,7 +18,7 @@ use crate::error::CliError;
 use crate::provenance::Provenance;
 use crate::report::{self, Report};
 use crate::run_folder;
-use crate::run_loop::Run;
+use crate::run_loop::{Live, Run};
 use dem_contact::law::NamedLaw;
 use dem_contact::{BreakMode, ContactLaw, Material, RelativeVelocity, Vec3};
 use dem_core::record::RecorderSettings;
@@ -465,6 +465,7 @@ impl UcsConfig {
 pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<UcsSummary, CliError> {
     let started = Instant::now();
     let out = args.out_dir(&format!("ucs-{}", preset_name(cfg.case)));
+    crate::ranks::part_ways::<L>()?;
     claim_folder(args, &out)?;
 
     // (1) and (2), packing and cementation, unless resuming.
@@ -473,22 +474,26 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
 
     // (3) Remove the mould's side and lift the top away; the column stands under gravity.
     if case.begins_phase() {
-        case.state.height_before_m = top_height(&case.world);
-        case.world.remove_wall(side);
-        case.world.place_wall(top, horizontal_plane(2.0 * cfg.height_m + case.state.height_before_m, -1.0));
+        case.state.height_before_m = top_height(case.world()?);
+        let lifted_z_m = 2.0 * cfg.height_m + case.state.height_before_m;
+        let world = case.world_mut()?;
+        world.remove_wall(side);
+        world.place_wall(top, horizontal_plane(lifted_z_m, -1.0));
     }
     // A released pre-stressed column may jump off the floor, and in flight its
     // unbalanced force is small too: at rest means on the floor with its weight
     // carried, and balanced.
     let stand = StopCriteria { max_time_s: Some(cfg.run.stand_max_time_s), ..StopCriteria::default() };
-    let weight = case.world.spheres().mass().iter().sum::<f64>() * case.world.settings().gravity.norm();
+    let world = case.world()?;
+    let weight = world.spheres().mass().iter().sum::<f64>() * world.settings().gravity.norm();
     let (check_every, tolerance) = (cfg.run.check_every.max(1), cfg.run.unbalanced_force);
     let carried = |w: &World<L>| -w.walls()[floor].force.z / weight;
     case.phase(
         "stand",
         &stand,
-        |w, _, s| {
-            if w.step_count().is_multiple_of(check_every) {
+        |live, _, s| {
+            if live.clock_and_walls().step_count().is_multiple_of(check_every) {
+                let w = live.whole()?;
                 let balanced = (0.9..1.1).contains(&carried(w)) && w.unbalanced_force_ratio() < tolerance;
                 s.checks_at_rest = if balanced { s.checks_at_rest + 1 } else { 0 };
             }
@@ -500,12 +505,13 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
     // (4) Compression: the top platen comes down at constant speed.
     let gap = cfg.run.platen_gap_diameters * case.state.mean_diameter_m;
     if case.begins_phase() {
-        let height_after = top_height(&case.world);
-        let s = &mut case.state;
-        s.height_loss = (s.height_before_m - height_after) / s.height_before_m;
-        s.speed_m_s = cfg.run.strain_rate_per_s * height_after;
-        case.world.place_wall(top, horizontal_plane(height_after + gap, -1.0));
-        case.world.set_wall_velocity(top, Vec3::new(0.0, 0.0, -s.speed_m_s));
+        case.edit(|world, s| {
+            let height_after = top_height(world);
+            s.height_loss = (s.height_before_m - height_after) / s.height_before_m;
+            s.speed_m_s = cfg.run.strain_rate_per_s * height_after;
+            world.place_wall(top, horizontal_plane(height_after + gap, -1.0));
+            world.set_wall_velocity(top, Vec3::new(0.0, 0.0, -s.speed_m_s));
+        })?;
     }
     let speed = case.state.speed_m_s;
     let duration = 1.5 * cfg.run.max_strain / cfg.run.strain_rate_per_s + gap / speed;
@@ -514,7 +520,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
     case.phase(
         "compress",
         &compress,
-        |w, rec, s| Ok(s.loading.observe(w, rec.breaks(), top, floor)),
+        |live, rec, s| s.loading.observe(live, rec.breaks(), top, floor),
         |_, s| s.loading.figure(),
     )?;
     let breaks = case.recorder.breaks().to_vec();
@@ -734,7 +740,14 @@ impl Loading {
     }
 
     /// Takes the state after a step; true when the loading should end.
-    fn observe<L: ContactLaw>(&mut self, w: &World<L>, breaks: &[BreakEvent], top: usize, floor: usize) -> bool {
+    fn observe<L: NamedLaw>(
+        &mut self,
+        live: &mut Live<'_, L>,
+        breaks: &[BreakEvent],
+        top: usize,
+        floor: usize,
+    ) -> Result<bool, CliError> {
+        let w = live.clock_and_walls();
         let top_force = w.walls()[top].force.z;
         let bottom_force = -w.walls()[floor].force.z;
         let platen_z = match w.walls()[top].shape {
@@ -748,17 +761,17 @@ impl Loading {
                 self.height0_m = platen_z - self.floor_z_m;
                 platen_z
             }
-            None => return false,
+            None => return Ok(false),
         };
         let strain = (contact_z - platen_z) / self.height0_m;
         let stress = 0.5 * (top_force + bottom_force) / self.area_m2;
         self.last_figure = (strain, stress);
         if strain >= self.next_snapshot {
-            self.snapshot(strain, w);
+            self.snapshot(strain, live.whole()?);
             self.next_snapshot += self.run.snapshot_every_strain;
         }
         if strain < self.next_sample {
-            return false;
+            return Ok(false);
         }
         self.next_sample += self.run.sample_every_strain;
         let (tensile, shear) = count_breaks(breaks);
@@ -767,7 +780,7 @@ impl Loading {
             stress_pa: stress,
             broken_tensile: tensile,
             broken_shear: shear,
-            mean_contact_force_n: w.mean_contact_force_n(),
+            mean_contact_force_n: live.whole()?.mean_contact_force_n(),
         });
         self.recent.push_back(stress);
         if self.recent.len() > SMOOTHING_SAMPLES {
@@ -788,9 +801,9 @@ impl Loading {
         let stopped = self.stop.is_some();
         if stopped && self.snapshots.last().is_none_or(|s| s.strain < strain) {
             // The end of the loading is the last crack map.
-            self.snapshot(strain, w);
+            self.snapshot(strain, live.whole()?);
         }
-        stopped
+        Ok(stopped)
     }
 
     /// Keeps the positions at `strain` for the crack maps.

@@ -270,7 +270,7 @@ impl<C: Comm> Links<C> {
         part: &World<L>,
         records: &[SphereRecord<L::State>],
     ) -> Result<(), DomainError> {
-        let held = record::states_held(part.spheres.len(), &part.sphere_pairs, &part.wall_pairs);
+        let held = record::states_held(&part.spheres, &part.sphere_pairs, &part.wall_pairs, &walls_active(part));
         for (i, r) in records.iter().enumerate() {
             if self.owned[i] && held[i] < r.states_held {
                 return Err(DomainError::BeyondGhostLayer {
@@ -346,6 +346,21 @@ impl<L: ContactLaw, C: Comm> StepLinks<L> for Links<C> {
             part.walls[w as usize].force -= f;
         }
         Ok(())
+    }
+
+    fn servo_stiffness(&mut self, part: &World<L>) -> Result<Vec<f64>, DomainError> {
+        let mine: Vec<(u64, u32, f64)> = part
+            .servo_stiffness_terms()
+            .filter(|&(i, _, _)| self.owned[i])
+            .map(|(i, w, k)| (self.global[i], w as u32, k))
+            .collect();
+        let mut all = self.gather(&mine)?.concat();
+        all.sort_by_key(|&(g, w, _)| (g, w));
+        let mut stiffness = vec![0.0; part.walls.len()];
+        for (_, w, k) in all {
+            stiffness[w as usize] += k;
+        }
+        Ok(stiffness)
     }
 
     fn bodies_moved(&mut self, part: &mut World<L>) -> Result<(), DomainError> {
@@ -460,6 +475,11 @@ fn all_owned<L: ContactLaw>(whole: &World<L>) -> Owned<L::State> {
     records_of(whole, &global, &clump_global, |_| true, PairsTaken::WithState)
 }
 
+/// Whether each wall of `world` is in place.
+fn walls_active<L: ContactLaw>(world: &World<L>) -> Vec<bool> {
+    world.walls.iter().map(|w| w.active).collect()
+}
+
 /// Records of the spheres of `world` that `mine` picks, with the pairs
 /// `taken`, and of all its clumps (those of a part are all its own);
 /// `global` and `clump_global` give each sphere's and clump's index in the
@@ -471,7 +491,8 @@ fn records_of<L: ContactLaw>(
     mine: impl Fn(usize) -> bool,
     taken: PairsTaken,
 ) -> Owned<L::State> {
-    let source = RecordSource::new(&world.spheres, &world.sphere_pairs, &world.wall_pairs, global, clump_global);
+    let (spheres, walls_active) = (&world.spheres, walls_active(world));
+    let source = RecordSource::new(spheres, &world.sphere_pairs, &world.wall_pairs, &walls_active, global, clump_global);
     let spheres = (0..world.spheres.len()).filter(|&i| mine(i)).map(|i| source.record(i, taken)).collect();
     let clumps = (world.clumps.iter().zip(clump_global))
         .map(|(c, &g)| record::clump_record(g, c, |m| global[m as usize]))

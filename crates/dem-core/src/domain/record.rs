@@ -111,17 +111,19 @@ pub(crate) struct RecordSource<'a, S> {
     global: &'a [u64],
     /// Index in the whole world of each clump (by the index in `spheres.clump`).
     clump_global: &'a [u32],
-    /// Pairs with state each sphere is a body of.
+    /// Pairs with state each sphere is a body of ([`states_held`]).
     states_held: Vec<u32>,
 }
 
 impl<'a, S: Clone> RecordSource<'a, S> {
     /// The source of records of the spheres of these lists, whose indices
-    /// in the whole world `global` and `clump_global` give.
+    /// in the whole world `global` and `clump_global` give (`wall_active`:
+    /// whether each wall is in place).
     pub fn new(
         spheres: &'a Spheres,
         sphere_pairs: &'a PairList<S>,
         wall_pairs: &'a PairList<S>,
+        wall_active: &[bool],
         global: &'a [u64],
         clump_global: &'a [u32],
     ) -> Self {
@@ -134,7 +136,7 @@ impl<'a, S: Clone> RecordSource<'a, S> {
             wall_starts: first_body_starts(n, &wall_pairs.pairs),
             global,
             clump_global,
-            states_held: states_held(n, sphere_pairs, wall_pairs),
+            states_held: states_held(spheres, sphere_pairs, wall_pairs, wall_active),
         }
     }
 
@@ -171,18 +173,29 @@ impl<'a, S: Clone> RecordSource<'a, S> {
     }
 }
 
-/// Pairs with a state that each sphere of `count` is a body of.
-pub(crate) fn states_held<S>(count: usize, sphere_pairs: &PairList<S>, wall_pairs: &PairList<S>) -> Vec<u32> {
-    let mut held = vec![0u32; count];
+/// Pairs with a state that each sphere of `spheres` is a body of, of those
+/// that a rebuild keeps: between live spheres, or of a live sphere and a
+/// wall in place (`wall_active`). A removed wall's contacts end at the
+/// rebuild, as on one rank.
+pub(crate) fn states_held<S>(
+    spheres: &Spheres,
+    sphere_pairs: &PairList<S>,
+    wall_pairs: &PairList<S>,
+    wall_active: &[bool],
+) -> Vec<u32> {
+    let alive = &spheres.alive;
+    let mut held = vec![0u32; spheres.len()];
     for (p, state) in sphere_pairs.pairs.iter().zip(&sphere_pairs.states) {
-        if state.is_some() {
-            held[p[0] as usize] += 1;
-            held[p[1] as usize] += 1;
+        let [i, j] = p.map(|v| v as usize);
+        if state.is_some() && alive[i] && alive[j] {
+            held[i] += 1;
+            held[j] += 1;
         }
     }
     for (p, state) in wall_pairs.pairs.iter().zip(&wall_pairs.states) {
-        if state.is_some() {
-            held[p[0] as usize] += 1;
+        let i = p[0] as usize;
+        if state.is_some() && alive[i] && wall_active[p[1] as usize] {
+            held[i] += 1;
         }
     }
     held

@@ -114,6 +114,7 @@ pub struct OedometerSummary {
 pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: OedometerConfig, law: L) -> Result<OedometerSummary, CliError> {
     let started = Instant::now();
     let out = args.out_dir(if cfg.cementation.is_some() { "oedometer-cemented" } else { "oedometer" });
+    crate::ranks::part_ways::<L>()?;
     claim_folder(args, &out)?;
     let mut run = if args.resume {
         Run::resume(context(&cfg, args, &out)?)?
@@ -130,18 +131,19 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: OedometerConfig, law: L) -> R
             steps: Vec::new(),
         };
         let mut run = Run::start(sample.world, cfg.cell.recorder(&sample.cell), state, context(&cfg, args, &out)?)?;
+        let cell = run.state.cell;
         for face in LATERAL.into_iter().chain([BOTTOM]) {
-            run.state.cell.drive(&mut run.world, face, 0.0)?;
+            cell.drive(run.world_mut()?, face, 0.0)?;
         }
         run
     };
     let control = &cfg.cell;
     let cell = run.state.cell;
-    let max_speed = control.max_speed_m_s(run.state.sample.mean_diameter_m, run.world.settings().dt_s);
+    let max_speed = control.max_speed_m_s(run.state.sample.mean_diameter_m, run.world()?.settings().dt_s);
     let criteria = StopCriteria { max_time_s: Some(cfg.step_max_time_s), ..StopCriteria::default() };
     for (k, &target) in cfg.steps_pa.iter().enumerate() {
         if run.begins_phase() {
-            cell.hold(&mut run.world, &[TOP], target, control.servo_gain, max_speed)?;
+            cell.hold(run.world_mut()?, &[TOP], target, control.servo_gain, max_speed)?;
             run.state.checks_held = 0;
         }
         let error = move |w: &World<L>| (cell.stresses(w)[TOP] / target - 1.0).abs();
@@ -149,12 +151,16 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: OedometerConfig, law: L) -> R
         run.phase(
             &name,
             &criteria,
-            |w, _, s| Ok(control.held(w, error(w), &mut s.checks_held)),
+            |live, _, s| {
+                let error = error(live.clock_and_walls());
+                control.held(live, error, &mut s.checks_held)
+            },
             |w, _| format!("platen within {:.1} % of {:.0} kPa", 100.0 * error(w), 1e-3 * target),
         )?;
         if run.state.steps.len() == k {
             let loading = k == 0 || target > cfg.steps_pa[k - 1];
-            let result = step_result(&run.world, &run.state, target, loading, run.recorder.breaks().len());
+            let breaks = run.recorder.breaks().len();
+            let result = run.read(|world, state| step_result(world, state, target, loading, breaks))?;
             run.state.steps.push(result);
         }
     }

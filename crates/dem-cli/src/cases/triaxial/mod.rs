@@ -69,6 +69,7 @@ pub struct Consolidation {
 pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: TriaxialConfig, law: L) -> Result<TriaxialSummary, CliError> {
     let started = Instant::now();
     let out = args.out_dir(if cfg.cementation.is_some() { "triaxial-cemented" } else { "triaxial" });
+    crate::ranks::part_ways::<L>()?;
     claim_folder(args, &out)?;
     if args.resume && !out.is_dir() {
         return Err(CliError::Message(format!("{}: no triaxial run to resume here", out.display())));
@@ -88,7 +89,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: TriaxialConfig, law: L) -> Re
         let test_args = CaseArgs { stop_after_steps: steps_left, resume: resuming, ..args.clone() };
         let test_cfg = TriaxialConfig { confining_pa: vec![confining_pa], ..cfg.clone() };
         claim_folder(&test_args, &dir)?;
-        let run = if resuming {
+        let mut run = if resuming {
             Run::resume(context(&test_cfg, &test_args, &dir)?)?
         } else {
             let sample = match sample.as_ref() {
@@ -106,7 +107,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: TriaxialConfig, law: L) -> Re
             let context = context(&test_cfg, &test_args, &dir)?;
             Run::start(sample.world.clone(), cfg.cell.recorder(&sample.cell), state, context)?
         };
-        let steps_before = run.world.step_count();
+        let steps_before = run.world()?.step_count();
         let (test, points) = run_test(run, &test_cfg, &dir)?;
         steps_left = steps_left.map(|n| n.saturating_sub(test.steps - steps_before));
         tests.push((test, points));
@@ -141,11 +142,11 @@ fn run_test<L: NamedLaw>(
 ) -> Result<(TestSummary, Vec<TriaxialPoint>), CliError> {
     let (r, control) = (&cfg.run, &cfg.cell);
     let (cell, confining) = (run.state.cell, run.state.confining_pa);
-    let max_speed = control.max_speed_m_s(run.state.sample.mean_diameter_m, run.world.settings().dt_s);
+    let max_speed = control.max_speed_m_s(run.state.sample.mean_diameter_m, run.world()?.settings().dt_s);
 
     // (1) Isotropic consolidation to σ3.
     if run.begins_phase() {
-        cell.hold(&mut run.world, &[0, 1, 2, 3, 4, 5], confining, control.servo_gain, max_speed)?;
+        cell.hold(run.world_mut()?, &[0, 1, 2, 3, 4, 5], confining, control.servo_gain, max_speed)?;
     }
     let wall_error =
         move |w: &World<L>| cell.stresses(w).iter().map(|s| (s / confining - 1.0).abs()).fold(0.0, f64::max);
@@ -153,34 +154,40 @@ fn run_test<L: NamedLaw>(
     run.phase(
         "consolidate",
         &consolidate,
-        |w, _, s| Ok(control.held(w, wall_error(w), &mut s.checks_held)),
+        |live, _, s| {
+            let error = wall_error(live.clock_and_walls());
+            control.held(live, error, &mut s.checks_held)
+        },
         |w, _| format!("walls within {:.1} % of σ3", 100.0 * wall_error(w)),
     )?;
 
     // (2) Axial loading, the side walls held at σ3.
     if run.begins_phase() {
-        let measures = cell.measures(&run.world);
-        let size = cell.size(&run.world);
-        run.state.consolidation = Some(Consolidation {
-            porosity: measures.map_or(f64::NAN, |m| m.porosity),
-            love_mean_stress_pa: measures.map_or(f64::NAN, |m| m.mean_stress_pa()),
-            max_wall_error: wall_error(&run.world),
-            mechanical_coordination: measures.map_or(f64::NAN, |m| m.mechanical_coordination),
-            size_m: size.into(),
-        });
-        cell.drive(&mut run.world, BOTTOM, 0.0)?;
-        cell.drive(&mut run.world, TOP, r.strain_rate_per_s * size.z)?;
-        cell.hold(&mut run.world, &LATERAL, confining, control.servo_gain, max_speed)?;
         let breaks = run.recorder.breaks().len();
-        run.state.shearing = Some(Shearing::start(&run.world, cell, breaks, r.sample_every_strain, r.max_axial_strain));
+        run.edit(|world, state| -> Result<(), CliError> {
+            let measures = cell.measures(world);
+            let size = cell.size(world);
+            state.consolidation = Some(Consolidation {
+                porosity: measures.map_or(f64::NAN, |m| m.porosity),
+                love_mean_stress_pa: measures.map_or(f64::NAN, |m| m.mean_stress_pa()),
+                max_wall_error: wall_error(world),
+                mechanical_coordination: measures.map_or(f64::NAN, |m| m.mechanical_coordination),
+                size_m: size.into(),
+            });
+            cell.drive(world, BOTTOM, 0.0)?;
+            cell.drive(world, TOP, r.strain_rate_per_s * size.z)?;
+            cell.hold(world, &LATERAL, confining, control.servo_gain, max_speed)?;
+            state.shearing = Some(Shearing::start(world, cell, breaks, r.sample_every_strain, r.max_axial_strain));
+            Ok(())
+        })??;
     }
     let duration = 1.2 * r.max_axial_strain / r.strain_rate_per_s;
     let load = StopCriteria { max_time_s: Some(duration), check_every: control.check_every, ..StopCriteria::default() };
     run.phase(
         "shear",
         &load,
-        |w, rec, s| match s.shearing.as_mut() {
-            Some(shearing) => Ok(shearing.observe(w, rec.breaks().len())),
+        |live, rec, s| match s.shearing.as_mut() {
+            Some(shearing) => shearing.observe(live, rec.breaks().len()),
             None => Err(CliError::Message("triaxial: the loading began without its bookkeeping".into())),
         },
         |_, s| s.shearing.as_ref().map_or_else(String::new, Shearing::figure),

@@ -11,6 +11,8 @@
 
 use crate::cases::cell::Cell;
 use crate::error::CliError;
+use crate::run_loop::Live;
+use dem_contact::law::NamedLaw;
 use dem_contact::ContactLaw;
 use dem_core::World;
 use serde::{Deserialize, Serialize};
@@ -89,13 +91,13 @@ impl Shearing {
 
     /// Takes the state after a step (`breaks`: bond breaks recorded so far);
     /// true when the loading has reached its largest strain.
-    pub fn observe<L: ContactLaw>(&mut self, world: &World<L>, breaks: usize) -> bool {
-        let axial_strain = self.axial_strain(world);
+    pub fn observe<L: NamedLaw>(&mut self, live: &mut Live<'_, L>, breaks: usize) -> Result<bool, CliError> {
+        let axial_strain = self.axial_strain(live.clock_and_walls());
         if axial_strain >= self.next_sample {
             self.next_sample = axial_strain + self.every_strain;
-            self.points.push(self.point(world, axial_strain, breaks));
+            self.points.push(self.point(live.whole()?, axial_strain, breaks));
         }
-        axial_strain >= self.max_strain
+        Ok(axial_strain >= self.max_strain)
     }
 
     fn point<L: ContactLaw>(&self, world: &World<L>, axial_strain: f64, breaks: usize) -> TriaxialPoint {
