@@ -2,13 +2,14 @@
 //! MPI processes, `dem_core::domain::comm::LocalCluster`) steps to the same
 //! bits as the world stepped on its own: positions, velocities, spins, wall
 //! forces, contact states and bond breaks, for P = 1, 2 and 3, with spheres
-//! and triads (clumps) moving through the ranks.
+//! and triads (clumps) moving through the ranks, and with a servo wall and
+//! a wall removed while grains touch it.
 
 use dem_contact::law::CohesiveFrictional;
 use dem_contact::Vec3;
 use dem_core::domain::comm::{Comm, LocalCluster, SingleRank};
 use dem_core::domain::{DomainError, DomainWorld};
-use dem_core::{BreakEvent, World};
+use dem_core::{BreakEvent, Servo, ServoArea, Wall, WallShape, World};
 use dem_tests::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -351,5 +352,59 @@ fn too_many_ranks_for_the_domain_are_refused() {
     for t in refusals {
         let most = t.join().unwrap().expect("refused as too many");
         assert!((2..40).contains(&most), "at most {most} ranks");
+    }
+}
+
+/// [`falling_down_a_chimney`] with a servo side wall (the box's x = max
+/// face, held at half the grains' weight over that face, moving at most
+/// 0.5 m/s) that the grains touch at every height (so on every rank), and
+/// a second wall in the place of the other x face, taken away at 0.12 s
+/// while grains lean on it (their contacts with it end then, on every rank).
+fn servo_wall_on_a_chimney() -> World<CohesiveFrictional> {
+    let mut world = falling_down_a_chimney(270);
+    let weight = world.spheres().mass().iter().sum::<f64>() * 9.81;
+    let servo = Servo {
+        target_stress_pa: 1.0,
+        area: ServoArea::BetweenWalls { first: [2, 3], second: [4, 5] },
+        gain: Servo::DEFAULT_GAIN,
+        max_speed_m_s: 0.5,
+    };
+    let area = world.servo_area_m2(&servo.area).expect("the box's x face");
+    let servo = Servo { target_stress_pa: 0.5 * weight / area, ..servo };
+    world.set_servo(SERVO_WALL, Some(servo)).expect("a servo wall");
+    let mut twin = world.walls()[0].clone();
+    twin.name = "twin of box.xmin".into();
+    twin.remove_at_s = Some(0.12);
+    world.add_wall(twin).expect("a second side wall");
+    world
+}
+
+/// The x = max face of [`add_box`]'s walls, and the wall added after them.
+const SERVO_WALL: usize = 1;
+const TWIN: usize = 6;
+
+fn wall_x(world: &World<CohesiveFrictional>) -> f64 {
+    match world.walls()[SERVO_WALL].shape {
+        WallShape::Plane { point, .. } => point.x,
+        WallShape::Cylinder { .. } => unreachable!("the wall is a plane"),
+    }
+}
+
+#[test]
+fn a_servo_wall_and_a_removed_wall_act_on_ranks_as_on_one() {
+    let steps = 12_000;
+    let mut world = servo_wall_on_a_chimney();
+    let start = wall_x(&world);
+    for _ in 0..steps {
+        world.step();
+    }
+    assert!(start - wall_x(&world) > 0.002, "the servo wall moved in: {} m", start - wall_x(&world));
+    assert!(world.walls()[SERVO_WALL].force.x > 0.0, "and presses on the grains");
+    assert!(!world.walls()[TWIN].active, "the second side wall is gone");
+    let expected = fingerprint(&world);
+    for ranks in [2, 3] {
+        let (got, _, _) = decomposed(servo_wall_on_a_chimney, steps, ranks);
+        assert!(got.0 == expected.0, "{ranks} ranks: positions, velocities, spins or wall forces differ");
+        assert!(got.1 == expected.1, "{ranks} ranks: contact states differ");
     }
 }
