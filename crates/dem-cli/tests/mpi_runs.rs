@@ -1,9 +1,9 @@
-//! `dem run` on several MPI ranks (feature `mpi`; needs `mpirun` on the
-//! PATH, as `.ci/mpi.sh` installs it): the same output files, byte for byte,
-//! on 1, 2 and 3 ranks (a cemented column, and a scene with a clump); a run
-//! stopped on 2 ranks and resumed on 3 ends where the uninterrupted one
-//! does; and what cannot run on several ranks is refused with a message,
-//! never a hang.
+//! `dem run` and the cases on several MPI ranks (feature `mpi`; needs
+//! `mpirun` on the PATH, as `.ci/mpi.sh` installs it): the same output
+//! files, byte for byte, on 1, 2 and 3 ranks (a cemented column, a scene
+//! with a clump, the repose, ucs and triaxial cases); a run stopped on 2
+//! ranks and resumed on 3 ends where the uninterrupted one does; and what
+//! cannot run on several ranks is refused with a message, never a hang.
 #![cfg(feature = "mpi")]
 
 mod common;
@@ -108,10 +108,77 @@ fn what_cannot_run_on_several_ranks_is_refused() {
     let message = String::from_utf8_lossy(&refused.stderr);
     assert!(message.contains("2 ranks") && message.contains("at most 1"), "{message}");
 
-    // The cases run on one rank only, so far.
-    let refused = dem_on(2, &["repose", "--quick", "--out", fresh_path("mpi", "repose").to_str().unwrap()]);
+    // A sweep of heaps (one folder per heap, read back between them) runs
+    // on one rank only, so far.
+    let out = fresh_path("mpi", "sweep");
+    let refused = dem_on(2, &["heap", "--quick", "--triad-fractions", "0,1", "--out", out.to_str().unwrap()]);
     assert!(!refused.status.success());
     assert!(String::from_utf8_lossy(&refused.stderr).contains("several ranks"), "{refused:?}");
+    assert!(!out.exists(), "nothing written");
+}
+
+/// Every file in `dir` and its subfolders, by path relative to it.
+fn files_in(dir: &Path) -> Vec<std::path::PathBuf> {
+    let mut files = Vec::new();
+    let mut folders = vec![dir.to_path_buf()];
+    while let Some(folder) = folders.pop() {
+        for entry in std::fs::read_dir(&folder).expect("a folder") {
+            let path = entry.expect("an entry").path();
+            if path.is_dir() {
+                folders.push(path);
+            } else {
+                files.push(path.strip_prefix(dir).expect("inside").to_path_buf());
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+/// The same files in `a` and `b`, byte for byte: every CSV, VTK frame and
+/// plot. Each `summary.json` differs in its wall times and output folder
+/// only: its headline figures are compared as `figures` names them.
+fn assert_same_case_files(a: &Path, b: &Path, figures: &[&str], what: &str) {
+    let (files, others) = (files_in(a), files_in(b));
+    assert_eq!(files, others, "{what}: the same files");
+    assert!(files.len() > 10, "{what}: {files:?}");
+    for f in &files {
+        if f.file_name().is_some_and(|n| n == "summary.json") {
+            continue;
+        }
+        assert!(std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(), "{what}: {f:?} differs");
+    }
+    let (s, t) = (summary(a), summary(b));
+    for figure in figures {
+        assert!(!s[figure].is_null(), "{what}: {figure} in summary.json");
+        assert_eq!(s[figure], t[figure], "{what}: {figure}");
+    }
+}
+
+#[test]
+fn the_cases_give_the_same_files_on_one_and_two_ranks() {
+    // repose: a wall removed under the grains' weight; ucs: a cemented
+    // column cracked by a moving platen; triaxial: six servo walls on a box
+    // whose grains every rank holds.
+    let cases: [(&str, &[&str]); 3] = [
+        ("repose", &["angle_of_repose_deg", "particles_remaining", "steps"]),
+        ("ucs", &["peak_stress_pa", "strain_at_peak", "bonds_broken_tensile", "steps"]),
+        ("triaxial", &["particles", "bonds_initial", "steps"]),
+    ];
+    for (case, figures) in cases {
+        let (one, two) = (fresh_path("mpi", &format!("{case}1")), fresh_path("mpi", &format!("{case}2")));
+        ok(dem_on(1, &[case, "--quick", "--out", one.to_str().unwrap()]), &format!("{case} on one rank"));
+        ok(dem_on(2, &[case, "--quick", "--out", two.to_str().unwrap()]), &format!("{case} on two ranks"));
+        assert_same_case_files(&one, &two, figures, &format!("{case} on two ranks"));
+        if case == "ucs" {
+            // Stopped on 2 ranks while loading, resumed on 3.
+            let resumed = fresh_path("mpi", "ucs-resumed");
+            let r = resumed.to_str().unwrap();
+            ok(dem_on(2, &["ucs", "--quick", "--out", r, "--stop-after-steps", "9000"]), "ucs stopped");
+            ok(dem_on(3, &["ucs", "--quick", "--out", r, "--resume"]), "ucs resumed on 3 ranks");
+            assert_same_case_files(&one, &resumed, figures, "ucs stopped on 2 ranks, resumed on 3");
+        }
+    }
 }
 
 #[test]
