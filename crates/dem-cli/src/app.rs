@@ -105,8 +105,8 @@ impl Dem {
         let laws = &self.laws;
         if ranks::transport().is_some() && !runs_on_ranks(&command) {
             return Err(CliError::Message(
-                "only `dem run`, `dem bench` and the cases `repose`, `heap` (one triad fraction), `ucs`, `triaxial` and \
-                 `oedometer` run on several ranks so far: start this command without mpirun (or with one rank)"
+                "only `dem run`, `dem bench` and the cases `repose`, `heap`, `ucs`, `triaxial` and `oedometer` run on \
+                 several ranks so far: start this command without mpirun (or with one rank)"
                     .into(),
             ));
         }
@@ -167,7 +167,7 @@ fn runs_on_ranks(command: &Command) -> bool {
         Command::Run(_)
             | Command::Bench(_)
             | Command::Repose(_)
-            | Command::Heap { triad_fractions: None, .. }
+            | Command::Heap { .. }
             | Command::Ucs { .. }
             | Command::Triaxial { .. }
             | Command::Oedometer { .. }

@@ -108,10 +108,9 @@ fn what_cannot_run_on_several_ranks_is_refused() {
     let message = String::from_utf8_lossy(&refused.stderr);
     assert!(message.contains("2 ranks") && message.contains("at most 1"), "{message}");
 
-    // A sweep of heaps (one folder per heap, read back between them) runs
-    // on one rank only, so far.
-    let out = fresh_path("mpi", "sweep");
-    let refused = dem_on(2, &["heap", "--quick", "--triad-fractions", "0,1", "--out", out.to_str().unwrap()]);
+    // The packer runs on one rank only, so far.
+    let out = fresh_path("mpi", "pack");
+    let refused = dem_on(2, &["pack", "--out", out.to_str().unwrap()]);
     assert!(!refused.status.success());
     assert!(String::from_utf8_lossy(&refused.stderr).contains("several ranks"), "{refused:?}");
     assert!(!out.exists(), "nothing written");

@@ -190,6 +190,10 @@ pub fn run(laws: &Laws, args: &CaseArgs, fractions: &[f64]) -> Result<HeapSweepS
     // Every config is checked before the first heap runs.
     let configs = fractions.iter().map(|&f| HeapConfig::of_args(args, Some(f))).collect::<Result<Vec<_>, _>>()?;
     let out = args.out_dir("heap-triad-sweep");
+    // On several ranks, rank 0 alone reads and writes the folders.
+    if let Some(first) = configs.first() {
+        laws.part_ways(&first.law, args)?;
+    }
     if args.resume && !out.is_dir() {
         return Err(CliError::Message(format!("{}: no heap sweep to resume here", out.display())));
     }

@@ -39,6 +39,7 @@ pub struct RegisteredLaw {
     ucs: fn(&CaseArgs, UcsConfig) -> Result<UcsSummary, CliError>,
     triaxial: fn(&CaseArgs, TriaxialConfig) -> Result<TriaxialSummary, CliError>,
     oedometer: fn(&CaseArgs, OedometerConfig) -> Result<OedometerSummary, CliError>,
+    part_ways: fn() -> Result<(), CliError>,
 }
 
 impl RegisteredLaw {
@@ -83,6 +84,7 @@ impl RegisteredLaw {
                 let law = case_law::<L>(&cfg.law, &materials, cfg.cementation_degree(), args)?;
                 oedometer::run_with(args, cfg, law)
             },
+            part_ways: crate::ranks::part_ways::<L>,
         }
     }
 }
@@ -168,6 +170,14 @@ impl Laws {
     pub fn run_triaxial(&self, args: &CaseArgs, cfg: TriaxialConfig) -> Result<TriaxialSummary, CliError> {
         let entry = self.find(&cfg.law).map_err(|e| case_law_error(e, args))?;
         (entry.triaxial)(args, cfg)
+    }
+
+    /// [`crate::ranks::part_ways`] with the law `choice` names: for a
+    /// command that runs several cases of that law in turn (rank 0 runs
+    /// them; the other ranks follow it through all of them).
+    pub fn part_ways(&self, choice: &LawChoice, args: &CaseArgs) -> Result<(), CliError> {
+        let entry = self.find(choice).map_err(|e| case_law_error(e, args))?;
+        (entry.part_ways)()
     }
 
     /// Runs the oedometer test with the law its config names.
