@@ -164,7 +164,17 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
         let recorder = Recorder::start(&control.context.out, recorder, &mut world)?;
         let next_checkpoint_s = world.time_s() + control.checkpoint_every_s();
         let phases = Vec::new();
-        Ok(Run { world, recorder, state, phases, current: None, next_checkpoint_s, control, ranks: None, edited: false })
+        Ok(Run {
+            world,
+            recorder,
+            state,
+            phases,
+            current: None,
+            next_checkpoint_s,
+            control,
+            ranks: None,
+            edited: false,
+        })
     }
 
     /// Continues the run saved in `context.out/checkpoint.bin`, which must

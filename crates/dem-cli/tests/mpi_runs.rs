@@ -158,16 +158,19 @@ fn assert_same_case_files(a: &Path, b: &Path, figures: &[&str], what: &str) {
 fn the_cases_give_the_same_files_on_one_and_two_ranks() {
     // repose: a wall removed under the grains' weight; ucs: a cemented
     // column cracked by a moving platen; triaxial: six servo walls on a box
-    // whose grains every rank holds.
-    let cases: [(&str, &[&str]); 3] = [
-        ("repose", &["angle_of_repose_deg", "particles_remaining", "steps"]),
-        ("ucs", &["peak_stress_pa", "strain_at_peak", "bonds_broken_tensile", "steps"]),
-        ("triaxial", &["particles", "bonds_initial", "steps"]),
+    // whose grains every rank holds; a sweep of heaps (of one heap of
+    // triads here): a command that runs cases in turn, in folders of its own.
+    let cases: [(&str, &[&str], &[&str]); 4] = [
+        ("repose", &[], &["angle_of_repose_deg", "particles_remaining", "steps"]),
+        ("ucs", &[], &["peak_stress_pa", "strain_at_peak", "bonds_broken_tensile", "steps"]),
+        ("triaxial", &[], &["particles", "bonds_initial", "steps"]),
+        ("heap", &["--triad-fractions", "1"], &["triad_fractions", "trends"]),
     ];
-    for (case, figures) in cases {
+    for (case, options, figures) in cases {
         let (one, two) = (fresh_path("mpi", &format!("{case}1")), fresh_path("mpi", &format!("{case}2")));
-        ok(dem_on(1, &[case, "--quick", "--out", one.to_str().unwrap()]), &format!("{case} on one rank"));
-        ok(dem_on(2, &[case, "--quick", "--out", two.to_str().unwrap()]), &format!("{case} on two ranks"));
+        let (one_s, two_s) = (one.to_str().unwrap(), two.to_str().unwrap());
+        ok(dem_on(1, &[&[case, "--quick", "--out", one_s], options].concat()), &format!("{case} on one rank"));
+        ok(dem_on(2, &[&[case, "--quick", "--out", two_s], options].concat()), &format!("{case} on two ranks"));
         assert_same_case_files(&one, &two, figures, &format!("{case} on two ranks"));
         if case == "ucs" {
             // Stopped on 2 ranks while loading, resumed on 3.

@@ -492,7 +492,8 @@ fn records_of<L: ContactLaw>(
     taken: PairsTaken,
 ) -> Owned<L::State> {
     let (spheres, walls_active) = (&world.spheres, walls_active(world));
-    let source = RecordSource::new(spheres, &world.sphere_pairs, &world.wall_pairs, &walls_active, global, clump_global);
+    let source =
+        RecordSource::new(spheres, &world.sphere_pairs, &world.wall_pairs, &walls_active, global, clump_global);
     let spheres = (0..world.spheres.len()).filter(|&i| mine(i)).map(|i| source.record(i, taken)).collect();
     let clumps = (world.clumps.iter().zip(clump_global))
         .map(|(c, &g)| record::clump_record(g, c, |m| global[m as usize]))
