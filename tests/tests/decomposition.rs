@@ -9,7 +9,7 @@ use dem_contact::law::CohesiveFrictional;
 use dem_contact::Vec3;
 use dem_core::domain::comm::{Comm, LocalCluster, SingleRank};
 use dem_core::domain::{DomainError, DomainWorld};
-use dem_core::{BreakEvent, Servo, ServoArea, Wall, WallShape, World};
+use dem_core::{BreakEvent, Servo, ServoArea, WallShape, World};
 use dem_tests::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
