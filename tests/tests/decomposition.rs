@@ -408,3 +408,62 @@ fn a_servo_wall_and_a_removed_wall_act_on_ranks_as_on_one() {
         assert!(got.1 == expected.1, "{ranks} ranks: contact states differ");
     }
 }
+
+/// The whole world's figures (kinetic energy, mean contact force,
+/// unbalanced force, counts) every 500 steps, as bits.
+fn figures_bits(f: &dem_core::measures::Figures) -> [u64; 6] {
+    [
+        f.kinetic_energy_j.to_bits(),
+        f.mean_contact_force_n.to_bits(),
+        f.unbalanced_force_ratio.to_bits(),
+        f.contacts.0 as u64,
+        f.contacts.1 as u64,
+        f.bonds as u64,
+    ]
+}
+
+#[test]
+fn the_figures_reduced_over_ranks_are_those_of_the_whole_world() {
+    // Triads (clumps, counted by their owner) and spheres piling up on a
+    // floor, and a bonded column breaking: exact sums give the same bits
+    // however the terms are split over the ranks.
+    let builds: [fn() -> World<CohesiveFrictional>; 2] = [|| triads_down_a_chimney(120), || pulled_column(12)];
+    for build in builds {
+        let (steps, every) = (6000, 500);
+        let mut world = build();
+        let mut expected = Vec::new();
+        for k in 1..=steps {
+            world.step();
+            if k % every == 0 {
+                expected.push(figures_bits(&world.figures()));
+            }
+        }
+        assert!(expected.iter().any(|f| f[3] > 0), "the bodies touch");
+        for ranks in [2, 3] {
+            let threads: Vec<_> = LocalCluster::ranks(ranks)
+                .into_iter()
+                .map(|comm| {
+                    std::thread::spawn(move || {
+                        let mut world = DomainWorld::scatter(build(), comm).expect("the world splits");
+                        let mut got = Vec::new();
+                        for k in 1..=steps {
+                            world.step().expect("a step");
+                            world.take_break_events().expect("the breaks");
+                            if k % every == 0 {
+                                got.push(figures_bits(&world.figures().expect("the figures")));
+                            }
+                        }
+                        got
+                    })
+                })
+                .collect();
+            for t in threads {
+                assert_eq!(
+                    t.join().expect("a rank"),
+                    expected,
+                    "{ranks} ranks: every rank has the whole world's figures"
+                );
+            }
+        }
+    }
+}

@@ -17,6 +17,7 @@ use dem_contact::ContactLaw;
 use dem_core::domain::comm::Comm;
 use dem_core::domain::{DomainError, DomainWorld};
 use dem_core::health::{BlowUp, HealthLimits};
+use dem_core::measures::Figures;
 use dem_core::World;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -68,6 +69,8 @@ enum Order {
     Step,
     /// Send your spheres to rank 0 ([`DomainWorld::gather_whole`]).
     Gather,
+    /// Add up your part's figures with the others' ([`DomainWorld::figures`]).
+    Figures,
     /// Look for a blow-up in your part and send what you found.
     Health,
     /// Stop, with this exit code.
@@ -158,6 +161,12 @@ impl<L: NamedLaw> Root<L> {
         Ok(())
     }
 
+    /// The whole world's figures, reduced over the ranks (no gather).
+    pub fn figures(&mut self) -> Result<Figures, CliError> {
+        send_order(self.transport, &Order::Figures)?;
+        Ok(self.domain.figures()?)
+    }
+
     /// Shares `view` out again after it was changed (e.g. cemented).
     pub fn reshare(&mut self, view: &World<L>) -> Result<(), CliError> {
         send_order(self.transport, &Order::Share)?;
@@ -210,6 +219,9 @@ fn follow_orders<L: NamedLaw>(t: &'static Transport) -> Result<u8, CliError> {
             }
             Order::Gather => {
                 domain.as_ref().ok_or_else(no_part)?.gather_into(None)?;
+            }
+            Order::Figures => {
+                domain.as_ref().ok_or_else(no_part)?.figures()?;
             }
             Order::Health => {
                 health_of(domain.as_ref().ok_or_else(no_part)?)?;

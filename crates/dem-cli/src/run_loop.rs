@@ -15,6 +15,7 @@ use dem_contact::law::NamedLaw;
 use dem_contact::ContactLaw;
 use dem_core::checkpoint::Stamp;
 use dem_core::health::{self, BlowUp, HealthLimits};
+use dem_core::measures::Figures;
 use dem_core::record::{Recorder, RecorderSettings};
 use dem_core::stop::{PhaseStart, ProgressGauge};
 use dem_core::{StopCriteria, World};
@@ -137,6 +138,20 @@ impl<L: NamedLaw> Live<'_, L> {
             ranks.sync(self.view)?;
         }
         Ok(self.view)
+    }
+
+    /// The whole world's figures (unbalanced force, mean contact force…),
+    /// up to date: on several ranks a reduction over them, not a gather.
+    pub fn figures(&mut self) -> Result<Figures, CliError> {
+        figures_of(self.view, self.ranks.as_deref_mut())
+    }
+}
+
+/// The figures of `world`, or of the ranks' parts when on several.
+fn figures_of<L: NamedLaw>(world: &World<L>, ranks: Option<&mut Root<L>>) -> Result<Figures, CliError> {
+    match ranks {
+        None => Ok(world.figures()),
+        Some(ranks) => ranks.figures(),
     }
 }
 
@@ -297,10 +312,8 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
         let progress = Progress::new(name, self.control.context.quiet);
         let mut gauge = ProgressGauge::new(criteria, start);
         let (stop_reason, settled) = loop {
-            if criteria.measures_due(&self.world, &start) {
-                self.sync()?;
-            }
-            if let Some(reason) = criteria.check(&self.world, &start) {
+            let (world, ranks) = (&self.world, self.ranks.as_mut());
+            if let Some(reason) = criteria.check_reading(world, &start, || figures_of(world, ranks))? {
                 break (reason.as_str(), reason != dem_core::StopReason::TimeCap);
             }
             if self.control.context.stop_after_steps.is_some_and(|n| self.control.steps_here >= n) {
@@ -311,10 +324,16 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
             }
             self.step_world()?;
             self.control.steps_here += 1;
-            if self.recorder.is_due(&self.world) {
+            // A series row reads the figures, reduced over the ranks; a
+            // frame or sample columns read the whole world.
+            let figures = match self.recorder.series_due(&self.world) {
+                true => Some(figures_of(&self.world, self.ranks.as_mut())?),
+                false => None,
+            };
+            if self.recorder.reads_spheres(&self.world) {
                 self.sync()?;
             }
-            self.recorder.record(&mut self.world)?;
+            self.recorder.record_with(&mut self.world, figures)?;
             let mut live = Live { view: &mut self.world, ranks: self.ranks.as_mut() };
             if each_step(&mut live, &self.recorder, &mut self.state)? {
                 break ("condition", true);

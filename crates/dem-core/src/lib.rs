@@ -28,6 +28,7 @@ pub mod contacts;
 pub mod domain;
 pub mod error;
 pub mod events;
+pub mod exact_sum;
 pub mod health;
 pub mod integrate;
 pub mod measures;

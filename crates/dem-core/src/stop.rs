@@ -1,5 +1,6 @@
 //! Stop criteria of a run or of one phase of it.
 
+use crate::measures::Figures;
 use crate::world::World;
 use dem_contact::ContactLaw;
 use serde::{Deserialize, Serialize};
@@ -89,42 +90,51 @@ impl StopCriteria {
         self.duration_s.is_none() && self.max_steps.is_none() && self.max_time_s.is_none()
     }
 
-    /// True when [`StopCriteria::check`] measures the world now (a
-    /// threshold on the unbalanced force, contact force or kinetic energy
-    /// is due); otherwise it reads only the clock.
-    pub fn measures_due<L: ContactLaw>(&self, world: &World<L>, start: &PhaseStart) -> bool {
-        let steps = world.step_count - start.step;
-        let thresholds =
-            self.unbalanced_force.is_some() || self.mean_contact_force_n.is_some() || self.kinetic_energy_j.is_some();
-        thresholds && steps > 0 && steps.is_multiple_of(self.check_every.max(1))
-    }
-
     /// The reason to stop now, if any.
     pub fn check<L: ContactLaw>(&self, world: &World<L>, start: &PhaseStart) -> Option<StopReason> {
+        match self.check_reading(world, start, || Ok::<_, std::convert::Infallible>(world.figures())) {
+            Ok(reason) => reason,
+            Err(never) => match never {},
+        }
+    }
+
+    /// [`StopCriteria::check`], reading the clock from `world` and its
+    /// figures from `figures`, which is asked only when a threshold on the
+    /// unbalanced force, contact force or kinetic energy is due (on several
+    /// ranks, a reduction over them).
+    pub fn check_reading<L: ContactLaw, E>(
+        &self,
+        world: &World<L>,
+        start: &PhaseStart,
+        figures: impl FnOnce() -> Result<Figures, E>,
+    ) -> Result<Option<StopReason>, E> {
         let elapsed = world.time_s - start.time_s;
         let steps = world.step_count - start.step;
         let half_dt = 0.5 * world.settings.dt_s;
         if self.duration_s.is_some_and(|d| elapsed >= d - half_dt) {
-            return Some(StopReason::Duration);
+            return Ok(Some(StopReason::Duration));
         }
         if self.max_steps.is_some_and(|n| steps >= n) {
-            return Some(StopReason::Steps);
+            return Ok(Some(StopReason::Steps));
         }
-        if steps > 0 && steps.is_multiple_of(self.check_every.max(1)) {
-            if self.unbalanced_force.is_some_and(|t| world.unbalanced_force_ratio() < t) {
-                return Some(StopReason::UnbalancedForce);
+        let thresholds =
+            self.unbalanced_force.is_some() || self.mean_contact_force_n.is_some() || self.kinetic_energy_j.is_some();
+        if thresholds && steps > 0 && steps.is_multiple_of(self.check_every.max(1)) {
+            let f = figures()?;
+            if self.unbalanced_force.is_some_and(|t| f.unbalanced_force_ratio < t) {
+                return Ok(Some(StopReason::UnbalancedForce));
             }
-            if self.mean_contact_force_n.is_some_and(|t| world.mean_contact_force_n() < t) {
-                return Some(StopReason::MeanContactForce);
+            if self.mean_contact_force_n.is_some_and(|t| f.mean_contact_force_n < t) {
+                return Ok(Some(StopReason::MeanContactForce));
             }
-            if self.kinetic_energy_j.is_some_and(|t| world.kinetic_energy_j() < t) {
-                return Some(StopReason::KineticEnergy);
+            if self.kinetic_energy_j.is_some_and(|t| f.kinetic_energy_j < t) {
+                return Ok(Some(StopReason::KineticEnergy));
             }
         }
         if self.max_time_s.is_some_and(|t| elapsed >= t - half_dt) {
-            return Some(StopReason::TimeCap);
+            return Ok(Some(StopReason::TimeCap));
         }
-        None
+        Ok(None)
     }
 }
 

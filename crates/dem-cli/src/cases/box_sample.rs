@@ -194,7 +194,7 @@ impl CellControl {
     /// tolerance and the sample is at rest; true once there are three.
     pub fn held<L: NamedLaw>(&self, live: &mut Live<'_, L>, error: f64, held: &mut u32) -> Result<bool, CliError> {
         if live.clock_and_walls().step_count().is_multiple_of(self.check_every.max(1)) {
-            let at_rest = error < self.tolerance && live.whole()?.unbalanced_force_ratio() < self.unbalanced_force;
+            let at_rest = error < self.tolerance && live.figures()?.unbalanced_force_ratio < self.unbalanced_force;
             *held = if at_rest { *held + 1 } else { 0 };
         }
         Ok(*held >= HELD_CHECKS)

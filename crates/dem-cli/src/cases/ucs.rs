@@ -493,8 +493,8 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
         &stand,
         |live, _, s| {
             if live.clock_and_walls().step_count().is_multiple_of(check_every) {
-                let w = live.whole()?;
-                let balanced = (0.9..1.1).contains(&carried(w)) && w.unbalanced_force_ratio() < tolerance;
+                let on_floor = (0.9..1.1).contains(&carried(live.clock_and_walls()));
+                let balanced = on_floor && live.figures()?.unbalanced_force_ratio < tolerance;
                 s.checks_at_rest = if balanced { s.checks_at_rest + 1 } else { 0 };
             }
             Ok(s.checks_at_rest >= STAND_CHECKS)
@@ -780,7 +780,7 @@ impl Loading {
             stress_pa: stress,
             broken_tensile: tensile,
             broken_shear: shear,
-            mean_contact_force_n: live.whole()?.mean_contact_force_n(),
+            mean_contact_force_n: live.figures()?.mean_contact_force_n,
         });
         self.recent.push_back(stress);
         if self.recent.len() > SMOOTHING_SAMPLES {

@@ -34,6 +34,7 @@ mod slabs;
 
 use crate::contacts::{Adjacency, PairList};
 use crate::events::{BondPartner, BreakEvent};
+use crate::measures::{FigureSums, Figures};
 use crate::spheres::Spheres;
 use crate::spheres::NO_CLUMP;
 use crate::step::StepLinks;
@@ -589,6 +590,20 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
         view.walls.clone_from(&self.part.walls);
         view.timings = self.part.timings;
         view.pending_breaks.extend(breaks);
+    }
+
+    /// The whole world's [`Figures`], on every rank: each adds up its own
+    /// spheres and clumps and the pairs whose first sphere it owns, and the
+    /// exact sums of all ranks are merged (collective; the same bits as the
+    /// whole world's own figures).
+    pub fn figures(&self) -> Result<Figures, DomainError> {
+        let owned = &self.links.owned;
+        let mine = self.part.figure_sums(&|i| owned[i]);
+        let mut all = FigureSums::default();
+        for sums in self.links.gather(&mine)? {
+            all.merge(&sums);
+        }
+        Ok(all.figures())
     }
 
     /// The bond breaks since the last call, of every rank, in the whole

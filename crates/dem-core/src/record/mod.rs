@@ -28,6 +28,7 @@ pub use sample_columns::SampleRegion;
 
 use crate::error::CoreError;
 use crate::events::BreakEvent;
+use crate::measures::Figures;
 use crate::output::{Manifest, OutputError, PvdCollection, SeriesWriter};
 use crate::world::World;
 use dem_contact::ContactLaw;
@@ -169,15 +170,15 @@ impl Recorder {
         (self.breaks.len() - self.wall_breaks, self.wall_breaks)
     }
 
-    /// True when [`Recorder::record`] writes a series row or a VTK frame
-    /// after this step (it reads the whole world then; bond breaks it
-    /// takes after every step).
-    pub fn is_due<L: ContactLaw>(&self, world: &World<L>) -> bool {
-        self.series_due(world) || self.frame_due(world)
+    /// True when [`Recorder::record`] reads the spheres and pairs after this
+    /// step, beyond the figures of [`World::figures`] and the walls: to
+    /// write a VTK frame, or a series row with sample columns.
+    pub fn reads_spheres<L: ContactLaw>(&self, world: &World<L>) -> bool {
+        self.frame_due(world) || (self.series_due(world) && self.settings.sample.is_some())
     }
 
     /// True when a series row is due (to within half a step).
-    fn series_due<L: ContactLaw>(&self, world: &World<L>) -> bool {
+    pub fn series_due<L: ContactLaw>(&self, world: &World<L>) -> bool {
         world.time_s + 0.5 * world.settings.dt_s >= self.next_series_s
     }
 
@@ -191,13 +192,25 @@ impl Recorder {
     /// bonds between spheres (`bonds`, `broken_bonds`); `break_events.csv`
     /// has the breaks of bonds to walls too.
     pub fn record<L: ContactLaw>(&mut self, world: &mut World<L>) -> Result<(), OutputError> {
+        let figures = self.series_due(world).then(|| world.figures());
+        self.record_with(world, figures)
+    }
+
+    /// [`Recorder::record`], with the series row's figures given (those of
+    /// the whole world, [`World::figures`]; computed here when `None`).
+    pub fn record_with<L: ContactLaw>(
+        &mut self,
+        world: &mut World<L>,
+        figures: Option<Figures>,
+    ) -> Result<(), OutputError> {
         let events = world.take_break_events();
         self.wall_breaks += events.iter().filter(|e| e.sphere_ids().is_none()).count();
         self.breaks.extend(events);
         if self.series_due(world) {
             let (sphere_breaks, _) = self.break_counts();
             if let Some(series) = self.series.as_mut() {
-                series.write_row(&series::row(world, sphere_breaks, self.settings.sample.as_ref()))?;
+                let figures = figures.unwrap_or_else(|| world.figures());
+                series.write_row(&series::row(world, &figures, sphere_breaks, self.settings.sample.as_ref()))?;
                 self.last_series_s = Some(world.time_s);
             }
             self.next_series_s += self.settings.series_every_s.max(world.settings.dt_s);

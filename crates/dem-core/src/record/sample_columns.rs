@@ -185,8 +185,8 @@ mod tests {
         let with = header(&world, Some(&region));
         assert_eq!(with[..plain.len()], plain[..]);
         assert_eq!(with[plain.len()..], COLUMNS);
-        assert_eq!(row(&world, 0, None).len(), plain.len());
-        assert_eq!(row(&world, 0, Some(&region)).len(), with.len());
+        assert_eq!(row(&world, &world.figures(), 0, None).len(), plain.len());
+        assert_eq!(row(&world, &world.figures(), 0, Some(&region)).len(), with.len());
     }
 
     #[test]

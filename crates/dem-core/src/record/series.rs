@@ -25,6 +25,7 @@
 //! Without a region the header ends with the wall columns.
 
 use super::sample_columns::{SampleRegion, COLUMNS};
+use crate::measures::Figures;
 use crate::world::World;
 use dem_contact::ContactLaw;
 
@@ -48,17 +49,23 @@ pub fn header<L: ContactLaw>(world: &World<L>, sample: Option<&SampleRegion>) ->
     h
 }
 
-/// The row for the current state; `broken_bonds` is the count of breaks of
-/// bonds between spheres so far, `sample` the region of the sample columns.
-pub fn row<L: ContactLaw>(world: &World<L>, broken_bonds: usize, sample: Option<&SampleRegion>) -> Vec<f64> {
-    let (sphere_contacts, wall_contacts) = world.contact_counts();
+/// The row for the current state, whose [`World::figures`] are `figures`;
+/// `broken_bonds` is the count of breaks of bonds between spheres so far,
+/// `sample` the region of the sample columns (which read the spheres).
+pub fn row<L: ContactLaw>(
+    world: &World<L>,
+    figures: &Figures,
+    broken_bonds: usize,
+    sample: Option<&SampleRegion>,
+) -> Vec<f64> {
+    let (sphere_contacts, wall_contacts) = figures.contacts;
     let mut r = vec![
         world.time_s,
-        world.kinetic_energy_j(),
-        world.mean_contact_force_n(),
-        world.unbalanced_force_ratio(),
+        figures.kinetic_energy_j,
+        figures.mean_contact_force_n,
+        figures.unbalanced_force_ratio,
         (sphere_contacts + wall_contacts) as f64,
-        world.bond_count() as f64,
+        figures.bonds as f64,
         broken_bonds as f64,
     ];
     for w in &world.walls {
