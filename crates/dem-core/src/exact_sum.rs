@@ -55,11 +55,8 @@ impl ExactSum {
         let (limb, offset) = ((shift / 64) as usize, shift % 64);
         let low = magnitude << offset;
         let high = if offset == 0 { 0 } else { magnitude >> (64 - offset) };
-        if bits >> 63 == 0 {
-            self.add_at(limb, low, high);
-        } else {
-            self.subtract_at(limb, low, high);
-        }
+        let op = if bits >> 63 == 0 { u64::overflowing_add } else { u64::overflowing_sub };
+        self.apply_at(limb, low, high, op);
     }
 
     /// Adds every term of `other` (the sum of both, exactly).
@@ -113,33 +110,22 @@ impl ExactSum {
         }
     }
 
-    fn add_at(&mut self, limb: usize, low: u64, high: u64) {
-        let (sum, mut carry) = self.limbs[limb].overflowing_add(low);
-        self.limbs[limb] = sum;
-        let mut k = limb + 1;
-        let mut addend = high;
-        while k < LIMBS && (carry || addend != 0) {
-            let (sum, c1) = self.limbs[k].overflowing_add(addend);
-            let (sum, c2) = sum.overflowing_add(carry as u64);
-            self.limbs[k] = sum;
+    /// Adds (`op` = `u64::overflowing_add`) or subtracts
+    /// (`u64::overflowing_sub`) `low` at `limb` and `high` at the limb
+    /// above, carrying (or borrowing) on up.
+    fn apply_at(&mut self, limb: usize, low: u64, high: u64, op: fn(u64, u64) -> (u64, bool)) {
+        let (value, mut carry) = op(self.limbs[limb], low);
+        self.limbs[limb] = value;
+        let mut operand = high;
+        for l in &mut self.limbs[limb + 1..] {
+            if !carry && operand == 0 {
+                break;
+            }
+            let (value, c1) = op(*l, operand);
+            let (value, c2) = op(value, carry as u64);
+            *l = value;
             carry = c1 || c2;
-            addend = 0;
-            k += 1;
-        }
-    }
-
-    fn subtract_at(&mut self, limb: usize, low: u64, high: u64) {
-        let (difference, mut borrow) = self.limbs[limb].overflowing_sub(low);
-        self.limbs[limb] = difference;
-        let mut k = limb + 1;
-        let mut subtrahend = high;
-        while k < LIMBS && (borrow || subtrahend != 0) {
-            let (difference, b1) = self.limbs[k].overflowing_sub(subtrahend);
-            let (difference, b2) = difference.overflowing_sub(borrow as u64);
-            self.limbs[k] = difference;
-            borrow = b1 || b2;
-            subtrahend = 0;
-            k += 1;
+            operand = 0;
         }
     }
 }
