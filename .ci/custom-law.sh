@@ -19,7 +19,7 @@ cp Cargo.lock examples/custom_law/Cargo.lock
 
 # cargo ARGS..., offline first, then online.
 cargo_either() {
-    if ! cargo "$@" --offline; then
+    if ! cargo --offline "$@"; then
         echo "offline 'cargo $*' failed; retrying online" >&2
         cargo "$@"
     fi

@@ -20,7 +20,7 @@ echo "dem-contact alone, in $dir/dem-contact"
 
 # cargo ARGS..., offline first, then online.
 cargo_either() {
-    if ! cargo "$@" --offline; then
+    if ! cargo --offline "$@"; then
         echo "offline 'cargo $*' failed; retrying online" >&2
         cargo "$@"
     fi
