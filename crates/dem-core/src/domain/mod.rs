@@ -181,6 +181,23 @@ impl<C: Comm> Links<C> {
         postcard::from_bytes(bytes).map_err(|e| DomainError::Message { rank: self.comm.rank(), message: e.to_string() })
     }
 
+    /// For each of `walls` walls, the sum from `zero` of every rank's
+    /// `terms` (index in the whole world of a sphere this rank owns, wall,
+    /// value), in the whole world's order of the sphere–wall pairs (by
+    /// sphere, then wall): the order in which one world sums them.
+    fn summed_per_wall<T>(&self, walls: usize, zero: T, terms: Vec<(u64, u32, T)>) -> Result<Vec<T>, DomainError>
+    where
+        T: Copy + std::ops::AddAssign + Serialize + DeserializeOwned,
+    {
+        let mut all = self.gather(&terms)?.concat();
+        all.sort_by_key(|&(g, w, _)| (g, w));
+        let mut sums = vec![zero; walls];
+        for (_, w, value) in all {
+            sums[w as usize] += value;
+        }
+        Ok(sums)
+    }
+
     /// Every rank's value, by rank.
     fn gather<T: Serialize + DeserializeOwned>(&self, value: &T) -> Result<Vec<T>, DomainError> {
         self.comm.all_gather(encode(value))?.iter().map(|b| self.decode(b)).collect()
@@ -331,20 +348,17 @@ impl<L: ContactLaw, C: Comm> StepLinks<L> for Links<C> {
         if part.walls.is_empty() {
             return Ok(());
         }
+        // The force on a wall is minus that on its spheres.
         let mut mine: Vec<(u64, u32, Vec3)> = Vec::new();
         for (pair, r) in part.wall_pairs.pairs.iter().zip(&part.wall_pairs.results) {
             let i = pair[0] as usize;
             if r.alive && self.owned[i] {
-                mine.push((self.global[i], pair[1], r.force_on_1));
+                mine.push((self.global[i], pair[1], -r.force_on_1));
             }
         }
-        let mut all = self.gather(&mine)?.concat();
-        all.sort_by_key(|&(g, w, _)| (g, w));
-        for w in &mut part.walls {
-            w.force = Vec3::zeros();
-        }
-        for (_, w, f) in all {
-            part.walls[w as usize].force -= f;
+        let forces = self.summed_per_wall(part.walls.len(), Vec3::zeros(), mine)?;
+        for (w, force) in part.walls.iter_mut().zip(forces) {
+            w.force = force;
         }
         Ok(())
     }
@@ -355,13 +369,7 @@ impl<L: ContactLaw, C: Comm> StepLinks<L> for Links<C> {
             .filter(|&(i, _, _)| self.owned[i])
             .map(|(i, w, k)| (self.global[i], w as u32, k))
             .collect();
-        let mut all = self.gather(&mine)?.concat();
-        all.sort_by_key(|&(g, w, _)| (g, w));
-        let mut stiffness = vec![0.0; part.walls.len()];
-        for (_, w, k) in all {
-            stiffness[w as usize] += k;
-        }
-        Ok(stiffness)
+        self.summed_per_wall(part.walls.len(), 0.0, mine)
     }
 
     fn bodies_moved(&mut self, part: &mut World<L>) -> Result<(), DomainError> {

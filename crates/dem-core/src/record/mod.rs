@@ -192,8 +192,7 @@ impl Recorder {
     /// bonds between spheres (`bonds`, `broken_bonds`); `break_events.csv`
     /// has the breaks of bonds to walls too.
     pub fn record<L: ContactLaw>(&mut self, world: &mut World<L>) -> Result<(), OutputError> {
-        let figures = self.series_due(world).then(|| world.figures());
-        self.record_with(world, figures)
+        self.record_with(world, None)
     }
 
     /// [`Recorder::record`], with the series row's figures given (those of
