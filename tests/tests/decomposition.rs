@@ -3,7 +3,8 @@
 //! bits as the world stepped on its own: positions, velocities, spins, wall
 //! forces, contact states and bond breaks, for P = 1, 2 and 3, with spheres
 //! and triads (clumps) moving through the ranks, and with a servo wall and
-//! a wall removed while grains touch it.
+//! a wall removed while grains touch it; and a VTK frame written in pieces,
+//! one per rank, holds the frame of the world stepped alone.
 
 use dem_contact::law::CohesiveFrictional;
 use dem_contact::Vec3;
@@ -465,5 +466,69 @@ fn the_figures_reduced_over_ranks_are_those_of_the_whole_world() {
                 );
             }
         }
+    }
+}
+
+/// The rows of a frame's particles and contacts (whole, or in pieces),
+/// sorted: the same rows whatever the order of the points and lines.
+fn frame_rows(dir: &std::path::Path, extension: &str) -> [Vec<Vec<u64>>; 2] {
+    use dem_core::output::vtk_read::{line_rows, point_rows};
+    let mut particles = point_rows(&dir.join(format!("vtk/particles_000007.{extension}"))).expect("particles");
+    let mut contacts = line_rows(&dir.join(format!("vtk/contacts_000007.{extension}"))).expect("contacts");
+    particles.sort();
+    contacts.sort();
+    [particles, contacts]
+}
+
+#[test]
+fn a_frame_written_in_pieces_on_three_ranks_is_the_frame_of_one() {
+    // Triads (clumps, numbered as in the whole world on every rank) and
+    // spheres in a box, and a bonded column breaking: each rank writes the
+    // particles it owns and the contacts of its first spheres; together
+    // they are the frame of the world stepped alone, point for point and
+    // line for line.
+    use dem_core::record::frames;
+    type Build = fn() -> World<CohesiveFrictional>;
+    let cases: [(Build, usize, usize); 2] =
+        [(|| triads_down_a_chimney(120), 8000, 240), (|| pulled_column(12), 3000, 108)];
+    for (build, steps, spheres) in cases {
+        let scratch = std::env::temp_dir().join(format!("dem-pieces-{}-{spheres}", std::process::id()));
+        let (alone_dir, pieces_dir) = (scratch.join("alone"), scratch.join("pieces"));
+        let mut world = build();
+        for _ in 0..steps {
+            world.step();
+        }
+        frames::write_frame(&alone_dir, 7, &world, true).expect("the frame of one");
+        let threads: Vec<_> = LocalCluster::ranks(3)
+            .into_iter()
+            .map(|comm| {
+                let dir = pieces_dir.clone();
+                std::thread::spawn(move || {
+                    let mut part = DomainWorld::scatter(build(), comm).expect("the world splits");
+                    for _ in 0..steps {
+                        part.step().expect("a step");
+                        part.take_break_events().expect("the breaks");
+                    }
+                    let bounds = part.write_frame_pieces(&dir, 7, true).expect("the pieces");
+                    let whole = part.whole().expect("the whole world");
+                    if part.comm().rank() == 0 {
+                        frames::write_frame_of_pieces(&dir, 7, &whole, bounds, true, 3).expect("the index");
+                    }
+                    part.owned_count()
+                })
+            })
+            .collect();
+        let owned: Vec<usize> = threads.into_iter().map(|t| t.join().expect("a rank")).collect();
+        assert!(owned.iter().all(|&n| n > 0), "every rank owns spheres: {owned:?}");
+        let [alone_particles, alone_contacts] = frame_rows(&alone_dir, "vtp");
+        let [particles, contacts] = frame_rows(&pieces_dir, "pvtp");
+        assert_eq!(particles.len(), spheres, "every sphere once");
+        assert!(alone_contacts.len() > 25, "the bodies touch: {} contacts", alone_contacts.len());
+        assert!(particles == alone_particles, "the particles of the pieces are those of the frame of one");
+        assert!(contacts == alone_contacts, "the contacts of the pieces are those of the frame of one");
+        let walls = "vtk/walls_000007.vtp";
+        let read = |dir: &std::path::Path| std::fs::read(dir.join(walls)).ok();
+        assert_eq!(read(&alone_dir), read(&pieces_dir), "the walls (a box around the triads; none by the column)");
+        let _ = std::fs::remove_dir_all(&scratch);
     }
 }

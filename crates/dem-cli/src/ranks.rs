@@ -6,7 +6,9 @@
 //! series row or VTK frame, a stop threshold, the progress line, a
 //! checkpoint, the end. Each step it orders the other ranks to step with
 //! it; they do nothing but follow its orders ([`part_ways`]) until it
-//! releases them. Only rank 0 reads and writes the output folder.
+//! releases them. Rank 0 reads and writes the output folder, but for the
+//! VTK frames, which every rank writes its piece of (so the folder must
+//! be one that every rank reaches, as on a cluster's shared file system).
 //!
 //! The transport is installed once per process ([`install`], by the MPI
 //! build of the binary); without it, or on one rank, runs are as ever.
@@ -18,8 +20,10 @@ use dem_core::domain::comm::Comm;
 use dem_core::domain::{DomainError, DomainWorld};
 use dem_core::health::{BlowUp, HealthLimits};
 use dem_core::measures::Figures;
+use dem_core::record::SphereBounds;
 use dem_core::World;
 use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::OnceLock;
 
@@ -73,6 +77,15 @@ enum Order {
     Figures,
     /// Look for a blow-up in your part and send what you found.
     Health,
+    /// Write your pieces of this VTK frame into this folder ([`DomainWorld::write_frame_pieces`]).
+    Pieces {
+        /// The output folder.
+        dir: PathBuf,
+        /// The frame's number.
+        frame: u64,
+        /// Contacts too.
+        with_contacts: bool,
+    },
     /// Stop, with this exit code.
     Release(u8),
 }
@@ -176,6 +189,18 @@ impl<L: NamedLaw> Root<L> {
         Ok(())
     }
 
+    /// How many ranks.
+    pub fn ranks(&self) -> usize {
+        self.transport.size()
+    }
+
+    /// Every rank writes its pieces of VTK frame `frame` into `dir`; the
+    /// box of all ranks' spheres.
+    pub fn write_pieces(&mut self, dir: &Path, frame: u64, with_contacts: bool) -> Result<SphereBounds, CliError> {
+        send_order(self.transport, &Order::Pieces { dir: dir.to_path_buf(), frame, with_contacts })?;
+        Ok(self.domain.write_frame_pieces(dir, frame, with_contacts)?)
+    }
+
     /// The first blow-up any rank finds in its part (by rank).
     pub fn blow_up(&mut self) -> Result<Option<BlowUp>, CliError> {
         send_order(self.transport, &Order::Health)?;
@@ -225,6 +250,9 @@ fn follow_orders<L: NamedLaw>(t: &'static Transport) -> Result<u8, CliError> {
             }
             Order::Health => {
                 health_of(domain.as_ref().ok_or_else(no_part)?)?;
+            }
+            Order::Pieces { dir, frame, with_contacts } => {
+                domain.as_ref().ok_or_else(no_part)?.write_frame_pieces(&dir, frame, with_contacts)?;
             }
             Order::Release(code) => return Ok(code),
         }

@@ -16,7 +16,7 @@ use dem_contact::ContactLaw;
 use dem_core::checkpoint::Stamp;
 use dem_core::health::{self, BlowUp, HealthLimits};
 use dem_core::measures::Figures;
-use dem_core::record::{Recorder, RecorderSettings};
+use dem_core::record::{PieceWriter, Recorder, RecorderSettings};
 use dem_core::stop::{PhaseStart, ProgressGauge};
 use dem_core::{StopCriteria, World};
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
@@ -153,6 +153,15 @@ fn figures_of<L: NamedLaw>(world: &World<L>, ranks: Option<&mut Root<L>>) -> Res
         None => Ok(world.figures()),
         Some(ranks) => ranks.figures(),
     }
+}
+
+/// How the VTK frames are written on several ranks: in pieces, each rank
+/// its own ([`Root::write_pieces`]); `None` on one.
+fn piece_writer<L: NamedLaw>(ranks: Option<&mut Root<L>>) -> Option<PieceWriter<'_, CliError>> {
+    ranks.map(|ranks| PieceWriter {
+        ranks: ranks.ranks(),
+        write: Box::new(move |dir, frame, with_contacts| ranks.write_pieces(dir, frame, with_contacts)),
+    })
 }
 
 /// A change to the world that a phase makes after the first step at which
@@ -330,10 +339,12 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
                 true => Some(figures_of(&self.world, self.ranks.as_mut())?),
                 false => None,
             };
-            if self.recorder.reads_spheres(&self.world) {
+            if self.recorder.reads_spheres(&self.world, self.ranks.is_some()) {
                 self.sync()?;
             }
-            self.recorder.record_with(&mut self.world, figures)?;
+            let mut pieces = piece_writer(self.ranks.as_mut());
+            self.recorder.record_with(&mut self.world, figures, pieces.as_mut())?;
+            drop(pieces);
             let mut live = Live { view: &mut self.world, ranks: self.ranks.as_mut() };
             if each_step(&mut live, &self.recorder, &mut self.state)? {
                 break ("condition", true);
@@ -379,7 +390,8 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
     /// the run's state and the phases.
     pub fn finish(mut self) -> Result<(World<L>, S, Vec<PhaseLog>), CliError> {
         self.sync()?;
-        self.recorder.finish(&self.world)?;
+        let mut pieces = piece_writer(self.ranks.as_mut());
+        self.recorder.finish_with(&self.world, pieces.as_mut())?;
         run_folder::remove_checkpoint(&self.control.context.out)?;
         Ok((self.world, self.state, self.phases))
     }
@@ -401,10 +413,10 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
             simulated_time_s: self.world.time_s(),
             provenance: &self.control.context.provenance,
         };
+        let mut pieces = piece_writer(self.ranks.as_mut());
         let closed = self
             .recorder
-            .finish(&self.world)
-            .map_err(CliError::from)
+            .finish_with(&self.world, pieces.as_mut())
             .and_then(|()| run_folder::remove_checkpoint(&out))
             .and_then(|()| run_folder::write_failed_summary(&out, &summary));
         match closed {

@@ -1,7 +1,9 @@
 //! `dem run` and the cases on several MPI ranks (feature `mpi`; needs
 //! `mpirun` on the PATH, as `.ci/mpi.sh` installs it): the same output
 //! files, byte for byte, on 1, 2 and 3 ranks (a cemented column, a scene
-//! with a clump, the repose, ucs and triaxial cases); a run stopped on 2
+//! with a clump, the repose, ucs and triaxial cases), but for VTK frames,
+//! which several ranks write in pieces that hold, point for point, the
+//! frame of one rank; a run stopped on 2
 //! ranks and resumed on 3 ends where the uninterrupted one does; and what
 //! cannot run on several ranks is refused with a message, never a hang.
 #![cfg(feature = "mpi")]
@@ -60,10 +62,58 @@ const SAME_FILES: [&str; 8] = [
 
 fn assert_same_files(a: &Path, b: &Path, what: &str) {
     for f in SAME_FILES {
-        let (x, y) = (std::fs::read(a.join(f)), std::fs::read(b.join(f)));
-        let (x, y) = (x.unwrap_or_else(|e| panic!("{f}: {e}")), y.unwrap_or_else(|e| panic!("{what}: {f}: {e}")));
-        assert!(x == y, "{what}: {f} differs from the run on one rank");
+        assert!(same_file(a, b, Path::new(f)), "{what}: {f} differs from the run on one rank");
     }
+}
+
+/// A frame's particles or contacts on several ranks: a `.pvtp` file and its
+/// pieces, where one rank writes one `.vtp` (the frame written before the
+/// world is shared out is one `.vtp` on any number of ranks).
+fn on_ranks(dir: &Path, file: &Path) -> std::path::PathBuf {
+    let pieces = file.with_extension("pvtp");
+    match dir.join(&pieces).exists() {
+        true => pieces,
+        false => file.to_path_buf(),
+    }
+}
+
+/// True when `file` of the run on one rank in `a` holds what the run on
+/// several in `b` holds: the same bytes, but for VTK frames written in
+/// pieces, which hold the same points and lines (in rank order), and the
+/// `frames.pvd` and `manifest.json` that name them.
+fn same_file(a: &Path, b: &Path, file: &Path) -> bool {
+    use dem_core::output::vtk_read::{line_rows, point_rows};
+    let read = |dir: &Path, f: &Path| std::fs::read(dir.join(f)).unwrap_or_else(|e| panic!("{f:?}: {e}"));
+    let name = file.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    if name == "frames.pvd" {
+        let many = String::from_utf8(read(b, file)).expect("text").replace(".pvtp\"", ".vtp\"");
+        return read(a, file) == many.into_bytes();
+    }
+    if name == "manifest.json" {
+        let json = |dir: &Path| serde_json::from_slice::<serde_json::Value>(&read(dir, file)).expect("JSON");
+        let (one, mut many) = (json(a), json(b));
+        let files: std::collections::BTreeSet<String> = many["files"]
+            .as_array()
+            .expect("a list")
+            .iter()
+            .map(|f| f.as_str().expect("a name"))
+            .filter(|f| !is_piece(Path::new(f)))
+            .map(|f| f.replace(".pvtp", ".vtp"))
+            .collect();
+        many["files"] = serde_json::json!(files);
+        return one == many;
+    }
+    let many = on_ranks(b, file);
+    if many.extension().is_none_or(|e| e != "pvtp") {
+        return read(a, file) == read(b, file);
+    }
+    let rows = if name.contains("contacts_") { line_rows } else { point_rows };
+    let sorted = |path: std::path::PathBuf| {
+        let mut rows = rows(&path).unwrap_or_else(|e| panic!("{e}"));
+        rows.sort();
+        rows
+    };
+    sorted(a.join(file)) == sorted(b.join(many))
 }
 
 fn summary(out: &Path) -> serde_json::Value {
@@ -96,6 +146,16 @@ fn a_crushed_column_gives_the_same_files_on_one_two_and_three_ranks() {
     assert!(String::from_utf8_lossy(&stopped.stderr).contains("--resume"), "told how to go on");
     ok(dem_on(3, &["run", scene, "--out", r, "--resume"]), "resumed on 3 ranks");
     assert_same_files(&one, &resumed, "stopped on 2 ranks, resumed on 3");
+
+    // A piece of a frame lost from the folder: the resume is refused, naming it.
+    let lost = fresh_path("mpi", "lost");
+    let l = lost.to_str().unwrap();
+    ok(dem_on(2, &["run", scene, "--out", l, "--stop-after-steps", "2500"]), "stopped");
+    std::fs::remove_file(lost.join("vtk/particles_000001_p1.vtp")).expect("the piece of rank 1");
+    let refused = dem_on(2, &["run", scene, "--out", l, "--resume"]);
+    let message = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success(), "refused");
+    assert!(message.contains("particles_000001_p1.vtp") && message.contains("missing"), "{message}");
 }
 
 #[test]
@@ -116,7 +176,9 @@ fn what_cannot_run_on_several_ranks_is_refused() {
     assert!(!out.exists(), "nothing written");
 }
 
-/// Every file in `dir` and its subfolders, by path relative to it.
+/// Every file in `dir` and its subfolders, by path relative to it, as a
+/// run on one rank names them: without the pieces of VTK frames, and their
+/// `.pvtp` files named as `.vtp` files ([`same_file`]).
 fn files_in(dir: &Path) -> Vec<std::path::PathBuf> {
     let mut files = Vec::new();
     let mut folders = vec![dir.to_path_buf()];
@@ -125,8 +187,13 @@ fn files_in(dir: &Path) -> Vec<std::path::PathBuf> {
             let path = entry.expect("an entry").path();
             if path.is_dir() {
                 folders.push(path);
-            } else {
-                files.push(path.strip_prefix(dir).expect("inside").to_path_buf());
+            } else if !is_piece(&path) {
+                let file = path.strip_prefix(dir).expect("inside");
+                files.push(if file.extension().is_some_and(|e| e == "pvtp") {
+                    file.with_extension("vtp")
+                } else {
+                    file.to_path_buf()
+                });
             }
         }
     }
@@ -134,9 +201,16 @@ fn files_in(dir: &Path) -> Vec<std::path::PathBuf> {
     files
 }
 
-/// The same files in `a` and `b`, byte for byte: every CSV, VTK frame and
-/// plot. Each `summary.json` differs in its wall times and output folder
-/// only: its headline figures are compared as `figures` names them.
+/// A piece of a VTK frame, `…_p<rank>.vtp`.
+fn is_piece(path: &Path) -> bool {
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    stem.rsplit_once("_p").is_some_and(|(_, rank)| !rank.is_empty() && rank.bytes().all(|b| b.is_ascii_digit()))
+}
+
+/// The same files in `a` and `b`, byte for byte: every CSV and plot, and
+/// VTK frames that hold the same ([`same_file`]). Each `summary.json`
+/// differs in its wall times and output folder only: its headline figures
+/// are compared as `figures` names them.
 fn assert_same_case_files(a: &Path, b: &Path, figures: &[&str], what: &str) {
     let (files, others) = (files_in(a), files_in(b));
     assert_eq!(files, others, "{what}: the same files");
@@ -145,7 +219,7 @@ fn assert_same_case_files(a: &Path, b: &Path, figures: &[&str], what: &str) {
         if f.file_name().is_some_and(|n| n == "summary.json") {
             continue;
         }
-        assert!(std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(), "{what}: {f:?} differs");
+        assert!(same_file(a, b, f), "{what}: {f:?} differs");
     }
     let (s, t) = (summary(a), summary(b));
     for figure in figures {
@@ -192,9 +266,9 @@ fn a_scene_with_a_clump_and_a_wall_removed_gives_the_same_files_on_two_ranks() {
     ok(dem_on(1, &["run", scene.to_str().unwrap(), "--out", one.to_str().unwrap()]), "one rank");
     ok(dem_on(2, &["run", scene.to_str().unwrap(), "--out", two.to_str().unwrap()]), "two ranks");
     for f in ["series.csv", "final_state.csv", "break_events.csv", "vtk/particles_000005.vtp"] {
-        let (a, b) = (std::fs::read(one.join(f)).expect(f), std::fs::read(two.join(f)).expect(f));
-        assert!(a == b, "{f} differs between one and two ranks");
+        assert!(same_file(&one, &two, Path::new(f)), "{f} differs between one and two ranks");
     }
+    assert!(two.join("vtk/particles_000005_p1.vtp").is_file(), "the frame in pieces");
     assert_eq!(summary(&two)["clumps"], 1);
 }
 

@@ -29,6 +29,7 @@
 //! the members near their spheres, as of any sphere.
 
 pub mod comm;
+mod pieces;
 mod record;
 mod slabs;
 
@@ -84,6 +85,14 @@ pub enum DomainError {
     /// Rank 0 refused the world it was to share out (its own error says why).
     #[error("rank 0 refused to share out the world: {0}")]
     RefusedByRoot(String),
+    /// A rank could not write its piece of a VTK frame.
+    #[error("rank {rank}: {message}")]
+    Output {
+        /// The rank.
+        rank: usize,
+        /// The output error.
+        message: String,
+    },
     /// A message could not be read (a transport fault).
     #[error("rank {rank}: a message from another rank could not be read: {message}")]
     Message {

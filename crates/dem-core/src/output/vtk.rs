@@ -64,18 +64,22 @@ impl<'a> Field<'a> {
         self.len() == 0
     }
 
-    fn write(&self, out: &mut impl Write) -> io::Result<()> {
-        match *self {
-            Field::Scalar { name, values } => write_array(out, name, "Float64", 1, values.len(), |b| {
-                values.iter().try_for_each(|x| b.push(&x.to_le_bytes()))
-            }),
-            Field::Vector { name, values } => write_array(out, name, "Float64", 3, values.len(), |b| {
-                values.iter().try_for_each(|v| push_vector(b, v))
-            }),
-            Field::Int { name, values } => write_array(out, name, "Int64", 1, values.len(), |b| {
-                values.iter().try_for_each(|x| b.push(&x.to_le_bytes()))
-            }),
+    /// The VTK type of its values and their number per item.
+    pub(crate) fn layout(&self) -> (&'static str, usize) {
+        match self {
+            Field::Scalar { .. } => ("Float64", 1),
+            Field::Vector { .. } => ("Float64", 3),
+            Field::Int { .. } => ("Int64", 1),
         }
+    }
+
+    fn write(&self, out: &mut impl Write) -> io::Result<()> {
+        let (vtk_type, components) = self.layout();
+        write_array(out, self.name(), vtk_type, components, self.len(), |b| match *self {
+            Field::Scalar { values, .. } => values.iter().try_for_each(|x| b.push(&x.to_le_bytes())),
+            Field::Vector { values, .. } => values.iter().try_for_each(|v| push_vector(b, v)),
+            Field::Int { values, .. } => values.iter().try_for_each(|x| b.push(&x.to_le_bytes())),
+        })
     }
 }
 
@@ -261,18 +265,24 @@ fn write_polydata(
 /// Writes `<PointData>` or `<CellData>` with its arrays, marking the first
 /// scalar and the first vector field as active.
 fn write_section(out: &mut impl Write, tag: &str, fields: &[Field]) -> io::Result<()> {
-    write!(out, "      <{tag}")?;
-    if let Some(f) = fields.iter().find(|f| matches!(f, Field::Scalar { .. })) {
-        write!(out, " Scalars=\"{}\"", escape(f.name()))?;
-    }
-    if let Some(f) = fields.iter().find(|f| matches!(f, Field::Vector { .. })) {
-        write!(out, " Vectors=\"{}\"", escape(f.name()))?;
-    }
-    out.write_all(b">\n")?;
+    writeln!(out, "      <{tag}{}>", active_fields(fields))?;
     for f in fields {
         f.write(out)?;
     }
     writeln!(out, "      </{tag}>")
+}
+
+/// The attributes that mark the first scalar and the first vector of
+/// `fields` as the active ones (a space before each).
+pub(crate) fn active_fields(fields: &[Field]) -> String {
+    let mut attributes = String::new();
+    if let Some(f) = fields.iter().find(|f| matches!(f, Field::Scalar { .. })) {
+        attributes += &format!(" Scalars=\"{}\"", escape(f.name()));
+    }
+    if let Some(f) = fields.iter().find(|f| matches!(f, Field::Vector { .. })) {
+        attributes += &format!(" Vectors=\"{}\"", escape(f.name()));
+    }
+    attributes
 }
 
 /// Writes one `<DataArray>` of `tuples * components` values of 8 bytes each,
@@ -320,7 +330,7 @@ pub(crate) fn escape(s: &str) -> String {
     r
 }
 
-const BASE64_ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+pub(crate) const BASE64_ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
 
 /// Streaming base64 encoder (standard alphabet, `=` padding) writing to a
 /// byte sink in chunks.
@@ -460,23 +470,7 @@ pub fn cylinder_mesh(center_xy: [f64; 2], radius: f64, z_min: f64, z_max: f64, s
 mod tests {
     use super::*;
     use crate::output::test_dir;
-
-    fn decode_base64(text: &str) -> Vec<u8> {
-        let value = |c: u8| BASE64_ALPHABET.iter().position(|&a| a == c).unwrap() as u32;
-        let bytes = text.as_bytes();
-        assert_eq!(bytes.len() % 4, 0, "base64 length");
-        let mut out = Vec::new();
-        for group in bytes.chunks(4) {
-            let pad = group.iter().filter(|&&c| c == b'=').count();
-            let mut triple = 0u32;
-            for &c in &group[..4 - pad] {
-                triple = (triple << 6) | value(c);
-            }
-            triple <<= 6 * pad as u32;
-            out.extend_from_slice(&triple.to_be_bytes()[1..4 - pad]);
-        }
-        out
-    }
+    use crate::output::vtk_read::{decode_base64, VtkArrays};
 
     /// Integer value of attribute `name` in the first tag containing it.
     fn attr<'a>(xml: &'a str, name: &str) -> &'a str {
@@ -485,16 +479,10 @@ mod tests {
         &xml[start..start + xml[start..].find('"').unwrap()]
     }
 
-    /// Decoded payload of the DataArray named `name`, checking the header.
+    /// Decoded payload of the DataArray named `name`, its byte count checked.
     fn array(xml: &str, name: &str) -> Vec<u8> {
-        let key = format!("Name=\"{name}\"");
-        let tag = xml.find(&key).unwrap_or_else(|| panic!("no array {name}"));
-        let start = tag + xml[tag..].find('>').unwrap() + 1;
-        let end = start + xml[start..].find("</DataArray>").unwrap();
-        let raw = decode_base64(&xml[start..end]);
-        let (header, data) = raw.split_at(8);
-        assert_eq!(u64::from_le_bytes(header.try_into().unwrap()) as usize, data.len());
-        data.to_vec()
+        let arrays = VtkArrays::parse(Path::new("test.vtp"), xml).expect("arrays");
+        arrays.bytes(name).unwrap_or_else(|| panic!("no array {name}")).to_vec()
     }
 
     fn f64s(bytes: &[u8]) -> Vec<f64> {
@@ -537,7 +525,7 @@ mod tests {
         let mut b = Base64::new(&mut out);
         b.push(&data).unwrap();
         b.finish().unwrap();
-        assert_eq!(decode_base64(std::str::from_utf8(&out).unwrap()), data);
+        assert_eq!(decode_base64(std::str::from_utf8(&out).unwrap()).unwrap(), data);
     }
 
     #[test]

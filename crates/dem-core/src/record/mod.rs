@@ -8,7 +8,11 @@
 //! - `break_events.csv`: every bond failure, between spheres or to a wall
 //!   (time, ids, point, normal, mode; see [`tables::write_break_events`]);
 //! - `final_state.csv`: one row per sphere (id,x,y,z,vx,vy,vz,wx,wy,wz,r,clump);
-//! - `vtk/*.vtp` frames and `frames.pvd`, which ParaView opens as a time series.
+//! - `vtk/*.vtp` frames and `frames.pvd`, which ParaView opens as a time
+//!   series. A world split over several ranks writes its particles and
+//!   contacts in pieces, one `.vtp` per rank, and a `.pvtp` file that ties
+//!   them into one dataset ([`PieceWriter`]); the frame written before the
+//!   world is shared out (at the start) is one file.
 //!
 //! While a run is going, `series.csv` exists only as `series.csv.partial`;
 //! every other file is replaced atomically, so a crash never leaves a
@@ -29,9 +33,10 @@ pub use sample_columns::SampleRegion;
 use crate::error::CoreError;
 use crate::events::BreakEvent;
 use crate::measures::Figures;
-use crate::output::{Manifest, OutputError, PvdCollection, SeriesWriter};
+use crate::output::{piece_sources, Manifest, OutputError, PvdCollection, SeriesWriter};
 use crate::world::World;
 use dem_contact::ContactLaw;
+pub use frames::SphereBounds;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -64,6 +69,20 @@ const SERIES: &str = "series.csv";
 const BREAK_EVENTS: &str = "break_events.csv";
 const FINAL_STATE: &str = "final_state.csv";
 const FRAMES: &str = "frames.pvd";
+
+/// How the frames of a world split over several ranks are written: each
+/// rank writes its pieces of the particles and contacts, then the recorder
+/// writes the `.pvtp` files that tie them, and the walls.
+pub struct PieceWriter<'a, E> {
+    /// How many ranks, so how many pieces each part has.
+    pub ranks: usize,
+    /// Has every rank write its pieces of a frame.
+    pub write: Box<WritePieces<'a, E>>,
+}
+
+/// Has every rank write its pieces of a frame (by its number) into the
+/// output folder (contacts too when told), and gives the box of the spheres of all ranks.
+pub type WritePieces<'a, E> = dyn FnMut(&Path, u64, bool) -> Result<SphereBounds, E> + 'a;
 
 /// Writes the outputs of one run into one directory.
 #[derive(Serialize, Deserialize)]
@@ -120,11 +139,20 @@ impl Recorder {
     /// that time. Refused when the series or a frame of the run so far is
     /// missing from `dir`, or the series ends before the checkpoint.
     pub fn resume<L: ContactLaw>(&mut self, dir: &Path, world: &World<L>) -> Result<(), OutputError> {
+        let mut frames = Vec::new();
+        let present = |file: &str| match dir.join(file).is_file() {
+            true => Ok(()),
+            false => Err(OutputError::invalid(
+                &dir.join(file),
+                "cannot resume: this frame (or piece of one) of the run so far is missing",
+            )),
+        };
         for entry in self.pvd.entries().iter().filter(|e| e.time <= world.time_s) {
-            let path = dir.join(&entry.file);
-            if !path.is_file() {
-                return Err(OutputError::invalid(&path, "cannot resume: this frame of the run so far is missing"));
-            }
+            present(&entry.file)?;
+            let pieces = pieces_of(dir, &entry.file)?;
+            pieces.iter().try_for_each(|p| present(p))?;
+            frames.push(entry.file.clone());
+            frames.extend(pieces);
         }
         let header = series::header(world, self.settings.sample.as_ref());
         let header_refs: Vec<&str> = header.iter().map(String::as_str).collect();
@@ -141,13 +169,11 @@ impl Recorder {
             ));
         }
         // The files so far, listed again in case the folder came without its manifest.
-        let frames: Vec<&str> =
-            self.pvd.entries().iter().filter(|e| e.time <= world.time_s).map(|e| e.file.as_str()).collect();
         let mut files = vec![SERIES, BREAK_EVENTS];
         if !frames.is_empty() {
             files.push(FRAMES);
         }
-        files.extend(frames);
+        files.extend(frames.iter().map(String::as_str));
         Manifest::add(dir, &files)?;
         self.series = Some(series);
         self.pvd.resume(dir.join(FRAMES), world.time_s)?;
@@ -172,9 +198,10 @@ impl Recorder {
 
     /// True when [`Recorder::record`] reads the spheres and pairs after this
     /// step, beyond the figures of [`World::figures`] and the walls: to
-    /// write a VTK frame, or a series row with sample columns.
-    pub fn reads_spheres<L: ContactLaw>(&self, world: &World<L>) -> bool {
-        self.frame_due(world) || (self.series_due(world) && self.settings.sample.is_some())
+    /// write a VTK frame of the whole world, or a series row with sample
+    /// columns. Frames written in pieces ([`PieceWriter`]) do not read them.
+    pub fn reads_spheres<L: ContactLaw>(&self, world: &World<L>, frames_in_pieces: bool) -> bool {
+        (self.frame_due(world) && !frames_in_pieces) || (self.series_due(world) && self.settings.sample.is_some())
     }
 
     /// True when a series row is due (to within half a step).
@@ -192,16 +219,19 @@ impl Recorder {
     /// bonds between spheres (`bonds`, `broken_bonds`); `break_events.csv`
     /// has the breaks of bonds to walls too.
     pub fn record<L: ContactLaw>(&mut self, world: &mut World<L>) -> Result<(), OutputError> {
-        self.record_with(world, None)
+        self.record_with(world, None, None)
     }
 
     /// [`Recorder::record`], with the series row's figures given (those of
-    /// the whole world, [`World::figures`]; computed here when `None`).
-    pub fn record_with<L: ContactLaw>(
+    /// the whole world, [`World::figures`]; computed here when `None`), and
+    /// frames written in pieces by `pieces` when the world is split over
+    /// several ranks.
+    pub fn record_with<L: ContactLaw, E: From<OutputError>>(
         &mut self,
         world: &mut World<L>,
         figures: Option<Figures>,
-    ) -> Result<(), OutputError> {
+        pieces: Option<&mut PieceWriter<'_, E>>,
+    ) -> Result<(), E> {
         let events = world.take_break_events();
         self.wall_breaks += events.iter().filter(|e| e.sphere_ids().is_none()).count();
         self.breaks.extend(events);
@@ -218,7 +248,7 @@ impl Recorder {
             }
         }
         if let Some(every) = self.settings.vtk_every_s.filter(|_| self.frame_due(world)) {
-            self.write_frame(world)?;
+            self.write_frame(world, pieces)?;
             self.next_frame_s += every.max(world.settings.dt_s);
             while self.next_frame_s <= world.time_s {
                 self.next_frame_s += every.max(world.settings.dt_s);
@@ -227,14 +257,27 @@ impl Recorder {
         Ok(())
     }
 
-    /// Writes a VTK frame of `world` now.
-    pub fn write_frame<L: ContactLaw>(&mut self, world: &World<L>) -> Result<(), OutputError> {
+    /// Writes a VTK frame of `world` now: of the whole world, or in pieces
+    /// by `pieces`.
+    fn write_frame<L: ContactLaw, E: From<OutputError>>(
+        &mut self,
+        world: &World<L>,
+        pieces: Option<&mut PieceWriter<'_, E>>,
+    ) -> Result<(), E> {
         let with_contacts = self.settings.contacts_in_vtk;
+        let ranks = pieces.as_ref().map_or(1, |p| p.ranks);
         let mut names: Vec<String> =
-            frames::frame_files(self.frame, world, with_contacts).into_iter().map(|f| f.1).collect();
+            frames::frame_files(self.frame, world, with_contacts, ranks).into_iter().map(|f| f.1).collect();
+        names.extend(frames::piece_files(self.frame, with_contacts, ranks));
         names.push(FRAMES.to_string());
         Manifest::add(&self.dir, &names.iter().map(String::as_str).collect::<Vec<_>>())?;
-        let files = frames::write_frame(&self.dir, self.frame, world, with_contacts)?;
+        let files = match pieces {
+            Some(pieces) => {
+                let spheres = (pieces.write)(&self.dir, self.frame, with_contacts)?;
+                frames::write_frame_of_pieces(&self.dir, self.frame, world, spheres, with_contacts, ranks)?
+            }
+            None => frames::write_frame(&self.dir, self.frame, world, with_contacts)?,
+        };
         let refs: Vec<(&str, &str)> = files.iter().map(|(p, f)| (*p, f.as_str())).collect();
         self.pvd.add_frame(world.time_s, &refs)?;
         self.frame += 1;
@@ -251,8 +294,19 @@ impl Recorder {
 
     /// Ends the run: the last frame, `final_state.csv`, `break_events.csv`, and `series.csv`.
     pub fn finish<L: ContactLaw>(&mut self, world: &World<L>) -> Result<(), OutputError> {
+        self.finish_with(world, None)
+    }
+
+    /// [`Recorder::finish`], the last frame written in pieces by `pieces`
+    /// when the world is split over several ranks (`world` brought up to
+    /// date for `final_state.csv`).
+    pub fn finish_with<L: ContactLaw, E: From<OutputError>>(
+        &mut self,
+        world: &World<L>,
+        pieces: Option<&mut PieceWriter<'_, E>>,
+    ) -> Result<(), E> {
         if self.settings.vtk_every_s.is_some() && self.pvd.entries().last().is_none_or(|e| e.time < world.time_s) {
-            self.write_frame(world)?;
+            self.write_frame(world, pieces)?;
         }
         if self.settings.final_state {
             Manifest::add(&self.dir, &[FINAL_STATE])?;
@@ -269,4 +323,15 @@ impl Recorder {
         Manifest::add(&self.dir, &[BREAK_EVENTS])?;
         tables::write_break_events(&self.dir.join(BREAK_EVENTS), &self.breaks)
     }
+}
+
+/// The pieces that frame file `file` (relative to `dir`) ties, relative to
+/// `dir`: those a `.pvtp` file names, none for a `.vtp` file.
+fn pieces_of(dir: &Path, file: &str) -> Result<Vec<String>, OutputError> {
+    if !file.ends_with(".pvtp") {
+        return Ok(Vec::new());
+    }
+    let folder = Path::new(file).parent().map_or(String::new(), |p| p.to_string_lossy().into_owned());
+    let sources = piece_sources(&dir.join(file))?;
+    Ok(sources.into_iter().map(|s| if folder.is_empty() { s } else { format!("{folder}/{s}") }).collect())
 }
