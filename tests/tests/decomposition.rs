@@ -423,23 +423,44 @@ fn figures_bits(f: &dem_core::measures::Figures) -> [u64; 6] {
     ]
 }
 
+/// The measures of a sample as bits: stress, fabric, coordination,
+/// porosity and counts.
+fn sample_bits(m: &dem_core::sample::SampleMeasures) -> Vec<u64> {
+    let tensors = m.stress_pa.iter().chain(m.fabric.iter()).map(|v| v.to_bits());
+    let scalars = [m.mechanical_coordination.to_bits(), m.porosity.to_bits()];
+    tensors.chain(scalars).chain([m.spheres as u64, m.sphere_contacts as u64]).collect()
+}
+
+/// A box holding the lower half of `world`'s spheres (by their centres at
+/// the start), across the slabs of every rank.
+fn lower_half(world: &World<CohesiveFrictional>) -> (Vec3, Vec3) {
+    let centres = world.spheres().position();
+    let lo = centres.iter().fold(Vec3::repeat(f64::INFINITY), |a, c| a.inf(c)) - Vec3::repeat(RADIUS);
+    let hi = centres.iter().fold(Vec3::repeat(f64::NEG_INFINITY), |a, c| a.sup(c)) + Vec3::repeat(RADIUS);
+    (lo, Vec3::new(hi.x, hi.y, 0.5 * (lo.z + hi.z)))
+}
+
 #[test]
 fn the_figures_reduced_over_ranks_are_those_of_the_whole_world() {
     // Triads (clumps, counted by their owner) and spheres piling up on a
     // floor, and a bonded column breaking: exact sums give the same bits
-    // however the terms are split over the ranks.
+    // however the terms are split over the ranks, for the figures and for
+    // the measures of a sample (stress, fabric, coordination, porosity).
     let builds: [fn() -> World<CohesiveFrictional>; 2] = [|| triads_down_a_chimney(120), || pulled_column(12)];
     for build in builds {
         let (steps, every) = (6000, 500);
         let mut world = build();
+        let (min, max) = lower_half(&world);
         let mut expected = Vec::new();
         for k in 1..=steps {
             world.step();
             if k % every == 0 {
-                expected.push(figures_bits(&world.figures()));
+                let sample = world.sample_measures(min, max).expect("a box");
+                expected.push((figures_bits(&world.figures()), sample_bits(&sample)));
             }
         }
-        assert!(expected.iter().any(|f| f[3] > 0), "the bodies touch");
+        assert!(expected.iter().any(|f| f.0[3] > 0), "the bodies touch");
+        assert!(expected.iter().any(|f| f.1[9 + 9 + 3] > 0), "contacts in the sample: {:?}", expected.last());
         for ranks in [2, 3] {
             let threads: Vec<_> = LocalCluster::ranks(ranks)
                 .into_iter()
@@ -451,7 +472,8 @@ fn the_figures_reduced_over_ranks_are_those_of_the_whole_world() {
                             world.step().expect("a step");
                             world.take_break_events().expect("the breaks");
                             if k % every == 0 {
-                                got.push(figures_bits(&world.figures().expect("the figures")));
+                                let sample = world.sample_measures(min, max).expect("the sums").expect("a box");
+                                got.push((figures_bits(&world.figures().expect("the figures")), sample_bits(&sample)));
                             }
                         }
                         got

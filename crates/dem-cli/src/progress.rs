@@ -41,6 +41,12 @@ impl Progress {
         self.bar.set_message(figure.chars().take(FIGURE_WIDTH).collect::<String>());
     }
 
+    /// True when the bar is drawn: not `--quiet`, and stderr a terminal
+    /// (so the figure it shows is worth computing).
+    pub fn shown(&self) -> bool {
+        !self.bar.is_hidden()
+    }
+
     /// Removes the bar.
     pub fn finish(&self) {
         self.bar.finish_and_clear();

@@ -15,12 +15,13 @@
 
 use crate::error::CliError;
 use dem_contact::law::NamedLaw;
-use dem_contact::ContactLaw;
+use dem_contact::{ContactLaw, Vec3};
 use dem_core::domain::comm::Comm;
 use dem_core::domain::{DomainError, DomainWorld};
 use dem_core::health::{BlowUp, HealthLimits};
 use dem_core::measures::Figures;
 use dem_core::record::SphereBounds;
+use dem_core::sample::SampleMeasures;
 use dem_core::World;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -75,6 +76,14 @@ enum Order {
     Gather,
     /// Add up your part's figures with the others' ([`DomainWorld::figures`]).
     Figures,
+    /// Add up your part's sums of the sample in this box
+    /// ([`DomainWorld::sample_measures`]; corners as the bits of x, y, z, m).
+    Sample {
+        /// The lower corner.
+        min: [u64; 3],
+        /// The upper corner.
+        max: [u64; 3],
+    },
     /// Look for a blow-up in your part and send what you found.
     Health,
     /// Write your pieces of this VTK frame into this folder ([`DomainWorld::write_frame_pieces`]).
@@ -189,6 +198,13 @@ impl<L: NamedLaw> Root<L> {
         Ok(())
     }
 
+    /// The measures of the sample in the box [`min`, `max`], reduced over
+    /// the ranks (no gather); `None` when the box has no volume.
+    pub fn sample_measures(&mut self, min: Vec3, max: Vec3) -> Result<Option<SampleMeasures>, CliError> {
+        send_order(self.transport, &Order::Sample { min: bits_of(&min), max: bits_of(&max) })?;
+        Ok(self.domain.sample_measures(min, max)?)
+    }
+
     /// How many ranks.
     pub fn ranks(&self) -> usize {
         self.transport.size()
@@ -206,6 +222,16 @@ impl<L: NamedLaw> Root<L> {
         send_order(self.transport, &Order::Health)?;
         health_of(&self.domain)
     }
+}
+
+/// The bits of a point's coordinates (an order carries them exactly).
+fn bits_of(point: &Vec3) -> [u64; 3] {
+    [point.x.to_bits(), point.y.to_bits(), point.z.to_bits()]
+}
+
+/// The point of [`bits_of`].
+fn point_of(bits: [u64; 3]) -> Vec3 {
+    Vec3::new(f64::from_bits(bits[0]), f64::from_bits(bits[1]), f64::from_bits(bits[2]))
 }
 
 /// Every rank's finding of a blow-up, gathered; the first by rank.
@@ -247,6 +273,9 @@ fn follow_orders<L: NamedLaw>(t: &'static Transport) -> Result<u8, CliError> {
             }
             Order::Figures => {
                 domain.as_ref().ok_or_else(no_part)?.figures()?;
+            }
+            Order::Sample { min, max } => {
+                domain.as_ref().ok_or_else(no_part)?.sample_measures(point_of(min), point_of(max))?;
             }
             Order::Health => {
                 health_of(domain.as_ref().ok_or_else(no_part)?)?;

@@ -12,11 +12,12 @@ use crate::provenance::Provenance;
 use crate::ranks::Root;
 use crate::run_folder;
 use dem_contact::law::NamedLaw;
-use dem_contact::ContactLaw;
+use dem_contact::{ContactLaw, Vec3};
 use dem_core::checkpoint::Stamp;
 use dem_core::health::{self, BlowUp, HealthLimits};
 use dem_core::measures::Figures;
-use dem_core::record::{PieceWriter, Recorder, RecorderSettings};
+use dem_core::record::{PieceWriter, Reading, Recorder, RecorderSettings};
+use dem_core::sample::SampleMeasures;
 use dem_core::stop::{PhaseStart, ProgressGauge};
 use dem_core::{StopCriteria, World};
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
@@ -144,6 +145,16 @@ impl<L: NamedLaw> Live<'_, L> {
     /// up to date: on several ranks a reduction over them, not a gather.
     pub fn figures(&mut self) -> Result<Figures, CliError> {
         figures_of(self.view, self.ranks.as_deref_mut())
+    }
+
+    /// The measures of the sample in the box [`min`, `max`]
+    /// ([`World::sample_measures`]), up to date: on several ranks a
+    /// reduction over them, not a gather.
+    pub fn sample_measures(&mut self, min: Vec3, max: Vec3) -> Result<Option<SampleMeasures>, CliError> {
+        match self.ranks.as_deref_mut() {
+            None => Ok(self.view.sample_measures(min, max)),
+            Some(ranks) => ranks.sample_measures(min, max),
+        }
     }
 }
 
@@ -278,6 +289,20 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
         }
     }
 
+    /// What a series row reads now of the spheres: the figures, and the
+    /// sample's measures if the series has sample columns (over the ranks,
+    /// reductions; the box is read from the walls, current on rank 0).
+    fn reading(&mut self) -> Result<Reading, CliError> {
+        let figures = figures_of(&self.world, self.ranks.as_mut())?;
+        let bounds = self.recorder.sample_region().and_then(|region| region.bounds(&self.world));
+        let sample = match (bounds, self.ranks.as_mut()) {
+            (None, _) => None,
+            (Some((min, max)), None) => self.world.sample_measures(min, max),
+            (Some((min, max)), Some(ranks)) => ranks.sample_measures(min, max)?,
+        };
+        Ok(Reading { figures, sample })
+    }
+
     fn blow_up(&mut self) -> Result<Option<BlowUp>, CliError> {
         match self.ranks.as_mut() {
             None => Ok(self.world.blow_up(&HealthLimits::default())),
@@ -302,7 +327,9 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
     }
 
     /// [`Run::phase`], making `edit` when it is due. `each_step` sees the
-    /// world as a [`Live`]; `figure` sees it up to date unless `--quiet`.
+    /// world as a [`Live`]; `figure` sees it up to date, and is asked only
+    /// when the progress line is drawn (not with `--quiet` nor when stderr
+    /// is no terminal, as in a cluster's batch job).
     pub fn phase_editing(
         &mut self,
         name: &str,
@@ -333,17 +360,14 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
             }
             self.step_world()?;
             self.control.steps_here += 1;
-            // A series row reads the figures, reduced over the ranks; a
-            // frame or sample columns read the whole world.
-            let figures = match self.recorder.series_due(&self.world) {
-                true => Some(figures_of(&self.world, self.ranks.as_mut())?),
+            // A series row reads the figures and the sample, reduced over
+            // the ranks; the ranks write the pieces of a frame.
+            let reading = match self.recorder.series_due(&self.world) {
+                true => Some(self.reading()?),
                 false => None,
             };
-            if self.recorder.reads_spheres(&self.world, self.ranks.is_some()) {
-                self.sync()?;
-            }
             let mut pieces = piece_writer(self.ranks.as_mut());
-            self.recorder.record_with(&mut self.world, figures, pieces.as_mut())?;
+            self.recorder.record_with(&mut self.world, reading, pieces.as_mut())?;
             drop(pieces);
             let mut live = Live { view: &mut self.world, ranks: self.ranks.as_mut() };
             if each_step(&mut live, &self.recorder, &mut self.state)? {
@@ -363,10 +387,8 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
                 self.save()?;
                 self.next_checkpoint_s += self.control.checkpoint_every_s();
             }
-            if (self.world.step_count() - start.step).is_multiple_of(500) {
-                if !self.control.context.quiet {
-                    self.sync()?;
-                }
+            if (self.world.step_count() - start.step).is_multiple_of(500) && progress.shown() {
+                self.sync()?;
                 let figure = figure(&self.world, &self.state);
                 progress.update(gauge.fraction(&self.world), figure);
             }

@@ -122,12 +122,16 @@ fn summary(out: &Path) -> serde_json::Value {
 
 #[test]
 fn a_crushed_column_gives_the_same_files_on_one_two_and_three_ranks() {
+    // Its series has the sample columns of the middle third of the column
+    // (stress, fabric, porosity), which spans the slabs of every rank.
     let scene = examples().join("mpi/column.toml");
     let scene = scene.to_str().unwrap();
     let one = fresh_path("mpi", "one");
     ok(dem_on(1, &["run", scene, "--out", one.to_str().unwrap()]), "one rank");
     let s = summary(&one);
     assert!(s["bonds_broken"].as_u64().unwrap() > 50, "bonds break: {s}");
+    let series = std::fs::read_to_string(one.join("series.csv")).expect("series.csv");
+    assert!(series.lines().next().is_some_and(|h| h.contains(",stress_zz_pa,")), "the sample's columns");
     for ranks in [2, 3] {
         let out = fresh_path("mpi", &format!("ranks{ranks}"));
         ok(dem_on(ranks, &["run", scene, "--out", out.to_str().unwrap()]), &format!("{ranks} ranks"));

@@ -29,10 +29,17 @@
 //! **Porosity**: 1 − Σ (4/3)πr³ / V over the sample's spheres (their
 //! overlaps, and the parts of spheres that stick out of the box, are not
 //! subtracted: for the small overlaps of DEM the error is of order δ/R).
+//!
+//! The sums are exact ([`ExactSum`], rounded once), so a world split over
+//! several ranks gets the same bits by adding up each rank's [`SampleSums`]:
+//! a sphere's terms are counted by the rank that owns it, a pair's counts
+//! and fabric by the owner of its first sphere.
 
+use crate::exact_sum::ExactSum;
 use crate::world::World;
 use dem_contact::{ContactLaw, Vec3};
 use nalgebra::Matrix3;
+use serde::{Deserialize, Serialize};
 
 /// The measures of a sample (see the module documentation).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -67,24 +74,98 @@ impl SampleMeasures {
     }
 }
 
+/// The sums that make a sample's measures, over some of a world's spheres
+/// and pairs (see the module documentation); merged over the ranks.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct SampleSums {
+    /// Σ (x_c − x_p) ⊗ f_c→p, N·m, row-major.
+    moment: [ExactSum; 9],
+    /// Σ n ⊗ n over the sphere–sphere contacts, row-major.
+    fabric: [ExactSum; 9],
+    /// Σ (4/3)πr³ of the sample's spheres, m³.
+    solid_m3: ExactSum,
+    /// Spheres in the sample; of them, those with no contact and with one.
+    spheres: u64,
+    rattlers: [u64; 2],
+    /// Sphere–sphere contacts with both spheres in the sample.
+    inner_pairs: u64,
+    /// Contacts with one sphere in the sample (with a sphere outside or a wall).
+    outer_contacts: u64,
+    /// Sphere–sphere contacts with at least one sphere in the sample.
+    sphere_contacts: u64,
+}
+
+impl SampleSums {
+    /// Adds the sums of `other` (other spheres and pairs).
+    pub fn merge(&mut self, other: &SampleSums) {
+        for (a, b) in self.moment.iter_mut().zip(&other.moment).chain(self.fabric.iter_mut().zip(&other.fabric)) {
+            a.merge(b);
+        }
+        self.solid_m3.merge(&other.solid_m3);
+        self.spheres += other.spheres;
+        self.rattlers[0] += other.rattlers[0];
+        self.rattlers[1] += other.rattlers[1];
+        self.inner_pairs += other.inner_pairs;
+        self.outer_contacts += other.outer_contacts;
+        self.sphere_contacts += other.sphere_contacts;
+    }
+
+    /// The measures of the sample in a box of `volume_m3`.
+    pub fn measures(&self, volume_m3: f64) -> SampleMeasures {
+        let tensor = |sums: &[ExactSum; 9]| Matrix3::from_fn(|a, b| sums[3 * a + b].value());
+        let [n0, n1] = self.rattlers;
+        let bearing = self.spheres - n0 - n1;
+        let mechanical_coordination = match bearing {
+            0 => 0.0,
+            _ => (2 * self.inner_pairs + self.outer_contacts - n1) as f64 / bearing as f64,
+        };
+        let fabric = tensor(&self.fabric);
+        SampleMeasures {
+            stress_pa: -tensor(&self.moment) / volume_m3,
+            fabric: if self.sphere_contacts == 0 { fabric } else { fabric / self.sphere_contacts as f64 },
+            mechanical_coordination,
+            porosity: 1.0 - self.solid_m3.value() / volume_m3,
+            spheres: self.spheres as usize,
+            sphere_contacts: self.sphere_contacts as usize,
+        }
+    }
+
+    fn add_moment(&mut self, lever_m: Vec3, force_n: Vec3, sign: f64) {
+        for a in 0..3 {
+            for b in 0..3 {
+                self.moment[3 * a + b].add(sign * (lever_m[a] * force_n[b]));
+            }
+        }
+    }
+}
+
+/// The volume of the box [`min`, `max`], m³, when it is positive and finite.
+pub fn box_volume_m3(min: Vec3, max: Vec3) -> Option<f64> {
+    let size = max - min;
+    let volume = size.x * size.y * size.z;
+    (volume > 0.0 && volume.is_finite()).then_some(volume)
+}
+
 impl<L: ContactLaw> World<L> {
     /// The measures of the sample of spheres whose centres lie in the box
     /// [`min`, `max`] (m), from the contact forces of the last step. `None`
     /// when the box has no volume.
     pub fn sample_measures(&self, min: Vec3, max: Vec3) -> Option<SampleMeasures> {
-        let size = max - min;
-        let volume = size.x * size.y * size.z;
-        if !(volume > 0.0 && volume.is_finite()) {
-            return None;
-        }
+        let volume = box_volume_m3(min, max)?;
+        Some(self.sample_sums(min, max, &|_| true).measures(volume))
+    }
+
+    /// The sums of the sample in the box [`min`, `max`] over the spheres
+    /// `counted` marks and the pairs whose first sphere it marks: those a
+    /// rank owns, of a world split over several (every sphere's contacts
+    /// are in its part, [`crate::domain`]).
+    pub(crate) fn sample_sums(&self, min: Vec3, max: Vec3, counted: &dyn Fn(usize) -> bool) -> SampleSums {
         let s = &self.spheres;
         let inside: Vec<bool> = (0..s.len())
             .map(|i| s.alive[i] && (0..3).all(|k| s.position[i][k] >= min[k] && s.position[i][k] <= max[k]))
             .collect();
-        let mut moment = Matrix3::zeros();
-        let mut fabric = Matrix3::zeros();
+        let mut sums = SampleSums::default();
         let mut contacts_of = vec![0usize; s.len()];
-        let (mut sphere_contacts, mut inner_pairs, mut outer_contacts) = (0usize, 0usize, 0usize);
         for (k, r) in self.sphere_pairs.results.iter().enumerate() {
             let [i, j] = self.sphere_pairs.pairs[k].map(|v| v as usize);
             if !r.alive || !(inside[i] || inside[j]) {
@@ -92,23 +173,28 @@ impl<L: ContactLaw> World<L> {
             }
             let branch = s.position[j] - s.position[i];
             let normal = branch.normalize();
-            let to_point_i = normal * (s.radius[i] - 0.5 * r.overlap_m);
-            let to_point_j = -normal * (s.radius[j] - 0.5 * r.overlap_m);
-            if inside[i] {
-                moment += to_point_i * r.force_on_1.transpose();
-                contacts_of[i] += 1;
+            if inside[i] && counted(i) {
+                sums.add_moment(normal * (s.radius[i] - 0.5 * r.overlap_m), r.force_on_1, 1.0);
             }
-            if inside[j] {
-                moment -= to_point_j * r.force_on_1.transpose();
-                contacts_of[j] += 1;
+            if inside[j] && counted(j) {
+                sums.add_moment(-normal * (s.radius[j] - 0.5 * r.overlap_m), r.force_on_1, -1.0);
+            }
+            contacts_of[i] += usize::from(inside[i]);
+            contacts_of[j] += usize::from(inside[j]);
+            if !counted(i) {
+                continue;
             }
             if inside[i] && inside[j] {
-                inner_pairs += 1;
+                sums.inner_pairs += 1;
             } else {
-                outer_contacts += 1;
+                sums.outer_contacts += 1;
             }
-            fabric += normal * normal.transpose();
-            sphere_contacts += 1;
+            for a in 0..3 {
+                for b in 0..3 {
+                    sums.fabric[3 * a + b].add(normal[a] * normal[b]);
+                }
+            }
+            sums.sphere_contacts += 1;
         }
         for (k, r) in self.wall_pairs.results.iter().enumerate() {
             let [i, w] = self.wall_pairs.pairs[k].map(|v| v as usize);
@@ -116,29 +202,18 @@ impl<L: ContactLaw> World<L> {
                 continue;
             }
             let Some(geometry) = self.walls[w].shape.surface_contact(&s.position[i], s.radius[i]) else { continue };
-            let to_surface = geometry.normal * (s.radius[i] - geometry.overlap_m);
-            moment += to_surface * r.force_on_1.transpose();
             contacts_of[i] += 1;
-            outer_contacts += 1;
+            if counted(i) {
+                sums.add_moment(geometry.normal * (s.radius[i] - geometry.overlap_m), r.force_on_1, 1.0);
+                sums.outer_contacts += 1;
+            }
         }
-        let members = (0..s.len()).filter(|&i| inside[i]);
-        let (mut n, mut n0, mut n1, mut solid) = (0usize, 0usize, 0usize, 0.0);
-        for i in members {
-            n += 1;
-            n0 += usize::from(contacts_of[i] == 0);
-            n1 += usize::from(contacts_of[i] == 1);
-            solid += 4.0 / 3.0 * std::f64::consts::PI * s.radius[i].powi(3);
+        for i in (0..s.len()).filter(|&i| inside[i] && counted(i)) {
+            sums.spheres += 1;
+            sums.rattlers[0] += u64::from(contacts_of[i] == 0);
+            sums.rattlers[1] += u64::from(contacts_of[i] == 1);
+            sums.solid_m3.add(4.0 / 3.0 * std::f64::consts::PI * s.radius[i].powi(3));
         }
-        let bearing = n - n0 - n1;
-        let mechanical_coordination =
-            if bearing == 0 { 0.0 } else { (2 * inner_pairs + outer_contacts - n1) as f64 / bearing as f64 };
-        Some(SampleMeasures {
-            stress_pa: -moment / volume,
-            fabric: if sphere_contacts == 0 { fabric } else { fabric / sphere_contacts as f64 },
-            mechanical_coordination,
-            porosity: 1.0 - solid / volume,
-            spheres: n,
-            sphere_contacts,
-        })
+        sums
     }
 }

@@ -36,6 +36,7 @@ mod slabs;
 use crate::contacts::{Adjacency, PairList};
 use crate::events::{BondPartner, BreakEvent};
 use crate::measures::{FigureSums, Figures};
+use crate::sample::{box_volume_m3, SampleMeasures, SampleSums};
 use crate::spheres::Spheres;
 use crate::spheres::NO_CLUMP;
 use crate::step::StepLinks;
@@ -621,6 +622,20 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
             all.merge(&sums);
         }
         Ok(all.figures())
+    }
+
+    /// The measures of the sample in the box [`min`, `max`] of the whole
+    /// world ([`World::sample_measures`], to the same bits), each rank's
+    /// sums added up (collective); `None` when the box has no volume.
+    pub fn sample_measures(&self, min: Vec3, max: Vec3) -> Result<Option<SampleMeasures>, DomainError> {
+        let Some(volume) = box_volume_m3(min, max) else { return Ok(None) };
+        let owned = &self.links.owned;
+        let mine = self.part.sample_sums(min, max, &|i| owned[i]);
+        let mut all = SampleSums::default();
+        for sums in self.links.gather(&mine)? {
+            all.merge(&sums);
+        }
+        Ok(Some(all.measures(volume)))
     }
 
     /// The bond breaks since the last call, of every rank, in the whole

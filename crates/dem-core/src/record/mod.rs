@@ -34,6 +34,7 @@ use crate::error::CoreError;
 use crate::events::BreakEvent;
 use crate::measures::Figures;
 use crate::output::{piece_sources, Manifest, OutputError, PvdCollection, SeriesWriter};
+use crate::sample::SampleMeasures;
 use crate::world::World;
 use dem_contact::ContactLaw;
 pub use frames::SphereBounds;
@@ -69,6 +70,17 @@ const SERIES: &str = "series.csv";
 const BREAK_EVENTS: &str = "break_events.csv";
 const FINAL_STATE: &str = "final_state.csv";
 const FRAMES: &str = "frames.pvd";
+
+/// What a series row reads of the spheres and pairs, read elsewhere (over
+/// the ranks of a world split over several).
+pub struct Reading {
+    /// The whole world's figures ([`World::figures`]).
+    pub figures: Figures,
+    /// The measures of the sample in the box of the region
+    /// ([`Recorder::sample_region`]), if the series has sample columns;
+    /// `None` there when the box has no volume.
+    pub sample: Option<SampleMeasures>,
+}
 
 /// How the frames of a world split over several ranks are written: each
 /// rank writes its pieces of the particles and contacts, then the recorder
@@ -196,12 +208,9 @@ impl Recorder {
         (self.breaks.len() - self.wall_breaks, self.wall_breaks)
     }
 
-    /// True when [`Recorder::record`] reads the spheres and pairs after this
-    /// step, beyond the figures of [`World::figures`] and the walls: to
-    /// write a VTK frame of the whole world, or a series row with sample
-    /// columns. Frames written in pieces ([`PieceWriter`]) do not read them.
-    pub fn reads_spheres<L: ContactLaw>(&self, world: &World<L>, frames_in_pieces: bool) -> bool {
-        (self.frame_due(world) && !frames_in_pieces) || (self.series_due(world) && self.settings.sample.is_some())
+    /// The region of the sample columns, if the series has them.
+    pub fn sample_region(&self) -> Option<&SampleRegion> {
+        self.settings.sample.as_ref()
     }
 
     /// True when a series row is due (to within half a step).
@@ -222,14 +231,15 @@ impl Recorder {
         self.record_with(world, None, None)
     }
 
-    /// [`Recorder::record`], with the series row's figures given (those of
-    /// the whole world, [`World::figures`]; computed here when `None`), and
-    /// frames written in pieces by `pieces` when the world is split over
-    /// several ranks.
+    /// [`Recorder::record`], with what the series row reads of the spheres
+    /// given (`reading`, when it is due: of a world split over several
+    /// ranks; read from `world` when `None`), and frames written in pieces
+    /// by `pieces` when the world is split over several ranks. `world`'s
+    /// clock and walls must be current, its spheres need not be.
     pub fn record_with<L: ContactLaw, E: From<OutputError>>(
         &mut self,
         world: &mut World<L>,
-        figures: Option<Figures>,
+        reading: Option<Reading>,
         pieces: Option<&mut PieceWriter<'_, E>>,
     ) -> Result<(), E> {
         let events = world.take_break_events();
@@ -238,8 +248,12 @@ impl Recorder {
         if self.series_due(world) {
             let (sphere_breaks, _) = self.break_counts();
             if let Some(series) = self.series.as_mut() {
-                let figures = figures.unwrap_or_else(|| world.figures());
-                series.write_row(&series::row(world, &figures, sphere_breaks, self.settings.sample.as_ref()))?;
+                let region = self.settings.sample.as_ref();
+                let (figures, sample) = match reading {
+                    Some(r) => (r.figures, region.map(|_| sample_columns::columns_of(r.sample))),
+                    None => (world.figures(), region.map(|r| r.values(world))),
+                };
+                series.write_row(&series::row(world, &figures, sphere_breaks, sample.as_ref()))?;
                 self.last_series_s = Some(world.time_s);
             }
             self.next_series_s += self.settings.series_every_s.max(world.settings.dt_s);

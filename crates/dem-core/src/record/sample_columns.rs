@@ -4,6 +4,7 @@
 //! [`super::RecorderSettings::sample`] names one.
 
 use crate::error::CoreError;
+use crate::sample::SampleMeasures;
 use crate::wall::WallShape;
 use crate::world::World;
 use dem_contact::{ContactLaw, Vec3};
@@ -120,22 +121,28 @@ impl SampleRegion {
     /// The values of [`COLUMNS`] now, from the contact forces of the last
     /// step; NaN when the box has no volume (walls that crossed).
     pub fn values<L: ContactLaw>(&self, world: &World<L>) -> [f64; 17] {
-        let Some(m) = self.bounds(world).and_then(|(min, max)| world.sample_measures(min, max)) else {
-            return [f64::NAN; 17];
-        };
-        let symmetric = |t: &nalgebra::Matrix3<f64>, (a, b): (usize, usize)| 0.5 * (t[(a, b)] + t[(b, a)]);
-        let mut v = [0.0; 17];
-        for (k, &ab) in COMPONENTS.iter().enumerate() {
-            v[k] = symmetric(&m.stress_pa, ab);
-            v[8 + k] = symmetric(&m.fabric, ab);
-        }
-        v[6] = m.mean_stress_pa();
-        v[7] = m.deviatoric_stress_pa();
-        v[14] = m.mechanical_coordination;
-        v[15] = m.porosity;
-        v[16] = m.spheres as f64;
-        v
+        columns_of(self.bounds(world).and_then(|(min, max)| world.sample_measures(min, max)))
     }
+}
+
+/// The values of [`COLUMNS`] of a sample's measures; NaN without (a box of
+/// no volume).
+pub fn columns_of(measures: Option<SampleMeasures>) -> [f64; 17] {
+    let Some(m) = measures else {
+        return [f64::NAN; 17];
+    };
+    let symmetric = |t: &nalgebra::Matrix3<f64>, (a, b): (usize, usize)| 0.5 * (t[(a, b)] + t[(b, a)]);
+    let mut v = [0.0; 17];
+    for (k, &ab) in COMPONENTS.iter().enumerate() {
+        v[k] = symmetric(&m.stress_pa, ab);
+        v[8 + k] = symmetric(&m.fabric, ab);
+    }
+    v[6] = m.mean_stress_pa();
+    v[7] = m.deviatoric_stress_pa();
+    v[14] = m.mechanical_coordination;
+    v[15] = m.porosity;
+    v[16] = m.spheres as f64;
+    v
 }
 
 #[cfg(test)]
@@ -186,7 +193,7 @@ mod tests {
         assert_eq!(with[..plain.len()], plain[..]);
         assert_eq!(with[plain.len()..], COLUMNS);
         assert_eq!(row(&world, &world.figures(), 0, None).len(), plain.len());
-        assert_eq!(row(&world, &world.figures(), 0, Some(&region)).len(), with.len());
+        assert_eq!(row(&world, &world.figures(), 0, Some(&region.values(&world))).len(), with.len());
     }
 
     #[test]

@@ -51,12 +51,12 @@ pub fn header<L: ContactLaw>(world: &World<L>, sample: Option<&SampleRegion>) ->
 
 /// The row for the current state, whose [`World::figures`] are `figures`;
 /// `broken_bonds` is the count of breaks of bonds between spheres so far,
-/// `sample` the region of the sample columns (which read the spheres).
+/// `sample` the sample columns when there are ([`SampleRegion::values`]).
 pub fn row<L: ContactLaw>(
     world: &World<L>,
     figures: &Figures,
     broken_bonds: usize,
-    sample: Option<&SampleRegion>,
+    sample: Option<&[f64; 17]>,
 ) -> Vec<f64> {
     let (sphere_contacts, wall_contacts) = figures.contacts;
     let mut r = vec![
@@ -71,8 +71,8 @@ pub fn row<L: ContactLaw>(
     for w in &world.walls {
         r.extend_from_slice(&[w.force.x, w.force.y, w.force.z]);
     }
-    if let Some(region) = sample {
-        r.extend_from_slice(&region.values(world));
+    if let Some(columns) = sample {
+        r.extend_from_slice(columns);
     }
     r
 }

@@ -14,6 +14,7 @@ use crate::error::CliError;
 use crate::run_loop::Live;
 use dem_contact::law::NamedLaw;
 use dem_contact::ContactLaw;
+use dem_core::sample::SampleMeasures;
 use dem_core::World;
 use serde::{Deserialize, Serialize};
 
@@ -95,15 +96,24 @@ impl Shearing {
         let axial_strain = self.axial_strain(live.clock_and_walls());
         if axial_strain >= self.next_sample {
             self.next_sample = axial_strain + self.every_strain;
-            self.points.push(self.point(live.whole()?, axial_strain, breaks));
+            let (min, max) = self.cell.corners(live.clock_and_walls());
+            let measures = live.sample_measures(min, max)?;
+            self.points.push(self.point(live.clock_and_walls(), measures, axial_strain, breaks));
         }
         Ok(axial_strain >= self.max_strain)
     }
 
-    fn point<L: ContactLaw>(&self, world: &World<L>, axial_strain: f64, breaks: usize) -> TriaxialPoint {
+    /// The point of the walls of `world` and the measures of the grains between them.
+    fn point<L: ContactLaw>(
+        &self,
+        world: &World<L>,
+        measures: Option<SampleMeasures>,
+        axial_strain: f64,
+        breaks: usize,
+    ) -> TriaxialPoint {
         let (sigma1, sigma3) = self.cell.axial_and_lateral_stress_pa(world);
         let size = self.cell.size(world);
-        let (love_p, love_q, porosity, z_m, anisotropy) = match self.cell.measures(world) {
+        let (love_p, love_q, porosity, z_m, anisotropy) = match measures {
             Some(s) => (
                 s.mean_stress_pa(),
                 s.stress_pa[(2, 2)] - 0.5 * (s.stress_pa[(0, 0)] + s.stress_pa[(1, 1)]),
