@@ -508,7 +508,7 @@ fn a_frame_written_in_pieces_on_three_ranks_is_the_frame_of_one() {
     // spheres in a box, and a bonded column breaking: each rank writes the
     // particles it owns and the contacts of its first spheres; together
     // they are the frame of the world stepped alone, point for point and
-    // line for line.
+    // line for line. The centres gathered alone are the whole world's.
     use dem_core::record::frames;
     type Build = fn() -> World<CohesiveFrictional>;
     let cases: [(Build, usize, usize); 2] =
@@ -532,9 +532,13 @@ fn a_frame_written_in_pieces_on_three_ranks_is_the_frame_of_one() {
                         part.take_break_events().expect("the breaks");
                     }
                     let bounds = part.write_frame_pieces(&dir, 7, true).expect("the pieces");
+                    let positions = part.gather_positions().expect("the centres");
                     let whole = part.whole().expect("the whole world");
                     if part.comm().rank() == 0 {
                         frames::write_frame_of_pieces(&dir, 7, &whole, bounds, true, 3).expect("the index");
+                        assert!(positions.as_deref() == Some(whole.spheres().position()), "the centres gathered");
+                    } else {
+                        assert!(positions.is_none(), "rank 0 alone gets the centres");
                     }
                     part.owned_count()
                 })

@@ -74,6 +74,8 @@ enum Order {
     Step,
     /// Send your spheres to rank 0 ([`DomainWorld::gather_whole`]).
     Gather,
+    /// Send your spheres' centres to rank 0 ([`DomainWorld::gather_positions`]).
+    Positions,
     /// Add up your part's figures with the others' ([`DomainWorld::figures`]).
     Figures,
     /// Add up your part's sums of the sample in this box
@@ -183,6 +185,14 @@ impl<L: NamedLaw> Root<L> {
         Ok(())
     }
 
+    /// The centres of the whole world's spheres, in its order (a gather
+    /// of them alone, not of the whole world).
+    pub fn positions(&mut self) -> Result<Vec<Vec3>, CliError> {
+        send_order(self.transport, &Order::Positions)?;
+        let positions = self.domain.gather_positions()?;
+        positions.ok_or_else(|| CliError::Ranks("rank 0 got no positions".into()))
+    }
+
     /// The whole world's figures, reduced over the ranks (no gather).
     pub fn figures(&mut self) -> Result<Figures, CliError> {
         send_order(self.transport, &Order::Figures)?;
@@ -270,6 +280,9 @@ fn follow_orders<L: NamedLaw>(t: &'static Transport) -> Result<u8, CliError> {
             }
             Order::Gather => {
                 domain.as_ref().ok_or_else(no_part)?.gather_into(None)?;
+            }
+            Order::Positions => {
+                domain.as_ref().ok_or_else(no_part)?.gather_positions()?;
             }
             Order::Figures => {
                 domain.as_ref().ok_or_else(no_part)?.figures()?;

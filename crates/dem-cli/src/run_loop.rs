@@ -120,7 +120,9 @@ pub struct Run<L: ContactLaw, S> {
 /// The world as a phase's step hook sees it after a step. On one rank it is
 /// the world itself. On several, its clock, settings and walls (with their
 /// forces and servos) are always current, but its spheres and pairs are as
-/// last brought up to date: [`Live::whole`] does that first.
+/// last brought up to date: what a hook reads of them comes through
+/// [`Live::figures`], [`Live::sample_measures`] and [`Live::positions`],
+/// which reduce or gather them over the ranks.
 pub struct Live<'a, L: ContactLaw> {
     view: &'a mut World<L>,
     ranks: Option<&'a mut Root<L>>,
@@ -128,23 +130,24 @@ pub struct Live<'a, L: ContactLaw> {
 
 impl<L: NamedLaw> Live<'_, L> {
     /// The clock, settings and walls. Do not read spheres or pairs from it
-    /// (they may be some steps old on several ranks): see [`Live::whole`].
+    /// (they may be some steps old on several ranks): see [`Live`].
     pub fn clock_and_walls(&self) -> &World<L> {
         self.view
-    }
-
-    /// The whole world, up to date (gathered from the ranks when on several).
-    pub fn whole(&mut self) -> Result<&World<L>, CliError> {
-        if let Some(ranks) = self.ranks.as_mut() {
-            ranks.sync(self.view)?;
-        }
-        Ok(self.view)
     }
 
     /// The whole world's figures (unbalanced force, mean contact force…),
     /// up to date: on several ranks a reduction over them, not a gather.
     pub fn figures(&mut self) -> Result<Figures, CliError> {
         figures_of(self.view, self.ranks.as_deref_mut())
+    }
+
+    /// The centres of the whole world's spheres, up to date, in its order:
+    /// on several ranks a gather of them alone.
+    pub fn positions(&mut self) -> Result<Vec<Vec3>, CliError> {
+        match self.ranks.as_deref_mut() {
+            None => Ok(self.view.spheres().position().to_vec()),
+            Some(ranks) => ranks.positions(),
+        }
     }
 
     /// The measures of the sample in the box [`min`, `max`]

@@ -767,7 +767,7 @@ impl Loading {
         let stress = 0.5 * (top_force + bottom_force) / self.area_m2;
         self.last_figure = (strain, stress);
         if strain >= self.next_snapshot {
-            self.snapshot(strain, live.whole()?);
+            self.snapshot(strain, live.positions()?);
             self.next_snapshot += self.run.snapshot_every_strain;
         }
         if strain < self.next_sample {
@@ -801,14 +801,14 @@ impl Loading {
         let stopped = self.stop.is_some();
         if stopped && self.snapshots.last().is_none_or(|s| s.strain < strain) {
             // The end of the loading is the last crack map.
-            self.snapshot(strain, live.whole()?);
+            self.snapshot(strain, live.positions()?);
         }
         Ok(stopped)
     }
 
-    /// Keeps the positions at `strain` for the crack maps.
-    fn snapshot<L: ContactLaw>(&mut self, strain: f64, w: &World<L>) {
-        self.snapshots.push(Snapshot { strain, positions: w.spheres().position().to_vec() });
+    /// Keeps the `positions` (of the whole world's spheres) at `strain` for the crack maps.
+    fn snapshot(&mut self, strain: f64, positions: Vec<Vec3>) {
+        self.snapshots.push(Snapshot { strain, positions });
     }
 
     fn figure(&self) -> String {

@@ -666,6 +666,20 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
         Ok((self.links.comm.rank() == 0).then(|| self.assemble(Owned::merged(received))))
     }
 
+    /// The centres of the whole world's spheres, in its order, on rank 0
+    /// only (`None` elsewhere): what [`DomainWorld::gather_whole`] would
+    /// give of them, for a fraction of its bytes (collective).
+    pub fn gather_positions(&self) -> Result<Option<Vec<Vec3>>, DomainError> {
+        let (links, s) = (&self.links, &self.part.spheres);
+        let mine: Vec<(u64, Vec3)> =
+            (0..s.len()).filter(|&i| links.owned[i]).map(|i| (links.global[i], s.position[i])).collect();
+        let mut outgoing: Vec<Vec<(u64, Vec3)>> = (0..links.comm.size()).map(|_| Vec::new()).collect();
+        outgoing[0] = mine;
+        let received = links.exchange(outgoing)?;
+        let merged = record::merge_sorted(received, |&(global, _)| global);
+        Ok((links.comm.rank() == 0).then(|| merged.into_iter().map(|(_, x)| x).collect()))
+    }
+
     /// [`DomainWorld::gather_whole`] into rank 0's `view` (a copy of the
     /// whole world kept with [`DomainWorld::update_view`]), which keeps the
     /// bond breaks it holds; the other ranks pass `None` (collective).
