@@ -3,7 +3,7 @@
 //! the pieces (relative to its own folder) and the arrays every piece has.
 
 use super::atomic::{write_atomically, OutputError};
-use super::vtk::{active_fields, escape, Field};
+use super::vtk::{active_fields, escape, write_head, Field};
 use super::vtk_read::attribute;
 use std::io::{self, Write};
 use std::path::Path;
@@ -21,10 +21,7 @@ pub fn write_pvtp(
         return Err(OutputError::invalid(path, "a parallel dataset of no pieces"));
     }
     write_atomically(path, |out| {
-        out.write_all(b"<?xml version=\"1.0\"?>\n")?;
-        out.write_all(
-            b"<VTKFile type=\"PPolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n",
-        )?;
+        write_head(out, "PPolyData")?;
         out.write_all(b"  <PPolyData GhostLevel=\"0\">\n")?;
         write_section(out, "PPointData", point_fields)?;
         write_section(out, "PCellData", cell_fields)?;

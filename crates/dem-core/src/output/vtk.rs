@@ -239,10 +239,7 @@ fn write_polydata(
     cells.check(path, points.len())?;
     let count = |c: &str| if c == cells.tag() { cells.count() } else { 0 };
     write_atomically(path, |out| {
-        out.write_all(b"<?xml version=\"1.0\"?>\n")?;
-        out.write_all(
-            b"<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n",
-        )?;
+        write_head(out, "PolyData")?;
         out.write_all(b"  <PolyData>\n")?;
         writeln!(
             out,
@@ -260,6 +257,13 @@ fn write_polydata(
         cells.write(out)?;
         out.write_all(b"    </Piece>\n  </PolyData>\n</VTKFile>\n")
     })
+}
+
+/// Writes the XML declaration and the opening `<VTKFile>` tag of a file
+/// of `file_type` (`PolyData`, `PPolyData`), little-endian, 8-byte sizes.
+pub(crate) fn write_head(out: &mut impl Write, file_type: &str) -> io::Result<()> {
+    out.write_all(b"<?xml version=\"1.0\"?>\n")?;
+    writeln!(out, "<VTKFile type=\"{file_type}\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">")
 }
 
 /// Writes `<PointData>` or `<CellData>` with its arrays, marking the first
