@@ -154,10 +154,7 @@ impl<L: NamedLaw> Live<'_, L> {
     /// ([`World::sample_measures`]), up to date: on several ranks a
     /// reduction over them, not a gather.
     pub fn sample_measures(&mut self, min: Vec3, max: Vec3) -> Result<Option<SampleMeasures>, CliError> {
-        match self.ranks.as_deref_mut() {
-            None => Ok(self.view.sample_measures(min, max)),
-            Some(ranks) => ranks.sample_measures(min, max),
-        }
+        sample_measures_of(self.view, self.ranks.as_deref_mut(), min, max)
     }
 }
 
@@ -166,6 +163,20 @@ fn figures_of<L: NamedLaw>(world: &World<L>, ranks: Option<&mut Root<L>>) -> Res
     match ranks {
         None => Ok(world.figures()),
         Some(ranks) => ranks.figures(),
+    }
+}
+
+/// The measures of the sample in the box [`min`, `max`] of `world`, or of
+/// the ranks' parts when on several.
+fn sample_measures_of<L: NamedLaw>(
+    world: &World<L>,
+    ranks: Option<&mut Root<L>>,
+    min: Vec3,
+    max: Vec3,
+) -> Result<Option<SampleMeasures>, CliError> {
+    match ranks {
+        None => Ok(world.sample_measures(min, max)),
+        Some(ranks) => ranks.sample_measures(min, max),
     }
 }
 
@@ -297,11 +308,9 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
     /// reductions; the box is read from the walls, current on rank 0).
     fn reading(&mut self) -> Result<Reading, CliError> {
         let figures = figures_of(&self.world, self.ranks.as_mut())?;
-        let bounds = self.recorder.sample_region().and_then(|region| region.bounds(&self.world));
-        let sample = match (bounds, self.ranks.as_mut()) {
-            (None, _) => None,
-            (Some((min, max)), None) => self.world.sample_measures(min, max),
-            (Some((min, max)), Some(ranks)) => ranks.sample_measures(min, max)?,
+        let sample = match self.recorder.sample_region().and_then(|region| region.bounds(&self.world)) {
+            None => None,
+            Some((min, max)) => sample_measures_of(&self.world, self.ranks.as_mut(), min, max)?,
         };
         Ok(Reading { figures, sample })
     }

@@ -129,12 +129,13 @@ impl SampleSums {
             sphere_contacts: self.sphere_contacts as usize,
         }
     }
+}
 
-    fn add_moment(&mut self, lever_m: Vec3, force_n: Vec3, sign: f64) {
-        for a in 0..3 {
-            for b in 0..3 {
-                self.moment[3 * a + b].add(sign * (lever_m[a] * force_n[b]));
-            }
+/// Adds the outer product u ⊗ v to the tensor `sums` (row-major).
+fn add_outer(sums: &mut [ExactSum; 9], u: Vec3, v: Vec3) {
+    for a in 0..3 {
+        for b in 0..3 {
+            sums[3 * a + b].add(u[a] * v[b]);
         }
     }
 }
@@ -173,11 +174,14 @@ impl<L: ContactLaw> World<L> {
             }
             let branch = s.position[j] - s.position[i];
             let normal = branch.normalize();
+            // The lever to the contact point ⊗ the force on the sphere: on
+            // sphere j the lever is −n (r_j − δ/2) and the force −f, so the
+            // product is n (r_j − δ/2) ⊗ f.
             if inside[i] && counted(i) {
-                sums.add_moment(normal * (s.radius[i] - 0.5 * r.overlap_m), r.force_on_1, 1.0);
+                add_outer(&mut sums.moment, normal * (s.radius[i] - 0.5 * r.overlap_m), r.force_on_1);
             }
             if inside[j] && counted(j) {
-                sums.add_moment(-normal * (s.radius[j] - 0.5 * r.overlap_m), r.force_on_1, -1.0);
+                add_outer(&mut sums.moment, normal * (s.radius[j] - 0.5 * r.overlap_m), r.force_on_1);
             }
             contacts_of[i] += usize::from(inside[i]);
             contacts_of[j] += usize::from(inside[j]);
@@ -189,11 +193,7 @@ impl<L: ContactLaw> World<L> {
             } else {
                 sums.outer_contacts += 1;
             }
-            for a in 0..3 {
-                for b in 0..3 {
-                    sums.fabric[3 * a + b].add(normal[a] * normal[b]);
-                }
-            }
+            add_outer(&mut sums.fabric, normal, normal);
             sums.sphere_contacts += 1;
         }
         for (k, r) in self.wall_pairs.results.iter().enumerate() {
@@ -204,7 +204,7 @@ impl<L: ContactLaw> World<L> {
             let Some(geometry) = self.walls[w].shape.surface_contact(&s.position[i], s.radius[i]) else { continue };
             contacts_of[i] += 1;
             if counted(i) {
-                sums.add_moment(geometry.normal * (s.radius[i] - geometry.overlap_m), r.force_on_1, 1.0);
+                add_outer(&mut sums.moment, geometry.normal * (s.radius[i] - geometry.overlap_m), r.force_on_1);
                 sums.outer_contacts += 1;
             }
         }

@@ -208,6 +208,19 @@ impl<C: Comm> Links<C> {
         Ok(sums)
     }
 
+    /// Every rank's `mine` merged into one from the default, by `merge`
+    /// (exact sums, whose merge does not depend on the order).
+    fn merged<T>(&self, mine: &T, merge: fn(&mut T, &T)) -> Result<T, DomainError>
+    where
+        T: Default + Serialize + DeserializeOwned,
+    {
+        let mut all = T::default();
+        for part in self.gather(mine)? {
+            merge(&mut all, &part);
+        }
+        Ok(all)
+    }
+
     /// Every rank's value, by rank.
     fn gather<T: Serialize + DeserializeOwned>(&self, value: &T) -> Result<Vec<T>, DomainError> {
         self.comm.all_gather(encode(value))?.iter().map(|b| self.decode(b)).collect()
@@ -617,11 +630,7 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
     pub fn figures(&self) -> Result<Figures, DomainError> {
         let owned = &self.links.owned;
         let mine = self.part.figure_sums(&|i| owned[i]);
-        let mut all = FigureSums::default();
-        for sums in self.links.gather(&mine)? {
-            all.merge(&sums);
-        }
-        Ok(all.figures())
+        Ok(self.links.merged(&mine, FigureSums::merge)?.figures())
     }
 
     /// The measures of the sample in the box [`min`, `max`] of the whole
@@ -631,11 +640,7 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
         let Some(volume) = box_volume_m3(min, max) else { return Ok(None) };
         let owned = &self.links.owned;
         let mine = self.part.sample_sums(min, max, &|i| owned[i]);
-        let mut all = SampleSums::default();
-        for sums in self.links.gather(&mine)? {
-            all.merge(&sums);
-        }
-        Ok(Some(all.measures(volume)))
+        Ok(Some(self.links.merged(&mine, SampleSums::merge)?.measures(volume)))
     }
 
     /// The bond breaks since the last call, of every rank, in the whole

@@ -345,7 +345,6 @@ fn pieces_of(dir: &Path, file: &str) -> Result<Vec<String>, OutputError> {
     if !file.ends_with(".pvtp") {
         return Ok(Vec::new());
     }
-    let folder = Path::new(file).parent().map_or(String::new(), |p| p.to_string_lossy().into_owned());
     let sources = piece_sources(&dir.join(file))?;
-    Ok(sources.into_iter().map(|s| if folder.is_empty() { s } else { format!("{folder}/{s}") }).collect())
+    Ok(sources.iter().map(|s| Path::new(file).with_file_name(s).to_string_lossy().into_owned()).collect())
 }
