@@ -558,3 +558,68 @@ fn a_frame_written_in_pieces_on_three_ranks_is_the_frame_of_one() {
         let _ = std::fs::remove_dir_all(&scratch);
     }
 }
+
+#[test]
+fn a_world_saved_in_pieces_on_three_ranks_is_put_together_and_steps_on_as_the_original() {
+    // Each rank saves the spheres and clumps it owns as a checkpoint file
+    // of its own; the whole world put together from them and from its
+    // frame (no spheres) is the world stepped alone, and steps on as it.
+    use dem_core::checkpoint::{self, Stamp};
+    use dem_core::domain::{whole_of_saved, without_bodies, SavedPart, SavedPartsError};
+    type Build = fn() -> World<CohesiveFrictional>;
+    type Part = SavedPart<<CohesiveFrictional as dem_contact::ContactLaw>::State>;
+    let cases: [(Build, usize, usize); 2] =
+        [(|| triads_down_a_chimney(120), 6000, 2000), (|| pulled_column(12), 2000, 1500)];
+    for (case, (build, steps, more)) in cases.into_iter().enumerate() {
+        let scratch = std::env::temp_dir().join(format!("dem-saved-{}-{case}", std::process::id()));
+        std::fs::create_dir_all(&scratch).expect("a scratch folder");
+        let stamp = Stamp { program_version: "test".into(), law: "cohesive_frictional".into(), input_digest: 7 };
+        let threads: Vec<_> = LocalCluster::ranks(3)
+            .into_iter()
+            .map(|comm| {
+                let (dir, stamp) = (scratch.clone(), stamp.clone());
+                std::thread::spawn(move || {
+                    let mut part = DomainWorld::scatter(build(), comm).expect("the world splits");
+                    for _ in 0..steps {
+                        part.step().expect("a step");
+                        part.take_break_events().expect("the breaks");
+                    }
+                    let path = dir.join(format!("piece_{}.bin", part.comm().rank()));
+                    checkpoint::save(&part.saved_part(), &stamp, &path).expect("the piece saved");
+                    let whole = part.whole().expect("the whole world");
+                    (part.comm().rank() == 0).then(|| without_bodies(&whole))
+                })
+            })
+            .collect();
+        let frames: Vec<_> = threads.into_iter().map(|t| t.join().expect("a rank")).collect();
+        let frame = frames.into_iter().flatten().next().expect("rank 0's frame");
+        assert_eq!(frame.spheres().len(), 0, "the frame has no spheres");
+        let load = |rank: usize| -> Part {
+            checkpoint::load(&scratch.join(format!("piece_{rank}.bin")), &stamp).expect("a piece")
+        };
+
+        let mut alone = build();
+        for _ in 0..steps {
+            alone.step();
+        }
+        let mut whole = whole_of_saved(frame.clone(), (0..3).map(load).collect()).expect("the pieces fit");
+        assert!(fingerprint(&whole) == fingerprint(&alone), "case {case}: put together, the world stepped alone");
+        for _ in 0..more {
+            alone.step();
+            whole.step();
+        }
+        assert!(fingerprint(&whole) == fingerprint(&alone), "case {case}: and it steps on as that world");
+
+        let swapped = whole_of_saved(frame.clone(), vec![load(1), load(0), load(2)]).err();
+        assert!(
+            matches!(swapped, Some(SavedPartsError::Mismatch { index: 0, rank: 1, ranks: 3, .. })),
+            "pieces out of their places are refused"
+        );
+        let short = whole_of_saved(frame, vec![load(0), load(1)]).err();
+        assert!(
+            matches!(short, Some(SavedPartsError::Mismatch { expected_ranks: 2, ranks: 3, .. })),
+            "a piece missing"
+        );
+        let _ = std::fs::remove_dir_all(&scratch);
+    }
+}

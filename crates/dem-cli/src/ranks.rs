@@ -2,20 +2,23 @@
 //!
 //! Rank 0 runs the run loop of [`crate::run_loop`] as on one rank, with a
 //! copy of the whole world (the *view*) that it brings up to date from the
-//! ranks' parts ([`dem_core::domain`]) only when something reads it: a
-//! series row or VTK frame, a stop threshold, the progress line, a
-//! checkpoint, the end. Each step it orders the other ranks to step with
-//! it; they do nothing but follow its orders ([`part_ways`]) until it
-//! releases them. Rank 0 reads and writes the output folder, but for the
-//! VTK frames, which every rank writes its piece of (so the folder must
-//! be one that every rank reaches, as on a cluster's shared file system).
+//! ranks' parts ([`dem_core::domain`]) only when something reads its
+//! spheres: the progress line, a case's step hook, the end (series rows,
+//! stop thresholds and frames are reduced or written in pieces). Each step
+//! it orders the other ranks to step with it; they do nothing but follow
+//! its orders ([`part_ways`]) until it releases them. Rank 0 reads and
+//! writes the output folder, but for the VTK frames and the checkpoints,
+//! which every rank writes its piece of (so the folder must be one that
+//! every rank reaches, as on a cluster's shared file system).
 //!
 //! The transport is installed once per process ([`install`], by the MPI
 //! build of the binary); without it, or on one rank, runs are as ever.
 
 use crate::error::CliError;
+use crate::run_folder;
 use dem_contact::law::NamedLaw;
 use dem_contact::{ContactLaw, Vec3};
+use dem_core::checkpoint::{self, Stamp};
 use dem_core::domain::comm::Comm;
 use dem_core::domain::{DomainError, DomainWorld};
 use dem_core::health::{BlowUp, HealthLimits};
@@ -96,6 +99,16 @@ enum Order {
         frame: u64,
         /// Contacts too.
         with_contacts: bool,
+    },
+    /// Save your piece of the checkpoint of this step into this folder
+    /// ([`DomainWorld::saved_part`]), stamped with this stamp.
+    SavePiece {
+        /// The output folder.
+        dir: PathBuf,
+        /// The step (in the piece's name).
+        step: u64,
+        /// What the checkpoint is stamped with.
+        stamp: Stamp,
     },
     /// Stop, with this exit code.
     Release(u8),
@@ -227,6 +240,13 @@ impl<L: NamedLaw> Root<L> {
         Ok(self.domain.write_frame_pieces(dir, frame, with_contacts)?)
     }
 
+    /// Every rank saves its piece of the checkpoint of `step` into `dir`
+    /// ([`run_folder::checkpoint_piece`]): no rank gathers the world for it.
+    pub fn save_pieces(&mut self, dir: &Path, step: u64, stamp: &Stamp) -> Result<(), CliError> {
+        send_order(self.transport, &Order::SavePiece { dir: dir.to_path_buf(), step, stamp: stamp.clone() })?;
+        save_piece(&self.domain, dir, step, stamp)
+    }
+
     /// The first blow-up any rank finds in its part (by rank).
     pub fn blow_up(&mut self) -> Result<Option<BlowUp>, CliError> {
         send_order(self.transport, &Order::Health)?;
@@ -242,6 +262,30 @@ fn bits_of(point: &Vec3) -> [u64; 3] {
 /// The point of [`bits_of`].
 fn point_of(bits: [u64; 3]) -> Vec3 {
     Vec3::new(f64::from_bits(bits[0]), f64::from_bits(bits[1]), f64::from_bits(bits[2]))
+}
+
+/// Saves this rank's piece of the checkpoint of `step` into `dir`; every
+/// rank's outcome is gathered, and the first failure (by rank) is every
+/// rank's error.
+fn save_piece<L: NamedLaw>(
+    domain: &DomainWorld<L, &'static Transport>,
+    dir: &Path,
+    step: u64,
+    stamp: &Stamp,
+) -> Result<(), CliError> {
+    let path = dir.join(run_folder::checkpoint_piece(step, domain.comm().rank()));
+    let failed = checkpoint::save(&domain.saved_part(), stamp, &path).err().map(|e| e.to_string());
+    let bytes = serde_json::to_vec(&failed).expect("an outcome serialises");
+    let all = domain.comm().all_gather(bytes).map_err(|e| CliError::Ranks(e.to_string()))?;
+    for (rank, b) in all.iter().enumerate() {
+        let failed: Option<String> = serde_json::from_slice(b).map_err(|e| CliError::Ranks(e.to_string()))?;
+        if let Some(message) = failed {
+            return Err(CliError::Message(format!(
+                "rank {rank} could not save its piece of the checkpoint: {message}"
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// Every rank's finding of a blow-up, gathered; the first by rank.
@@ -295,6 +339,9 @@ fn follow_orders<L: NamedLaw>(t: &'static Transport) -> Result<u8, CliError> {
             }
             Order::Pieces { dir, frame, with_contacts } => {
                 domain.as_ref().ok_or_else(no_part)?.write_frame_pieces(&dir, frame, with_contacts)?;
+            }
+            Order::SavePiece { dir, step, stamp } => {
+                save_piece(domain.as_ref().ok_or_else(no_part)?, &dir, step, &stamp)?;
             }
             Order::Release(code) => return Ok(code),
         }

@@ -12,9 +12,11 @@
 
 use crate::error::CliError;
 use crate::provenance::PROGRAM_VERSION;
+use dem_contact::ContactLaw;
 use dem_core::checkpoint::{self, Stamp};
+use dem_core::domain::{whole_of_saved, SavedPart};
 use dem_core::output::{write_atomically, Manifest, RunStatus, MANIFEST_FILE};
-use dem_core::CoreError;
+use dem_core::{CoreError, World};
 use serde::{de::DeserializeOwned, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -112,16 +114,68 @@ pub fn save_checkpoint<T: Serialize>(dir: &Path, state: &T, stamp: &Stamp) -> Re
     Ok(())
 }
 
+/// File name of rank `rank`'s piece of the checkpoint of step `step` of a
+/// run on several ranks (beside [`CHECKPOINT`], which then holds the run
+/// without its spheres and names the pieces). The step is in the name so
+/// that a crash while the pieces are saved leaves the earlier checkpoint whole.
+pub fn checkpoint_piece(step: u64, rank: usize) -> String {
+    format!("checkpoint_{step:010}_p{rank}.bin")
+}
+
+/// Lists the pieces of a checkpoint in the manifest of `dir`, before they are written.
+pub fn list_pieces(dir: &Path, pieces: &[String]) -> Result<(), CliError> {
+    let names: Vec<&str> = pieces.iter().map(String::as_str).collect();
+    Manifest::add(dir, &names)?;
+    Ok(())
+}
+
+/// Removes the pieces of an earlier checkpoint from `dir` (and its manifest).
+pub fn remove_pieces(dir: &Path, pieces: &[String]) -> Result<(), CliError> {
+    for name in pieces {
+        Manifest::remove_file(dir, name)?;
+    }
+    Ok(())
+}
+
+/// The whole world of a checkpoint saved on several ranks: `frame`, the
+/// world without its spheres that `checkpoint.bin` holds, and the pieces
+/// named `pieces` in `dir`, each checked as a checkpoint is (stamp,
+/// checksum) and against the frame (step, rank, rank count).
+pub fn load_pieces<L: ContactLaw>(
+    dir: &Path,
+    pieces: &[String],
+    frame: World<L>,
+    stamp: &Stamp,
+) -> Result<World<L>, CliError>
+where
+    L::State: DeserializeOwned,
+{
+    let mut parts: Vec<SavedPart<L::State>> = Vec::with_capacity(pieces.len());
+    for name in pieces {
+        let path = dir.join(name);
+        if !path.is_file() {
+            return Err(cannot_resume(format!(
+                "{}: this piece of the checkpoint of step {} on {} ranks is missing",
+                path.display(),
+                frame.step_count(),
+                pieces.len()
+            )));
+        }
+        parts.push(load_checkpoint(&path, stamp)?);
+    }
+    whole_of_saved(frame, parts).map_err(|e| cannot_resume(format!("{}: {e}", dir.join(CHECKPOINT).display())))
+}
+
 /// Marks the run in `dir` as stopped on request (its checkpoint is left).
 pub fn interrupted(dir: &Path) -> Result<(), CliError> {
     Manifest::set_status(dir, RunStatus::Interrupted)?;
     Ok(())
 }
 
-/// Removes the checkpoint of the run in `dir`, which has ended.
-pub fn remove_checkpoint(dir: &Path) -> Result<(), CliError> {
+/// Removes the checkpoint of the run in `dir`, which has ended, and its `pieces`.
+pub fn remove_checkpoint(dir: &Path, pieces: &[String]) -> Result<(), CliError> {
     Manifest::remove_file(dir, CHECKPOINT)?;
-    Ok(())
+    remove_pieces(dir, pieces)
 }
 
 /// Writes `contents` to `dir/name` atomically, listed in the manifest first.

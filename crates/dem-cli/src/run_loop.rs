@@ -14,6 +14,7 @@ use crate::run_folder;
 use dem_contact::law::NamedLaw;
 use dem_contact::{ContactLaw, Vec3};
 use dem_core::checkpoint::Stamp;
+use dem_core::domain::without_bodies;
 use dem_core::health::{self, BlowUp, HealthLimits};
 use dem_core::measures::Figures;
 use dem_core::record::{PieceWriter, Reading, Recorder, RecorderSettings};
@@ -105,6 +106,11 @@ pub struct Run<L: ContactLaw, S> {
     current: Option<PhaseStart>,
     /// Simulated time of the next checkpoint, s.
     next_checkpoint_s: f64,
+    /// The pieces of the checkpoint saved last on several ranks, one per
+    /// rank ([`run_folder::checkpoint_piece`]), which hold the spheres
+    /// that the checkpoint's `world` is then saved without; empty when it
+    /// holds them.
+    pieces: Vec<String>,
     #[serde(skip)]
     control: Control,
     /// The ranks, once the world is shared out to them ([`crate::ranks`]),
@@ -220,6 +226,7 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
             phases,
             current: None,
             next_checkpoint_s,
+            pieces: Vec::new(),
             control,
             ranks: None,
             edited: false,
@@ -232,6 +239,10 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
         let path = run_folder::reopen(&context.out)?;
         let control = Control::new(context, L::KIND);
         let mut run: Self = run_folder::load_checkpoint(&path, &control.stamp)?;
+        if !run.pieces.is_empty() {
+            let frame = without_bodies(&run.world);
+            run.world = run_folder::load_pieces(&control.context.out, &run.pieces, frame, &control.stamp)?;
+        }
         run.recorder.resume(&control.context.out, &run.world).map_err(run_folder::cannot_resume)?;
         control.write_input_copy()?;
         if !run.next_checkpoint_s.is_finite() {
@@ -426,7 +437,8 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
         self.sync()?;
         let mut pieces = piece_writer(self.ranks.as_mut());
         self.recorder.finish_with(&self.world, pieces.as_mut())?;
-        run_folder::remove_checkpoint(&self.control.context.out)?;
+        drop(pieces);
+        run_folder::remove_checkpoint(&self.control.context.out, &self.pieces)?;
         Ok((self.world, self.state, self.phases))
     }
 
@@ -451,7 +463,7 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
         let closed = self
             .recorder
             .finish_with(&self.world, pieces.as_mut())
-            .and_then(|()| run_folder::remove_checkpoint(&out))
+            .and_then(|()| run_folder::remove_checkpoint(&out, &self.pieces))
             .and_then(|()| run_folder::write_failed_summary(&out, &summary));
         match closed {
             Ok(()) => CliError::BlowUp(Box::new(blow_up)),
@@ -459,10 +471,31 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
         }
     }
 
+    /// Saves the checkpoint. On several ranks, each saves its piece of the
+    /// world, and rank 0 the run with its view's frame (no spheres), which
+    /// names the pieces; the earlier checkpoint's pieces are removed once
+    /// the new one is whole, so a crash while saving keeps that one.
     fn save(&mut self) -> Result<(), CliError> {
-        self.sync()?;
         self.recorder.flush()?;
-        run_folder::save_checkpoint(&self.control.context.out, &*self, &self.control.stamp)
+        let out = self.control.context.out.clone();
+        let Some(ranks) = self.ranks.as_mut() else {
+            return run_folder::save_checkpoint(&out, &*self, &self.control.stamp);
+        };
+        if std::mem::take(&mut self.edited) {
+            ranks.reshare(&self.world)?;
+        }
+        let step = self.world.step_count();
+        let pieces: Vec<String> = (0..ranks.ranks()).map(|rank| run_folder::checkpoint_piece(step, rank)).collect();
+        run_folder::list_pieces(&out, &pieces)?;
+        ranks.save_pieces(&out, step, &self.control.stamp)?;
+        let earlier = std::mem::replace(&mut self.pieces, pieces);
+        let frame = without_bodies(&self.world);
+        let view = std::mem::replace(&mut self.world, frame);
+        let saved = run_folder::save_checkpoint(&out, &*self, &self.control.stamp);
+        self.world = view;
+        saved?;
+        let gone: Vec<String> = earlier.into_iter().filter(|name| !self.pieces.contains(name)).collect();
+        run_folder::remove_pieces(&out, &gone)
     }
 }
 

@@ -3,8 +3,9 @@
 //! files, byte for byte, on 1, 2 and 3 ranks (a cemented column, a scene
 //! with a clump, the repose, ucs and triaxial cases), but for VTK frames,
 //! which several ranks write in pieces that hold, point for point, the
-//! frame of one rank; a run stopped on 2
-//! ranks and resumed on 3 ends where the uninterrupted one does; and what
+//! frame of one rank; a run stopped on 2 ranks (each saving its piece of
+//! the checkpoint) and resumed on 3 ends where the uninterrupted one does;
+//! and what
 //! cannot run on several ranks is refused with a message, never a hang.
 #![cfg(feature = "mpi")]
 
@@ -142,24 +143,69 @@ fn a_crushed_column_gives_the_same_files_on_one_two_and_three_ranks() {
         assert_eq!(t["steps"], s["steps"]);
     }
 
-    // Stopped on 2 ranks after cementation, with a checkpoint of the whole
-    // world, and resumed on 3: the same files as the uninterrupted run.
+    // Stopped on 2 ranks after cementation, each saving its piece of the
+    // checkpoint; stopped again on 2, which replaces the pieces; resumed on
+    // 3: the same files as the uninterrupted run, and no checkpoint left.
     let resumed = fresh_path("mpi", "resumed");
     let r = resumed.to_str().unwrap();
     let stopped = ok(dem_on(2, &["run", scene, "--out", r, "--stop-after-steps", "2500"]), "stopped");
     assert!(String::from_utf8_lossy(&stopped.stderr).contains("--resume"), "told how to go on");
+    let first = checkpoint_pieces(&resumed);
+    assert_eq!(first, ["checkpoint_0000002500_p0.bin", "checkpoint_0000002500_p1.bin"], "a piece per rank");
+    assert_listed(&resumed, &first);
+    ok(dem_on(2, &["run", scene, "--out", r, "--resume", "--stop-after-steps", "1000"]), "stopped again");
+    let second = checkpoint_pieces(&resumed);
+    assert_eq!(second, ["checkpoint_0000003500_p0.bin", "checkpoint_0000003500_p1.bin"], "the earlier pieces removed");
+    assert_listed(&resumed, &second);
     ok(dem_on(3, &["run", scene, "--out", r, "--resume"]), "resumed on 3 ranks");
-    assert_same_files(&one, &resumed, "stopped on 2 ranks, resumed on 3");
+    assert_same_files(&one, &resumed, "stopped on 2 ranks twice, resumed on 3");
+    assert!(checkpoint_pieces(&resumed).is_empty() && !resumed.join("checkpoint.bin").exists(), "no checkpoint left");
 
-    // A piece of a frame lost from the folder: the resume is refused, naming it.
+    // A piece of a frame or of the checkpoint lost or damaged: the resume
+    // is refused, naming it.
     let lost = fresh_path("mpi", "lost");
     let l = lost.to_str().unwrap();
     ok(dem_on(2, &["run", scene, "--out", l, "--stop-after-steps", "2500"]), "stopped");
-    std::fs::remove_file(lost.join("vtk/particles_000001_p1.vtp")).expect("the piece of rank 1");
-    let refused = dem_on(2, &["run", scene, "--out", l, "--resume"]);
-    let message = String::from_utf8_lossy(&refused.stderr);
-    assert!(!refused.status.success(), "refused");
+    let refusal = || {
+        let refused = dem_on(2, &["run", scene, "--out", l, "--resume"]);
+        assert!(!refused.status.success(), "refused");
+        String::from_utf8_lossy(&refused.stderr).into_owned()
+    };
+    let frame_piece = lost.join("vtk/particles_000001_p1.vtp");
+    let kept = std::fs::read(&frame_piece).expect("the frame's piece of rank 1");
+    std::fs::remove_file(&frame_piece).expect("removed");
+    let message = refusal();
     assert!(message.contains("particles_000001_p1.vtp") && message.contains("missing"), "{message}");
+    std::fs::write(&frame_piece, kept).expect("put back");
+    let piece = lost.join("checkpoint_0000002500_p1.bin");
+    let mut bytes = std::fs::read(&piece).expect("the checkpoint's piece of rank 1");
+    let middle = bytes.len() / 2;
+    bytes[middle] ^= 0x10;
+    std::fs::write(&piece, &bytes).expect("damaged");
+    let message = refusal();
+    assert!(message.contains("checkpoint_0000002500_p1.bin") && message.contains("checksum"), "{message}");
+    std::fs::remove_file(&piece).expect("removed");
+    let message = refusal();
+    assert!(message.contains("checkpoint_0000002500_p1.bin") && message.contains("missing"), "{message}");
+}
+
+/// The pieces of the checkpoint in `dir`, by name.
+fn checkpoint_pieces(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .expect("the folder")
+        .map(|e| e.expect("an entry").file_name().to_string_lossy().into_owned())
+        .filter(|name| name.starts_with("checkpoint_") && name.ends_with(".bin"))
+        .collect();
+    names.sort();
+    names
+}
+
+/// `dir`'s manifest lists the files `names`.
+fn assert_listed(dir: &Path, names: &[String]) {
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("manifest.json")).expect("manifest.json")).expect("JSON");
+    let listed: Vec<&str> = manifest["files"].as_array().expect("a list").iter().filter_map(|f| f.as_str()).collect();
+    assert!(names.iter().all(|n| listed.contains(&n.as_str())), "{names:?} in {listed:?}");
 }
 
 #[test]

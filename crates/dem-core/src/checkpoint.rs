@@ -28,7 +28,7 @@ use std::path::Path;
 /// First bytes of every checkpoint file, before the format version.
 const MAGIC: &[u8; 6] = b"DEMCKP";
 /// Version of the layout and of the body's encoding, two ASCII digits.
-pub const FORMAT_VERSION: &[u8; 2] = b"08";
+pub const FORMAT_VERSION: &[u8; 2] = b"09";
 /// Bytes before the header: magic, version, checksum, header length.
 const PREAMBLE: usize = 16;
 

@@ -31,6 +31,7 @@
 pub mod comm;
 mod pieces;
 mod record;
+mod saved;
 mod slabs;
 
 use crate::contacts::{Adjacency, PairList};
@@ -48,6 +49,8 @@ use serde::{de::DeserializeOwned, Serialize};
 use slabs::Slabs;
 use std::collections::HashMap;
 use thiserror::Error;
+
+pub use saved::{whole_of_saved, without_bodies, SavedPart, SavedPartsError};
 
 /// Why a decomposed run cannot go on.
 #[derive(Debug, Error)]
@@ -454,6 +457,18 @@ fn frame_of<L: ContactLaw + Clone>(world: &World<L>) -> World<L> {
     frame
 }
 
+/// The whole world of `frame` (the whole world's settings, walls and clock,
+/// without spheres) and the records of every rank's owned spheres and clumps.
+fn assemble<L: ContactLaw>(mut whole: World<L>, all: Owned<L::State>) -> World<L> {
+    let globals: Vec<u64> = all.spheres.iter().map(|r| r.global).collect();
+    let clump_global;
+    (whole.clumps, clump_global) = record::clumps_of(all.clumps, &globals);
+    let local_clump = |g: u32| clump_global.binary_search(&g).ok().map(|k| k as u32);
+    whole.spheres = record::spheres_of(&all.spheres, &whole.spheres.columns, local_clump);
+    (whole.sphere_pairs, whole.wall_pairs) = record::pair_lists_of(&all.spheres);
+    whole
+}
+
 /// How a world is shared out: the slabs, the ghost layer and the skin.
 #[derive(Clone, Debug, Serialize, serde::Deserialize)]
 struct Layout {
@@ -698,15 +713,9 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
 
     /// The whole world of these records (every rank's owned spheres and clumps).
     fn assemble(&self, all: Owned<L::State>) -> World<L> {
-        let mut whole = frame_of(&self.part);
-        whole.settings.skin_m = self.links.skin_setting_m;
-        let globals: Vec<u64> = all.spheres.iter().map(|r| r.global).collect();
-        let clump_global;
-        (whole.clumps, clump_global) = record::clumps_of(all.clumps, &globals);
-        let local_clump = |g: u32| clump_global.binary_search(&g).ok().map(|k| k as u32);
-        whole.spheres = record::spheres_of(&all.spheres, &self.part.spheres.columns, local_clump);
-        (whole.sphere_pairs, whole.wall_pairs) = record::pair_lists_of(&all.spheres);
-        whole
+        let mut frame = frame_of(&self.part);
+        frame.settings.skin_m = self.links.skin_setting_m;
+        assemble(frame, all)
     }
 
     /// This rank's part: its spheres and the ghost copies, and the pairs of
