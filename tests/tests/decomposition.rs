@@ -623,3 +623,55 @@ fn a_world_saved_in_pieces_on_three_ranks_is_put_together_and_steps_on_as_the_or
         let _ = std::fs::remove_dir_all(&scratch);
     }
 }
+
+#[test]
+fn a_bond_stretched_beyond_the_ghost_layer_is_refused_at_a_rebuild() {
+    // Two bonded spheres driven apart at 1 m/s each, their bond too strong
+    // to break, between two spheres far out that make room for two slabs:
+    // alone the world keeps the bond; on two ranks, once it is longer than
+    // the ghost layer, a rebuild finds its state lost on both and refuses.
+    let mut mat = material(0.3, 0.5);
+    mat.normal_cohesion_pa = 1e15;
+    mat.shear_cohesion_pa = 1e15;
+    let dt = 0.2 * mat.p_wave_time_s(RADIUS);
+    let build = move || {
+        let (mut world, mat) = cf_world(settings(Vec3::zeros(), 0.0, dt), mat.clone());
+        for (x, v) in [(-30.0, 0.0), (-0.99, -1.0), (0.99, 1.0), (30.0, 0.0)] {
+            add_prescribed(&mut world, Vec3::new(x * RADIUS, 0.0, 0.0), RADIUS, mat, Vec3::new(v, 0.0, 0.0));
+        }
+        assert_eq!(world.cement(1.05, true), 1, "one bond");
+        world
+    };
+    // 3.5 radii further apart each: the ghost layer is 2.5 radii and the skin.
+    let steps = (3.5 * RADIUS / (2.0 * dt)).ceil() as usize;
+    let mut alone = build();
+    for _ in 0..steps {
+        alone.step();
+    }
+    assert_eq!(alone.bond_count(), 1, "alone, the bond holds");
+    let threads: Vec<_> = LocalCluster::ranks(2)
+        .into_iter()
+        .map(|comm| {
+            let build = build.clone();
+            std::thread::spawn(move || {
+                let mut part = DomainWorld::scatter(build(), comm).expect("the world splits");
+                for step in 0..steps {
+                    if let Err(e) = part.step() {
+                        return Some((step, e));
+                    }
+                }
+                None
+            })
+        })
+        .collect();
+    for (rank, refused) in threads.into_iter().map(|t| t.join().expect("a rank")).enumerate() {
+        match refused {
+            Some((step, DomainError::BeyondGhostLayer { id, ghost_layer_m, .. })) => {
+                assert_eq!(id, [1, 2][rank], "rank {rank}: the sphere it owns of the two");
+                let stretch = 2.0 * step as f64 * dt;
+                assert!(stretch > ghost_layer_m - 2.02 * RADIUS, "rank {rank}: stretched {stretch:e} m at step {step}");
+            }
+            other => panic!("rank {rank}: {:?}", other.map(|(step, e)| (step, e.to_string()))),
+        }
+    }
+}

@@ -112,6 +112,14 @@ impl<S> PairList<S> {
             .collect()
     }
 
+    /// Appends `pair` with `state` and a zero result (the list must stay
+    /// sorted: pairs are appended in order).
+    pub(crate) fn push(&mut self, pair: [u32; 2], state: Option<S>) {
+        self.pairs.push(pair);
+        self.states.push(state);
+        self.results.push(ContactResult::default());
+    }
+
     /// Number of pairs holding a contact state.
     pub fn active_count(&self) -> usize {
         self.states.iter().filter(|s| s.is_some()).count()

@@ -32,13 +32,12 @@ pub mod comm;
 mod pieces;
 mod record;
 mod saved;
+mod settle;
 mod slabs;
 
-use crate::contacts::{Adjacency, PairList};
 use crate::events::{BondPartner, BreakEvent};
 use crate::measures::{FigureSums, Figures};
 use crate::sample::{box_volume_m3, SampleMeasures, SampleSums};
-use crate::spheres::Spheres;
 use crate::spheres::NO_CLUMP;
 use crate::step::StepLinks;
 use crate::world::World;
@@ -242,91 +241,6 @@ impl<C: Comm> Links<C> {
         Ok(received)
     }
 
-    /// Puts together this rank's part from the records of the spheres and
-    /// clumps it owns (sorted by index in the whole world): sends copies of
-    /// the spheres to the ranks whose spheres are within the ghost layer,
-    /// receives theirs, and rebuilds the pairs.
-    fn settle<L: ContactLaw>(&mut self, part: &mut World<L>, owned: Owned<L::State>) -> Result<(), DomainError> {
-        let Owned { spheres: owned, clumps } = owned;
-        let ranks = self.comm.size();
-        let here = self.comm.rank();
-        let mut lo = Vec3::repeat(f64::INFINITY);
-        let mut hi = Vec3::repeat(f64::NEG_INFINITY);
-        for r in owned.iter().filter(|r| r.alive) {
-            lo = lo.inf(&r.position);
-            hi = hi.sup(&r.position);
-        }
-        let layer = Vec3::repeat(self.ghost_layer_m);
-        let boxes = self.gather(&[lo - layer, hi + layer])?;
-        let inside = |x: &Vec3, b: &[Vec3; 2]| (0..3).all(|k| x[k] >= b[0][k] && x[k] <= b[1][k]);
-        let mut outgoing: Vec<Vec<SphereRecord<L::State>>> = vec![Vec::new(); ranks];
-        let mut sent_globals: Vec<Vec<u64>> = vec![Vec::new(); ranks];
-        for r in owned.iter().filter(|r| r.alive) {
-            for (rank, b) in boxes.iter().enumerate().filter(|&(rank, _)| rank != here) {
-                if inside(&r.position, b) {
-                    outgoing[rank].push(r.clone());
-                    sent_globals[rank].push(r.global);
-                }
-            }
-        }
-        let incoming = self.exchange(outgoing)?;
-        // Each record with the rank it came from (`None`: owned here).
-        type FromRank<S> = (SphereRecord<S>, Option<usize>);
-        let mut lists: Vec<Vec<FromRank<L::State>>> = vec![owned.into_iter().map(|r| (r, None)).collect()];
-        for (from, copies) in incoming.into_iter().enumerate() {
-            lists.push(copies.into_iter().map(|r| (r, Some(from))).collect());
-        }
-        let records = record::merge_sorted(lists, |(r, _)| r.global);
-
-        self.global = records.iter().map(|(r, _)| r.global).collect();
-        self.owned = records.iter().map(|(_, from)| from.is_none()).collect();
-        self.global_of_id = records.iter().map(|(r, _)| (r.id, r.global)).collect();
-        self.copies_held = vec![Vec::new(); ranks];
-        for (i, (_, from)) in records.iter().enumerate() {
-            if let Some(from) = from {
-                self.copies_held[*from].push(i as u32);
-            }
-        }
-        self.copies_sent = sent_globals
-            .iter()
-            .map(|globals| {
-                globals
-                    .iter()
-                    .map(|g| self.global.binary_search(g).expect("an owned sphere is in the part") as u32)
-                    .collect()
-            })
-            .collect();
-        let records: Vec<SphereRecord<L::State>> = records.into_iter().map(|(r, _)| r).collect();
-        (part.clumps, self.clump_global) = record::clumps_of(clumps, &self.global);
-        let clump_global = &self.clump_global;
-        let local_clump = |g: u32| clump_global.binary_search(&g).ok().map(|k| k as u32);
-        part.spheres = record::spheres_of(&records, &part.spheres.columns, local_clump);
-        (part.sphere_pairs, part.wall_pairs) = record::pair_lists_of(&records);
-        part.adjacency = Adjacency::default();
-        part.rebuild_pairs_of(Some(&self.owned));
-        self.check_states_kept(part, &records)
-    }
-
-    /// Refuses a part in which an owned sphere holds fewer states than it
-    /// did before the spheres moved (a partner beyond the ghost layer).
-    fn check_states_kept<L: ContactLaw>(
-        &self,
-        part: &World<L>,
-        records: &[SphereRecord<L::State>],
-    ) -> Result<(), DomainError> {
-        let held = record::states_held(&part.spheres, &part.sphere_pairs, &part.wall_pairs, &walls_active(part));
-        for (i, r) in records.iter().enumerate() {
-            if self.owned[i] && held[i] < r.states_held {
-                return Err(DomainError::BeyondGhostLayer {
-                    id: r.id,
-                    ghost_layer_m: self.ghost_layer_m,
-                    step: part.step_count,
-                });
-            }
-        }
-        Ok(())
-    }
-
     /// Records of the owned spheres of `part`, with the pairs `taken`, and of its clumps.
     fn owned<L: ContactLaw>(&self, part: &World<L>, taken: PairsTaken) -> Owned<L::State> {
         records_of(part, &self.global, &self.clump_global, |i| self.owned[i], taken)
@@ -361,13 +275,7 @@ impl<L: ContactLaw, C: Comm> StepLinks<L> for Links<C> {
 
     fn rebuild(&mut self, part: &mut World<L>) -> Result<(), DomainError> {
         self.rebalance(part)?;
-        let outgoing = self.owned(part, PairsTaken::WithState).by_owner(&self.slabs, self.comm.size());
-        part.spheres = Spheres { columns: part.spheres.columns.without_rows(), ..Spheres::default() };
-        part.sphere_pairs = PairList::default();
-        part.wall_pairs = PairList::default();
-        part.clumps = Vec::new();
-        let owned = Owned::merged(self.exchange(outgoing)?);
-        self.settle(part, owned)
+        self.migrate(part)
     }
 
     fn walls_summed(&mut self, part: &mut World<L>) -> Result<(), DomainError> {

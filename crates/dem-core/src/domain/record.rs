@@ -173,6 +173,39 @@ impl<'a, S: Clone> RecordSource<'a, S> {
     }
 }
 
+impl<S> RecordSource<'_, S> {
+    /// Index in the whole world of sphere `i`.
+    pub fn global(&self, i: usize) -> u64 {
+        self.global[i]
+    }
+
+    /// Index in the whole world of clump `c`.
+    pub fn clump_global(&self, c: usize) -> u32 {
+        self.clump_global[c]
+    }
+
+    /// Pairs with a state that sphere `i` is a body of ([`states_held`]).
+    pub fn states_held(&self, i: usize) -> u32 {
+        self.states_held[i]
+    }
+
+    /// The sphere pairs with a state that sphere `i` is the first body of:
+    /// the partner's index here, and the state, by partner.
+    pub fn sphere_states(&self, i: usize) -> impl Iterator<Item = (u32, &S)> {
+        states_in(self.sphere_pairs, self.sphere_starts[i]..self.sphere_starts[i + 1])
+    }
+
+    /// The wall pairs with a state of sphere `i`: the wall, and the state, by wall.
+    pub fn wall_states(&self, i: usize) -> impl Iterator<Item = (u32, &S)> {
+        states_in(self.wall_pairs, self.wall_starts[i]..self.wall_starts[i + 1])
+    }
+}
+
+/// The second bodies and states of the pairs of `list` in `slots` that have a state.
+fn states_in<S>(list: &PairList<S>, slots: std::ops::Range<usize>) -> impl Iterator<Item = (u32, &S)> {
+    slots.filter_map(move |k| list.states[k].as_ref().map(|state| (list.pairs[k][1], state)))
+}
+
 /// Pairs with a state that each sphere of `spheres` is a body of, of those
 /// that a rebuild keeps: between live spheres, or of a live sphere and a
 /// wall in place (`wall_active`). A removed wall's contacts end at the
@@ -211,25 +244,51 @@ pub(crate) fn spheres_of<S>(
 ) -> Spheres {
     let mut s = Spheres { columns: columns.without_rows(), ..Spheres::default() };
     for r in records {
-        s.id.push(r.id);
-        s.position.push(r.position);
-        s.velocity.push(r.velocity);
-        s.angular_velocity.push(r.angular_velocity);
-        s.force.push(r.force);
-        s.torque.push(r.torque);
-        s.radius.push(r.radius);
-        s.mass.push(r.mass);
-        s.body_mass.push(r.body_mass);
-        s.inertia.push(r.inertia);
-        s.material.push(r.material);
-        let clump = if r.clump == NO_CLUMP { None } else { local_clump(r.clump) };
-        s.clump.push(clump.unwrap_or(NO_CLUMP));
-        s.member_slot.push(if clump.is_some() { r.member_slot } else { 0 });
-        s.motion.push(r.motion);
-        s.alive.push(r.alive);
-        s.columns.push_values(&r.columns);
+        push_record(&mut s, r, &local_clump);
     }
     s
+}
+
+/// Appends the sphere of record `r` to `s` ([`spheres_of`]).
+pub(crate) fn push_record<S>(s: &mut Spheres, r: &SphereRecord<S>, local_clump: impl Fn(u32) -> Option<u32>) {
+    s.id.push(r.id);
+    s.position.push(r.position);
+    s.velocity.push(r.velocity);
+    s.angular_velocity.push(r.angular_velocity);
+    s.force.push(r.force);
+    s.torque.push(r.torque);
+    s.radius.push(r.radius);
+    s.mass.push(r.mass);
+    s.body_mass.push(r.body_mass);
+    s.inertia.push(r.inertia);
+    s.material.push(r.material);
+    let clump = if r.clump == NO_CLUMP { None } else { local_clump(r.clump) };
+    s.clump.push(clump.unwrap_or(NO_CLUMP));
+    s.member_slot.push(if clump.is_some() { r.member_slot } else { 0 });
+    s.motion.push(r.motion);
+    s.alive.push(r.alive);
+    s.columns.push_values(&r.columns);
+}
+
+/// Appends sphere `i` of `from` to `s`, in clump `clump` (its index in `s`'s
+/// world; `None` for a sphere of no clump, or a member whose clump is not there).
+pub(crate) fn push_sphere(s: &mut Spheres, from: &Spheres, i: usize, clump: Option<u32>) {
+    s.id.push(from.id[i]);
+    s.position.push(from.position[i]);
+    s.velocity.push(from.velocity[i]);
+    s.angular_velocity.push(from.angular_velocity[i]);
+    s.force.push(from.force[i]);
+    s.torque.push(from.torque[i]);
+    s.radius.push(from.radius[i]);
+    s.mass.push(from.mass[i]);
+    s.body_mass.push(from.body_mass[i]);
+    s.inertia.push(from.inertia[i]);
+    s.material.push(from.material[i]);
+    s.clump.push(clump.unwrap_or(NO_CLUMP));
+    s.member_slot.push(if clump.is_some() { from.member_slot[i] } else { 0 });
+    s.motion.push(from.motion[i]);
+    s.alive.push(from.alive[i]);
+    s.columns.push_values(from.columns.row(i));
 }
 
 /// The pair lists of spheres made of `records` (sorted by `global`, which
