@@ -6,6 +6,13 @@
 //! `MemAvailable` of /proc/meminfo. Where that cannot be read the check is
 //! skipped, except that a count whose memory no allocation can hold (more
 //! than `isize::MAX` bytes) is always refused.
+//!
+//! On several ranks (`mpirun`) the need is per rank, and the ranks of one
+//! node (named by its host name) share its memory ([`check_on_ranks`]):
+//! rank 0 builds (or packs) and holds the whole world, and every rank
+//! receives and holds its part.
+
+use serde::{Deserialize, Serialize};
 
 /// Peak memory of the step loop per sphere, bytes: `dem bench` measures
 /// 927–958 B per sphere on a settled bed of 1e6 spheres (spheres, candidate
@@ -19,6 +26,13 @@ pub const STEP_LOOP_BYTES_PER_SPHERE: f64 = 1000.0;
 /// measured 1.78–2.01 kB per sphere on 1e4 to 4e4 spheres, one size and
 /// graded (docs/performance.md, "Memory budget"), rounded up.
 pub const PACK_BYTES_PER_SPHERE: f64 = 2100.0;
+
+/// Peak memory of a rank's part per sphere it owns, bytes, on several ranks:
+/// its spheres, their ghost copies and pairs, and, when the world is shared
+/// out, the records and message bytes of its spheres in transit, which is
+/// when it peaks. Measured 4.05 kB per owned sphere on rank 1 of the
+/// 1.085e6-grain slice on 2 ranks (docs/performance.md), rounded up.
+pub const PART_BYTES_PER_OWNED_SPHERE: f64 = 4100.0;
 
 /// Environment variable that, when set to a number of bytes, replaces the
 /// available memory read from /proc/meminfo (for tests).
@@ -45,9 +59,90 @@ impl Need<'_> {
 }
 
 /// Refuses `need` when it is above the available memory (see the module
-/// documentation).
+/// documentation). On several ranks every rank must call it at the same
+/// point (it gathers each rank's node and memory), and all get the same answer.
 pub fn check(need: &Need) -> Result<(), String> {
-    check_against(need, available_bytes())
+    let here = RankMemory { node: node_name(), available: available_bytes() };
+    match crate::ranks::all_ranks(&here) {
+        None => check_against(need, here.available),
+        Some(Err(e)) => Err(e.to_string()),
+        Some(Ok(ranks)) => check_on_ranks(need, &ranks),
+    }
+}
+
+/// Where a rank runs, and the memory available there.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RankMemory {
+    /// The node's host name.
+    pub node: String,
+    /// Its available memory, bytes ([`available_bytes`]).
+    pub available: Option<u64>,
+}
+
+/// This machine's host name (`/proc/sys/kernel/hostname`), or "this node".
+fn node_name() -> String {
+    let name = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap_or_default();
+    match name.trim() {
+        "" => "this node".to_string(),
+        name => name.to_string(),
+    }
+}
+
+/// Refuses `need` on the ranks `ranks` (by rank) when a node cannot hold
+/// what its ranks need: rank 0 the whole world ([`Need::bytes`]), and every
+/// rank its part, its share of the spheres at [`PART_BYTES_PER_OWNED_SPHERE`].
+/// A node's memory is the least its ranks report (unknown: not checked).
+pub fn check_on_ranks(need: &Need, ranks: &[RankMemory]) -> Result<(), String> {
+    let part = need.count as f64 / ranks.len().max(1) as f64 * PART_BYTES_PER_OWNED_SPHERE;
+    let mut nodes: Vec<(&str, Vec<usize>, Option<u64>)> = Vec::new();
+    for (rank, r) in ranks.iter().enumerate() {
+        match nodes.iter_mut().find(|(node, _, _)| *node == r.node) {
+            Some((_, members, available)) => {
+                members.push(rank);
+                *available = match (*available, r.available) {
+                    (Some(a), Some(b)) => Some(a.min(b)),
+                    (a, b) => a.or(b),
+                };
+            }
+            None => nodes.push((&r.node, vec![rank], r.available)),
+        }
+    }
+    for (node, members, available) in nodes {
+        let holds_whole = members.contains(&0);
+        let whole = if holds_whole { need.bytes() } else { 0.0 };
+        let bytes = whole + members.len() as f64 * part;
+        let what_for = match holds_whole {
+            true => format!(
+                "rank 0 builds and holds the whole world ({}, {:.0} B per sphere) and {} of the {} parts ({} each, {:.0} B per sphere a rank owns)",
+                human(whole),
+                need.bytes_per_sphere,
+                members.len(),
+                ranks.len(),
+                human(part),
+                PART_BYTES_PER_OWNED_SPHERE
+            ),
+            false => format!("{} of the {} parts ({} each)", members.len(), ranks.len(), human(part)),
+        };
+        let head = format!(
+            "{} = {}: {} on {} ranks would need about {} on node `{node}` (ranks {members:?}): {what_for}",
+            need.flag,
+            need.count,
+            need.what,
+            ranks.len(),
+            human(bytes)
+        );
+        if bytes > isize::MAX as f64 {
+            return Err(format!("{head}, more than any allocation can hold; use fewer particles"));
+        }
+        if let Some(free) = available.filter(|&free| bytes > free as f64) {
+            return Err(format!(
+                "{head}, more than the {} available there (MemAvailable in /proc/meminfo); use fewer particles, \
+                 or fewer ranks on that node",
+                human(free as f64)
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Refuses `need` when it is above `available` bytes (`None`: unknown, only
@@ -132,6 +227,42 @@ mod tests {
         let e = check_against(&need(1_000_000_000), Some(4_000_000_000)).unwrap_err();
         assert!(e.contains("--particles = 1000000000") && e.contains("1.00 TB"), "{e}");
         assert!(e.contains("4.00 GB available") && e.contains("at most about 4000000"), "{e}");
+    }
+
+    fn on(node: &str, available: u64) -> RankMemory {
+        RankMemory { node: node.to_string(), available: Some(available) }
+    }
+
+    #[test]
+    fn on_ranks_each_node_must_hold_what_its_ranks_need() {
+        // 1e6 spheres at 1000 B on 4 ranks: rank 0 holds the whole world
+        // (1 GB) and each rank its part (250 000 × 4100 B = 1.025 GB).
+        let need = need(1_000_000);
+        let two_nodes =
+            [on("a", 3_100_000_000), on("a", 3_100_000_000), on("b", 2_100_000_000), on("b", 2_100_000_000)];
+        assert!(check_on_ranks(&need, &two_nodes).is_ok(), "node a: 3.05 GB, node b: 2.05 GB");
+        let short = [on("a", 3_000_000_000), on("a", 3_100_000_000), on("b", 2_100_000_000), on("b", 2_100_000_000)];
+        let e = check_on_ranks(&need, &short).unwrap_err();
+        assert!(
+            e.contains("node `a` (ranks [0, 1])") && e.contains("3.05 GB") && e.contains("3.00 GB available"),
+            "{e}"
+        );
+        assert!(
+            e.contains("rank 0 builds and holds the whole world (1.00 GB")
+                && e.contains("2 of the 4 parts (1.02 GB each"),
+            "{e}"
+        );
+        let e = check_on_ranks(&need, &[on("a", 4_000_000_000), on("b", 1_000_000_000)]).unwrap_err();
+        assert!(e.contains("node `b` (ranks [1])") && e.contains("1 of the 2 parts (2.05 GB each)"), "{e}");
+        // One node for all four: 1 GB and 4 parts.
+        let e = check_on_ranks(
+            &need,
+            &[on("a", 5_000_000_000), on("a", 5_000_000_000), on("a", 5_000_000_000), on("a", 5_000_000_000)],
+        )
+        .unwrap_err();
+        assert!(e.contains("about 5.10 GB on node `a`"), "{e}");
+        let unknown = RankMemory { node: "a".into(), available: None };
+        assert!(check_on_ranks(&need, &[unknown.clone(), unknown]).is_ok(), "unknown memory is not checked");
     }
 
     #[test]

@@ -26,7 +26,7 @@ use dem_core::measures::Figures;
 use dem_core::record::SphereBounds;
 use dem_core::sample::SampleMeasures;
 use dem_core::World;
-use serde::{Deserialize, Serialize};
+use serde::{de::DeserializeOwned, Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::OnceLock;
@@ -58,6 +58,20 @@ pub fn transport() -> Option<&'static Transport> {
 /// True on every rank but 0 of a run on several ranks.
 pub fn is_follower() -> bool {
     transport().is_some_and(|t| t.rank() != 0)
+}
+
+/// Every rank's `value`, by rank, when this process is one of several
+/// ranks (collective: every rank calls it at the same point, before the
+/// ranks part ways); `None` on one.
+pub fn all_ranks<T: Serialize + DeserializeOwned>(value: &T) -> Option<Result<Vec<T>, CliError>> {
+    let t = transport()?;
+    let bytes = serde_json::to_vec(value).expect("a rank's value serialises");
+    let all = match t.all_gather(bytes) {
+        Ok(all) => all,
+        Err(e) => return Some(Err(CliError::Ranks(e.to_string()))),
+    };
+    let decoded = all.iter().map(|b| serde_json::from_slice(b).map_err(|e| CliError::Ranks(e.to_string()))).collect();
+    Some(decoded)
 }
 
 /// Ends every rank with `code` (an error that a rank cannot report to the others).

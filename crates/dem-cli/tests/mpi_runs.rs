@@ -21,15 +21,25 @@ const LIMIT: Duration = Duration::from_secs(300);
 
 /// `dem args` on `ranks` ranks: under `mpirun` (two or more), or alone.
 fn dem_on(ranks: usize, args: &[&str]) -> Output {
+    dem_on_with(ranks, args, &[])
+}
+
+/// [`dem_on`] with the environment variables `env` set on every rank.
+fn dem_on_with(ranks: usize, args: &[&str], env: &[(&str, &str)]) -> Output {
     let dem = env!("CARGO_BIN_EXE_dem");
     let mut command = if ranks == 1 {
         Command::new(dem)
     } else {
         let mut c = Command::new("mpirun");
         // Root in CI containers; more ranks than cores on a 2-core machine.
-        c.args(["--allow-run-as-root", "--oversubscribe", "-n", &ranks.to_string(), dem]);
+        c.args(["--allow-run-as-root", "--oversubscribe", "-n", &ranks.to_string()]);
+        for (name, _) in env {
+            c.args(["-x", name]);
+        }
+        c.arg(dem);
         c
     };
+    command.envs(env.iter().copied());
     command.args(args).args(["--quiet", "--threads", "1"]);
     let mut child = command.stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("mpirun or dem starts");
     let started = Instant::now();
@@ -217,6 +227,26 @@ fn what_cannot_run_on_several_ranks_is_refused() {
     assert!(!refused.status.success());
     let message = String::from_utf8_lossy(&refused.stderr);
     assert!(message.contains("2 ranks") && message.contains("at most 1"), "{message}");
+
+    // The memory estimate is per node: with 4 MB, one rank holds the
+    // column's 1536 spheres (1.5 MB), two ranks on one node do not (rank 0
+    // holds the whole world, and each rank its part), and every rank says so.
+    let column = examples().join("mpi/column.toml");
+    let memory = [("DEM_AVAILABLE_MEMORY_BYTES", "4000000")];
+    let out = fresh_path("mpi", "memory");
+    let o = out.to_str().unwrap();
+    let one = dem_on_with(1, &["run", column.to_str().unwrap(), "--out", o, "--stop-after-steps", "10"], &memory);
+    ok(one, "one rank fits");
+    let out = fresh_path("mpi", "memory-two");
+    let refused = dem_on_with(2, &["run", column.to_str().unwrap(), "--out", out.to_str().unwrap()], &memory);
+    assert!(!refused.status.success());
+    let message = String::from_utf8_lossy(&refused.stderr);
+    assert!(message.contains("on 2 ranks would need about") && message.contains("(ranks [0, 1])"), "{message}");
+    assert!(
+        message.contains("rank 0 builds and holds the whole world") && message.contains("4.00 MB available"),
+        "{message}"
+    );
+    assert!(!out.exists(), "nothing written");
 
     // The packer runs on one rank only, so far.
     let out = fresh_path("mpi", "pack");

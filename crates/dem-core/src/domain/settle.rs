@@ -15,10 +15,10 @@ use crate::world::World;
 use dem_contact::{ContactLaw, Vec3};
 
 /// A sphere of the part to come: one this rank keeps (its index in the
-/// part as it was), or one that comes as a record.
+/// part as it was), or one that comes as a record (boxed: most rows are kept).
 enum Row<S> {
     Kept(u32),
-    Came(SphereRecord<S>),
+    Came(Box<SphereRecord<S>>),
 }
 
 /// What the part to come is made of, in the whole world's order, and
@@ -101,7 +101,7 @@ impl<C: Comm> Links<C> {
             Row::Came(r) => (r.position, r.alive),
         };
         let kept_rows = kept.spheres.into_iter().map(Row::Kept).collect();
-        let came_rows = arrived.spheres.into_iter().map(Row::Came).collect();
+        let came_rows = arrived.spheres.into_iter().map(|r| Row::Came(Box::new(r))).collect();
         let owned_rows = record::merge_sorted(vec![kept_rows, came_rows], global_of);
 
         // The ghost copies: every owned sphere within another rank's box.
@@ -124,7 +124,7 @@ impl<C: Comm> Links<C> {
             for (rank, _) in boxes.iter().enumerate().filter(|&(rank, b)| rank != here && inside(&x, b)) {
                 outgoing[rank].push(match row {
                     Row::Kept(i) => source.record(*i as usize, PairsTaken::WithState),
-                    Row::Came(r) => r.clone(),
+                    Row::Came(r) => (**r).clone(),
                 });
                 sent_globals[rank].push(global_of(row));
             }
@@ -132,7 +132,7 @@ impl<C: Comm> Links<C> {
         let incoming = self.exchange(outgoing)?;
         let mut lists: Vec<Rows<L::State>> = vec![owned_rows.into_iter().map(|row| (row, None)).collect()];
         for (from, copies) in incoming.into_iter().enumerate() {
-            lists.push(copies.into_iter().map(|r| (Row::Came(r), Some(from))).collect());
+            lists.push(copies.into_iter().map(|r| (Row::Came(Box::new(r)), Some(from))).collect());
         }
         let rows = record::merge_sorted(lists, |(row, _)| global_of(row));
 
@@ -198,6 +198,7 @@ impl<C: Comm> Links<C> {
                 }
                 Row::Came(r) => {
                     record::push_record(&mut spheres, &r, local_clump);
+                    let r = *r;
                     held_before.push(r.states_held);
                     for p in r.sphere_pairs {
                         if let Some(j) = index_here(p.partner) {
