@@ -211,7 +211,7 @@ fn decomposed_from(
                     Start::EveryRank => DomainWorld::scatter(build(), comm),
                     Start::RankZero => {
                         let whole = (comm.rank() == 0).then(build);
-                        DomainWorld::scatter_from_root(whole, comm)
+                        DomainWorld::scatter_from_root(whole.as_ref(), comm)
                     }
                 }
                 .expect("the world splits");

@@ -187,7 +187,7 @@ impl<L: NamedLaw> Root<L> {
     pub fn share(view: &World<L>) -> Result<Option<Self>, CliError> {
         let Some(t) = transport() else { return Ok(None) };
         send_order(t, &Order::Share)?;
-        let mut domain = DomainWorld::scatter_from_root(Some(view.clone()), t)?;
+        let mut domain = DomainWorld::scatter_from_root(Some(view), t)?;
         domain.continue_timings(*view.timings());
         Ok(Some(Root { transport: t, domain, view_current: true }))
     }
@@ -229,7 +229,7 @@ impl<L: NamedLaw> Root<L> {
     /// Shares `view` out again after it was changed (e.g. cemented).
     pub fn reshare(&mut self, view: &World<L>) -> Result<(), CliError> {
         send_order(self.transport, &Order::Share)?;
-        self.domain = DomainWorld::scatter_from_root(Some(view.clone()), self.transport)?;
+        self.domain = DomainWorld::scatter_from_root(Some(view), self.transport)?;
         self.domain.continue_timings(*view.timings());
         self.view_current = true;
         Ok(())

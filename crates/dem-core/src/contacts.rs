@@ -112,6 +112,15 @@ impl<S> PairList<S> {
             .collect()
     }
 
+    /// No pairs, with room for `capacity`.
+    pub(crate) fn with_capacity(capacity: usize) -> Self {
+        PairList {
+            pairs: Vec::with_capacity(capacity),
+            states: Vec::with_capacity(capacity),
+            results: Vec::with_capacity(capacity),
+        }
+    }
+
     /// Appends `pair` with `state` and a zero result (the list must stay
     /// sorted: pairs are appended in order).
     pub(crate) fn push(&mut self, pair: [u32; 2], state: Option<S>) {

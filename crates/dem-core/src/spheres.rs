@@ -61,6 +61,30 @@ pub struct Spheres {
 }
 
 impl Spheres {
+    /// No spheres, with `columns`' names and room for `capacity` spheres.
+    pub(crate) fn with_capacity(columns: &UserColumns, capacity: usize) -> Self {
+        let mut columns = columns.without_rows();
+        columns.reserve(capacity);
+        Spheres {
+            id: Vec::with_capacity(capacity),
+            position: Vec::with_capacity(capacity),
+            velocity: Vec::with_capacity(capacity),
+            angular_velocity: Vec::with_capacity(capacity),
+            force: Vec::with_capacity(capacity),
+            torque: Vec::with_capacity(capacity),
+            radius: Vec::with_capacity(capacity),
+            mass: Vec::with_capacity(capacity),
+            body_mass: Vec::with_capacity(capacity),
+            inertia: Vec::with_capacity(capacity),
+            material: Vec::with_capacity(capacity),
+            clump: Vec::with_capacity(capacity),
+            member_slot: Vec::with_capacity(capacity),
+            motion: Vec::with_capacity(capacity),
+            alive: Vec::with_capacity(capacity),
+            columns,
+        }
+    }
+
     /// Number of spheres, deleted ones included.
     pub fn len(&self) -> usize {
         self.position.len()

@@ -46,6 +46,11 @@ impl UserColumns {
         self.values.extend_from_slice(values);
     }
 
+    /// Room for `rows` more rows.
+    pub(crate) fn reserve(&mut self, rows: usize) {
+        self.values.reserve(rows * self.names.len());
+    }
+
     /// The same columns without rows.
     pub(crate) fn without_rows(&self) -> UserColumns {
         UserColumns { names: self.names.clone(), values: Vec::new() }

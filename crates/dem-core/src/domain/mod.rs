@@ -474,16 +474,16 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
     }
 
     /// This rank's part of the world that rank 0 passes (`Some` there,
-    /// `None` elsewhere) and sends out: its layout, its frame (law,
-    /// materials, walls, settings, clock) and each rank's spheres. When rank
-    /// 0 refuses the world, every rank returns an error.
-    pub fn scatter_from_root(whole: Option<World<L>>, comm: C) -> Result<Self, DomainError>
+    /// `None` elsewhere; borrowed: rank 0 keeps it) and sends out: its
+    /// layout, its frame (law, materials, walls, settings, clock) and each
+    /// rank's spheres. When rank 0 refuses the world, every rank returns an error.
+    pub fn scatter_from_root(whole: Option<&World<L>>, comm: C) -> Result<Self, DomainError>
     where
         L: Serialize + DeserializeOwned,
     {
         let ranks = comm.size();
-        let planned = whole.as_ref().map(|w| Layout::of(w, ranks));
-        let announcement: Option<Result<(Layout, World<L>), String>> = match (&planned, &whole) {
+        let planned = whole.map(|w| Layout::of(w, ranks));
+        let announcement: Option<Result<(Layout, World<L>), String>> = match (&planned, whole) {
             (Some(Ok(layout)), Some(w)) => Some(Ok((layout.clone(), frame_of(w)))),
             (Some(Err(e)), _) => Some(Err(e.to_string())),
             _ => None,
@@ -502,7 +502,7 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
         let mut outgoing: Vec<Owned<L::State>> = (0..ranks).map(|_| Owned::default()).collect();
         if let Some(whole) = whole {
             part.pending_breaks = whole.pending_breaks.clone();
-            outgoing = all_owned(&whole).by_owner(&links.slabs, ranks);
+            outgoing = all_owned(whole).by_owner(&links.slabs, ranks);
         }
         let mine = Owned::merged(links.exchange(outgoing)?);
         links.settle(&mut part, mine)?;

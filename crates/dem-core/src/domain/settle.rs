@@ -29,7 +29,8 @@ impl<C: Comm> Links<C> {
     /// A rebuild: each sphere this rank owns goes to the rank whose slab
     /// holds its centre (a clump's members to that of the clump's centre).
     /// Those that stay are kept in place; the others are sent as records,
-    /// with their contact states. Then [`Links::settle`].
+    /// with their contact states. The part is then put together as
+    /// [`Links::settle`] does it, from the kept spheres and those that came.
     pub(super) fn migrate<L: ContactLaw>(&mut self, part: &mut World<L>) -> Result<(), DomainError> {
         let (here, ranks) = (self.comm.rank(), self.comm.size());
         let global = std::mem::take(&mut self.global);
@@ -173,8 +174,24 @@ impl<C: Comm> Links<C> {
     ) -> NextPart<L::State> {
         let local_clump = |g: u32| self.clump_global.binary_search(&g).ok().map(|k| k as u32);
         let index_here = |g: u64| self.global.binary_search(&g).ok().map(|k| k as u32);
-        let mut spheres = Spheres { columns: part.spheres.columns.without_rows(), ..Spheres::default() };
-        let (mut sphere_pairs, mut wall_pairs) = (PairList::default(), PairList::default());
+        // Room for every row and pair at once: the lists are large, and
+        // growing them would copy them and touch fresh pages again and again.
+        let (mut sphere_count, mut wall_count) = (0, 0);
+        for (row, _) in &rows {
+            match row {
+                Row::Kept(i) => {
+                    sphere_count += source.sphere_states(*i as usize).count();
+                    wall_count += source.wall_states(*i as usize).count();
+                }
+                Row::Came(r) => {
+                    sphere_count += r.sphere_pairs.len();
+                    wall_count += r.wall_pairs.len();
+                }
+            }
+        }
+        let mut spheres = Spheres::with_capacity(&part.spheres.columns, rows.len());
+        let mut sphere_pairs = PairList::with_capacity(sphere_count);
+        let mut wall_pairs = PairList::with_capacity(wall_count);
         let mut held_before = Vec::with_capacity(rows.len());
         for (k, (row, _)) in rows.into_iter().enumerate() {
             let k = k as u32;
