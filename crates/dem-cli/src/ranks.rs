@@ -64,14 +64,23 @@ pub fn is_follower() -> bool {
 /// ranks (collective: every rank calls it at the same point, before the
 /// ranks part ways); `None` on one.
 pub fn all_ranks<T: Serialize + DeserializeOwned>(value: &T) -> Option<Result<Vec<T>, CliError>> {
-    let t = transport()?;
+    transport().map(|t| gathered(t, value))
+}
+
+/// Every rank's `value`, by rank (collective).
+fn gathered<T: Serialize + DeserializeOwned>(t: &Transport, value: &T) -> Result<Vec<T>, CliError> {
     let bytes = serde_json::to_vec(value).expect("a rank's value serialises");
-    let all = match t.all_gather(bytes) {
-        Ok(all) => all,
-        Err(e) => return Some(Err(CliError::Ranks(e.to_string()))),
-    };
-    let decoded = all.iter().map(|b| serde_json::from_slice(b).map_err(|e| CliError::Ranks(e.to_string()))).collect();
-    Some(decoded)
+    let all = t.all_gather(bytes).map_err(|e| CliError::Ranks(e.to_string()))?;
+    all.iter().map(|b| serde_json::from_slice(b).map_err(|e| CliError::Ranks(e.to_string()))).collect()
+}
+
+/// The first of every rank's `found` (by rank) that is something, with
+/// its rank (collective).
+fn first_found<T: Serialize + DeserializeOwned>(
+    t: &Transport,
+    found: Option<T>,
+) -> Result<Option<(usize, T)>, CliError> {
+    Ok(gathered(t, &found)?.into_iter().enumerate().find_map(|(rank, f)| f.map(|f| (rank, f))))
 }
 
 /// Ends every rank with `code` (an error that a rank cannot report to the others).
@@ -289,31 +298,18 @@ fn save_piece<L: NamedLaw>(
 ) -> Result<(), CliError> {
     let path = dir.join(run_folder::checkpoint_piece(step, domain.comm().rank()));
     let failed = checkpoint::save(&domain.saved_part(), stamp, &path).err().map(|e| e.to_string());
-    let bytes = serde_json::to_vec(&failed).expect("an outcome serialises");
-    let all = domain.comm().all_gather(bytes).map_err(|e| CliError::Ranks(e.to_string()))?;
-    for (rank, b) in all.iter().enumerate() {
-        let failed: Option<String> = serde_json::from_slice(b).map_err(|e| CliError::Ranks(e.to_string()))?;
-        if let Some(message) = failed {
-            return Err(CliError::Message(format!(
-                "rank {rank} could not save its piece of the checkpoint: {message}"
-            )));
+    match first_found(*domain.comm(), failed)? {
+        Some((rank, message)) => {
+            Err(CliError::Message(format!("rank {rank} could not save its piece of the checkpoint: {message}")))
         }
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// Every rank's finding of a blow-up, gathered; the first by rank.
 fn health_of<L: NamedLaw>(domain: &DomainWorld<L, &'static Transport>) -> Result<Option<BlowUp>, CliError> {
     let found = domain.part().blow_up(&HealthLimits::default());
-    let bytes = serde_json::to_vec(&found).expect("a finding serialises");
-    let all = domain.comm().all_gather(bytes).map_err(|e| CliError::Ranks(e.to_string()))?;
-    for b in all {
-        let found: Option<BlowUp> = serde_json::from_slice(&b).map_err(|e| CliError::Ranks(e.to_string()))?;
-        if found.is_some() {
-            return Ok(found);
-        }
-    }
-    Ok(None)
+    Ok(first_found(*domain.comm(), found)?.map(|(_, blow_up)| blow_up))
 }
 
 /// The loop of every rank but 0: follows rank 0's orders until released;

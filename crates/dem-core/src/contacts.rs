@@ -121,12 +121,12 @@ impl<S> PairList<S> {
         }
     }
 
-    /// Appends `pair` with `state` and a zero result (the list must stay
-    /// sorted: pairs are appended in order).
-    pub(crate) fn push(&mut self, pair: [u32; 2], state: Option<S>) {
+    /// Appends `pair` with `state` and `result` (the list must stay sorted:
+    /// pairs are appended in order).
+    pub(crate) fn push(&mut self, pair: [u32; 2], state: Option<S>, result: ContactResult) {
         self.pairs.push(pair);
         self.states.push(state);
-        self.results.push(ContactResult::default());
+        self.results.push(result);
     }
 
     /// Number of pairs holding a contact state.

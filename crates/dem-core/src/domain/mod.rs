@@ -373,7 +373,7 @@ fn assemble<L: ContactLaw>(mut whole: World<L>, all: Owned<L::State>) -> World<L
     (whole.clumps, clump_global) = record::clumps_of(all.clumps, &globals);
     let local_clump = |g: u32| clump_global.binary_search(&g).ok().map(|k| k as u32);
     whole.spheres = record::spheres_of(&all.spheres, &whole.spheres.columns, local_clump);
-    (whole.sphere_pairs, whole.wall_pairs) = record::pair_lists_of(&all.spheres);
+    (whole.sphere_pairs, whole.wall_pairs) = record::pair_lists_of(all.spheres);
     whole
 }
 

@@ -294,25 +294,36 @@ pub(crate) fn push_sphere(s: &mut Spheres, from: &Spheres, i: usize, clump: Opti
 /// The pair lists of spheres made of `records` (sorted by `global`, which
 /// gives each record's index in the whole world): every pair a record
 /// takes along whose partner is among them.
-pub(crate) fn pair_lists_of<S: Clone>(records: &[SphereRecord<S>]) -> (PairList<S>, PairList<S>) {
+pub(crate) fn pair_lists_of<S>(records: Vec<SphereRecord<S>>) -> (PairList<S>, PairList<S>) {
     let globals: Vec<u64> = records.iter().map(|r| r.global).collect();
+    let index_here = |g: u64| globals.binary_search(&g).ok().map(|j| j as u32);
     let mut spheres = PairList::default();
     let mut walls = PairList::default();
-    for (i, r) in records.iter().enumerate() {
-        for p in &r.sphere_pairs {
-            if let Ok(j) = globals.binary_search(&p.partner) {
-                spheres.pairs.push([i as u32, j as u32]);
-                spheres.states.push(p.state.clone());
-                spheres.results.push(p.result);
-            }
-        }
-        for p in &r.wall_pairs {
-            walls.pairs.push([i as u32, p.partner as u32]);
-            walls.states.push(p.state.clone());
-            walls.results.push(p.result);
-        }
+    for (i, r) in records.into_iter().enumerate() {
+        push_pairs(&mut spheres, &mut walls, i as u32, r, index_here);
     }
     (spheres, walls)
+}
+
+/// Appends the pairs that record `r` takes along, as those of sphere `k`,
+/// to the lists: each sphere pair whose partner is here (`index_here`
+/// gives its index from its index in the whole world), and each wall pair,
+/// with its state and last result.
+pub(crate) fn push_pairs<S>(
+    spheres: &mut PairList<S>,
+    walls: &mut PairList<S>,
+    k: u32,
+    r: SphereRecord<S>,
+    index_here: impl Fn(u64) -> Option<u32>,
+) {
+    for p in r.sphere_pairs {
+        if let Some(j) = index_here(p.partner) {
+            spheres.push([k, j], p.state, p.result);
+        }
+    }
+    for p in r.wall_pairs {
+        walls.push([k, p.partner as u32], p.state, p.result);
+    }
 }
 
 /// The clumps of `records` (sorted by index in the whole world), their

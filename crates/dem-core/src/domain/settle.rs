@@ -8,7 +8,7 @@
 use super::record::{self, PairsTaken, RecordSource, SphereRecord};
 use super::{walls_active, DomainError, Links, Owned};
 use crate::clump::Clump;
-use crate::contacts::{Adjacency, PairList};
+use crate::contacts::{Adjacency, ContactResult, PairList};
 use crate::domain::comm::Comm;
 use crate::spheres::{Spheres, NO_CLUMP};
 use crate::world::World;
@@ -204,27 +204,20 @@ impl<C: Comm> Links<C> {
                     };
                     record::push_sphere(&mut spheres, &part.spheres, i, clump);
                     held_before.push(source.states_held(i));
+                    let none = ContactResult::default();
                     for (j, state) in source.sphere_states(i) {
                         if let Some(j) = index_here(source.global(j as usize)) {
-                            sphere_pairs.push([k, j], Some(state.clone()));
+                            sphere_pairs.push([k, j], Some(state.clone()), none);
                         }
                     }
                     for (w, state) in source.wall_states(i) {
-                        wall_pairs.push([k, w], Some(state.clone()));
+                        wall_pairs.push([k, w], Some(state.clone()), none);
                     }
                 }
                 Row::Came(r) => {
                     record::push_record(&mut spheres, &r, local_clump);
-                    let r = *r;
                     held_before.push(r.states_held);
-                    for p in r.sphere_pairs {
-                        if let Some(j) = index_here(p.partner) {
-                            sphere_pairs.push([k, j], p.state);
-                        }
-                    }
-                    for p in r.wall_pairs {
-                        wall_pairs.push([k, p.partner as u32], p.state);
-                    }
+                    record::push_pairs(&mut sphere_pairs, &mut wall_pairs, k, *r, index_here);
                 }
             }
         }
