@@ -29,6 +29,7 @@
 
 use crate::error::{PackError, Result};
 use dem_contact::Vec3;
+use dem_core::exact_sum::ExactSum;
 use dem_core::wall::{box_faces, Wall, WallShape};
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
@@ -297,9 +298,11 @@ impl Container {
         }
     }
 
-    /// Volume of the spheres inside the container, m³ (summed in index order).
+    /// Volume of the spheres inside the container, m³ (summed exactly, so
+    /// in any order and over any split of the spheres: see
+    /// [`dem_core::exact_sum`]).
     pub fn solid_volume(&self, positions: &[Vec3], radii: &[f64]) -> f64 {
-        positions.iter().zip(radii).map(|(x, &r)| self.sphere_volume_inside(x, r)).sum()
+        positions.iter().zip(radii).map(|(x, &r)| self.sphere_volume_inside(x, r)).collect::<ExactSum>().value()
     }
 
     /// Porosity over the container's volume: 1 − (volume of the spheres inside) / V.

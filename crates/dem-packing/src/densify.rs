@@ -53,10 +53,12 @@
 use crate::container::Container;
 use crate::error::{PackError, Result};
 use crate::fit::check_porosity;
+use crate::growth_world::{self, GrowthWorld, Start};
 use crate::packing::Packing;
 use dem_contact::law::CohesiveFrictional;
 use dem_contact::{Material, Vec3};
-use dem_core::spheres::Motion;
+use dem_core::domain::comm::Comm;
+use dem_core::exact_sum::ExactSum;
 use dem_core::{Settings, World};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -263,65 +265,175 @@ pub(crate) struct WorldMeasures {
     pub platen_force_n: f64,
     pub contacts: usize,
     pub wall_contacts: usize,
+    /// Pairs active in the last step (sphere–sphere, sphere–wall), pressed or not.
+    pub active: (usize, usize),
+    /// Mean stress of the grains, Pa ([`mean_stress`]).
+    pub mean_stress_pa: f64,
 }
 
-pub(crate) fn measure(world: &World<CohesiveFrictional>, lateral: &[bool]) -> WorldMeasures {
-    let s = world.spheres();
-    let mut m = WorldMeasures::default();
-    let mut sum = 0.0;
-    for (p, r) in world.sphere_pairs().pairs().iter().zip(world.sphere_pairs().results()) {
-        if r.alive && r.overlap_m > 0.0 {
-            let rel = r.overlap_m / s.radius()[p[0] as usize].min(s.radius()[p[1] as usize]);
-            sum += rel;
-            m.max_overlap_rel = m.max_overlap_rel.max(rel);
-            m.contacts += 1;
+/// The sums behind [`WorldMeasures`] over some of the contacts (a rank's).
+#[derive(Default, Serialize, Deserialize)]
+struct ContactSums {
+    overlap_rel: ExactSum,
+    max_overlap_rel: f64,
+    wall_max_overlap_rel: f64,
+    lateral_force_n: ExactSum,
+    platen_force_n: ExactSum,
+    contacts: u64,
+    wall_contacts: u64,
+    active: (u64, u64),
+    /// Σ f·l over the active contacts (see [`mean_stress`]), N·m.
+    force_times_branch: ExactSum,
+}
+
+impl ContactSums {
+    fn merge(&mut self, other: ContactSums) {
+        self.overlap_rel.merge(&other.overlap_rel);
+        self.max_overlap_rel = self.max_overlap_rel.max(other.max_overlap_rel);
+        self.wall_max_overlap_rel = self.wall_max_overlap_rel.max(other.wall_max_overlap_rel);
+        self.lateral_force_n.merge(&other.lateral_force_n);
+        self.platen_force_n.merge(&other.platen_force_n);
+        self.contacts += other.contacts;
+        self.wall_contacts += other.wall_contacts;
+        self.active.0 += other.active.0;
+        self.active.1 += other.active.1;
+        self.force_times_branch.merge(&other.force_times_branch);
+    }
+}
+
+/// The contact measures of the whole world, the grains' mean stress over
+/// `volume_m3` among them; `lateral` marks the mould's side walls
+/// (collective).
+pub(crate) fn measure<W: GrowthWorld>(world: &W, lateral: &[bool], volume_m3: f64) -> Result<WorldMeasures> {
+    let part = world.part();
+    let s = part.spheres();
+    let mut sums = ContactSums::default();
+    let sphere_pairs = part.sphere_pairs();
+    for (p, r) in sphere_pairs.pairs().iter().zip(sphere_pairs.results()) {
+        let (i, j) = (p[0] as usize, p[1] as usize);
+        if !(r.alive && world.owns(i)) {
+            continue;
+        }
+        sums.active.0 += 1;
+        sums.force_times_branch.add(r.normal_force_n * (s.position()[i] - s.position()[j]).norm());
+        if r.overlap_m > 0.0 {
+            let rel = r.overlap_m / s.radius()[i].min(s.radius()[j]);
+            sums.overlap_rel.add(rel);
+            sums.max_overlap_rel = sums.max_overlap_rel.max(rel);
+            sums.contacts += 1;
         }
     }
-    if m.contacts > 0 {
-        m.mean_overlap_rel = sum / m.contacts as f64;
-    }
-    for (p, r) in world.wall_pairs().pairs().iter().zip(world.wall_pairs().results()) {
-        if r.alive && r.overlap_m > 0.0 {
-            m.wall_contacts += 1;
-            m.wall_max_overlap_rel = m.wall_max_overlap_rel.max(r.overlap_m / s.radius()[p[0] as usize]);
-            if lateral.get(p[1] as usize).copied().unwrap_or(false) {
-                m.lateral_force_n += r.normal_force_n;
-            } else {
-                m.platen_force_n += r.normal_force_n;
+    let wall_pairs = part.wall_pairs();
+    for (p, r) in wall_pairs.pairs().iter().zip(wall_pairs.results()) {
+        let i = p[0] as usize;
+        if !(r.alive && world.owns(i)) {
+            continue;
+        }
+        sums.active.1 += 1;
+        sums.force_times_branch.add(r.normal_force_n * (s.radius()[i] - r.overlap_m));
+        if r.overlap_m > 0.0 {
+            sums.wall_contacts += 1;
+            sums.wall_max_overlap_rel = sums.wall_max_overlap_rel.max(r.overlap_m / s.radius()[i]);
+            match lateral.get(p[1] as usize).copied().unwrap_or(false) {
+                true => sums.lateral_force_n.add(r.normal_force_n),
+                false => sums.platen_force_n.add(r.normal_force_n),
             }
         }
     }
-    m
+    let sums = world.combined(sums, ContactSums::merge)?;
+    let contacts = sums.contacts as usize;
+    Ok(WorldMeasures {
+        mean_overlap_rel: if contacts > 0 { sums.overlap_rel.value() / contacts as f64 } else { 0.0 },
+        max_overlap_rel: sums.max_overlap_rel,
+        wall_max_overlap_rel: sums.wall_max_overlap_rel,
+        lateral_force_n: sums.lateral_force_n.value(),
+        platen_force_n: sums.platen_force_n.value(),
+        contacts,
+        wall_contacts: sums.wall_contacts as usize,
+        active: (sums.active.0 as usize, sums.active.1 as usize),
+        mean_stress_pa: sums.force_times_branch.value() / (3.0 * volume_m3),
+    })
 }
 
-/// Unbalanced-force ratio, 0 when no contact carries force (nothing is unbalanced).
-pub(crate) fn unbalanced(world: &World<CohesiveFrictional>) -> f64 {
-    if world.mean_contact_force_n() == 0.0 {
-        0.0
-    } else {
-        world.unbalanced_force_ratio()
-    }
+/// Unbalanced-force ratio, 0 when no contact carries force (nothing is
+/// unbalanced); collective.
+pub(crate) fn unbalanced<W: GrowthWorld>(world: &W) -> Result<f64> {
+    let f = world.figures()?;
+    Ok(if f.mean_contact_force_n == 0.0 { 0.0 } else { f.unbalanced_force_ratio })
 }
 
 /// Mean stress of the grains in `volume_m3`, Pa: one third of the trace of
 /// Σ f⊗l / V over the contacts (l the branch vector: centre to centre, or
 /// centre to contact point against a wall; only the normal force has a
-/// trace).
-pub(crate) fn mean_stress(world: &World<CohesiveFrictional>, volume_m3: f64) -> f64 {
-    let s = world.spheres();
-    let mut sum = 0.0;
-    for (p, r) in world.sphere_pairs().pairs().iter().zip(world.sphere_pairs().results()) {
-        if r.alive {
-            let l = (s.position()[p[0] as usize] - s.position()[p[1] as usize]).norm();
-            sum += r.normal_force_n * l;
+/// trace); collective.
+pub(crate) fn mean_stress<W: GrowthWorld>(world: &W, volume_m3: f64) -> Result<f64> {
+    Ok(measure(world, &[], volume_m3)?.mean_stress_pa)
+}
+
+/// The porosity of the whole world's spheres over `container` (exact
+/// volumes inside it, summed exactly); collective.
+fn porosity<W: GrowthWorld>(world: &W, container: &Container) -> Result<f64> {
+    let s = world.part().spheres();
+    let mine: ExactSum = (0..s.len())
+        .filter(|&i| world.owns(i))
+        .map(|i| container.sphere_volume_inside(&s.position()[i], s.radius()[i]))
+        .collect();
+    let solid = world.combined(mine, |a, b| a.merge(&b))?.value();
+    Ok(1.0 - solid / container.volume())
+}
+
+/// Sums over the spheres by their coordination number z (sphere and wall
+/// contacts): of R³, of R³ for z ≥ 3 (the load-bearing skeleton), and the
+/// count and Σ z of the spheres with z ≥ 2 (not rattlers).
+#[derive(Default, Serialize, Deserialize)]
+struct CoordinationSums {
+    volume: ExactSum,
+    skeleton_volume: ExactSum,
+    not_rattlers: u64,
+    not_rattlers_z: u64,
+}
+
+impl CoordinationSums {
+    fn of<W: GrowthWorld>(world: &W) -> Result<CoordinationSums> {
+        let (part, mut sums) = (world.part(), CoordinationSums::default());
+        let z = part.coordination_numbers();
+        for (i, &k) in z.iter().enumerate().filter(|&(i, _)| world.owns(i)) {
+            let volume = part.spheres().radius()[i].powi(3);
+            sums.volume.add(volume);
+            if k >= 3 {
+                sums.skeleton_volume.add(volume);
+            }
+            if k >= 2 {
+                sums.not_rattlers += 1;
+                sums.not_rattlers_z += k as u64;
+            }
         }
+        world.combined(sums, |a, b| {
+            a.volume.merge(&b.volume);
+            a.skeleton_volume.merge(&b.skeleton_volume);
+            a.not_rattlers += b.not_rattlers;
+            a.not_rattlers_z += b.not_rattlers_z;
+        })
     }
-    for (p, r) in world.wall_pairs().pairs().iter().zip(world.wall_pairs().results()) {
-        if r.alive {
-            sum += r.normal_force_n * (s.radius()[p[0] as usize] - r.overlap_m);
-        }
-    }
-    sum / (3.0 * volume_m3)
+}
+
+/// The shear forces of the frictional contacts of the whole world, by pair
+/// (collective).
+fn shear_forces<W: GrowthWorld>(world: &W) -> Result<Vec<ContactShear>> {
+    let pairs = world.part().sphere_pairs();
+    let mine = pairs
+        .pairs()
+        .iter()
+        .zip(pairs.results().iter().zip(pairs.states()))
+        .filter(|(p, _)| world.owns(p[0] as usize))
+        .filter_map(|(p, (r, st))| {
+            let st = st.as_ref().filter(|st| r.alive && st.shear_force != Vec3::zeros())?;
+            let (a, b) = (world.global_index(p[0] as usize) as u32, world.global_index(p[1] as usize) as u32);
+            let (spheres, sign) = if a < b { ([a, b], 1.0) } else { ([b, a], -1.0) };
+            Some(ContactShear { spheres, shear_force_n: sign * st.shear_force })
+        })
+        .collect();
+    growth_world::all_of(world, mine, |c| c.spheres)
 }
 
 /// The frictionless law of the densification.
@@ -329,8 +441,8 @@ pub(crate) fn frictionless_law() -> CohesiveFrictional {
     CohesiveFrictional { friction: false, rolling: false, twisting: false, cohesion: false, viscous: false }
 }
 
-struct Grower<'a> {
-    world: World<CohesiveFrictional>,
+struct Grower<'a, W> {
+    world: W,
     final_radii: Vec<f64>,
     r_max_final: f64,
     factor: f64,
@@ -345,46 +457,50 @@ struct Grower<'a> {
     volume_m3: f64,
 }
 
-impl Grower<'_> {
-    fn set_factor(&mut self, factor: f64) {
+impl<W: GrowthWorld> Grower<'_, W> {
+    /// Every radius at `factor` of its final size, with its mass, and the
+    /// time step of the smallest (collective).
+    fn set_factor(&mut self, factor: f64) -> Result<()> {
         let old = self.factor;
         self.factor = factor;
         let rho = self.options.density_kg_m3;
-        for (i, final_radius) in self.final_radii.iter().enumerate() {
-            let r = final_radius * factor;
+        for i in 0..self.world.part().spheres().len() {
+            let r = self.final_radii[self.world.global_index(i)] * factor;
             self.world.set_sphere_size(i, r, 4.0 / 3.0 * PI * r * r * r * rho);
         }
         self.grown_since_rebuild_m += ((factor - old) * self.r_max_final).max(0.0);
-        self.world.set_time_step(self.options.time_step_factor * self.world.p_wave_time_step_s());
+        let dt = growth_world::smallest(&self.world, self.world.part().p_wave_time_step_s())?;
+        self.world.set_time_step(self.options.time_step_factor * dt);
+        Ok(())
     }
 
-    fn rebuild(&mut self) {
-        self.world.rebuild_pairs();
-        self.reference = self.world.spheres().position().to_vec();
+    fn rebuild(&mut self) -> Result<()> {
+        self.world.rebuild_pairs()?;
+        self.new_reference();
+        Ok(())
+    }
+
+    fn new_reference(&mut self) {
+        self.reference = self.world.part().spheres().position().to_vec();
         self.grown_since_rebuild_m = 0.0;
-        self.rebuilds_seen = self.world.timings().rebuilds;
+        self.rebuilds_seen = self.world.part().timings().rebuilds;
     }
 
-    fn advance(&mut self) {
-        if self.world.timings().rebuilds != self.rebuilds_seen {
+    fn advance(&mut self) -> Result<()> {
+        if self.world.part().timings().rebuilds != self.rebuilds_seen {
             // The engine rebuilt on its own (its skin test): new reference.
-            self.reference = self.world.spheres().position().to_vec();
-            self.grown_since_rebuild_m = 0.0;
-            self.rebuilds_seen = self.world.timings().rebuilds;
+            self.new_reference();
         }
-        let moved = self
-            .world
-            .spheres()
-            .position()
-            .iter()
-            .zip(&self.reference)
-            .map(|(x, x0)| (x - x0).norm_squared())
-            .fold(0.0, f64::max)
-            .sqrt();
+        let positions = self.world.part().spheres().position();
+        let moved = (positions.iter().zip(&self.reference).enumerate())
+            .filter(|&(i, _)| self.world.owns(i))
+            .map(|(_, (x, x0))| (x - x0).norm_squared())
+            .fold(0.0, f64::max);
+        let moved = growth_world::largest(&self.world, moved)?.sqrt();
         if 2.0 * moved + 2.0 * self.grown_since_rebuild_m >= self.skin_m {
-            self.rebuild();
+            self.rebuild()?;
         }
-        self.world.step();
+        self.world.step()
     }
 
     /// Sets the friction coefficient of the materials: the law takes it from
@@ -392,7 +508,7 @@ impl Grower<'_> {
     /// new limit in their next step.
     fn set_friction(&mut self, mu: f64) -> Result<()> {
         self.friction = mu;
-        for m in 0..self.world.materials().len() {
+        for m in 0..self.world.part().materials().len() {
             self.world.set_material_friction(m as u32, mu)?;
         }
         Ok(())
@@ -424,15 +540,14 @@ impl Grower<'_> {
     /// below `min_friction` before the final size (the target is denser than
     /// the frictionless jammed packing): the friction is then 0 and the
     /// caller grows the rest of the way by overlap, as without friction.
-    fn compact_with_friction(&mut self, container: &Container, progress: &mut dyn FnMut(&Progress)) -> Result<bool> {
+    fn compact_with_friction(&mut self, progress: &mut dyn FnMut(&Progress)) -> Result<bool> {
         let o = self.options;
         let p_target = o.compaction_stress_rel * o.young_pa;
-        let volume = container.volume();
-        let n = self.world.spheres().len() as f64;
+        let n = self.final_radii.len() as f64;
         let mut last_lowering = self.steps();
         while self.factor < 1.0 {
-            let (contacts, wall_contacts) = self.world.contact_counts();
-            let p = mean_stress(&self.world, volume);
+            let m = self.measures()?;
+            let ((contacts, wall_contacts), p) = (m.active, m.mean_stress_pa);
             // A gas of grains (less than one contact per grain, carrying
             // almost no stress) grows fast; once they touch, the rate follows
             // the stress error. The stress test matters for a coarse graded
@@ -446,8 +561,8 @@ impl Grower<'_> {
             };
             for _ in 0..10 {
                 let f = (self.factor * (1.0 + rate)).min(1.0);
-                self.set_factor(f);
-                self.advance();
+                self.set_factor(f)?;
+                self.advance()?;
             }
             if self.steps() - last_lowering >= o.friction_interval && (p / p_target - 1.0).abs() < 0.1 {
                 let mu = self.friction * o.friction_decay;
@@ -459,11 +574,11 @@ impl Grower<'_> {
                 last_lowering = self.steps();
             }
             if self.steps() % 1000 < 10 {
-                let m = self.measures();
-                progress(&self.report("compact", m.mean_overlap_rel, unbalanced(&self.world)));
+                let m = self.measures()?;
+                progress(&self.report("compact", m.mean_overlap_rel, unbalanced(&self.world)?));
             }
             if self.cap_reached() {
-                return Err(self.not_stable());
+                return Err(self.not_stable()?);
             }
         }
         self.set_friction(o.friction)?;
@@ -471,11 +586,11 @@ impl Grower<'_> {
     }
 
     fn steps(&self) -> u64 {
-        self.world.step_count()
+        self.world.part().step_count()
     }
 
-    fn measures(&self) -> WorldMeasures {
-        measure(&self.world, &self.lateral)
+    fn measures(&self) -> Result<WorldMeasures> {
+        measure(&self.world, &self.lateral, self.volume_m3)
     }
 
     fn cap_reached(&self) -> bool {
@@ -485,60 +600,63 @@ impl Grower<'_> {
     /// Steps until stable (unbalanced force below the limit) or the step
     /// cap; with `watch_floating`, also until the grains float (their mean
     /// stress below [`FLOATING_STRESS_DROP`] of its peak in this settle).
-    fn settle(&mut self, stage: &'static str, watch_floating: bool, progress: &mut dyn FnMut(&Progress)) -> Settled {
+    fn settle(
+        &mut self,
+        stage: &'static str,
+        watch_floating: bool,
+        progress: &mut dyn FnMut(&Progress),
+    ) -> Result<Settled> {
         let mut since_report = 0;
         let mut peak_pa: f64 = 0.0;
         loop {
             for _ in 0..100 {
-                self.advance();
+                self.advance()?;
             }
-            let uf = unbalanced(&self.world);
+            let uf = unbalanced(&self.world)?;
             since_report += 100;
             if since_report >= 2000 {
                 since_report = 0;
-                let m = self.measures();
+                let m = self.measures()?;
                 progress(&self.report(stage, m.mean_overlap_rel, uf));
             }
             if uf < self.options.unbalanced_force {
-                return Settled::Stable;
+                return Ok(Settled::Stable);
             }
             if watch_floating {
-                let now_pa = mean_stress(&self.world, self.volume_m3);
+                let now_pa = mean_stress(&self.world, self.volume_m3)?;
                 peak_pa = peak_pa.max(now_pa);
                 if now_pa < FLOATING_STRESS_DROP * peak_pa {
-                    return Settled::Floating { peak_pa, now_pa };
+                    return Ok(Settled::Floating { peak_pa, now_pa });
                 }
             }
             if self.cap_reached() {
-                return Settled::StepCap;
+                return Ok(Settled::StepCap);
             }
         }
     }
 
-    fn not_stable(&self) -> PackError {
-        PackError::NotStable {
+    /// The refusal of a packing still not stable at the step cap (collective).
+    fn not_stable(&self) -> Result<PackError> {
+        Ok(PackError::NotStable {
             stage: "densify".into(),
             steps: self.steps(),
-            unbalanced: unbalanced(&self.world),
+            unbalanced: unbalanced(&self.world)?,
             limit: self.options.unbalanced_force,
             hint: "raise the step cap or the damping, or loosen the target porosity".into(),
-        }
-    }
-
-    fn packing(&self) -> Packing {
-        let s = self.world.spheres();
-        Packing { positions: s.position().to_vec(), radii: s.radius().to_vec(), clump: vec![-1; s.len()] }
+        })
     }
 }
+
+/// What a densification gives: the packing, what was reached and the shear
+/// forces of its contacts (none without friction).
+pub type Densified = (Packing, DensifyReport, Vec<ContactShear>);
 
 /// Densifies `cloud` (single spheres, no overlaps, radii a0 times
 /// `final_radii`) inside `container` by growing the radii to `final_radii`
 /// and settling, to `target_porosity` ± the tolerance (see the module
 /// documentation). A frictionless growth whose grains float is made again
 /// as a frictional compaction from [`DensifyOptions::fallback_friction`]
-/// (refused with [`PackError::Floating`] when that is 0). Returns the
-/// packing, what was reached and the shear forces of its contacts (none
-/// without friction).
+/// (refused with [`PackError::Floating`] when that is 0).
 pub fn densify(
     container: &Container,
     cloud: &Packing,
@@ -546,12 +664,49 @@ pub fn densify(
     target_porosity: f64,
     options: &DensifyOptions,
     progress: &mut dyn FnMut(&Progress),
-) -> Result<(Packing, DensifyReport, Vec<ContactShear>)> {
+) -> Result<Densified> {
+    let task = Task { container, cloud, final_radii, target_porosity };
+    densify_with(&task, options, &growth_world::alone, progress)
+}
+
+/// [`densify`] on several ranks: each rank passes the same cloud and
+/// options (made alike from the same input), builds only the spheres it
+/// owns, with ghost copies of its neighbours', and every rank gets the
+/// same packing, report and shear forces, to the bits of [`densify`]
+/// alone (collective; `progress` is called alike on every rank).
+pub fn densify_on_ranks<C: Comm>(
+    container: &Container,
+    cloud: &Packing,
+    final_radii: &[f64],
+    target_porosity: f64,
+    options: &DensifyOptions,
+    comm: &C,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<Densified> {
+    let task = Task { container, cloud, final_radii, target_porosity };
+    densify_with(&task, options, &|start| growth_world::on_ranks(start, comm), progress)
+}
+
+/// What is densified: the cloud in its container, to these radii and porosity.
+struct Task<'a> {
+    container: &'a Container,
+    cloud: &'a Packing,
+    final_radii: &'a [f64],
+    target_porosity: f64,
+}
+
+/// [`densify`], with the world the grains grow in made by `place`.
+fn densify_with<W: GrowthWorld>(
+    task: &Task,
+    options: &DensifyOptions,
+    place: &dyn Fn(Start) -> Result<W>,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<Densified> {
     let fallback = options.fallback_friction;
     if !(fallback >= 0.0 && fallback.is_finite()) {
         return Err(PackError::invalid("fallback friction", fallback, "must be a non-negative number"));
     }
-    let first = densify_once(container, cloud, final_radii, target_porosity, options, progress);
+    let first = densify_once(task, options, place, progress);
     let floated_after_steps = match &first {
         Err(PackError::Floating { steps, .. }) => *steps,
         Ok((_, report, _)) if !report.jammed => report.steps,
@@ -569,24 +724,17 @@ pub fn densify(
         friction: fallback,
     });
     let frictional = DensifyOptions { friction: fallback, ..options.clone() };
-    let (packing, mut report, shear) =
-        densify_once(container, cloud, final_radii, target_porosity, &frictional, progress)?;
+    let (packing, mut report, shear) = densify_once(task, &frictional, place, progress)?;
     report.frictional_fallback = true;
     report.steps += floated_after_steps;
     Ok((packing, report, shear))
 }
 
-/// One densification at the friction of `options`, without fallback.
-fn densify_once(
-    container: &Container,
-    cloud: &Packing,
-    final_radii: &[f64],
-    target_porosity: f64,
-    options: &DensifyOptions,
-    progress: &mut dyn FnMut(&Progress),
-) -> Result<(Packing, DensifyReport, Vec<ContactShear>)> {
-    check_porosity("porosity", target_porosity)?;
-    container.validate()?;
+/// Refuses a task or options that cannot be densified.
+fn check(task: &Task, options: &DensifyOptions) -> Result<()> {
+    check_porosity("porosity", task.target_porosity)?;
+    task.container.validate()?;
+    let cloud = task.cloud;
     if cloud.clump.iter().any(|c| *c >= 0) {
         return Err(PackError::invalid(
             "triad fraction",
@@ -594,11 +742,11 @@ fn densify_once(
             "densification by radius expansion takes single spheres only; use the deposit or cloud method for triads",
         ));
     }
-    if cloud.len() != final_radii.len() || cloud.is_empty() {
+    if cloud.len() != task.final_radii.len() || cloud.is_empty() {
         return Err(PackError::invalid(
             "particles",
             cloud.len(),
-            format!("needs one final radius per sphere ({} given)", final_radii.len()),
+            format!("needs one final radius per sphere ({} given)", task.final_radii.len()),
         ));
     }
     for (name, v, lo, hi) in [
@@ -616,39 +764,49 @@ fn densify_once(
             return Err(PackError::invalid(name, v, format!("must be in [{lo}, {hi}]")));
         }
     }
-
     if !(options.friction >= 0.0 && options.friction.is_finite()) {
         return Err(PackError::invalid("densify friction", options.friction, "must be a non-negative number"));
     }
     if options.friction_interval == 0 {
         return Err(PackError::invalid("friction interval", 0, "must be at least 1 step"));
     }
+    Ok(())
+}
+
+/// One densification at the friction of `options`, without fallback.
+fn densify_once<W: GrowthWorld>(
+    task: &Task,
+    options: &DensifyOptions,
+    place: &dyn Fn(Start) -> Result<W>,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<Densified> {
+    check(task, options)?;
+    let (container, cloud, final_radii, target_porosity) =
+        (task.container, task.cloud, task.final_radii, task.target_porosity);
     let law = if options.friction > 0.0 {
         CohesiveFrictional { friction: true, ..frictionless_law() }
     } else {
         frictionless_law()
     };
-    let mut world =
+    let mut frame =
         World::new(law, Settings { gravity: Vec3::zeros(), damping: options.damping, ..Settings::default() });
-    let material = world.add_material(Material::frictional(
+    let material = frame.add_material(Material::frictional(
         "packing",
         options.density_kg_m3,
         options.young_pa,
         0.3,
         options.friction,
     ))?;
-    for (x, r) in cloud.positions.iter().zip(&cloud.radii) {
-        world.add_sphere(*x, *r, material, Vec3::zeros(), Vec3::zeros(), Motion::Free)?;
-    }
     for wall in container.walls("mould", material) {
-        world.add_wall(wall)?;
+        frame.add_wall(wall)?;
     }
     let r_max_final = final_radii.iter().copied().fold(0.0, f64::max);
     let r_min_final = final_radii.iter().copied().fold(f64::INFINITY, f64::min);
     let start_factor = cloud.radii.iter().zip(final_radii).map(|(a, b)| a / b).fold(f64::INFINITY, f64::min).min(1.0);
     // The skin: a tenth of the largest radius (at least a fifth of the smallest).
     let skin_m = (0.1 * r_max_final).max(0.2 * r_min_final) * start_factor;
-    world.set_skin(skin_m);
+    frame.set_skin(skin_m);
+    let world = place(Start { frame, cloud, material, largest_radius_m: r_max_final })?;
     let mut g = Grower {
         world,
         final_radii: final_radii.to_vec(),
@@ -663,12 +821,12 @@ fn densify_once(
         friction: options.friction,
         volume_m3: container.volume(),
     };
-    g.set_factor(start_factor);
-    g.rebuild();
+    g.set_factor(start_factor)?;
+    g.rebuild()?;
 
     // Frictional compaction to the final radii (or until the friction is gone).
     if options.friction > 0.0 {
-        g.compact_with_friction(container, progress)?;
+        g.compact_with_friction(progress)?;
     }
 
     // Grow.
@@ -679,10 +837,10 @@ fn densify_once(
         let rate = if overlap < 0.1 * limit { options.fast_growth } else { options.slow_growth };
         for _ in 0..10 {
             let f = (g.factor * (1.0 + rate)).min(1.0);
-            g.set_factor(f);
-            g.advance();
+            g.set_factor(f)?;
+            g.advance()?;
         }
-        let m = g.measures();
+        let m = g.measures()?;
         overlap = m.mean_overlap_rel;
         if g.steps() % 2000 < 10 {
             progress(&g.report("grow", overlap, f64::NAN));
@@ -692,7 +850,7 @@ fn densify_once(
             break;
         }
         if g.cap_reached() {
-            return Err(g.not_stable());
+            return Err(g.not_stable()?);
         }
     }
 
@@ -704,9 +862,9 @@ fn densify_once(
         g.set_friction(options.friction)?;
         for attempt in 0..4 {
             let stage = if attempt == 0 { "settle" } else { "correct" };
-            match g.settle(stage, attempt == 0, progress) {
+            match g.settle(stage, attempt == 0, progress)? {
                 Settled::Stable => {}
-                Settled::StepCap => return Err(g.not_stable()),
+                Settled::StepCap => return Err(g.not_stable()?),
                 Settled::Floating { peak_pa, now_pa } => {
                     return Err(PackError::Floating {
                         target: target_porosity,
@@ -717,18 +875,17 @@ fn densify_once(
                     })
                 }
             }
-            let p = g.packing();
-            porosity = p.porosity(container);
+            porosity = self::porosity(&g.world, container)?;
             if (porosity - target_porosity).abs() <= 0.1 * options.porosity_tolerance || attempt == 3 {
                 break;
             }
             let f = g.factor * ((1.0 - target_porosity) / (1.0 - porosity)).cbrt();
-            g.set_factor(f);
+            g.set_factor(f)?;
         }
     }
-    let m = g.measures();
+    let m = g.measures()?;
     if gave_up || m.mean_overlap_rel > limit {
-        return Err(back_off(&mut g, container, target_porosity, porosity, progress));
+        return Err(back_off(&mut g, container, target_porosity, porosity, progress)?);
     }
     if (porosity - target_porosity).abs() > options.porosity_tolerance {
         return Err(PackError::Unreachable {
@@ -742,21 +899,15 @@ fn densify_once(
             ),
         });
     }
-    let n = g.world.spheres().len() as f64;
-    let z = g.world.coordination_numbers();
-    let volume = |i: usize| g.world.spheres().radius()[i].powi(3);
-    let skeleton: f64 = (0..z.len()).filter(|&i| z[i] >= 3).map(volume).sum();
-    let load_bearing_fraction = skeleton / (0..z.len()).map(volume).sum::<f64>();
-    let not_rattlers: Vec<u32> = z.iter().copied().filter(|&k| k >= 2).collect();
-    let mechanical_coordination = if not_rattlers.is_empty() {
-        0.0
-    } else {
-        not_rattlers.iter().map(|&k| k as f64).sum::<f64>() / not_rattlers.len() as f64
-    };
+    let n = final_radii.len() as f64;
+    let z = CoordinationSums::of(&g.world)?;
+    let load_bearing_fraction = z.skeleton_volume.value() / z.volume.value();
+    let mechanical_coordination =
+        if z.not_rattlers == 0 { 0.0 } else { z.not_rattlers_z as f64 / z.not_rattlers as f64 };
     let report = DensifyReport {
         porosity,
         steps: g.steps(),
-        unbalanced_force: unbalanced(&g.world),
+        unbalanced_force: unbalanced(&g.world)?,
         mean_overlap_rel: m.mean_overlap_rel,
         max_overlap_rel: m.max_overlap_rel,
         wall_max_overlap_rel: m.wall_max_overlap_rel,
@@ -766,54 +917,43 @@ fn densify_once(
         radius_correction: g.factor,
         load_bearing_fraction,
         mechanical_coordination,
-        rattler_fraction: 1.0 - not_rattlers.len() as f64 / n,
-        mean_stress_pa: mean_stress(&g.world, container.volume()),
+        rattler_fraction: 1.0 - z.not_rattlers as f64 / n,
+        mean_stress_pa: m.mean_stress_pa,
         final_friction: g.friction,
         jammed: load_bearing_fraction >= 0.5 && m.lateral_force_n > 0.0,
         frictional_fallback: false,
     };
-    let w = &g.world;
-    let shear_forces = w
-        .sphere_pairs()
-        .pairs()
-        .iter()
-        .zip(w.sphere_pairs().results().iter().zip(w.sphere_pairs().states()))
-        .filter_map(|(p, (r, st))| {
-            let st = st.as_ref().filter(|st| r.alive && st.shear_force != Vec3::zeros())?;
-            let (spheres, sign) = if p[0] < p[1] { (*p, 1.0) } else { ([p[1], p[0]], -1.0) };
-            Some(ContactShear { spheres, shear_force_n: sign * st.shear_force })
-        })
-        .collect();
-    Ok((g.packing(), report, shear_forces))
+    Ok((growth_world::packing(&g.world)?, report, shear_forces(&g.world)?))
 }
 
 /// The target needs unphysical overlaps: shrink the radii until the mean
-/// overlap is within the limit and report the porosity reached there.
-fn back_off(
-    g: &mut Grower,
+/// overlap is within the limit and report the porosity reached there
+/// (collective: `Err` when the ranks could not go on).
+fn back_off<W: GrowthWorld>(
+    g: &mut Grower<W>,
     container: &Container,
     target: f64,
     porosity_at_target: f64,
     progress: &mut dyn FnMut(&Progress),
-) -> PackError {
+) -> Result<PackError> {
     let limit = g.options.max_mean_overlap_rel;
-    let at_target = g.measures().mean_overlap_rel;
+    let at_target = g.measures()?.mean_overlap_rel;
     let porosity_then =
-        if porosity_at_target.is_finite() { porosity_at_target } else { g.packing().porosity(container) };
+        if porosity_at_target.is_finite() { porosity_at_target } else { porosity(&g.world, container)? };
     let mut closest = (porosity_then, at_target);
     for _ in 0..8 {
-        let m = g.measures().mean_overlap_rel;
+        let m = g.measures()?.mean_overlap_rel;
         // Affine estimate: the overlaps change by about 2·Δa·R.
         let f = g.factor * (1.0 - 0.5 * (m - 0.9 * limit).max(0.1 * limit));
-        g.set_factor(f);
-        let settled = g.settle("back off", false, progress) == Settled::Stable;
-        let now = g.measures().mean_overlap_rel;
-        closest = (g.packing().porosity(container), now);
+        g.set_factor(f)?;
+        let settled = g.settle("back off", false, progress)? == Settled::Stable;
+        let now = g.measures()?.mean_overlap_rel;
+        closest = (porosity(&g.world, container)?, now);
         if (settled && now <= limit) || g.cap_reached() {
             break;
         }
     }
-    PackError::Unreachable {
+    Ok(PackError::Unreachable {
         target,
         closest: closest.0,
         closest_mean_overlap_rel: closest.1,
@@ -823,12 +963,13 @@ fn back_off(
             100.0 * at_target,
             100.0 * limit
         ),
-    }
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use dem_core::spheres::Motion;
 
     /// One sphere pressed by δ into each face of a cube: six wall forces
     /// F = kn·δ (kn = E·R against a wall) with branch R − δ, so the mean
@@ -849,7 +990,7 @@ mod tests {
         world.step();
         let force = young * r * delta;
         let expected = 6.0 * force * (r - delta) / (3.0 * l * l * l);
-        let got = mean_stress(&world, container.volume());
+        let got = mean_stress(&world, container.volume()).unwrap();
         assert!((got / expected - 1.0).abs() < 1e-9, "mean stress {got} Pa, expected {expected} Pa");
     }
 }

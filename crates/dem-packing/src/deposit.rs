@@ -143,10 +143,10 @@ pub fn deposit(
         for _ in 0..200 {
             world.step();
         }
-        uf = unbalanced(&world);
+        uf = unbalanced(&world)?;
         let (contacts, _) = world.contact_counts();
         if world.step_count().is_multiple_of(4000) {
-            let m = measure(&world, &lateral);
+            let m = measure(&world, &lateral, container.volume())?;
             progress(&Progress {
                 stage: "deposit",
                 step: world.step_count(),
@@ -185,7 +185,7 @@ pub fn deposit(
         ));
     }
     let surface = surface_height(container, &packing);
-    let m = measure(&world, &lateral);
+    let m = measure(&world, &lateral, container.volume())?;
     let bed = container.with_top(surface);
     let bed_lateral_area = container.lateral_area() * (surface - z0) / (z1 - z0);
     let report = DepositReport {

@@ -90,6 +90,10 @@ pub enum PackError {
     /// The engine refused something.
     #[error("engine: {0}")]
     Core(#[from] dem_core::CoreError),
+    /// The ranks of a packing grown on several could not go on (one stopped,
+    /// or the domain holds fewer ranks).
+    #[error("ranks: {0}")]
+    Ranks(String),
     /// Writing an output file failed.
     #[error("{0}")]
     Output(#[from] dem_core::output::OutputError),
@@ -107,6 +111,12 @@ impl PackError {
     /// Shorthand for [`PackError::Invalid`].
     pub fn invalid(parameter: impl Into<String>, value: impl std::fmt::Display, reason: impl Into<String>) -> Self {
         PackError::Invalid { parameter: parameter.into(), value: value.to_string(), reason: reason.into() }
+    }
+}
+
+impl From<dem_core::domain::DomainError> for PackError {
+    fn from(e: dem_core::domain::DomainError) -> Self {
+        PackError::Ranks(e.to_string())
     }
 }
 

@@ -16,10 +16,13 @@
 //!   or as a frictional compaction (for graded samples looser than their
 //!   frictionless jammed packing), with an error naming the closest
 //!   porosity when the target needs unphysical overlaps;
+//! * [`growth_world`]: the world the densification grows its grains in,
+//!   alone or this rank's part of one on several ranks (MPI);
 //! * [`deposit`]: gravity deposition (the heap cases);
 //! * [`io`]: `packing.csv` and `summary.json`.
 //!
-//! [`pack`] runs the whole chain from a [`PackSpec`], as `dem pack` does.
+//! [`pack`] runs the whole chain from a [`PackSpec`], as `dem pack` does;
+//! [`pack_on_ranks`] the same on several ranks.
 
 #![warn(missing_docs)]
 
@@ -29,6 +32,7 @@ pub mod densify;
 pub mod deposit;
 pub mod error;
 pub mod fit;
+pub mod growth_world;
 pub mod io;
 pub mod packing;
 pub mod psd;
@@ -42,6 +46,7 @@ pub use packing::{OverlapStats, Packing};
 pub use psd::{Basis, Psd, SizeStats};
 pub use triad::Body;
 
+use dem_core::domain::comm::Comm;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -247,6 +252,27 @@ impl PackResult {
 /// Makes the packing `spec` describes: samples the sizes, fits them to the
 /// container, places a cloud and densifies or deposits it.
 pub fn pack(spec: &PackSpec, progress: &mut dyn FnMut(&Progress)) -> Result<PackResult> {
+    pack_with(spec, None, progress)
+}
+
+/// [`pack`] on several ranks (collective: every rank passes the same
+/// `spec`, and gets the same result, to the bits of [`pack`] alone). The
+/// sizes and the loose cloud are made alike on every rank; the expand
+/// method's densification runs on the ranks ([`densify::densify_on_ranks`]),
+/// each building and stepping only its part. The deposit method is refused.
+pub fn pack_on_ranks(spec: &PackSpec, comm: &dyn Comm, progress: &mut dyn FnMut(&Progress)) -> Result<PackResult> {
+    if spec.method == Method::Deposit {
+        return Err(PackError::invalid(
+            "method",
+            "deposit",
+            "is not made on several ranks; use expand (or cloud), or run on one rank",
+        ));
+    }
+    pack_with(spec, Some(comm), progress)
+}
+
+/// [`pack`], the densification on `ranks` when given.
+fn pack_with(spec: &PackSpec, ranks: Option<&dyn Comm>, progress: &mut dyn FnMut(&Progress)) -> Result<PackResult> {
     let start = Instant::now();
     let c = &spec.container;
     c.validate()?;
@@ -348,7 +374,12 @@ pub fn pack(spec: &PackSpec, progress: &mut dyn FnMut(&Progress)) -> Result<Pack
             order.sort_by(|&a, &b| small[b].radius_m.total_cmp(&small[a].radius_m).then(a.cmp(&b)));
             let loose = cloud::cloud(c, &small, &mut rng, &cloud::CloudOptions::default())?;
             let final_sorted: Vec<f64> = order.iter().map(|&i| final_radii[i]).collect();
-            let (p, r, shear) = densify::densify(c, &loose, &final_sorted, porosity, &spec.densify, progress)?;
+            let (p, r, shear) = match ranks {
+                None => densify::densify(c, &loose, &final_sorted, porosity, &spec.densify, progress)?,
+                Some(comm) => {
+                    densify::densify_on_ranks(c, &loose, &final_sorted, porosity, &spec.densify, &comm, progress)?
+                }
+            };
             shear_forces = shear;
             summary.porosity = r.porosity;
             summary.mean_overlap_rel = r.mean_overlap_rel;

@@ -28,6 +28,7 @@
 //! clump's centre, wherever the members are; other ranks hold copies of
 //! the members near their spheres, as of any sphere.
 
+mod built;
 pub mod comm;
 mod pieces;
 mod record;
@@ -49,6 +50,7 @@ use slabs::Slabs;
 use std::collections::HashMap;
 use thiserror::Error;
 
+pub use built::Cut;
 pub use saved::{whole_of_saved, without_bodies, SavedPart, SavedPartsError};
 
 /// Why a decomposed run cannot go on.
@@ -391,17 +393,28 @@ struct Layout {
 impl Layout {
     /// The layout of `whole` on `ranks` ranks; refused with too many ranks.
     fn of<L: ContactLaw>(whole: &World<L>, ranks: usize) -> Result<Layout, DomainError> {
-        let skin_m = whole.skin_m();
-        let ghost_layer_m = 2.5 * whole.max_radius_m() + skin_m;
         let s = &whole.spheres;
         let alive_centres = || (0..s.len()).filter(|&i| s.alive[i]).map(|i| &s.position[i]);
-        let (axis, extent_m) = slabs::longest_side(alive_centres());
+        let sizes = (whole.max_radius_m(), whole.skin_m(), whole.settings.skin_m);
+        Layout::around(alive_centres, ranks, sizes)
+    }
+
+    /// The layout on `ranks` ranks of spheres centred at `centres`, the
+    /// largest of radius `sizes.0`, with the skin `sizes.1` (m) and the
+    /// whole world's skin setting `sizes.2`; refused with too many ranks.
+    fn around<'a, I: Iterator<Item = &'a Vec3>>(
+        centres: impl Fn() -> I,
+        ranks: usize,
+        (largest_radius_m, skin_m, skin_setting_m): (f64, f64, f64),
+    ) -> Result<Layout, DomainError> {
+        let ghost_layer_m = 2.5 * largest_radius_m + skin_m;
+        let (axis, extent_m) = slabs::longest_side(centres());
         let most = ((extent_m / ghost_layer_m).floor() as usize).max(1);
         if ranks > most {
             return Err(DomainError::TooManyRanks { ranks, extent_m, ghost_layer_m, most });
         }
-        let slabs = Slabs::balanced(axis, alive_centres().map(|x| x[axis]).collect(), ranks);
-        Ok(Layout { slabs, ghost_layer_m, skin_m, skin_setting_m: whole.settings.skin_m })
+        let slabs = Slabs::balanced(axis, centres().map(|x| x[axis]).collect(), ranks);
+        Ok(Layout { slabs, ghost_layer_m, skin_m, skin_setting_m })
     }
 
     /// Links of this layout before any sphere is placed.
@@ -646,6 +659,40 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
     /// True when this rank owns sphere `i` of its part (false: a ghost copy).
     pub fn owns(&self, i: usize) -> bool {
         self.links.owned[i]
+    }
+
+    /// The index in the whole world of sphere `i` of the part.
+    pub fn global_index(&self, i: usize) -> u64 {
+        self.links.global[i]
+    }
+
+    /// Every rank's `value`, by rank, on every rank (collective).
+    pub fn gathered<T: Serialize + DeserializeOwned>(&self, value: &T) -> Result<Vec<T>, DomainError> {
+        self.links.gather(value)
+    }
+
+    /// Rebuilds the pairs now, as a step does when any rank needs it:
+    /// spheres move to the ranks that are to own them, and the ghost
+    /// copies are sent anew (collective).
+    pub fn rebuild_pairs(&mut self) -> Result<(), DomainError> {
+        StepLinks::<L>::rebuild(&mut self.links, &mut self.part)
+    }
+
+    /// Sets the radius (m) and mass (kg) of sphere `i` of the part
+    /// ([`World::set_sphere_size`]). Every rank that holds a copy of the
+    /// sphere must set it alike: copies are sent motion, not sizes.
+    pub fn set_sphere_size(&mut self, i: usize, radius_m: f64, mass_kg: f64) {
+        self.part.set_sphere_size(i, radius_m, mass_kg);
+    }
+
+    /// Sets the time step, s ([`World::set_time_step`]); every rank alike.
+    pub fn set_time_step(&mut self, dt_s: f64) {
+        self.part.set_time_step(dt_s);
+    }
+
+    /// Sets a material's friction coefficient ([`World::set_material_friction`]); every rank alike.
+    pub fn set_material_friction(&mut self, material: u32, friction: f64) -> Result<(), crate::CoreError> {
+        self.part.set_material_friction(material, friction)
     }
 
     /// The transport.

@@ -1,0 +1,61 @@
+//! A part built on its own rank, when no rank holds the whole world: each
+//! rank knows every sphere's centre (a packing's loose cloud, made alike
+//! on every rank from the same seed), cuts the domain from them as every
+//! other rank does ([`Cut`]), and builds only the spheres it is to own; the
+//! ghost copies then come from their owners.
+
+use super::record::PairsTaken;
+use super::{frame_of, records_of, DomainError, DomainWorld, Layout};
+use crate::domain::comm::Comm;
+use crate::world::World;
+use dem_contact::{ContactLaw, Vec3};
+
+/// How a world that no rank holds is cut over the ranks: the slabs and the
+/// ghost layer, made by every rank alike from every sphere's centre.
+#[derive(Clone, Debug)]
+pub struct Cut {
+    layout: Layout,
+}
+
+impl Cut {
+    /// The cut over `ranks` ranks of the spheres centred at `centres`
+    /// (every sphere of the whole world, m), with ghost layers for spheres
+    /// up to `largest_radius_m` (the largest they will grow to) and the skin
+    /// `skin_m` (> 0, m). Refused with more ranks than the domain holds.
+    pub fn new(centres: &[Vec3], ranks: usize, largest_radius_m: f64, skin_m: f64) -> Result<Cut, DomainError> {
+        let layout = Layout::around(|| centres.iter(), ranks, (largest_radius_m, skin_m, skin_m))?;
+        Ok(Cut { layout })
+    }
+
+    /// The rank that is to own the sphere centred at `x`.
+    pub fn owner(&self, x: &Vec3) -> usize {
+        self.layout.slabs.owner(x)
+    }
+}
+
+impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
+    /// This rank's part of a world that no rank holds whole (collective).
+    /// `own` is the world's frame (law, materials, walls, settings, clock)
+    /// with the single spheres this rank owns by `cut`, in the whole
+    /// world's order, and `global` the index of each in the whole world
+    /// (which becomes its id). The ghost copies come from their owners.
+    ///
+    /// # Panics
+    /// When `own` has clumps, or `global` is not ascending with one index
+    /// per sphere: the caller's mistake, not the input's.
+    pub fn from_own(mut own: World<L>, global: Vec<u64>, cut: Cut, comm: C) -> Result<Self, DomainError> {
+        assert!(own.clumps.is_empty(), "a part built on its rank takes single spheres only");
+        assert!(
+            global.len() == own.spheres.len() && global.windows(2).all(|w| w[0] < w[1]),
+            "one ascending index in the whole world per sphere"
+        );
+        own.spheres.id.clone_from(&global);
+        let mine = records_of(&own, &global, &[], |_| true, PairsTaken::WithState);
+        let mut part = frame_of(&own);
+        drop(own);
+        part.settings.skin_m = cut.layout.skin_m;
+        let mut links = cut.layout.links(comm);
+        links.settle(&mut part, mine)?;
+        Ok(DomainWorld { part, links })
+    }
+}
