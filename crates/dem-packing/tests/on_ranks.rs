@@ -72,12 +72,12 @@ fn what_cannot_be_packed_on_ranks_is_refused_on_every_rank() {
     let mut spec = PackSpec::new(Container::cylinder(0.012, 0.036).unwrap(), Psd::parse("mono").unwrap(), 600, 0.40);
     spec.method = Method::Deposit;
     for r in on_ranks(&spec, 2) {
-        let e = r.err().expect("refused").to_string();
+        let e = r.expect_err("refused").to_string();
         assert!(e.contains("method = deposit"), "{e}");
     }
     let short = PackSpec::new(Container::cuboid([0.01, 0.01, 0.01]).unwrap(), Psd::parse("mono").unwrap(), 40, 0.40);
     for r in on_ranks(&short, 3) {
-        let e = r.err().expect("refused").to_string();
+        let e = r.expect_err("refused").to_string();
         assert!(e.contains("3 ranks") && e.contains("ranks or fewer"), "{e}");
     }
 }
