@@ -105,7 +105,7 @@ impl Dem {
         let laws = &self.laws;
         if ranks::transport().is_some() && !runs_on_ranks(&command) {
             return Err(CliError::Message(
-                "only `dem run`, `dem bench` and the cases `repose`, `heap`, `ucs`, `triaxial` and `oedometer` run on \
+                "only `dem run`, `dem bench`, `dem pack` and the cases `repose`, `heap`, `ucs`, `triaxial` and `oedometer` run on \
                  several ranks so far: start this command without mpirun (or with one rank)"
                     .into(),
             ));
@@ -166,6 +166,7 @@ fn runs_on_ranks(command: &Command) -> bool {
         command,
         Command::Run(_)
             | Command::Bench(_)
+            | Command::Pack(_)
             | Command::Repose(_)
             | Command::Heap { .. }
             | Command::Ucs { .. }

@@ -9,8 +9,9 @@
 //!
 //! On several ranks (`mpirun`) the need is per rank, and the ranks of one
 //! node (named by its host name) share its memory ([`check_on_ranks`]):
-//! rank 0 builds (or packs) and holds the whole world, and every rank
-//! receives and holds its part.
+//! for a run, rank 0 builds and holds the whole world, and every rank
+//! receives and holds its part; for a packing, no rank holds the whole
+//! world, and every rank holds its part and the sample's loose cloud.
 
 use serde::{Deserialize, Serialize};
 
@@ -33,6 +34,36 @@ pub const PACK_BYTES_PER_SPHERE: f64 = 2100.0;
 /// when it peaks. Measured 4.05 kB per owned sphere on rank 1 of the
 /// 1.085e6-grain slice on 2 ranks (docs/performance.md), rounded up.
 pub const PART_BYTES_PER_OWNED_SPHERE: f64 = 4100.0;
+
+/// Peak memory of a rank's part per sphere it owns when a packing is made
+/// on several ranks, bytes (its spheres, ghost copies, pairs and, at a
+/// rebuild, the records in transit): measured 2.7 kB per owned sphere on
+/// each of 2 ranks packing 40 000 spheres (73.8 MB peak, less 17.5 MB for
+/// the process with MPI and 4 MB for the cloud; docs/performance.md,
+/// "Packing on ranks"), rounded up. One rank alone needs 1.9 kB per sphere
+/// there: the ghost copies and their pairs are the difference.
+pub const PACK_PART_BYTES_PER_OWNED_SPHERE: f64 = 3000.0;
+
+/// Memory that every rank holds per sphere of the whole world when a
+/// packing is made on several ranks, bytes: the sampled sizes, the bodies,
+/// the loose cloud, the final radii and their order (about 100 B), made
+/// alike on every rank (docs/performance.md, "Packing on ranks").
+pub const PACK_CLOUD_BYTES_PER_SPHERE: f64 = 100.0;
+
+/// How a command on several ranks holds its spheres.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Holding {
+    /// Rank 0 builds and holds the whole world, at [`Need::bytes_per_sphere`];
+    /// every rank holds its part, at [`PART_BYTES_PER_OWNED_SPHERE`] per sphere it owns.
+    WholeOnRankZero,
+    /// No rank holds the whole world: every rank holds `every_rank_bytes`
+    /// per sphere of the whole world, and its part at
+    /// [`Need::bytes_per_sphere`] per sphere it owns.
+    Parts {
+        /// Bytes per sphere of the whole world, on every rank.
+        every_rank_bytes: f64,
+    },
+}
 
 /// Environment variable that, when set to a number of bytes, replaces the
 /// available memory read from /proc/meminfo (for tests).
@@ -62,11 +93,16 @@ impl Need<'_> {
 /// documentation). On several ranks every rank must call it at the same
 /// point (it gathers each rank's node and memory), and all get the same answer.
 pub fn check(need: &Need) -> Result<(), String> {
+    check_held(need, Holding::WholeOnRankZero)
+}
+
+/// [`check`], the spheres held on several ranks as `holding` says.
+pub fn check_held(need: &Need, holding: Holding) -> Result<(), String> {
     let here = RankMemory { node: node_name(), available: available_bytes() };
     match crate::ranks::all_ranks(&here) {
         None => check_against(need, here.available),
         Some(Err(e)) => Err(e.to_string()),
-        Some(Ok(ranks)) => check_on_ranks(need, &ranks),
+        Some(Ok(ranks)) => check_on_ranks(need, holding, &ranks),
     }
 }
 
@@ -89,11 +125,17 @@ fn node_name() -> String {
 }
 
 /// Refuses `need` on the ranks `ranks` (by rank) when a node cannot hold
-/// what its ranks need: rank 0 the whole world ([`Need::bytes`]), and every
-/// rank its part, its share of the spheres at [`PART_BYTES_PER_OWNED_SPHERE`].
-/// A node's memory is the least its ranks report (unknown: not checked).
-pub fn check_on_ranks(need: &Need, ranks: &[RankMemory]) -> Result<(), String> {
-    let part = need.count as f64 / ranks.len().max(1) as f64 * PART_BYTES_PER_OWNED_SPHERE;
+/// what its ranks need, as `holding` says (with the whole world on rank 0:
+/// that world, [`Need::bytes`], and every rank its part, its share of the
+/// spheres at [`PART_BYTES_PER_OWNED_SPHERE`]). A node's memory is the
+/// least its ranks report (unknown: not checked).
+pub fn check_on_ranks(need: &Need, holding: Holding, ranks: &[RankMemory]) -> Result<(), String> {
+    let share = need.count as f64 / ranks.len().max(1) as f64;
+    let (part_bytes_per_sphere, every_rank) = match holding {
+        Holding::WholeOnRankZero => (PART_BYTES_PER_OWNED_SPHERE, 0.0),
+        Holding::Parts { every_rank_bytes } => (need.bytes_per_sphere, every_rank_bytes * need.count as f64),
+    };
+    let part = share * part_bytes_per_sphere + every_rank;
     let mut nodes: Vec<(&str, Vec<usize>, Option<u64>)> = Vec::new();
     for (rank, r) in ranks.iter().enumerate() {
         match nodes.iter_mut().find(|(node, _, _)| *node == r.node) {
@@ -108,11 +150,19 @@ pub fn check_on_ranks(need: &Need, ranks: &[RankMemory]) -> Result<(), String> {
         }
     }
     for (node, members, available) in nodes {
-        let holds_whole = members.contains(&0);
+        let holds_whole = members.contains(&0) && holding == Holding::WholeOnRankZero;
         let whole = if holds_whole { need.bytes() } else { 0.0 };
         let bytes = whole + members.len() as f64 * part;
-        let what_for = match holds_whole {
-            true => format!(
+        let what_for = match (holds_whole, holding) {
+            (false, Holding::Parts { every_rank_bytes }) => format!(
+                "{} of the {} ranks, each its part and the whole sample's sizes and loose cloud ({} each: {:.0} B \
+                 per sphere it owns, {every_rank_bytes:.0} B per sphere of the sample)",
+                members.len(),
+                ranks.len(),
+                human(part),
+                part_bytes_per_sphere
+            ),
+            (true, _) => format!(
                 "rank 0 builds and holds the whole world ({}, {:.0} B per sphere) and {} of the {} parts ({} each, {:.0} B per sphere a rank owns)",
                 human(whole),
                 need.bytes_per_sphere,
@@ -121,7 +171,7 @@ pub fn check_on_ranks(need: &Need, ranks: &[RankMemory]) -> Result<(), String> {
                 human(part),
                 PART_BYTES_PER_OWNED_SPHERE
             ),
-            false => format!("{} of the {} parts ({} each)", members.len(), ranks.len(), human(part)),
+            (false, _) => format!("{} of the {} parts ({} each)", members.len(), ranks.len(), human(part)),
         };
         let head = format!(
             "{} = {}: {} on {} ranks would need about {} on node `{node}` (ranks {members:?}): {what_for}",
@@ -240,9 +290,12 @@ mod tests {
         let need = need(1_000_000);
         let two_nodes =
             [on("a", 3_100_000_000), on("a", 3_100_000_000), on("b", 2_100_000_000), on("b", 2_100_000_000)];
-        assert!(check_on_ranks(&need, &two_nodes).is_ok(), "node a: 3.05 GB, node b: 2.05 GB");
+        assert!(
+            check_on_ranks(&need, Holding::WholeOnRankZero, &two_nodes).is_ok(),
+            "node a: 3.05 GB, node b: 2.05 GB"
+        );
         let short = [on("a", 3_000_000_000), on("a", 3_100_000_000), on("b", 2_100_000_000), on("b", 2_100_000_000)];
-        let e = check_on_ranks(&need, &short).unwrap_err();
+        let e = check_on_ranks(&need, Holding::WholeOnRankZero, &short).unwrap_err();
         assert!(
             e.contains("node `a` (ranks [0, 1])") && e.contains("3.05 GB") && e.contains("3.00 GB available"),
             "{e}"
@@ -252,17 +305,44 @@ mod tests {
                 && e.contains("2 of the 4 parts (1.02 GB each"),
             "{e}"
         );
-        let e = check_on_ranks(&need, &[on("a", 4_000_000_000), on("b", 1_000_000_000)]).unwrap_err();
+        let e = check_on_ranks(&need, Holding::WholeOnRankZero, &[on("a", 4_000_000_000), on("b", 1_000_000_000)])
+            .unwrap_err();
         assert!(e.contains("node `b` (ranks [1])") && e.contains("1 of the 2 parts (2.05 GB each)"), "{e}");
         // One node for all four: 1 GB and 4 parts.
         let e = check_on_ranks(
             &need,
+            Holding::WholeOnRankZero,
             &[on("a", 5_000_000_000), on("a", 5_000_000_000), on("a", 5_000_000_000), on("a", 5_000_000_000)],
         )
         .unwrap_err();
         assert!(e.contains("about 5.10 GB on node `a`"), "{e}");
         let unknown = RankMemory { node: "a".into(), available: None };
-        assert!(check_on_ranks(&need, &[unknown.clone(), unknown]).is_ok(), "unknown memory is not checked");
+        assert!(
+            check_on_ranks(&need, Holding::WholeOnRankZero, &[unknown.clone(), unknown]).is_ok(),
+            "unknown memory is not checked"
+        );
+    }
+
+    #[test]
+    fn a_packing_on_ranks_needs_a_part_and_the_cloud_on_every_rank_and_no_whole_world() {
+        // 1e6 spheres at 1000 B per owned sphere on 4 ranks, 100 B per
+        // sphere of the sample on every rank: 250 MB + 100 MB a rank.
+        let need = need(1_000_000);
+        let parts = Holding::Parts { every_rank_bytes: 100.0 };
+        let e = check_on_ranks(
+            &need,
+            parts,
+            &[on("a", 700_000_000), on("a", 700_000_000), on("b", 300_000_000), on("b", 1)],
+        )
+        .unwrap_err();
+        assert!(e.contains("about 700.00 MB on node `b` (ranks [2, 3])"), "{e}");
+        assert!(
+            e.contains("2 of the 4 ranks, each its part and the whole sample's sizes and loose cloud (350.00 MB each"),
+            "{e}"
+        );
+        assert!(!e.contains("whole world"), "{e}");
+        let fits = [on("a", 700_000_000), on("a", 700_000_000), on("b", 700_000_000), on("b", 700_000_000)];
+        assert!(check_on_ranks(&need, parts, &fits).is_ok());
     }
 
     #[test]

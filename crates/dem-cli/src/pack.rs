@@ -4,7 +4,7 @@
 
 use crate::budget;
 use clap::{Args, ValueEnum};
-use dem_packing::{pack, Container, Method, PackSpec, Psd};
+use dem_packing::{pack, pack_on_ranks, Container, Method, PackSpec, Psd};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -223,7 +223,8 @@ pub fn spec(args: &PackArgs) -> Result<PackSpec, String> {
 }
 
 /// Refuses a packing whose spheres would not fit in memory (see
-/// [`crate::budget`]), before any is made.
+/// [`crate::budget`]), before any is made; on several ranks, where each
+/// rank packs its part, when a node cannot hold its ranks' parts.
 fn check_memory(spec: &PackSpec) -> Result<(), String> {
     let (count, flag) = match (spec.particles, spec.porosity) {
         (Some(n), _) => (n as u64, "--particles"),
@@ -234,33 +235,49 @@ fn check_memory(spec: &PackSpec) -> Result<(), String> {
         }
         (None, None) => return Ok(()), // refused by the packer: it needs one or the other
     };
-    budget::check(&budget::Need { flag, count, bytes_per_sphere: budget::PACK_BYTES_PER_SPHERE, what: "the packer" })
+    if crate::ranks::transport().is_none() {
+        let need = budget::Need { flag, count, bytes_per_sphere: budget::PACK_BYTES_PER_SPHERE, what: "the packer" };
+        return budget::check(&need);
+    }
+    let per_owned = budget::PACK_PART_BYTES_PER_OWNED_SPHERE;
+    let need = budget::Need { flag, count, bytes_per_sphere: per_owned, what: "the packer" };
+    budget::check_held(&need, budget::Holding::Parts { every_rank_bytes: budget::PACK_CLOUD_BYTES_PER_SPHERE })
 }
 
 /// Runs `dem pack`: prints progress and the summary, writes the files.
 pub fn run(args: &PackArgs) -> Result<(), String> {
     let spec = spec(args)?;
+    if crate::ranks::transport().is_some() {
+        dem_packing::check_on_ranks(&spec).map_err(|e| format!("--{e}"))?;
+    }
     check_memory(&spec)?;
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(n) = args.threads {
         builder = builder.num_threads(n);
     }
     let pool = builder.build().map_err(|e| format!("cannot start worker threads: {e}"))?;
-    crate::run_folder::claim(&args.out, args.overwrite).map_err(|e| e.to_string())?;
+    // On several ranks every rank packs its part, and rank 0 alone writes.
+    let (ranks, leads) = (crate::ranks::transport(), !crate::ranks::is_follower());
+    let claimed = match leads {
+        true => crate::run_folder::claim(&args.out, args.overwrite).map_err(|e| e.to_string()),
+        false => Ok(()),
+    };
+    crate::ranks::first_error(claimed)?;
     let start = Instant::now();
-    let quiet = args.quiet;
+    let quiet = args.quiet || !leads;
     if !quiet {
         eprintln!(
-            "pack: {} in a {}, psd {}, method {}",
+            "pack: {} in a {}, psd {}, method {}{}",
             spec.particles.map_or("as many grains as fit".to_string(), |n| format!("{n} spheres")),
             spec.container.describe(),
             spec.psd.label(),
-            spec.method.as_str()
+            spec.method.as_str(),
+            ranks.map_or(String::new(), |t| format!(", on {} ranks", t.size()))
         );
     }
     let result = pool
         .install(|| {
-            pack(&spec, &mut |p| {
+            let progress = &mut |p: &dem_packing::Progress| {
                 if !quiet && p.stage == "restart" {
                     eprintln!(
                         "pack: without friction the grains float at this porosity (it is looser than their \
@@ -280,9 +297,16 @@ pub fn run(args: &PackArgs) -> Result<(), String> {
                         start.elapsed().as_secs_f64()
                     )
                 }
-            })
+            };
+            match ranks {
+                None => pack(&spec, progress),
+                Some(t) => pack_on_ranks(&spec, t, progress),
+            }
         })
         .map_err(|e| format!("pack: {e}"))?;
+    if !leads {
+        return Ok(());
+    }
     crate::run_folder::will_write(&args.out, &["packing.csv", "summary.json"]).map_err(|e| e.to_string())?;
     result.write(&args.out).map_err(|e| format!("pack: {e}"))?;
     crate::run_folder::finished(&args.out).map_err(|e| e.to_string())?;

@@ -83,6 +83,18 @@ fn first_found<T: Serialize + DeserializeOwned>(
     Ok(gathered(t, &found)?.into_iter().enumerate().find_map(|(rank, f)| f.map(|f| (rank, f))))
 }
 
+/// The first error of every rank's `result` (by rank), on every rank,
+/// when this process is one of several ranks (collective); on one, `result`.
+pub fn first_error(result: Result<(), String>) -> Result<(), String> {
+    let Some(t) = transport() else { return result };
+    match first_found(t, result.err()) {
+        Ok(None) => Ok(()),
+        Ok(Some((0, message))) => Err(message),
+        Ok(Some((rank, message))) => Err(format!("rank {rank}: {message}")),
+        Err(e) => Err(e.to_string()),
+    }
+}
+
 /// Ends every rank with `code` (an error that a rank cannot report to the others).
 pub fn abort(code: i32) {
     if let Some(installed) = INSTALLED.get().filter(|i| i.transport.size() > 1) {

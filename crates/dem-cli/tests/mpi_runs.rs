@@ -5,8 +5,8 @@
 //! which several ranks write in pieces that hold, point for point, the
 //! frame of one rank; a run stopped on 2 ranks (each saving its piece of
 //! the checkpoint) and resumed on 3 ends where the uninterrupted one does;
-//! and what
-//! cannot run on several ranks is refused with a message, never a hang.
+//! `dem pack` on 2 and 3 ranks writes the packing of one; and what cannot
+//! run on several ranks is refused with a message, never a hang.
 #![cfg(feature = "mpi")]
 
 mod common;
@@ -248,12 +248,37 @@ fn what_cannot_run_on_several_ranks_is_refused() {
     );
     assert!(!out.exists(), "nothing written");
 
-    // The packer runs on one rank only, so far.
+    // Deposition is not made on several ranks.
     let out = fresh_path("mpi", "pack");
-    let refused = dem_on(2, &["pack", "--out", out.to_str().unwrap()]);
+    let deposit = ["pack", "--method", "deposit", "--diameter", "0.012", "--height", "0.036", "--particles", "100"];
+    let refused = dem_on(2, &[&deposit[..], &["--out", out.to_str().unwrap()]].concat());
     assert!(!refused.status.success());
-    assert!(String::from_utf8_lossy(&refused.stderr).contains("several ranks"), "{refused:?}");
+    let message = String::from_utf8_lossy(&refused.stderr);
+    assert!(message.contains("--method = deposit") && message.contains("several ranks"), "{message}");
     assert!(!out.exists(), "nothing written");
+}
+
+/// `dem pack` on 2 and 3 ranks, each rank growing only its part of the
+/// grains, writes the packing of one rank, byte for byte, and its summary
+/// but for the wall time.
+#[test]
+fn a_packing_on_two_and_three_ranks_is_the_packing_of_one() {
+    let pack = |ranks: usize| {
+        let out = fresh_path("mpi", &format!("pack-{ranks}"));
+        let o = out.to_str().unwrap();
+        let args = ["pack", "--diameter", "0.012", "--height", "0.036", "--particles", "1500", "--porosity", "0.4"];
+        ok(dem_on(ranks, &[&args[..], &["--out", o]].concat()), &format!("pack on {ranks} ranks"));
+        let mut summary = summary(&out);
+        summary.as_object_mut().unwrap().remove("wall_time_s");
+        (std::fs::read(out.join("packing.csv")).unwrap(), summary)
+    };
+    let one = pack(1);
+    assert_eq!(one.0.iter().filter(|&&b| b == b'\n').count(), 1501, "a header and 1500 spheres");
+    for ranks in [2, 3] {
+        let (csv, summary) = pack(ranks);
+        assert!(csv == one.0, "packing.csv on {ranks} ranks differs from one rank's");
+        assert_eq!(summary, one.1, "summary.json on {ranks} ranks");
+    }
 }
 
 /// Every file in `dir` and its subfolders, by path relative to it, as a

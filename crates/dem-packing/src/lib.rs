@@ -261,14 +261,20 @@ pub fn pack(spec: &PackSpec, progress: &mut dyn FnMut(&Progress)) -> Result<Pack
 /// method's densification runs on the ranks ([`densify::densify_on_ranks`]),
 /// each building and stepping only its part. The deposit method is refused.
 pub fn pack_on_ranks(spec: &PackSpec, comm: &dyn Comm, progress: &mut dyn FnMut(&Progress)) -> Result<PackResult> {
-    if spec.method == Method::Deposit {
-        return Err(PackError::invalid(
+    check_on_ranks(spec)?;
+    pack_with(spec, Some(comm), progress)
+}
+
+/// Refuses what [`pack_on_ranks`] cannot make: the deposit method.
+pub fn check_on_ranks(spec: &PackSpec) -> Result<()> {
+    match spec.method {
+        Method::Deposit => Err(PackError::invalid(
             "method",
             "deposit",
             "is not made on several ranks; use expand (or cloud), or run on one rank",
-        ));
+        )),
+        Method::Expand | Method::Cloud => Ok(()),
     }
-    pack_with(spec, Some(comm), progress)
 }
 
 /// [`pack`], the densification on `ranks` when given.
