@@ -629,7 +629,7 @@ fn a_bond_stretched_beyond_the_ghost_layer_is_refused_at_a_rebuild() {
     // Two bonded spheres driven apart at 1 m/s each, their bond too strong
     // to break, between two spheres far out that make room for two slabs:
     // alone the world keeps the bond; on two ranks, once it is longer than
-    // the ghost layer, a rebuild finds its state lost on both and refuses.
+    // the ghost layer, a rebuild finds its state lost and both refuse, alike.
     let mut mat = material(0.3, 0.5);
     mat.normal_cohesion_pa = 1e15;
     mat.shear_cohesion_pa = 1e15;
@@ -667,7 +667,7 @@ fn a_bond_stretched_beyond_the_ghost_layer_is_refused_at_a_rebuild() {
     for (rank, refused) in threads.into_iter().map(|t| t.join().expect("a rank")).enumerate() {
         match refused {
             Some((step, DomainError::BeyondGhostLayer { id, ghost_layer_m, .. })) => {
-                assert_eq!(id, [1, 2][rank], "rank {rank}: the sphere it owns of the two");
+                assert_eq!(id, 1, "rank {rank}: every rank names rank 0's sphere of the two");
                 let stretch = 2.0 * step as f64 * dt;
                 assert!(stretch > ghost_layer_m - 2.02 * RADIUS, "rank {rank}: stretched {stretch:e} m at step {step}");
             }

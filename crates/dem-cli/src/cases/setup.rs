@@ -315,34 +315,52 @@ fn carry_shear_forces<L: ContactLaw>(world: &mut World<L>, shear: &[dem_packing:
 /// the `grain` material and growth friction `friction`, showing progress,
 /// and writes the packing to `out/packing.csv`.
 pub fn pack_and_save(
-    mut spec: PackSpec,
+    spec: PackSpec,
     grain: &Material,
     friction: f64,
     case: &str,
     quiet: bool,
     out: &Path,
 ) -> Result<dem_packing::PackResult, CliError> {
-    spec.densify.young_pa = grain.young_pa;
-    spec.densify.density_kg_m3 = grain.density_kg_m3;
-    spec.densify.friction = friction;
-    let packed = pack(&spec, case, quiet)?;
-    crate::run_folder::will_write(out, &["packing.csv"])?;
-    dem_packing::io::write_packing_csv(&out.join("packing.csv"), &packed.packing)
-        .map_err(|e| CliError::Message(format!("{case}: {e}")))?;
+    let packed = pack_sample(spec, grain, friction, case, quiet, None)?;
+    save_packing(&packed, case, out)?;
     Ok(packed)
 }
 
-/// Packs the sample of case `case`, showing progress.
-fn pack(spec: &PackSpec, case: &str, quiet: bool) -> Result<dem_packing::PackResult, CliError> {
+/// Packs `spec` for case `case` as [`pack_and_save`] does, without writing
+/// it: on `ranks` when given (collective: every rank passes the same and
+/// grows its part, and all get the packing of one rank), showing progress
+/// unless `quiet`.
+pub fn pack_sample(
+    mut spec: PackSpec,
+    grain: &Material,
+    friction: f64,
+    case: &str,
+    quiet: bool,
+    ranks: Option<&crate::ranks::Transport>,
+) -> Result<dem_packing::PackResult, CliError> {
+    spec.densify.young_pa = grain.young_pa;
+    spec.densify.density_kg_m3 = grain.density_kg_m3;
+    spec.densify.friction = friction;
     let max_steps = spec.densify.max_steps as f64;
     let progress = crate::progress::Progress::new("pack", quiet);
-    let result = dem_packing::pack(spec, &mut |p| {
+    let shown = &mut |p: &dem_packing::Progress| {
         let message = format!("{}, radius ×{:.4}, unbal. {:.1e}", p.stage, p.radius_factor, p.unbalanced_force);
         progress.update(p.step as f64 / max_steps, message)
-    })
-    .map_err(|e| CliError::Message(format!("{case}: packing failed: {e}")));
+    };
+    let result = match ranks {
+        None => dem_packing::pack(&spec, shown),
+        Some(t) => dem_packing::pack_on_ranks(&spec, t, shown),
+    };
     progress.finish();
-    result
+    result.map_err(|e| CliError::Message(format!("{case}: packing failed: {e}")))
+}
+
+/// Writes the packing of case `case` to `out/packing.csv`.
+pub fn save_packing(packed: &dem_packing::PackResult, case: &str, out: &Path) -> Result<(), CliError> {
+    crate::run_folder::will_write(out, &["packing.csv"])?;
+    dem_packing::io::write_packing_csv(&out.join("packing.csv"), &packed.packing)
+        .map_err(|e| CliError::Message(format!("{case}: {e}")))
 }
 
 #[cfg(test)]

@@ -11,7 +11,7 @@
 
 use super::config::{at_line, load_over, non_negative, positive, within};
 use super::phase::{claim_folder, context, provenance, CaseConfig, PhaseLog};
-use super::setup::{add_packing, check_material, pack_and_save, top_height, CementationConfig};
+use super::setup::{add_packing, check_material, pack_sample, save_packing, top_height, CementationConfig};
 use super::CaseArgs;
 use crate::budget;
 use crate::error::CliError;
@@ -465,11 +465,22 @@ impl UcsConfig {
 pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<UcsSummary, CliError> {
     let started = Instant::now();
     let out = args.out_dir(&format!("ucs-{}", preset_name(cfg.case)));
+    // (1) Packing, unless resuming: on several ranks every rank grows its
+    // part of the grains (and all get the packing), then they part ways.
+    let packed = match args.resume {
+        true => None,
+        false => Some(pack_on_every_rank(&cfg, args, &out)?),
+    };
     crate::ranks::part_ways::<L>()?;
-    claim_folder(args, &out)?;
+    if args.resume {
+        claim_folder(args, &out)?;
+    }
 
-    // (1) and (2), packing and cementation, unless resuming.
-    let mut case = if args.resume { Run::resume(context(&cfg, args, &out)?)? } else { prepare(law, &cfg, args, &out)? };
+    // (2) Cementation, unless resuming.
+    let mut case = match packed {
+        None => Run::resume(context(&cfg, args, &out)?)?,
+        Some((packed, wall_time_s)) => prepare(law, &cfg, args, &out, packed, wall_time_s)?,
+    };
     let (side, floor, top) = (case.state.side, case.state.floor, case.state.top);
 
     // (3) Remove the mould's side and lift the top away; the column stands under gravity.
@@ -603,19 +614,42 @@ struct UcsState {
 
 /// Phases (1) and (2): packs the sample in the mould and cements it; the
 /// run then starts with the mould in place.
+/// The mould of `cfg`.
+fn mould(cfg: &UcsConfig) -> Result<Container, CliError> {
+    Container::cylinder(cfg.diameter_m, cfg.height_m).map_err(|e| CliError::Message(e.to_string()))
+}
+
+/// (1) The packing in the mould, made on every rank when there are several
+/// (collective: rank 0 claims the output folder first and every rank learns
+/// whether it could), with its wall time, s.
+fn pack_on_every_rank(
+    cfg: &UcsConfig,
+    args: &CaseArgs,
+    out: &std::path::Path,
+) -> Result<(dem_packing::PackResult, f64), CliError> {
+    let follows = crate::ranks::is_follower();
+    let claimed = if follows { Ok(()) } else { claim_folder(args, out).map_err(|e| e.to_string()) };
+    crate::ranks::first_error(claimed).map_err(CliError::Message)?;
+    let started = Instant::now();
+    let mut spec = PackSpec::new(mould(cfg)?, cfg.psd.clone(), cfg.particles, cfg.porosity);
+    spec.seed = cfg.seed;
+    let ranks = crate::ranks::transport();
+    let packed = pack_sample(spec, &cfg.material, cfg.packing_friction, "ucs", args.quiet || follows, ranks)?;
+    Ok((packed, started.elapsed().as_secs_f64()))
+}
+
+/// (2) The sample of `packed` in the mould, cemented: the run of the case
+/// on rank 0, from the packing made in `packing_wall_time_s` s.
 fn prepare<L: NamedLaw>(
     law: L,
     cfg: &UcsConfig,
     args: &CaseArgs,
     out: &std::path::Path,
+    packed: dem_packing::PackResult,
+    packing_wall_time_s: f64,
 ) -> Result<Run<L, UcsState>, CliError> {
-    let started = Instant::now();
-    // (1) Packing in the mould.
-    let container = Container::cylinder(cfg.diameter_m, cfg.height_m).map_err(|e| CliError::Message(e.to_string()))?;
-    let mut spec = PackSpec::new(container, cfg.psd.clone(), cfg.particles, cfg.porosity);
-    spec.seed = cfg.seed;
-    let packed = pack_and_save(spec, &cfg.material, cfg.packing_friction, "ucs", args.quiet, out)?;
-    let packing_wall_time_s = started.elapsed().as_secs_f64();
+    save_packing(&packed, "ucs", out)?;
+    let container = mould(cfg)?;
 
     // The world: grains, the mould's side, the floor (bottom platen) and the top (top platen).
     let settings =

@@ -235,16 +235,16 @@ impl<C: Comm> Links<C> {
         part.adjacency = Adjacency::default();
         part.rebuild_pairs_of(Some(&self.owned));
         let held = record::states_held(&part.spheres, &part.sphere_pairs, &part.wall_pairs, &walls_active(part));
-        for (i, &before) in next.held_before.iter().enumerate() {
-            if self.owned[i] && held[i] < before {
-                return Err(DomainError::BeyondGhostLayer {
-                    id: part.spheres.id[i],
-                    ghost_layer_m: self.ghost_layer_m,
-                    step: part.step_count,
-                });
+        let lost = (next.held_before.iter().enumerate())
+            .find(|&(i, &before)| self.owned[i] && held[i] < before)
+            .map(|(i, _)| part.spheres.id[i]);
+        // Every rank refuses alike, with the first rank's finding.
+        match self.gather(&lost)?.into_iter().flatten().next() {
+            Some(id) => {
+                Err(DomainError::BeyondGhostLayer { id, ghost_layer_m: self.ghost_layer_m, step: part.step_count })
             }
+            None => Ok(()),
         }
-        Ok(())
     }
 }
 
