@@ -6,7 +6,7 @@
 
 use super::cell::Cell;
 use super::config::{positive, within};
-use super::setup::{add_packing, pack_and_save, CementationConfig};
+use super::setup::{add_packing, pack_sample, save_packing, CementationConfig};
 use super::ucs::{UcsConfig, UcsPreset, QUICK_POROSITY};
 use crate::error::CliError;
 use crate::run_loop::Live;
@@ -14,7 +14,7 @@ use dem_contact::law::NamedLaw;
 use dem_contact::{ContactLaw, Material, RelativeVelocity};
 use dem_core::record::RecorderSettings;
 use dem_core::{Settings, World};
-use dem_packing::{Container, PackSpec, Psd};
+use dem_packing::{Container, PackResult, PackSpec, Psd};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::time::Instant;
@@ -240,15 +240,35 @@ pub struct SampleInfo {
     pub bonds_initial: usize,
 }
 
-/// Packs the sample in its box, adds the cell and cements it.
-pub fn prepare<L: NamedLaw>(law: L, setup: &LabSetup<'_>, quiet: bool, out: &Path) -> Result<Sample<L>, CliError> {
+/// The packing of the sample in its box (on `ranks` when given: collective).
+pub fn pack_in_box(
+    setup: &LabSetup<'_>,
+    ranks: Option<&crate::ranks::Transport>,
+    quiet: bool,
+) -> Result<PackResult, CliError> {
     let (cfg, case) = (setup.sample, setup.case);
-    let started = Instant::now();
     let container = Container::cuboid(cfg.size_m).map_err(|e| CliError::Message(format!("{case}: {e}")))?;
     let mut spec = PackSpec::new(container, cfg.psd.clone(), cfg.particles, cfg.porosity);
     spec.seed = setup.seed;
-    let packed = pack_and_save(spec, &setup.materials[0], cfg.packing_friction, case, quiet, out)?;
-    let packing_wall_time_s = started.elapsed().as_secs_f64();
+    pack_sample(spec, &setup.materials[0], cfg.packing_friction, case, quiet, ranks)
+}
+
+/// [`pack_in_box`] on this rank alone, with its wall time, s.
+pub fn pack_alone(setup: &LabSetup<'_>, quiet: bool) -> Result<(PackResult, f64), CliError> {
+    let started = Instant::now();
+    let packed = pack_in_box(setup, None, quiet)?;
+    Ok((packed, started.elapsed().as_secs_f64()))
+}
+
+/// The sample of `packed` (made in `packing_wall_time_s` s) in its box:
+/// writes the packing to `out`, adds the cell and cements it.
+pub fn prepare<L: NamedLaw>(
+    law: L,
+    setup: &LabSetup<'_>,
+    out: &Path,
+    (packed, packing_wall_time_s): (PackResult, f64),
+) -> Result<Sample<L>, CliError> {
+    save_packing(&packed, setup.case, out)?;
 
     let settings = Settings {
         gravity: dem_contact::Vec3::zeros(),
@@ -261,7 +281,7 @@ pub fn prepare<L: NamedLaw>(law: L, setup: &LabSetup<'_>, quiet: bool, out: &Pat
     let grain = world.add_material(grain)?;
     let wall = world.add_material(wall)?;
     add_packing(&mut world, &packed.packing, grain)?;
-    let cell = Cell::add(&mut world, cfg.size_m, wall)?;
+    let cell = Cell::add(&mut world, setup.sample.size_m, wall)?;
     world.set_time_step(setup.cell.dt_safety * world.p_wave_time_step_s());
     let bonds_initial = match setup.cementation {
         Some(c) => c.cement(&mut world, setup.seed, &packed.shear_forces)?.0,

@@ -312,25 +312,9 @@ fn carry_shear_forces<L: ContactLaw>(world: &mut World<L>, shear: &[dem_packing:
 }
 
 /// Packs `spec` for case `case`, densified with the modulus and density of
-/// the `grain` material and growth friction `friction`, showing progress,
-/// and writes the packing to `out/packing.csv`.
-pub fn pack_and_save(
-    spec: PackSpec,
-    grain: &Material,
-    friction: f64,
-    case: &str,
-    quiet: bool,
-    out: &Path,
-) -> Result<dem_packing::PackResult, CliError> {
-    let packed = pack_sample(spec, grain, friction, case, quiet, None)?;
-    save_packing(&packed, case, out)?;
-    Ok(packed)
-}
-
-/// Packs `spec` for case `case` as [`pack_and_save`] does, without writing
-/// it: on `ranks` when given (collective: every rank passes the same and
-/// grows its part, and all get the packing of one rank), showing progress
-/// unless `quiet`.
+/// the `grain` material and growth friction `friction`: on `ranks` when
+/// given (collective: every rank passes the same and grows its part, and
+/// all get the packing of one rank), showing progress unless `quiet`.
 pub fn pack_sample(
     mut spec: PackSpec,
     grain: &Material,
@@ -354,6 +338,24 @@ pub fn pack_sample(
     };
     progress.finish();
     result.map_err(|e| CliError::Message(format!("{case}: packing failed: {e}")))
+}
+
+/// The start of a new run of a case: rank 0 claims the output folder `out`
+/// and every rank learns whether it could; then `pack` makes the sample's
+/// packing, given the transport when there are several ranks (every rank
+/// packs its part, and all get the packing) and whether to be quiet (all
+/// but rank 0 are). Collective; gives the packing and its wall time, s.
+pub fn claim_and_pack(
+    args: &CaseArgs,
+    out: &Path,
+    pack: impl FnOnce(Option<&crate::ranks::Transport>, bool) -> Result<dem_packing::PackResult, CliError>,
+) -> Result<(dem_packing::PackResult, f64), CliError> {
+    let follows = crate::ranks::is_follower();
+    let claimed = if follows { Ok(()) } else { super::phase::claim_folder(args, out).map_err(|e| e.to_string()) };
+    crate::ranks::first_error(claimed).map_err(CliError::Message)?;
+    let started = Instant::now();
+    let packed = pack(crate::ranks::transport(), args.quiet || follows)?;
+    Ok((packed, started.elapsed().as_secs_f64()))
 }
 
 /// Writes the packing of case `case` to `out/packing.csv`.

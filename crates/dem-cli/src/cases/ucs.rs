@@ -11,7 +11,9 @@
 
 use super::config::{at_line, load_over, non_negative, positive, within};
 use super::phase::{claim_folder, context, provenance, CaseConfig, PhaseLog};
-use super::setup::{add_packing, check_material, pack_sample, save_packing, top_height, CementationConfig};
+use super::setup::{
+    add_packing, check_material, claim_and_pack, pack_sample, save_packing, top_height, CementationConfig,
+};
 use super::CaseArgs;
 use crate::budget;
 use crate::error::CliError;
@@ -469,7 +471,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
     // part of the grains (and all get the packing), then they part ways.
     let packed = match args.resume {
         true => None,
-        false => Some(pack_on_every_rank(&cfg, args, &out)?),
+        false => Some(claim_and_pack(args, &out, |ranks, quiet| pack_in_mould(&cfg, ranks, quiet))?),
     };
     crate::ranks::part_ways::<L>()?;
     if args.resume {
@@ -619,23 +621,15 @@ fn mould(cfg: &UcsConfig) -> Result<Container, CliError> {
     Container::cylinder(cfg.diameter_m, cfg.height_m).map_err(|e| CliError::Message(e.to_string()))
 }
 
-/// (1) The packing in the mould, made on every rank when there are several
-/// (collective: rank 0 claims the output folder first and every rank learns
-/// whether it could), with its wall time, s.
-fn pack_on_every_rank(
+/// (1) The packing in the mould (on `ranks` when given: collective).
+fn pack_in_mould(
     cfg: &UcsConfig,
-    args: &CaseArgs,
-    out: &std::path::Path,
-) -> Result<(dem_packing::PackResult, f64), CliError> {
-    let follows = crate::ranks::is_follower();
-    let claimed = if follows { Ok(()) } else { claim_folder(args, out).map_err(|e| e.to_string()) };
-    crate::ranks::first_error(claimed).map_err(CliError::Message)?;
-    let started = Instant::now();
+    ranks: Option<&crate::ranks::Transport>,
+    quiet: bool,
+) -> Result<dem_packing::PackResult, CliError> {
     let mut spec = PackSpec::new(mould(cfg)?, cfg.psd.clone(), cfg.particles, cfg.porosity);
     spec.seed = cfg.seed;
-    let ranks = crate::ranks::transport();
-    let packed = pack_sample(spec, &cfg.material, cfg.packing_friction, "ucs", args.quiet || follows, ranks)?;
-    Ok((packed, started.elapsed().as_secs_f64()))
+    pack_sample(spec, &cfg.material, cfg.packing_friction, "ucs", quiet, ranks)
 }
 
 /// (2) The sample of `packed` in the mould, cemented: the run of the case

@@ -19,7 +19,8 @@
 //!   then move to the rank whose slab holds their centre, each taking its
 //!   contact states along (those it is the first body of), and the ghost
 //!   copies are sent anew. A check counts the states of each sphere before
-//!   and after: a bond stretched beyond the ghost layer is refused;
+//!   and after: a bond stretched beyond the ghost layer is refused, by
+//!   every rank alike;
 //! * the walls' forces are summed over all ranks in the whole world's order
 //!   (by sphere, then wall), and each bond break is reported once, by the
 //!   rank that owns its first sphere.

@@ -20,9 +20,10 @@ pub mod config;
 
 pub use config::OedometerConfig;
 
-use super::box_sample::{prepare, SampleInfo};
+use super::box_sample::{pack_in_box, prepare, SampleInfo};
 use super::cell::{Cell, BOTTOM, LATERAL, TOP};
 use super::phase::{claim_folder, context, provenance, PhaseLog};
+use super::setup::claim_and_pack;
 use super::CaseArgs;
 use crate::error::CliError;
 use crate::provenance::Provenance;
@@ -114,12 +115,15 @@ pub struct OedometerSummary {
 pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: OedometerConfig, law: L) -> Result<OedometerSummary, CliError> {
     let started = Instant::now();
     let out = args.out_dir(if cfg.cementation.is_some() { "oedometer-cemented" } else { "oedometer" });
+    // A new run packs on every rank, each growing its part, before the ranks part ways.
+    let setup = cfg.lab_setup();
+    let packed = match args.resume {
+        true => None,
+        false => Some(claim_and_pack(args, &out, |ranks, quiet| pack_in_box(&setup, ranks, quiet))?),
+    };
     crate::ranks::part_ways::<L>()?;
-    claim_folder(args, &out)?;
-    let mut run = if args.resume {
-        Run::resume(context(&cfg, args, &out)?)?
-    } else {
-        let sample = prepare(law, &cfg.lab_setup(), args.quiet, &out)?;
+    let mut run = if let Some(packed) = packed {
+        let sample = prepare(law, &setup, &out, packed)?;
         let height0_m = sample.cell.size(&sample.world).z;
         let porosity0 = sample.cell.measures(&sample.world).map_or(f64::NAN, |m| m.porosity);
         let state = OedometerState {
@@ -136,6 +140,9 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: OedometerConfig, law: L) -> R
             cell.drive(run.world_mut()?, face, 0.0)?;
         }
         run
+    } else {
+        claim_folder(args, &out)?;
+        Run::resume(context(&cfg, args, &out)?)?
     };
     let control = &cfg.cell;
     let cell = run.state.cell;

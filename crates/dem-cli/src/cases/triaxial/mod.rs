@@ -25,9 +25,10 @@ mod summary;
 pub use config::{TriaxialConfig, TriaxialRunConfig};
 pub use summary::{TestSummary, TriaxialSummary};
 
-use super::box_sample::{prepare, Sample, SampleInfo};
+use super::box_sample::{pack_alone, pack_in_box, prepare, Sample, SampleInfo};
 use super::cell::{Cell, BOTTOM, LATERAL, TOP};
 use super::phase::{claim_folder, context};
+use super::setup::claim_and_pack;
 use super::CaseArgs;
 use crate::error::CliError;
 use crate::run_folder;
@@ -69,8 +70,18 @@ pub struct Consolidation {
 pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: TriaxialConfig, law: L) -> Result<TriaxialSummary, CliError> {
     let started = Instant::now();
     let out = args.out_dir(if cfg.cementation.is_some() { "triaxial-cemented" } else { "triaxial" });
+    // A new run packs on every rank, each growing its part, before the ranks
+    // part ways; a resumed one packs on rank 0 alone, if a test still needs
+    // the sample.
+    let setup = cfg.lab_setup();
+    let mut packed = match args.resume {
+        true => None,
+        false => Some(claim_and_pack(args, &out, |ranks, quiet| pack_in_box(&setup, ranks, quiet))?),
+    };
     crate::ranks::part_ways::<L>()?;
-    claim_folder(args, &out)?;
+    if args.resume {
+        claim_folder(args, &out)?;
+    }
     if args.resume && !out.is_dir() {
         return Err(CliError::Message(format!("{}: no triaxial run to resume here", out.display())));
     }
@@ -94,7 +105,13 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: TriaxialConfig, law: L) -> Re
         } else {
             let sample = match sample.as_ref() {
                 Some(s) => s,
-                None => sample.insert(prepare(law.clone(), &cfg.lab_setup(), args.quiet, &out)?),
+                None => {
+                    let packed = match packed.take() {
+                        Some(packed) => packed,
+                        None => pack_alone(&setup, args.quiet)?,
+                    };
+                    sample.insert(prepare(law.clone(), &setup, &out, packed)?)
+                }
             };
             let state = TestState {
                 cell: sample.cell,
