@@ -258,11 +258,7 @@ pub fn run(args: &PackArgs) -> Result<(), String> {
     let pool = builder.build().map_err(|e| format!("cannot start worker threads: {e}"))?;
     // On several ranks every rank packs its part, and rank 0 alone writes.
     let (ranks, leads) = (crate::ranks::transport(), !crate::ranks::is_follower());
-    let claimed = match leads {
-        true => crate::run_folder::claim(&args.out, args.overwrite).map_err(|e| e.to_string()),
-        false => Ok(()),
-    };
-    crate::ranks::first_error(claimed)?;
+    crate::ranks::on_rank_zero(|| crate::run_folder::claim(&args.out, args.overwrite).map_err(|e| e.to_string()))?;
     let start = Instant::now();
     let quiet = args.quiet || !leads;
     if !quiet {

@@ -83,9 +83,16 @@ fn first_found<T: Serialize + DeserializeOwned>(
     Ok(gathered(t, &found)?.into_iter().enumerate().find_map(|(rank, f)| f.map(|f| (rank, f))))
 }
 
+/// Runs `task` on rank 0 only, and gives its outcome on every rank, when
+/// this process is one of several ranks (collective: every rank calls it
+/// at the same point, before the ranks part ways); on one, `task`'s.
+pub fn on_rank_zero(task: impl FnOnce() -> Result<(), String>) -> Result<(), String> {
+    first_error(if is_follower() { Ok(()) } else { task() })
+}
+
 /// The first error of every rank's `result` (by rank), on every rank,
 /// when this process is one of several ranks (collective); on one, `result`.
-pub fn first_error(result: Result<(), String>) -> Result<(), String> {
+fn first_error(result: Result<(), String>) -> Result<(), String> {
     let Some(t) = transport() else { return result };
     match first_found(t, result.err()) {
         Ok(None) => Ok(()),

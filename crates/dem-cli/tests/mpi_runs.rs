@@ -256,6 +256,16 @@ fn what_cannot_run_on_several_ranks_is_refused() {
     let message = String::from_utf8_lossy(&refused.stderr);
     assert!(message.contains("--method = deposit") && message.contains("several ranks"), "{message}");
     assert!(!out.exists(), "nothing written");
+
+    // A case packs on every rank once rank 0 has claimed the folder: a
+    // folder that holds another run's outputs is refused, on every rank.
+    let taken = fresh_path("mpi", "taken");
+    std::fs::create_dir_all(&taken).unwrap();
+    std::fs::write(taken.join("series.csv"), "t\n").unwrap();
+    let refused = dem_on(2, &["ucs", "--quick", "--out", taken.to_str().unwrap()]);
+    assert!(!refused.status.success());
+    let message = String::from_utf8_lossy(&refused.stderr);
+    assert!(message.contains("outputs of another run"), "{message}");
 }
 
 /// `dem pack` on 2 and 3 ranks, each rank growing only its part of the

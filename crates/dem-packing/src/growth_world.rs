@@ -177,8 +177,7 @@ pub(crate) fn alone(mut start: Start) -> Result<World<GrowthLaw>> {
 pub(crate) fn on_ranks<C: Comm>(mut start: Start, comm: C) -> Result<DomainWorld<GrowthLaw, C>> {
     let skin_m = start.frame.settings().skin_m;
     let cut = Cut::new(&start.cloud.positions, comm.size(), start.largest_radius_m, skin_m)?;
-    let here = comm.rank();
-    let centres = start.cloud.positions.clone();
+    let (here, centres) = (comm.rank(), &start.cloud.positions);
     let global = place(&mut start, |k| cut.owner(&centres[k]) == here)?;
     Ok(DomainWorld::from_own(start.frame, global, cut, comm)?)
 }

@@ -350,11 +350,10 @@ pub fn claim_and_pack(
     out: &Path,
     pack: impl FnOnce(Option<&crate::ranks::Transport>, bool) -> Result<dem_packing::PackResult, CliError>,
 ) -> Result<(dem_packing::PackResult, f64), CliError> {
-    let follows = crate::ranks::is_follower();
-    let claimed = if follows { Ok(()) } else { super::phase::claim_folder(args, out).map_err(|e| e.to_string()) };
-    crate::ranks::first_error(claimed).map_err(CliError::Message)?;
+    let claim = || super::phase::claim_folder(args, out).map_err(|e| e.to_string());
+    crate::ranks::on_rank_zero(claim).map_err(CliError::Message)?;
     let started = Instant::now();
-    let packed = pack(crate::ranks::transport(), args.quiet || follows)?;
+    let packed = pack(crate::ranks::transport(), args.quiet || crate::ranks::is_follower())?;
     Ok((packed, started.elapsed().as_secs_f64()))
 }
 
