@@ -11,7 +11,7 @@
 //! node (named by its host name) share its memory ([`check_on_ranks`]):
 //! for a run, rank 0 builds and holds the whole world, and every rank
 //! receives and holds its part; for a packing, no rank holds the whole
-//! world, and every rank holds its part and the sample's loose cloud.
+//! world: every rank holds its part, and rank 0 the sample's loose cloud.
 
 use serde::{Deserialize, Serialize};
 
@@ -44,11 +44,13 @@ pub const PART_BYTES_PER_OWNED_SPHERE: f64 = 4100.0;
 /// there: the ghost copies and their pairs are the difference.
 pub const PACK_PART_BYTES_PER_OWNED_SPHERE: f64 = 3000.0;
 
-/// Memory that every rank holds per sphere of the whole world when a
-/// packing is made on several ranks, bytes: the sampled sizes, the bodies,
-/// the loose cloud, the final radii and their order (about 100 B), made
-/// alike on every rank (docs/performance.md, "Packing on ranks").
-pub const PACK_CLOUD_BYTES_PER_SPHERE: f64 = 100.0;
+/// Memory that rank 0 holds per sphere of the whole sample when a packing
+/// is made on several ranks, beside its part, bytes: the sampled sizes,
+/// the loose cloud and the final radii, the spheres in transit to their
+/// ranks, and the packing gathered at the end. Measured: rank 0 peaked 15.9
+/// MB above rank 1 on 2 ranks packing 40 000 spheres, 397 B per sphere
+/// (docs/performance.md, "Packing on ranks"), rounded up.
+pub const PACK_RANK_ZERO_BYTES_PER_SPHERE: f64 = 400.0;
 
 /// How a command on several ranks holds its spheres.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -56,12 +58,12 @@ pub enum Holding {
     /// Rank 0 builds and holds the whole world, at [`Need::bytes_per_sphere`];
     /// every rank holds its part, at [`PART_BYTES_PER_OWNED_SPHERE`] per sphere it owns.
     WholeOnRankZero,
-    /// No rank holds the whole world: every rank holds `every_rank_bytes`
-    /// per sphere of the whole world, and its part at
-    /// [`Need::bytes_per_sphere`] per sphere it owns.
+    /// No rank holds the whole world: every rank holds its part, at
+    /// [`Need::bytes_per_sphere`] per sphere it owns, and rank 0 also
+    /// `rank_zero_bytes` per sphere of the whole world.
     Parts {
-        /// Bytes per sphere of the whole world, on every rank.
-        every_rank_bytes: f64,
+        /// Bytes per sphere of the whole world, on rank 0.
+        rank_zero_bytes: f64,
     },
 }
 
@@ -131,11 +133,11 @@ fn node_name() -> String {
 /// least its ranks report (unknown: not checked).
 pub fn check_on_ranks(need: &Need, holding: Holding, ranks: &[RankMemory]) -> Result<(), String> {
     let share = need.count as f64 / ranks.len().max(1) as f64;
-    let (part_bytes_per_sphere, every_rank) = match holding {
-        Holding::WholeOnRankZero => (PART_BYTES_PER_OWNED_SPHERE, 0.0),
-        Holding::Parts { every_rank_bytes } => (need.bytes_per_sphere, every_rank_bytes * need.count as f64),
+    let (part_bytes_per_sphere, on_rank_zero) = match holding {
+        Holding::WholeOnRankZero => (PART_BYTES_PER_OWNED_SPHERE, need.bytes()),
+        Holding::Parts { rank_zero_bytes } => (need.bytes_per_sphere, rank_zero_bytes * need.count as f64),
     };
-    let part = share * part_bytes_per_sphere + every_rank;
+    let part = share * part_bytes_per_sphere;
     let mut nodes: Vec<(&str, Vec<usize>, Option<u64>)> = Vec::new();
     for (rank, r) in ranks.iter().enumerate() {
         match nodes.iter_mut().find(|(node, _, _)| *node == r.node) {
@@ -150,19 +152,20 @@ pub fn check_on_ranks(need: &Need, holding: Holding, ranks: &[RankMemory]) -> Re
         }
     }
     for (node, members, available) in nodes {
-        let holds_whole = members.contains(&0) && holding == Holding::WholeOnRankZero;
-        let whole = if holds_whole { need.bytes() } else { 0.0 };
+        let with_rank_zero = members.contains(&0);
+        let whole = if with_rank_zero { on_rank_zero } else { 0.0 };
         let bytes = whole + members.len() as f64 * part;
-        let what_for = match (holds_whole, holding) {
-            (false, Holding::Parts { every_rank_bytes }) => format!(
-                "{} of the {} ranks, each its part and the whole sample's sizes and loose cloud ({} each: {:.0} B \
-                 per sphere it owns, {every_rank_bytes:.0} B per sphere of the sample)",
+        let what_for = match (with_rank_zero, holding) {
+            (true, Holding::Parts { rank_zero_bytes }) => format!(
+                "rank 0 holds the sample's sizes, loose cloud and packing ({}, {rank_zero_bytes:.0} B per sphere) \
+                 and {} of the {} parts ({} each, {:.0} B per sphere a rank owns)",
+                human(whole),
                 members.len(),
                 ranks.len(),
                 human(part),
                 part_bytes_per_sphere
             ),
-            (true, _) => format!(
+            (true, Holding::WholeOnRankZero) => format!(
                 "rank 0 builds and holds the whole world ({}, {:.0} B per sphere) and {} of the {} parts ({} each, {:.0} B per sphere a rank owns)",
                 human(whole),
                 need.bytes_per_sphere,
@@ -171,7 +174,13 @@ pub fn check_on_ranks(need: &Need, holding: Holding, ranks: &[RankMemory]) -> Re
                 human(part),
                 PART_BYTES_PER_OWNED_SPHERE
             ),
-            (false, _) => format!("{} of the {} parts ({} each)", members.len(), ranks.len(), human(part)),
+            (false, _) => format!(
+                "{} of the {} parts ({} each, {:.0} B per sphere a rank owns)",
+                members.len(),
+                ranks.len(),
+                human(part),
+                part_bytes_per_sphere
+            ),
         };
         let head = format!(
             "{} = {}: {} on {} ranks would need about {} on node `{node}` (ranks {members:?}): {what_for}",
@@ -307,7 +316,7 @@ mod tests {
         );
         let e = check_on_ranks(&need, Holding::WholeOnRankZero, &[on("a", 4_000_000_000), on("b", 1_000_000_000)])
             .unwrap_err();
-        assert!(e.contains("node `b` (ranks [1])") && e.contains("1 of the 2 parts (2.05 GB each)"), "{e}");
+        assert!(e.contains("node `b` (ranks [1])") && e.contains("1 of the 2 parts (2.05 GB each"), "{e}");
         // One node for all four: 1 GB and 4 parts.
         let e = check_on_ranks(
             &need,
@@ -324,24 +333,22 @@ mod tests {
     }
 
     #[test]
-    fn a_packing_on_ranks_needs_a_part_and_the_cloud_on_every_rank_and_no_whole_world() {
-        // 1e6 spheres at 1000 B per owned sphere on 4 ranks, 100 B per
-        // sphere of the sample on every rank: 250 MB + 100 MB a rank.
+    fn a_packing_on_ranks_needs_a_part_on_every_rank_and_the_cloud_on_rank_0_and_no_whole_world() {
+        // 1e6 spheres at 1000 B per owned sphere on 4 ranks (250 MB a rank),
+        // and 200 B per sphere of the sample on rank 0 (200 MB).
         let need = need(1_000_000);
-        let parts = Holding::Parts { every_rank_bytes: 100.0 };
-        let e = check_on_ranks(
-            &need,
-            parts,
-            &[on("a", 700_000_000), on("a", 700_000_000), on("b", 300_000_000), on("b", 1)],
-        )
-        .unwrap_err();
-        assert!(e.contains("about 700.00 MB on node `b` (ranks [2, 3])"), "{e}");
-        assert!(
-            e.contains("2 of the 4 ranks, each its part and the whole sample's sizes and loose cloud (350.00 MB each"),
-            "{e}"
-        );
+        let parts = Holding::Parts { rank_zero_bytes: 200.0 };
+        let short = [on("a", 700_000_000), on("a", 700_000_000), on("b", 500_000_000), on("b", 1)];
+        let e = check_on_ranks(&need, parts, &short).unwrap_err();
+        assert!(e.contains("about 500.00 MB on node `b` (ranks [2, 3])"), "{e}");
+        assert!(e.contains("2 of the 4 parts (250.00 MB each, 1000 B per sphere a rank owns)"), "{e}");
+        let short = [on("a", 699_000_000), on("a", 700_000_000), on("b", 500_000_000), on("b", 500_000_000)];
+        let e = check_on_ranks(&need, parts, &short).unwrap_err();
+        assert!(e.contains("about 700.00 MB on node `a` (ranks [0, 1])"), "{e}");
+        let rank_zero = "rank 0 holds the sample's sizes, loose cloud and packing (200.00 MB, 200 B per sphere)";
+        assert!(e.contains(rank_zero), "{e}");
         assert!(!e.contains("whole world"), "{e}");
-        let fits = [on("a", 700_000_000), on("a", 700_000_000), on("b", 700_000_000), on("b", 700_000_000)];
+        let fits = [on("a", 700_000_000), on("a", 700_000_000), on("b", 500_000_000), on("b", 500_000_000)];
         assert!(check_on_ranks(&need, parts, &fits).is_ok());
     }
 

@@ -241,7 +241,7 @@ fn check_memory(spec: &PackSpec) -> Result<(), String> {
     }
     let per_owned = budget::PACK_PART_BYTES_PER_OWNED_SPHERE;
     let need = budget::Need { flag, count, bytes_per_sphere: per_owned, what: "the packer" };
-    budget::check_held(&need, budget::Holding::Parts { every_rank_bytes: budget::PACK_CLOUD_BYTES_PER_SPHERE })
+    budget::check_held(&need, budget::Holding::Parts { rank_zero_bytes: budget::PACK_RANK_ZERO_BYTES_PER_SPHERE })
 }
 
 /// Runs `dem pack`: prints progress and the summary, writes the files.
@@ -257,10 +257,10 @@ pub fn run(args: &PackArgs) -> Result<(), String> {
     }
     let pool = builder.build().map_err(|e| format!("cannot start worker threads: {e}"))?;
     // On several ranks every rank packs its part, and rank 0 alone writes.
-    let (ranks, leads) = (crate::ranks::transport(), !crate::ranks::is_follower());
+    let ranks = crate::ranks::transport();
     crate::ranks::on_rank_zero(|| crate::run_folder::claim(&args.out, args.overwrite).map_err(|e| e.to_string()))?;
     let start = Instant::now();
-    let quiet = args.quiet || !leads;
+    let quiet = args.quiet || crate::ranks::is_follower();
     if !quiet {
         eprintln!(
             "pack: {} in a {}, psd {}, method {}{}",
@@ -295,14 +295,13 @@ pub fn run(args: &PackArgs) -> Result<(), String> {
                 }
             };
             match ranks {
-                None => pack(&spec, progress),
+                None => pack(&spec, progress).map(Some),
                 Some(t) => pack_on_ranks(&spec, t, progress),
             }
         })
         .map_err(|e| format!("pack: {e}"))?;
-    if !leads {
-        return Ok(());
-    }
+    // Only rank 0 gets the packing.
+    let Some(result) = result else { return Ok(()) };
     crate::run_folder::will_write(&args.out, &["packing.csv", "summary.json"]).map_err(|e| e.to_string())?;
     result.write(&args.out).map_err(|e| format!("pack: {e}"))?;
     crate::run_folder::finished(&args.out).map_err(|e| e.to_string())?;

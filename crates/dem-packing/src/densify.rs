@@ -53,7 +53,7 @@
 use crate::container::Container;
 use crate::error::{PackError, Result};
 use crate::fit::check_porosity;
-use crate::growth_world::{self, GrowthWorld, Start};
+use crate::growth_world::{self, GrowthWorld, Placing, Plan, Start};
 use crate::packing::Packing;
 use dem_contact::law::CohesiveFrictional;
 use dem_contact::{Material, Vec3};
@@ -417,9 +417,9 @@ impl CoordinationSums {
     }
 }
 
-/// The shear forces of the frictional contacts of the whole world, by pair
-/// (collective).
-fn shear_forces<W: GrowthWorld>(world: &W) -> Result<Vec<ContactShear>> {
+/// The shear forces of the frictional contacts of the whole world, by pair,
+/// on rank 0 (`None` elsewhere); collective.
+fn shear_forces<W: GrowthWorld>(world: &W) -> Result<Option<Vec<ContactShear>>> {
     let pairs = world.part().sphere_pairs();
     let mine = pairs
         .pairs()
@@ -433,7 +433,7 @@ fn shear_forces<W: GrowthWorld>(world: &W) -> Result<Vec<ContactShear>> {
             Some(ContactShear { spheres, shear_force_n: sign * st.shear_force })
         })
         .collect();
-    growth_world::all_of(world, mine, |c| c.spheres)
+    growth_world::all_on_first(world, mine, |c| c.spheres)
 }
 
 /// The frictionless law of the densification.
@@ -443,7 +443,10 @@ pub(crate) fn frictionless_law() -> CohesiveFrictional {
 
 struct Grower<'a, W> {
     world: W,
-    final_radii: Vec<f64>,
+    /// The user column of the final radii ([`growth_world::FINAL_RADIUS`]).
+    final_radius: usize,
+    /// Spheres of the whole world.
+    count: usize,
     r_max_final: f64,
     factor: f64,
     reference: Vec<Vec3>,
@@ -465,7 +468,7 @@ impl<W: GrowthWorld> Grower<'_, W> {
         self.factor = factor;
         let rho = self.options.density_kg_m3;
         for i in 0..self.world.part().spheres().len() {
-            let r = self.final_radii[self.world.global_index(i)] * factor;
+            let r = self.world.part().spheres().columns().row(i)[self.final_radius] * factor;
             self.world.set_sphere_size(i, r, 4.0 / 3.0 * PI * r * r * r * rho);
         }
         self.grown_since_rebuild_m += ((factor - old) * self.r_max_final).max(0.0);
@@ -543,7 +546,7 @@ impl<W: GrowthWorld> Grower<'_, W> {
     fn compact_with_friction(&mut self, progress: &mut dyn FnMut(&Progress)) -> Result<bool> {
         let o = self.options;
         let p_target = o.compaction_stress_rel * o.young_pa;
-        let n = self.final_radii.len() as f64;
+        let n = self.count as f64;
         let mut last_lowering = self.steps();
         while self.factor < 1.0 {
             let m = self.measures()?;
@@ -651,6 +654,10 @@ impl<W: GrowthWorld> Grower<'_, W> {
 /// forces of its contacts (none without friction).
 pub type Densified = (Packing, DensifyReport, Vec<ContactShear>);
 
+/// What a densification gives on each rank: the packing and its shear
+/// forces on rank 0 (`None` elsewhere), and on every rank what was reached.
+type Grown = (Option<(Packing, Vec<ContactShear>)>, DensifyReport);
+
 /// Densifies `cloud` (single spheres, no overlaps, radii a0 times
 /// `final_radii`) inside `container` by growing the radii to `final_radii`
 /// and settling, to `target_porosity` ± the tolerance (see the module
@@ -665,51 +672,56 @@ pub fn densify(
     options: &DensifyOptions,
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<Densified> {
-    let task = Task { container, cloud, final_radii, target_porosity };
-    densify_with(&task, options, &growth_world::alone, progress)
+    let task = Task { container, spheres: Some((cloud, final_radii)), target_porosity };
+    let (grown, report) = densify_with(&task, options, &growth_world::Alone, progress)?;
+    let (packing, shear) = grown.expect("one world gives its packing");
+    Ok((packing, report, shear))
 }
 
-/// [`densify`] on several ranks: each rank passes the same cloud and
-/// options (made alike from the same input), builds only the spheres it
-/// owns, with ghost copies of its neighbours', and every rank gets the
-/// same packing, report and shear forces, to the bits of [`densify`]
-/// alone (collective; `progress` is called alike on every rank).
+/// [`densify`] on the ranks of `comm` (collective): rank 0 passes the
+/// cloud and the final radii (`spheres`), the others `None`, and every rank
+/// the same container, porosity and options. Rank 0 cuts the domain and
+/// sends each rank the spheres it is to own; each rank builds and steps
+/// only its part, with ghost copies of its neighbours'. Rank 0 gets the
+/// packing, report and shear forces, to the bits of [`densify`] alone; the
+/// others `None`. A refusal is every rank's (the others get rank 0's as
+/// [`PackError::Ranks`]).
 pub fn densify_on_ranks<C: Comm>(
     container: &Container,
-    cloud: &Packing,
-    final_radii: &[f64],
+    spheres: Option<(&Packing, &[f64])>,
     target_porosity: f64,
     options: &DensifyOptions,
     comm: &C,
     progress: &mut dyn FnMut(&Progress),
-) -> Result<Densified> {
-    let task = Task { container, cloud, final_radii, target_porosity };
-    densify_with(&task, options, &|start| growth_world::on_ranks(start, comm), progress)
+) -> Result<Option<Densified>> {
+    let task = Task { container, spheres, target_porosity };
+    let (grown, report) = densify_with(&task, options, &growth_world::OnRanks { comm }, progress)?;
+    Ok(grown.map(|(packing, shear)| (packing, report, shear)))
 }
 
-/// What is densified: the cloud in its container, to these radii and porosity.
+/// What is densified: the spheres (where they are held) in their container,
+/// to this porosity.
 struct Task<'a> {
     container: &'a Container,
-    cloud: &'a Packing,
-    final_radii: &'a [f64],
+    spheres: Option<growth_world::Spheres<'a>>,
     target_porosity: f64,
 }
 
-/// [`densify`], with the world the grains grow in made by `place`.
-fn densify_with<W: GrowthWorld>(
+/// [`densify`], with the world the grains grow in made by `placing`.
+fn densify_with<P: Placing>(
     task: &Task,
     options: &DensifyOptions,
-    place: &dyn Fn(Start) -> Result<W>,
+    placing: &P,
     progress: &mut dyn FnMut(&Progress),
-) -> Result<Densified> {
+) -> Result<Grown> {
     let fallback = options.fallback_friction;
     if !(fallback >= 0.0 && fallback.is_finite()) {
         return Err(PackError::invalid("fallback friction", fallback, "must be a non-negative number"));
     }
-    let first = densify_once(task, options, place, progress);
+    let first = densify_once(task, options, placing, progress);
     let floated_after_steps = match &first {
         Err(PackError::Floating { steps, .. }) => *steps,
-        Ok((_, report, _)) if !report.jammed => report.steps,
+        Ok((_, report)) if !report.jammed => report.steps,
         _ => return first,
     };
     if options.friction > 0.0 || fallback == 0.0 {
@@ -724,17 +736,27 @@ fn densify_with<W: GrowthWorld>(
         friction: fallback,
     });
     let frictional = DensifyOptions { friction: fallback, ..options.clone() };
-    let (packing, mut report, shear) = densify_once(task, &frictional, place, progress)?;
+    let (grown, mut report) = densify_once(task, &frictional, placing, progress)?;
     report.frictional_fallback = true;
     report.steps += floated_after_steps;
-    Ok((packing, report, shear))
+    Ok((grown, report))
+}
+
+/// The plan of the spheres `(cloud, final_radii)`: their count, the radius
+/// factor the cloud starts at, the range of the final radii and the skin.
+fn plan_of((cloud, final_radii): growth_world::Spheres) -> Plan {
+    let r_max_final = final_radii.iter().copied().fold(0.0, f64::max);
+    let r_min_final = final_radii.iter().copied().fold(f64::INFINITY, f64::min);
+    let start_factor = cloud.radii.iter().zip(final_radii).map(|(a, b)| a / b).fold(f64::INFINITY, f64::min).min(1.0);
+    // The skin: a tenth of the largest radius (at least a fifth of the smallest).
+    let skin_m = (0.1 * r_max_final).max(0.2 * r_min_final) * start_factor;
+    Plan { count: cloud.len(), start_factor, final_radius_range_m: (r_max_final, r_min_final), skin_m, cut: None }
 }
 
 /// Refuses a task or options that cannot be densified.
-fn check(task: &Task, options: &DensifyOptions) -> Result<()> {
+fn check(task: &Task, (cloud, final_radii): growth_world::Spheres, options: &DensifyOptions) -> Result<()> {
     check_porosity("porosity", task.target_porosity)?;
     task.container.validate()?;
-    let cloud = task.cloud;
     if cloud.clump.iter().any(|c| *c >= 0) {
         return Err(PackError::invalid(
             "triad fraction",
@@ -742,11 +764,11 @@ fn check(task: &Task, options: &DensifyOptions) -> Result<()> {
             "densification by radius expansion takes single spheres only; use the deposit or cloud method for triads",
         ));
     }
-    if cloud.len() != task.final_radii.len() || cloud.is_empty() {
+    if cloud.len() != final_radii.len() || cloud.is_empty() {
         return Err(PackError::invalid(
             "particles",
             cloud.len(),
-            format!("needs one final radius per sphere ({} given)", task.final_radii.len()),
+            format!("needs one final radius per sphere ({} given)", final_radii.len()),
         ));
     }
     for (name, v, lo, hi) in [
@@ -774,15 +796,15 @@ fn check(task: &Task, options: &DensifyOptions) -> Result<()> {
 }
 
 /// One densification at the friction of `options`, without fallback.
-fn densify_once<W: GrowthWorld>(
+fn densify_once<P: Placing>(
     task: &Task,
     options: &DensifyOptions,
-    place: &dyn Fn(Start) -> Result<W>,
+    placing: &P,
     progress: &mut dyn FnMut(&Progress),
-) -> Result<Densified> {
-    check(task, options)?;
-    let (container, cloud, final_radii, target_porosity) =
-        (task.container, task.cloud, task.final_radii, task.target_porosity);
+) -> Result<Grown> {
+    let mine = task.spheres.map(|spheres| check(task, spheres, options).map(|()| plan_of(spheres)));
+    let plan = placing.agree(mine, task.spheres)?;
+    let (container, target_porosity) = (task.container, task.target_porosity);
     let law = if options.friction > 0.0 {
         CohesiveFrictional { friction: true, ..frictionless_law() }
     } else {
@@ -800,16 +822,14 @@ fn densify_once<W: GrowthWorld>(
     for wall in container.walls("mould", material) {
         frame.add_wall(wall)?;
     }
-    let r_max_final = final_radii.iter().copied().fold(0.0, f64::max);
-    let r_min_final = final_radii.iter().copied().fold(f64::INFINITY, f64::min);
-    let start_factor = cloud.radii.iter().zip(final_radii).map(|(a, b)| a / b).fold(f64::INFINITY, f64::min).min(1.0);
-    // The skin: a tenth of the largest radius (at least a fifth of the smallest).
-    let skin_m = (0.1 * r_max_final).max(0.2 * r_min_final) * start_factor;
-    frame.set_skin(skin_m);
-    let world = place(Start { frame, cloud, material, largest_radius_m: r_max_final })?;
+    frame.set_skin(plan.skin_m);
+    let world = placing.place(Start { frame, material, spheres: task.spheres, plan: &plan })?;
+    let final_radius = world.part().spheres().columns().index_of(growth_world::FINAL_RADIUS).expect("placed");
+    let (r_max_final, start_factor, skin_m) = (plan.final_radius_range_m.0, plan.start_factor, plan.skin_m);
     let mut g = Grower {
         world,
-        final_radii: final_radii.to_vec(),
+        final_radius,
+        count: plan.count,
         r_max_final,
         factor: start_factor,
         reference: Vec::new(),
@@ -899,7 +919,7 @@ fn densify_once<W: GrowthWorld>(
             ),
         });
     }
-    let n = final_radii.len() as f64;
+    let n = plan.count as f64;
     let z = CoordinationSums::of(&g.world)?;
     let load_bearing_fraction = z.skeleton_volume.value() / z.volume.value();
     let mechanical_coordination =
@@ -923,7 +943,8 @@ fn densify_once<W: GrowthWorld>(
         jammed: load_bearing_fraction >= 0.5 && m.lateral_force_n > 0.0,
         frictional_fallback: false,
     };
-    Ok((growth_world::packing(&g.world)?, report, shear_forces(&g.world)?))
+    let grown = growth_world::packing(&g.world)?.zip(shear_forces(&g.world)?);
+    Ok((grown, report))
 }
 
 /// The target needs unphysical overlaps: shrink the radii until the mean

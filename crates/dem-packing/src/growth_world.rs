@@ -1,19 +1,20 @@
 //! The world a packing's grains grow in ([`crate::densify`]): one
 //! [`World`], or this rank's part of one stepped on several ranks
 //! ([`DomainWorld`], MPI). The densification changes it only as every rank
-//! can alike (each sphere's size from its index in the whole world, the
-//! friction, the time step) and reads it only through sums over each
+//! can alike (each sphere's size from its final radius, which travels with
+//! it and its copies; the friction; the time step) and reads it only
+//! through sums over each
 //! sphere and each contact once (a rank's own spheres, and the pairs whose
 //! first sphere it owns), combined exactly over the ranks: exact sums,
 //! counts and extremes. So a packing grown on P ranks has the bits of the
 //! one grown alone.
 
-use crate::error::Result;
+use crate::error::{PackError, Result};
 use crate::packing::Packing;
 use dem_contact::law::CohesiveFrictional;
 use dem_contact::Vec3;
 use dem_core::domain::comm::Comm;
-use dem_core::domain::{Cut, DomainWorld};
+use dem_core::domain::{from_root, Cut, DomainWorld};
 use dem_core::measures::Figures;
 use dem_core::spheres::Motion;
 use dem_core::World;
@@ -36,6 +37,9 @@ pub trait GrowthWorld {
     /// depend on the order of the ranks (exact sums, counts, extremes);
     /// collective.
     fn combined<T: Serialize + DeserializeOwned>(&self, mine: T, merge: fn(&mut T, T)) -> Result<T>;
+    /// Every rank's `mine`, by rank, on rank 0 (`None` elsewhere; one
+    /// world is rank 0); collective.
+    fn gathered_on_first<T: Serialize + DeserializeOwned>(&self, mine: T) -> Result<Option<Vec<T>>>;
     /// One step (collective).
     fn step(&mut self) -> Result<()>;
     /// Rebuilds the pairs now (collective).
@@ -65,6 +69,10 @@ impl GrowthWorld for World<GrowthLaw> {
 
     fn combined<T: Serialize + DeserializeOwned>(&self, mine: T, _: fn(&mut T, T)) -> Result<T> {
         Ok(mine)
+    }
+
+    fn gathered_on_first<T: Serialize + DeserializeOwned>(&self, mine: T) -> Result<Option<Vec<T>>> {
+        Ok(Some(vec![mine]))
     }
 
     fn step(&mut self) -> Result<()> {
@@ -116,6 +124,10 @@ impl<C: Comm> GrowthWorld for DomainWorld<GrowthLaw, C> {
         Ok(sum)
     }
 
+    fn gathered_on_first<T: Serialize + DeserializeOwned>(&self, mine: T) -> Result<Option<Vec<T>>> {
+        Ok(from_root::gather(self.comm(), &mine)?)
+    }
+
     fn step(&mut self) -> Result<()> {
         Ok(DomainWorld::step(self)?)
     }
@@ -141,45 +153,129 @@ impl<C: Comm> GrowthWorld for DomainWorld<GrowthLaw, C> {
     }
 }
 
+/// The user column of each sphere's final radius, m: it travels with the
+/// sphere and with its ghost copies, so every rank that holds a copy sizes
+/// it as its owner does.
+pub(crate) const FINAL_RADIUS: &str = "final_radius_m";
+
+/// What every rank must know of the spheres before they are placed: made
+/// by the rank that holds them (rank 0, or one world) and sent to the others.
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
+pub(crate) struct Plan {
+    /// Spheres of the whole world.
+    pub count: usize,
+    /// The radius factor the cloud starts at.
+    pub start_factor: f64,
+    /// The largest and smallest final radii, m.
+    pub final_radius_range_m: (f64, f64),
+    /// The skin, m.
+    pub skin_m: f64,
+    /// How the domain is cut over the ranks (none for one world).
+    pub cut: Option<Cut>,
+}
+
+/// The spheres to place: the loose cloud and each sphere's final radius, m.
+pub(crate) type Spheres<'a> = (&'a Packing, &'a [f64]);
+
 /// The world the grains grow in, before its spheres are placed.
 pub(crate) struct Start<'a> {
     /// Law, material, walls and settings (the skin set).
     pub frame: World<GrowthLaw>,
-    /// The loose cloud (single spheres).
-    pub cloud: &'a Packing,
     /// The spheres' material.
     pub material: u32,
-    /// The largest radius the spheres grow to, m.
-    pub largest_radius_m: f64,
+    /// The spheres, where they are held (rank 0, or one world).
+    pub spheres: Option<Spheres<'a>>,
+    /// What every rank knows of them.
+    pub plan: &'a Plan,
 }
 
-/// Places every sphere of the cloud in `start`'s frame, in the cloud's
-/// order, those that `mine` picks (by index in the cloud).
-fn place(start: &mut Start, mine: impl Fn(usize) -> bool) -> Result<Vec<u64>> {
-    let mut placed = Vec::new();
-    for (k, (x, r)) in start.cloud.positions.iter().zip(&start.cloud.radii).enumerate() {
-        if mine(k) {
-            start.frame.add_sphere(*x, *r, start.material, Vec3::zeros(), Vec3::zeros(), Motion::Free)?;
-            placed.push(k as u64);
-        }
+/// How the world the grains grow in is made: alone, or on ranks.
+pub(crate) trait Placing {
+    /// The world made.
+    type World: GrowthWorld;
+    /// The plan made where the spheres are held (`mine`: `Some` there, a
+    /// refusal of the task being an error), on every rank; collective.
+    fn agree(&self, mine: Option<Result<Plan>>, spheres: Option<Spheres>) -> Result<Plan>;
+    /// The world of `start`'s spheres; collective.
+    fn place(&self, start: Start) -> Result<Self::World>;
+}
+
+/// One world of every sphere.
+pub(crate) struct Alone;
+
+/// Adds `spheres` (global index, centre, radius, final radius) to `frame`,
+/// the final radius in the column [`FINAL_RADIUS`].
+fn add_spheres(
+    frame: &mut World<GrowthLaw>,
+    material: u32,
+    spheres: impl Iterator<Item = (Vec3, f64, f64)>,
+) -> Result<()> {
+    let column = frame.add_user_column(FINAL_RADIUS)?;
+    for (x, r, final_r) in spheres {
+        let i = frame.add_sphere(x, r, material, Vec3::zeros(), Vec3::zeros(), Motion::Free)?;
+        frame.set_user_value(i, column, final_r)?;
     }
-    Ok(placed)
+    Ok(())
 }
 
-/// One world of every sphere of the cloud.
-pub(crate) fn alone(mut start: Start) -> Result<World<GrowthLaw>> {
-    place(&mut start, |_| true)?;
-    Ok(start.frame)
+impl Placing for Alone {
+    type World = World<GrowthLaw>;
+
+    fn agree(&self, mine: Option<Result<Plan>>, _: Option<Spheres>) -> Result<Plan> {
+        mine.expect("one world holds its spheres")
+    }
+
+    fn place(&self, mut start: Start) -> Result<World<GrowthLaw>> {
+        let (cloud, final_radii) = start.spheres.expect("one world holds its spheres");
+        let spheres = cloud.positions.iter().zip(&cloud.radii).zip(final_radii);
+        add_spheres(&mut start.frame, start.material, spheres.map(|((x, r), f)| (*x, *r, *f)))?;
+        Ok(start.frame)
+    }
 }
 
-/// This rank's part of the world of the cloud (which every rank passes
-/// alike): the rank builds only the spheres it owns (collective).
-pub(crate) fn on_ranks<C: Comm>(mut start: Start, comm: C) -> Result<DomainWorld<GrowthLaw, C>> {
-    let skin_m = start.frame.settings().skin_m;
-    let cut = Cut::new(&start.cloud.positions, comm.size(), start.largest_radius_m, skin_m)?;
-    let (here, centres) = (comm.rank(), &start.cloud.positions);
-    let global = place(&mut start, |k| cut.owner(&centres[k]) == here)?;
-    Ok(DomainWorld::from_own(start.frame, global, cut, comm)?)
+/// The world on the ranks of `comm`: rank 0 holds the spheres, cuts the
+/// domain and sends each rank those it is to own; every rank builds its
+/// own, and the ghost copies come from their owners.
+pub(crate) struct OnRanks<'c, C> {
+    pub comm: &'c C,
+}
+
+/// A sphere as rank 0 sends it: global index, centre, radius, final radius.
+type Placed = (u64, Vec3, f64, f64);
+
+impl<'c, C: Comm> Placing for OnRanks<'c, C> {
+    type World = DomainWorld<GrowthLaw, &'c C>;
+
+    fn agree(&self, mine: Option<Result<Plan>>, spheres: Option<Spheres>) -> Result<Plan> {
+        let Some(mine) = mine else {
+            let said: std::result::Result<Plan, String> = from_root::broadcast(self.comm, None)?;
+            return said.map_err(PackError::Ranks);
+        };
+        let (cloud, _) = spheres.expect("rank 0 holds the spheres");
+        let mine = mine.and_then(|mut plan| {
+            let (largest, _) = plan.final_radius_range_m;
+            plan.cut = Some(Cut::new(&cloud.positions, self.comm.size(), largest, plan.skin_m)?);
+            Ok(plan)
+        });
+        let said = mine.as_ref().map(Plan::clone).map_err(|e| e.to_string());
+        let _echo = from_root::broadcast(self.comm, Some(&said))?;
+        mine
+    }
+
+    fn place(&self, mut start: Start) -> Result<Self::World> {
+        let cut = start.plan.cut.clone().expect("the plan of several ranks has its cut");
+        let shares = start.spheres.map(|(cloud, final_radii)| {
+            let mut shares: Vec<Vec<Placed>> = vec![Vec::new(); self.comm.size()];
+            for (k, ((x, r), f)) in cloud.positions.iter().zip(&cloud.radii).zip(final_radii).enumerate() {
+                shares[cut.owner(x)].push((k as u64, *x, *r, *f));
+            }
+            shares
+        });
+        let mine: Vec<Placed> = from_root::scatter(self.comm, shares)?;
+        let global = mine.iter().map(|p| p.0).collect();
+        add_spheres(&mut start.frame, start.material, mine.into_iter().map(|(_, x, r, f)| (x, r, f)))?;
+        Ok(DomainWorld::from_own(start.frame, global, cut, self.comm)?)
+    }
 }
 
 /// The largest of every rank's `value`.
@@ -192,26 +288,28 @@ pub(crate) fn smallest<W: GrowthWorld>(world: &W, value: f64) -> Result<f64> {
     world.combined(value, |a, b| *a = a.min(b))
 }
 
-/// Every rank's `mine` in one list, sorted by `key` (collective).
-pub(crate) fn all_of<W: GrowthWorld, T: Serialize + DeserializeOwned, K: Ord>(
+/// Every rank's `mine` in one list, sorted by `key`, on rank 0 (`None`
+/// elsewhere); collective.
+pub(crate) fn all_on_first<W: GrowthWorld, T: Serialize + DeserializeOwned, K: Ord>(
     world: &W,
     mine: Vec<T>,
     key: impl Fn(&T) -> K,
-) -> Result<Vec<T>> {
-    let mut all = world.combined(mine, |a, b| a.extend(b))?;
+) -> Result<Option<Vec<T>>> {
+    let Some(all) = world.gathered_on_first(mine)? else { return Ok(None) };
+    let mut all: Vec<T> = all.into_iter().flatten().collect();
     all.sort_by_key(key);
-    Ok(all)
+    Ok(Some(all))
 }
 
-/// The packing of the whole world, on every rank (collective).
-pub(crate) fn packing<W: GrowthWorld>(world: &W) -> Result<Packing> {
+/// The packing of the whole world, on rank 0 (`None` elsewhere); collective.
+pub(crate) fn packing<W: GrowthWorld>(world: &W) -> Result<Option<Packing>> {
     let s = world.part().spheres();
     let mine: Vec<(usize, Vec3, f64)> = (0..s.len())
         .filter(|&i| world.owns(i))
         .map(|i| (world.global_index(i), s.position()[i], s.radius()[i]))
         .collect();
-    let all = all_of(world, mine, |&(g, _, _)| g)?;
+    let Some(all) = all_on_first(world, mine, |&(g, _, _)| g)? else { return Ok(None) };
     let n = all.len();
     let (positions, radii) = all.into_iter().map(|(_, x, r)| (x, r)).unzip();
-    Ok(Packing { positions, radii, clump: vec![-1; n] })
+    Ok(Some(Packing { positions, radii, clump: vec![-1; n] }))
 }

@@ -47,6 +47,7 @@ pub use psd::{Basis, Psd, SizeStats};
 pub use triad::Body;
 
 use dem_core::domain::comm::Comm;
+use dem_core::domain::from_root;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -256,13 +257,54 @@ pub fn pack(spec: &PackSpec, progress: &mut dyn FnMut(&Progress)) -> Result<Pack
 }
 
 /// [`pack`] on several ranks (collective: every rank passes the same
-/// `spec`, and gets the same result, to the bits of [`pack`] alone). The
-/// sizes and the loose cloud are made alike on every rank; the expand
-/// method's densification runs on the ranks ([`densify::densify_on_ranks`]),
-/// each building and stepping only its part. The deposit method is refused.
-pub fn pack_on_ranks(spec: &PackSpec, comm: &dyn Comm, progress: &mut dyn FnMut(&Progress)) -> Result<PackResult> {
+/// `spec`). Rank 0 samples the sizes and makes the loose cloud, as
+/// [`pack`] does; the expand method's densification runs on every rank
+/// ([`densify::densify_on_ranks`]), each building and stepping only its
+/// part. Rank 0 gets the result, to the bits of [`pack`] alone, and the
+/// others `None`; a refusal is every rank's. The deposit method is refused.
+pub fn pack_on_ranks(
+    spec: &PackSpec,
+    comm: &dyn Comm,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<Option<PackResult>> {
     check_on_ranks(spec)?;
-    pack_with(spec, Some(comm), progress)
+    if comm.rank() != 0 {
+        return follow_packing(spec, comm, progress);
+    }
+    let outcome = pack_with(spec, Some(comm), progress);
+    let refusal = outcome.as_ref().err().map(|e| e.to_string());
+    from_root::broadcast(&comm, Some(&Announcement::Done(refusal)))?;
+    outcome.map(Some)
+}
+
+/// What rank 0 tells the others while it packs on several ranks.
+#[derive(Serialize, Deserialize)]
+enum Announcement {
+    /// Densify with me, in the spec's container with its options, to this porosity.
+    Densify {
+        /// The target porosity.
+        porosity: f64,
+    },
+    /// The packing is made, or refused (rank 0's message).
+    Done(Option<String>),
+}
+
+/// The part of a rank other than 0 in [`pack_on_ranks`]: it densifies with
+/// rank 0 when told, until rank 0 is done.
+fn follow_packing(spec: &PackSpec, comm: &dyn Comm, progress: &mut dyn FnMut(&Progress)) -> Result<Option<PackResult>> {
+    loop {
+        match from_root::broadcast(&comm, None)? {
+            Announcement::Densify { porosity } => {
+                // A refusal of the densification is rank 0's as well, which
+                // says so when done; a rank that stopped fails the next call.
+                let refused =
+                    densify::densify_on_ranks(&spec.container, None, porosity, &spec.densify, &comm, progress);
+                drop(refused);
+            }
+            Announcement::Done(None) => return Ok(None),
+            Announcement::Done(Some(message)) => return Err(PackError::Ranks(message)),
+        }
+    }
 }
 
 /// Refuses what [`pack_on_ranks`] cannot make: the deposit method.
@@ -277,7 +319,7 @@ pub fn check_on_ranks(spec: &PackSpec) -> Result<()> {
     }
 }
 
-/// [`pack`], the densification on `ranks` when given.
+/// [`pack`], the densification on `ranks` when given (this is rank 0).
 fn pack_with(spec: &PackSpec, ranks: Option<&dyn Comm>, progress: &mut dyn FnMut(&Progress)) -> Result<PackResult> {
     let start = Instant::now();
     let c = &spec.container;
@@ -383,7 +425,10 @@ fn pack_with(spec: &PackSpec, ranks: Option<&dyn Comm>, progress: &mut dyn FnMut
             let (p, r, shear) = match ranks {
                 None => densify::densify(c, &loose, &final_sorted, porosity, &spec.densify, progress)?,
                 Some(comm) => {
-                    densify::densify_on_ranks(c, &loose, &final_sorted, porosity, &spec.densify, &comm, progress)?
+                    from_root::broadcast(&comm, Some(&Announcement::Densify { porosity }))?;
+                    let spheres = Some((&loose, &final_sorted[..]));
+                    let densified = densify::densify_on_ranks(c, spheres, porosity, &spec.densify, &comm, progress)?;
+                    densified.expect("rank 0 gets the packing")
                 }
             };
             shear_forces = shear;

@@ -1,8 +1,10 @@
 //! A packing densified on P ranks (threads standing in for MPI processes,
-//! `dem_core::domain::comm::LocalCluster`), each rank building and stepping
-//! only its part, is the packing made alone, to the bit: the centres, the
-//! radii, every figure of the summary and the shear forces, for P = 1, 2
-//! and 3, frictionless and by the frictional compaction.
+//! `dem_core::domain::comm::LocalCluster`), rank 0 making the cloud and
+//! each rank building and stepping only its part, is the packing made
+//! alone, to the bit: the centres, the radii, every figure of the summary
+//! and the shear forces, on rank 0, for P = 1, 2 and 3, frictionless and by
+//! the frictional compaction; the other ranks get nothing; and a refusal is
+//! every rank's.
 
 use dem_core::domain::comm::{Comm, LocalCluster};
 use dem_packing::{pack, pack_on_ranks, Container, Method, PackError, PackResult, PackSpec, Psd};
@@ -23,7 +25,7 @@ fn bits(r: &PackResult) -> (Vec<u64>, String, Vec<u64>) {
 }
 
 /// `spec` packed on `ranks` ranks: what each rank got.
-fn on_ranks(spec: &PackSpec, ranks: usize) -> Vec<Result<PackResult, PackError>> {
+fn on_ranks(spec: &PackSpec, ranks: usize) -> Vec<Result<Option<PackResult>, PackError>> {
     let threads: Vec<_> = LocalCluster::ranks(ranks)
         .into_iter()
         .map(|comm| {
@@ -34,12 +36,17 @@ fn on_ranks(spec: &PackSpec, ranks: usize) -> Vec<Result<PackResult, PackError>>
     threads.into_iter().map(|t| t.join().expect("a rank")).collect()
 }
 
+/// Rank 0 gets the packing alone, and the others nothing, on 1, 2 and 3 ranks.
 fn same_on_every_rank_count(spec: &PackSpec) -> PackResult {
     let alone = pack(spec, &mut |_| {}).expect("the packing alone");
     for ranks in 1..=3 {
         for (rank, r) in on_ranks(spec, ranks).into_iter().enumerate() {
             let r = r.unwrap_or_else(|e| panic!("rank {rank} of {ranks}: {e}"));
-            assert!(bits(&r) == bits(&alone), "rank {rank} of {ranks}: another packing than alone");
+            match (rank, r) {
+                (0, Some(r)) => assert!(bits(&r) == bits(&alone), "{ranks} ranks: another packing than alone"),
+                (0, None) => panic!("{ranks} ranks: rank 0 got no packing"),
+                (_, r) => assert!(r.is_none(), "rank {rank} of {ranks} got a packing"),
+            }
         }
     }
     alone

@@ -240,12 +240,13 @@ pub struct SampleInfo {
     pub bonds_initial: usize,
 }
 
-/// The packing of the sample in its box (on `ranks` when given: collective).
+/// The packing of the sample in its box (on `ranks` when given:
+/// collective, and rank 0 gets it; alone, always there).
 pub fn pack_in_box(
     setup: &LabSetup<'_>,
     ranks: Option<&crate::ranks::Transport>,
     quiet: bool,
-) -> Result<PackResult, CliError> {
+) -> Result<Option<PackResult>, CliError> {
     let (cfg, case) = (setup.sample, setup.case);
     let container = Container::cuboid(cfg.size_m).map_err(|e| CliError::Message(format!("{case}: {e}")))?;
     let mut spec = PackSpec::new(container, cfg.psd.clone(), cfg.particles, cfg.porosity);
@@ -256,7 +257,7 @@ pub fn pack_in_box(
 /// [`pack_in_box`] on this rank alone, with its wall time, s.
 pub fn pack_alone(setup: &LabSetup<'_>, quiet: bool) -> Result<(PackResult, f64), CliError> {
     let started = Instant::now();
-    let packed = pack_in_box(setup, None, quiet)?;
+    let packed = pack_in_box(setup, None, quiet)?.expect("a packing made alone is here");
     Ok((packed, started.elapsed().as_secs_f64()))
 }
 

@@ -312,9 +312,10 @@ fn carry_shear_forces<L: ContactLaw>(world: &mut World<L>, shear: &[dem_packing:
 }
 
 /// Packs `spec` for case `case`, densified with the modulus and density of
-/// the `grain` material and growth friction `friction`: on `ranks` when
-/// given (collective: every rank passes the same and grows its part, and
-/// all get the packing of one rank), showing progress unless `quiet`.
+/// the `grain` material and growth friction `friction`, showing progress
+/// unless `quiet`: on `ranks` when given (collective: every rank passes the
+/// same and grows its part, and rank 0 gets the packing, the others
+/// `None`), or alone.
 pub fn pack_sample(
     mut spec: PackSpec,
     grain: &Material,
@@ -322,7 +323,7 @@ pub fn pack_sample(
     case: &str,
     quiet: bool,
     ranks: Option<&crate::ranks::Transport>,
-) -> Result<dem_packing::PackResult, CliError> {
+) -> Result<Option<dem_packing::PackResult>, CliError> {
     spec.densify.young_pa = grain.young_pa;
     spec.densify.density_kg_m3 = grain.density_kg_m3;
     spec.densify.friction = friction;
@@ -333,7 +334,7 @@ pub fn pack_sample(
         progress.update(p.step as f64 / max_steps, message)
     };
     let result = match ranks {
-        None => dem_packing::pack(&spec, shown),
+        None => dem_packing::pack(&spec, shown).map(Some),
         Some(t) => dem_packing::pack_on_ranks(&spec, t, shown),
     };
     progress.finish();
@@ -343,18 +344,19 @@ pub fn pack_sample(
 /// The start of a new run of a case: rank 0 claims the output folder `out`
 /// and every rank learns whether it could; then `pack` makes the sample's
 /// packing, given the transport when there are several ranks (every rank
-/// packs its part, and all get the packing) and whether to be quiet (all
-/// but rank 0 are). Collective; gives the packing and its wall time, s.
+/// packs its part) and whether to be quiet (all but rank 0 are).
+/// Collective; gives rank 0 the packing and its wall time, s, and the
+/// others `None`.
 pub fn claim_and_pack(
     args: &CaseArgs,
     out: &Path,
-    pack: impl FnOnce(Option<&crate::ranks::Transport>, bool) -> Result<dem_packing::PackResult, CliError>,
-) -> Result<(dem_packing::PackResult, f64), CliError> {
+    pack: impl FnOnce(Option<&crate::ranks::Transport>, bool) -> Result<Option<dem_packing::PackResult>, CliError>,
+) -> Result<Option<(dem_packing::PackResult, f64)>, CliError> {
     let claim = || super::phase::claim_folder(args, out).map_err(|e| e.to_string());
     crate::ranks::on_rank_zero(claim).map_err(CliError::Message)?;
     let started = Instant::now();
     let packed = pack(crate::ranks::transport(), args.quiet || crate::ranks::is_follower())?;
-    Ok((packed, started.elapsed().as_secs_f64()))
+    Ok(packed.map(|p| (p, started.elapsed().as_secs_f64())))
 }
 
 /// Writes the packing of case `case` to `out/packing.csv`.

@@ -468,10 +468,12 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
     let started = Instant::now();
     let out = args.out_dir(&format!("ucs-{}", preset_name(cfg.case)));
     // (1) Packing, unless resuming: on several ranks every rank grows its
-    // part of the grains (and all get the packing), then they part ways.
+    // part of the grains, and rank 0 gets the packing; then they part ways
+    // (the others follow rank 0's orders from here on, so on rank 0 no
+    // packing means a resumed run).
     let packed = match args.resume {
         true => None,
-        false => Some(claim_and_pack(args, &out, |ranks, quiet| pack_in_mould(&cfg, ranks, quiet))?),
+        false => claim_and_pack(args, &out, |ranks, quiet| pack_in_mould(&cfg, ranks, quiet))?,
     };
     crate::ranks::part_ways::<L>()?;
     if args.resume {
@@ -621,12 +623,13 @@ fn mould(cfg: &UcsConfig) -> Result<Container, CliError> {
     Container::cylinder(cfg.diameter_m, cfg.height_m).map_err(|e| CliError::Message(e.to_string()))
 }
 
-/// (1) The packing in the mould (on `ranks` when given: collective).
+/// (1) The packing in the mould (on `ranks` when given: collective, and
+/// rank 0 gets it).
 fn pack_in_mould(
     cfg: &UcsConfig,
     ranks: Option<&crate::ranks::Transport>,
     quiet: bool,
-) -> Result<dem_packing::PackResult, CliError> {
+) -> Result<Option<dem_packing::PackResult>, CliError> {
     let mut spec = PackSpec::new(mould(cfg)?, cfg.psd.clone(), cfg.particles, cfg.porosity);
     spec.seed = cfg.seed;
     pack_sample(spec, &cfg.material, cfg.packing_friction, "ucs", quiet, ranks)

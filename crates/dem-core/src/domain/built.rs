@@ -1,8 +1,8 @@
-//! A part built on its own rank, when no rank holds the whole world: each
-//! rank knows every sphere's centre (a packing's loose cloud, made alike
-//! on every rank from the same seed), cuts the domain from them as every
-//! other rank does ([`Cut`]), and builds only the spheres it is to own; the
-//! ghost copies then come from their owners.
+//! A part built on its own rank, when no rank holds the whole world: the
+//! domain is cut from every sphere's centre ([`Cut`]: rank 0 cuts it from a
+//! packing's loose cloud, which only it makes, and sends it and each rank's
+//! spheres out, [`super::from_root`]), each rank builds only the spheres it
+//! is to own, and the ghost copies then come from their owners.
 
 use super::record::PairsTaken;
 use super::{frame_of, records_of, DomainError, DomainWorld, Layout};
@@ -11,8 +11,8 @@ use crate::world::World;
 use dem_contact::{ContactLaw, Vec3};
 
 /// How a world that no rank holds is cut over the ranks: the slabs and the
-/// ghost layer, made by every rank alike from every sphere's centre.
-#[derive(Clone, Debug)]
+/// ghost layer, made from every sphere's centre.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Cut {
     layout: Layout,
 }

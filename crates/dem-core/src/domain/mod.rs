@@ -31,6 +31,7 @@
 
 mod built;
 pub mod comm;
+pub mod from_root;
 mod pieces;
 mod record;
 mod saved;

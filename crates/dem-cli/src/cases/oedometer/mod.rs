@@ -115,11 +115,12 @@ pub struct OedometerSummary {
 pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: OedometerConfig, law: L) -> Result<OedometerSummary, CliError> {
     let started = Instant::now();
     let out = args.out_dir(if cfg.cementation.is_some() { "oedometer-cemented" } else { "oedometer" });
-    // A new run packs on every rank, each growing its part, before the ranks part ways.
+    // A new run packs on every rank, each growing its part, before the ranks
+    // part ways; rank 0 gets the packing (so there, none means a resumed run).
     let setup = cfg.lab_setup();
     let packed = match args.resume {
         true => None,
-        false => Some(claim_and_pack(args, &out, |ranks, quiet| pack_in_box(&setup, ranks, quiet))?),
+        false => claim_and_pack(args, &out, |ranks, quiet| pack_in_box(&setup, ranks, quiet))?,
     };
     crate::ranks::part_ways::<L>()?;
     let mut run = if let Some(packed) = packed {

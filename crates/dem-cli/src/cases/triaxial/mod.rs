@@ -71,12 +71,12 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: TriaxialConfig, law: L) -> Re
     let started = Instant::now();
     let out = args.out_dir(if cfg.cementation.is_some() { "triaxial-cemented" } else { "triaxial" });
     // A new run packs on every rank, each growing its part, before the ranks
-    // part ways; a resumed one packs on rank 0 alone, if a test still needs
-    // the sample.
+    // part ways, and rank 0 gets the packing; a resumed one packs on rank 0
+    // alone, if a test still needs the sample.
     let setup = cfg.lab_setup();
     let mut packed = match args.resume {
         true => None,
-        false => Some(claim_and_pack(args, &out, |ranks, quiet| pack_in_box(&setup, ranks, quiet))?),
+        false => claim_and_pack(args, &out, |ranks, quiet| pack_in_box(&setup, ranks, quiet))?,
     };
     crate::ranks::part_ways::<L>()?;
     if args.resume {
