@@ -203,8 +203,8 @@ pub(crate) trait Placing {
 /// One world of every sphere.
 pub(crate) struct Alone;
 
-/// Adds `spheres` (global index, centre, radius, final radius) to `frame`,
-/// the final radius in the column [`FINAL_RADIUS`].
+/// Adds `spheres` (centre, radius and final radius, m) to `frame`, the
+/// final radius in the column [`FINAL_RADIUS`].
 fn add_spheres(
     frame: &mut World<GrowthLaw>,
     material: u32,
