@@ -3,13 +3,9 @@
 //! cloud, which only rank 0 makes, and the packing, which only it writes).
 //! Collective: every rank calls each at the same point.
 
-use super::{encode, DomainError};
+use super::{decode, encode, DomainError};
 use crate::domain::comm::Comm;
 use serde::{de::DeserializeOwned, Serialize};
-
-fn decode<T: DeserializeOwned>(rank: usize, bytes: &[u8]) -> Result<T, DomainError> {
-    postcard::from_bytes(bytes).map_err(|e| DomainError::Message { rank, message: e.to_string() })
-}
 
 /// Rank 0's `value` (`Some` there, `None` elsewhere), on every rank.
 pub fn broadcast<T: Serialize + DeserializeOwned, C: Comm>(comm: &C, value: Option<&T>) -> Result<T, DomainError> {

@@ -192,9 +192,14 @@ fn encode<T: Serialize>(value: &T) -> Vec<u8> {
     postcard::to_stdvec(value).expect("engine data serialises")
 }
 
+/// A value that rank `rank` received, decoded.
+fn decode<T: DeserializeOwned>(rank: usize, bytes: &[u8]) -> Result<T, DomainError> {
+    postcard::from_bytes(bytes).map_err(|e| DomainError::Message { rank, message: e.to_string() })
+}
+
 impl<C: Comm> Links<C> {
     fn decode<T: DeserializeOwned>(&self, bytes: &[u8]) -> Result<T, DomainError> {
-        postcard::from_bytes(bytes).map_err(|e| DomainError::Message { rank: self.comm.rank(), message: e.to_string() })
+        decode(self.comm.rank(), bytes)
     }
 
     /// For each of `walls` walls, the sum from `zero` of every rank's
@@ -503,10 +508,8 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
             (Some(Err(e)), _) => Some(Err(e.to_string())),
             _ => None,
         };
-        let bytes = comm.all_gather(announcement.as_ref().map(encode).unwrap_or_default())?;
+        let root_said: Result<(Layout, World<L>), String> = from_root::broadcast(&comm, announcement.as_ref())?;
         drop(announcement);
-        let root_said: Result<(Layout, World<L>), String> = postcard::from_bytes(&bytes[0])
-            .map_err(|e| DomainError::Message { rank: comm.rank(), message: e.to_string() })?;
         let (layout, mut part) = match (planned, root_said) {
             (Some(Err(e)), _) => return Err(e),
             (_, Err(message)) => return Err(DomainError::RefusedByRoot(message)),
