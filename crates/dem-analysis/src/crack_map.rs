@@ -272,6 +272,37 @@ impl CrackMap {
     }
 }
 
+/// The width of the surface band, m: `band` when given (it must be
+/// positive), else the largest diameter of `radii` (m), as
+/// [`CrackMapOptions::surface_band`] says.
+pub fn surface_band(radii: &[f64], band: Option<f64>) -> Result<f64> {
+    match band {
+        Some(b) => {
+            check_positive("surface_band", b)?;
+            Ok(b)
+        }
+        None => Ok(2.0 * radii.iter().copied().fold(0.0, f64::max)),
+    }
+}
+
+/// For each grain, whether a crack map may draw its pairs: its centre at
+/// `initial_positions` (m) and its radius in `radii` (m) put it within
+/// `band_m` of the lateral surface of `cylinder` (ρ + r ≥ R − band).
+/// [`crack_map`] draws only the pairs of two such grains, so the grains
+/// it never draws can be left out of its inputs (the band then given).
+pub fn near_surface(
+    initial_positions: &[[f64; 3]],
+    radii: &[f64],
+    cylinder: &Cylinder,
+    band_m: f64,
+) -> Result<Vec<bool>> {
+    check_len("initial_positions", radii.len(), initial_positions.len())?;
+    let (e1, e2, ax) = cylinder.frame()?;
+    let c = Vector3::from(cylinder.axis_point);
+    let big_r = cylinder.radius;
+    Ok(initial_positions.iter().zip(radii).map(|(&p, &r)| cyl(&e1, &e2, &ax, &c, p)[0] + r >= big_r - band_m).collect())
+}
+
 /// Builds the crack map of a cylindrical sample.
 ///
 /// * `pairs`: initially bonded pairs (grain indices);
@@ -310,19 +341,12 @@ pub fn crack_map(
             }
         }
     }
-    let band = match opts.surface_band {
-        Some(b) => {
-            check_positive("surface_band", b)?;
-            b
-        }
-        None => 2.0 * radii.iter().copied().fold(0.0, f64::max),
-    };
+    let band = surface_band(radii, opts.surface_band)?;
+    let near = near_surface(initial_positions, radii, cylinder, band)?;
     let (e1, e2, ax) = cylinder.frame()?;
     let c = Vector3::from(cylinder.axis_point);
     let big_r = cylinder.radius;
     let tau = std::f64::consts::TAU;
-    let near: Vec<bool> =
-        (0..n).map(|i| cyl(&e1, &e2, &ax, &c, initial_positions[i])[0] + radii[i] >= big_r - band).collect();
     let value = |p: &[[f64; 3]], i: usize, j: usize| -> f64 {
         let d = (Vector3::from(p[i]) - Vector3::from(p[j])).norm();
         match opts.measure {

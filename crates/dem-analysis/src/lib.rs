@@ -40,7 +40,8 @@ pub mod stages;
 pub mod stress_strain;
 
 pub use crack_map::{
-    crack_map, ColorRange, CrackMap, CrackMapOptions, CrackSegment, Cylinder, DistanceMeasure, SeparationThreshold,
+    crack_map, near_surface, surface_band, ColorRange, CrackMap, CrackMapOptions, CrackSegment, Cylinder,
+    DistanceMeasure, SeparationThreshold,
 };
 pub use curve_fit::{fit_power_law_profile, PowerLawFit, PowerLawOptions};
 pub use error::{AnalysisError, Result};

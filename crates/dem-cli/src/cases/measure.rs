@@ -6,7 +6,7 @@ use crate::run_folder;
 use dem_analysis::profile::{pile_profile, PileProfile, PileProfileOptions};
 use dem_contact::ContactLaw;
 use dem_core::World;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 fn analysis_error(what: &str, e: impl std::fmt::Display) -> CliError {
@@ -214,13 +214,11 @@ fn plot_sibling_heaps(
 pub struct UcsInputs<'a> {
     /// The stress–strain samples.
     pub samples: &'a [super::ucs::Sample],
-    /// Positions at regular strains.
+    /// The centres of the crack maps' grains at regular strains.
     pub snapshots: &'a [super::ucs::Snapshot],
-    /// Pairs bonded at cementation.
-    pub bonded_pairs: &'a [[u32; 2]],
-    /// Positions at cementation, m.
-    pub initial_positions: &'a [dem_contact::Vec3],
-    /// Radii, m.
+    /// The grains and bonds the crack maps draw.
+    pub network: &'a CrackNetwork,
+    /// Radii of every grain, m.
     pub radii: &'a [f64],
     /// Every bond break (the analysis reads those between grains).
     pub breaks: &'a [dem_core::BreakEvent],
@@ -228,6 +226,57 @@ pub struct UcsInputs<'a> {
     pub sample_radius_m: f64,
     /// Positions at the end, m.
     pub final_positions: &'a [dem_contact::Vec3],
+}
+
+/// What the crack maps (paper Fig. 10) draw of a sample: the grains near
+/// its lateral surface at cementation and the bonds made then between two
+/// of them. The loading keeps the centres of these grains alone, a few
+/// per cent of a large sample's, at each of its snapshots.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct CrackNetwork {
+    /// Width of the surface band, m: the largest grain diameter.
+    pub band_m: f64,
+    /// The grains, by index in the sample, ascending.
+    pub grains: Vec<u32>,
+    /// Their centres at cementation, m.
+    pub initial_positions: Vec<dem_contact::Vec3>,
+    /// Their radii, m.
+    pub radii: Vec<f64>,
+    /// The bonds between two of them, each as two indices into `grains`.
+    pub pairs: Vec<[u32; 2]>,
+}
+
+impl CrackNetwork {
+    /// The network of a sample of radius `sample_radius_m` (m; its axis
+    /// the z axis) whose grains have centres `positions` (m) and `radii`
+    /// (m) at cementation, and bonds `bonded_pairs` (sample indices).
+    pub fn of(
+        positions: &[dem_contact::Vec3],
+        radii: &[f64],
+        bonded_pairs: &[[u32; 2]],
+        sample_radius_m: f64,
+    ) -> Result<Self, CliError> {
+        let cylinder = dem_analysis::Cylinder::vertical(0.0, 0.0, 0.0, sample_radius_m);
+        let band_m = dem_analysis::surface_band(radii, None).map_err(|e| analysis_error("ucs: crack maps", e))?;
+        let near = dem_analysis::near_surface(&arrays(positions), radii, &cylinder, band_m)
+            .map_err(|e| analysis_error("ucs: crack maps", e))?;
+        let grains: Vec<u32> = (0..radii.len()).filter(|&i| near[i]).map(|i| i as u32).collect();
+        let index_of = |i: u32| grains.binary_search(&i).ok().map(|k| k as u32);
+        let pairs = bonded_pairs.iter().filter_map(|p| Some([index_of(p[0])?, index_of(p[1])?])).collect();
+        Ok(CrackNetwork {
+            band_m,
+            initial_positions: grains.iter().map(|&i| positions[i as usize]).collect(),
+            radii: grains.iter().map(|&i| radii[i as usize]).collect(),
+            grains,
+            pairs,
+        })
+    }
+
+    /// The centres of the network's grains among `positions`, the centres
+    /// of every grain of the sample (m).
+    pub fn centres_of(&self, positions: &[dem_contact::Vec3]) -> Vec<dem_contact::Vec3> {
+        self.grains.iter().map(|&i| positions[i as usize]).collect()
+    }
 }
 
 /// One crack map written.
@@ -399,13 +448,18 @@ fn crack_maps(
     if !strain_at_peak.is_finite() {
         return Ok((Vec::new(), Vec::new()));
     }
-    let pairs: Vec<[usize; 2]> = inputs.bonded_pairs.iter().map(|p| [p[0] as usize, p[1] as usize]).collect();
-    let initial = arrays(inputs.initial_positions);
+    let network = inputs.network;
+    let pairs: Vec<[usize; 2]> = network.pairs.iter().map(|p| [p[0] as usize, p[1] as usize]).collect();
+    let initial = arrays(&network.initial_positions);
     let cylinder = dem_analysis::Cylinder::vertical(0.0, 0.0, 0.0, inputs.sample_radius_m);
-    let options = dem_analysis::CrackMapOptions { measure: map_measure(inputs.radii), ..Default::default() };
+    let options = dem_analysis::CrackMapOptions {
+        measure: map_measure(inputs.radii),
+        surface_band: Some(network.band_m),
+        ..Default::default()
+    };
     let map_at = |index: usize| {
         let positions = arrays(&inputs.snapshots[index].positions);
-        dem_analysis::crack_map(&pairs, &initial, &positions, inputs.radii, &cylinder, &options)
+        dem_analysis::crack_map(&pairs, &initial, &positions, &network.radii, &cylinder, &options)
             .map_err(|e| analysis_error("ucs: crack map", e))
     };
     let strains: Vec<f64> = inputs.snapshots.iter().map(|s| s.strain).collect();
@@ -498,6 +552,52 @@ fn broken_pairs(inputs: &UcsInputs) -> Vec<[usize; 2]> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_network_alone_gives_the_map_of_the_whole_sample() {
+        use dem_contact::Vec3;
+        // A column of radius 5 mm: grains on rings of radii 1–4.5 mm, each
+        // bonded to its neighbours on its ring and on the next ring out.
+        let (mut positions, mut radii, mut pairs) = (Vec::new(), Vec::new(), Vec::new());
+        for ring in 0..8u32 {
+            let rho = 1e-3 + 0.5e-3 * ring as f64;
+            for k in 0..24u32 {
+                let theta = std::f64::consts::TAU * k as f64 / 24.0;
+                positions.push(Vec3::new(rho * theta.cos(), rho * theta.sin(), 1e-3 * (k % 3) as f64));
+                radii.push(0.3e-3 + 0.02e-3 * (k % 4) as f64);
+                let i = ring * 24 + k;
+                pairs.push([i, ring * 24 + (k + 1) % 24]);
+                if ring < 7 {
+                    pairs.push([i, i + 24]);
+                }
+            }
+        }
+        let moved: Vec<Vec3> = positions.iter().map(|p| p * 1.01 + Vec3::new(0.0, 0.0, 1e-5)).collect();
+        let network = CrackNetwork::of(&positions, &radii, &pairs, 5e-3).unwrap();
+        assert!(network.grains.len() < radii.len() / 2 && !network.pairs.is_empty());
+        let cylinder = dem_analysis::Cylinder::vertical(0.0, 0.0, 0.0, 5e-3);
+        let options = dem_analysis::CrackMapOptions::default();
+        let all_pairs: Vec<[usize; 2]> = pairs.iter().map(|p| [p[0] as usize, p[1] as usize]).collect();
+        let whole =
+            dem_analysis::crack_map(&all_pairs, &arrays(&positions), &arrays(&moved), &radii, &cylinder, &options)
+                .unwrap();
+        let pairs: Vec<[usize; 2]> = network.pairs.iter().map(|p| [p[0] as usize, p[1] as usize]).collect();
+        let options = dem_analysis::CrackMapOptions { surface_band: Some(network.band_m), ..options };
+        let initial = arrays(&network.initial_positions);
+        let current = arrays(&network.centres_of(&moved));
+        let part = dem_analysis::crack_map(&pairs, &initial, &current, &network.radii, &cylinder, &options).unwrap();
+        assert_eq!(part.segments.len(), whole.segments.len());
+        for (a, b) in part.segments.iter().zip(&whole.segments) {
+            assert_eq!(
+                (a.a, a.b, a.value, a.initial_value, a.separated),
+                (b.a, b.b, b.value, b.initial_value, b.separated)
+            );
+        }
+        assert_eq!(
+            (part.threshold, part.color_min, part.color_max),
+            (whole.threshold, whole.color_min, whole.color_max)
+        );
+    }
 
     #[test]
     fn graded_samples_are_mapped_by_their_gaps_one_size_by_centre_distance() {

@@ -10,6 +10,7 @@
 //! falls below a fraction of its peak after it, or a strain cap.
 
 use super::config::{at_line, load_over, non_negative, positive, within};
+use super::measure::CrackNetwork;
 use super::phase::{claim_folder, context, provenance, CaseConfig, PhaseLog};
 use super::setup::{
     add_packing, check_material, claim_and_pack, pack_sample, save_packing, top_height, CementationConfig,
@@ -416,12 +417,12 @@ pub struct Sample {
     pub mean_contact_force_n: f64,
 }
 
-/// Positions of every sphere at one strain.
+/// The centres of the crack maps' grains ([`CrackNetwork`]) at one strain.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Snapshot {
     /// Axial strain.
     pub strain: f64,
-    /// Sphere centres, m.
+    /// Centres of the network's grains, in its order, m.
     pub positions: Vec<Vec3>,
 }
 
@@ -535,7 +536,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
     case.phase(
         "compress",
         &compress,
-        |live, rec, s| s.loading.observe(live, rec.breaks(), top, floor),
+        |live, rec, s| s.loading.observe(live, rec.breaks(), top, floor, &s.network),
         |_, s| s.loading.figure(),
     )?;
     let breaks = case.recorder.breaks().to_vec();
@@ -549,8 +550,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
         &super::measure::UcsInputs {
             samples: &loading.samples,
             snapshots: &loading.snapshots,
-            bonded_pairs: &state.bonded_pairs,
-            initial_positions: &state.initial_positions,
+            network: &state.network,
             radii: world.spheres().radius(),
             breaks: &breaks,
             sample_radius_m: 0.5 * cfg.diameter_m,
@@ -607,8 +607,8 @@ struct UcsState {
     bonds_initial: usize,
     #[serde(default)]
     shear_forces_carried: usize,
-    bonded_pairs: Vec<[u32; 2]>,
-    initial_positions: Vec<Vec3>,
+    /// What the crack maps draw.
+    network: CrackNetwork,
     height_before_m: f64,
     height_loss: f64,
     speed_m_s: f64,
@@ -678,8 +678,12 @@ fn prepare<L: NamedLaw>(
         packing_wall_time_s,
         bonds_initial,
         shear_forces_carried,
-        bonded_pairs: bonded_pairs(&world),
-        initial_positions: world.spheres().position().to_vec(),
+        network: CrackNetwork::of(
+            world.spheres().position(),
+            world.spheres().radius(),
+            &bonded_pairs(&world),
+            0.5 * cfg.diameter_m,
+        )?,
         height_before_m: 0.0,
         height_loss: 0.0,
         speed_m_s: 0.0,
@@ -777,6 +781,7 @@ impl Loading {
         breaks: &[BreakEvent],
         top: usize,
         floor: usize,
+        network: &CrackNetwork,
     ) -> Result<bool, CliError> {
         let w = live.clock_and_walls();
         let top_force = w.walls()[top].force.z;
@@ -798,7 +803,7 @@ impl Loading {
         let stress = 0.5 * (top_force + bottom_force) / self.area_m2;
         self.last_figure = (strain, stress);
         if strain >= self.next_snapshot {
-            self.snapshot(strain, live.positions()?);
+            self.snapshot(strain, network.centres_of(&live.positions()?));
             self.next_snapshot += self.run.snapshot_every_strain;
         }
         if strain < self.next_sample {
@@ -832,12 +837,12 @@ impl Loading {
         let stopped = self.stop.is_some();
         if stopped && self.snapshots.last().is_none_or(|s| s.strain < strain) {
             // The end of the loading is the last crack map.
-            self.snapshot(strain, live.positions()?);
+            self.snapshot(strain, network.centres_of(&live.positions()?));
         }
         Ok(stopped)
     }
 
-    /// Keeps the `positions` (of the whole world's spheres) at `strain` for the crack maps.
+    /// Keeps `positions` (of the crack maps' grains) at `strain`.
     fn snapshot(&mut self, strain: f64, positions: Vec<Vec3>) {
         self.snapshots.push(Snapshot { strain, positions });
     }
