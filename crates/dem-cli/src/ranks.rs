@@ -23,9 +23,11 @@ use dem_core::domain::comm::Comm;
 use dem_core::domain::{DomainError, DomainWorld};
 use dem_core::health::{BlowUp, HealthLimits};
 use dem_core::measures::Figures;
+use dem_core::measures::SphereTotals;
+use dem_core::record::FinalSphere;
 use dem_core::record::SphereBounds;
 use dem_core::sample::SampleMeasures;
-use dem_core::World;
+use dem_core::{Wall, World};
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -133,6 +135,13 @@ enum Order {
     },
     /// Look for a blow-up in your part and send what you found.
     Health,
+    /// Add up your spheres' mass and height with the others' ([`DomainWorld::sphere_totals`]).
+    Totals,
+    /// Take these walls, the whole world's after a change ([`DomainWorld::set_walls`]).
+    Walls(Vec<Wall>),
+    /// Send what `final_state.csv` holds of your spheres to rank 0
+    /// ([`DomainWorld::gather_final_spheres`]).
+    FinalSpheres,
     /// Write your pieces of this VTK frame into this folder ([`DomainWorld::write_frame_pieces`]).
     Pieces {
         /// The output folder.
@@ -184,12 +193,22 @@ static FOLLOWED: AtomicBool = AtomicBool::new(false);
 /// checked the same way on all (an error before it is every rank's,
 /// reported by rank 0). On one rank it does nothing.
 pub fn part_ways<L: NamedLaw>() -> Result<(), CliError> {
-    let Some(t) = transport() else { return Ok(()) };
+    part_ways_with::<L>(None).map(|_| ())
+}
+
+/// This rank's part of a world split over the ranks.
+pub type Part<L> = DomainWorld<L, &'static Transport>;
+
+/// [`part_ways`] when every rank already holds its `part` of the world
+/// (built on the ranks, [`Root::from_part`]): rank 0 gets its own back,
+/// and the others follow rank 0's orders on theirs.
+pub fn part_ways_with<L: NamedLaw>(part: Option<Part<L>>) -> Result<Option<Part<L>>, CliError> {
+    let Some(t) = transport() else { return Ok(part) };
     if t.rank() == 0 {
         FOLLOWED.store(true, Ordering::SeqCst);
-        return Ok(());
+        return Ok(part);
     }
-    Err(follow::<L>())
+    Err(follow::<L>(part))
 }
 
 /// Releases the other ranks with `code` when this is rank 0 of several and
@@ -211,6 +230,14 @@ pub struct Root<L: ContactLaw> {
 }
 
 impl<L: NamedLaw> Root<L> {
+    /// Rank 0's side of a world whose parts the ranks built themselves
+    /// (this is rank 0's part): no rank holds the whole world, and a view
+    /// of it is gathered only if something asks for it ([`Root::sync`]).
+    pub fn from_part(domain: Part<L>) -> Self {
+        let transport = transport().expect("a part exists on several ranks");
+        Root { transport, domain, view_current: false }
+    }
+
     /// Shares `view` out to the ranks (when there are several).
     pub fn share(view: &World<L>) -> Result<Option<Self>, CliError> {
         let Some(t) = transport() else { return Ok(None) };
@@ -289,6 +316,28 @@ impl<L: NamedLaw> Root<L> {
         save_piece(&self.domain, dir, step, stamp)
     }
 
+    /// The whole world's sphere mass and height, reduced over the ranks (no gather).
+    pub fn sphere_totals(&mut self) -> Result<SphereTotals, CliError> {
+        send_order(self.transport, &Order::Totals)?;
+        Ok(self.domain.sphere_totals()?)
+    }
+
+    /// Gives every rank the walls of `view`, changed (no gather, no sharing out).
+    pub fn set_walls(&mut self, view: &World<L>) -> Result<(), CliError> {
+        let walls = view.walls().to_vec();
+        send_order(self.transport, &Order::Walls(walls.clone()))?;
+        self.domain.set_walls(walls);
+        Ok(())
+    }
+
+    /// What `final_state.csv` holds of every sphere, in the whole world's
+    /// order (a gather of that alone).
+    pub fn final_spheres(&mut self) -> Result<Vec<FinalSphere>, CliError> {
+        send_order(self.transport, &Order::FinalSpheres)?;
+        let spheres = self.domain.gather_final_spheres()?;
+        spheres.ok_or_else(|| CliError::Ranks("rank 0 got no spheres".into()))
+    }
+
     /// The first blow-up any rank finds in its part (by rank).
     pub fn blow_up(&mut self) -> Result<Option<BlowUp>, CliError> {
         send_order(self.transport, &Order::Health)?;
@@ -333,17 +382,17 @@ fn health_of<L: NamedLaw>(domain: &DomainWorld<L, &'static Transport>) -> Result
 
 /// The loop of every rank but 0: follows rank 0's orders until released;
 /// ends with [`CliError::Released`] and the exit code rank 0 gave.
-fn follow<L: NamedLaw>() -> CliError {
+fn follow<L: NamedLaw>(part: Option<Part<L>>) -> CliError {
     let Some(t) = transport() else { return CliError::Message("no ranks to follow".into()) };
-    match follow_orders::<L>(t) {
+    match follow_orders::<L>(t, part) {
         Ok(code) => CliError::Released(code),
         Err(CliError::Ranks(message)) => CliError::Ranks(format!("rank {}: {message}", t.rank())),
         Err(e) => e,
     }
 }
 
-fn follow_orders<L: NamedLaw>(t: &'static Transport) -> Result<u8, CliError> {
-    let mut domain: Option<DomainWorld<L, &'static Transport>> = None;
+fn follow_orders<L: NamedLaw>(t: &'static Transport, part: Option<Part<L>>) -> Result<u8, CliError> {
+    let mut domain = part;
     let no_part = || CliError::Ranks("an order before the world was shared out".into());
     loop {
         match receive_order(t)? {
@@ -365,6 +414,13 @@ fn follow_orders<L: NamedLaw>(t: &'static Transport) -> Result<u8, CliError> {
             }
             Order::Health => {
                 health_of(domain.as_ref().ok_or_else(no_part)?)?;
+            }
+            Order::Totals => {
+                domain.as_ref().ok_or_else(no_part)?.sphere_totals()?;
+            }
+            Order::Walls(walls) => domain.as_mut().ok_or_else(no_part)?.set_walls(walls),
+            Order::FinalSpheres => {
+                domain.as_ref().ok_or_else(no_part)?.gather_final_spheres()?;
             }
             Order::Pieces { dir, frame, with_contacts } => {
                 domain.as_ref().ok_or_else(no_part)?.write_frame_pieces(&dir, frame, with_contacts)?;

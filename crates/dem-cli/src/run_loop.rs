@@ -17,7 +17,8 @@ use dem_core::checkpoint::Stamp;
 use dem_core::domain::without_bodies;
 use dem_core::health::{self, BlowUp, HealthLimits};
 use dem_core::measures::Figures;
-use dem_core::record::{PieceWriter, Reading, Recorder, RecorderSettings};
+use dem_core::measures::SphereTotals;
+use dem_core::record::{FinalSphere, PieceWriter, Reading, Recorder, RecorderSettings, SampleRegion};
 use dem_core::sample::SampleMeasures;
 use dem_core::stop::{PhaseStart, ProgressGauge};
 use dem_core::{StopCriteria, World};
@@ -121,6 +122,11 @@ pub struct Run<L: ContactLaw, S> {
     /// it is shared out again before the next step.
     #[serde(skip)]
     edited: bool,
+    /// The ranks built their parts themselves ([`Run::start_on_ranks`])
+    /// and rank 0 holds no view: `world` is the frame alone (clock,
+    /// settings, walls) until something asks for the whole world.
+    #[serde(skip)]
+    without_view: bool,
 }
 
 /// The world as a phase's step hook sees it after a step. On one rank it is
@@ -162,6 +168,35 @@ impl<L: NamedLaw> Live<'_, L> {
     pub fn sample_measures(&mut self, min: Vec3, max: Vec3) -> Result<Option<SampleMeasures>, CliError> {
         sample_measures_of(self.view, self.ranks.as_deref_mut(), min, max)
     }
+}
+
+/// What a run gives back at its end ([`Run::finish_spheres`]).
+pub struct Finished<L: ContactLaw, S> {
+    /// The world: on several ranks its frame (clock, settings, walls).
+    pub world: World<L>,
+    /// What `final_state.csv` holds of every sphere, in the whole world's order.
+    pub spheres: Vec<FinalSphere>,
+    /// The run's state.
+    pub state: S,
+    /// The phases.
+    pub phases: Vec<PhaseLog>,
+}
+
+/// What a series row reads now of the spheres of `world`, or of the ranks'
+/// parts when on several: the figures, and the measures of the sample in
+/// `region` if the series has sample columns (over the ranks, reductions;
+/// the box is read from the walls, current on rank 0).
+fn reading_of<L: NamedLaw>(
+    world: &World<L>,
+    mut ranks: Option<&mut Root<L>>,
+    region: Option<&SampleRegion>,
+) -> Result<Reading, CliError> {
+    let figures = figures_of(world, ranks.as_deref_mut())?;
+    let sample = match region.and_then(|region| region.bounds(world)) {
+        None => None,
+        Some((min, max)) => sample_measures_of(world, ranks, min, max)?,
+    };
+    Ok(Reading { figures, sample })
 }
 
 /// The figures of `world`, or of the ranks' parts when on several.
@@ -230,6 +265,42 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
             control,
             ranks: None,
             edited: false,
+            without_view: false,
+        })
+    }
+
+    /// Starts a run on several ranks whose parts the ranks built themselves
+    /// (`ranks`, [`Root::from_part`]), rank 0 holding `frame`, the world's
+    /// frame without spheres (law, materials, walls, settings, clock), and
+    /// no copy of the whole world: the first series row is reduced and the
+    /// first frame written in pieces. Otherwise as [`Run::start`].
+    pub fn start_on_ranks(
+        mut frame: World<L>,
+        mut ranks: Root<L>,
+        recorder: RecorderSettings,
+        state: S,
+        context: RunContext,
+    ) -> Result<Self, CliError> {
+        let control = Control::new(context, L::KIND);
+        control.write_input_copy()?;
+        let region = recorder.sample.clone();
+        let reading = Some(reading_of(&frame, Some(&mut ranks), region.as_ref())?);
+        let mut pieces = piece_writer(Some(&mut ranks));
+        let recorder = Recorder::start_with(&control.context.out, recorder, &mut frame, reading, pieces.as_mut())?;
+        drop(pieces);
+        let next_checkpoint_s = frame.time_s() + control.checkpoint_every_s();
+        Ok(Run {
+            world: frame,
+            recorder,
+            state,
+            phases: Vec::new(),
+            current: None,
+            next_checkpoint_s,
+            pieces: Vec::new(),
+            control,
+            ranks: Some(ranks),
+            edited: false,
+            without_view: true,
         })
     }
 
@@ -257,6 +328,13 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
     /// (removing walls…) is done only then.
     pub fn begins_phase(&self) -> bool {
         self.current.is_none() && self.phases.len() == self.control.phase_calls
+    }
+
+    /// The world's clock, settings and walls, always current. Do not read
+    /// spheres or pairs from it: on several ranks they are as last
+    /// gathered, or absent ([`Run::start_on_ranks`]).
+    pub fn clock_and_walls(&self) -> &World<L> {
+        &self.world
     }
 
     /// The world, up to date (on several ranks, gathered from them first).
@@ -307,23 +385,40 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
     }
 
     /// Brings the world up to date from the ranks (nothing on one rank).
+    /// A run without a view gets one here: the whole world, gathered.
     fn sync(&mut self) -> Result<(), CliError> {
         match self.ranks.as_mut() {
             None => Ok(()),
-            Some(ranks) => ranks.sync(&mut self.world),
+            Some(ranks) => {
+                self.without_view = false;
+                ranks.sync(&mut self.world)
+            }
         }
     }
 
-    /// What a series row reads now of the spheres: the figures, and the
-    /// sample's measures if the series has sample columns (over the ranks,
-    /// reductions; the box is read from the walls, current on rank 0).
+    /// Changes the walls (placed, removed, driven) and the run's state with
+    /// `change`, which reads and changes nothing of the spheres: on several
+    /// ranks every rank takes the new walls, and nothing is gathered.
+    pub fn edit_walls<R>(&mut self, change: impl FnOnce(&mut World<L>, &mut S) -> R) -> Result<R, CliError> {
+        let result = change(&mut self.world, &mut self.state);
+        if let Some(ranks) = self.ranks.as_mut() {
+            ranks.set_walls(&self.world)?;
+        }
+        Ok(result)
+    }
+
+    /// The mass and height of the whole world's spheres, up to date: on
+    /// several ranks a reduction, not a gather.
+    pub fn sphere_totals(&mut self) -> Result<SphereTotals, CliError> {
+        match self.ranks.as_mut() {
+            None => Ok(self.world.sphere_totals(&|_| true)),
+            Some(ranks) => ranks.sphere_totals(),
+        }
+    }
+
+    /// What a series row reads now of the spheres ([`reading_of`]).
     fn reading(&mut self) -> Result<Reading, CliError> {
-        let figures = figures_of(&self.world, self.ranks.as_mut())?;
-        let sample = match self.recorder.sample_region().and_then(|region| region.bounds(&self.world)) {
-            None => None,
-            Some((min, max)) => sample_measures_of(&self.world, self.ranks.as_mut(), min, max)?,
-        };
-        Ok(Reading { figures, sample })
+        reading_of(&self.world, self.ranks.as_mut(), self.recorder.sample_region())
     }
 
     fn blow_up(&mut self) -> Result<Option<BlowUp>, CliError> {
@@ -411,7 +506,10 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
                 self.next_checkpoint_s += self.control.checkpoint_every_s();
             }
             if (self.world.step_count() - start.step).is_multiple_of(500) && progress.shown() {
-                self.sync()?;
+                // Without a view, `figure` sees the clock, walls and state alone.
+                if !self.without_view {
+                    self.sync()?;
+                }
                 let figure = figure(&self.world, &self.state);
                 progress.update(gauge.fraction(&self.world), figure);
             }
@@ -436,19 +534,42 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
     pub fn finish(mut self) -> Result<(World<L>, S, Vec<PhaseLog>), CliError> {
         self.sync()?;
         let mut pieces = piece_writer(self.ranks.as_mut());
-        self.recorder.finish_with(&self.world, pieces.as_mut())?;
+        self.recorder.finish_with(&self.world, None, pieces.as_mut())?;
         drop(pieces);
         run_folder::remove_checkpoint(&self.control.context.out, &self.pieces)?;
         Ok((self.world, self.state, self.phases))
+    }
+
+    /// [`Run::finish`] without a gather of the whole world: gives back the
+    /// world (on several ranks its frame, or the view if one was asked
+    /// for), what `final_state.csv` holds of every sphere, in the whole
+    /// world's order (on several ranks a gather of that alone), the run's
+    /// state and the phases.
+    pub fn finish_spheres(mut self) -> Result<Finished<L, S>, CliError> {
+        let spheres = match self.ranks.as_mut() {
+            None => self.world.final_spheres(&|_| true),
+            Some(ranks) => ranks.final_spheres()?,
+        };
+        let mut pieces = piece_writer(self.ranks.as_mut());
+        self.recorder.finish_with(&self.world, Some(&spheres), pieces.as_mut())?;
+        drop(pieces);
+        run_folder::remove_checkpoint(&self.control.context.out, &self.pieces)?;
+        Ok(Finished { world: self.world, spheres, state: self.state, phases: self.phases })
     }
 
     /// Ends the run on `blow_up` in phase `phase`: closes the outputs,
     /// removes the checkpoint and writes the failed run's summary. Returns
     /// the error the run stops with (or the one that kept it from this).
     fn fail(&mut self, phase: &str, blow_up: BlowUp) -> CliError {
-        if let Err(e) = self.sync() {
-            return e;
-        }
+        // Without a view, final_state.csv is written from the spheres alone.
+        let spheres = match (self.without_view, self.ranks.as_mut()) {
+            (true, Some(ranks)) => ranks.final_spheres().map(Some),
+            _ => self.sync().map(|()| None),
+        };
+        let spheres = match spheres {
+            Ok(spheres) => spheres,
+            Err(e) => return e,
+        };
         let out = self.control.context.out.clone();
         let summary = FailedRun {
             stop_reason: "blow_up",
@@ -462,7 +583,7 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
         let mut pieces = piece_writer(self.ranks.as_mut());
         let closed = self
             .recorder
-            .finish_with(&self.world, pieces.as_mut())
+            .finish_with(&self.world, spheres.as_deref(), pieces.as_mut())
             .and_then(|()| run_folder::remove_checkpoint(&out, &self.pieces))
             .and_then(|()| run_folder::write_failed_summary(&out, &summary));
         match closed {

@@ -24,6 +24,19 @@ impl<L: ContactLaw> World<L> {
             self.sphere_pairs.rebuild(merged, |p| alive[p[0] as usize] && alive[p[1] as usize]);
             self.adjacency = crate::contacts::Adjacency::build(self.spheres.len(), &self.sphere_pairs.pairs);
         }
+        self.bond_pairs_within(factor, stress_free, &|_| true)
+    }
+
+    /// Bonds every pair of the pair list whose centre distance is at most
+    /// `factor`·(R1 + R2) (`factor` ≥ 1), as [`World::cement`] does, and
+    /// returns the number of bonds made between pairs whose first sphere
+    /// `counted` marks.
+    pub(crate) fn bond_pairs_within(
+        &mut self,
+        factor: f64,
+        stress_free: bool,
+        counted: &dyn Fn(usize) -> bool,
+    ) -> usize {
         let mut bonds = 0;
         for k in 0..self.sphere_pairs.pairs.len() {
             let [i, j] = self.sphere_pairs.pairs[k].map(|v| v as usize);
@@ -38,7 +51,7 @@ impl<L: ContactLaw> World<L> {
             let (info, bodies) = (self.sphere_pair_info(i, j), self.sphere_pair_bodies(i, j));
             let mut state = existing.unwrap_or_else(|| self.law.new_contact_between(&info, &bodies, &kin));
             self.law.bond_between(&info, &bodies, &kin, &mut state, stress_free);
-            if self.law.is_bonded(&state) {
+            if self.law.is_bonded(&state) && counted(i) {
                 bonds += 1;
             }
             self.sphere_pairs.states[k] = Some(state);

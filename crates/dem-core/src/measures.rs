@@ -149,6 +149,17 @@ impl<L: ContactLaw> World<L> {
         sums
     }
 
+    /// The [`SphereTotals`] of the spheres alive that `counted` marks.
+    pub fn sphere_totals(&self, counted: &dyn Fn(usize) -> bool) -> SphereTotals {
+        let s = &self.spheres;
+        let mut totals = SphereTotals::default();
+        for i in (0..s.len()).filter(|&i| s.alive[i] && counted(i)) {
+            totals.mass_kg.add(s.mass[i]);
+            totals.top_m = totals.top_m.max(s.position[i].z + s.radius[i]);
+        }
+        totals
+    }
+
     /// The figures of the whole world.
     pub fn figures(&self) -> Figures {
         self.figure_sums(&|_| true).figures()
@@ -205,5 +216,29 @@ impl<L: ContactLaw> World<L> {
         let s = &self.spheres;
         let spheres: Vec3 = (0..s.len()).filter(|&i| s.is_free_standalone(i)).map(|i| s.velocity[i] * s.mass[i]).sum();
         spheres + self.clumps.iter().filter(|c| c.alive).map(|c| c.velocity * c.mass_kg).sum::<Vec3>()
+    }
+}
+
+/// The mass and height of a world's spheres alive, as sums and extremes
+/// that add up exactly over the parts of a world split over ranks.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct SphereTotals {
+    /// Their total mass, kg (an exact sum).
+    pub mass_kg: ExactSum,
+    /// The highest point of any of them (centre z plus radius), m; −∞ with none.
+    pub top_m: f64,
+}
+
+impl Default for SphereTotals {
+    fn default() -> Self {
+        SphereTotals { mass_kg: ExactSum::new(), top_m: f64::NEG_INFINITY }
+    }
+}
+
+impl SphereTotals {
+    /// Adds `other`'s spheres to these.
+    pub fn merge(&mut self, other: &SphereTotals) {
+        self.mass_kg.merge(&other.mass_kg);
+        self.top_m = self.top_m.max(other.top_m);
     }
 }

@@ -247,11 +247,7 @@ impl<L: ContactLaw> World<L> {
 
     /// The Verlet skin, m: the setting, or 0.1 × the smallest radius.
     pub(crate) fn skin_m(&self) -> f64 {
-        if self.settings.skin_m > 0.0 {
-            self.settings.skin_m
-        } else {
-            0.1 * self.min_radius_m()
-        }
+        skin_of(self.settings.skin_m, self.min_radius_m())
     }
 
     fn needs_rebuild(&self) -> bool {
@@ -732,5 +728,15 @@ impl<L: ContactLaw> World<L> {
                 self.delete_sphere(i);
             }
         }
+    }
+}
+
+/// The skin of a world whose skin setting is `setting_m` (m; 0 or less:
+/// derived) and whose smallest sphere has radius `min_radius_m` (m).
+pub(crate) fn skin_of(setting_m: f64, min_radius_m: f64) -> f64 {
+    if setting_m > 0.0 {
+        setting_m
+    } else {
+        0.1 * min_radius_m
     }
 }

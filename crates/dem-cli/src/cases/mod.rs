@@ -9,6 +9,7 @@ pub mod heap_sweep;
 pub mod measure;
 pub mod named;
 pub mod oedometer;
+pub mod on_ranks;
 pub mod phase;
 pub mod repose;
 pub mod setup;

@@ -11,17 +11,16 @@
 
 use super::config::{at_line, load_over, non_negative, positive, within};
 use super::measure::CrackNetwork;
+use super::on_ranks::{build_and_cement, Cemented};
 use super::phase::{claim_folder, context, provenance, CaseConfig, PhaseLog};
-use super::setup::{
-    add_packing, check_material, claim_and_pack, pack_sample, save_packing, top_height, CementationConfig,
-};
+use super::setup::{add_packing, check_material, claim_and_pack, pack_sample, save_packing, CementationConfig};
 use super::CaseArgs;
 use crate::budget;
 use crate::error::CliError;
 use crate::provenance::Provenance;
 use crate::report::{self, Report};
 use crate::run_folder;
-use crate::run_loop::{Live, Run};
+use crate::run_loop::{Finished, Live, Run};
 use dem_contact::law::NamedLaw;
 use dem_contact::{BreakMode, ContactLaw, Material, RelativeVelocity, Vec3};
 use dem_core::record::RecorderSettings;
@@ -476,32 +475,61 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
         true => None,
         false => claim_and_pack(args, &out, |ranks, quiet| pack_in_mould(&cfg, ranks, quiet))?,
     };
-    crate::ranks::part_ways::<L>()?;
+    // (2) On several ranks, the sample is built and cemented on them, each
+    // rank its part (rank 0 holds no whole world); then they part ways.
+    let on_ranks = match (crate::ranks::transport(), args.resume) {
+        (Some(t), false) => {
+            let (frame, mould) = frame(law.clone(), &cfg)?;
+            let (grain, dt_safety) = (mould.grain, cfg.run.dt_safety);
+            let packing = packed.as_ref().map(|(p, _)| p);
+            let cemented = build_and_cement(t, &frame, packing, grain, &cfg.cementation, cfg.seed, dt_safety)?;
+            Some((frame, mould, cemented))
+        }
+        _ => None,
+    };
+    let (on_ranks, part) = match on_ranks {
+        Some((frame, mould, cemented)) => {
+            let Cemented { part, dt_s, bonds, shear_forces_carried, bonded_pairs } = cemented;
+            (Some((frame, mould, dt_s, (bonds, shear_forces_carried), bonded_pairs)), Some(part))
+        }
+        None => (None, None),
+    };
+    let part = crate::ranks::part_ways_with::<L>(part)?;
     if args.resume {
         claim_folder(args, &out)?;
     }
 
-    // (2) Cementation, unless resuming.
-    let mut case = match packed {
-        None => Run::resume(context(&cfg, args, &out)?)?,
-        Some((packed, wall_time_s)) => prepare(law, &cfg, args, &out, packed, wall_time_s)?,
+    // (2) Cementation (on one rank), unless resuming.
+    let mut case = match (packed, on_ranks, part) {
+        (None, _, _) => Run::resume(context(&cfg, args, &out)?)?,
+        (Some((packed, wall_time_s)), Some((mut frame, mould, dt_s, counts, bonded_pairs)), Some(part)) => {
+            save_packing(&packed, "ucs", out.as_path())?;
+            frame.set_time_step(dt_s);
+            let bonded_pairs = bonded_pairs.ok_or_else(|| CliError::Ranks("rank 0 got no bonds".into()))?;
+            let positions = &packed.packing.positions;
+            let network = CrackNetwork::of(positions, &packed.packing.radii, &bonded_pairs, 0.5 * cfg.diameter_m)?;
+            let state = UcsState::new(&cfg, &mould, packed, wall_time_s, counts, network);
+            let root = crate::ranks::Root::from_part(part);
+            Run::start_on_ranks(frame, root, recorder_settings(&cfg), state, context(&cfg, args, &out)?)?
+        }
+        (Some((packed, wall_time_s)), _, _) => prepare(law, &cfg, args, &out, packed, wall_time_s)?,
     };
     let (side, floor, top) = (case.state.side, case.state.floor, case.state.top);
 
     // (3) Remove the mould's side and lift the top away; the column stands under gravity.
     if case.begins_phase() {
-        case.state.height_before_m = top_height(case.world()?);
+        case.state.height_before_m = case.sphere_totals()?.top_m;
         let lifted_z_m = 2.0 * cfg.height_m + case.state.height_before_m;
-        let world = case.world_mut()?;
-        world.remove_wall(side);
-        world.place_wall(top, horizontal_plane(lifted_z_m, -1.0));
+        case.edit_walls(|world, _| {
+            world.remove_wall(side);
+            world.place_wall(top, horizontal_plane(lifted_z_m, -1.0));
+        })?;
     }
     // A released pre-stressed column may jump off the floor, and in flight its
     // unbalanced force is small too: at rest means on the floor with its weight
     // carried, and balanced.
     let stand = StopCriteria { max_time_s: Some(cfg.run.stand_max_time_s), ..StopCriteria::default() };
-    let world = case.world()?;
-    let weight = world.spheres().mass().iter().sum::<f64>() * world.settings().gravity.norm();
+    let weight = case.sphere_totals()?.mass_kg.value() * case.clock_and_walls().settings().gravity.norm();
     let (check_every, tolerance) = (cfg.run.check_every.max(1), cfg.run.unbalanced_force);
     let carried = |w: &World<L>| -w.walls()[floor].force.z / weight;
     case.phase(
@@ -521,8 +549,8 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
     // (4) Compression: the top platen comes down at constant speed.
     let gap = cfg.run.platen_gap_diameters * case.state.mean_diameter_m;
     if case.begins_phase() {
-        case.edit(|world, s| {
-            let height_after = top_height(world);
+        let height_after = case.sphere_totals()?.top_m;
+        case.edit_walls(|world, s| {
             s.height_loss = (s.height_before_m - height_after) / s.height_before_m;
             s.speed_m_s = cfg.run.strain_rate_per_s * height_after;
             world.place_wall(top, horizontal_plane(height_after + gap, -1.0));
@@ -540,8 +568,10 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
         |_, s| s.loading.figure(),
     )?;
     let breaks = case.recorder.breaks().to_vec();
-    let (world, state, phases) = case.finish()?;
+    let Finished { world, spheres, state, phases } = case.finish_spheres()?;
     let loading = &state.loading;
+    let radii: Vec<f64> = spheres.iter().map(|s| s.radius_m).collect();
+    let final_positions: Vec<Vec3> = spheres.iter().map(|s| s.position).collect();
 
     // Outputs and measurements.
     run_folder::will_write(&out, &["stress_strain.csv"])?;
@@ -551,10 +581,10 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
             samples: &loading.samples,
             snapshots: &loading.snapshots,
             network: &state.network,
-            radii: world.spheres().radius(),
+            radii: &radii,
             breaks: &breaks,
             sample_radius_m: 0.5 * cfg.diameter_m,
-            final_positions: world.spheres().position(),
+            final_positions: &final_positions,
         },
         &out,
     )?;
@@ -568,7 +598,7 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
         initial_modulus_pa: analysis.initial_modulus_pa,
         porosity: state.packing.porosity,
         scale_factor: state.packing.scale_factor,
-        particles: world.spheres().alive_count(),
+        particles: spheres.iter().filter(|s| s.alive).count(),
         bonds_initial: state.bonds_initial,
         shear_forces_carried: state.shear_forces_carried,
         bonds_broken_tensile: tensile,
@@ -635,8 +665,38 @@ fn pack_in_mould(
     pack_sample(spec, &cfg.material, cfg.packing_friction, "ucs", quiet, ranks)
 }
 
+/// The sample's world without grains, and where its parts are.
+struct Mould {
+    /// The grains' material.
+    grain: u32,
+    /// The walls: the mould's side, the floor (bottom platen), the top (top platen).
+    walls: [usize; 3],
+    /// Where the floor is.
+    floor: WallShape,
+}
+
+/// The world of the case without its grains: the law, the grains' and the
+/// platens' materials, the mould's side, the floor and the top.
+fn frame<L: NamedLaw>(law: L, cfg: &UcsConfig) -> Result<(World<L>, Mould), CliError> {
+    let settings =
+        Settings { damping: cfg.run.damping, relative_velocity: cfg.run.relative_velocity, ..Settings::default() };
+    let mut world = World::new(law, settings);
+    let [grain, platen] = cfg.materials();
+    let grain = world.add_material(grain)?;
+    let platen_material = world.add_material(platen)?;
+    let mut walls = mould(cfg)?.walls("mould", platen_material);
+    walls[1].name = "bottom_platen".into();
+    walls[2].name = "top_platen".into();
+    let mut indices = [0; 3];
+    for (index, wall) in indices.iter_mut().zip(walls) {
+        *index = world.add_wall(wall)?;
+    }
+    let floor = world.walls()[indices[1]].shape;
+    Ok((world, Mould { grain, walls: indices, floor }))
+}
+
 /// (2) The sample of `packed` in the mould, cemented: the run of the case
-/// on rank 0, from the packing made in `packing_wall_time_s` s.
+/// on one rank, from the packing made in `packing_wall_time_s` s.
 fn prepare<L: NamedLaw>(
     law: L,
     cfg: &UcsConfig,
@@ -646,58 +706,60 @@ fn prepare<L: NamedLaw>(
     packing_wall_time_s: f64,
 ) -> Result<Run<L, UcsState>, CliError> {
     save_packing(&packed, "ucs", out)?;
-    let container = mould(cfg)?;
-
-    // The world: grains, the mould's side, the floor (bottom platen) and the top (top platen).
-    let settings =
-        Settings { damping: cfg.run.damping, relative_velocity: cfg.run.relative_velocity, ..Settings::default() };
-    let mut world = World::new(law, settings);
-    let [grain, platen] = cfg.materials();
-    let grain = world.add_material(grain)?;
-    let platen_material = world.add_material(platen)?;
-    add_packing(&mut world, &packed.packing, grain)?;
-    let mut walls = container.walls("mould", platen_material);
-    walls[1].name = "bottom_platen".into();
-    walls[2].name = "top_platen".into();
-    let mut mould = Vec::new();
-    for wall in walls {
-        mould.push(world.add_wall(wall)?);
-    }
-    let (side, floor, top) = (mould[0], mould[1], mould[2]);
+    let (mut world, mould) = frame(law, cfg)?;
+    add_packing(&mut world, &packed.packing, mould.grain)?;
     world.set_time_step(cfg.run.dt_safety * world.p_wave_time_step_s());
 
     // (2) Cementation.
-    let (bonds_initial, shear_forces_carried) = cfg.cementation.cement(&mut world, cfg.seed, &packed.shear_forces)?;
-    let area = PI * cfg.diameter_m * cfg.diameter_m / 4.0;
-    let state = UcsState {
-        side,
-        floor,
-        top,
-        mean_diameter_m: packed.summary.sizes.d_mean_m,
-        packing: packed.summary,
-        packing_wall_time_s,
-        bonds_initial,
-        shear_forces_carried,
-        network: CrackNetwork::of(
-            world.spheres().position(),
-            world.spheres().radius(),
-            &bonded_pairs(&world),
-            0.5 * cfg.diameter_m,
-        )?,
-        height_before_m: 0.0,
-        height_loss: 0.0,
-        speed_m_s: 0.0,
-        checks_at_rest: 0,
-        loading: Loading::new(&cfg.run, area, world.walls()[floor].shape),
-    };
-    let recorder_settings = RecorderSettings {
+    let counts = cfg.cementation.cement(&mut world, cfg.seed, &packed.shear_forces)?;
+    let (positions, radii) = (world.spheres().position(), world.spheres().radius());
+    let network = CrackNetwork::of(positions, radii, &bonded_pairs(&world), 0.5 * cfg.diameter_m)?;
+    let state = UcsState::new(cfg, &mould, packed, packing_wall_time_s, counts, network);
+    Run::start(world, recorder_settings(cfg), state, context(cfg, args, out)?)
+}
+
+/// What the case records: frames with their contacts, the series, the final state.
+fn recorder_settings(cfg: &UcsConfig) -> RecorderSettings {
+    RecorderSettings {
         vtk_every_s: Some(cfg.run.vtk_every_s),
         series_every_s: cfg.run.series_every_s,
         contacts_in_vtk: true,
         final_state: true,
         sample: None,
-    };
-    Run::start(world, recorder_settings, state, context(cfg, args, out)?)
+    }
+}
+
+impl UcsState {
+    /// The state of a sample just cemented in `mould`, from the packing
+    /// `packed` made in `packing_wall_time_s` s, with the (bonds, shear
+    /// forces carried) `counts` of its cementation and its crack maps' `network`.
+    fn new(
+        cfg: &UcsConfig,
+        mould: &Mould,
+        packed: dem_packing::PackResult,
+        packing_wall_time_s: f64,
+        (bonds_initial, shear_forces_carried): (usize, usize),
+        network: CrackNetwork,
+    ) -> Self {
+        let [side, floor, top] = mould.walls;
+        let area = PI * cfg.diameter_m * cfg.diameter_m / 4.0;
+        UcsState {
+            side,
+            floor,
+            top,
+            mean_diameter_m: packed.summary.sizes.d_mean_m,
+            packing: packed.summary,
+            packing_wall_time_s,
+            bonds_initial,
+            shear_forces_carried,
+            network,
+            height_before_m: 0.0,
+            height_loss: 0.0,
+            speed_m_s: 0.0,
+            checks_at_rest: 0,
+            loading: Loading::new(&cfg.run, area, mould.floor),
+        }
+    }
 }
 
 /// A horizontal plane at height `z_m`, its normal pointing up (`sign` = 1) or down (−1).

@@ -27,6 +27,18 @@ impl Cut {
         Ok(Cut { layout })
     }
 
+    /// The cut over `ranks` ranks of a world whose spheres have centres
+    /// `centres` (m) and radii `radii` (m), stepped with the skin setting
+    /// `skin_setting_m` (m; 0: derived from the smallest radius, as the
+    /// world derives it). Refused with more ranks than the domain holds.
+    pub fn of_spheres(centres: &[Vec3], radii: &[f64], ranks: usize, skin_setting_m: f64) -> Result<Cut, DomainError> {
+        let largest = radii.iter().copied().fold(0.0, f64::max);
+        let smallest = radii.iter().copied().fold(f64::INFINITY, f64::min);
+        let skin_m = crate::step::skin_of(skin_setting_m, smallest);
+        let layout = Layout::around(|| centres.iter(), ranks, (largest, skin_m, skin_setting_m))?;
+        Ok(Cut { layout })
+    }
+
     /// The rank that is to own the sphere centred at `x`.
     pub fn owner(&self, x: &Vec3) -> usize {
         self.layout.slabs.owner(x)
@@ -57,5 +69,31 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
         let mut links = cut.layout.links(comm);
         links.settle(&mut part, mine)?;
         Ok(DomainWorld { part, links })
+    }
+}
+
+impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
+    /// Bonds every pair of spheres in contact, as [`World::cement`] with a
+    /// detection factor of 1 does on the whole world: each rank bonds the
+    /// pairs of its part alike, those it shares with another rank too, and
+    /// the bonds are counted once, by the owner of the pair's first sphere
+    /// (collective). `stress_free` as for [`World::cement`].
+    pub fn cement(&mut self, stress_free: bool) -> Result<usize, DomainError> {
+        self.rebuild_pairs()?;
+        let owned = &self.links.owned;
+        let mine = self.part.bond_pairs_within(1.0, stress_free, &|i| owned[i]);
+        Ok(self.gathered(&mine)?.into_iter().sum())
+    }
+
+    /// Sets the shear force (N, on the first sphere) of the pair of the
+    /// spheres with whole-world indices `pair` (ascending), if this part
+    /// holds it ([`World::set_sphere_pair_shear_force`]). Every rank that
+    /// holds the pair must set it alike. True when it was set here and
+    /// this rank owns the first sphere (so that each is counted once).
+    pub fn set_pair_shear_force(&mut self, pair: [u64; 2], force_n: Vec3) -> bool {
+        let local = |g: u64| self.links.global.binary_search(&g).ok().map(|i| i as u32);
+        let (Some(i), Some(j)) = (local(pair[0]), local(pair[1])) else { return false };
+        let Some(k) = self.part.sphere_pairs().find([i, j]) else { return false };
+        self.part.set_sphere_pair_shear_force(k, force_n) && self.links.owned[i as usize]
     }
 }

@@ -39,10 +39,12 @@ mod settle;
 mod slabs;
 
 use crate::events::{BondPartner, BreakEvent};
-use crate::measures::{FigureSums, Figures};
+use crate::measures::{FigureSums, Figures, SphereTotals};
+use crate::record::FinalSphere;
 use crate::sample::{box_volume_m3, SampleMeasures, SampleSums};
 use crate::spheres::NO_CLUMP;
 use crate::step::StepLinks;
+use crate::wall::Wall;
 use crate::world::World;
 use comm::{Comm, CommError};
 use dem_contact::{ContactLaw, Vec3};
@@ -582,6 +584,40 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
         let owned = &self.links.owned;
         let mine = self.part.sample_sums(min, max, &|i| owned[i]);
         Ok(Some(self.links.merged(&mine, SampleSums::merge)?.measures(volume)))
+    }
+
+    /// The [`SphereTotals`] of the whole world, each rank's own spheres
+    /// added up (collective; the same bits as the whole world's).
+    pub fn sphere_totals(&self) -> Result<SphereTotals, DomainError> {
+        let owned = &self.links.owned;
+        let mine = self.part.sphere_totals(&|i| owned[i]);
+        self.links.merged(&mine, SphereTotals::merge)
+    }
+
+    /// The [`FinalSphere`] of every sphere of the whole world, in its
+    /// order, on rank 0 only (`None` elsewhere): what `final_state.csv`
+    /// needs, not the whole world (collective).
+    pub fn gather_final_spheres(&self) -> Result<Option<Vec<FinalSphere>>, DomainError> {
+        let links = &self.links;
+        let owned_globals = (0..links.owned.len()).filter(|&i| links.owned[i]).map(|i| links.global[i]);
+        let mine: Vec<(u64, FinalSphere)> = owned_globals.zip(self.part.final_spheres(&|i| links.owned[i])).collect();
+        let mut outgoing: Vec<Vec<(u64, FinalSphere)>> = (0..links.comm.size()).map(|_| Vec::new()).collect();
+        outgoing[0] = mine;
+        let received = links.exchange(outgoing)?;
+        let merged = record::merge_sorted(received, |(global, _)| *global);
+        Ok((links.comm.rank() == 0).then(|| merged.into_iter().map(|(_, s)| s).collect()))
+    }
+
+    /// Gives this rank's part `walls`, the whole world's walls after a
+    /// change (placed, removed, driven), which every rank must set alike;
+    /// the pairs are rebuilt at the next step.
+    ///
+    /// # Panics
+    /// When `walls` is not as many as the part's: the caller's mistake.
+    pub fn set_walls(&mut self, walls: Vec<Wall>) {
+        assert_eq!(walls.len(), self.part.walls.len(), "the walls of the same world");
+        self.part.walls = walls;
+        self.part.topology_changed = true;
     }
 
     /// The bond breaks since the last call, of every rank, in the whole

@@ -40,6 +40,7 @@ use dem_contact::ContactLaw;
 pub use frames::SphereBounds;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+pub use tables::FinalSphere;
 
 /// How often to record, in simulated seconds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -124,6 +125,19 @@ impl Recorder {
         settings: RecorderSettings,
         world: &mut World<L>,
     ) -> Result<Self, CoreError> {
+        Self::start_with(dir, settings, world, None, None::<&mut PieceWriter<'_, CoreError>>)
+    }
+
+    /// [`Recorder::start`], the initial state read and written as
+    /// [`Recorder::record_with`] does (`reading` for the first series row,
+    /// `pieces` for the first frame, of a world split over several ranks).
+    pub fn start_with<L: ContactLaw, E: From<OutputError> + From<CoreError>>(
+        dir: &Path,
+        settings: RecorderSettings,
+        world: &mut World<L>,
+        reading: Option<Reading>,
+        pieces: Option<&mut PieceWriter<'_, E>>,
+    ) -> Result<Self, E> {
         settings.check(world)?;
         std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, e))?;
         let header = series::header(world, settings.sample.as_ref());
@@ -142,7 +156,7 @@ impl Recorder {
             last_series_s: None,
             series: Some(series),
         };
-        recorder.record(world)?;
+        recorder.record_with(world, reading, pieces)?;
         Ok(recorder)
     }
 
@@ -308,15 +322,17 @@ impl Recorder {
 
     /// Ends the run: the last frame, `final_state.csv`, `break_events.csv`, and `series.csv`.
     pub fn finish<L: ContactLaw>(&mut self, world: &World<L>) -> Result<(), OutputError> {
-        self.finish_with(world, None)
+        self.finish_with(world, None, None)
     }
 
-    /// [`Recorder::finish`], the last frame written in pieces by `pieces`
-    /// when the world is split over several ranks (`world` brought up to
-    /// date for `final_state.csv`).
+    /// [`Recorder::finish`] of a world split over several ranks: the last
+    /// frame written in pieces by `pieces`, and `final_state.csv` from
+    /// `spheres` (every sphere's, in the whole world's order) when given,
+    /// else from `world`'s spheres.
     pub fn finish_with<L: ContactLaw, E: From<OutputError>>(
         &mut self,
         world: &World<L>,
+        spheres: Option<&[FinalSphere]>,
         pieces: Option<&mut PieceWriter<'_, E>>,
     ) -> Result<(), E> {
         if self.settings.vtk_every_s.is_some() && self.pvd.entries().last().is_none_or(|e| e.time < world.time_s) {
@@ -324,7 +340,11 @@ impl Recorder {
         }
         if self.settings.final_state {
             Manifest::add(&self.dir, &[FINAL_STATE])?;
-            tables::write_final_state(&self.dir.join(FINAL_STATE), world)?;
+            let path = self.dir.join(FINAL_STATE);
+            match spheres {
+                Some(spheres) => tables::write_final_state(&path, spheres)?,
+                None => tables::write_final_state(&path, &world.final_spheres(&|_| true))?,
+            }
         }
         self.write_break_events()?;
         if let Some(series) = self.series.take() {

@@ -4,26 +4,62 @@ use crate::events::{BondPartner, BreakEvent};
 use crate::output::{format_f64, write_atomically, OutputError};
 use crate::spheres::NO_CLUMP;
 use crate::world::World;
-use dem_contact::ContactLaw;
+use dem_contact::{ContactLaw, Vec3};
 use std::io::Write;
 use std::path::Path;
 
-/// One row per sphere alive: id,x,y,z,vx,vy,vz,wx,wy,wz,r,clump (clump −1
-/// for a single sphere). Members of a clump have their own world positions
-/// and velocities.
-pub fn write_final_state<L: ContactLaw>(path: &Path, world: &World<L>) -> Result<(), OutputError> {
-    let s = &world.spheres;
+/// What `final_state.csv` holds of one sphere, and whether it is alive.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct FinalSphere {
+    /// Its id.
+    pub id: u64,
+    /// False once deleted (no row).
+    pub alive: bool,
+    /// Centre, m.
+    pub position: Vec3,
+    /// Velocity, m/s.
+    pub velocity: Vec3,
+    /// Angular velocity, rad/s.
+    pub angular_velocity: Vec3,
+    /// Radius, m.
+    pub radius_m: f64,
+    /// Its clump's index, −1 for a single sphere.
+    pub clump: i64,
+}
+
+impl<L: ContactLaw> World<L> {
+    /// The [`FinalSphere`] of every sphere that `counted` marks, in order.
+    pub fn final_spheres(&self, counted: &dyn Fn(usize) -> bool) -> Vec<FinalSphere> {
+        let s = &self.spheres;
+        (0..s.len())
+            .filter(|&i| counted(i))
+            .map(|i| FinalSphere {
+                id: s.id[i],
+                alive: s.alive[i],
+                position: s.position[i],
+                velocity: s.velocity[i],
+                angular_velocity: s.angular_velocity[i],
+                radius_m: s.radius[i],
+                clump: if s.clump[i] == NO_CLUMP { -1 } else { s.clump[i] as i64 },
+            })
+            .collect()
+    }
+}
+
+/// One row per sphere alive of `spheres` (a world's, in its order):
+/// id,x,y,z,vx,vy,vz,wx,wy,wz,r,clump (clump −1 for a single sphere).
+/// Members of a clump have their own world positions and velocities.
+pub fn write_final_state(path: &Path, spheres: &[FinalSphere]) -> Result<(), OutputError> {
     write_atomically(path, |out| {
         writeln!(out, "id,x,y,z,vx,vy,vz,wx,wy,wz,r,clump")?;
-        for i in (0..s.len()).filter(|&i| s.alive[i]) {
-            let (x, v, w) = (&s.position[i], &s.velocity[i], &s.angular_velocity[i]);
-            let values = [x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z, s.radius[i]];
-            let clump = if s.clump[i] == NO_CLUMP { -1 } else { s.clump[i] as i64 };
-            write!(out, "{}", s.id[i])?;
+        for s in spheres.iter().filter(|s| s.alive) {
+            let (x, v, w) = (&s.position, &s.velocity, &s.angular_velocity);
+            let values = [x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z, s.radius_m];
+            write!(out, "{}", s.id)?;
             for value in values {
                 write!(out, ",{}", format_f64(value))?;
             }
-            writeln!(out, ",{clump}")?;
+            writeln!(out, ",{}", s.clump)?;
         }
         Ok(())
     })
