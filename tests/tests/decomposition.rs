@@ -9,7 +9,7 @@
 use dem_contact::law::CohesiveFrictional;
 use dem_contact::Vec3;
 use dem_core::domain::comm::{Comm, LocalCluster, SingleRank};
-use dem_core::domain::{DomainError, DomainWorld};
+use dem_core::domain::{without_bodies, Cut, DomainError, DomainWorld};
 use dem_core::{BreakEvent, Servo, ServoArea, WallShape, World};
 use dem_tests::*;
 use rand::{RngExt, SeedableRng};
@@ -116,6 +116,13 @@ fn triads_down_a_chimney(n: usize) -> World<CohesiveFrictional> {
 /// the two ends meet in the middle, where the column breaks (across the
 /// boundary of two ranks).
 fn pulled_column(layers: usize) -> World<CohesiveFrictional> {
+    let mut world = pulled_column_loose(layers);
+    assert!(world.cement(1.05, true) > 9 * layers, "the column is bonded");
+    world
+}
+
+/// The column of [`pulled_column`] before it is cemented.
+fn pulled_column_loose(layers: usize) -> World<CohesiveFrictional> {
     let mut mat = material(0.3, 0.5);
     mat.normal_cohesion_pa = 2e5;
     mat.shear_cohesion_pa = 2e5;
@@ -134,7 +141,6 @@ fn pulled_column(layers: usize) -> World<CohesiveFrictional> {
             }
         }
     }
-    assert!(world.cement(1.05, true) > 9 * layers, "the column is bonded");
     world
 }
 
@@ -313,6 +319,77 @@ fn a_bonded_column_breaks_across_ranks_as_on_one() {
     let (got, breaks, _) = decomposed_from(build, steps, 3, Start::RankZero);
     assert!(got == expected, "shared out by rank 0: the results differ");
     assert_eq!(breaks, expected_breaks);
+}
+
+/// A pair of the pulled column across its middle, where two ranks meet,
+/// and a shear force given to it after the cementation, N.
+const SHEARED_PAIR: ([u32; 2], Vec3) = ([49, 58], Vec3::new(2e-3, -1e-3, 0.0));
+
+/// The pulled column cemented on one rank, its bonds keeping the force of
+/// their overlaps, and [`SHEARED_PAIR`] sheared.
+fn column_cemented_alone() -> World<CohesiveFrictional> {
+    let mut world = pulled_column_loose(12);
+    assert!(world.cement(1.0, false) > 9 * 12, "the column is bonded");
+    let (pair, force) = SHEARED_PAIR;
+    let k = world.sphere_pairs().find(pair).expect("the pair touches");
+    assert!(world.set_sphere_pair_shear_force(k, force));
+    world
+}
+
+#[test]
+fn a_column_built_and_cemented_on_its_ranks_breaks_as_one_cemented_whole() {
+    let steps = 3000;
+    let start = column_cemented_alone();
+    let (bonds_alone, totals_alone) = (start.bond_count(), start.sphere_totals(&|_| true));
+    let finals_alone = format!("{:?}", start.final_spheres(&|_| true));
+    let (expected, expected_breaks) = alone(column_cemented_alone, steps);
+    assert!(!expected_breaks.is_empty(), "the column breaks");
+    for ranks in [2, 3] {
+        let threads: Vec<_> = LocalCluster::ranks(ranks)
+            .into_iter()
+            .map(|comm| {
+                std::thread::spawn(move || {
+                    // Every rank builds only the spheres it is to own.
+                    let whole = pulled_column_loose(12);
+                    let s = whole.spheres();
+                    let cut = Cut::of_spheres(s.position(), s.radius(), comm.size(), whole.settings().skin_m)
+                        .expect("the column splits");
+                    let mut own = without_bodies(&whole);
+                    let mut global = Vec::new();
+                    for i in (0..s.len()).filter(|&i| cut.owner(&s.position()[i]) == comm.rank()) {
+                        let (x, v, w) = (s.position()[i], s.velocity()[i], s.angular_velocity()[i]);
+                        own.add_sphere(x, s.radius()[i], s.material()[i], v, w, s.motion()[i]).expect("a sphere");
+                        global.push(i as u64);
+                    }
+                    let mut part = DomainWorld::from_own(own, global, cut, comm).expect("the parts");
+                    let bonds = part.cement(false).expect("the cementation");
+                    let (pair, force) = SHEARED_PAIR;
+                    let sheared = part.set_pair_shear_force(pair.map(u64::from), force);
+                    let sheared: usize = part.gathered(&sheared).expect("a gather").into_iter().map(usize::from).sum();
+                    let totals = part.sphere_totals().expect("the totals");
+                    let finals = part.gather_final_spheres().expect("the final spheres").map(|f| format!("{f:?}"));
+                    let mut breaks = Vec::new();
+                    for _ in 0..steps {
+                        part.step().expect("a step");
+                        breaks.extend(part.take_break_events().expect("the breaks"));
+                    }
+                    let fingerprint = fingerprint(&part.whole().expect("the whole world"));
+                    (bonds, sheared, totals, finals, breaks, fingerprint)
+                })
+            })
+            .collect();
+        let results: Vec<_> = threads.into_iter().map(|t| t.join().expect("a rank")).collect();
+        let (bonds, sheared, totals, finals, breaks, got) = &results[0];
+        assert_eq!(*bonds, bonds_alone, "{ranks} ranks: the bonds made");
+        assert_eq!(*sheared, 1, "{ranks} ranks: the sheared pair is counted once");
+        assert_eq!(totals.mass_kg.value().to_bits(), totals_alone.mass_kg.value().to_bits());
+        assert_eq!(totals.top_m.to_bits(), totals_alone.top_m.to_bits());
+        assert_eq!(finals.as_ref(), Some(&finals_alone), "{ranks} ranks: rank 0 gathers every sphere in order");
+        assert!(results[1..].iter().all(|r| r.3.is_none()), "only rank 0 gathers");
+        assert!(got.0 == expected.0, "{ranks} ranks: positions, velocities or spins differ");
+        assert!(got.1 == expected.1, "{ranks} ranks: bond states differ");
+        assert_eq!(*breaks, expected_breaks, "{ranks} ranks: the breaks differ");
+    }
 }
 
 #[test]

@@ -9,9 +9,10 @@
 //!
 //! On several ranks (`mpirun`) the need is per rank, and the ranks of one
 //! node (named by its host name) share its memory ([`check_on_ranks`]):
-//! for a run, rank 0 builds and holds the whole world, and every rank
-//! receives and holds its part; for a packing, no rank holds the whole
-//! world: every rank holds its part, and rank 0 the sample's loose cloud.
+//! for most runs, rank 0 builds and holds the whole world, and every rank
+//! receives and holds its part; for a packing and a compression test, no
+//! rank holds the whole world: every rank holds its part, and rank 0 what
+//! only it keeps of the sample (its loose cloud, its packing).
 
 use serde::{Deserialize, Serialize};
 
@@ -157,8 +158,9 @@ pub fn check_on_ranks(need: &Need, holding: Holding, ranks: &[RankMemory]) -> Re
         let bytes = whole + members.len() as f64 * part;
         let what_for = match (with_rank_zero, holding) {
             (true, Holding::Parts { rank_zero_bytes }) => format!(
-                "rank 0 holds the sample's sizes, loose cloud and packing ({}, {rank_zero_bytes:.0} B per sphere) \
-                 and {} of the {} parts ({} each, {:.0} B per sphere a rank owns)",
+                "rank 0 holds what only it keeps of the whole sample: its sizes, loose cloud and packing, and what \
+                 it gathers of it ({}, {rank_zero_bytes:.0} B per sphere); and {} of the {} parts ({} each, {:.0} B \
+                 per sphere a rank owns)",
                 human(whole),
                 members.len(),
                 ranks.len(),
@@ -345,7 +347,7 @@ mod tests {
         let short = [on("a", 699_000_000), on("a", 700_000_000), on("b", 500_000_000), on("b", 500_000_000)];
         let e = check_on_ranks(&need, parts, &short).unwrap_err();
         assert!(e.contains("about 700.00 MB on node `a` (ranks [0, 1])"), "{e}");
-        let rank_zero = "rank 0 holds the sample's sizes, loose cloud and packing (200.00 MB, 200 B per sphere)";
+        let rank_zero = "its sizes, loose cloud and packing, and what it gathers of it (200.00 MB, 200 B per sphere)";
         assert!(e.contains(rank_zero), "{e}");
         assert!(!e.contains("whole world"), "{e}");
         let fits = [on("a", 700_000_000), on("a", 700_000_000), on("b", 500_000_000), on("b", 500_000_000)];

@@ -266,6 +266,18 @@ fn what_cannot_run_on_several_ranks_is_refused() {
     assert!(!refused.status.success());
     let message = String::from_utf8_lossy(&refused.stderr);
     assert!(message.contains("outputs of another run"), "{message}");
+
+    // A sample built on the ranks bonds the grains in contact only.
+    let config = fresh_path("mpi", "reach.toml");
+    std::fs::create_dir_all(config.parent().unwrap()).unwrap();
+    std::fs::write(&config, "[cementation]\ndetection_factor = 1.05\n").unwrap();
+    let out = fresh_path("mpi", "reach");
+    let args = ["ucs", "--quick", "--config", config.to_str().unwrap(), "--out", out.to_str().unwrap()];
+    let refused = dem_on(2, &args);
+    assert!(!refused.status.success());
+    let message = String::from_utf8_lossy(&refused.stderr);
+    assert!(message.contains("cementation.detection_factor = 1.05: on several ranks"), "{message}");
+    assert!(!out.exists(), "nothing written");
 }
 
 /// `dem pack` on 2 and 3 ranks, each rank growing only its part of the

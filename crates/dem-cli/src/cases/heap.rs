@@ -207,7 +207,15 @@ impl HeapConfig {
         let mut cfg: HeapConfig = load(args.config.as_deref())?;
         cfg.apply(args, triad_fraction)?;
         let why = "fewer make a heap a few spheres high, too low for its slope to be fitted";
-        super::check_particle_count(args, "heap", cfg.particles, MIN_SPHERES, why, budget::STEP_LOOP_BYTES_PER_SPHERE)?;
+        super::check_particle_count(
+            args,
+            "heap",
+            cfg.particles,
+            MIN_SPHERES,
+            why,
+            budget::STEP_LOOP_BYTES_PER_SPHERE,
+            super::WHOLE,
+        )?;
         cfg.validate().map_err(|e| at_line(e, args.config.as_deref()))?;
         Ok(cfg)
     }

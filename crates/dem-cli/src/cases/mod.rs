@@ -80,8 +80,9 @@ impl CaseArgs {
 }
 
 /// A case's number of spheres: refuses fewer than `min` (`why` says what
-/// goes wrong then) and more than fit in memory at `bytes_per_sphere`
-/// ([`crate::budget`]), before anything is allocated.
+/// goes wrong then) and more than fit in memory at `bytes_per_sphere`,
+/// held on several ranks as `holding` says ([`crate::budget`]), before
+/// anything is allocated.
 pub fn check_particle_count(
     args: &CaseArgs,
     case: &str,
@@ -89,6 +90,7 @@ pub fn check_particle_count(
     min: usize,
     why: &str,
     bytes_per_sphere: f64,
+    holding: budget::Holding,
 ) -> Result<(), CliError> {
     let source = args.particles_source();
     if count < min {
@@ -98,8 +100,12 @@ pub fn check_particle_count(
     }
     let what = format!("the {case} case");
     let need = budget::Need { flag: &source, count: count as u64, bytes_per_sphere, what: &what };
-    budget::check(&need).map_err(CliError::Message)
+    budget::check_held(&need, holding).map_err(CliError::Message)
 }
+
+/// How a case holds its spheres on several ranks when rank 0 builds the
+/// whole world.
+pub const WHOLE: budget::Holding = budget::Holding::WholeOnRankZero;
 
 /// Refuses a config whose own `particles` is 0 when `--particles` rescales
 /// the geometry from it.

@@ -7,6 +7,7 @@
 //! and time step as the whole world built and cemented on one rank.
 
 use super::setup::CementationConfig;
+use crate::budget::{self, Holding};
 use crate::error::CliError;
 use crate::ranks::{Part, Transport};
 use dem_contact::law::NamedLaw;
@@ -46,13 +47,31 @@ pub struct Cemented<L: ContactLaw> {
     pub bonded_pairs: Option<Vec<[u32; 2]>>,
 }
 
+/// How a sample built on the ranks is held there: each rank its part, and
+/// rank 0 beside it what only it holds of the whole sample (the packing's
+/// cloud and packing; later the grains in transit to their ranks, and at
+/// the end what `final_state.csv` holds of every grain).
+pub const RANK_ZERO_HOLDS: Holding = Holding::Parts { rank_zero_bytes: budget::PACK_RANK_ZERO_BYTES_PER_SPHERE };
+
+/// Refuses a cementation that a sample built on the ranks cannot have:
+/// one that bonds grains beyond contact (a detection factor above 1).
+pub fn check_supported(cementation: &CementationConfig) -> Result<(), CliError> {
+    match cementation.detection_factor > 1.0 {
+        false => Ok(()),
+        true => Err(CliError::Message(format!(
+            "cementation.detection_factor = {}: on several ranks only 1 (grains in contact) is supported; run on \
+             one rank",
+            cementation.detection_factor
+        ))),
+    }
+}
+
 /// Builds and cements the sample of `packed` (rank 0's packing; `None`
 /// elsewhere) on the ranks of `t` (collective): every rank passes the same
 /// `frame` (the world without grains: law, materials, walls, settings), the
-/// grains' material `grain`, the `cementation`, the seed of the calcite
-/// contents and `dt_safety`. Refused alike on every rank when the
-/// cementation reaches beyond touching pairs, or rank 0 cannot cut the
-/// domain (too many ranks).
+/// grains' material `grain`, the `cementation` ([`check_supported`]), the
+/// seed of the calcite contents and `dt_safety`. Refused alike on every
+/// rank when rank 0 cannot cut the domain (too many ranks).
 pub fn build_and_cement<L: NamedLaw>(
     t: &'static Transport,
     frame: &World<L>,
@@ -62,13 +81,6 @@ pub fn build_and_cement<L: NamedLaw>(
     seed: u64,
     dt_safety: f64,
 ) -> Result<Cemented<L>, CliError> {
-    if cementation.detection_factor > 1.0 {
-        return Err(CliError::Message(format!(
-            "cementation.detection_factor = {}: on several ranks only 1 (grains in contact) is supported; run on \
-             one rank",
-            cementation.detection_factor
-        )));
-    }
     let cut_and_shares = packed.map(|p| cut_and_share(p, t.size(), frame.settings().skin_m, cementation, seed));
     let said: Result<Cut, String> = from_root::broadcast(
         &t,

@@ -280,7 +280,15 @@ impl ReposeConfig {
         let mut cfg: ReposeConfig = load(args.config.as_deref())?;
         cfg.apply(args)?;
         let why = "fewer make a pile a few beads high, too low for its flanks to be fitted";
-        super::check_particle_count(args, "repose", cfg.particles, MIN_BEADS, why, budget::STEP_LOOP_BYTES_PER_SPHERE)?;
+        super::check_particle_count(
+            args,
+            "repose",
+            cfg.particles,
+            MIN_BEADS,
+            why,
+            budget::STEP_LOOP_BYTES_PER_SPHERE,
+            super::WHOLE,
+        )?;
         cfg.validate().map_err(|e| at_line(e, args.config.as_deref()))?;
         Ok(cfg)
     }

@@ -442,10 +442,20 @@ impl UcsConfig {
         }
         let why =
             "fewer grains are so large that the mould is less than about 5 across, too few to pack to the porosity";
-        // The packer's world is gone before the sample's is built; the packer's
-        // figure covers the compressed, then cemented sample too.
-        super::check_particle_count(args, "ucs", cfg.particles, MIN_GRAINS, why, budget::PACK_BYTES_PER_SPHERE)?;
+        // On one rank the packer's world is gone before the sample's is built;
+        // the packer's figure covers the compressed, then cemented sample too.
+        // On several (but for a resume, whose rank 0 gathers the whole world)
+        // the sample is built on the ranks ([`super::on_ranks`]): every rank
+        // holds its part, and rank 0 what only it holds of the sample.
+        let (bytes, holding) = match crate::ranks::transport().is_some() && !args.resume {
+            true => (budget::PART_BYTES_PER_OWNED_SPHERE, super::on_ranks::RANK_ZERO_HOLDS),
+            false => (budget::PACK_BYTES_PER_SPHERE, super::WHOLE),
+        };
+        super::check_particle_count(args, "ucs", cfg.particles, MIN_GRAINS, why, bytes, holding)?;
         cfg.validate().map_err(|e| at_line(e, args.config.as_deref()))?;
+        if crate::ranks::transport().is_some() && !args.resume {
+            super::on_ranks::check_supported(&cfg.cementation)?;
+        }
         Ok(cfg)
     }
 

@@ -117,6 +117,7 @@ impl TriaxialConfig {
             MIN_GRAINS,
             why,
             crate::budget::PACK_BYTES_PER_SPHERE,
+            crate::cases::WHOLE,
         )?;
         cfg.validate().map_err(|e| at_line(e, args.config.as_deref()))?;
         Ok(cfg)
