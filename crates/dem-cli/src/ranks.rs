@@ -20,7 +20,7 @@ use dem_contact::law::NamedLaw;
 use dem_contact::{ContactLaw, Vec3};
 use dem_core::checkpoint::{self, Stamp};
 use dem_core::domain::comm::Comm;
-use dem_core::domain::{DomainError, DomainWorld};
+use dem_core::domain::{DomainError, DomainWorld, SavedPart};
 use dem_core::health::{BlowUp, HealthLimits};
 use dem_core::measures::Figures;
 use dem_core::measures::SphereTotals;
@@ -161,6 +161,17 @@ enum Order {
         /// What the checkpoint is stamped with.
         stamp: Stamp,
     },
+    /// Take up your part again from your piece of the checkpoint in this
+    /// folder, one of these (by rank), stamped with this stamp, and the
+    /// frame rank 0 sends ([`DomainWorld::from_saved`]).
+    Resume {
+        /// The output folder.
+        dir: PathBuf,
+        /// Every rank's piece, by rank.
+        pieces: Vec<String>,
+        /// What the checkpoint is stamped with.
+        stamp: Stamp,
+    },
     /// Stop, with this exit code.
     Release(u8),
 }
@@ -236,6 +247,18 @@ impl<L: NamedLaw> Root<L> {
     pub fn from_part(domain: Part<L>) -> Self {
         let transport = transport().expect("a part exists on several ranks");
         Root { transport, domain, view_current: false }
+    }
+
+    /// Rank 0's side of a run taken up again from a checkpoint saved in
+    /// `pieces` (by rank, as many as the ranks) in `dir`, stamped `stamp`,
+    /// beside `frame` (the world without spheres): every rank takes up
+    /// its own piece, and no rank puts the whole world together.
+    pub fn resume(dir: &Path, pieces: &[String], stamp: &Stamp, frame: &World<L>) -> Result<Self, CliError> {
+        let transport = transport().expect("a resume on several ranks");
+        let order = Order::Resume { dir: dir.to_path_buf(), pieces: pieces.to_vec(), stamp: stamp.clone() };
+        send_order(transport, &order)?;
+        let domain = take_up_piece(transport, dir, pieces, stamp, Some(frame))?;
+        Ok(Root { transport, domain, view_current: false })
     }
 
     /// Shares `view` out to the ranks (when there are several).
@@ -374,6 +397,48 @@ fn save_piece<L: NamedLaw>(
     }
 }
 
+/// This rank's part taken up again from its piece (of `pieces`, by rank)
+/// of the checkpoint in `dir`, stamped `stamp`, and the frame rank 0 sends
+/// (`Some` there); a piece that cannot be read is every rank's error, with
+/// the first (by rank) that failed (collective).
+fn take_up_piece<L: NamedLaw>(
+    t: &'static Transport,
+    dir: &Path,
+    pieces: &[String],
+    stamp: &Stamp,
+    frame: Option<&World<L>>,
+) -> Result<Part<L>, CliError> {
+    let frame: World<L> = dem_core::domain::from_root::broadcast(&t, frame)?;
+    let (rank, ranks, step) = (t.rank(), t.size(), frame.step_count());
+    let path = dir.join(&pieces[rank]);
+    let loaded = match path.is_file() {
+        false => Err(run_folder::cannot_resume(format!(
+            "{}: this piece of the checkpoint of step {step} on {ranks} ranks is missing",
+            path.display()
+        ))),
+        true => run_folder::load_checkpoint::<SavedPart<L::State>>(&path, stamp),
+    };
+    let loaded = loaded.and_then(|piece| match (piece.rank(), piece.ranks(), piece.step()) == (rank, ranks, step) {
+        true => Ok(piece),
+        false => Err(run_folder::cannot_resume(format!(
+            "{}: saved by rank {} of {} at step {}, not by rank {rank} of {ranks} at step {step}",
+            path.display(),
+            piece.rank(),
+            piece.ranks(),
+            piece.step()
+        ))),
+    });
+    let (piece, failed) = match loaded {
+        Ok(piece) => (Some(piece), None),
+        Err(e) => (None, Some(e.to_string())),
+    };
+    if let Some((rank, message)) = first_found(t, failed)? {
+        return Err(CliError::Message(format!("rank {rank}: {message}")));
+    }
+    let piece = piece.expect("every rank read its piece");
+    DomainWorld::from_saved(frame, piece, t).map_err(|e| run_folder::cannot_resume(e.to_string()))
+}
+
 /// Every rank's finding of a blow-up, gathered; the first by rank.
 fn health_of<L: NamedLaw>(domain: &DomainWorld<L, &'static Transport>) -> Result<Option<BlowUp>, CliError> {
     let found = domain.part().blow_up(&HealthLimits::default());
@@ -428,6 +493,9 @@ fn follow_orders<L: NamedLaw>(t: &'static Transport, part: Option<Part<L>>) -> R
             Order::SavePiece { dir, step, stamp } => {
                 save_piece(domain.as_ref().ok_or_else(no_part)?, &dir, step, &stamp)?;
             }
+            // A piece refused is every rank's refusal, which rank 0 reports
+            // before it releases the others: they go on following it.
+            Order::Resume { dir, pieces, stamp } => domain = take_up_piece(t, &dir, &pieces, &stamp, None).ok(),
             Order::Release(code) => return Ok(code),
         }
     }

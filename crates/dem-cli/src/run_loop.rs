@@ -283,7 +283,7 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
     ) -> Result<Self, CliError> {
         let control = Control::new(context, L::KIND);
         control.write_input_copy()?;
-        let region = recorder.sample.clone();
+        let region = recorder.sample;
         let reading = Some(reading_of(&frame, Some(&mut ranks), region.as_ref())?);
         let mut pieces = piece_writer(Some(&mut ranks));
         let recorder = Recorder::start_with(&control.context.out, recorder, &mut frame, reading, pieces.as_mut())?;
@@ -310,7 +310,13 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
         let path = run_folder::reopen(&context.out)?;
         let control = Control::new(context, L::KIND);
         let mut run: Self = run_folder::load_checkpoint(&path, &control.stamp)?;
-        if !run.pieces.is_empty() {
+        let ranks = crate::ranks::transport().map_or(1, |t| t.size());
+        if run.pieces.len() == ranks && ranks > 1 {
+            // On as many ranks as saved it, each rank takes up its own piece.
+            let out = &control.context.out;
+            run.ranks = Some(Root::resume(out, &run.pieces, &control.stamp, &run.world)?);
+            run.without_view = true;
+        } else if !run.pieces.is_empty() {
             let frame = without_bodies(&run.world);
             run.world = run_folder::load_pieces(&control.context.out, &run.pieces, frame, &control.stamp)?;
         }

@@ -380,6 +380,13 @@ fn the_cases_give_the_same_files_on_one_and_two_ranks() {
             ok(dem_on(2, &["ucs", "--quick", "--out", r, "--stop-after-steps", "9000"]), "ucs stopped");
             ok(dem_on(3, &["ucs", "--quick", "--out", r, "--resume"]), "ucs resumed on 3 ranks");
             assert_same_case_files(&one, &resumed, figures, "ucs stopped on 2 ranks, resumed on 3");
+            // Stopped on 2 ranks while standing, resumed on 2: each rank
+            // takes up its own piece of the checkpoint.
+            let resumed = fresh_path("mpi", "ucs-resumed-2");
+            let r = resumed.to_str().unwrap();
+            ok(dem_on(2, &["ucs", "--quick", "--out", r, "--stop-after-steps", "300"]), "ucs stopped");
+            ok(dem_on(2, &["ucs", "--quick", "--out", r, "--resume"]), "ucs resumed on 2 ranks");
+            assert_same_case_files(&one, &resumed, figures, "ucs stopped on 2 ranks, resumed on 2");
         }
     }
 }

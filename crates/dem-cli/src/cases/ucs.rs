@@ -444,10 +444,12 @@ impl UcsConfig {
             "fewer grains are so large that the mould is less than about 5 across, too few to pack to the porosity";
         // On one rank the packer's world is gone before the sample's is built;
         // the packer's figure covers the compressed, then cemented sample too.
-        // On several (but for a resume, whose rank 0 gathers the whole world)
-        // the sample is built on the ranks ([`super::on_ranks`]): every rank
-        // holds its part, and rank 0 what only it holds of the sample.
-        let (bytes, holding) = match crate::ranks::transport().is_some() && !args.resume {
+        // On several the sample is built on the ranks ([`super::on_ranks`]),
+        // or taken up again from their pieces of its checkpoint: every rank
+        // holds its part, and rank 0 what only it holds of the sample. (A
+        // resume on another number of ranks puts the whole world together
+        // on rank 0, beyond this estimate.)
+        let (bytes, holding) = match crate::ranks::transport().is_some() {
             true => (budget::PART_BYTES_PER_OWNED_SPHERE, super::on_ranks::RANK_ZERO_HOLDS),
             false => (budget::PACK_BYTES_PER_SPHERE, super::WHOLE),
         };

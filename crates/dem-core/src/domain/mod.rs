@@ -91,6 +91,9 @@ pub enum DomainError {
         /// Step of the rebuild.
         step: u64,
     },
+    /// A piece of a checkpoint is not this rank's ([`DomainWorld::from_saved`]).
+    #[error("{0}")]
+    Saved(#[from] SavedPartsError),
     /// Rank 0 refused the world it was to share out (its own error says why).
     #[error("rank 0 refused to share out the world: {0}")]
     RefusedByRoot(String),

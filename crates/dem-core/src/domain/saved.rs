@@ -7,7 +7,7 @@
 //! that [`DomainWorld::gather_whole`] gives at the step they were saved.
 
 use super::record::PairsTaken;
-use super::{assemble, frame_of, DomainWorld, Layout, Owned};
+use super::{assemble, frame_of, DomainError, DomainWorld, Layout, Owned};
 use crate::domain::comm::Comm;
 use crate::world::World;
 use dem_contact::ContactLaw;
@@ -86,6 +86,38 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
             layout,
             owned: links.owned(&self.part, PairsTaken::All),
         }
+    }
+}
+
+impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
+    /// This rank's part taken up again from its piece `saved` of a
+    /// checkpoint and the world's `frame` ([`without_bodies`] of it when it
+    /// was saved), which every rank passes alike (collective): the run
+    /// goes on as from the whole world of [`whole_of_saved`], and no rank
+    /// holds that. Refused when the piece is not this rank's, of as many
+    /// ranks, at the frame's step.
+    pub fn from_saved(frame: World<L>, saved: SavedPart<L::State>, comm: C) -> Result<Self, DomainError> {
+        let (rank, ranks) = (comm.rank(), comm.size());
+        if saved.step != frame.step_count || saved.rank() != rank || saved.ranks() != ranks {
+            return Err(DomainError::Saved(SavedPartsError::Mismatch {
+                index: rank,
+                rank: saved.rank(),
+                ranks: saved.ranks(),
+                step: saved.step,
+                expected_ranks: ranks,
+                expected_step: frame.step_count,
+            }));
+        }
+        let mut part = frame_of(&frame);
+        part.settings.skin_m = saved.layout.skin_m;
+        // The breaks not yet taken are reported once, by rank 0, as when
+        // the whole world is shared out.
+        if rank == 0 {
+            part.pending_breaks = frame.pending_breaks;
+        }
+        let mut links = saved.layout.links(comm);
+        links.settle(&mut part, saved.owned)?;
+        Ok(DomainWorld { part, links })
     }
 }
 
