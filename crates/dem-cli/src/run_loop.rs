@@ -252,21 +252,7 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
         let control = Control::new(context, L::KIND);
         control.write_input_copy()?;
         let recorder = Recorder::start(&control.context.out, recorder, &mut world)?;
-        let next_checkpoint_s = world.time_s() + control.checkpoint_every_s();
-        let phases = Vec::new();
-        Ok(Run {
-            world,
-            recorder,
-            state,
-            phases,
-            current: None,
-            next_checkpoint_s,
-            pieces: Vec::new(),
-            control,
-            ranks: None,
-            edited: false,
-            without_view: false,
-        })
+        Ok(Self::begun(world, recorder, state, control, None))
     }
 
     /// Starts a run on several ranks whose parts the ranks built themselves
@@ -288,9 +274,16 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
         let mut pieces = piece_writer(Some(&mut ranks));
         let recorder = Recorder::start_with(&control.context.out, recorder, &mut frame, reading, pieces.as_mut())?;
         drop(pieces);
-        let next_checkpoint_s = frame.time_s() + control.checkpoint_every_s();
-        Ok(Run {
-            world: frame,
+        Ok(Self::begun(frame, recorder, state, control, Some(ranks)))
+    }
+
+    /// A run at its start, its initial state recorded: on `ranks` (built
+    /// by themselves, rank 0 holding no view) when given.
+    fn begun(world: World<L>, recorder: Recorder, state: S, control: Control, ranks: Option<Root<L>>) -> Self {
+        let next_checkpoint_s = world.time_s() + control.checkpoint_every_s();
+        let without_view = ranks.is_some();
+        Run {
+            world,
             recorder,
             state,
             phases: Vec::new(),
@@ -298,10 +291,10 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
             next_checkpoint_s,
             pieces: Vec::new(),
             control,
-            ranks: Some(ranks),
+            ranks,
             edited: false,
-            without_view: true,
-        })
+            without_view,
+        }
     }
 
     /// Continues the run saved in `context.out/checkpoint.bin`, which must
