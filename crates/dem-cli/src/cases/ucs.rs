@@ -489,42 +489,21 @@ pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<
     };
     // (2) On several ranks, the sample is built and cemented on them, each
     // rank its part (rank 0 holds no whole world); then they part ways.
-    let on_ranks = match (crate::ranks::transport(), args.resume) {
-        (Some(t), false) => {
-            let (frame, mould) = frame(law.clone(), &cfg)?;
-            let (grain, dt_safety) = (mould.grain, cfg.run.dt_safety);
-            let packing = packed.as_ref().map(|(p, _)| p);
-            let cemented = build_and_cement(t, &frame, packing, grain, &cfg.cementation, cfg.seed, dt_safety)?;
-            Some((frame, mould, cemented))
-        }
+    let built = match (crate::ranks::transport(), args.resume) {
+        (Some(t), false) => Some(build_on_ranks(t, law.clone(), &cfg, packed.as_ref().map(|(p, _)| p))?),
         _ => None,
     };
-    let (on_ranks, part) = match on_ranks {
-        Some((frame, mould, cemented)) => {
-            let Cemented { part, dt_s, bonds, shear_forces_carried, bonded_pairs } = cemented;
-            (Some((frame, mould, dt_s, (bonds, shear_forces_carried), bonded_pairs)), Some(part))
-        }
-        None => (None, None),
-    };
+    let (built, part) = built.map_or((None, None), |(built, part)| (Some(built), Some(part)));
     let part = crate::ranks::part_ways_with::<L>(part)?;
     if args.resume {
         claim_folder(args, &out)?;
     }
 
-    // (2) Cementation (on one rank), unless resuming.
-    let mut case = match (packed, on_ranks, part) {
-        (None, _, _) => Run::resume(context(&cfg, args, &out)?)?,
-        (Some((packed, wall_time_s)), Some((mut frame, mould, dt_s, counts, bonded_pairs)), Some(part)) => {
-            save_packing(&packed, "ucs", out.as_path())?;
-            frame.set_time_step(dt_s);
-            let bonded_pairs = bonded_pairs.ok_or_else(|| CliError::Ranks("rank 0 got no bonds".into()))?;
-            let positions = &packed.packing.positions;
-            let network = CrackNetwork::of(positions, &packed.packing.radii, &bonded_pairs, 0.5 * cfg.diameter_m)?;
-            let state = UcsState::new(&cfg, &mould, packed, wall_time_s, counts, network);
-            let root = crate::ranks::Root::from_part(part);
-            Run::start_on_ranks(frame, root, recorder_settings(&cfg), state, context(&cfg, args, &out)?)?
-        }
-        (Some((packed, wall_time_s)), _, _) => prepare(law, &cfg, args, &out, packed, wall_time_s)?,
+    // (2) On one rank, the cementation; unless resuming.
+    let mut case = match (packed, built.zip(part)) {
+        (None, _) => Run::resume(context(&cfg, args, &out)?)?,
+        (Some(packed), Some((built, part))) => start_on_ranks(built, part, &cfg, args, &out, packed)?,
+        (Some((packed, wall_time_s)), None) => prepare(law, &cfg, args, &out, packed, wall_time_s)?,
     };
     let (side, floor, top) = (case.state.side, case.state.floor, case.state.top);
 
@@ -658,8 +637,6 @@ struct UcsState {
     loading: Loading,
 }
 
-/// Phases (1) and (2): packs the sample in the mould and cements it; the
-/// run then starts with the mould in place.
 /// The mould of `cfg`.
 fn mould(cfg: &UcsConfig) -> Result<Container, CliError> {
     Container::cylinder(cfg.diameter_m, cfg.height_m).map_err(|e| CliError::Message(e.to_string()))
@@ -728,6 +705,55 @@ fn prepare<L: NamedLaw>(
     let network = CrackNetwork::of(positions, radii, &bonded_pairs(&world), 0.5 * cfg.diameter_m)?;
     let state = UcsState::new(cfg, &mould, packed, packing_wall_time_s, counts, network);
     Run::start(world, recorder_settings(cfg), state, context(cfg, args, out)?)
+}
+
+/// (2) On several ranks, what rank 0 keeps of the sample they built and
+/// cemented ([`build_on_ranks`]); the others keep only their parts.
+struct BuiltOnRanks<L: ContactLaw> {
+    /// The world without grains, its time step set.
+    frame: World<L>,
+    mould: Mould,
+    /// The bonds made and the shear forces carried.
+    counts: (usize, usize),
+    /// The pairs holding a bond (on rank 0; `None` elsewhere).
+    bonded_pairs: Option<Vec<[u32; 2]>>,
+}
+
+/// Builds and cements the sample of `packing` (rank 0's; `None`
+/// elsewhere) on the ranks of `t` (collective, [`super::on_ranks`]):
+/// what rank 0 keeps of it, and this rank's part.
+fn build_on_ranks<L: NamedLaw>(
+    t: &'static crate::ranks::Transport,
+    law: L,
+    cfg: &UcsConfig,
+    packing: Option<&dem_packing::PackResult>,
+) -> Result<(BuiltOnRanks<L>, crate::ranks::Part<L>), CliError> {
+    let (mut frame, mould) = frame(law, cfg)?;
+    let (cementation, dt_safety) = (&cfg.cementation, cfg.run.dt_safety);
+    let cemented = build_and_cement(t, &frame, packing, mould.grain, cementation, cfg.seed, dt_safety)?;
+    let Cemented { part, dt_s, bonds, shear_forces_carried, bonded_pairs } = cemented;
+    frame.set_time_step(dt_s);
+    Ok((BuiltOnRanks { frame, mould, counts: (bonds, shear_forces_carried), bonded_pairs }, part))
+}
+
+/// (2) The run of the case on rank 0 of several, from the sample `built`
+/// on the ranks (this rank's `part`) of the packing `packed` (made in the
+/// seconds it gives); rank 0 holds no whole world.
+fn start_on_ranks<L: NamedLaw>(
+    built: BuiltOnRanks<L>,
+    part: crate::ranks::Part<L>,
+    cfg: &UcsConfig,
+    args: &CaseArgs,
+    out: &std::path::Path,
+    (packed, packing_wall_time_s): (dem_packing::PackResult, f64),
+) -> Result<Run<L, UcsState>, CliError> {
+    save_packing(&packed, "ucs", out)?;
+    let bonded_pairs = built.bonded_pairs.ok_or_else(|| CliError::Ranks("rank 0 got no bonds".into()))?;
+    let (positions, radii) = (&packed.packing.positions, &packed.packing.radii);
+    let network = CrackNetwork::of(positions, radii, &bonded_pairs, 0.5 * cfg.diameter_m)?;
+    let state = UcsState::new(cfg, &built.mould, packed, packing_wall_time_s, built.counts, network);
+    let root = crate::ranks::Root::from_part(part);
+    Run::start_on_ranks(built.frame, root, recorder_settings(cfg), state, context(cfg, args, out)?)
 }
 
 /// What the case records: frames with their contacts, the series, the final state.
