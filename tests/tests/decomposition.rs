@@ -341,7 +341,7 @@ fn a_column_built_and_cemented_on_its_ranks_breaks_as_one_cemented_whole() {
     let steps = 3000;
     let start = column_cemented_alone();
     let (bonds_alone, totals_alone) = (start.bond_count(), start.sphere_totals(&|_| true));
-    let finals_alone = format!("{:?}", start.final_spheres(&|_| true));
+    let finals_alone = format!("{:?}", start.final_spheres());
     let (expected, expected_breaks) = alone(column_cemented_alone, steps);
     assert!(!expected_breaks.is_empty(), "the column breaks");
     for ranks in [2, 3] {

@@ -257,8 +257,7 @@ impl<L: NamedLaw> Root<L> {
         let transport = transport().expect("a resume on several ranks");
         let order = Order::Resume { dir: dir.to_path_buf(), pieces: pieces.to_vec(), stamp: stamp.clone() };
         send_order(transport, &order)?;
-        let domain = take_up_piece(transport, dir, pieces, stamp, Some(frame))?;
-        Ok(Root { transport, domain, view_current: false })
+        Ok(Self::from_part(take_up_piece(transport, dir, pieces, stamp, Some(frame))?))
     }
 
     /// Shares `view` out to the ranks (when there are several).
@@ -418,15 +417,9 @@ fn take_up_piece<L: NamedLaw>(
         ))),
         true => run_folder::load_checkpoint::<SavedPart<L::State>>(&path, stamp),
     };
-    let loaded = loaded.and_then(|piece| match (piece.rank(), piece.ranks(), piece.step()) == (rank, ranks, step) {
-        true => Ok(piece),
-        false => Err(run_folder::cannot_resume(format!(
-            "{}: saved by rank {} of {} at step {}, not by rank {rank} of {ranks} at step {step}",
-            path.display(),
-            piece.rank(),
-            piece.ranks(),
-            piece.step()
-        ))),
+    let loaded = loaded.and_then(|piece| match piece.check(rank, ranks, step) {
+        Ok(()) => Ok(piece),
+        Err(e) => Err(run_folder::cannot_resume(format!("{}: {e}", path.display()))),
     });
     let (piece, failed) = match loaded {
         Ok(piece) => (Some(piece), None),

@@ -532,10 +532,7 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
     /// the run's state and the phases.
     pub fn finish(mut self) -> Result<(World<L>, S, Vec<PhaseLog>), CliError> {
         self.sync()?;
-        let mut pieces = piece_writer(self.ranks.as_mut());
-        self.recorder.finish_with(&self.world, None, pieces.as_mut())?;
-        drop(pieces);
-        run_folder::remove_checkpoint(&self.control.context.out, &self.pieces)?;
+        self.close(None)?;
         Ok((self.world, self.state, self.phases))
     }
 
@@ -545,46 +542,50 @@ impl<L: NamedLaw, S: Serialize + DeserializeOwned> Run<L, S> {
     /// world's order (on several ranks a gather of that alone), the run's
     /// state and the phases.
     pub fn finish_spheres(mut self) -> Result<Finished<L, S>, CliError> {
-        let spheres = match self.ranks.as_mut() {
-            None => self.world.final_spheres(&|_| true),
-            Some(ranks) => ranks.final_spheres()?,
-        };
-        let mut pieces = piece_writer(self.ranks.as_mut());
-        self.recorder.finish_with(&self.world, Some(&spheres), pieces.as_mut())?;
-        drop(pieces);
-        run_folder::remove_checkpoint(&self.control.context.out, &self.pieces)?;
+        let spheres = self.final_spheres()?;
+        self.close(Some(&spheres))?;
         Ok(Finished { world: self.world, spheres, state: self.state, phases: self.phases })
+    }
+
+    /// What `final_state.csv` holds of every sphere, in the whole world's
+    /// order: on several ranks a gather of that alone.
+    fn final_spheres(&mut self) -> Result<Vec<FinalSphere>, CliError> {
+        match self.ranks.as_mut() {
+            None => Ok(self.world.final_spheres()),
+            Some(ranks) => ranks.final_spheres(),
+        }
+    }
+
+    /// Closes the outputs (`final_state.csv` from `spheres` when given,
+    /// else from the world, up to date) and removes the checkpoint.
+    fn close(&mut self, spheres: Option<&[FinalSphere]>) -> Result<(), CliError> {
+        let mut pieces = piece_writer(self.ranks.as_mut());
+        self.recorder.finish_with(&self.world, spheres, pieces.as_mut())?;
+        drop(pieces);
+        run_folder::remove_checkpoint(&self.control.context.out, &self.pieces)
     }
 
     /// Ends the run on `blow_up` in phase `phase`: closes the outputs,
     /// removes the checkpoint and writes the failed run's summary. Returns
     /// the error the run stops with (or the one that kept it from this).
     fn fail(&mut self, phase: &str, blow_up: BlowUp) -> CliError {
-        // Without a view, final_state.csv is written from the spheres alone.
-        let spheres = match (self.without_view, self.ranks.as_mut()) {
-            (true, Some(ranks)) => ranks.final_spheres().map(Some),
-            _ => self.sync().map(|()| None),
-        };
-        let spheres = match spheres {
+        // final_state.csv is written from the spheres alone: no whole world.
+        let spheres = match self.final_spheres() {
             Ok(spheres) => spheres,
             Err(e) => return e,
         };
-        let out = self.control.context.out.clone();
-        let summary = FailedRun {
-            stop_reason: "blow_up",
-            blow_up: &blow_up,
-            phase,
-            phases: &self.phases,
-            steps: self.world.step_count(),
-            simulated_time_s: self.world.time_s(),
-            provenance: &self.control.context.provenance,
-        };
-        let mut pieces = piece_writer(self.ranks.as_mut());
-        let closed = self
-            .recorder
-            .finish_with(&self.world, spheres.as_deref(), pieces.as_mut())
-            .and_then(|()| run_folder::remove_checkpoint(&out, &self.pieces))
-            .and_then(|()| run_folder::write_failed_summary(&out, &summary));
+        let closed = self.close(Some(&spheres)).and_then(|()| {
+            let summary = FailedRun {
+                stop_reason: "blow_up",
+                blow_up: &blow_up,
+                phase,
+                phases: &self.phases,
+                steps: self.world.step_count(),
+                simulated_time_s: self.world.time_s(),
+                provenance: &self.control.context.provenance,
+            };
+            run_folder::write_failed_summary(&self.control.context.out, &summary)
+        });
         match closed {
             Ok(()) => CliError::BlowUp(Box::new(blow_up)),
             Err(e) => e,

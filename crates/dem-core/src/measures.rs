@@ -142,11 +142,22 @@ impl<L: ContactLaw> World<L> {
             sums.unbalanced_force_n.add(f);
             sums.free_bodies += 1;
         }
-        let pairs = &self.sphere_pairs;
-        sums.bonds = (pairs.pairs.iter().zip(&pairs.states))
-            .filter(|(p, s)| counted(p[0] as usize) && s.as_ref().is_some_and(|s| self.law.is_bonded(s)))
-            .count() as u64;
+        sums.bonds = self.bonded(counted).count() as u64;
         sums
+    }
+
+    /// The pairs of spheres holding a bond whose first sphere `counted`
+    /// marks, in the pair list's order (ascending).
+    pub fn bonded_sphere_pairs(&self, counted: &dyn Fn(usize) -> bool) -> Vec<[u32; 2]> {
+        self.bonded(counted).copied().collect()
+    }
+
+    /// The pairs of [`World::bonded_sphere_pairs`], one by one.
+    fn bonded<'a>(&'a self, counted: &'a dyn Fn(usize) -> bool) -> impl Iterator<Item = &'a [u32; 2]> + 'a {
+        let pairs = &self.sphere_pairs;
+        (pairs.pairs.iter().zip(&pairs.states))
+            .filter(move |(p, s)| counted(p[0] as usize) && s.as_ref().is_some_and(|s| self.law.is_bonded(s)))
+            .map(|(p, _)| p)
     }
 
     /// The [`SphereTotals`] of the spheres alive that `counted` marks.

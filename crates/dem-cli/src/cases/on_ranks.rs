@@ -160,11 +160,6 @@ fn cut_and_share(
 /// The pairs holding a bond whose first sphere this rank owns, as indices
 /// in the whole world.
 fn owned_bonded_pairs<L: NamedLaw>(part: &Part<L>) -> Vec<[u32; 2]> {
-    let world = part.part();
-    let pairs = world.sphere_pairs();
     let global = |i: u32| part.global_index(i as usize) as u32;
-    (pairs.pairs().iter().zip(pairs.states()))
-        .filter(|(p, s)| part.owns(p[0] as usize) && s.as_ref().is_some_and(|s| world.law().is_bonded(s)))
-        .map(|(p, _)| [global(p[0]), global(p[1])])
-        .collect()
+    part.part().bonded_sphere_pairs(&|i| part.owns(i)).into_iter().map(|p| p.map(global)).collect()
 }

@@ -702,7 +702,7 @@ fn prepare<L: NamedLaw>(
     // (2) Cementation.
     let counts = cfg.cementation.cement(&mut world, cfg.seed, &packed.shear_forces)?;
     let (positions, radii) = (world.spheres().position(), world.spheres().radius());
-    let network = CrackNetwork::of(positions, radii, &bonded_pairs(&world), 0.5 * cfg.diameter_m)?;
+    let network = CrackNetwork::of(positions, radii, &world.bonded_sphere_pairs(&|_| true), 0.5 * cfg.diameter_m)?;
     let state = UcsState::new(cfg, &mould, packed, packing_wall_time_s, counts, network);
     Run::start(world, recorder_settings(cfg), state, context(cfg, args, out)?)
 }
@@ -803,18 +803,6 @@ impl UcsState {
 /// A horizontal plane at height `z_m`, its normal pointing up (`sign` = 1) or down (−1).
 fn horizontal_plane(z_m: f64, sign: f64) -> WallShape {
     WallShape::Plane { point: Vec3::new(0.0, 0.0, z_m), normal: Vec3::z() * sign, bounds: None }
-}
-
-/// The pairs holding an intact bond.
-fn bonded_pairs<L: ContactLaw>(world: &World<L>) -> Vec<[u32; 2]> {
-    let pairs = world.sphere_pairs();
-    pairs
-        .pairs()
-        .iter()
-        .zip(pairs.states())
-        .filter(|(_, s)| s.as_ref().is_some_and(|s| world.law().is_bonded(s)))
-        .map(|(p, _)| *p)
-        .collect()
 }
 
 /// (tensile, shear) counts of the breaks of bonds between grains, as the

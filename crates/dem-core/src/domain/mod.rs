@@ -601,14 +601,7 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
     /// order, on rank 0 only (`None` elsewhere): what `final_state.csv`
     /// needs, not the whole world (collective).
     pub fn gather_final_spheres(&self) -> Result<Option<Vec<FinalSphere>>, DomainError> {
-        let links = &self.links;
-        let owned_globals = (0..links.owned.len()).filter(|&i| links.owned[i]).map(|i| links.global[i]);
-        let mine: Vec<(u64, FinalSphere)> = owned_globals.zip(self.part.final_spheres(&|i| links.owned[i])).collect();
-        let mut outgoing: Vec<Vec<(u64, FinalSphere)>> = (0..links.comm.size()).map(|_| Vec::new()).collect();
-        outgoing[0] = mine;
-        let received = links.exchange(outgoing)?;
-        let merged = record::merge_sorted(received, |(global, _)| *global);
-        Ok((links.comm.rank() == 0).then(|| merged.into_iter().map(|(_, s)| s).collect()))
+        self.gather_owned(|i| self.part.final_sphere(i))
     }
 
     /// Gives this rank's part `walls`, the whole world's walls after a
@@ -655,14 +648,24 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
     /// only (`None` elsewhere): what [`DomainWorld::gather_whole`] would
     /// give of them, for a fraction of its bytes (collective).
     pub fn gather_positions(&self) -> Result<Option<Vec<Vec3>>, DomainError> {
-        let (links, s) = (&self.links, &self.part.spheres);
-        let mine: Vec<(u64, Vec3)> =
-            (0..s.len()).filter(|&i| links.owned[i]).map(|i| (links.global[i], s.position[i])).collect();
-        let mut outgoing: Vec<Vec<(u64, Vec3)>> = (0..links.comm.size()).map(|_| Vec::new()).collect();
+        self.gather_owned(|i| self.part.spheres.position[i])
+    }
+
+    /// `value` of every sphere of the whole world (given the index of a
+    /// sphere this rank owns), in the whole world's order, on rank 0 only
+    /// (`None` elsewhere; collective).
+    fn gather_owned<T: Serialize + DeserializeOwned>(
+        &self,
+        value: impl Fn(usize) -> T,
+    ) -> Result<Option<Vec<T>>, DomainError> {
+        let links = &self.links;
+        let owned = (0..links.owned.len()).filter(|&i| links.owned[i]);
+        let mine: Vec<(u64, T)> = owned.map(|i| (links.global[i], value(i))).collect();
+        let mut outgoing: Vec<Vec<(u64, T)>> = (0..links.comm.size()).map(|_| Vec::new()).collect();
         outgoing[0] = mine;
         let received = links.exchange(outgoing)?;
-        let merged = record::merge_sorted(received, |&(global, _)| global);
-        Ok((links.comm.rank() == 0).then(|| merged.into_iter().map(|(_, x)| x).collect()))
+        let merged = record::merge_sorted(received, |(global, _)| *global);
+        Ok((links.comm.rank() == 0).then(|| merged.into_iter().map(|(_, v)| v).collect()))
     }
 
     /// [`DomainWorld::gather_whole`] into rank 0's `view` (a copy of the

@@ -44,6 +44,22 @@ impl<S> SavedPart<S> {
     pub fn ranks(&self) -> usize {
         self.ranks as usize
     }
+
+    /// Refuses the piece unless it was saved by rank `rank` of `ranks` at
+    /// step `step`.
+    pub fn check(&self, rank: usize, ranks: usize, step: u64) -> Result<(), SavedPartsError> {
+        match (self.rank(), self.ranks(), self.step) == (rank, ranks, step) {
+            true => Ok(()),
+            false => Err(SavedPartsError::Mismatch {
+                index: rank,
+                rank: self.rank(),
+                ranks: self.ranks(),
+                step: self.step,
+                expected_ranks: ranks,
+                expected_step: step,
+            }),
+        }
+    }
 }
 
 /// Why saved pieces do not make one world.
@@ -97,17 +113,8 @@ impl<L: ContactLaw + Clone, C: Comm> DomainWorld<L, C> {
     /// holds that. Refused when the piece is not this rank's, of as many
     /// ranks, at the frame's step.
     pub fn from_saved(frame: World<L>, saved: SavedPart<L::State>, comm: C) -> Result<Self, DomainError> {
-        let (rank, ranks) = (comm.rank(), comm.size());
-        if saved.step != frame.step_count || saved.rank() != rank || saved.ranks() != ranks {
-            return Err(DomainError::Saved(SavedPartsError::Mismatch {
-                index: rank,
-                rank: saved.rank(),
-                ranks: saved.ranks(),
-                step: saved.step,
-                expected_ranks: ranks,
-                expected_step: frame.step_count,
-            }));
-        }
+        let rank = comm.rank();
+        saved.check(rank, comm.size(), frame.step_count)?;
         let mut part = frame_of(&frame);
         part.settings.skin_m = saved.layout.skin_m;
         // The breaks not yet taken are reported once, by rank 0, as when
@@ -137,18 +144,9 @@ pub fn whole_of_saved<L: ContactLaw>(
     frame: World<L>,
     parts: Vec<SavedPart<L::State>>,
 ) -> Result<World<L>, SavedPartsError> {
-    let expected_ranks = parts.len();
+    let ranks = parts.len();
     for (index, part) in parts.iter().enumerate() {
-        if part.step != frame.step_count || part.rank() != index || part.ranks() != expected_ranks {
-            return Err(SavedPartsError::Mismatch {
-                index,
-                rank: part.rank(),
-                ranks: part.ranks(),
-                step: part.step,
-                expected_ranks,
-                expected_step: frame.step_count,
-            });
-        }
+        part.check(index, ranks, frame.step_count)?;
     }
     Ok(assemble(frame, Owned::merged(parts.into_iter().map(|p| p.owned).collect())))
 }

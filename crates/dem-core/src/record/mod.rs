@@ -343,7 +343,7 @@ impl Recorder {
             let path = self.dir.join(FINAL_STATE);
             match spheres {
                 Some(spheres) => tables::write_final_state(&path, spheres)?,
-                None => tables::write_final_state(&path, &world.final_spheres(&|_| true))?,
+                None => tables::write_final_state(&path, &world.final_spheres())?,
             }
         }
         self.write_break_events()?;

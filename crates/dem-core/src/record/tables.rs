@@ -28,21 +28,23 @@ pub struct FinalSphere {
 }
 
 impl<L: ContactLaw> World<L> {
-    /// The [`FinalSphere`] of every sphere that `counted` marks, in order.
-    pub fn final_spheres(&self, counted: &dyn Fn(usize) -> bool) -> Vec<FinalSphere> {
+    /// The [`FinalSphere`] of every sphere, in order.
+    pub fn final_spheres(&self) -> Vec<FinalSphere> {
+        (0..self.spheres.len()).map(|i| self.final_sphere(i)).collect()
+    }
+
+    /// The [`FinalSphere`] of sphere `i`.
+    pub(crate) fn final_sphere(&self, i: usize) -> FinalSphere {
         let s = &self.spheres;
-        (0..s.len())
-            .filter(|&i| counted(i))
-            .map(|i| FinalSphere {
-                id: s.id[i],
-                alive: s.alive[i],
-                position: s.position[i],
-                velocity: s.velocity[i],
-                angular_velocity: s.angular_velocity[i],
-                radius_m: s.radius[i],
-                clump: if s.clump[i] == NO_CLUMP { -1 } else { s.clump[i] as i64 },
-            })
-            .collect()
+        FinalSphere {
+            id: s.id[i],
+            alive: s.alive[i],
+            position: s.position[i],
+            velocity: s.velocity[i],
+            angular_velocity: s.angular_velocity[i],
+            radius_m: s.radius[i],
+            clump: if s.clump[i] == NO_CLUMP { -1 } else { s.clump[i] as i64 },
+        }
     }
 }
 
