@@ -59,7 +59,7 @@ fn main() -> Result<(), CliError> {
             overwrite: sweep.overwrite,
             stop_after_steps: None,
         };
-        let summary = laws.run_ucs(&args, UcsConfig::of_args(&args, UcsPreset::Jawad, Some(degree))?)?;
+        let summary = laws.run_ucs(&args, UcsConfig::of_args(&args, UcsPreset::Jawad, Some(degree), false)?)?;
         println!(
             "degree {degree}: peak {:.1} kPa at {:.2} %, {}, {:.0} s",
             1e-3 * summary.peak_stress_pa,

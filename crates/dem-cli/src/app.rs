@@ -120,8 +120,8 @@ impl Dem {
             Command::Heap { triad_fraction, common, .. } => {
                 run_case(&common, |a| laws.run_heap(a, HeapConfig::of_args(a, triad_fraction)?))
             }
-            Command::Ucs { case, cementation_degree, common } => {
-                run_case(&common, |a| laws.run_ucs(a, UcsConfig::of_args(a, case, cementation_degree)?))
+            Command::Ucs { case, cementation_degree, real_sizes, common } => {
+                run_case(&common, |a| laws.run_ucs(a, UcsConfig::of_args(a, case, cementation_degree, real_sizes)?))
             }
             Command::Triaxial { confining, cemented, common } => {
                 run_case(&common, |a| laws.run_triaxial(a, TriaxialConfig::of_args(a, cemented, confining.clone())?))

@@ -49,6 +49,12 @@ pub enum Command {
         /// cementation.degree; needs a law that reads it, `[law] kind = "calcite_bond"`).
         #[arg(long, value_name = "D", allow_negative_numbers = true)]
         cementation_degree: Option<f64>,
+        /// Keep the grains' own sizes (0.1 mm for jawad) and fill the sample at its porosity with as
+        /// many as it takes, instead of scaling the sizes to `particles` grains (sets the config's
+        /// `real_sizes`; about 1.0e8 grains for the whole jawad cylinder: give a config with a small
+        /// `height_m` for a slice, and run on several ranks with `mpirun`).
+        #[arg(long, conflicts_with = "particles")]
+        real_sizes: bool,
         /// Common case options.
         #[command(flatten)]
         common: crate::cases::CaseArgs,

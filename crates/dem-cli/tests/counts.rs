@@ -71,6 +71,24 @@ fn a_count_above_the_available_memory_is_refused_at_once_by_every_command() {
 }
 
 #[test]
+fn a_compression_test_at_real_sizes_counts_the_grains_that_fill_the_sample_and_is_refused_beyond_the_memory() {
+    let out = scratch("real");
+    let out = out.to_str().unwrap();
+    // The jawad cylinder (37 × 80 mm) at porosity 0.3767 in grains of 0.1 mm.
+    let volume = std::f64::consts::PI * 0.0185f64.powi(2) * 0.08;
+    let count = ((1.0 - 0.3767) * volume / (std::f64::consts::PI / 6.0 * 1e-12)).round();
+    let e = refused(&["ucs", "--real-sizes", "--out", out], Some(1_000_000_000));
+    assert!(e.contains(&format!("real sizes (the grains that fill the sample) = {count}")), "{e}");
+    assert!(e.contains("1.00 GB available") && e.contains("smaller `height_m`"), "{e}");
+    // A count is not asked at real sizes.
+    let (o, _) = dem(&["ucs", "--real-sizes", "--particles", "1000", "--out", out], None);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("'--real-sizes' cannot be used with '--particles"), "{err}");
+    assert!(!std::path::Path::new(out).exists(), "a refused run made {out}");
+}
+
+#[test]
 fn the_largest_count_is_refused_without_a_panic_even_when_the_memory_is_unknown() {
     let out = scratch("max");
     let out = out.to_str().unwrap();

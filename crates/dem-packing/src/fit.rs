@@ -51,16 +51,23 @@ pub fn expected_scale_factor(psd: &Psd, n: usize, volume_m3: f64, porosity: f64)
     Ok(((1.0 - porosity) * volume_m3 / (n as f64 * PI / 6.0 * psd.mean_cube_m3())).cbrt())
 }
 
+/// The most grains a packing places: the loose cloud's placement grid
+/// numbers every grain of the sample with a `u32`, one value of which
+/// marks an empty cell. (Whether they fit in memory is the caller's check.)
+pub const MAX_GRAINS: usize = u32::MAX as usize - 1;
+
 /// The number of grains of the distribution, at their real sizes, that fill
-/// `volume_m3` at `porosity` (at least 1).
+/// `volume_m3` at `porosity` (at least 1, at most [`MAX_GRAINS`]).
 pub fn count_for_volume(psd: &Psd, volume_m3: f64, porosity: f64) -> Result<usize> {
     check_porosity("porosity", porosity)?;
     let n = (1.0 - porosity) * volume_m3 / (PI / 6.0 * psd.mean_cube_m3());
-    if !(n.is_finite()) || n > 1e8 {
+    if !(n.is_finite()) || n > MAX_GRAINS as f64 {
         return Err(PackError::invalid(
             "particles",
             format!("{n:.3e}"),
-            "the grains at their real sizes would be too many (more than 1e8)",
+            format!(
+                "the grains at their real sizes would be too many (more than {MAX_GRAINS}, the most a packing places)"
+            ),
         ));
     }
     Ok((n.round() as usize).max(1))

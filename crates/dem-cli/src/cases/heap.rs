@@ -208,7 +208,7 @@ impl HeapConfig {
         cfg.apply(args, triad_fraction)?;
         let why = "fewer make a heap a few spheres high, too low for its slope to be fitted";
         super::check_particle_count(
-            args,
+            &args.particles_source(),
             "heap",
             cfg.particles,
             MIN_SPHERES,

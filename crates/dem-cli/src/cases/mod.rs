@@ -79,12 +79,13 @@ impl CaseArgs {
     }
 }
 
-/// A case's number of spheres: refuses fewer than `min` (`why` says what
+/// A case's number of spheres (`source` names where it came from, as
+/// [`CaseArgs::particles_source`] does): refuses fewer than `min` (`why` says what
 /// goes wrong then) and more than fit in memory at `bytes_per_sphere`,
 /// held on several ranks as `holding` says ([`crate::budget`]), before
 /// anything is allocated.
 pub fn check_particle_count(
-    args: &CaseArgs,
+    source: &str,
     case: &str,
     count: usize,
     min: usize,
@@ -92,14 +93,13 @@ pub fn check_particle_count(
     bytes_per_sphere: f64,
     holding: budget::Holding,
 ) -> Result<(), CliError> {
-    let source = args.particles_source();
     if count < min {
         return Err(CliError::Message(format!(
             "{source} = {count}: the {case} case needs at least {min} spheres ({why})"
         )));
     }
     let what = format!("the {case} case");
-    let need = budget::Need { flag: &source, count: count as u64, bytes_per_sphere, what: &what };
+    let need = budget::Need { flag: source, count: count as u64, bytes_per_sphere, what: &what };
     budget::check_held(&need, holding).map_err(CliError::Message)
 }
 

@@ -124,7 +124,7 @@ impl CaseName {
         match self {
             CaseName::Repose => table(&ReposeConfig::of_args(args)?),
             CaseName::Heap => table(&HeapConfig::of_args(args, None)?),
-            CaseName::Ucs(preset) => table(&UcsConfig::of_args(args, preset, None)?),
+            CaseName::Ucs(preset) => table(&UcsConfig::of_args(args, preset, None, false)?),
             CaseName::Triaxial { cemented } => table(&TriaxialConfig::of_args(args, cemented, None)?),
             CaseName::Oedometer { cemented } => table(&OedometerConfig::of_args(args, cemented)?),
         }
@@ -136,7 +136,7 @@ impl CaseName {
         match self {
             CaseName::Repose => laws.run_repose(args, ReposeConfig::of_args(args)?).map(drop),
             CaseName::Heap => laws.run_heap(args, HeapConfig::of_args(args, None)?).map(drop),
-            CaseName::Ucs(preset) => laws.run_ucs(args, UcsConfig::of_args(args, preset, None)?).map(drop),
+            CaseName::Ucs(preset) => laws.run_ucs(args, UcsConfig::of_args(args, preset, None, false)?).map(drop),
             CaseName::Triaxial { cemented } => {
                 laws.run_triaxial(args, TriaxialConfig::of_args(args, cemented, None)?).map(drop)
             }

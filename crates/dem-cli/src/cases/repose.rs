@@ -281,7 +281,7 @@ impl ReposeConfig {
         cfg.apply(args)?;
         let why = "fewer make a pile a few beads high, too low for its flanks to be fitted";
         super::check_particle_count(
-            args,
+            &args.particles_source(),
             "repose",
             cfg.particles,
             MIN_BEADS,

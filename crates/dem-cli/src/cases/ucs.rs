@@ -62,8 +62,14 @@ pub struct UcsConfig {
     pub case: UcsPreset,
     /// Random seed of the packing.
     pub seed: u64,
-    /// Number of spheres.
+    /// Number of spheres. With `real_sizes`, the number that fills the
+    /// sample at `porosity`, which replaces a value given here.
     pub particles: usize,
+    /// Keep the grain sizes of `psd` instead of scaling them so that
+    /// `particles` grains fill the sample: the sample is filled at
+    /// `porosity` with as many grains as it takes (about 1.0e8 of 0.1 mm
+    /// in the whole jawad cylinder; a small `height_m` makes a slice).
+    pub real_sizes: bool,
     /// Sample diameter, m.
     pub diameter_m: f64,
     /// Sample height, m.
@@ -185,6 +191,7 @@ impl UcsConfig {
             case,
             seed: 1,
             particles: 10000,
+            real_sizes: false,
             diameter_m: 0.037,
             height_m: 0.08,
             psd: Psd::Mono { diameter_m: dem_packing::psd::PAPER_DIAMETER_M },
@@ -251,6 +258,19 @@ impl UcsConfig {
             self.run.vtk_every_s = self.run.vtk_every_s.max(0.05);
             self.run.stand_max_time_s = self.run.stand_max_time_s.min(0.3);
         }
+    }
+
+    /// With real sizes, sets `particles` to the number of grains that fill
+    /// the sample at its porosity (the config is valid).
+    fn count_real_sizes(&mut self, config: Option<&std::path::Path>) -> Result<(), CliError> {
+        if self.real_sizes {
+            let volume = mould(self)?.volume();
+            self.particles = dem_packing::fit::count_for_volume(&self.psd, volume, self.porosity).map_err(|e| {
+                let file = config.map_or("ucs".into(), |p| p.display().to_string());
+                CliError::Message(format!("{file}: real_sizes = true: {e}"))
+            })?;
+        }
+        Ok(())
     }
 
     fn validate(&self) -> Result<(), CliError> {
@@ -428,7 +448,12 @@ pub struct Snapshot {
 impl UcsConfig {
     /// The config of `args` for `preset` (the preset, the config file over
     /// it, the options, `--cementation-degree`), checked.
-    pub fn of_args(args: &CaseArgs, preset: UcsPreset, degree: Option<f64>) -> Result<Self, CliError> {
+    pub fn of_args(
+        args: &CaseArgs,
+        preset: UcsPreset,
+        degree: Option<f64>,
+        real_sizes: bool,
+    ) -> Result<Self, CliError> {
         // A config file's keys replace those of the preset named by --case (or by
         // the file's own `case` key).
         let base = match args.config.as_deref().map(file_preset).transpose()?.flatten() {
@@ -436,7 +461,18 @@ impl UcsConfig {
             None => UcsConfig::preset(preset),
         };
         let mut cfg: UcsConfig = load_over(base, args.config.as_deref())?;
+        cfg.real_sizes |= real_sizes;
+        if cfg.real_sizes && args.particles.is_some() {
+            return Err(CliError::Message(
+                "--particles with real sizes: the sample is filled at its porosity with as many grains of the \
+                 distribution's sizes as it takes; leave out --particles, or leave out real sizes to scale the \
+                 sizes to the count"
+                    .into(),
+            ));
+        }
         cfg.apply(args);
+        cfg.validate().map_err(|e| at_line(e, args.config.as_deref()))?;
+        cfg.count_real_sizes(args.config.as_deref())?;
         if degree.is_some() {
             cfg.cementation.degree = degree;
         }
@@ -453,8 +489,19 @@ impl UcsConfig {
             true => (budget::PART_BYTES_PER_OWNED_SPHERE, super::on_ranks::RANK_ZERO_HOLDS),
             false => (budget::PACK_BYTES_PER_SPHERE, super::WHOLE),
         };
-        super::check_particle_count(args, "ucs", cfg.particles, MIN_GRAINS, why, bytes, holding)?;
-        cfg.validate().map_err(|e| at_line(e, args.config.as_deref()))?;
+        let source = match cfg.real_sizes {
+            true => "real sizes (the grains that fill the sample)".to_string(),
+            false => args.particles_source(),
+        };
+        super::check_particle_count(&source, "ucs", cfg.particles, MIN_GRAINS, why, bytes, holding).map_err(
+            |e| match (e, cfg.real_sizes) {
+                (CliError::Message(m), true) => CliError::Message(format!(
+                    "{m}; at real sizes a smaller sample holds fewer: give a config with a smaller `height_m` \
+                     or `diameter_m`"
+                )),
+                (e, _) => e,
+            },
+        )?;
         if crate::ranks::transport().is_some() && !args.resume {
             super::on_ranks::check_supported(&cfg.cementation)?;
         }
@@ -650,6 +697,11 @@ fn pack_in_mould(
     quiet: bool,
 ) -> Result<Option<dem_packing::PackResult>, CliError> {
     let mut spec = PackSpec::new(mould(cfg)?, cfg.psd.clone(), cfg.particles, cfg.porosity);
+    if cfg.real_sizes {
+        // The packer fills the mould with the count `apply` found.
+        spec.particles = None;
+        spec.scale_sizes = false;
+    }
     spec.seed = cfg.seed;
     pack_sample(spec, &cfg.material, cfg.packing_friction, "ucs", quiet, ranks)
 }
@@ -996,6 +1048,33 @@ mod tests {
             let back: UcsConfig = toml::from_str(&text).unwrap();
             assert_eq!(back, config);
         }
+    }
+
+    #[test]
+    fn real_sizes_fill_the_mould_with_grains_of_the_distributions_own_size() {
+        // A 1 mm cylinder at porosity 0.40: (1 − 0.40)·(π/4)·(1e-3)³ m³ of
+        // solid in spheres of 0.1 mm, π/6·(1e-4)³ m³ each: 900 grains.
+        let mut cfg = UcsConfig {
+            real_sizes: true,
+            diameter_m: 1e-3,
+            height_m: 1e-3,
+            porosity: 0.40,
+            ..UcsConfig::preset(UcsPreset::Jawad)
+        };
+        cfg.count_real_sizes(None).unwrap();
+        let expected = 0.6 * (PI / 4.0) * 1e-9 / (PI / 6.0 * 1e-12);
+        assert_eq!(cfg.particles as f64, expected.round());
+        let packed = pack_in_mould(&cfg, None, true).unwrap().unwrap();
+        assert_eq!(packed.packing.radii.len(), cfg.particles);
+        assert!(packed.packing.radii.iter().all(|&r| r == 0.5e-4), "sizes not kept");
+        assert_eq!(packed.summary.scale_factor, 1.0);
+        assert!((packed.summary.porosity - 0.40).abs() < 0.01, "porosity {}", packed.summary.porosity);
+        // Without real sizes the same count is scaled to fill the mould (here
+        // the count that fills it, so the scale is 1 up to the sampling).
+        let scaled = UcsConfig { real_sizes: false, particles: 450, ..cfg };
+        let packed = pack_in_mould(&scaled, None, true).unwrap().unwrap();
+        let ratio = packed.packing.radii[0] / 0.5e-4;
+        assert!((ratio - 2f64.cbrt()).abs() < 1e-9, "scaled by {ratio}");
     }
 
     #[test]

@@ -90,7 +90,7 @@ impl OedometerConfig {
         let why = "fewer grains are so large that the box is less than about 7 across, and its walls set the response";
         let count = cfg.sample.particles;
         crate::cases::check_particle_count(
-            args,
+            &args.particles_source(),
             "oedometer",
             count,
             MIN_GRAINS,

@@ -111,7 +111,7 @@ impl TriaxialConfig {
         cfg.apply(args);
         let why = "fewer grains are so large that the box is less than about 7 across, and its walls set the response";
         crate::cases::check_particle_count(
-            args,
+            &args.particles_source(),
             "triaxial",
             cfg.sample.particles,
             MIN_GRAINS,
