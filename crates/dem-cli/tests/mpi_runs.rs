@@ -248,6 +248,21 @@ fn what_cannot_run_on_several_ranks_is_refused() {
     );
     assert!(!out.exists(), "nothing written");
 
+    // At real sizes the whole jawad cylinder (1.02e8 grains of 0.1 mm) is
+    // weighed per node before anything is packed: no rank holds the whole
+    // world, so rank 0 is charged what only it keeps of the sample.
+    let memory = [("DEM_AVAILABLE_MEMORY_BYTES", "1000000000")];
+    let out = fresh_path("mpi", "real-sizes");
+    let refused = dem_on_with(2, &["ucs", "--real-sizes", "--out", out.to_str().unwrap()], &memory);
+    assert!(!refused.status.success());
+    let message = String::from_utf8_lossy(&refused.stderr);
+    assert!(message.contains("real sizes (the grains that fill the sample) = 102395724"), "{message}");
+    assert!(
+        message.contains("on 2 ranks would need about") && message.contains("rank 0 holds what only it keeps"),
+        "{message}"
+    );
+    assert!(!out.exists(), "nothing written");
+
     // Deposition is not made on several ranks.
     let out = fresh_path("mpi", "pack");
     let deposit = ["pack", "--method", "deposit", "--diameter", "0.012", "--height", "0.036", "--particles", "100"];
