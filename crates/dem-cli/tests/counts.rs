@@ -86,6 +86,14 @@ fn a_compression_test_at_real_sizes_counts_the_grains_that_fill_the_sample_and_i
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("'--real-sizes' cannot be used with '--particles"), "{err}");
     assert!(!std::path::Path::new(out).exists(), "a refused run made {out}");
+    // A sample too small for the case at real sizes: 0.5 mm × 0.5 mm holds
+    // 117 grains of 0.1 mm, and the refusal says to make it larger.
+    let dir = common::scratch_dir("dem-cli-counts", "real-small");
+    let config = dir.join("small.toml");
+    std::fs::write(&config, "real_sizes = true\ndiameter_m = 0.0005\nheight_m = 0.0005\n").unwrap();
+    let e = refused(&["ucs", "--config", config.to_str().unwrap(), "--out", out], None);
+    assert!(e.contains("real sizes (the grains that fill the sample) = 117: the ucs case needs at least 200"), "{e}");
+    assert!(e.contains("a larger sample holds more") && !e.contains("smaller"), "{e}");
 }
 
 #[test]

@@ -34,6 +34,9 @@ use std::time::Instant;
 /// column must be balanced with its weight on the floor.
 const STAND_CHECKS: u32 = 3;
 
+/// Where the count of grains comes from at real sizes, for messages.
+const REAL_SIZES_SOURCE: &str = "real sizes (the grains that fill the sample)";
+
 /// Porosity of the `--quick` samples (the full ones use the tables' 0.3767).
 pub const QUICK_POROSITY: f64 = 0.40;
 
@@ -489,17 +492,23 @@ impl UcsConfig {
             true => (budget::PART_BYTES_PER_OWNED_SPHERE, super::on_ranks::RANK_ZERO_HOLDS),
             false => (budget::PACK_BYTES_PER_SPHERE, super::WHOLE),
         };
-        let source = match cfg.real_sizes {
-            true => "real sizes (the grains that fill the sample)".to_string(),
-            false => args.particles_source(),
+        // At real sizes the sample's size sets the count: a refusal says
+        // which way to change it.
+        let (source, hint) = match (cfg.real_sizes, cfg.particles < MIN_GRAINS) {
+            (false, _) => (args.particles_source(), ""),
+            (true, true) => (
+                REAL_SIZES_SOURCE.into(),
+                "; at real sizes a larger sample holds more: give a config with a larger `height_m` or `diameter_m`",
+            ),
+            (true, false) => (
+                REAL_SIZES_SOURCE.into(),
+                "; at real sizes a smaller sample holds fewer: give a config with a smaller `height_m` or `diameter_m`",
+            ),
         };
         super::check_particle_count(&source, "ucs", cfg.particles, MIN_GRAINS, why, bytes, holding).map_err(
-            |e| match (e, cfg.real_sizes) {
-                (CliError::Message(m), true) => CliError::Message(format!(
-                    "{m}; at real sizes a smaller sample holds fewer: give a config with a smaller `height_m` \
-                     or `diameter_m`"
-                )),
-                (e, _) => e,
+            |e| match e {
+                CliError::Message(m) => CliError::Message(m + hint),
+                e => e,
             },
         )?;
         if crate::ranks::transport().is_some() && !args.resume {
@@ -698,7 +707,7 @@ fn pack_in_mould(
 ) -> Result<Option<dem_packing::PackResult>, CliError> {
     let mut spec = PackSpec::new(mould(cfg)?, cfg.psd.clone(), cfg.particles, cfg.porosity);
     if cfg.real_sizes {
-        // The packer fills the mould with the count `apply` found.
+        // The packer fills the mould with the count `count_real_sizes` found.
         spec.particles = None;
         spec.scale_sizes = false;
     }
