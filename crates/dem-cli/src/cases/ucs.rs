@@ -1078,8 +1078,8 @@ mod tests {
         assert!(packed.packing.radii.iter().all(|&r| r == 0.5e-4), "sizes not kept");
         assert_eq!(packed.summary.scale_factor, 1.0);
         assert!((packed.summary.porosity - 0.40).abs() < 0.01, "porosity {}", packed.summary.porosity);
-        // Without real sizes the same count is scaled to fill the mould (here
-        // the count that fills it, so the scale is 1 up to the sampling).
+        // Without real sizes, half that count is scaled to fill the same
+        // mould: every radius by 2^(1/3).
         let scaled = UcsConfig { real_sizes: false, particles: 450, ..cfg };
         let packed = pack_in_mould(&scaled, None, true).unwrap().unwrap();
         let ratio = packed.packing.radii[0] / 0.5e-4;
