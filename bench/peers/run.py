@@ -339,6 +339,9 @@ def main():
     ap.add_argument("--steps", type=int, default=1000, help="timed steps (default 1000)")
     ap.add_argument("--warmup", type=int, default=100, help="untimed peer steps before the timed ones (100)")
     ap.add_argument("--repeat", type=int, default=1, help="time each code this many times, keep the fastest")
+    ap.add_argument("--in-turn", action="store_true",
+                    help="time `dem bench --bed` and LIGGGHTS alternately, --repeat pairs, and give each pair's "
+                         "ratio (needs dem and liggghts in --codes)")
     ap.add_argument("--codes", default="dem,yade,liggghts",
                     help="comma list of dem,yade,liggghts (default all three)")
     ap.add_argument("--no-dem-from-csv", action="store_true",
@@ -368,6 +371,8 @@ def main():
     for c in codes:
         if c not in ("dem", "yade", "liggghts"):
             ap.error("unknown code %r" % c)
+    if a.in_turn and not {"dem", "liggghts"} <= set(codes):
+        ap.error("--in-turn needs dem and liggghts in --codes")
     if a.bed and not (a.box and a.dt):
         ap.error("--bed needs --box LX LY LZ and --dt")
     if a.bed and len(a.particles) != 1:
@@ -381,7 +386,7 @@ def main():
     os.makedirs(work_root, exist_ok=True)
     meta = {"stamp": stamp, "ranks": a.ranks, "host": os.uname().nodename, "cpus": os.cpu_count(),
             "loadavg_start": list(os.getloadavg()), "versions": versions(codes, work_root),
-            "steps": a.steps, "warmup": a.warmup, "repeat": a.repeat, "skin_m": a.skin,
+            "steps": a.steps, "warmup": a.warmup, "repeat": a.repeat, "in_turn": a.in_turn, "skin_m": a.skin,
             "yade_verlet_m": a.yade_verlet, "nice": a.nice, "liggghts_rolling_friction": a.liggghts_rolling,
             "liggghts_rest_ke_per_sphere_J": a.rest_ke, "liggghts_settle_max": a.settle_max}
     log("peer comparison: particles %s, %d timed steps, %d warm-up steps, repeat %d; load %.2f"
@@ -402,11 +407,24 @@ def main():
             log("[%d] dem bench (settle, write the bed, time %d steps) ..." % (n, a.steps))
             first = run_dem(n, a.steps, work, a.nice, bed_out=bed)
             runs = [first] + [run_dem(n, a.steps, work, a.nice, bed_out=None, bed_in=None)
-                              for _ in range(a.repeat - 1)] if "dem" in codes else [first]
+                              for _ in range(0 if a.in_turn else a.repeat - 1)] if "dem" in codes else [first]
             if "dem" in codes:
                 rows["dem"] = best(runs)
             box, dt = first["box_m"], (a.dt or first["dt_s"])
-        if "dem" in codes and not a.no_dem_from_csv:
+        if a.in_turn:
+            log("[%d] dem bench --bed and LIGGGHTS in turn, %d pairs ..." % (n, a.repeat))
+            ours_runs, theirs_runs = [], []
+            for _ in range(a.repeat):
+                ours_runs.append(run_dem(n, a.steps, work, a.nice, bed_in=bed, tag="dem_from_csv"))
+                theirs_runs.append(run_liggghts(n, a.steps, a.warmup, bed, box, dt, work, a.nice, a.skin,
+                                                a.liggghts_rolling, a.rest_ke, a.settle_max))
+            rows["dem_from_csv"], rows["liggghts"] = best(ours_runs), best(theirs_runs)
+            pair_ratios = [o["particle_steps_per_s"] / t["particle_steps_per_s"]
+                           for o, t in zip(ours_runs, theirs_runs)]
+            in_turn = {"pair_ratios_ours_over_liggghts": pair_ratios,
+                       "median_pair_ratio": statistics.median(pair_ratios),
+                       "pairs_at_or_above_1": sum(r >= 1.0 for r in pair_ratios)}
+        elif "dem" in codes and not a.no_dem_from_csv:
             log("[%d] dem bench --bed (from the CSV, like the peers) ..." % n)
             rows["dem_from_csv"] = best([run_dem(n, a.steps, work, a.nice, bed_in=bed, tag="dem_from_csv")
                                          for _ in range(a.repeat)])
@@ -414,7 +432,7 @@ def main():
             log("[%d] YADE ..." % n)
             rows["yade"] = best([run_yade(n, a.steps, a.warmup, bed, box, dt, work, a.nice, a.yade_verlet)
                                  for _ in range(a.repeat)])
-        if "liggghts" in codes:
+        if "liggghts" in codes and not a.in_turn:
             log("[%d] LIGGGHTS ..." % n)
             rows["liggghts"] = best([run_liggghts(n, a.steps, a.warmup, bed, box, dt, work, a.nice, a.skin,
                                                   a.liggghts_rolling, a.rest_ke, a.settle_max)
@@ -439,6 +457,8 @@ def main():
         if "dem_ranks" in rows and "liggghts_ranks" in rows:
             res.setdefault("ratios", {})["ours_ranks_over_liggghts_ranks"] = (
                 rows["dem_ranks"]["particle_steps_per_s"] / rows["liggghts_ranks"]["particle_steps_per_s"])
+        if a.in_turn:
+            res["in_turn"] = in_turn
         lines, flags = sanity(n, rows)
         res["sanity"] = {"lines": lines, "flags": flags}
         all_flags += ["[%d] %s" % (n, f) for f in flags]
@@ -464,6 +484,12 @@ def main():
     for res in results:
         for k, v in sorted(res.get("ratios", {}).items()):
             log("%6d spheres: %s = %.2f" % (res["particles"], k.replace("_over_", " / "), v))
+    for res in results:
+        t = res.get("in_turn")
+        if t:
+            log("%6d spheres, in turn: dem_from_csv / liggghts pair by pair %s; median %.3f, %d of %d at or above 1"
+                % (res["particles"], " ".join("%.3f" % r for r in t["pair_ratios_ours_over_liggghts"]),
+                   t["median_pair_ratio"], t["pairs_at_or_above_1"], len(t["pair_ratios_ours_over_liggghts"])))
     log("load average %.2f at the start, %.2f at the end (%d cpus)"
         % (meta["loadavg_start"][0], meta["loadavg_end"][0], meta["cpus"]))
     if all_flags:

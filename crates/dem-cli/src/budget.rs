@@ -53,6 +53,15 @@ pub const PACK_PART_BYTES_PER_OWNED_SPHERE: f64 = 3000.0;
 /// (docs/performance.md, "Packing on ranks"), rounded up.
 pub const PACK_RANK_ZERO_BYTES_PER_SPHERE: f64 = 400.0;
 
+/// Peak memory of rank 0 per sphere of the whole world when a checkpoint
+/// saved in pieces on several ranks is resumed on another number of ranks,
+/// bytes: the pieces read, the whole world put together from them and, on
+/// several ranks, shared out again. Measured on a cemented real-size disk of
+/// 26 253 grains (80 784 bonds) saved on 2 ranks: 4.14 kB per sphere on
+/// rank 0 of 3 (123.1 MB peak, less 17.5 MB for the process with MPI), and
+/// 3.6 kB on one rank (docs/performance.md), rounded up.
+pub const RESUME_WHOLE_BYTES_PER_SPHERE: f64 = 4200.0;
+
 /// How a command on several ranks holds its spheres.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Holding {

@@ -122,6 +122,24 @@ pub fn checkpoint_piece(step: u64, rank: usize) -> String {
     format!("checkpoint_{step:010}_p{rank}.bin")
 }
 
+/// On how many ranks the checkpoint in `dir` was saved, read from the
+/// pieces its manifest lists ([`checkpoint_piece`]) without opening them:
+/// those of the earliest step listed (a later step's are listed only while
+/// they are being saved, before `checkpoint.bin` names them). `None` when
+/// no piece is listed: saved on one rank, or no checkpoint (or manifest).
+pub fn checkpoint_ranks(dir: &Path) -> Option<usize> {
+    let manifest = Manifest::read(dir).ok().flatten()?;
+    let mut pieces = manifest.files.iter().filter_map(|name| piece_step_and_rank(name)).peekable();
+    let earliest = pieces.peek()?.0;
+    Some(pieces.take_while(|&(step, _)| step == earliest).count())
+}
+
+/// The step and rank of a piece's file name ([`checkpoint_piece`]).
+fn piece_step_and_rank(name: &str) -> Option<(u64, usize)> {
+    let (step, rank) = name.strip_prefix("checkpoint_")?.strip_suffix(".bin")?.split_once("_p")?;
+    Some((step.parse().ok()?, rank.parse().ok()?))
+}
+
 /// Lists the pieces of a checkpoint in the manifest of `dir`, before they are written.
 pub fn list_pieces(dir: &Path, pieces: &[String]) -> Result<(), CliError> {
     let names: Vec<&str> = pieces.iter().map(String::as_str).collect();
@@ -230,4 +248,26 @@ pub fn finished(dir: &Path) -> Result<(), CliError> {
 pub fn will_write(dir: &Path, files: &[&str]) -> Result<(), CliError> {
     Manifest::add(dir, files)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_ranks_of_a_checkpoint_are_those_of_its_earliest_pieces_listed() {
+        let dir = std::env::temp_dir().join(format!("dem-run-folder-test-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        Manifest::start(&dir).unwrap();
+        assert_eq!(checkpoint_ranks(&dir), None, "no pieces: saved on one rank");
+        // Saved on 3 ranks at step 900; the pieces of step 1200 on 2 ranks are being saved.
+        let pieces: Vec<String> =
+            (0..3).map(|r| checkpoint_piece(900, r)).chain((0..2).map(|r| checkpoint_piece(1200, r))).collect();
+        list_pieces(&dir, &pieces).unwrap();
+        Manifest::add(&dir, &[CHECKPOINT, "series.csv"]).unwrap();
+        assert_eq!(checkpoint_ranks(&dir), Some(3));
+        assert_eq!(piece_step_and_rank(&checkpoint_piece(12, 10)), Some((12, 10)));
+        assert_eq!(piece_step_and_rank("checkpoint.bin"), None);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

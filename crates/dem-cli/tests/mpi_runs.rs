@@ -393,6 +393,15 @@ fn the_cases_give_the_same_files_on_one_and_two_ranks() {
             let resumed = fresh_path("mpi", "ucs-resumed");
             let r = resumed.to_str().unwrap();
             ok(dem_on(2, &["ucs", "--quick", "--out", r, "--stop-after-steps", "9000"]), "ucs stopped");
+            // On 3 ranks rank 0 puts the whole world together from the 2
+            // pieces: without the memory for it, refused, naming the 2
+            // ranks on which it needs none, and the checkpoint is kept.
+            let little = [("DEM_AVAILABLE_MEMORY_BYTES", "100000")];
+            let refused = dem_on_with(3, &["ucs", "--quick", "--out", r, "--resume"], &little);
+            let message = String::from_utf8_lossy(&refused.stderr);
+            assert!(!refused.status.success(), "refused: {message}");
+            assert!(message.contains("whole world together") && message.contains("mpirun -n 2"), "{message}");
+            assert_eq!(checkpoint_pieces(&resumed).len(), 2, "the pieces are kept");
             ok(dem_on(3, &["ucs", "--quick", "--out", r, "--resume"]), "ucs resumed on 3 ranks");
             assert_same_case_files(&one, &resumed, figures, "ucs stopped on 2 ranks, resumed on 3");
             // Stopped on 2 ranks while standing, resumed on 2: each rank

@@ -144,16 +144,32 @@ mod tests {
     use super::*;
     use crate::cases::repose::ReposeConfig;
 
-    fn write(name: &str, text: &str) -> std::path::PathBuf {
+    /// A config file in the temporary folder, removed when dropped.
+    struct TempConfig(std::path::PathBuf);
+
+    impl std::ops::Deref for TempConfig {
+        type Target = std::path::Path;
+        fn deref(&self) -> &std::path::Path {
+            &self.0
+        }
+    }
+
+    impl Drop for TempConfig {
+        fn drop(&mut self) {
+            let _ = std::fs::remove_file(&self.0);
+        }
+    }
+
+    fn write(name: &str, text: &str) -> TempConfig {
         let path = std::env::temp_dir().join(format!("dem-config-test-{}-{name}.toml", std::process::id()));
         std::fs::write(&path, text).unwrap();
-        path
+        TempConfig(path)
     }
 
     #[test]
     fn a_partial_file_changes_only_its_keys() {
         let path = write("partial", "[pan]\nthickness_m = 0.04\n");
-        let cfg: ReposeConfig = load(Some(&path)).unwrap();
+        let cfg: ReposeConfig = load(Some(&*path)).unwrap();
         let mut expected = ReposeConfig::default();
         expected.pan.thickness_m = 0.04;
         assert_eq!(cfg, expected);
@@ -164,34 +180,34 @@ mod tests {
         use crate::cases::ucs::{UcsConfig, UcsPreset};
         use dem_packing::psd::Psd;
         let path = write("psd", "[psd.Uniform]\nd_min_m = 8e-5\nd_max_m = 1.2e-4\n");
-        let cfg = load_over(UcsConfig::preset(UcsPreset::Jawad), Some(&path)).unwrap();
+        let cfg = load_over(UcsConfig::preset(UcsPreset::Jawad), Some(&*path)).unwrap();
         assert_eq!(cfg.psd, Psd::Uniform { d_min_m: 8e-5, d_max_m: 1.2e-4 });
         let path = write("psd-same", "[psd.Mono]\ndiameter_m = 2e-4\n");
-        let cfg = load_over(UcsConfig::preset(UcsPreset::Jawad), Some(&path)).unwrap();
+        let cfg = load_over(UcsConfig::preset(UcsPreset::Jawad), Some(&*path)).unwrap();
         assert_eq!(cfg.psd, Psd::Mono { diameter_m: 2e-4 });
     }
 
     #[test]
     fn unknown_keys_and_bad_values_name_the_file_and_key() {
         let path = write("typo", "[pan]\nthicknes_m = 0.04\n");
-        let e = load::<ReposeConfig>(Some(&path)).unwrap_err().to_string();
+        let e = load::<ReposeConfig>(Some(&*path)).unwrap_err().to_string();
         assert!(e.contains("typo.toml") && e.contains("thicknes_m"), "{e}");
         let path = write("syntax", "seed = \n");
-        let e = load::<ReposeConfig>(Some(&path)).unwrap_err().to_string();
+        let e = load::<ReposeConfig>(Some(&*path)).unwrap_err().to_string();
         assert!(e.contains("syntax.toml line 1, column 8"), "{e}");
         let path = write("type", "seed = 1\n[material]\nyoung_pa = \"soft\"\n");
-        let e = load::<ReposeConfig>(Some(&path)).unwrap_err().to_string();
+        let e = load::<ReposeConfig>(Some(&*path)).unwrap_err().to_string();
         assert!(e.contains("type.toml line 3, column 1: material.young_pa: invalid type"), "{e}");
         let path = write("renamed", "[material]\n\npoisson = 0.3\n");
-        let e = load::<ReposeConfig>(Some(&path)).unwrap_err().to_string();
+        let e = load::<ReposeConfig>(Some(&*path)).unwrap_err().to_string();
         assert!(e.contains("renamed.toml line 3, column 1") && e.contains("now called stiffness_ratio"), "{e}");
     }
 
     #[test]
     fn a_failed_check_points_at_the_line_that_set_the_value() {
         let path = write("check", "seed = 1\n[material]\nyoung_pa = -3.0\n");
-        let cfg: ReposeConfig = load(Some(&path)).unwrap();
-        let e = at_line(crate::cases::setup::check_material(&cfg.material).unwrap_err(), Some(&path)).to_string();
+        let cfg: ReposeConfig = load(Some(&*path)).unwrap();
+        let e = at_line(crate::cases::setup::check_material(&cfg.material).unwrap_err(), Some(&*path)).to_string();
         assert!(e.contains("check.toml line 3, column 1: material.young_pa = -3.0: must be a positive number"), "{e}");
     }
 }

@@ -485,29 +485,41 @@ impl UcsConfig {
         // the packer's figure covers the compressed, then cemented sample too.
         // On several the sample is built on the ranks ([`super::on_ranks`]),
         // or taken up again from their pieces of its checkpoint: every rank
-        // holds its part, and rank 0 what only it holds of the sample. (A
-        // resume on another number of ranks puts the whole world together
-        // on rank 0, beyond this estimate.)
-        let (bytes, holding) = match crate::ranks::transport().is_some() {
-            true => (budget::PART_BYTES_PER_OWNED_SPHERE, super::on_ranks::RANK_ZERO_HOLDS),
-            false => (budget::PACK_BYTES_PER_SPHERE, super::WHOLE),
+        // holds its part, and rank 0 what only it holds of the sample. A
+        // resume on another number of ranks than saved the pieces puts the
+        // whole world together on rank 0.
+        let ranks = crate::ranks::transport().map_or(1, |t| t.size());
+        let saved_on = args.resume.then(|| run_folder::checkpoint_ranks(&out_folder(args, &cfg))).flatten();
+        let (bytes, holding) = match saved_on {
+            Some(saved) if saved != ranks => (budget::RESUME_WHOLE_BYTES_PER_SPHERE, super::WHOLE),
+            _ if ranks > 1 => (budget::PART_BYTES_PER_OWNED_SPHERE, super::on_ranks::RANK_ZERO_HOLDS),
+            _ => (budget::PACK_BYTES_PER_SPHERE, super::WHOLE),
         };
         // At real sizes the sample's size sets the count: a refusal says
         // which way to change it.
         let (source, hint) = match (cfg.real_sizes, cfg.particles < MIN_GRAINS) {
-            (false, _) => (args.particles_source(), ""),
+            (false, _) => (args.particles_source(), String::new()),
             (true, true) => (
                 REAL_SIZES_SOURCE.into(),
-                "; at real sizes a larger sample holds more: give a config with a larger `height_m` or `diameter_m`",
+                "; at real sizes a larger sample holds more: give a config with a larger `height_m` or `diameter_m`"
+                    .into(),
             ),
             (true, false) => (
                 REAL_SIZES_SOURCE.into(),
-                "; at real sizes a smaller sample holds fewer: give a config with a smaller `height_m` or `diameter_m`",
+                "; at real sizes a smaller sample holds fewer: give a config with a smaller `height_m` or `diameter_m`"
+                    .into(),
             ),
+        };
+        let hint = match saved_on {
+            Some(saved) if saved != ranks => format!(
+                "; resumed on {ranks} rank(s), rank 0 puts the whole world together from the checkpoint's pieces: \
+                 resume on {saved} ranks as it was saved (`mpirun -n {saved}`), where each rank takes up its own piece"
+            ),
+            _ => hint,
         };
         super::check_particle_count(&source, "ucs", cfg.particles, MIN_GRAINS, why, bytes, holding).map_err(
             |e| match e {
-                CliError::Message(m) => CliError::Message(m + hint),
+                CliError::Message(m) => CliError::Message(m + &hint),
                 e => e,
             },
         )?;
@@ -531,10 +543,15 @@ impl UcsConfig {
     }
 }
 
+/// The run's output folder: `--out`, else `out/ucs-<preset>`.
+fn out_folder(args: &CaseArgs, cfg: &UcsConfig) -> std::path::PathBuf {
+    args.out_dir(&format!("ucs-{}", preset_name(cfg.case)))
+}
+
 /// Runs the case with `cfg` (from [`UcsConfig::of_args`]) and `law`.
 pub fn run_with<L: NamedLaw>(args: &CaseArgs, cfg: UcsConfig, law: L) -> Result<UcsSummary, CliError> {
     let started = Instant::now();
-    let out = args.out_dir(&format!("ucs-{}", preset_name(cfg.case)));
+    let out = out_folder(args, &cfg);
     // (1) Packing, unless resuming: on several ranks every rank grows its
     // part of the grains, and rank 0 gets the packing; then they part ways
     // (the others follow rank 0's orders from here on, so on rank 0 no
