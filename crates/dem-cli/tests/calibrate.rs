@@ -139,6 +139,23 @@ fn bad_options_are_refused_before_any_run() {
     // A range that leaves the key's own limits is refused at its end, by the case's check.
     let message = refusal("angle_of_repose_deg=37:1", "material.friction=-0.5:0.5");
     assert!(message.contains("at the lower ends of the ranges (material.friction = -0.5)"), "{message}");
+    // A key the config leaves out but the case takes (the platens' friction
+    // of a ucs) is a parameter: its range is then checked like any other.
+    let ucs = dem_quiet(&[
+        "calibrate",
+        "ucs-jawad",
+        "--target",
+        "peak_stress_pa=400e3:10e3",
+        "--param",
+        "platen_friction=-0.1:0.5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let message = String::from_utf8_lossy(&ucs.stderr);
+    assert!(message.contains("at the lower ends of the ranges (platen_friction = -0.1)"), "{message}");
+    assert!(!out.exists(), "something ran");
+    let message = refusal("angle_of_repose_deg=37:1", "platen_friction=0:0.5");
+    assert!(message.contains("--param platen_friction: no such key in the defaults of the repose case"), "{message}");
     let message = dem_quiet(&["calibrate", "repos", "--target", "a=1:1", "--param", ok_param]);
     assert!(String::from_utf8_lossy(&message.stderr).contains("unknown case (known: repose, heap, ucs-jawad"));
 }

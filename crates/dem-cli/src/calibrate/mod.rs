@@ -153,7 +153,13 @@ pub fn run(laws: &Laws, args: &CalibrateArgs) -> Result<output::CalibrationSumma
     };
     let whole = case.config_table(&CaseArgs { quick: false, particles: None, ..case_args.clone() })?;
     let config_name = args.config.as_ref().map_or("the defaults".into(), |p| format!("config file {}", p.display()));
-    spec::check(case, &whole, &config_name, &targets, &mut parameters)?;
+    // A key is the case's if its config is refused for no unknown field (a
+    // value out of range is the corners' to refuse, below).
+    let knows = |table: &toml::Table| match accepted(case, table, &case_args) {
+        Ok(()) => true,
+        Err(refused) => !refused.to_string().contains("unknown field"),
+    };
+    spec::check(case, &whole, &config_name, &targets, &mut parameters, knows)?;
     let base_config = user_config(args.config.as_deref())?;
     check_corners(case, &base_config, &parameters, &case_args)?;
     let first_seed = args.seed.or_else(|| whole.get("seed").and_then(|s| s.as_integer()).map(|s| s as u64));
@@ -335,12 +341,7 @@ fn check_corners(
     for (corner, u) in [("lower", 0.0), ("upper", 1.0)] {
         let values: Vec<f64> = parameters.iter().map(|p| p.value_at(u)).collect();
         let table = spec::with_values(base, parameters, &values);
-        let path = std::env::temp_dir().join(format!("dem-calibrate-{}-{corner}.toml", std::process::id()));
-        let text = toml::to_string(&table).map_err(|e| CliError::Message(format!("config: {e}")))?;
-        std::fs::write(&path, text).map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?;
-        let checked = case.config_table(&CaseArgs { config: Some(path.clone()), ..case_args.clone() });
-        let _ = std::fs::remove_file(&path);
-        if let Err(e) = checked {
+        if let Err(e) = accepted(case, &table, case_args) {
             let ends: Vec<String> = parameters.iter().map(|p| format!("{} = {}", p.key, p.value_at(u))).collect();
             let reason = e.to_string();
             let reason = reason.split_once(": ").map_or(reason.as_str(), |(_, r)| r);
@@ -351,6 +352,17 @@ fn check_corners(
         }
     }
     Ok(())
+}
+
+/// Whether `case` takes `table` as its config file (written to a temporary
+/// file, read as `--config` is, then removed): the case's refusal if not.
+fn accepted(case: CaseName, table: &toml::Table, case_args: &CaseArgs) -> Result<(), CliError> {
+    let path = std::env::temp_dir().join(format!("dem-calibrate-{}-check.toml", std::process::id()));
+    let text = toml::to_string(table).map_err(|e| CliError::Message(format!("config: {e}")))?;
+    std::fs::write(&path, text).map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?;
+    let checked = case.config_table(&CaseArgs { config: Some(path.clone()), ..case_args.clone() });
+    let _ = std::fs::remove_file(&path);
+    checked.map(drop)
 }
 
 /// Claims `out` for a new calibration, or, with `--resume`, checks that it

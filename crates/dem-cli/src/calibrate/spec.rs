@@ -83,13 +83,16 @@ fn number(text: &str) -> Option<f64> {
 
 /// Checks the targets and parameters against `case` and its whole config
 /// `config` (`config_name`: the file or "the defaults", for messages), and
-/// marks integer parameters.
+/// marks integer parameters. A key the config leaves out (an optional one,
+/// such as a ucs's `platen_friction`) is a number parameter if `knows`
+/// says the case knows it in the config with it set (to the range's lower end).
 pub fn check(
     case: CaseName,
     config: &toml::Table,
     config_name: &str,
     targets: &[Target],
     parameters: &mut [Parameter],
+    knows: impl Fn(&toml::Table) -> bool,
 ) -> Result<(), CliError> {
     if targets.is_empty() {
         return Err(CliError::Message(format!(
@@ -121,13 +124,19 @@ pub fn check(
         if parameters[..k].iter().any(|p| p.key == key) {
             return Err(CliError::Message(format!("--param {key}: given twice")));
         }
-        let value = lookup(config, &key).ok_or_else(|| {
-            CliError::Message(format!(
+        let Some(value) = lookup(config, &key) else {
+            let mut with_key = config.clone();
+            set(&mut with_key, &key, toml::Value::Float(parameters[k].low));
+            if knows(&with_key) {
+                parameters[k].integer = false;
+                continue;
+            }
+            return Err(CliError::Message(format!(
                 "--param {key}: no such key in {config_name} of the {} case (print them with `dem config {}`)",
                 case.name(),
                 case.name()
-            ))
-        })?;
+            )));
+        };
         parameters[k].integer = match value {
             toml::Value::Float(_) => false,
             toml::Value::Integer(_) => true,
@@ -207,12 +216,17 @@ mod tests {
             toml::from_str("particles = 2000\n[material]\nfriction = 0.5\nname = \"glass\"").unwrap();
         let target = |key: &str| Target { key: key.into(), value: 1.0, tolerance: 0.1 };
         let param = |key: &str| parse_parameter(&format!("{key}=0:1")).unwrap();
-        let refusal = |targets: &[Target], params: &mut [Parameter]| {
-            check(case, &config, "the defaults", targets, params).unwrap_err().to_string()
+        // The case takes one key its config leaves out, `material.optional`.
+        let accepts = |table: &toml::Table| {
+            let material = table["material"].as_table().unwrap();
+            material.keys().all(|k| ["friction", "name", "optional"].contains(&k.as_str()))
         };
-        let mut params = [param("material.friction"), param("particles")];
-        check(case, &config, "the defaults", &[target("angle_of_repose_deg")], &mut params).unwrap();
-        assert!(!params[0].integer && params[1].integer);
+        let refusal = |targets: &[Target], params: &mut [Parameter]| {
+            check(case, &config, "the defaults", targets, params, accepts).unwrap_err().to_string()
+        };
+        let mut params = [param("material.friction"), param("particles"), param("material.optional")];
+        check(case, &config, "the defaults", &[target("angle_of_repose_deg")], &mut params, accepts).unwrap();
+        assert!(!params[0].integer && params[1].integer && !params[2].integer);
         let message = refusal(&[target("peak_stress_pa")], &mut [param("material.friction")]);
         assert!(message.contains("--target peak_stress_pa: the repose case does not write this figure"), "{message}");
         let message = refusal(&[target("angle_of_repose_deg")], &mut [param("material.frction")]);
