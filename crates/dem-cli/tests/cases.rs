@@ -353,3 +353,19 @@ fn a_case_refuses_a_used_folder_and_a_damaged_checkpoint() {
     assert!(out.join("notes.txt").exists());
     assert!(dem(&["--resume", "--stop-after-steps", "10"]).status.success(), "the new checkpoint resumes");
 }
+
+#[test]
+fn a_config_given_as_a_pipe_is_read_whole() {
+    // `--config <(...)` is a pipe, which gives its text once, and a ucs
+    // reads its config more than once (for its preset, then its keys).
+    let out = scratch("piped-config");
+    let script =
+        "exec \"$0\" ucs --quick --config <(printf 'height_m = 0.07\\n') --out \"$1\" --stop-after-steps 1 --quiet";
+    let run = Command::new("bash")
+        .args(["-c", script, env!("CARGO_BIN_EXE_dem"), out.to_str().unwrap()])
+        .output()
+        .expect("bash runs");
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let config: toml::Table = std::fs::read_to_string(out.join("effective_config.toml")).unwrap().parse().unwrap();
+    assert_eq!(config["height_m"].as_float(), Some(0.07), "the piped key is kept");
+}

@@ -4,7 +4,9 @@
 use crate::error::CliError;
 use crate::toml_place::{find_span, line_column, locate_in_table, parse_path, path_string, span_of_path};
 use serde::{de::DeserializeOwned, Serialize};
-use std::path::Path;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::{Mutex, PoisonError};
 
 /// Reads a config file over the defaults: keys in the file replace those of
 /// `T::default()`, the rest keep their defaults. Unknown keys are refused.
@@ -38,10 +40,29 @@ pub fn load_over<T: Serialize + DeserializeOwned>(base: T, path: Option<&Path>) 
     })
 }
 
+/// The text of the config file at `path`. A file that is not a regular
+/// one, such as the pipe of `--config <(...)`, gives its text only once:
+/// the text is kept for the process's later reads of that path (the
+/// config is read more than once: for its preset, its keys, the lines of
+/// its errors).
+pub fn config_text(path: &Path) -> Result<String, CliError> {
+    static READ_ONCE: Mutex<BTreeMap<PathBuf, String>> = Mutex::new(BTreeMap::new());
+    let regular = std::fs::metadata(path).is_ok_and(|m| m.is_file());
+    let mut kept = READ_ONCE.lock().unwrap_or_else(PoisonError::into_inner);
+    if let Some(text) = kept.get(path).filter(|_| !regular) {
+        return Ok(text.clone());
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?;
+    if !regular {
+        kept.insert(path.to_path_buf(), text.clone());
+    }
+    Ok(text)
+}
+
 /// The text of the config file at `path` and its keys as a table; a file
 /// that is not TOML is refused naming the file, the line and column.
 pub fn read_table(path: &Path) -> Result<(String, toml::Table), CliError> {
-    let text = std::fs::read_to_string(path).map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?;
+    let text = config_text(path)?;
     let table = toml::from_str(&text).map_err(|e| {
         let place = e.span().map(|s| line_and_column(&text, s.start)).unwrap_or_default();
         CliError::Message(format!("{}{place}: {}", path.display(), e.message().trim()))
@@ -55,7 +76,7 @@ pub fn at_line(error: CliError, path: Option<&Path>) -> CliError {
     let (CliError::Message(message), Some(path)) = (&error, path) else { return error };
     let Some(rest) = message.strip_prefix("config: ") else { return error };
     let key_path = rest.split([' ', ':']).next().unwrap_or_default();
-    let Ok(text) = std::fs::read_to_string(path) else { return error };
+    let Ok(text) = config_text(path) else { return error };
     let Ok(doc) = toml::de::DeTable::parse(&text) else { return error };
     match find_span(doc.get_ref(), &parse_path(key_path)) {
         Some(span) => CliError::Message(format!("{}{}: {rest}", path.display(), line_and_column(&text, span.start))),

@@ -1041,7 +1041,7 @@ impl Loading {
 
 /// The preset a config file names with its `case` key, if any.
 fn file_preset(path: &std::path::Path) -> Result<Option<UcsPreset>, CliError> {
-    let text = std::fs::read_to_string(path).map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?;
+    let text = super::config::config_text(path)?;
     let table: toml::Table =
         toml::from_str(&text).map_err(|e| CliError::Message(format!("{}: {}", path.display(), e.message())))?;
     match table.get("case") {
