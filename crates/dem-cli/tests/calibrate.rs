@@ -112,6 +112,21 @@ fn a_calibration_agrees_with_its_runs_and_resumes_to_the_same_evaluations() {
     let other = calibrate_to("angle_of_repose_deg=30:3", &resumed, &["--resume"]);
     let message = String::from_utf8_lossy(&other.stderr);
     assert!(!other.status.success() && message.contains("other options (--target differ)"), "{message}");
+
+    // Overwritten by a calibration of one evaluation of one seed: the
+    // earlier evaluations' runs go, but for a file of the user's.
+    std::fs::write(resumed.join("eval-05/notes.txt"), "mine").unwrap();
+    let args = ["calibrate", "repose", "--quick", "--particles", "300", "--target", "angle_of_repose_deg=33:3"];
+    let smaller = ["--param", "material.rolling_friction=0:0.1", "--evaluations", "1", "--seeds", "1", "--overwrite"];
+    let run = dem_quiet(&[&args[..], &smaller[..], &["--out", resumed.to_str().unwrap()]].concat());
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(resumed.join("eval-01/seed-1/summary.json").is_file(), "the new run");
+    assert!(!resumed.join("eval-01/seed-2").exists(), "the earlier second seed's run is left");
+    for e in 2..=5 {
+        assert!(!resumed.join(format!("eval-0{e}/seed-1")).exists(), "eval-0{e}'s earlier run is left");
+    }
+    assert!(!resumed.join("eval-04").exists(), "an earlier evaluation's folder is left");
+    assert_eq!(std::fs::read_to_string(resumed.join("eval-05/notes.txt")).unwrap(), "mine", "the user's file");
 }
 
 #[test]

@@ -384,8 +384,32 @@ fn open_folder(out: &Path, plan: &Plan, args: &CalibrateArgs) -> Result<(), CliE
         }
         return Ok(());
     }
+    if args.overwrite {
+        remove_earlier_runs(out)?;
+    }
     run_folder::claim(out, args.overwrite)?;
     run_folder::write_json(out, PLAN_FILE, plan)
+}
+
+/// Removes the runs of the evaluations of an earlier calibration in `out`
+/// (its manifest lists each evaluation's `config.toml`; the runs beside it,
+/// `seed-N/`, have manifests of their own), each as [`run_folder::claim`]
+/// removes a run's files: only the files a manifest lists. The claim then
+/// removes the configs and the folders left empty.
+fn remove_earlier_runs(out: &Path) -> Result<(), CliError> {
+    let Some(earlier) = dem_core::output::Manifest::read(out)? else { return Ok(()) };
+    for config in earlier.files.iter().filter(|f| f.ends_with("/config.toml")) {
+        let evaluation = out.join(config.trim_end_matches("/config.toml"));
+        let Ok(runs) = std::fs::read_dir(&evaluation) else { continue };
+        for run in runs.flatten().map(|entry| entry.path()).filter(|path| path.is_dir()) {
+            if let Some(manifest) = dem_core::output::Manifest::read(&run)? {
+                manifest.remove_listed(&run)?;
+                // Only an empty folder goes: a user's files there are kept.
+                let _ = std::fs::remove_dir(&run);
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Which field of two plans differs, for the refusal to resume.
