@@ -1041,9 +1041,7 @@ impl Loading {
 
 /// The preset a config file names with its `case` key, if any.
 fn file_preset(path: &std::path::Path) -> Result<Option<UcsPreset>, CliError> {
-    let text = super::config::config_text(path)?;
-    let table: toml::Table =
-        toml::from_str(&text).map_err(|e| CliError::Message(format!("{}: {}", path.display(), e.message())))?;
+    let (_, table) = super::config::read_table(path)?;
     match table.get("case") {
         None => Ok(None),
         Some(v) => v
