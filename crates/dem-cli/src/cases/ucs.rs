@@ -489,33 +489,34 @@ impl UcsConfig {
         // resume on another number of ranks than saved the pieces puts the
         // whole world together on rank 0.
         let ranks = crate::ranks::transport().map_or(1, |t| t.size());
-        let saved_on = args.resume.then(|| run_folder::checkpoint_ranks(&out_folder(args, &cfg))).flatten();
-        let (bytes, holding) = match saved_on {
-            Some(saved) if saved != ranks => (budget::RESUME_WHOLE_BYTES_PER_SPHERE, super::WHOLE),
-            _ if ranks > 1 => (budget::PART_BYTES_PER_OWNED_SPHERE, super::on_ranks::RANK_ZERO_HOLDS),
-            _ => (budget::PACK_BYTES_PER_SPHERE, super::WHOLE),
+        let saved_on_other_ranks = args
+            .resume
+            .then(|| run_folder::checkpoint_ranks(&out_folder(args, &cfg)))
+            .flatten()
+            .filter(|&saved| saved != ranks);
+        let (bytes, holding) = match saved_on_other_ranks {
+            Some(_) => (budget::RESUME_WHOLE_BYTES_PER_SPHERE, super::WHOLE),
+            None if ranks > 1 => (budget::PART_BYTES_PER_OWNED_SPHERE, super::on_ranks::RANK_ZERO_HOLDS),
+            None => (budget::PACK_BYTES_PER_SPHERE, super::WHOLE),
         };
-        // At real sizes the sample's size sets the count: a refusal says
-        // which way to change it.
-        let (source, hint) = match (cfg.real_sizes, cfg.particles < MIN_GRAINS) {
-            (false, _) => (args.particles_source(), String::new()),
-            (true, true) => (
-                REAL_SIZES_SOURCE.into(),
-                "; at real sizes a larger sample holds more: give a config with a larger `height_m` or `diameter_m`"
-                    .into(),
-            ),
-            (true, false) => (
-                REAL_SIZES_SOURCE.into(),
-                "; at real sizes a smaller sample holds fewer: give a config with a smaller `height_m` or `diameter_m`"
-                    .into(),
-            ),
-        };
-        let hint = match saved_on {
-            Some(saved) if saved != ranks => format!(
+        // At real sizes the sample's size sets the count; a refusal says
+        // which way to change it, or, for such a resume, on how many ranks
+        // it needs no whole world.
+        let source = if cfg.real_sizes { REAL_SIZES_SOURCE.into() } else { args.particles_source() };
+        let hint = match saved_on_other_ranks {
+            Some(saved) => format!(
                 "; resumed on {ranks} rank(s), rank 0 puts the whole world together from the checkpoint's pieces: \
                  resume on {saved} ranks as it was saved (`mpirun -n {saved}`), where each rank takes up its own piece"
             ),
-            _ => hint,
+            None if !cfg.real_sizes => String::new(),
+            None if cfg.particles < MIN_GRAINS => {
+                "; at real sizes a larger sample holds more: give a config with a larger `height_m` or `diameter_m`"
+                    .into()
+            }
+            None => {
+                "; at real sizes a smaller sample holds fewer: give a config with a smaller `height_m` or `diameter_m`"
+                    .into()
+            }
         };
         super::check_particle_count(&source, "ucs", cfg.particles, MIN_GRAINS, why, bytes, holding).map_err(
             |e| match e {
